@@ -1,0 +1,335 @@
+//! What an FMU built on this layer declares about itself.
+//!
+//! An FMU crate provides one `static` [`FmuDefinition`]: its identity, its variable table and a
+//! constructor for its [`Model`]. The variable table is the single source of truth: the model
+//! description (`modelDescription/*.xml`) is generated from it, the layer checks every value
+//! reference, type, causality and calling state against it before the model is asked, and the
+//! start values applied at instantiation and reset are the ones it declares.
+
+/// An FMI 2.0 value reference (`fmi2ValueReference`).
+pub type ValueReference = u32;
+
+/// `causality` of a ScalarVariable (FMI 2.0 section 2.2.7).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    CalculatedParameter,
+    Input,
+    Output,
+    Local,
+    Independent,
+}
+
+/// `variability` of a ScalarVariable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variability {
+    Constant,
+    Fixed,
+    Tunable,
+    Discrete,
+    Continuous,
+}
+
+/// `initial` of a ScalarVariable; `None` in [`Variable::initial`] omits the attribute.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Initial {
+    Exact,
+    Approx,
+    Calculated,
+}
+
+/// Base type of a variable, with its type-specific attributes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum VariableType {
+    Real {
+        start: Option<f64>,
+        unit: Option<&'static str>,
+        min: Option<f64>,
+        max: Option<f64>,
+    },
+    Integer {
+        start: Option<i32>,
+        min: Option<i32>,
+        max: Option<i32>,
+    },
+    Boolean {
+        start: Option<bool>,
+    },
+}
+
+/// Which of the FMI base types a value reference is served as.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BaseType {
+    Real,
+    Integer,
+    Boolean,
+    String,
+}
+
+/// One ScalarVariable.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Variable {
+    pub name: &'static str,
+    pub value_reference: ValueReference,
+    pub description: &'static str,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub initial: Option<Initial>,
+    pub kind: VariableType,
+    /// For outputs: the value references of the inputs this output depends on directly at a
+    /// communication point (`<Outputs>` `dependencies`). Empty: no direct feedthrough.
+    pub output_dependencies: &'static [ValueReference],
+    /// For initial unknowns: the knowns (inputs, exact parameters) it depends on in
+    /// initialization mode. `None` omits the attribute (depends on all knowns).
+    pub initial_dependencies: Option<&'static [ValueReference]>,
+}
+
+impl Variable {
+    const fn new(
+        value_reference: ValueReference,
+        name: &'static str,
+        causality: Causality,
+        variability: Variability,
+        initial: Option<Initial>,
+        kind: VariableType,
+        description: &'static str,
+    ) -> Self {
+        Variable {
+            name,
+            value_reference,
+            description,
+            causality,
+            variability,
+            initial,
+            kind,
+            output_dependencies: &[],
+            initial_dependencies: None,
+        }
+    }
+
+    /// A fixed Real parameter (`causality="parameter" variability="fixed" initial="exact"`).
+    pub const fn real_parameter(
+        value_reference: ValueReference,
+        name: &'static str,
+        start: f64,
+        unit: Option<&'static str>,
+        description: &'static str,
+    ) -> Self {
+        Self::new(
+            value_reference,
+            name,
+            Causality::Parameter,
+            Variability::Fixed,
+            Some(Initial::Exact),
+            VariableType::Real { start: Some(start), unit, min: None, max: None },
+            description,
+        )
+    }
+
+    /// A fixed Integer parameter.
+    pub const fn integer_parameter(
+        value_reference: ValueReference,
+        name: &'static str,
+        start: i32,
+        description: &'static str,
+    ) -> Self {
+        Self::new(
+            value_reference,
+            name,
+            Causality::Parameter,
+            Variability::Fixed,
+            Some(Initial::Exact),
+            VariableType::Integer { start: Some(start), min: None, max: None },
+            description,
+        )
+    }
+
+    /// A fixed Boolean parameter.
+    pub const fn boolean_parameter(
+        value_reference: ValueReference,
+        name: &'static str,
+        start: bool,
+        description: &'static str,
+    ) -> Self {
+        Self::new(
+            value_reference,
+            name,
+            Causality::Parameter,
+            Variability::Fixed,
+            Some(Initial::Exact),
+            VariableType::Boolean { start: Some(start) },
+            description,
+        )
+    }
+
+    /// A continuous Real input (inputs carry a start value and no `initial`).
+    pub const fn real_input(
+        value_reference: ValueReference,
+        name: &'static str,
+        start: f64,
+        unit: Option<&'static str>,
+        description: &'static str,
+    ) -> Self {
+        Self::new(
+            value_reference,
+            name,
+            Causality::Input,
+            Variability::Continuous,
+            None,
+            VariableType::Real { start: Some(start), unit, min: None, max: None },
+            description,
+        )
+    }
+
+    /// A continuous Real output, calculated (no start value), without direct feedthrough.
+    pub const fn real_output(
+        value_reference: ValueReference,
+        name: &'static str,
+        unit: Option<&'static str>,
+        description: &'static str,
+    ) -> Self {
+        Self::new(
+            value_reference,
+            name,
+            Causality::Output,
+            Variability::Continuous,
+            Some(Initial::Calculated),
+            VariableType::Real { start: None, unit, min: None, max: None },
+            description,
+        )
+    }
+
+    /// A discrete Integer output, calculated.
+    pub const fn integer_output(
+        value_reference: ValueReference,
+        name: &'static str,
+        description: &'static str,
+    ) -> Self {
+        Self::new(
+            value_reference,
+            name,
+            Causality::Output,
+            Variability::Discrete,
+            Some(Initial::Calculated),
+            VariableType::Integer { start: None, min: None, max: None },
+            description,
+        )
+    }
+
+    /// Makes a parameter tunable (settable between communication points).
+    pub const fn tunable(mut self) -> Self {
+        self.variability = Variability::Tunable;
+        self
+    }
+
+    /// Declares `min`/`max` of a Real or Integer variable (integers take the values truncated).
+    pub const fn with_range(mut self, min: f64, max: f64) -> Self {
+        self.kind = match self.kind {
+            VariableType::Real { start, unit, .. } => {
+                VariableType::Real { start, unit, min: Some(min), max: Some(max) }
+            }
+            VariableType::Integer { start, .. } => VariableType::Integer {
+                start,
+                min: Some(min as i32),
+                max: Some(max as i32),
+            },
+            other => other,
+        };
+        self
+    }
+
+    /// Declares the direct dependencies of an output at communication points.
+    pub const fn output_depends_on(mut self, inputs: &'static [ValueReference]) -> Self {
+        self.output_dependencies = inputs;
+        self
+    }
+
+    /// Declares the dependencies of an initial unknown in initialization mode.
+    pub const fn initially_depends_on(mut self, knowns: &'static [ValueReference]) -> Self {
+        self.initial_dependencies = Some(knowns);
+        self
+    }
+
+    /// The FMI base type this variable is accessed with.
+    pub const fn base_type(&self) -> BaseType {
+        match self.kind {
+            VariableType::Real { .. } => BaseType::Real,
+            VariableType::Integer { .. } => BaseType::Integer,
+            VariableType::Boolean { .. } => BaseType::Boolean,
+        }
+    }
+}
+
+/// A log category declared in `<LogCategories>`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct LogCategory {
+    pub name: &'static str,
+    pub description: &'static str,
+}
+
+/// `<DefaultExperiment>`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DefaultExperiment {
+    pub start_time: f64,
+    pub stop_time: f64,
+    pub tolerance: f64,
+    pub step_size: f64,
+}
+
+/// Everything an FMU built on this layer declares. One `static` per FMU crate.
+pub struct FmuDefinition {
+    /// `modelIdentifier`: the shared library's file name without extension.
+    pub model_identifier: &'static str,
+    pub model_name: &'static str,
+    pub description: &'static str,
+    /// The `guid` attribute; `fmi2Instantiate` refuses any other token.
+    pub guid: &'static str,
+    pub version: &'static str,
+    pub variables: &'static [Variable],
+    pub log_categories: &'static [LogCategory],
+    pub default_experiment: DefaultExperiment,
+    /// Creates the model. The layer applies the table's start values right after.
+    pub new_model: fn() -> Box<dyn Model>,
+}
+
+/// Why a model refused a call; the layer logs the message and returns the status.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ModelError {
+    /// `fmi2Discard`: the step could not be completed, the master may retry or stop.
+    Discard(String),
+    /// `fmi2Error`: the call failed; the instance may be reset, restored or freed.
+    Error(String),
+}
+
+/// The per-model behaviour behind an [`FmuDefinition`]. The layer calls these only for value
+/// references that the variable table declares with the matching base type, and only in states
+/// where the call is allowed; `false`/`None` from a getter or setter therefore means the model's
+/// switch and the table have drifted apart, which the layer reports as an error.
+pub trait Model: Send {
+    fn get_real(&self, vr: ValueReference) -> Option<f64>;
+    fn set_real(&mut self, vr: ValueReference, value: f64) -> bool;
+    fn get_integer(&self, vr: ValueReference) -> Option<i32>;
+    fn set_integer(&mut self, vr: ValueReference, value: i32) -> bool;
+    fn get_boolean(&self, vr: ValueReference) -> Option<bool>;
+    fn set_boolean(&mut self, vr: ValueReference, value: bool) -> bool;
+
+    /// Validates the parameters and computes the initial state and outputs from the parameters
+    /// and inputs at `start_time`. Called by the layer at `fmi2ExitInitializationMode` and, in
+    /// initialization mode, before a Get that follows a Set. An invalid parameter is reported as
+    /// `ModelError::Error` with a message naming it.
+    fn initialize(&mut self, start_time: f64) -> Result<(), ModelError>;
+
+    /// Advances from `current_time` to exactly `current_time + step` (`step > 0`, checked).
+    fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), ModelError>;
+
+    /// A deep copy, for `fmi2GetFMUstate`.
+    fn clone_box(&self) -> Box<dyn Model>;
+
+    /// Appends the complete model state (parameters, inputs, states, outputs) to `out` in a
+    /// portable form (see [`crate::state::StateWriter`]).
+    fn serialize_state(&self, out: &mut crate::state::StateWriter);
+
+    /// Restores what [`Model::serialize_state`] wrote.
+    fn deserialize_state(&mut self, input: &mut crate::state::StateReader<'_>)
+        -> Result<(), ModelError>;
+}
