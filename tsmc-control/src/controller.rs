@@ -1,0 +1,615 @@
+//! The sampled-data controller: parameters and their validation, the `p`
+//! filter, the scheduling and the law (model.md sections 2-5), with its
+//! complete dynamic state serialisable as words.
+
+use std::fmt;
+
+use flexlink_model::{ArmModel, ArmParameters, Modal, ParameterError};
+
+use crate::fuzzy::{fuzzy_inputs, schedule};
+use crate::law::{
+    collocated, paper, CollocatedGains, CollocatedInputs, PaperGains, PaperInputs, PaperNominal,
+};
+use crate::trajectory::{BumpShape, Reference, SineShape, TrajectoryKind};
+
+/// Which control law runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Law {
+    /// The sound collocated law of model.md section 3.
+    #[default]
+    Collocated,
+    /// The paper-faithful two-channel law of model.md section 4.
+    Paper,
+}
+
+/// All parameters of the controller; `Default` is model.md sections 2-5.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControllerParameters {
+    /// Control law (default collocated).
+    pub law: Law,
+    /// Fuzzy scheduling of `p`, `r` (section 5); `false` uses `p_fixed`, `r_fixed`.
+    pub fuzzy: bool,
+    /// `p` without the scheduler, in `(0.5, 1]` (default 0.75).
+    pub p_fixed: f64,
+    /// `r` without the scheduler, in `(0, 1]` (default 0.5).
+    pub r_fixed: f64,
+    /// `lambda` [1/s] (default 10); paper law: `Lambda_11`.
+    pub lambda: f64,
+    /// `k` (default 10); paper law: `K_gain_11`.
+    pub k: f64,
+    /// `k_b` [rad/s^2] (default 3); 0 turns the boundary-layer term off.
+    pub k_b: f64,
+    /// `phi_b` [rad/s] (default 1e-3).
+    pub phi_b: f64,
+    /// `eps_e` [rad] (default 1e-4).
+    pub eps_e: f64,
+    /// `eps_s` [rad/s] (default 1e-3).
+    pub eps_s: f64,
+    /// Time constant `tau_p` of the `p` filter [s] (default 0.02).
+    pub tau_p: f64,
+    /// Scale `E1` of the fuzzy input `sat(e / E1)` [rad] (default 0.01).
+    pub e1: f64,
+    /// Scale `E2` of the fuzzy input `sat(w_tip / E2)` [m] (default 1e-4).
+    pub e2: f64,
+    /// Paper law: `Lambda_22` (default 10).
+    pub lambda2: f64,
+    /// Paper law: `K_gain_22` (default 10).
+    pub k2: f64,
+    /// Paper law: robust bound `rho_xi` (default 25963; 0 turns it off).
+    pub rho_xi: f64,
+    /// The controller's nominal plant (default paper Table 1, `N = 1`).
+    pub nominal: ArmParameters,
+    /// Reference trajectory (default bump).
+    pub trajectory: TrajectoryKind,
+    /// Bump shape (section 2).
+    pub bump: BumpShape,
+    /// Sine shape (section 2).
+    pub sine: SineShape,
+}
+
+impl Default for ControllerParameters {
+    fn default() -> Self {
+        Self {
+            law: Law::Collocated,
+            fuzzy: true,
+            p_fixed: 0.75,
+            r_fixed: 0.5,
+            lambda: 10.0,
+            k: 10.0,
+            k_b: 3.0,
+            phi_b: 1e-3,
+            eps_e: 1e-4,
+            eps_s: 1e-3,
+            tau_p: 0.02,
+            e1: 0.01,
+            e2: 1e-4,
+            lambda2: 10.0,
+            k2: 10.0,
+            rho_xi: 25963.0,
+            nominal: ArmParameters::default(),
+            trajectory: TrajectoryKind::Bump,
+            bump: BumpShape::default(),
+            sine: SineShape::default(),
+        }
+    }
+}
+
+/// Why a controller could not be built, or a state not restored.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ControllerError {
+    /// A controller parameter is outside its range. `parameter` is the field
+    /// name of [`ControllerParameters`] (`"bump.duration"` for nested ones).
+    InvalidParameter {
+        parameter: &'static str,
+        value: f64,
+        reason: &'static str,
+    },
+    /// A parameter of the nominal plant is outside its range (its
+    /// `parameter` is the name flexlink-model uses, e.g. `"L"`).
+    InvalidNominal(ParameterError),
+    /// A serialised state has the wrong length or layout.
+    InvalidState { reason: &'static str },
+}
+
+impl ControllerError {
+    /// Name of the offending parameter, if the error is about one
+    /// (nominal ones prefixed with `nominal.`).
+    pub fn parameter(&self) -> Option<String> {
+        match self {
+            Self::InvalidParameter { parameter, .. } => Some((*parameter).to_string()),
+            Self::InvalidNominal(err) => Some(format!("nominal.{}", err.parameter)),
+            Self::InvalidState { .. } => None,
+        }
+    }
+}
+
+impl fmt::Display for ControllerError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::InvalidParameter {
+                parameter,
+                value,
+                reason,
+            } => write!(
+                f,
+                "invalid controller parameter {parameter} = {value}: {reason}"
+            ),
+            Self::InvalidNominal(err) => write!(
+                f,
+                "invalid nominal plant parameter nominal.{} = {}: {}",
+                err.parameter, err.value, err.reason
+            ),
+            Self::InvalidState { reason } => write!(f, "invalid controller state: {reason}"),
+        }
+    }
+}
+
+impl std::error::Error for ControllerError {}
+
+impl From<ParameterError> for ControllerError {
+    fn from(err: ParameterError) -> Self {
+        Self::InvalidNominal(err)
+    }
+}
+
+fn check(
+    parameter: &'static str,
+    value: f64,
+    ok: bool,
+    reason: &'static str,
+) -> Result<(), ControllerError> {
+    if value.is_finite() && ok {
+        Ok(())
+    } else {
+        Err(ControllerError::InvalidParameter {
+            parameter,
+            value,
+            reason,
+        })
+    }
+}
+
+impl ControllerParameters {
+    /// Checks every range; the error names the first offending parameter.
+    /// All values must be finite; `p_fixed` in `(0.5, 1]` (model.md section 3
+    /// and erratum E5), `r_fixed` in `(0, 1]`; `lambda`, `k`, `lambda2`,
+    /// `k2`, `phi_b`, `eps_e`, `eps_s`, `tau_p`, `e1`, `e2` `> 0`; `k_b` and
+    /// `rho_xi` `>= 0` (0 turns the term off); trajectory durations `> 0`,
+    /// frequency `>= 0`; the nominal plant as flexlink-model checks it.
+    pub fn validate(&self) -> Result<(), ControllerError> {
+        const POSITIVE: &str = "must be finite and > 0";
+        const NON_NEGATIVE: &str = "must be finite and >= 0";
+        check(
+            "p_fixed",
+            self.p_fixed,
+            self.p_fixed > 0.5 && self.p_fixed <= 1.0,
+            "must be in (0.5, 1]",
+        )?;
+        check(
+            "r_fixed",
+            self.r_fixed,
+            self.r_fixed > 0.0 && self.r_fixed <= 1.0,
+            "must be in (0, 1]",
+        )?;
+        for (name, value) in [
+            ("lambda", self.lambda),
+            ("k", self.k),
+            ("phi_b", self.phi_b),
+            ("eps_e", self.eps_e),
+            ("eps_s", self.eps_s),
+            ("tau_p", self.tau_p),
+            ("e1", self.e1),
+            ("e2", self.e2),
+            ("lambda2", self.lambda2),
+            ("k2", self.k2),
+            ("bump.duration", self.bump.duration),
+            ("sine.window", self.sine.window),
+        ] {
+            check(name, value, value > 0.0, POSITIVE)?;
+        }
+        for (name, value) in [
+            ("k_b", self.k_b),
+            ("rho_xi", self.rho_xi),
+            ("sine.frequency", self.sine.frequency),
+        ] {
+            check(name, value, value >= 0.0, NON_NEGATIVE)?;
+        }
+        for (name, value) in [
+            ("bump.amplitude", self.bump.amplitude),
+            ("bump.start", self.bump.start),
+            ("sine.amplitude", self.sine.amplitude),
+            ("sine.start", self.sine.start),
+        ] {
+            check(name, value, true, "must be finite")?;
+        }
+        self.nominal.validate()?;
+        Ok(())
+    }
+}
+
+/// What the controller measures on the plant at one communication point.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Measurement {
+    /// Hub angle [rad].
+    pub theta: f64,
+    /// Hub rate [rad/s].
+    pub theta_dot: f64,
+    /// Modal coordinates (entries beyond the nominal `N` are ignored).
+    pub q: Modal,
+    /// Modal rates.
+    pub q_dot: Modal,
+    /// Tip deflection `w_tip` [m] (fuzzy input, section 5).
+    pub w_tip: f64,
+}
+
+/// Reference given as inputs, used when the trajectory is
+/// [`TrajectoryKind::External`].
+pub type ExternalReference = Reference;
+
+/// Number of words of [`Outputs::to_words`].
+pub const OUTPUT_WORDS: usize = 20;
+
+/// Everything the controller computes at one communication point.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Outputs {
+    /// Time of the sample [s].
+    pub time: f64,
+    /// Hub torque to hold over the next step [N m].
+    pub u: f64,
+    /// Reference.
+    pub theta_d: f64,
+    pub theta_d_dot: f64,
+    pub theta_d_ddot: f64,
+    /// `e = theta - theta_d`, `e_dot`.
+    pub e: f64,
+    pub e_dot: f64,
+    /// Sliding variable (paper law: first channel `s_1`).
+    pub s: f64,
+    /// Lyapunov function the controller can compute: `s^2/2` (collocated);
+    /// `1/2 s^T M_hat s` with the nominal `M` (paper law).
+    pub v: f64,
+    /// Surface exponent `p = p_f` in use (filter state).
+    pub p: f64,
+    /// Scheduled `p_fuzzy` held over the next step (or `p_fixed`).
+    pub p_scheduled: f64,
+    /// `p_f' = (p_scheduled - p) / tau_p`.
+    pub p_rate: f64,
+    /// Reaching exponent `r`.
+    pub r: f64,
+    /// `alpha` of `V_dot <= -alpha V^n` (section 3; see the crate docs for `c`).
+    pub alpha: f64,
+    /// `n = (1 + r)/2`.
+    pub n: f64,
+    /// Nominal `m_hat = m_eff` and `h_hat` on the measured state.
+    pub m_hat: f64,
+    pub h_hat: f64,
+    /// Reference acceleration `a_r` (paper law: first channel).
+    pub a_r: f64,
+    /// Paper law: second sliding variable `s_2` (0 for the collocated law).
+    pub s2: f64,
+    /// Paper law: `tau_2`, the torque the flexible coordinate would need but
+    /// cannot get (0 for the collocated law).
+    pub tau2_unapplied: f64,
+}
+
+impl Outputs {
+    /// The fields in declaration order.
+    pub fn to_words(&self) -> [f64; OUTPUT_WORDS] {
+        [
+            self.time,
+            self.u,
+            self.theta_d,
+            self.theta_d_dot,
+            self.theta_d_ddot,
+            self.e,
+            self.e_dot,
+            self.s,
+            self.v,
+            self.p,
+            self.p_scheduled,
+            self.p_rate,
+            self.r,
+            self.alpha,
+            self.n,
+            self.m_hat,
+            self.h_hat,
+            self.a_r,
+            self.s2,
+            self.tau2_unapplied,
+        ]
+    }
+
+    /// Inverse of [`Outputs::to_words`].
+    pub fn from_words(w: &[f64; OUTPUT_WORDS]) -> Self {
+        Self {
+            time: w[0],
+            u: w[1],
+            theta_d: w[2],
+            theta_d_dot: w[3],
+            theta_d_ddot: w[4],
+            e: w[5],
+            e_dot: w[6],
+            s: w[7],
+            v: w[8],
+            p: w[9],
+            p_scheduled: w[10],
+            p_rate: w[11],
+            r: w[12],
+            alpha: w[13],
+            n: w[14],
+            m_hat: w[15],
+            h_hat: w[16],
+            a_r: w[17],
+            s2: w[18],
+            tau2_unapplied: w[19],
+        }
+    }
+}
+
+/// First word of a serialised state: layout tag, bumped when it changes.
+pub const STATE_TAG: f64 = 7_301_001.0;
+
+/// Number of words of [`Controller::to_words`]: tag, initialised flag, outputs.
+pub const STATE_WORDS: usize = 2 + OUTPUT_WORDS;
+
+/// The sampled-data controller (semantics in the crate documentation).
+#[derive(Debug, Clone)]
+pub struct Controller {
+    params: ControllerParameters,
+    nominal: ArmModel,
+    collocated_gains: CollocatedGains,
+    paper_gains: PaperGains,
+    paper_nominal: PaperNominal,
+    initialized: bool,
+    last: Outputs,
+}
+
+impl Controller {
+    /// Validates `params` and builds the nominal model.
+    pub fn new(params: ControllerParameters) -> Result<Self, ControllerError> {
+        params.validate()?;
+        let nominal = ArmModel::new(&params.nominal)?;
+        let paper_nominal = PaperNominal::from_model(&nominal);
+        Ok(Self {
+            collocated_gains: CollocatedGains {
+                lambda: params.lambda,
+                k: params.k,
+                k_b: params.k_b,
+                phi_b: params.phi_b,
+                eps_e: params.eps_e,
+                eps_s: params.eps_s,
+            },
+            paper_gains: PaperGains {
+                lambda: [params.lambda, params.lambda2],
+                k: [params.k, params.k2],
+                rho_xi: params.rho_xi,
+                eps_e: params.eps_e,
+                eps_s: params.eps_s,
+            },
+            paper_nominal,
+            params,
+            nominal,
+            initialized: false,
+            last: Outputs::default(),
+        })
+    }
+
+    /// The parameters.
+    pub fn parameters(&self) -> &ControllerParameters {
+        &self.params
+    }
+
+    /// The nominal plant model.
+    pub fn nominal(&self) -> &ArmModel {
+        &self.nominal
+    }
+
+    /// Whether [`Controller::initialize`] (or a first step) has run.
+    pub fn is_initialized(&self) -> bool {
+        self.initialized
+    }
+
+    /// The outputs of the last `initialize` or `step`.
+    pub fn outputs(&self) -> &Outputs {
+        &self.last
+    }
+
+    /// The reference at time `t`.
+    #[inline]
+    pub fn reference(&self, t: f64, external: &ExternalReference) -> Reference {
+        match self.params.trajectory {
+            TrajectoryKind::Bump => self.params.bump.sample(t),
+            TrajectoryKind::Sine => self.params.sine.sample(t),
+            TrajectoryKind::External => *external,
+        }
+    }
+
+    /// `u` at the start time `t0` from the inputs at `t0`; the `p` filter
+    /// starts at the scheduled value of these inputs (or `p_fixed`).
+    pub fn initialize(
+        &mut self,
+        t0: f64,
+        measurement: &Measurement,
+        external: &ExternalReference,
+    ) -> Outputs {
+        let reference = self.reference(t0, external);
+        let e = measurement.theta - reference.theta_d;
+        let (p_scheduled, r) = self.schedule(e, measurement.w_tip);
+        self.last = self.evaluate(t0, measurement, &reference, p_scheduled, p_scheduled, r);
+        self.initialized = true;
+        self.last
+    }
+
+    /// One communication step `[tc, tc + h]`. `measurement` is the plant at
+    /// `tc + h` (Gauss-Seidel: the plant was stepped first with the held `u`).
+    /// The `p` filter is advanced exactly over the step with the `p_fuzzy`
+    /// scheduled at `tc` held; then `p_fuzzy`, `r` and `u` are computed for
+    /// `tc + h`. A negative or NaN `h` counts as 0. Before any
+    /// `initialize`, this initialises at `tc + h` instead.
+    #[inline]
+    pub fn step(
+        &mut self,
+        tc: f64,
+        h: f64,
+        measurement: &Measurement,
+        external: &ExternalReference,
+    ) -> Outputs {
+        let h = h.max(0.0);
+        let t = tc + h;
+        if !self.initialized {
+            return self.initialize(t, measurement, external);
+        }
+        let held = self.last.p_scheduled;
+        let decay = (-h / self.params.tau_p).exp();
+        let p = held + (self.last.p - held) * decay;
+        let reference = self.reference(t, external);
+        let e = measurement.theta - reference.theta_d;
+        let (p_scheduled, r) = self.schedule(e, measurement.w_tip);
+        self.last = self.evaluate(t, measurement, &reference, p, p_scheduled, r);
+        self.last
+    }
+
+    /// `(p_fuzzy, r)` for error `e` and tip deflection `w_tip`, or the fixed
+    /// exponents.
+    #[inline]
+    fn schedule(&self, e: f64, w_tip: f64) -> (f64, f64) {
+        if self.params.fuzzy {
+            let (x1, x2) = fuzzy_inputs(e, w_tip, self.params.e1, self.params.e2);
+            let scheduled = schedule(x1, x2);
+            (scheduled.p, scheduled.r)
+        } else {
+            (self.params.p_fixed, self.params.r_fixed)
+        }
+    }
+
+    #[inline]
+    fn evaluate(
+        &self,
+        t: f64,
+        m: &Measurement,
+        reference: &Reference,
+        p: f64,
+        p_scheduled: f64,
+        r: f64,
+    ) -> Outputs {
+        let reduced = self.nominal.reduced(&m.q, m.theta_dot, &m.q_dot);
+        let e = m.theta - reference.theta_d;
+        let e_dot = m.theta_dot - reference.theta_d_dot;
+        let p_rate = (p_scheduled - p) / self.params.tau_p;
+        let n = 0.5 * (1.0 + r);
+        let mut out = Outputs {
+            time: t,
+            theta_d: reference.theta_d,
+            theta_d_dot: reference.theta_d_dot,
+            theta_d_ddot: reference.theta_d_ddot,
+            e,
+            e_dot,
+            p,
+            p_scheduled,
+            p_rate,
+            r,
+            n,
+            m_hat: reduced.m_eff,
+            h_hat: reduced.h,
+            ..Outputs::default()
+        };
+        match self.params.law {
+            Law::Collocated => {
+                let law = collocated(
+                    &self.collocated_gains,
+                    &CollocatedInputs {
+                        e,
+                        e_dot,
+                        theta_d_ddot: reference.theta_d_ddot,
+                        p,
+                        p_rate,
+                        r,
+                        m_hat: reduced.m_eff,
+                        h_hat: reduced.h,
+                    },
+                );
+                out.u = law.u;
+                out.s = law.sliding_variable;
+                out.a_r = law.a_r;
+                out.v = 0.5 * law.sliding_variable * law.sliding_variable;
+                out.alpha = n.exp2() * self.params.k;
+            }
+            Law::Paper => {
+                let law = paper(
+                    &self.paper_gains,
+                    &self.paper_nominal,
+                    &PaperInputs {
+                        theta_dot: m.theta_dot,
+                        q: m.q[0],
+                        q_dot: m.q_dot[0],
+                        e,
+                        e_dot,
+                        theta_d_dot: reference.theta_d_dot,
+                        theta_d_ddot: reference.theta_d_ddot,
+                        p,
+                        r,
+                    },
+                );
+                let [s1, s2] = law.sliding_variable;
+                let mass = self.paper_nominal.mass_matrix(m.q[0]);
+                out.u = law.tau[0];
+                out.tau2_unapplied = law.tau[1];
+                out.s = s1;
+                out.s2 = s2;
+                out.a_r = law.a_r[0];
+                out.v = 0.5
+                    * (mass[0][0] * s1 * s1 + 2.0 * mass[0][1] * s1 * s2 + mass[1][1] * s2 * s2);
+                let half_trace = 0.5 * (mass[0][0] + mass[1][1]);
+                let half_gap = 0.5 * (mass[0][0] - mass[1][1]);
+                let m_max = half_trace + half_gap.hypot(mass[0][1]);
+                out.alpha = self.params.k.min(self.params.k2) * (2.0 / m_max).powf(n);
+            }
+        }
+        out
+    }
+
+    /// Writes the complete dynamic state (tag, initialised flag, the last
+    /// outputs, which hold the time, the filter state `p` and the held
+    /// `p_scheduled`) into `words`, allocation-free.
+    pub fn write_words(&self, words: &mut [f64; STATE_WORDS]) {
+        words[0] = STATE_TAG;
+        words[1] = if self.initialized { 1.0 } else { 0.0 };
+        words[2..].copy_from_slice(&self.last.to_words());
+    }
+
+    /// The complete dynamic state as [`STATE_WORDS`] words.
+    pub fn to_words(&self) -> Vec<f64> {
+        let mut words = [0.0; STATE_WORDS];
+        self.write_words(&mut words);
+        words.to_vec()
+    }
+
+    /// Restores a state written by [`Controller::to_words`] of a controller
+    /// with the same parameters (parameters are not part of the state).
+    pub fn set_from_words(&mut self, words: &[f64]) -> Result<(), ControllerError> {
+        if words.len() != STATE_WORDS {
+            return Err(ControllerError::InvalidState {
+                reason: "wrong number of words",
+            });
+        }
+        if words[0] != STATE_TAG {
+            return Err(ControllerError::InvalidState {
+                reason: "unknown layout tag",
+            });
+        }
+        let initialized = match words[1] {
+            0.0 => false,
+            1.0 => true,
+            _ => {
+                return Err(ControllerError::InvalidState {
+                    reason: "initialised flag is neither 0 nor 1",
+                })
+            }
+        };
+        let mut outputs = [0.0; OUTPUT_WORDS];
+        outputs.copy_from_slice(&words[2..]);
+        self.initialized = initialized;
+        self.last = Outputs::from_words(&outputs);
+        Ok(())
+    }
+}

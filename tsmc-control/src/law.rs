@@ -1,0 +1,210 @@
+//! The two control laws, as pure functions of the current inputs:
+//! the collocated terminal sliding mode law of model.md section 3 and the
+//! paper-faithful two-channel law of model.md section 4.
+
+use flexlink_model::ArmModel;
+
+use crate::power::{sat, signed_power, signed_power_with_derivatives};
+
+/// Gains of the collocated law (model.md section 3).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CollocatedGains {
+    /// `lambda` of `s = e_dot + lambda S_p(e)` [1/s].
+    pub lambda: f64,
+    /// `k` of the reaching term `k S_r(s)`.
+    pub k: f64,
+    /// `k_b` of the boundary-layer term `k_b sat(s / phi_b)` [rad/s^2].
+    pub k_b: f64,
+    /// Boundary-layer width `phi_b` [rad/s].
+    pub phi_b: f64,
+    /// Regularisation half-width of `S_p(e)` [rad].
+    pub eps_e: f64,
+    /// Regularisation half-width of `S_r(s)` [rad/s].
+    pub eps_s: f64,
+}
+
+/// What the collocated law is evaluated on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CollocatedInputs {
+    /// Tracking error `e = theta - theta_d`.
+    pub e: f64,
+    /// Its rate `e_dot = theta_dot - theta_d_dot`.
+    pub e_dot: f64,
+    /// Desired acceleration.
+    pub theta_d_ddot: f64,
+    /// Surface exponent `p = p_f` (filter state).
+    pub p: f64,
+    /// Filter derivative `p_f' = (p_fuzzy - p_f) / tau_p` (0 for fixed `p`).
+    pub p_rate: f64,
+    /// Reaching exponent `r`.
+    pub r: f64,
+    /// Nominal effective inertia `m_hat` (model.md section 1, reduced dynamics).
+    pub m_hat: f64,
+    /// Nominal `h_hat`.
+    pub h_hat: f64,
+}
+
+/// Result of the collocated law.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CollocatedLaw {
+    /// Sliding variable `s = e_dot + lambda S_p(e)`.
+    pub sliding_variable: f64,
+    /// Reference acceleration
+    /// `a_r = theta_d_ddot - lambda S_p'(e) e_dot - lambda (dS_p/dp)(e) p_f'`.
+    pub a_r: f64,
+    /// Hub torque `u = h_hat + m_hat [a_r - k S_r(s) - k_b sat(s/phi_b)]`.
+    pub u: f64,
+}
+
+/// The collocated TSMC law of model.md section 3.
+#[inline]
+pub fn collocated(gains: &CollocatedGains, x: &CollocatedInputs) -> CollocatedLaw {
+    let sp = signed_power_with_derivatives(x.e, x.p, gains.eps_e);
+    let s = x.e_dot + gains.lambda * sp.value;
+    let a_r = x.theta_d_ddot - gains.lambda * (sp.d_dx * x.e_dot + sp.d_da * x.p_rate);
+    let reaching = gains.k * signed_power(s, x.r, gains.eps_s) + gains.k_b * sat(s / gains.phi_b);
+    CollocatedLaw {
+        sliding_variable: s,
+        a_r,
+        u: x.h_hat + x.m_hat * (a_r - reaching),
+    }
+}
+
+/// Gains of the paper law (model.md section 4), channels `(theta, q_1)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PaperGains {
+    /// `Lambda = diag(lambda[0], lambda[1])`.
+    pub lambda: [f64; 2],
+    /// `K_gain = diag(k[0], k[1])`.
+    pub k: [f64; 2],
+    /// Bound `rho_xi` of the robust term (eq. 22); 0 turns it off.
+    pub rho_xi: f64,
+    /// Regularisation half-width of `S_p(e_i)`, both channels.
+    pub eps_e: f64,
+    /// Regularisation half-width of `S_r(s_i)`, both channels.
+    pub eps_s: f64,
+}
+
+/// The paper's nominal parameter vector `eta0 = [I0, D, bv, K]` for `N = 1`
+/// (model.md section 4), taken from the first mode of a nominal [`ArmModel`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PaperNominal {
+    /// `eta0`.
+    pub eta: [f64; 4],
+    /// `Mee_11` of the nominal model (equals `D_11` without a payload's
+    /// rotary inertia); used only for the reported `V = 1/2 s^T M s`.
+    pub mee: f64,
+}
+
+impl PaperNominal {
+    /// `eta0 = [I0, D_11, bv_1, K_11]` of `model`.
+    pub fn from_model(model: &ArmModel) -> Self {
+        Self {
+            eta: [
+                model.i0(),
+                model.d()[0][0],
+                model.bv()[0],
+                model.stiffness()[0][0],
+            ],
+            mee: model.mee()[0][0],
+        }
+    }
+
+    /// Nominal `M(q) = [[I0 + D q^2, bv], [bv, Mee]]` for `N = 1`.
+    pub fn mass_matrix(&self, q: f64) -> [[f64; 2]; 2] {
+        let [i0, d, bv, _] = self.eta;
+        [[i0 + d * q * q, bv], [bv, self.mee]]
+    }
+}
+
+/// What the paper law is evaluated on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PaperInputs {
+    /// Measured hub rate.
+    pub theta_dot: f64,
+    /// Measured first modal coordinate `q` (desired 0).
+    pub q: f64,
+    /// Its rate.
+    pub q_dot: f64,
+    /// `theta - theta_d`.
+    pub e: f64,
+    /// `theta_dot - theta_d_dot`.
+    pub e_dot: f64,
+    /// Desired hub rate.
+    pub theta_d_dot: f64,
+    /// Desired hub acceleration.
+    pub theta_d_ddot: f64,
+    /// Surface exponent.
+    pub p: f64,
+    /// Reaching exponent.
+    pub r: f64,
+}
+
+/// Result of the paper law.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PaperLaw {
+    /// `s = e_dot + Lambda S_p(e)`, `e = [theta - theta_d, q]`.
+    pub sliding_variable: [f64; 2],
+    /// `v_r = [theta_d_dot, 0] - Lambda S_p(e)`.
+    pub v_r: [f64; 2],
+    /// `a_r = [theta_d_ddot, 0] - Lambda S_p'(e) e_dot`.
+    pub a_r: [f64; 2],
+    /// Corrected regressor `Y_r` (model.md section 4).
+    pub regressor: [[f64; 4]; 2],
+    /// Robust term `xi = -rho_xi Y_r^T s / |Y_r^T s|` (eq. 22).
+    pub xi: [f64; 4],
+    /// `tau = Y_r (eta0 + xi) - K_gain S_r(s)`; only `tau[0]` is applied.
+    pub tau: [f64; 2],
+}
+
+/// The paper-faithful law of model.md section 4 (corrected regressor,
+/// `N = 1`). It ignores `dp/dt` as the paper does (erratum E13).
+pub fn paper(gains: &PaperGains, nominal: &PaperNominal, x: &PaperInputs) -> PaperLaw {
+    let e = [x.e, x.q];
+    let e_dot = [x.e_dot, x.q_dot];
+    let mut s = [0.0; 2];
+    let mut v_r = [x.theta_d_dot, 0.0];
+    let mut a_r = [x.theta_d_ddot, 0.0];
+    for i in 0..2 {
+        let sp = signed_power_with_derivatives(e[i], x.p, gains.eps_e);
+        s[i] = e_dot[i] + gains.lambda[i] * sp.value;
+        v_r[i] -= gains.lambda[i] * sp.value;
+        a_r[i] -= gains.lambda[i] * sp.d_dx * e_dot[i];
+    }
+    let (thd, q, qd) = (x.theta_dot, x.q, x.q_dot);
+    let regressor = [
+        [
+            a_r[0],
+            q * q * a_r[0] + q * qd * v_r[0] + thd * q * v_r[1],
+            a_r[1],
+            0.0,
+        ],
+        [0.0, a_r[1] - thd * q * v_r[0], a_r[0], q],
+    ];
+    let mut yts = [0.0; 4];
+    for (j, entry) in yts.iter_mut().enumerate() {
+        *entry = regressor[0][j] * s[0] + regressor[1][j] * s[1];
+    }
+    let norm = yts.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let mut xi = [0.0; 4];
+    if norm > 0.0 {
+        for j in 0..4 {
+            xi[j] = -gains.rho_xi * yts[j] / norm;
+        }
+    }
+    let mut tau = [0.0; 2];
+    for i in 0..2 {
+        let y_eta: f64 = (0..4)
+            .map(|j| regressor[i][j] * (nominal.eta[j] + xi[j]))
+            .sum();
+        tau[i] = y_eta - gains.k[i] * signed_power(s[i], x.r, gains.eps_s);
+    }
+    PaperLaw {
+        sliding_variable: s,
+        v_r,
+        a_r,
+        regressor,
+        xi,
+        tau,
+    }
+}
