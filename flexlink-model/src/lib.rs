@@ -6,10 +6,12 @@
 //! controller's nominal model, so the hot path (`ArmModel::accelerations`,
 //! `ArmModel::reduced`) works on fixed-size arrays and never allocates.
 
+mod basis;
 pub mod disturbance;
 pub mod integrator;
 mod model;
 mod parameters;
+mod quadrature;
 
 pub use model::{ArmModel, ArmState, Reduced};
 pub use parameters::{ArmParameters, ParameterError};

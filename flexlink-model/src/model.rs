@@ -1,8 +1,17 @@
 //! The arm model of model.md section 1: constant Ritz integrals and the equations of motion.
 
+use nalgebra::{DMatrix, SymmetricEigen};
+
+use crate::basis::CantileverMode;
+use crate::quadrature::{gauss_legendre, integrate, POINTS};
 use crate::{ArmParameters, Modal, ParameterError, MAX_MODES};
 
-/// State of the arm (model.md section 1): hub angle, its rate, modal coordinates and rates.
+/// An `N x N` matrix over the modes, zero-padded to `MAX_MODES`.
+type ModalMatrix = [[f64; MAX_MODES]; MAX_MODES];
+
+/// State of the arm (model.md section 1): hub angle `theta` [rad], its rate, modal
+/// coordinates `q` [m] (tip-normalised, so `q_1` is the tip deflection for `N = 1`) and
+/// their rates. Entries beyond `n_modes` are ignored by the model.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct ArmState {
     pub theta: f64,
@@ -11,79 +20,397 @@ pub struct ArmState {
     pub q_dot: Modal,
 }
 
-/// Reduced (collocated) dynamics `m_eff thdd + h = u + tau_d` (model.md section 1).
+/// Reduced (collocated) dynamics `m_eff thdd + h = u + tau_d` (model.md section 1,
+/// "Reduced (collocated) dynamics").
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Reduced {
+    /// `m_eff = I0 + q^T D q - bv^T Mee^-1 bv` [kg m^2].
     pub m_eff: f64,
+    /// `h = 2 thd q^T D qd + bv^T Mee^-1 (thd^2 D q - K q - Cs qd)` [N m].
     pub h: f64,
 }
 
 /// The arm of model.md section 1 with its constant integrals precomputed.
+///
+/// `D`, `Mee`, `bv`, `K` do not depend on the state, so the hot path
+/// ([`ArmModel::accelerations`], [`ArmModel::reduced`]) solves `M(q) a = f` by a Schur
+/// complement with the precomputed `Mee^-1` (performance-notes: only the scalar
+/// `I0 + q^T D q` changes per evaluation), on fixed arrays, without allocation.
 #[derive(Clone, Debug)]
 pub struct ArmModel {
     params: ArmParameters,
     i0: f64,
-    d: [[f64; MAX_MODES]; MAX_MODES],
-    mee: [[f64; MAX_MODES]; MAX_MODES],
+    d: ModalMatrix,
+    mee: ModalMatrix,
     bv: Modal,
-    stiffness: [[f64; MAX_MODES]; MAX_MODES],
+    stiffness: ModalMatrix,
     phi_tip: Modal,
+    /// `Mee^-1 D`.
+    mee_inv_d: ModalMatrix,
+    /// `Mee^-1 K`.
+    mee_inv_k: ModalMatrix,
+    /// `g = Mee^-1 bv`.
+    mee_inv_bv: Modal,
+    /// `bv^T Mee^-1 bv`.
+    bv_mee_inv_bv: f64,
+}
+
+/// The modal integrals of model.md section 1 for the beam alone (no payload), per unit
+/// `rho` resp. `EI`: `int phi phi^T`, `int x phi`, `int phi'' phi''^T`.
+struct BeamIntegrals {
+    mass: ModalMatrix,
+    first_moment: Modal,
+    bending: ModalMatrix,
+}
+
+fn beam_integrals(modes: &[CantileverMode], length: f64) -> BeamIntegrals {
+    let (nodes, weights) = gauss_legendre(POINTS);
+    let quad = |f: &dyn Fn(f64) -> f64| integrate(&nodes, &weights, 0.0, length, f);
+    let mut out = BeamIntegrals {
+        mass: [[0.0; MAX_MODES]; MAX_MODES],
+        first_moment: [0.0; MAX_MODES],
+        bending: [[0.0; MAX_MODES]; MAX_MODES],
+    };
+    for (i, mi) in modes.iter().enumerate() {
+        out.first_moment[i] = quad(&|x| x * mi.value(x));
+        for (j, mj) in modes.iter().enumerate().skip(i) {
+            let mass = quad(&|x| mi.value(x) * mj.value(x));
+            let bending = quad(&|x| mi.curvature(x) * mj.curvature(x));
+            out.mass[i][j] = mass;
+            out.mass[j][i] = mass;
+            out.bending[i][j] = bending;
+            out.bending[j][i] = bending;
+        }
+    }
+    out
+}
+
+/// Inverse of the leading `n x n` block of a symmetric positive definite matrix, by
+/// Cholesky; `None` if it is not positive definite.
+fn spd_inverse(m: &ModalMatrix, n: usize) -> Option<ModalMatrix> {
+    let inverse = DMatrix::from_fn(n, n, |i, j| m[i][j]).cholesky()?.inverse();
+    let mut out = [[0.0; MAX_MODES]; MAX_MODES];
+    for (i, row) in out.iter_mut().enumerate().take(n) {
+        for (j, entry) in row.iter_mut().enumerate().take(n) {
+            *entry = 0.5 * (inverse[(i, j)] + inverse[(j, i)]);
+        }
+    }
+    Some(out)
+}
+
+fn mat_mul(a: &ModalMatrix, b: &ModalMatrix, n: usize) -> ModalMatrix {
+    let mut out = [[0.0; MAX_MODES]; MAX_MODES];
+    for i in 0..n {
+        for j in 0..n {
+            out[i][j] = (0..n).map(|k| a[i][k] * b[k][j]).sum();
+        }
+    }
+    out
+}
+
+/// `a x` over the leading `n` entries.
+#[inline(always)]
+fn mat_vec(a: &ModalMatrix, x: &Modal, n: usize) -> Modal {
+    let mut out = [0.0; MAX_MODES];
+    for i in 0..n {
+        let mut acc = 0.0;
+        for j in 0..n {
+            acc += a[i][j] * x[j];
+        }
+        out[i] = acc;
+    }
+    out
+}
+
+/// `x . y` over the leading `n` entries.
+#[inline(always)]
+fn dot(x: &Modal, y: &Modal, n: usize) -> f64 {
+    let mut acc = 0.0;
+    for i in 0..n {
+        acc += x[i] * y[i];
+    }
+    acc
+}
+
+fn all_finite(values: impl IntoIterator<Item = f64>) -> bool {
+    values.into_iter().all(f64::is_finite)
 }
 
 impl ArmModel {
+    /// Builds the model of model.md section 1 for `p`: validates the parameters
+    /// (`n_modes` in `1..=4`; `rho`, `L`, `EI`, `Iz` finite and `> 0`; `m_p`, `J_p`,
+    /// `beta_s` finite and `>= 0`) and computes `I0`, `D`, `Mee`, `bv`, `K` (section 1,
+    /// "Energy") by Gauss–Legendre quadrature, then `Mee^-1` for the Schur complement.
+    ///
+    /// Parameters that are valid individually but overflow the integrals (e.g. `EI = 1e308`)
+    /// are reported against the parameter that scales the overflowing quantity.
     pub fn new(p: &ArmParameters) -> Result<ArmModel, ParameterError> {
         p.validate()?;
-        todo!()
+        let n = p.n_modes;
+        let length = p.length;
+        let modes: Vec<CantileverMode> = (0..n).map(|i| CantileverMode::new(i, length)).collect();
+        let beam = beam_integrals(&modes, length);
+
+        let mut phi_tip = [0.0; MAX_MODES];
+        let mut slope_tip = [0.0; MAX_MODES];
+        for (i, mode) in modes.iter().enumerate() {
+            phi_tip[i] = mode.value(length);
+            slope_tip[i] = mode.slope(length);
+        }
+
+        let i0 = p.iz + p.rho * length.powi(3) / 3.0 + p.m_p * length * length + p.j_p;
+        let mut d = [[0.0; MAX_MODES]; MAX_MODES];
+        let mut mee = [[0.0; MAX_MODES]; MAX_MODES];
+        let mut stiffness = [[0.0; MAX_MODES]; MAX_MODES];
+        let mut bv = [0.0; MAX_MODES];
+        for i in 0..n {
+            bv[i] =
+                p.rho * beam.first_moment[i] + p.m_p * length * phi_tip[i] + p.j_p * slope_tip[i];
+            for j in 0..n {
+                d[i][j] = p.rho * beam.mass[i][j] + p.m_p * phi_tip[i] * phi_tip[j];
+                mee[i][j] = d[i][j] + p.j_p * slope_tip[i] * slope_tip[j];
+                stiffness[i][j] = p.ei * beam.bending[i][j];
+            }
+        }
+
+        let overflow = |parameter: &'static str, value: f64| ParameterError {
+            parameter,
+            value,
+            reason: "the model's integrals overflow for this value",
+        };
+        if !all_finite(stiffness.iter().flatten().copied()) {
+            return Err(overflow("EI", p.ei));
+        }
+        if !all_finite(
+            d.iter()
+                .chain(mee.iter())
+                .flatten()
+                .copied()
+                .chain(bv)
+                .chain([i0]),
+        ) {
+            return Err(overflow("rho", p.rho));
+        }
+        let mee_inv = spd_inverse(&mee, n).ok_or(ParameterError {
+            parameter: "rho",
+            value: p.rho,
+            reason: "the modal mass matrix Mee is not numerically positive definite",
+        })?;
+        let mee_inv_bv = mat_vec(&mee_inv, &bv, n);
+        let bv_mee_inv_bv = dot(&bv, &mee_inv_bv, n);
+        if !(i0 - bv_mee_inv_bv > 0.0 && all_finite(mee_inv.iter().flatten().copied())) {
+            return Err(ParameterError {
+                parameter: "rho",
+                value: p.rho,
+                reason: "the mass matrix M(0) is not numerically positive definite",
+            });
+        }
+
+        Ok(ArmModel {
+            params: *p,
+            i0,
+            d,
+            mee,
+            bv,
+            stiffness,
+            phi_tip,
+            mee_inv_d: mat_mul(&mee_inv, &d, n),
+            mee_inv_k: mat_mul(&mee_inv, &stiffness, n),
+            mee_inv_bv,
+            bv_mee_inv_bv,
+        })
     }
+
+    /// The parameters the model was built from.
     pub fn parameters(&self) -> &ArmParameters {
         &self.params
     }
+
+    /// Number of modes `N`.
     pub fn n_modes(&self) -> usize {
         self.params.n_modes
     }
+
+    /// `I0 = Iz + rho L^3/3 + m_p L^2 + J_p` [kg m^2] (model.md section 1).
     pub fn i0(&self) -> f64 {
         self.i0
     }
+
+    /// `D = int rho phi phi^T dx + m_p phi(L) phi(L)^T` [kg] (model.md section 1).
     pub fn d(&self) -> &[[f64; 4]; 4] {
         &self.d
     }
+
+    /// `Mee = D + J_p phi'(L) phi'(L)^T` [kg] (model.md section 1).
     pub fn mee(&self) -> &[[f64; 4]; 4] {
         &self.mee
     }
+
+    /// `bv = int rho x phi dx + m_p L phi(L) + J_p phi'(L)` [kg m] (model.md section 1).
     pub fn bv(&self) -> &Modal {
         &self.bv
     }
+
+    /// `K = EI int phi'' phi''^T dx` [N/m] (model.md section 1).
     pub fn stiffness(&self) -> &[[f64; 4]; 4] {
         &self.stiffness
     }
+
+    /// `phi_i(L)`, which is 1 by the tip normalisation of model.md section 1.
     pub fn phi_tip(&self) -> &Modal {
         &self.phi_tip
     }
-    pub fn m_theta_theta(&self, _q: &Modal) -> f64 {
-        todo!()
+
+    /// `M_thth(q) = I0 + q^T D q` (model.md section 1, erratum E1).
+    #[inline]
+    pub fn m_theta_theta(&self, q: &Modal) -> f64 {
+        let n = self.n_modes();
+        self.i0 + dot(q, &mat_vec(&self.d, q, n), n)
     }
-    pub fn reduced(&self, _q: &Modal, _theta_dot: f64, _q_dot: &Modal) -> Reduced {
-        todo!()
+
+    /// The full mass matrix `M(q) = [[I0 + q^T D q, bv^T], [bv, Mee]]` of model.md
+    /// section 1, zero-padded beyond `n_modes + 1` (for verifiers; not on the hot path).
+    pub fn mass_matrix(&self, q: &Modal) -> [[f64; MAX_MODES + 1]; MAX_MODES + 1] {
+        let n = self.n_modes();
+        let mut m = [[0.0; MAX_MODES + 1]; MAX_MODES + 1];
+        m[0][0] = self.m_theta_theta(q);
+        for i in 0..n {
+            m[0][i + 1] = self.bv[i];
+            m[i + 1][0] = self.bv[i];
+            m[i + 1][1..=n].copy_from_slice(&self.mee[i][..n]);
+        }
+        m
     }
-    pub fn accelerations(&self, _s: &ArmState, _torque: f64) -> (f64, Modal) {
-        todo!()
+
+    /// `m_eff(q) = I0 + q^T D q - bv^T Mee^-1 bv` (model.md section 1, reduced dynamics).
+    #[inline]
+    pub fn m_eff(&self, q: &Modal) -> f64 {
+        self.m_theta_theta(q) - self.bv_mee_inv_bv
     }
-    pub fn energy(&self, _s: &ArmState) -> f64 {
-        todo!()
+
+    /// `Mee^-1 (thd^2 D q - K q - Cs qd)`, with `Cs = beta_s K`, and `D q`.
+    #[inline(always)]
+    fn flexible_force_over_mee(&self, q: &Modal, theta_dot: f64, q_dot: &Modal) -> Modal {
+        let n = self.n_modes();
+        let beta_s = self.params.beta_s;
+        let mut deflection = [0.0; MAX_MODES];
+        for i in 0..n {
+            deflection[i] = q[i] + beta_s * q_dot[i];
+        }
+        let centrifugal = mat_vec(&self.mee_inv_d, q, n);
+        let elastic = mat_vec(&self.mee_inv_k, &deflection, n);
+        let omega2 = theta_dot * theta_dot;
+        let mut y = [0.0; MAX_MODES];
+        for i in 0..n {
+            y[i] = omega2 * centrifugal[i] - elastic[i];
+        }
+        y
     }
-    pub fn momentum(&self, _s: &ArmState) -> f64 {
-        todo!()
+
+    /// Reduced (collocated) dynamics of model.md section 1:
+    /// `m_eff = I0 + q^T D q - bv^T Mee^-1 bv`,
+    /// `h = 2 thd q^T D qd + bv^T Mee^-1 (thd^2 D q - K q - Cs qd)`.
+    #[inline]
+    pub fn reduced(&self, q: &Modal, theta_dot: f64, q_dot: &Modal) -> Reduced {
+        self.reduced_with_flexible_force(q, theta_dot, q_dot).0
     }
-    pub fn tip_deflection(&self, _q: &Modal) -> f64 {
-        todo!()
+
+    /// [`ArmModel::reduced`] together with `Mee^-1 (thd^2 D q - K q - Cs qd)`.
+    #[inline(always)]
+    fn reduced_with_flexible_force(
+        &self,
+        q: &Modal,
+        theta_dot: f64,
+        q_dot: &Modal,
+    ) -> (Reduced, Modal) {
+        let n = self.n_modes();
+        let dq = mat_vec(&self.d, q, n);
+        let y = self.flexible_force_over_mee(q, theta_dot, q_dot);
+        let reduced = Reduced {
+            m_eff: self.i0 + dot(q, &dq, n) - self.bv_mee_inv_bv,
+            h: 2.0 * theta_dot * dot(&dq, q_dot, n) + dot(&self.bv, &y, n),
+        };
+        (reduced, y)
     }
-    pub fn tip_deflection_rate(&self, _q_dot: &Modal) -> f64 {
-        todo!()
+
+    /// Accelerations `(thdd, qdd)` from the equations of motion of model.md section 1,
+    /// `M [thdd; qdd] + C [thd; qd] + [0; K q + Cs qd] = [1; 0] torque`, with
+    /// `torque = u + tau_d`. Eliminating `qdd` (Schur complement with the constant
+    /// `Mee^-1`): `thdd = (torque - h) / m_eff`, `qdd = Mee^-1 (thd^2 D q - K q - Cs qd) -
+    /// Mee^-1 bv thdd`. Entries of `qdd` beyond `n_modes` are 0.
+    #[inline]
+    pub fn accelerations(&self, s: &ArmState, torque: f64) -> (f64, Modal) {
+        let (Reduced { m_eff, h }, mut q_ddot) =
+            self.reduced_with_flexible_force(&s.q, s.theta_dot, &s.q_dot);
+        let theta_ddot = (torque - h) / m_eff;
+        for i in 0..self.n_modes() {
+            q_ddot[i] -= self.mee_inv_bv[i] * theta_ddot;
+        }
+        (theta_ddot, q_ddot)
     }
-    pub fn tip_position(&self, _theta: f64, _q: &Modal) -> (f64, f64) {
-        todo!()
+
+    /// Total energy `T + U` [J] (model.md section 1, "Energy"):
+    /// `T = 1/2 [thd; qd]^T M(q) [thd; qd]`, `U = 1/2 q^T K q`.
+    pub fn energy(&self, s: &ArmState) -> f64 {
+        let n = self.n_modes();
+        let kinetic = self.m_theta_theta(&s.q) * s.theta_dot * s.theta_dot
+            + 2.0 * s.theta_dot * dot(&self.bv, &s.q_dot, n)
+            + dot(&s.q_dot, &mat_vec(&self.mee, &s.q_dot, n), n);
+        let potential = dot(&s.q, &mat_vec(&self.stiffness, &s.q, n), n);
+        0.5 * (kinetic + potential)
     }
+
+    /// Hub angular momentum `(I0 + q^T D q) thd + bv^T qd` [N m s] (model.md section 1,
+    /// invariants): constant when `u = tau_d = 0`, growing as `u t` for constant `u`.
+    pub fn momentum(&self, s: &ArmState) -> f64 {
+        self.m_theta_theta(&s.q) * s.theta_dot + dot(&self.bv, &s.q_dot, self.n_modes())
+    }
+
+    /// Tip deflection `w_tip = phi(L)^T q` [m] (model.md section 1, outputs).
+    pub fn tip_deflection(&self, q: &Modal) -> f64 {
+        dot(&self.phi_tip, q, self.n_modes())
+    }
+
+    /// Tip deflection rate `phi(L)^T qd` [m/s].
+    pub fn tip_deflection_rate(&self, q_dot: &Modal) -> f64 {
+        dot(&self.phi_tip, q_dot, self.n_modes())
+    }
+
+    /// Tip position in the plane, `(L cos theta - w_tip sin theta, L sin theta + w_tip cos theta)` [m].
+    pub fn tip_position(&self, theta: f64, q: &Modal) -> (f64, f64) {
+        let w = self.tip_deflection(q);
+        let length = self.params.length;
+        let (sin, cos) = theta.sin_cos();
+        (length * cos - w * sin, length * sin + w * cos)
+    }
+
+    /// Linearised natural frequencies [rad/s], ascending (model.md section 1, invariants
+    /// table): the nonzero eigenvalues of `M(0)^-1 diag(0, K)`, square-rooted.
+    ///
+    /// The rigid mode is condensed out (`I0 thdd + bv^T qdd = 0`), leaving the symmetric
+    /// problem `K v = omega^2 (Mee - bv bv^T / I0) v`, solved by Cholesky and a symmetric
+    /// eigen-decomposition.
     pub fn linearised_frequencies(&self) -> Vec<f64> {
-        todo!()
+        let n = self.n_modes();
+        let condensed = DMatrix::from_fn(n, n, |i, j| {
+            self.mee[i][j] - self.bv[i] * self.bv[j] / self.i0
+        });
+        let stiffness = DMatrix::from_fn(n, n, |i, j| self.stiffness[i][j]);
+        let Some(cholesky) = condensed.cholesky() else {
+            return Vec::new();
+        };
+        let l = cholesky.l();
+        let Some(l_inv) = l.clone().try_inverse() else {
+            return Vec::new();
+        };
+        let symmetric = &l_inv * stiffness * l_inv.transpose();
+        let symmetric = (&symmetric + symmetric.transpose()) * 0.5;
+        let mut omegas: Vec<f64> = SymmetricEigen::new(symmetric)
+            .eigenvalues
+            .iter()
+            .map(|&lambda| lambda.max(0.0).sqrt())
+            .collect();
+        omegas.sort_by(f64::total_cmp);
+        omegas
     }
 }

@@ -91,7 +91,11 @@ impl ArmParameters {
                 });
             }
         }
-        let non_negative = [("m_p", self.m_p), ("J_p", self.j_p), ("beta_s", self.beta_s)];
+        let non_negative = [
+            ("m_p", self.m_p),
+            ("J_p", self.j_p),
+            ("beta_s", self.beta_s),
+        ];
         for (parameter, value) in non_negative {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(ParameterError {
