@@ -121,7 +121,12 @@ impl Variable {
             Causality::Parameter,
             Variability::Fixed,
             Some(Initial::Exact),
-            VariableType::Real { start: Some(start), unit, min: None, max: None },
+            VariableType::Real {
+                start: Some(start),
+                unit,
+                min: None,
+                max: None,
+            },
             description,
         )
     }
@@ -139,7 +144,11 @@ impl Variable {
             Causality::Parameter,
             Variability::Fixed,
             Some(Initial::Exact),
-            VariableType::Integer { start: Some(start), min: None, max: None },
+            VariableType::Integer {
+                start: Some(start),
+                min: None,
+                max: None,
+            },
             description,
         )
     }
@@ -176,7 +185,12 @@ impl Variable {
             Causality::Input,
             Variability::Continuous,
             None,
-            VariableType::Real { start: Some(start), unit, min: None, max: None },
+            VariableType::Real {
+                start: Some(start),
+                unit,
+                min: None,
+                max: None,
+            },
             description,
         )
     }
@@ -194,7 +208,12 @@ impl Variable {
             Causality::Output,
             Variability::Continuous,
             Some(Initial::Calculated),
-            VariableType::Real { start: None, unit, min: None, max: None },
+            VariableType::Real {
+                start: None,
+                unit,
+                min: None,
+                max: None,
+            },
             description,
         )
     }
@@ -211,7 +230,11 @@ impl Variable {
             Causality::Output,
             Variability::Discrete,
             Some(Initial::Calculated),
-            VariableType::Integer { start: None, min: None, max: None },
+            VariableType::Integer {
+                start: None,
+                min: None,
+                max: None,
+            },
             description,
         )
     }
@@ -225,9 +248,12 @@ impl Variable {
     /// Declares `min`/`max` of a Real or Integer variable (integers take the values truncated).
     pub const fn with_range(mut self, min: f64, max: f64) -> Self {
         self.kind = match self.kind {
-            VariableType::Real { start, unit, .. } => {
-                VariableType::Real { start, unit, min: Some(min), max: Some(max) }
-            }
+            VariableType::Real { start, unit, .. } => VariableType::Real {
+                start,
+                unit,
+                min: Some(min),
+                max: Some(max),
+            },
             VariableType::Integer { start, .. } => VariableType::Integer {
                 start,
                 min: Some(min as i32),
@@ -248,6 +274,16 @@ impl Variable {
     pub const fn initially_depends_on(mut self, knowns: &'static [ValueReference]) -> Self {
         self.initial_dependencies = Some(knowns);
         self
+    }
+
+    /// The `initial` in force: the declared one, or the default that FMI 2.0 defines for the
+    /// (causality, variability) pair when the attribute is omitted. `None` for inputs, the
+    /// independent variable and illegal pairs.
+    pub const fn effective_initial(&self) -> Option<Initial> {
+        match self.initial {
+            Some(initial) => Some(initial),
+            None => default_initial(self.causality, self.variability),
+        }
     }
 
     /// The FMI base type this variable is accessed with.
@@ -330,6 +366,60 @@ pub trait Model: Send {
     fn serialize_state(&self, out: &mut crate::state::StateWriter);
 
     /// Restores what [`Model::serialize_state`] wrote.
-    fn deserialize_state(&mut self, input: &mut crate::state::StateReader<'_>)
-        -> Result<(), ModelError>;
+    fn deserialize_state(
+        &mut self,
+        input: &mut crate::state::StateReader<'_>,
+    ) -> Result<(), ModelError>;
+}
+
+/// Whether FMI 2.0 (section 2.2.7) allows the (causality, variability) pair at all.
+pub const fn is_legal_combination(causality: Causality, variability: Variability) -> bool {
+    use Causality as C;
+    use Variability as V;
+    matches!(
+        (causality, variability),
+        (C::Output | C::Local, V::Constant)
+            | (
+                C::Parameter | C::CalculatedParameter | C::Local,
+                V::Fixed | V::Tunable
+            )
+            | (C::Input | C::Output | C::Local, V::Discrete | V::Continuous)
+            | (C::Independent, V::Continuous)
+    )
+}
+
+/// The `initial` FMI 2.0 assumes when the attribute is omitted; `None` where none applies.
+pub const fn default_initial(causality: Causality, variability: Variability) -> Option<Initial> {
+    use Causality as C;
+    use Variability as V;
+    match (causality, variability) {
+        (C::Output | C::Local, V::Constant) | (C::Parameter, V::Fixed | V::Tunable) => {
+            Some(Initial::Exact)
+        }
+        (C::CalculatedParameter | C::Local, V::Fixed | V::Tunable)
+        | (C::Output | C::Local, V::Discrete | V::Continuous) => Some(Initial::Calculated),
+        _ => None,
+    }
+}
+
+/// The values of `initial` FMI 2.0 allows for a legal (causality, variability) pair; empty where
+/// the attribute must be omitted (inputs, the independent variable) or the pair is illegal.
+pub const fn allowed_initials(
+    causality: Causality,
+    variability: Variability,
+) -> &'static [Initial] {
+    use Causality as C;
+    use Variability as V;
+    match (causality, variability) {
+        (C::Output | C::Local, V::Constant) | (C::Parameter, V::Fixed | V::Tunable) => {
+            &[Initial::Exact]
+        }
+        (C::CalculatedParameter | C::Local, V::Fixed | V::Tunable) => {
+            &[Initial::Calculated, Initial::Approx]
+        }
+        (C::Output | C::Local, V::Discrete | V::Continuous) => {
+            &[Initial::Calculated, Initial::Exact, Initial::Approx]
+        }
+        _ => &[],
+    }
 }

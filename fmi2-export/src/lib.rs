@@ -1,3 +1,34 @@
-//! FMI 2.0 Co-Simulation export layer (work in progress: see definition.rs for the contract).
+//! FMI 2.0 Co-Simulation export layer, shared by the FMUs of this workspace.
+//!
+//! An FMU crate declares one `static` [`FmuDefinition`] (identity, variable table, log
+//! categories, a constructor of its [`Model`]) and exports `fmi2Instantiate` in one line through
+//! [`instantiate`]; the other 33 functions of the standard are exported by [`exports`] and
+//! dispatch to the instance's model after the layer has checked state, pointers, value
+//! references, types and values against the table. [`model_description_xml`] writes the
+//! matching `modelDescription.xml` and [`validate_definition`] lists what in a table breaks the
+//! standard's rules.
+//!
+//! Modules: [`sys`] (the C types), [`definition`] (the contract), [`state`] (portable encoding
+//! of FMU states), [`fsm`] (state machine and Get/Set rules), [`logging`], [`instance`] (one
+//! instance and its operations), [`fmu_state`] (snapshots and their serialization), [`exports`]
+//! (the C functions), [`units`] and [`model_description`].
 pub mod definition;
+pub mod exports;
+pub mod fmu_state;
+pub mod fsm;
+pub mod instance;
+pub mod logging;
+pub mod model_description;
 pub mod state;
+pub mod sys;
+pub mod units;
+mod uri;
+
+pub use definition::{
+    BaseType, Causality, DefaultExperiment, FmuDefinition, Initial, LogCategory, Model, ModelError,
+    ValueReference, Variability, Variable, VariableType,
+};
+pub use exports::instantiate;
+pub use logging::STANDARD_LOG_CATEGORIES;
+pub use model_description::{model_description_xml, validate_definition};
+pub use state::{StateReader, StateWriter};

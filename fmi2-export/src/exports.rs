@@ -1,0 +1,934 @@
+//! The exported C functions of FMI 2.0 Co-Simulation (all but `fmi2Instantiate`, which each FMU
+//! crate defines in one line through [`instantiate`]).
+//!
+//! Every function checks its component pointer (NULL, then the instance tag), translates the C
+//! arguments into slices and values with NULL checks, and runs the operation of
+//! [`crate::instance::Instance`] inside `catch_unwind`: a panic never crosses the C ABI, it is
+//! logged, answered with `fmi2Fatal` and leaves the instance in the fatal state. A refused call
+//! is logged as one line naming the function and the offending argument.
+//!
+//! Parameter and constant names follow the C headers.
+#![allow(non_snake_case, non_upper_case_globals)]
+
+use std::any::Any;
+use std::ffi::{c_char, CStr};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::ptr;
+
+use crate::definition::FmuDefinition;
+use crate::fmu_state::SavedState;
+use crate::fsm::{Call, FsmState};
+use crate::instance::{Instance, Outcome, Refusal};
+use crate::logging::{self, category_of, Logger, LOG_STATUS_ERROR, LOG_STATUS_FATAL};
+use crate::sys::*;
+use crate::uri::resource_path;
+
+/// The text of a panic payload.
+fn panic_text(payload: &(dyn Any + Send)) -> String {
+    if let Some(s) = payload.downcast_ref::<&str>() {
+        (*s).to_string()
+    } else if let Some(s) = payload.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "a panic without a message".to_string()
+    }
+}
+
+/// The instance behind `c`, unless `c` is NULL or obviously no instance of this layer.
+///
+/// # Safety
+/// `c` must be NULL or a pointer returned by [`instantiate`] and not yet freed.
+unsafe fn instance<'a>(c: fmi2Component) -> Option<&'a mut Instance> {
+    let instance = unsafe { c.cast::<Instance>().as_mut()? };
+    instance.has_valid_tag().then_some(instance)
+}
+
+/// Runs `body` on the instance behind `c` with the checks and panic handling described in the
+/// module documentation.
+///
+/// # Safety
+/// As for [`instance`].
+unsafe fn guard(
+    c: fmi2Component,
+    function: &str,
+    body: impl FnOnce(&mut Instance) -> Outcome,
+) -> fmi2Status {
+    let Some(instance) = (unsafe { self::instance(c) }) else {
+        return fmi2Status::fmi2Error;
+    };
+    if instance.state() == FsmState::Fatal {
+        let message = format!("{function}: not allowed after a fatal error");
+        instance
+            .logger
+            .emit(fmi2Status::fmi2Fatal, LOG_STATUS_FATAL, &message);
+        return fmi2Status::fmi2Fatal;
+    }
+    match catch_unwind(AssertUnwindSafe(|| body(&mut *instance))) {
+        Ok(Ok(())) => fmi2Status::fmi2OK,
+        Ok(Err(refusal)) => {
+            let message = format!("{function}: {}", refusal.message);
+            instance
+                .logger
+                .log(refusal.status, category_of(refusal.status), &message);
+            refusal.status
+        }
+        Err(payload) => {
+            instance.mark_fatal();
+            let message = format!("{function}: the model panicked: {}", panic_text(&*payload));
+            instance
+                .logger
+                .emit(fmi2Status::fmi2Fatal, LOG_STATUS_FATAL, &message);
+            fmi2Status::fmi2Fatal
+        }
+    }
+}
+
+/// `n` elements at `ptr` as a slice; NULL is fine only for `n == 0`.
+///
+/// # Safety
+/// A non-NULL `ptr` must point to `n` valid, aligned elements.
+unsafe fn input<'a, T>(ptr: *const T, n: usize, name: &str) -> Outcome<&'a [T]> {
+    if n == 0 {
+        return Ok(&[]);
+    }
+    if ptr.is_null() {
+        return Err(Refusal::error(format!("{name} is NULL for {n} elements")));
+    }
+    if n > isize::MAX as usize / size_of::<T>().max(1) {
+        return Err(Refusal::error(format!("{name} cannot hold {n} elements")));
+    }
+    Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
+}
+
+/// Mutable counterpart of [`input`].
+///
+/// # Safety
+/// A non-NULL `ptr` must point to `n` valid, aligned, writable elements.
+unsafe fn output<'a, T>(ptr: *mut T, n: usize, name: &str) -> Outcome<&'a mut [T]> {
+    if n == 0 {
+        return Ok(&mut []);
+    }
+    if ptr.is_null() {
+        return Err(Refusal::error(format!("{name} is NULL for {n} elements")));
+    }
+    if n > isize::MAX as usize / size_of::<T>().max(1) {
+        return Err(Refusal::error(format!("{name} cannot hold {n} elements")));
+    }
+    Ok(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
+}
+
+/// The single value at `ptr`, which must not be NULL.
+///
+/// # Safety
+/// A non-NULL `ptr` must be valid for writes.
+unsafe fn single<'a, T>(ptr: *mut T, name: &str) -> Outcome<&'a mut T> {
+    unsafe { ptr.as_mut() }.ok_or_else(|| Refusal::error(format!("{name} is NULL")))
+}
+
+/// A C string argument as UTF-8 text; `None` for NULL.
+///
+/// # Safety
+/// A non-NULL `s` must be NUL-terminated.
+unsafe fn text<'a>(s: fmi2String, name: &str) -> Outcome<Option<&'a str>> {
+    if s.is_null() {
+        return Ok(None);
+    }
+    unsafe { CStr::from_ptr(s) }
+        .to_str()
+        .map(Some)
+        .map_err(|_| Refusal::error(format!("{name} is not UTF-8")))
+}
+
+/// The saved state behind `state`, if it is one of `definition`'s.
+///
+/// # Safety
+/// `state` must be NULL or a pointer produced by this layer's `fmi2GetFMUstate` or
+/// `fmi2DeSerializeFMUstate` and not yet freed.
+unsafe fn saved_state<'a>(
+    state: fmi2FMUstate,
+    definition: &FmuDefinition,
+    name: &str,
+) -> Outcome<&'a mut SavedState> {
+    let saved = unsafe { state.cast::<SavedState>().as_mut() }
+        .ok_or_else(|| Refusal::error(format!("{name} is NULL")))?;
+    if !saved.belongs_to(definition) {
+        return Err(Refusal::error(format!(
+            "{name} is no FMU state of {}",
+            definition.model_identifier
+        )));
+    }
+    Ok(saved)
+}
+
+/// Stores `new` at `*slot`: in a fresh allocation when `*slot` is NULL, in place otherwise.
+///
+/// # Safety
+/// As for [`saved_state`], for `*slot`.
+unsafe fn store_state(
+    slot: &mut fmi2FMUstate,
+    new: SavedState,
+    definition: &FmuDefinition,
+) -> Outcome {
+    if slot.is_null() {
+        *slot = Box::into_raw(Box::new(new)).cast();
+    } else {
+        *unsafe { saved_state(*slot, definition, "*FMUstate")? } = new;
+    }
+    Ok(())
+}
+
+/// `fmi2Instantiate` for the FMU `definition`. Refuses (logs through the importer's logger when
+/// there is one, and returns NULL) a NULL or blank instance name, a GUID other than
+/// `definition.guid`, NULL callbacks or logger, and `fmi2ModelExchange`. `fmuResourceLocation`
+/// may be NULL; otherwise it is decoded as a `file` URI and kept with the instance (an
+/// undecodable one is reported as a warning and ignored, since nothing here reads resources).
+///
+/// Each FMU crate exports it in one line:
+///
+/// ```no_run
+/// # use fmi2_export::{FmuDefinition, Model, ModelError, ValueReference, DefaultExperiment, StateWriter, StateReader, STANDARD_LOG_CATEGORIES};
+/// use fmi2_export::sys::*;
+/// # #[derive(Clone)] struct Empty;
+/// # impl Model for Empty {
+/// #     fn get_real(&self, _: ValueReference) -> Option<f64> { None }
+/// #     fn set_real(&mut self, _: ValueReference, _: f64) -> bool { false }
+/// #     fn get_integer(&self, _: ValueReference) -> Option<i32> { None }
+/// #     fn set_integer(&mut self, _: ValueReference, _: i32) -> bool { false }
+/// #     fn get_boolean(&self, _: ValueReference) -> Option<bool> { None }
+/// #     fn set_boolean(&mut self, _: ValueReference, _: bool) -> bool { false }
+/// #     fn initialize(&mut self, _: f64) -> Result<(), ModelError> { Ok(()) }
+/// #     fn do_step(&mut self, _: f64, _: f64) -> Result<(), ModelError> { Ok(()) }
+/// #     fn clone_box(&self) -> Box<dyn Model> { Box::new(self.clone()) }
+/// #     fn serialize_state(&self, _: &mut StateWriter) {}
+/// #     fn deserialize_state(&mut self, _: &mut StateReader<'_>) -> Result<(), ModelError> { Ok(()) }
+/// # }
+/// # static DEFINITION: FmuDefinition = FmuDefinition {
+/// #     model_identifier: "empty", model_name: "Empty", description: "", guid: "{0}",
+/// #     version: "0", variables: &[], log_categories: STANDARD_LOG_CATEGORIES,
+/// #     default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.0, tolerance: 1e-6, step_size: 1e-3 },
+/// #     new_model: || Box::new(Empty),
+/// # };
+/// #[no_mangle]
+/// pub unsafe extern "C" fn fmi2Instantiate(
+///     instance_name: fmi2String,
+///     fmu_type: fmi2Type,
+///     fmu_guid: fmi2String,
+///     fmu_resource_location: fmi2String,
+///     functions: *const fmi2CallbackFunctions,
+///     visible: fmi2Boolean,
+///     logging_on: fmi2Boolean,
+/// ) -> fmi2Component {
+///     fmi2_export::instantiate(&DEFINITION, instance_name, fmu_type, fmu_guid, fmu_resource_location, functions, visible, logging_on)
+/// }
+/// ```
+///
+/// # Safety
+/// The arguments must be what the FMI 2.0 standard promises: NULL or NUL-terminated strings,
+/// and `functions` NULL or pointing to callbacks that stay callable until `fmi2FreeInstance`.
+#[allow(clippy::too_many_arguments)]
+pub unsafe fn instantiate(
+    definition: &'static FmuDefinition,
+    instance_name: fmi2String,
+    fmu_type: fmi2Type,
+    fmu_guid: fmi2String,
+    fmu_resource_location: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    visible: fmi2Boolean,
+    logging_on: fmi2Boolean,
+) -> fmi2Component {
+    let Some(functions) = (unsafe { functions.as_ref() }).copied() else {
+        return ptr::null_mut();
+    };
+    if functions.logger.is_none() {
+        return ptr::null_mut();
+    }
+    let raw_name = if instance_name.is_null() {
+        c""
+    } else {
+        unsafe { CStr::from_ptr(instance_name) }
+    };
+    let refuse = |message: String| {
+        logging::emit(
+            functions.logger,
+            functions.componentEnvironment,
+            raw_name,
+            fmi2Status::fmi2Error,
+            LOG_STATUS_ERROR,
+            &format!("fmi2Instantiate: {message}"),
+        );
+        ptr::null_mut()
+    };
+    let result = catch_unwind(AssertUnwindSafe(|| -> Result<fmi2Component, String> {
+        let name = match unsafe { text(instance_name, "instanceName") } {
+            Ok(Some(name)) if !name.trim().is_empty() => name,
+            Ok(_) => return Err("instanceName is NULL or blank".into()),
+            Err(refusal) => return Err(refusal.message),
+        };
+        match fmu_type {
+            fmi2CoSimulation => {}
+            fmi2ModelExchange => {
+                return Err(format!(
+                    "fmuType fmi2ModelExchange: {} supports Co-Simulation only",
+                    definition.model_identifier
+                ))
+            }
+            other => return Err(format!("fmuType {other} is no fmi2Type")),
+        }
+        let guid = unsafe { text(fmu_guid, "fmuGUID") }.map_err(|r| r.message)?;
+        if guid != Some(definition.guid) {
+            return Err(format!(
+                "fmuGUID {guid:?} does not match the model description's guid {:?}",
+                definition.guid
+            ));
+        }
+        let logger = Logger::new(
+            functions.logger,
+            functions.componentEnvironment,
+            name,
+            definition.log_categories,
+            logging_on != fmi2False,
+        );
+        let resources = match unsafe { text(fmu_resource_location, "fmuResourceLocation") } {
+            Ok(None) => None,
+            Ok(Some("")) => None,
+            Ok(Some(uri)) => match resource_path(uri) {
+                Ok(path) => Some(path),
+                Err(why) => {
+                    logger.log(
+                        fmi2Status::fmi2Warning,
+                        logging::LOG_STATUS_WARNING,
+                        &format!("fmi2Instantiate: fmuResourceLocation ignored: {why}"),
+                    );
+                    None
+                }
+            },
+            Err(refusal) => return Err(refusal.message),
+        };
+        let instance = Instance::new(definition, logger, resources, visible != fmi2False)?;
+        Ok(Box::into_raw(Box::new(instance)).cast())
+    }));
+    match result {
+        Ok(Ok(component)) => component,
+        Ok(Err(message)) => refuse(message),
+        Err(payload) => refuse(format!("the model panicked: {}", panic_text(&*payload))),
+    }
+}
+
+/// `fmi2GetTypesPlatform`: `"default"`.
+#[no_mangle]
+pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+    fmi2TypesPlatform.as_ptr()
+}
+
+/// `fmi2GetVersion`: `"2.0"`.
+#[no_mangle]
+pub extern "C" fn fmi2GetVersion() -> *const c_char {
+    fmi2Version.as_ptr()
+}
+
+/// `fmi2SetDebugLogging`.
+///
+/// # Safety
+/// FMI 2.0 calling conventions (valid component, `nCategories` valid strings).
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetDebugLogging(
+    c: fmi2Component,
+    loggingOn: fmi2Boolean,
+    nCategories: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
+    unsafe {
+        guard(c, "fmi2SetDebugLogging", |i| {
+            let pointers = input(categories, nCategories, "categories")?;
+            let mut names = Vec::with_capacity(pointers.len());
+            for (k, &p) in pointers.iter().enumerate() {
+                let name = text(p, "category")?
+                    .ok_or_else(|| Refusal::error(format!("categories[{k}] is NULL")))?;
+                names.push(name);
+            }
+            i.set_debug_logging(loggingOn != fmi2False, &names)
+        })
+    }
+}
+
+/// `fmi2FreeInstance`: NULL or a foreign pointer does nothing.
+///
+/// # Safety
+/// `c` must be NULL or an instance not yet freed.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
+    let Some(instance) = (unsafe { instance(c) }) else {
+        return;
+    };
+    instance.clear_tag();
+    let boxed = unsafe { Box::from_raw(c.cast::<Instance>()) };
+    // A model whose destructor panics must not unwind into C; the memory is released either way.
+    let _ = catch_unwind(AssertUnwindSafe(move || drop(boxed)));
+}
+
+/// `fmi2SetupExperiment`.
+///
+/// # Safety
+/// `c` must be NULL or a live instance.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetupExperiment(
+    c: fmi2Component,
+    toleranceDefined: fmi2Boolean,
+    tolerance: fmi2Real,
+    startTime: fmi2Real,
+    stopTimeDefined: fmi2Boolean,
+    stopTime: fmi2Real,
+) -> fmi2Status {
+    let tolerance = (toleranceDefined != fmi2False).then_some(tolerance);
+    let stop = (stopTimeDefined != fmi2False).then_some(stopTime);
+    unsafe {
+        guard(c, "fmi2SetupExperiment", |i| {
+            i.setup_experiment(tolerance, startTime, stop)
+        })
+    }
+}
+
+/// `fmi2EnterInitializationMode`.
+///
+/// # Safety
+/// `c` must be NULL or a live instance.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
+    unsafe {
+        guard(
+            c,
+            "fmi2EnterInitializationMode",
+            Instance::enter_initialization_mode,
+        )
+    }
+}
+
+/// `fmi2ExitInitializationMode`: the model computes its initial state.
+///
+/// # Safety
+/// `c` must be NULL or a live instance.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
+    unsafe {
+        guard(
+            c,
+            "fmi2ExitInitializationMode",
+            Instance::exit_initialization_mode,
+        )
+    }
+}
+
+/// `fmi2Terminate`.
+///
+/// # Safety
+/// `c` must be NULL or a live instance.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
+    unsafe { guard(c, "fmi2Terminate", Instance::terminate) }
+}
+
+/// `fmi2Reset`.
+///
+/// # Safety
+/// `c` must be NULL or a live instance.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
+    unsafe { guard(c, "fmi2Reset", Instance::reset) }
+}
+
+/// `fmi2GetReal`.
+///
+/// # Safety
+/// `vr` and `value` must hold `nvr` elements (or be NULL with `nvr == 0`).
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    unsafe {
+        guard(c, "fmi2GetReal", |i| {
+            i.get_real(input(vr, nvr, "vr")?, output(value, nvr, "value")?)
+        })
+    }
+}
+
+/// `fmi2GetInteger`.
+///
+/// # Safety
+/// As for [`fmi2GetReal`].
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
+    unsafe {
+        guard(c, "fmi2GetInteger", |i| {
+            i.get_integer(input(vr, nvr, "vr")?, output(value, nvr, "value")?)
+        })
+    }
+}
+
+/// `fmi2GetBoolean`.
+///
+/// # Safety
+/// As for [`fmi2GetReal`].
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    unsafe {
+        guard(c, "fmi2GetBoolean", |i| {
+            i.get_boolean(input(vr, nvr, "vr")?, output(value, nvr, "value")?)
+        })
+    }
+}
+
+/// `fmi2GetString`: no variable is a String, so any value reference is an error.
+///
+/// # Safety
+/// As for [`fmi2GetReal`].
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2String,
+) -> fmi2Status {
+    unsafe {
+        guard(c, "fmi2GetString", |i| {
+            let vrs = input(vr, nvr, "vr")?;
+            output(value, nvr, "value")?;
+            i.get_string(vrs)
+        })
+    }
+}
+
+/// `fmi2SetReal`.
+///
+/// # Safety
+/// `vr` and `value` must hold `nvr` elements (or be NULL with `nvr == 0`).
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    unsafe {
+        guard(c, "fmi2SetReal", |i| {
+            i.set_real(input(vr, nvr, "vr")?, input(value, nvr, "value")?)
+        })
+    }
+}
+
+/// `fmi2SetInteger`.
+///
+/// # Safety
+/// As for [`fmi2SetReal`].
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Integer,
+) -> fmi2Status {
+    unsafe {
+        guard(c, "fmi2SetInteger", |i| {
+            i.set_integer(input(vr, nvr, "vr")?, input(value, nvr, "value")?)
+        })
+    }
+}
+
+/// `fmi2SetBoolean`.
+///
+/// # Safety
+/// As for [`fmi2SetReal`].
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Boolean,
+) -> fmi2Status {
+    unsafe {
+        guard(c, "fmi2SetBoolean", |i| {
+            i.set_boolean(input(vr, nvr, "vr")?, input(value, nvr, "value")?)
+        })
+    }
+}
+
+/// `fmi2SetString`: no variable is a String, so any value reference is an error.
+///
+/// # Safety
+/// As for [`fmi2SetReal`].
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2String,
+) -> fmi2Status {
+    unsafe {
+        guard(c, "fmi2SetString", |i| {
+            let vrs = input(vr, nvr, "vr")?;
+            input(value, nvr, "value")?;
+            i.set_string(vrs)
+        })
+    }
+}
+
+/// `fmi2GetFMUstate`: allocates when `*FMUstate` is NULL, overwrites the given state otherwise.
+///
+/// # Safety
+/// `FMUstate` must be NULL or point to NULL or to a state of this FMU.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetFMUstate(
+    c: fmi2Component,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
+    unsafe {
+        guard(c, "fmi2GetFMUstate", |i| {
+            let slot = single(FMUstate, "FMUstate")?;
+            let saved = i.capture_state()?;
+            store_state(slot, saved, i.definition)
+        })
+    }
+}
+
+/// `fmi2SetFMUstate`.
+///
+/// # Safety
+/// `FMUstate` must be NULL or a state of this FMU.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
+    unsafe {
+        guard(c, "fmi2SetFMUstate", |i| {
+            let saved = saved_state(FMUstate, i.definition, "FMUstate")?;
+            i.restore_state(saved)
+        })
+    }
+}
+
+/// `fmi2FreeFMUstate`: NULL (or a pointer to NULL) does nothing; sets `*FMUstate` to NULL.
+///
+/// # Safety
+/// `FMUstate` must be NULL or point to NULL or to a state of this FMU.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2FreeFMUstate(
+    c: fmi2Component,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
+    if FMUstate.is_null() || unsafe { (*FMUstate).is_null() } {
+        return fmi2Status::fmi2OK;
+    }
+    unsafe {
+        guard(c, "fmi2FreeFMUstate", |i| {
+            i.require(Call::FreeFmuState)?;
+            let saved = saved_state(*FMUstate, i.definition, "*FMUstate")?;
+            saved.clear_tag();
+            drop(Box::from_raw(ptr::from_mut(saved)));
+            *FMUstate = ptr::null_mut();
+            Ok(())
+        })
+    }
+}
+
+/// `fmi2SerializedFMUstateSize`.
+///
+/// # Safety
+/// `FMUstate` must be NULL or a state of this FMU; `size` NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+    c: fmi2Component,
+    FMUstate: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
+    unsafe {
+        guard(c, "fmi2SerializedFMUstateSize", |i| {
+            i.require(Call::SerializeFmuState)?;
+            let saved = saved_state(FMUstate, i.definition, "FMUstate")?;
+            *single(size, "size")? = saved.serialize(i.definition).len();
+            Ok(())
+        })
+    }
+}
+
+/// `fmi2SerializeFMUstate`: `size` must be exactly what `fmi2SerializedFMUstateSize` said.
+///
+/// # Safety
+/// `serializedState` must hold `size` writable bytes.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
+    c: fmi2Component,
+    FMUstate: fmi2FMUstate,
+    serializedState: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
+    unsafe {
+        guard(c, "fmi2SerializeFMUstate", |i| {
+            i.require(Call::SerializeFmuState)?;
+            let saved = saved_state(FMUstate, i.definition, "FMUstate")?;
+            let bytes = saved.serialize(i.definition);
+            if size != bytes.len() {
+                return Err(Refusal::error(format!(
+                    "size = {size}, but the serialized state takes {} bytes",
+                    bytes.len()
+                )));
+            }
+            let buffer = output(serializedState.cast::<u8>(), size, "serializedState")?;
+            buffer.copy_from_slice(&bytes);
+            Ok(())
+        })
+    }
+}
+
+/// `fmi2DeSerializeFMUstate`: checks magic, format version, model, GUID and size exactly.
+///
+/// # Safety
+/// `serializedState` must hold `size` bytes; `FMUstate` must be NULL or point to NULL or to a
+/// state of this FMU.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+    c: fmi2Component,
+    serializedState: *const fmi2Byte,
+    size: usize,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
+    unsafe {
+        guard(c, "fmi2DeSerializeFMUstate", |i| {
+            i.require(Call::DeSerializeFmuState)?;
+            let bytes = input(serializedState.cast::<u8>(), size, "serializedState")?;
+            let slot = single(FMUstate, "FMUstate")?;
+            let saved = SavedState::deserialize(i.definition, bytes).map_err(Refusal::error)?;
+            store_state(slot, saved, i.definition)
+        })
+    }
+}
+
+/// `fmi2GetDirectionalDerivative`: not provided (`providesDirectionalDerivative="false"`).
+///
+/// # Safety
+/// `c` must be NULL or a live instance.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
+    c: fmi2Component,
+    vUnknown_ref: *const fmi2ValueReference,
+    nUnknown: usize,
+    vKnown_ref: *const fmi2ValueReference,
+    nKnown: usize,
+    dvKnown: *const fmi2Real,
+    dvUnknown: *mut fmi2Real,
+) -> fmi2Status {
+    let _ = (
+        vUnknown_ref,
+        nUnknown,
+        vKnown_ref,
+        nKnown,
+        dvKnown,
+        dvUnknown,
+    );
+    unsafe {
+        guard(c, "fmi2GetDirectionalDerivative", |i| {
+            i.require(Call::GetDirectionalDerivative)?;
+            Err(Refusal::error(
+                "directional derivatives are not provided (providesDirectionalDerivative=\"false\")",
+            ))
+        })
+    }
+}
+
+/// Describes orders below 1, which are invalid for the derivative functions.
+fn invalid_orders(vrs: &[fmi2ValueReference], orders: &[fmi2Integer]) -> String {
+    vrs.iter()
+        .zip(orders)
+        .filter(|(_, &o)| o < 1)
+        .map(|(vr, o)| {
+            format!("; order {o} for value reference {vr} is invalid (orders start at 1)")
+        })
+        .collect()
+}
+
+/// `fmi2SetRealInputDerivatives`: not supported (`canInterpolateInputs="false"`).
+///
+/// # Safety
+/// `vr`, `order` and `value` must hold `nvr` elements (or be NULL with `nvr == 0`).
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    order: *const fmi2Integer,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    unsafe {
+        guard(c, "fmi2SetRealInputDerivatives", |i| {
+            i.require(Call::SetRealInputDerivatives)?;
+            let vrs = input(vr, nvr, "vr")?;
+            let orders = input(order, nvr, "order")?;
+            input(value, nvr, "value")?;
+            Err(Refusal::error(format!(
+                "input derivatives are not supported (canInterpolateInputs=\"false\"){}",
+                invalid_orders(vrs, orders)
+            )))
+        })
+    }
+}
+
+/// `fmi2GetRealOutputDerivatives`: not supported (`maxOutputDerivativeOrder="0"`).
+///
+/// # Safety
+/// `vr`, `order` and `value` must hold `nvr` elements (or be NULL with `nvr == 0`).
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    order: *const fmi2Integer,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    unsafe {
+        guard(c, "fmi2GetRealOutputDerivatives", |i| {
+            i.require(Call::GetRealOutputDerivatives)?;
+            let vrs = input(vr, nvr, "vr")?;
+            let orders = input(order, nvr, "order")?;
+            output(value, nvr, "value")?;
+            Err(Refusal::error(format!(
+                "output derivatives are not provided (maxOutputDerivativeOrder=\"0\"){}",
+                invalid_orders(vrs, orders)
+            )))
+        })
+    }
+}
+
+/// `fmi2DoStep`. `noSetFMUStatePriorToCurrentPoint` is ignored: every state stays restorable.
+///
+/// # Safety
+/// `c` must be NULL or a live instance.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2DoStep(
+    c: fmi2Component,
+    currentCommunicationPoint: fmi2Real,
+    communicationStepSize: fmi2Real,
+    noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
+) -> fmi2Status {
+    let _ = noSetFMUStatePriorToCurrentPoint;
+    unsafe {
+        guard(c, "fmi2DoStep", |i| {
+            i.do_step(currentCommunicationPoint, communicationStepSize)
+        })
+    }
+}
+
+/// `fmi2CancelStep`: always an error, steps are never asynchronous.
+///
+/// # Safety
+/// `c` must be NULL or a live instance.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
+    unsafe { guard(c, "fmi2CancelStep", |i| i.cancel_step()) }
+}
+
+/// `fmi2GetStatus`: no kind has an `fmi2Status` value here (`fmi2Discard`).
+///
+/// # Safety
+/// `value` must be NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Status,
+) -> fmi2Status {
+    unsafe {
+        guard(c, "fmi2GetStatus", |i| {
+            let slot = single(value, "value")?;
+            *slot = i.get_status(s)?;
+            Ok(())
+        })
+    }
+}
+
+/// `fmi2GetRealStatus`: answers `fmi2LastSuccessfulTime`.
+///
+/// # Safety
+/// `value` must be NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetRealStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    unsafe {
+        guard(c, "fmi2GetRealStatus", |i| {
+            let slot = single(value, "value")?;
+            *slot = i.get_real_status(s)?;
+            Ok(())
+        })
+    }
+}
+
+/// `fmi2GetIntegerStatus`: no kind has an Integer value (`fmi2Discard`).
+///
+/// # Safety
+/// `value` must be NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetIntegerStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
+    unsafe {
+        guard(c, "fmi2GetIntegerStatus", |i| {
+            let slot = single(value, "value")?;
+            *slot = i.get_integer_status(s)?;
+            Ok(())
+        })
+    }
+}
+
+/// `fmi2GetBooleanStatus`: answers `fmi2Terminated`.
+///
+/// # Safety
+/// `value` must be NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetBooleanStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    unsafe {
+        guard(c, "fmi2GetBooleanStatus", |i| {
+            let slot = single(value, "value")?;
+            *slot = if i.get_boolean_status(s)? {
+                fmi2True
+            } else {
+                fmi2False
+            };
+            Ok(())
+        })
+    }
+}
+
+/// `fmi2GetStringStatus`: no kind has a String value (`fmi2Discard`).
+///
+/// # Safety
+/// `value` must be NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetStringStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2String,
+) -> fmi2Status {
+    unsafe {
+        guard(c, "fmi2GetStringStatus", |i| {
+            single(value, "value")?;
+            i.get_string_status(s)
+        })
+    }
+}

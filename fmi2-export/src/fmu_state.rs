@@ -1,0 +1,197 @@
+//! FMU states: in-memory snapshots for `fmi2GetFMUstate`/`fmi2SetFMUstate` and their portable
+//! serialization.
+//!
+//! Serialized layout (all integers little-endian):
+//! `magic "FLXFMI2S"`, `format version: u32`, `model identifier: u32 length + UTF-8`,
+//! `guid: u32 length + UTF-8`, `payload length: u64`, then the payload: the layer's
+//! [`Progress`] followed by [`crate::Model::serialize_state`]. Reading checks every one of these
+//! exactly; a truncated or oversized buffer is an error.
+
+use crate::definition::{FmuDefinition, Model, ModelError};
+use crate::fsm::FsmState;
+use crate::instance::{fresh_model, Progress};
+use crate::state::{StateReader, StateWriter};
+
+/// Tag at the start of every live [`SavedState`].
+const SAVED_STATE_TAG: u64 = u64::from_le_bytes(*b"FLXFMI2F");
+/// First bytes of a serialized state.
+pub const MAGIC: &[u8; 8] = b"FLXFMI2S";
+/// Version of the serialized layout.
+pub const FORMAT_VERSION: u32 = 1;
+
+/// A snapshot of an instance. `repr(C)` keeps the tag at offset 0.
+#[repr(C)]
+pub struct SavedState {
+    tag: u64,
+    /// The GUID of the FMU that took it: a state is only restored into the same FMU.
+    pub(crate) guid: &'static str,
+    pub(crate) progress: Progress,
+    pub(crate) model: Box<dyn Model>,
+}
+
+impl SavedState {
+    /// A snapshot of `model` and `progress`.
+    pub fn capture(definition: &FmuDefinition, progress: Progress, model: &dyn Model) -> Self {
+        SavedState {
+            tag: SAVED_STATE_TAG,
+            guid: definition.guid,
+            progress,
+            model: model.clone_box(),
+        }
+    }
+
+    /// Whether the tag is intact and the state belongs to `definition`.
+    pub(crate) fn belongs_to(&self, definition: &FmuDefinition) -> bool {
+        self.tag == SAVED_STATE_TAG && self.guid == definition.guid
+    }
+
+    /// Invalidates the tag before the state is freed.
+    pub(crate) fn clear_tag(&mut self) {
+        self.tag = 0;
+    }
+
+    /// The portable encoding.
+    pub fn serialize(&self, definition: &FmuDefinition) -> Vec<u8> {
+        let mut payload = StateWriter::new();
+        write_progress(&mut payload, &self.progress);
+        self.model.serialize_state(&mut payload);
+        let payload = payload.into_bytes();
+
+        let mut out = StateWriter::new();
+        out.bytes(MAGIC);
+        out.u32(FORMAT_VERSION);
+        write_text(&mut out, definition.model_identifier);
+        write_text(&mut out, definition.guid);
+        out.u64(payload.len() as u64);
+        out.bytes(&payload);
+        out.into_bytes()
+    }
+
+    /// Reads what [`SavedState::serialize`] wrote, for the FMU `definition`.
+    pub fn deserialize(definition: &FmuDefinition, bytes: &[u8]) -> Result<Self, String> {
+        let mut input = StateReader::new(bytes);
+        let magic = input.bytes(MAGIC.len()).map_err(message)?;
+        if magic != MAGIC {
+            return Err("the buffer is no serialized FMU state of this layer (wrong magic)".into());
+        }
+        let version = input.u32().map_err(message)?;
+        if version != FORMAT_VERSION {
+            return Err(format!(
+                "serialized FMU state has format version {version}, expected {FORMAT_VERSION}"
+            ));
+        }
+        let identifier = read_text(&mut input)?;
+        if identifier != definition.model_identifier {
+            return Err(format!(
+                "serialized FMU state belongs to model {identifier:?}, not {:?}",
+                definition.model_identifier
+            ));
+        }
+        let guid = read_text(&mut input)?;
+        if guid != definition.guid {
+            return Err(format!(
+                "serialized FMU state has GUID {guid:?}, this FMU has {:?}",
+                definition.guid
+            ));
+        }
+        let declared = input.u64().map_err(message)?;
+        let remaining = input.remaining() as u64;
+        if declared != remaining {
+            return Err(format!(
+                "serialized FMU state declares a payload of {declared} bytes, the buffer holds {remaining}"
+            ));
+        }
+        let progress = read_progress(&mut input)?;
+        let mut model = fresh_model(definition)?;
+        model.deserialize_state(&mut input).map_err(message)?;
+        if input.remaining() != 0 {
+            return Err(format!(
+                "serialized FMU state has {} bytes the model did not read",
+                input.remaining()
+            ));
+        }
+        Ok(SavedState {
+            tag: SAVED_STATE_TAG,
+            guid: definition.guid,
+            progress,
+            model,
+        })
+    }
+}
+
+fn message(error: ModelError) -> String {
+    match error {
+        ModelError::Discard(m) | ModelError::Error(m) => m,
+    }
+}
+
+fn write_text(out: &mut StateWriter, text: &str) {
+    out.u32(text.len() as u32);
+    out.bytes(text.as_bytes());
+}
+
+fn read_text(input: &mut StateReader<'_>) -> Result<String, String> {
+    let len = input.u32().map_err(message)? as usize;
+    let bytes = input.bytes(len).map_err(message)?;
+    String::from_utf8(bytes.to_vec())
+        .map_err(|_| "serialized FMU state holds a name that is not UTF-8".to_string())
+}
+
+fn write_optional(out: &mut StateWriter, value: Option<f64>) {
+    out.bool(value.is_some());
+    out.f64(value.unwrap_or(0.0));
+}
+
+fn read_optional(input: &mut StateReader<'_>) -> Result<Option<f64>, String> {
+    let present = input.bool().map_err(message)?;
+    let value = input.f64().map_err(message)?;
+    Ok(present.then_some(value))
+}
+
+fn write_progress(out: &mut StateWriter, p: &Progress) {
+    out.u32(p.state.code());
+    out.f64(p.start_time);
+    write_optional(out, p.stop_time);
+    write_optional(out, p.tolerance);
+    out.f64(p.next_time);
+    out.f64(p.last_successful_time);
+    out.bool(p.terminated);
+    out.bool(p.needs_initialize);
+}
+
+fn read_progress(input: &mut StateReader<'_>) -> Result<Progress, String> {
+    let code = input.u32().map_err(message)?;
+    let state = FsmState::from_code(code)
+        .filter(|s| !matches!(s, FsmState::Error | FsmState::Fatal))
+        .ok_or_else(|| format!("serialized FMU state holds the invalid state code {code}"))?;
+    Ok(Progress {
+        state,
+        start_time: input.f64().map_err(message)?,
+        stop_time: read_optional(input)?,
+        tolerance: read_optional(input)?,
+        next_time: input.f64().map_err(message)?,
+        last_successful_time: input.f64().map_err(message)?,
+        terminated: input.bool().map_err(message)?,
+        needs_initialize: input.bool().map_err(message)?,
+    })
+}
+
+impl crate::instance::Instance {
+    /// `fmi2GetFMUstate` into a new snapshot.
+    pub fn capture_state(&self) -> crate::instance::Outcome<SavedState> {
+        self.require(crate::fsm::Call::GetFmuState)?;
+        Ok(SavedState::capture(
+            self.definition,
+            self.progress,
+            self.model.as_ref(),
+        ))
+    }
+
+    /// `fmi2SetFMUstate`: restores the model and the layer's bookkeeping.
+    pub fn restore_state(&mut self, saved: &SavedState) -> crate::instance::Outcome {
+        self.require(crate::fsm::Call::SetFmuState)?;
+        self.model = saved.model.clone_box();
+        self.progress = saved.progress;
+        Ok(())
+    }
+}

@@ -1,0 +1,579 @@
+//! One FMU instance: the model, the layer's bookkeeping, and every operation of the FMI 2.0
+//! Co-Simulation interface on safe Rust types. The `extern "C"` functions in [`crate::exports`]
+//! only translate pointers and call into here.
+//!
+//! A call that the layer's checks reject (wrong state, unknown value reference, bad argument)
+//! changes nothing and returns `fmi2Error`, so the instance stays usable where the standard says
+//! so. A failure reported by the model puts the instance into the error state.
+
+use std::collections::HashMap;
+use std::path::PathBuf;
+
+use crate::definition::{
+    BaseType, Causality, FmuDefinition, Initial, Model, ModelError, ValueReference, Variability,
+    Variable, VariableType,
+};
+use crate::fsm::{check_get, check_set, Call, FsmState};
+use crate::logging::{Logger, LOG_EVENTS};
+use crate::sys::{fmi2DoStepStatus, fmi2LastSuccessfulTime, fmi2PendingStatus, fmi2Terminated};
+use crate::sys::{fmi2Status, fmi2StatusKind};
+
+/// Tag at the start of every live [`Instance`], to reject pointers that are obviously no instance.
+pub(crate) const INSTANCE_TAG: u64 = u64::from_le_bytes(*b"FLXFMI2I");
+
+/// Relative tolerance for comparing communication points.
+const TIME_TOLERANCE: f64 = 1e-9;
+
+/// Why a call did not return `fmi2OK`: the status to return and what to log.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Refusal {
+    pub status: fmi2Status,
+    pub message: String,
+}
+
+impl Refusal {
+    pub fn error(message: impl Into<String>) -> Self {
+        Refusal {
+            status: fmi2Status::fmi2Error,
+            message: message.into(),
+        }
+    }
+
+    pub fn discard(message: impl Into<String>) -> Self {
+        Refusal {
+            status: fmi2Status::fmi2Discard,
+            message: message.into(),
+        }
+    }
+}
+
+/// Result of an operation: `Ok` is `fmi2OK`.
+pub type Outcome<T = ()> = Result<T, Refusal>;
+
+/// The layer's own part of an FMU state, saved and restored together with the model.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Progress {
+    pub state: FsmState,
+    pub start_time: f64,
+    pub stop_time: Option<f64>,
+    pub tolerance: Option<f64>,
+    /// Where the next `fmi2DoStep` must start: the start time, then the end of the last step.
+    pub next_time: f64,
+    pub last_successful_time: f64,
+    /// Answer to `fmi2GetBooleanStatus(fmi2Terminated)`.
+    pub terminated: bool,
+    /// In initialization mode: a Set happened since the model last computed its initial values.
+    pub needs_initialize: bool,
+}
+
+impl Progress {
+    fn new(definition: &FmuDefinition) -> Self {
+        let start = definition.default_experiment.start_time;
+        Progress {
+            state: FsmState::Instantiated,
+            start_time: start,
+            stop_time: None,
+            tolerance: None,
+            next_time: start,
+            last_successful_time: start,
+            terminated: false,
+            needs_initialize: true,
+        }
+    }
+}
+
+/// A live FMU instance. `repr(C)` keeps the tag at offset 0.
+#[repr(C)]
+pub struct Instance {
+    tag: u64,
+    pub(crate) definition: &'static FmuDefinition,
+    pub(crate) logger: Logger,
+    resource_location: Option<PathBuf>,
+    visible: bool,
+    index: HashMap<ValueReference, usize>,
+    pub(crate) model: Box<dyn Model>,
+    pub(crate) progress: Progress,
+}
+
+/// Creates the model and applies the start values the table declares (all but constants, the
+/// independent variable and calculated variables, which the model owns).
+pub fn fresh_model(definition: &FmuDefinition) -> Result<Box<dyn Model>, String> {
+    let mut model = (definition.new_model)();
+    for variable in definition.variables {
+        let settable = variable.causality != Causality::Independent
+            && variable.variability != Variability::Constant
+            && variable.effective_initial() != Some(Initial::Calculated);
+        if !settable {
+            continue;
+        }
+        let vr = variable.value_reference;
+        let accepted = match variable.kind {
+            VariableType::Real { start: Some(v), .. } => model.set_real(vr, v),
+            VariableType::Integer { start: Some(v), .. } => model.set_integer(vr, v),
+            VariableType::Boolean { start: Some(v) } => model.set_boolean(vr, v),
+            _ => true,
+        };
+        if !accepted {
+            return Err(format!(
+                "the model refused the start value of {} (vr {vr}): its value references and the variable table disagree",
+                variable.name
+            ));
+        }
+    }
+    Ok(model)
+}
+
+impl Instance {
+    /// A new instance in the instantiated state with the table's start values.
+    pub fn new(
+        definition: &'static FmuDefinition,
+        logger: Logger,
+        resource_location: Option<PathBuf>,
+        visible: bool,
+    ) -> Result<Self, String> {
+        let model = fresh_model(definition)?;
+        let index = definition
+            .variables
+            .iter()
+            .enumerate()
+            .map(|(i, v)| (v.value_reference, i))
+            .collect();
+        Ok(Instance {
+            tag: INSTANCE_TAG,
+            definition,
+            logger,
+            resource_location,
+            visible,
+            index,
+            model,
+            progress: Progress::new(definition),
+        })
+    }
+
+    /// Whether the tag is intact (false for a freed or foreign object, best effort).
+    pub(crate) fn has_valid_tag(&self) -> bool {
+        self.tag == INSTANCE_TAG
+    }
+
+    /// Invalidates the tag before the instance is freed.
+    pub(crate) fn clear_tag(&mut self) {
+        self.tag = 0;
+    }
+
+    /// The decoded `fmuResourceLocation`, if one was given.
+    pub fn resource_location(&self) -> Option<&std::path::Path> {
+        self.resource_location.as_deref()
+    }
+
+    /// The `visible` flag passed to `fmi2Instantiate`.
+    pub fn visible(&self) -> bool {
+        self.visible
+    }
+
+    /// The current state.
+    pub fn state(&self) -> FsmState {
+        self.progress.state
+    }
+
+    /// Refuses `call` unless the current state allows it.
+    pub fn require(&self, call: Call) -> Outcome {
+        let state = self.progress.state;
+        if call.is_allowed_in(state) {
+            return Ok(());
+        }
+        if call == Call::CancelStep {
+            return Err(Refusal::error(format!(
+                "no asynchronous step is ever in progress (state: {})",
+                state.name()
+            )));
+        }
+        Err(Refusal::error(format!(
+            "not allowed in state {}",
+            state.name()
+        )))
+    }
+
+    /// Turns a model failure into a refusal and puts the instance into the error state (or, for
+    /// a discarded step, the step-failed state).
+    fn model_failed(&mut self, what: &str, error: ModelError) -> Refusal {
+        match error {
+            ModelError::Discard(message) if self.progress.state == FsmState::StepComplete => {
+                self.progress.state = FsmState::StepFailed;
+                self.progress.terminated = true;
+                Refusal::discard(format!("{what}: {message}"))
+            }
+            ModelError::Discard(message) | ModelError::Error(message) => {
+                self.progress.state = FsmState::Error;
+                Refusal::error(format!("{what}: {message}"))
+            }
+        }
+    }
+
+    fn log_event(&self, message: &str) {
+        self.logger.log(fmi2Status::fmi2OK, LOG_EVENTS, message);
+    }
+
+    /// `fmi2SetDebugLogging`.
+    pub fn set_debug_logging(&mut self, logging_on: bool, categories: &[&str]) -> Outcome {
+        self.require(Call::SetDebugLogging)?;
+        self.logger
+            .set_categories(logging_on, categories)
+            .map_err(|name| Refusal::error(format!("unknown log category {name:?}")))
+    }
+
+    /// `fmi2SetupExperiment`.
+    pub fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start_time: f64,
+        stop_time: Option<f64>,
+    ) -> Outcome {
+        self.require(Call::SetupExperiment)?;
+        if !start_time.is_finite() {
+            return Err(Refusal::error(format!(
+                "startTime = {start_time} is not finite"
+            )));
+        }
+        if let Some(tol) = tolerance {
+            if !(tol.is_finite() && tol > 0.0) {
+                return Err(Refusal::error(format!(
+                    "tolerance = {tol} must be finite and > 0"
+                )));
+            }
+        }
+        if let Some(stop) = stop_time {
+            if !(stop.is_finite() && stop >= start_time) {
+                return Err(Refusal::error(format!(
+                    "stopTime = {stop} must be finite and not before startTime = {start_time}"
+                )));
+            }
+        }
+        let p = &mut self.progress;
+        p.tolerance = tolerance;
+        p.start_time = start_time;
+        p.stop_time = stop_time;
+        p.next_time = start_time;
+        p.last_successful_time = start_time;
+        Ok(())
+    }
+
+    /// `fmi2EnterInitializationMode`.
+    pub fn enter_initialization_mode(&mut self) -> Outcome {
+        self.require(Call::EnterInitializationMode)?;
+        self.progress.state = FsmState::InitializationMode;
+        self.progress.needs_initialize = true;
+        self.log_event("entered initialization mode");
+        Ok(())
+    }
+
+    /// Lets the model compute its initial values if a Set happened since it last did.
+    fn ensure_initialized(&mut self) -> Outcome {
+        if self.progress.state == FsmState::InitializationMode && self.progress.needs_initialize {
+            let start = self.progress.start_time;
+            if let Err(e) = self.model.initialize(start) {
+                return Err(self.model_failed("the model could not initialize", e));
+            }
+            self.progress.needs_initialize = false;
+        }
+        Ok(())
+    }
+
+    /// `fmi2ExitInitializationMode`.
+    pub fn exit_initialization_mode(&mut self) -> Outcome {
+        self.require(Call::ExitInitializationMode)?;
+        self.progress.needs_initialize = true;
+        self.ensure_initialized()?;
+        let p = &mut self.progress;
+        p.state = FsmState::StepComplete;
+        p.next_time = p.start_time;
+        p.last_successful_time = p.start_time;
+        p.terminated = false;
+        let start = p.start_time;
+        self.log_event(&format!("initialized, step complete at t = {start:?}"));
+        Ok(())
+    }
+
+    /// `fmi2Terminate`.
+    pub fn terminate(&mut self) -> Outcome {
+        self.require(Call::Terminate)?;
+        self.progress.state = FsmState::Terminated;
+        self.log_event("terminated");
+        Ok(())
+    }
+
+    /// `fmi2Reset`: back to the instantiated state with the table's start values.
+    pub fn reset(&mut self) -> Outcome {
+        self.require(Call::Reset)?;
+        let model = fresh_model(self.definition).map_err(|m| {
+            self.progress.state = FsmState::Error;
+            Refusal::error(m)
+        })?;
+        self.model = model;
+        self.progress = Progress::new(self.definition);
+        self.log_event("reset to the instantiated state");
+        Ok(())
+    }
+
+    /// Looks up each value reference and checks its base type and the Get/Set rule.
+    fn resolve(
+        &self,
+        vrs: &[ValueReference],
+        base: BaseType,
+        rule: fn(FsmState, &Variable) -> Result<(), &'static str>,
+    ) -> Outcome<Vec<&'static Variable>> {
+        let definition: &'static FmuDefinition = self.definition;
+        vrs.iter()
+            .map(|&vr| {
+                let variable = self
+                    .index
+                    .get(&vr)
+                    .map(|&i| &definition.variables[i])
+                    .ok_or_else(|| Refusal::error(format!("unknown value reference {vr}")))?;
+                if variable.base_type() != base {
+                    return Err(Refusal::error(format!(
+                        "value reference {vr} ({}) is of type {:?}, not {base:?}",
+                        variable.name,
+                        variable.base_type()
+                    )));
+                }
+                rule(self.progress.state, variable).map_err(|why| {
+                    Refusal::error(format!(
+                        "value reference {vr} ({}) in state {}: {why}",
+                        variable.name,
+                        self.progress.state.name()
+                    ))
+                })?;
+                Ok(variable)
+            })
+            .collect()
+    }
+
+    /// The common part of the Get functions.
+    fn get_values<T>(
+        &mut self,
+        vrs: &[ValueReference],
+        out: &mut [T],
+        base: BaseType,
+        read: impl Fn(&dyn Model, ValueReference) -> Option<T>,
+    ) -> Outcome {
+        self.require(Call::GetValues)?;
+        self.resolve(vrs, base, check_get)?;
+        self.ensure_initialized()?;
+        for (slot, &vr) in out.iter_mut().zip(vrs) {
+            *slot = read(self.model.as_ref(), vr).ok_or_else(|| {
+                Refusal::error(format!(
+                    "the model does not serve value reference {vr} that the table declares"
+                ))
+            })?;
+        }
+        Ok(())
+    }
+
+    /// The common part of the Set functions: all checks first, then all writes.
+    fn set_values<T: Copy>(
+        &mut self,
+        vrs: &[ValueReference],
+        values: &[T],
+        base: BaseType,
+        check_value: impl Fn(&Variable, T) -> Result<(), String>,
+        write: impl Fn(&mut dyn Model, ValueReference, T) -> bool,
+    ) -> Outcome {
+        self.require(Call::SetValues)?;
+        let variables = self.resolve(vrs, base, check_set)?;
+        for (variable, &value) in variables.iter().zip(values) {
+            check_value(variable, value).map_err(|why| {
+                Refusal::error(format!(
+                    "value reference {} ({}): {why}",
+                    variable.value_reference, variable.name
+                ))
+            })?;
+        }
+        for (&vr, &value) in vrs.iter().zip(values) {
+            if !write(self.model.as_mut(), vr, value) {
+                self.progress.state = FsmState::Error;
+                return Err(Refusal::error(format!(
+                    "the model does not accept value reference {vr} that the table declares"
+                )));
+            }
+        }
+        self.progress.needs_initialize = true;
+        Ok(())
+    }
+
+    /// `fmi2GetReal`.
+    pub fn get_real(&mut self, vrs: &[ValueReference], out: &mut [f64]) -> Outcome {
+        self.get_values(vrs, out, BaseType::Real, |m, vr| m.get_real(vr))
+    }
+
+    /// `fmi2GetInteger`.
+    pub fn get_integer(&mut self, vrs: &[ValueReference], out: &mut [i32]) -> Outcome {
+        self.get_values(vrs, out, BaseType::Integer, |m, vr| m.get_integer(vr))
+    }
+
+    /// `fmi2GetBoolean`, written as `fmi2True`/`fmi2False`.
+    pub fn get_boolean(&mut self, vrs: &[ValueReference], out: &mut [i32]) -> Outcome {
+        self.get_values(vrs, out, BaseType::Boolean, |m, vr| {
+            m.get_boolean(vr).map(i32::from)
+        })
+    }
+
+    /// `fmi2GetString`: there are no String variables, so every value reference is refused.
+    pub fn get_string(&mut self, vrs: &[ValueReference]) -> Outcome {
+        self.require(Call::GetValues)?;
+        self.resolve(vrs, BaseType::String, check_get).map(|_| ())
+    }
+
+    /// `fmi2SetReal`: non-finite values and values outside `min`/`max` are refused.
+    pub fn set_real(&mut self, vrs: &[ValueReference], values: &[f64]) -> Outcome {
+        self.set_values(vrs, values, BaseType::Real, check_real, |m, vr, v| {
+            m.set_real(vr, v)
+        })
+    }
+
+    /// `fmi2SetInteger`: values outside `min`/`max` are refused.
+    pub fn set_integer(&mut self, vrs: &[ValueReference], values: &[i32]) -> Outcome {
+        self.set_values(vrs, values, BaseType::Integer, check_integer, |m, vr, v| {
+            m.set_integer(vr, v)
+        })
+    }
+
+    /// `fmi2SetBoolean`: any non-zero value is true.
+    pub fn set_boolean(&mut self, vrs: &[ValueReference], values: &[i32]) -> Outcome {
+        self.set_values(
+            vrs,
+            values,
+            BaseType::Boolean,
+            |_, _| Ok(()),
+            |m, vr, v| m.set_boolean(vr, v != 0),
+        )
+    }
+
+    /// `fmi2SetString`: there are no String variables, so every value reference is refused.
+    pub fn set_string(&mut self, vrs: &[ValueReference]) -> Outcome {
+        self.require(Call::SetValues)?;
+        self.resolve(vrs, BaseType::String, check_set).map(|_| ())
+    }
+
+    /// `fmi2DoStep`.
+    pub fn do_step(&mut self, current_time: f64, step: f64) -> Outcome {
+        self.require(Call::DoStep)?;
+        if !(step.is_finite() && step > 0.0) {
+            return Err(Refusal::error(format!(
+                "communicationStepSize = {step:?} must be finite and > 0"
+            )));
+        }
+        let expected = self.progress.next_time;
+        let tolerance = TIME_TOLERANCE * expected.abs().max(step);
+        if !current_time.is_finite() || (current_time - expected).abs() > tolerance {
+            return Err(Refusal::error(format!(
+                "currentCommunicationPoint = {current_time:?}, but the expected communication point is {expected:?}"
+            )));
+        }
+        let end = current_time + step;
+        if let Some(stop) = self.progress.stop_time {
+            if end > stop + TIME_TOLERANCE * stop.abs().max(step) {
+                return Err(Refusal::error(format!(
+                    "a step from {current_time:?} by {step:?} ends at {end:?}, past stopTime = {stop:?}"
+                )));
+            }
+        }
+        if let Err(e) = self.model.do_step(current_time, step) {
+            self.progress.last_successful_time = current_time;
+            let what = format!("the step from t = {current_time:?} by {step:?} failed");
+            return Err(self.model_failed(&what, e));
+        }
+        self.progress.next_time = end;
+        self.progress.last_successful_time = end;
+        Ok(())
+    }
+
+    /// `fmi2CancelStep`: steps are never asynchronous, so this is always refused.
+    pub fn cancel_step(&self) -> Outcome {
+        self.require(Call::CancelStep)
+    }
+
+    /// Refuses a status kind this layer has no value of.
+    fn no_status(&self, kind: fmi2StatusKind, function_type: &str) -> Refusal {
+        match status_kind_name(kind) {
+            Some(name) => Refusal::discard(format!("{name} is not available as {function_type}")),
+            None => Refusal::error(format!("unknown fmi2StatusKind {kind}")),
+        }
+    }
+
+    /// `fmi2GetStatus`: `fmi2DoStepStatus` only exists for asynchronous steps, so every kind is
+    /// answered with `fmi2Discard`.
+    pub fn get_status(&self, kind: fmi2StatusKind) -> Outcome<fmi2Status> {
+        self.require(Call::GetStatus)?;
+        Err(self.no_status(kind, "fmi2Status"))
+    }
+
+    /// `fmi2GetRealStatus`: answers `fmi2LastSuccessfulTime`.
+    pub fn get_real_status(&self, kind: fmi2StatusKind) -> Outcome<f64> {
+        self.require(Call::GetStatus)?;
+        if kind == fmi2LastSuccessfulTime {
+            return Ok(self.progress.last_successful_time);
+        }
+        Err(self.no_status(kind, "fmi2Real"))
+    }
+
+    /// `fmi2GetIntegerStatus`: no kind has an Integer value.
+    pub fn get_integer_status(&self, kind: fmi2StatusKind) -> Outcome<i32> {
+        self.require(Call::GetStatus)?;
+        Err(self.no_status(kind, "fmi2Integer"))
+    }
+
+    /// `fmi2GetBooleanStatus`: answers `fmi2Terminated`.
+    pub fn get_boolean_status(&self, kind: fmi2StatusKind) -> Outcome<bool> {
+        self.require(Call::GetStatus)?;
+        if kind == fmi2Terminated {
+            return Ok(self.progress.terminated);
+        }
+        Err(self.no_status(kind, "fmi2Boolean"))
+    }
+
+    /// `fmi2GetStringStatus`: no kind has a String value (there is never a pending step).
+    pub fn get_string_status(&self, kind: fmi2StatusKind) -> Outcome<()> {
+        self.require(Call::GetStatus)?;
+        Err(self.no_status(kind, "fmi2String"))
+    }
+
+    /// Records a panic: the instance becomes unusable.
+    pub(crate) fn mark_fatal(&mut self) {
+        self.progress.state = FsmState::Fatal;
+    }
+}
+
+/// Name of a valid `fmi2StatusKind`.
+#[allow(non_upper_case_globals)]
+fn status_kind_name(kind: fmi2StatusKind) -> Option<&'static str> {
+    match kind {
+        fmi2DoStepStatus => Some("fmi2DoStepStatus"),
+        fmi2PendingStatus => Some("fmi2PendingStatus"),
+        fmi2LastSuccessfulTime => Some("fmi2LastSuccessfulTime"),
+        fmi2Terminated => Some("fmi2Terminated"),
+        _ => None,
+    }
+}
+
+/// A Real to be set must be finite and within the declared range.
+fn check_real(variable: &Variable, value: f64) -> Result<(), String> {
+    if !value.is_finite() {
+        return Err(format!("{value:?} is not a finite number"));
+    }
+    if let VariableType::Real { min, max, .. } = variable.kind {
+        if min.is_some_and(|m| value < m) || max.is_some_and(|m| value > m) {
+            return Err(format!("{value:?} is outside [{min:?}, {max:?}]"));
+        }
+    }
+    Ok(())
+}
+
+/// An Integer to be set must be within the declared range.
+fn check_integer(variable: &Variable, value: i32) -> Result<(), String> {
+    if let VariableType::Integer { min, max, .. } = variable.kind {
+        if min.is_some_and(|m| value < m) || max.is_some_and(|m| value > m) {
+            return Err(format!("{value} is outside [{min:?}, {max:?}]"));
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,98 @@
+//! The C types of the FMI 2.0 interface, laid out as `fmi2TypesPlatform.h` and
+//! `fmi2FunctionTypes.h` declare them (platform "default").
+//!
+//! Enumerations that the importer passes *in* (`fmi2Type`, `fmi2StatusKind`) are plain `c_int`
+//! aliases with constants, so that an out-of-range value from C is a value the layer can reject
+//! rather than undefined behaviour. `fmi2Status`, which the layer only produces, is a `repr(C)`
+//! enum.
+#![allow(non_camel_case_types, non_upper_case_globals, non_snake_case)]
+
+use std::ffi::{c_char, c_int, c_uint, c_void};
+
+/// Pointer to an FMU instance.
+pub type fmi2Component = *mut c_void;
+/// Pointer to the importer's environment, handed back to the callbacks.
+pub type fmi2ComponentEnvironment = *mut c_void;
+/// Pointer to a saved FMU state.
+pub type fmi2FMUstate = *mut c_void;
+pub type fmi2ValueReference = c_uint;
+pub type fmi2Real = f64;
+pub type fmi2Integer = c_int;
+pub type fmi2Boolean = c_int;
+pub type fmi2Char = c_char;
+pub type fmi2String = *const fmi2Char;
+pub type fmi2Byte = c_char;
+
+pub const fmi2True: fmi2Boolean = 1;
+pub const fmi2False: fmi2Boolean = 0;
+
+/// `fmi2TypesPlatform`.
+pub const fmi2TypesPlatform: &std::ffi::CStr = c"default";
+/// `fmi2Version`.
+pub const fmi2Version: &std::ffi::CStr = c"2.0";
+
+/// Result of every FMI function.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum fmi2Status {
+    fmi2OK = 0,
+    fmi2Warning = 1,
+    fmi2Discard = 2,
+    fmi2Error = 3,
+    fmi2Fatal = 4,
+    fmi2Pending = 5,
+}
+
+/// `fmi2Type` as passed to `fmi2Instantiate`.
+pub type fmi2Type = c_int;
+pub const fmi2ModelExchange: fmi2Type = 0;
+pub const fmi2CoSimulation: fmi2Type = 1;
+
+/// `fmi2StatusKind` as passed to the `fmi2Get*Status` functions.
+pub type fmi2StatusKind = c_int;
+pub const fmi2DoStepStatus: fmi2StatusKind = 0;
+pub const fmi2PendingStatus: fmi2StatusKind = 1;
+pub const fmi2LastSuccessfulTime: fmi2StatusKind = 2;
+pub const fmi2Terminated: fmi2StatusKind = 3;
+
+/// `fmi2CallbackLogger`: C-variadic; the layer always calls it with the format `"%s"` and the
+/// message as the single variadic argument.
+pub type fmi2CallbackLogger = Option<
+    unsafe extern "C" fn(
+        componentEnvironment: fmi2ComponentEnvironment,
+        instanceName: fmi2String,
+        status: fmi2Status,
+        category: fmi2String,
+        message: fmi2String,
+        ...
+    ),
+>;
+pub type fmi2CallbackAllocateMemory =
+    Option<unsafe extern "C" fn(nobj: usize, size: usize) -> *mut c_void>;
+pub type fmi2CallbackFreeMemory = Option<unsafe extern "C" fn(obj: *mut c_void)>;
+pub type fmi2StepFinished = Option<
+    unsafe extern "C" fn(componentEnvironment: fmi2ComponentEnvironment, status: fmi2Status),
+>;
+
+/// The callbacks an importer hands to `fmi2Instantiate`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct fmi2CallbackFunctions {
+    pub logger: fmi2CallbackLogger,
+    pub allocateMemory: fmi2CallbackAllocateMemory,
+    pub freeMemory: fmi2CallbackFreeMemory,
+    pub stepFinished: fmi2StepFinished,
+    pub componentEnvironment: fmi2ComponentEnvironment,
+}
+
+/// Event information of Model Exchange (declared for completeness; Co-Simulation never uses it).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct fmi2EventInfo {
+    pub newDiscreteStatesNeeded: fmi2Boolean,
+    pub terminateSimulation: fmi2Boolean,
+    pub nominalsOfContinuousStatesChanged: fmi2Boolean,
+    pub valuesOfContinuousStatesChanged: fmi2Boolean,
+    pub nextEventTimeDefined: fmi2Boolean,
+    pub nextEventTime: fmi2Real,
+}

@@ -1,0 +1,89 @@
+//! `fmuResourceLocation`: a `file` URI (RFC 8089) of the unzipped `resources` folder.
+
+use std::path::PathBuf;
+
+/// Turns `file:///abs/path`, `file://localhost/abs/path` or `file:/abs/path` into a path,
+/// decoding `%XX` escapes. A bare absolute path is accepted as well, since some importers pass
+/// one. Anything else is an error describing the problem.
+pub fn resource_path(uri: &str) -> Result<PathBuf, String> {
+    let path = if let Some(rest) = uri.strip_prefix("file:") {
+        if let Some(authority_and_path) = rest.strip_prefix("//") {
+            let slash = authority_and_path
+                .find('/')
+                .ok_or_else(|| format!("file URI {uri:?} has no path"))?;
+            let (host, path) = authority_and_path.split_at(slash);
+            if !(host.is_empty() || host.eq_ignore_ascii_case("localhost")) {
+                return Err(format!("file URI {uri:?} names the remote host {host:?}"));
+            }
+            path
+        } else {
+            rest
+        }
+    } else if uri.starts_with('/') {
+        uri
+    } else {
+        return Err(format!("{uri:?} is not a file URI"));
+    };
+    if !path.starts_with('/') {
+        return Err(format!("file URI {uri:?} has a relative path"));
+    }
+    percent_decode(path).map(PathBuf::from)
+}
+
+/// Decodes `%XX` escapes; the result must be UTF-8.
+fn percent_decode(text: &str) -> Result<String, String> {
+    let bytes = text.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] == b'%' {
+            let hex = bytes
+                .get(i + 1..i + 3)
+                .and_then(|h| std::str::from_utf8(h).ok())
+                .and_then(|h| u8::from_str_radix(h, 16).ok())
+                .ok_or_else(|| format!("invalid percent escape in {text:?}"))?;
+            out.push(hex);
+            i += 3;
+        } else {
+            out.push(bytes[i]);
+            i += 1;
+        }
+    }
+    String::from_utf8(out).map_err(|_| format!("{text:?} does not decode to UTF-8"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::resource_path;
+    use std::path::Path;
+
+    #[test]
+    fn accepts_the_usual_spellings() {
+        for uri in [
+            "file:///tmp/my%20fmu/resources",
+            "file:/tmp/my%20fmu/resources",
+            "file://localhost/tmp/my%20fmu/resources",
+            "/tmp/my fmu/resources",
+        ] {
+            assert_eq!(
+                resource_path(uri).as_deref(),
+                Ok(Path::new("/tmp/my fmu/resources")),
+                "{uri}"
+            );
+        }
+    }
+
+    #[test]
+    fn rejects_what_is_no_local_path() {
+        for uri in [
+            "http://x/y",
+            "file://server/share",
+            "file:relative",
+            "file:///a%2",
+            "file:///a%zz",
+            "file:///%ff",
+        ] {
+            assert!(resource_path(uri).is_err(), "{uri}");
+        }
+    }
+}
