@@ -63,3 +63,42 @@ impl DisturbanceProfile {
 pub fn tau_d(t: f64) -> f64 {
     DisturbanceProfile::default().torque(t)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn profile_values_of_model_md_section_2() {
+        assert_eq!(tau_d(0.0), 0.0);
+        assert_eq!(tau_d(2.0), 0.0);
+        // Half way up the ramp: S5(1/2) = 1/2, sin(2 pi 0.25) = 1.
+        assert!((tau_d(2.25) - 0.5e-3 * 1.5).abs() < 1e-15);
+        // Fully on: bias + sin(2 pi 3) = 0.5.
+        assert!((tau_d(5.0) - 0.5e-3).abs() < 1e-15);
+        assert!((tau_d(5.25) - 1.5e-3).abs() < 1e-15);
+        assert!(
+            (tau_d(8.25) - 0.5e-3 * (0.5 + (2.0 * std::f64::consts::PI * 6.25).sin())).abs()
+                < 1e-15
+        );
+        assert_eq!(tau_d(8.5), 0.0);
+        assert_eq!(tau_d(20.0), 0.0);
+        let custom = DisturbanceProfile {
+            d0: 2e-3,
+            ..DisturbanceProfile::default()
+        };
+        assert!((custom.torque(5.0) - 1e-3).abs() < 1e-15);
+    }
+
+    #[test]
+    fn smooth_step_is_c2() {
+        assert_eq!(
+            (s5(-1.0), s5(0.0), s5(0.5), s5(1.0), s5(2.0)),
+            (0.0, 0.0, 0.5, 1.0, 1.0)
+        );
+        // First and second derivatives vanish at both ends: S5(dx) ~ 10 dx^3.
+        let dx = 1e-3;
+        assert!((s5(dx) - 10.0 * dx.powi(3)).abs() < 20.0 * dx.powi(4));
+        assert!((1.0 - s5(1.0 - dx) - 10.0 * dx.powi(3)).abs() < 20.0 * dx.powi(4));
+    }
+}

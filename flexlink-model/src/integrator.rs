@@ -33,10 +33,31 @@ pub struct IntegratorSettings {
 }
 
 impl Default for IntegratorSettings {
+    /// Butcher's RK6 with a substep of `1e-4 / 3` s: 3 substeps (21 right-hand-side
+    /// evaluations) per default communication step of `1e-4` s (model.md section 6).
+    ///
+    /// Chosen as the least work that keeps the relative energy drift below `1e-9` over
+    /// 10 s of free motion exercising the flexible modes (`theta_dot(0) = 0.1 rad/s`,
+    /// `q_1(0) = 1e-4 m`, `u = tau_d = 0`, `beta_s = 0`; example `work_precision`).
+    /// Maximum relative energy drift over 10 s, N = 1 / 2 / 3 / 4:
+    ///
+    /// | method, substep        | rhs evals per s | N = 1   | N = 2   | N = 3   | N = 4   |
+    /// |------------------------|-----------------|---------|---------|---------|---------|
+    /// | RK4, 1e-4              |  40 000         | 1.2e-7  | 1.2e-6  | 7.1e-6  | 8.7e-6  |
+    /// | RK4, 2.5e-5            | 160 000         | 1.2e-10 | 1.2e-9  | 7.8e-9  | 3.2e-8  |
+    /// | RK4, 1e-5              | 400 000         | 1.3e-12 | 1.2e-11 | 8.0e-11 | 3.3e-10 |
+    /// | RK6, 1e-4              |  70 000         | 8.9e-12 | 8.0e-10 | 3.7e-8  | 6.1e-7  |
+    /// | RK6, 5e-5              | 140 000         | 9.9e-14 | 6.3e-12 | 2.9e-10 | 4.3e-9  |
+    /// | **RK6, 1e-4/3**        | 210 000         | 1.6e-13 | 4.7e-13 | 1.7e-11 | 2.5e-10 |
+    /// | RK6, 2.5e-5            | 280 000         | 9.9e-14 | 1.8e-13 | 2.0e-12 | 3.4e-11 |
+    ///
+    /// The drift is set by the highest mode (`omega_4 = 4708 rad/s` for N = 4): RK4's
+    /// per-step energy error scales as `(h omega)^6`, RK6's as `(h omega)^8`. RK4 would need
+    /// about 8 substeps of 1.25e-5 s (320 000 evaluations per s) for the same bound.
     fn default() -> Self {
         IntegratorSettings {
             method: Method::Rk6,
-            max_substep: 1e-4,
+            max_substep: 1e-4 / 3.0,
         }
     }
 }
@@ -213,4 +234,108 @@ fn explicit_rk<F: Fn(f64) -> f64 + ?Sized, const S: usize>(
         rates[stage] = rate(model, &stage_state, t + tableau.c[stage] * dt, torque);
     }
     *state = combine(state, dt, &tableau.b, &rates, S, n);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ArmParameters;
+    use std::cell::RefCell;
+
+    #[test]
+    fn substep_count_guards_rounding() {
+        assert_eq!(substep_count(1e-4, 1e-4), 1);
+        assert_eq!(substep_count(3e-4, 1e-4), 3);
+        assert_eq!(substep_count(0.3, 0.1), 3);
+        assert_eq!(substep_count(1e-4, 1e-4 / 3.0), 3);
+        assert_eq!(substep_count(1e-3, 1e-4 / 3.0), 30);
+        assert_eq!(substep_count(2.5e-4, 1e-4), 3);
+        assert_eq!(substep_count(1.0001e-4, 1e-4), 2);
+        assert_eq!(substep_count(1e-6, 1e-4), 1);
+        assert_eq!(substep_count(0.0, 1e-4), 1);
+        assert_eq!(substep_count(-2e-4, 1e-4), 2);
+        assert_eq!(substep_count(1e-4, 0.0), 1);
+        assert_eq!(substep_count(1e-4, f64::NAN), 1);
+    }
+
+    #[test]
+    fn torque_is_sampled_on_the_stage_times_up_to_t0_plus_h() {
+        let model = ArmModel::new(&ArmParameters::default()).expect("valid");
+        for (method, stages) in [(Method::Rk4, 4), (Method::Rk6, 7)] {
+            let times = RefCell::new(Vec::new());
+            let torque = |t: f64| {
+                times.borrow_mut().push(t);
+                0.0
+            };
+            let settings = IntegratorSettings {
+                method,
+                max_substep: 0.4,
+            };
+            let mut state = ArmState::default();
+            let evaluations = advance(&model, &mut state, 2.0, 1.0, &torque, &settings);
+            assert_eq!(evaluations, 3 * stages);
+            let times = times.into_inner();
+            assert_eq!(times.len() as u64, evaluations);
+            assert_eq!(times[0], 2.0);
+            assert!((times[times.len() - 1] - 3.0).abs() < 1e-15);
+            assert!(times.iter().all(|&t| (2.0..=3.0 + 1e-15).contains(&t)));
+        }
+        let mut state = ArmState::default();
+        let evaluations = advance(
+            &model,
+            &mut state,
+            0.0,
+            0.0,
+            &|_| 1.0,
+            &IntegratorSettings::default(),
+        );
+        assert_eq!((evaluations, state), (0, ArmState::default()));
+    }
+
+    /// Global error of one 2-ms run against a fine reference, for a nonlinear motion
+    /// (fast rotation, large deflection, torque varying in time, N = 2).
+    fn global_error(method: Method, max_substep: f64) -> f64 {
+        let model = ArmModel::new(&ArmParameters {
+            n_modes: 2,
+            ..ArmParameters::default()
+        })
+        .expect("valid");
+        let run = |method, max_substep| {
+            let mut state = ArmState {
+                theta: 0.1,
+                theta_dot: 20.0,
+                q: [1e-2, -2e-3, 0.0, 0.0],
+                q_dot: [0.5, 1.0, 0.0, 0.0],
+            };
+            let settings = IntegratorSettings {
+                method,
+                max_substep,
+            };
+            advance(
+                &model,
+                &mut state,
+                0.0,
+                2e-3,
+                &|t| 0.01 * (3000.0 * t).sin(),
+                &settings,
+            );
+            state
+        };
+        let reference = run(Method::Rk6, 2e-6);
+        let state = run(method, max_substep);
+        (state.q[0] - reference.q[0]).abs() + (state.theta_dot - reference.theta_dot).abs() * 1e-3
+    }
+
+    #[test]
+    fn observed_orders_of_accuracy_are_4_and_6() {
+        for (method, order) in [(Method::Rk4, 4.0), (Method::Rk6, 6.0)] {
+            let coarse = global_error(method, 1e-4);
+            let fine = global_error(method, 5e-5);
+            let observed = (coarse / fine).log2();
+            assert!(
+                (observed - order).abs() < 0.3,
+                "{method:?}: observed order {observed} ({coarse:e} -> {fine:e})"
+            );
+        }
+    }
 }

@@ -343,8 +343,8 @@ impl ArmModel {
         let (Reduced { m_eff, h }, mut q_ddot) =
             self.reduced_with_flexible_force(&s.q, s.theta_dot, &s.q_dot);
         let theta_ddot = (torque - h) / m_eff;
-        for i in 0..self.n_modes() {
-            q_ddot[i] -= self.mee_inv_bv[i] * theta_ddot;
+        for (q_ddot, g) in q_ddot.iter_mut().zip(&self.mee_inv_bv).take(self.n_modes()) {
+            *q_ddot -= g * theta_ddot;
         }
         (theta_ddot, q_ddot)
     }
