@@ -116,7 +116,7 @@ impl SineShape {
     #[inline]
     pub fn sample(&self, t: f64) -> Reference {
         let elapsed = t - self.start;
-        if !(elapsed > 0.0) {
+        if elapsed.is_nan() || elapsed <= 0.0 {
             return Reference::default();
         }
         let (w, dw, ddw) = smoothstep5(elapsed / self.window);
