@@ -38,22 +38,29 @@ impl Default for IntegratorSettings {
     ///
     /// Chosen as the least work that keeps the relative energy drift below `1e-9` over
     /// 10 s of free motion exercising the flexible modes (`theta_dot(0) = 0.1 rad/s`,
-    /// `q_1(0) = 1e-4 m`, `u = tau_d = 0`, `beta_s = 0`; example `work_precision`).
-    /// Maximum relative energy drift over 10 s, N = 1 / 2 / 3 / 4:
+    /// `q_1(0) = 1e-4 m`, `u = tau_d = 0`, `beta_s = 0`, default parameters), measured
+    /// with the example `work_precision` (maximum of `|E(t) - E(0)| / E(0)` sampled every
+    /// `1e-4` s):
     ///
-    /// | method, substep        | rhs evals per s | N = 1   | N = 2   | N = 3   | N = 4   |
-    /// |------------------------|-----------------|---------|---------|---------|---------|
-    /// | RK4, 1e-4              |  40 000         | 1.2e-7  | 1.2e-6  | 7.1e-6  | 8.7e-6  |
-    /// | RK4, 2.5e-5            | 160 000         | 1.2e-10 | 1.2e-9  | 7.8e-9  | 3.2e-8  |
-    /// | RK4, 1e-5              | 400 000         | 1.3e-12 | 1.2e-11 | 8.0e-11 | 3.3e-10 |
-    /// | RK6, 1e-4              |  70 000         | 8.9e-12 | 8.0e-10 | 3.7e-8  | 6.1e-7  |
-    /// | RK6, 5e-5              | 140 000         | 9.9e-14 | 6.3e-12 | 2.9e-10 | 4.3e-9  |
-    /// | **RK6, 1e-4/3**        | 210 000         | 1.6e-13 | 4.7e-13 | 1.7e-11 | 2.5e-10 |
-    /// | RK6, 2.5e-5            | 280 000         | 9.9e-14 | 1.8e-13 | 2.0e-12 | 3.4e-11 |
+    /// | method, substep [s] | rhs evals per s simulated | N = 1   | N = 2   | N = 3   | N = 4   |
+    /// |---------------------|---------------------------|---------|---------|---------|---------|
+    /// | RK4, 1e-4           |  40 000                   | 1.2e-7  | 1.2e-6  | 7.1e-6  | 8.7e-6  |
+    /// | RK4, 2.5e-5         | 160 000                   | 1.2e-10 | 1.2e-9  | 7.8e-9  | 3.2e-8  |
+    /// | RK4, 1.25e-5        | 320 000                   | 3.7e-12 | 3.6e-11 | 2.4e-10 | 1.0e-9  |
+    /// | RK4, 1e-5           | 400 000                   | 1.3e-12 | 1.2e-11 | 8.0e-11 | 3.3e-10 |
+    /// | RK6, 1e-4           |  70 000                   | 8.9e-12 | 8.0e-10 | 3.7e-8  | 6.1e-7  |
+    /// | RK6, 5e-5           | 140 000                   | 9.9e-14 | 6.3e-12 | 2.9e-10 | 4.3e-9  |
+    /// | **RK6, 1e-4/3**     | 210 000                   | 1.6e-13 | 4.7e-13 | 1.7e-11 | 2.5e-10 |
+    /// | RK6, 2.5e-5         | 280 000                   | 9.9e-14 | 1.8e-13 | 2.0e-12 | 3.4e-11 |
     ///
     /// The drift is set by the highest mode (`omega_4 = 4708 rad/s` for N = 4): RK4's
-    /// per-step energy error scales as `(h omega)^6`, RK6's as `(h omega)^8`. RK4 would need
-    /// about 8 substeps of 1.25e-5 s (320 000 evaluations per s) for the same bound.
+    /// per-step energy error scales as `(h omega)^6`, RK6's as `(h omega)^8`, so RK4 needs
+    /// 10 substeps of `1e-5` s (400 000 evaluations per s, 1.9 times the work) for the same
+    /// bound. One right-hand-side evaluation costs about 50-85 ns (N = 1..4) on the shared
+    /// 2-core machine under load, i.e. about 11-18 µs of wall time per simulated ms
+    /// (1.1-1.8 µs per `1e-4` s communication step) at these defaults. Where energy
+    /// accuracy matters less, `Method::Rk4` with `max_substep = 1e-4` costs 4 evaluations
+    /// per communication step.
     fn default() -> Self {
         IntegratorSettings {
             method: Method::Rk6,
@@ -170,51 +177,46 @@ const RK6: Tableau<7> = Tableau {
     ],
 };
 
-/// Time derivative of the state: `(thd, thdd, qd, qdd)`.
-#[derive(Clone, Copy, Default)]
-struct Rate {
-    theta: f64,
-    theta_dot: f64,
-    q: [f64; MAX_MODES],
-    q_dot: [f64; MAX_MODES],
+/// The state `(theta, theta_dot, q, q_dot)` as one flat array, so that the stage
+/// combinations are fixed-length loops the compiler vectorises.
+type Flat = [f64; 2 + 2 * MAX_MODES];
+
+const Q: usize = 2;
+const Q_DOT: usize = 2 + MAX_MODES;
+
+#[inline(always)]
+fn flatten(s: &ArmState) -> Flat {
+    let mut x = [0.0; 2 + 2 * MAX_MODES];
+    x[0] = s.theta;
+    x[1] = s.theta_dot;
+    x[Q..Q_DOT].copy_from_slice(&s.q);
+    x[Q_DOT..].copy_from_slice(&s.q_dot);
+    x
 }
 
 #[inline(always)]
-fn rate<F: Fn(f64) -> f64 + ?Sized>(model: &ArmModel, s: &ArmState, t: f64, torque: &F) -> Rate {
-    let (theta_ddot, q_ddot) = model.accelerations(s, torque(t));
-    Rate {
-        theta: s.theta_dot,
-        theta_dot: theta_ddot,
-        q: s.q_dot,
-        q_dot: q_ddot,
-    }
+fn unflatten(x: &Flat) -> ArmState {
+    let mut s = ArmState {
+        theta: x[0],
+        theta_dot: x[1],
+        ..ArmState::default()
+    };
+    s.q.copy_from_slice(&x[Q..Q_DOT]);
+    s.q_dot.copy_from_slice(&x[Q_DOT..]);
+    s
 }
 
-/// `state + dt * sum_j weights[j] * rates[j]`, over the first `n` modes.
+/// Time derivative `(thd, thdd, qd, qdd)` of the flat state (model.md section 1 EOM).
 #[inline(always)]
-fn combine<const S: usize>(
-    state: &ArmState,
-    dt: f64,
-    weights: &[f64; S],
-    rates: &[Rate; S],
-    stages: usize,
-    n: usize,
-) -> ArmState {
-    let mut out = *state;
-    for j in 0..stages {
-        let w = dt * weights[j];
-        if w == 0.0 {
-            continue;
-        }
-        let r = &rates[j];
-        out.theta += w * r.theta;
-        out.theta_dot += w * r.theta_dot;
-        for i in 0..n {
-            out.q[i] += w * r.q[i];
-            out.q_dot[i] += w * r.q_dot[i];
-        }
-    }
-    out
+fn rate<F: Fn(f64) -> f64 + ?Sized>(model: &ArmModel, x: &Flat, t: f64, torque: &F) -> Flat {
+    let s = unflatten(x);
+    let (theta_ddot, q_ddot) = model.accelerations(&s, torque(t));
+    let mut r = [0.0; 2 + 2 * MAX_MODES];
+    r[0] = s.theta_dot;
+    r[1] = theta_ddot;
+    r[Q..Q_DOT].copy_from_slice(&s.q_dot);
+    r[Q_DOT..].copy_from_slice(&q_ddot);
+    r
 }
 
 /// One explicit Runge–Kutta step of size `dt` from time `t`.
@@ -227,13 +229,26 @@ fn explicit_rk<F: Fn(f64) -> f64 + ?Sized, const S: usize>(
     torque: &F,
     tableau: &Tableau<S>,
 ) {
-    let n = model.n_modes();
-    let mut rates = [Rate::default(); S];
+    let x0 = flatten(state);
+    let mut rates = [[0.0; 2 + 2 * MAX_MODES]; S];
     for stage in 0..S {
-        let stage_state = combine(state, dt, &tableau.a[stage], &rates, stage, n);
-        rates[stage] = rate(model, &stage_state, t + tableau.c[stage] * dt, torque);
+        let mut x = x0;
+        for (a, r) in tableau.a[stage].iter().zip(&rates).take(stage) {
+            let w = dt * a;
+            for (xe, re) in x.iter_mut().zip(r) {
+                *xe += w * re;
+            }
+        }
+        rates[stage] = rate(model, &x, t + tableau.c[stage] * dt, torque);
     }
-    *state = combine(state, dt, &tableau.b, &rates, S, n);
+    let mut x = x0;
+    for (b, r) in tableau.b.iter().zip(&rates) {
+        let w = dt * b;
+        for (xe, re) in x.iter_mut().zip(r) {
+            *xe += w * re;
+        }
+    }
+    *state = unflatten(&x);
 }
 
 #[cfg(test)]

@@ -5,6 +5,20 @@
 //! The crate is used natively by tests, benchmarks, the plant FMU and the
 //! controller's nominal model, so the hot path (`ArmModel::accelerations`,
 //! `ArmModel::reduced`) works on fixed-size arrays and never allocates.
+//!
+//! ```
+//! use flexlink_model::integrator::{advance, IntegratorSettings};
+//! use flexlink_model::{disturbance::tau_d, ArmModel, ArmParameters, ArmState};
+//!
+//! let model = ArmModel::new(&ArmParameters::default())?;
+//! let mut state = ArmState { theta: 0.01, ..ArmState::default() };
+//! let u = 1e-3; // held over the communication step
+//! let settings = IntegratorSettings::default();
+//! let evaluations = advance(&model, &mut state, 2.0, 1e-4, &|t| u + tau_d(t), &settings);
+//! assert_eq!(evaluations, 21); // 3 RK6 substeps
+//! assert!(state.theta_dot > 0.0);
+//! # Ok::<(), flexlink_model::ParameterError>(())
+//! ```
 
 mod basis;
 pub mod disturbance;

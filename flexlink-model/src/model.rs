@@ -11,7 +11,8 @@ type ModalMatrix = [[f64; MAX_MODES]; MAX_MODES];
 
 /// State of the arm (model.md section 1): hub angle `theta` [rad], its rate, modal
 /// coordinates `q` [m] (tip-normalised, so `q_1` is the tip deflection for `N = 1`) and
-/// their rates. Entries beyond `n_modes` are ignored by the model.
+/// their rates. Entries beyond `n_modes` must be 0 (the model ignores them and the
+/// integrator leaves them at 0).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct ArmState {
     pub theta: f64,
