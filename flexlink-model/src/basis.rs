@@ -11,7 +11,7 @@ pub const BETA_L: [f64; 4] = [1.875104069, 4.694091133, 7.854757438, 10.99554073
 /// near the free end.
 #[derive(Clone, Copy, Debug)]
 pub struct CantileverMode {
-    /// Wave number `b` [1/m].
+    /// Wave number `b` (1/m).
     pub b: f64,
     /// `sigma = (cosh bL + cos bL) / (sinh bL + sin bL)`.
     pub sigma: f64,

@@ -16,15 +16,15 @@ pub fn s5(x: f64) -> f64 {
 /// `tau_d = d0 S5((t - t_on)/Tr) (1 - S5((t - t_off)/Tr)) (bias + sin(2 pi fd (t - t_on)))`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DisturbanceProfile {
-    /// Amplitude `d0` [N m].
+    /// Amplitude `d0` (N m).
     pub d0: f64,
-    /// Switch-on time `t_on` [s].
+    /// Switch-on time `t_on` (s).
     pub t_on: f64,
-    /// Switch-off time `t_off` [s].
+    /// Switch-off time `t_off` (s).
     pub t_off: f64,
-    /// Ramp duration `Tr` [s].
+    /// Ramp duration `Tr` (s).
     pub t_ramp: f64,
-    /// Frequency `fd` [Hz].
+    /// Frequency `fd` (Hz).
     pub frequency: f64,
     /// Constant part `bias` (relative to `d0`).
     pub bias: f64,
@@ -46,7 +46,7 @@ impl Default for DisturbanceProfile {
 }
 
 impl DisturbanceProfile {
-    /// The disturbance torque `tau_d(t)` [N m] (model.md section 2).
+    /// The disturbance torque `tau_d(t)` (N m) (model.md section 2).
     pub fn torque(&self, t: f64) -> f64 {
         let on = s5((t - self.t_on) / self.t_ramp);
         if on == 0.0 {

@@ -26,8 +26,9 @@ impl Method {
 /// Integrator settings: the method and the largest substep.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct IntegratorSettings {
+    /// The Runge–Kutta method.
     pub method: Method,
-    /// Largest substep [s]. A value that is not positive and finite makes
+    /// Largest substep (s). A value that is not positive and finite makes
     /// [`advance`] take a single substep of the whole interval.
     pub max_substep: f64,
 }
@@ -42,7 +43,7 @@ impl Default for IntegratorSettings {
     /// with the example `work_precision` (maximum of `|E(t) - E(0)| / E(0)` sampled every
     /// `1e-4` s):
     ///
-    /// | method, substep [s] | rhs evals per s simulated | N = 1   | N = 2   | N = 3   | N = 4   |
+    /// | method, substep (s) | rhs evals per s simulated | N = 1   | N = 2   | N = 3   | N = 4   |
     /// |---------------------|---------------------------|---------|---------|---------|---------|
     /// | RK4, 1e-4           |  40 000                   | 1.2e-7  | 1.2e-6  | 7.1e-6  | 8.7e-6  |
     /// | RK4, 2.5e-5         | 160 000                   | 1.2e-10 | 1.2e-9  | 7.8e-9  | 3.2e-8  |

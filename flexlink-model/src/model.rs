@@ -9,15 +9,19 @@ use crate::{ArmParameters, Modal, ParameterError, MAX_MODES};
 /// An `N x N` matrix over the modes, zero-padded to `MAX_MODES`.
 type ModalMatrix = [[f64; MAX_MODES]; MAX_MODES];
 
-/// State of the arm (model.md section 1): hub angle `theta` [rad], its rate, modal
-/// coordinates `q` [m] (tip-normalised, so `q_1` is the tip deflection for `N = 1`) and
+/// State of the arm (model.md section 1): hub angle `theta` (rad), its rate, modal
+/// coordinates `q` (m) (tip-normalised, so `q_1` is the tip deflection for `N = 1`) and
 /// their rates. Entries beyond `n_modes` must be 0 (the model ignores them and the
 /// integrator leaves them at 0).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct ArmState {
+    /// Hub angle `theta` (rad).
     pub theta: f64,
+    /// Hub rate `thd` (rad/s).
     pub theta_dot: f64,
+    /// Modal coordinates `q` (m).
     pub q: Modal,
+    /// Modal rates `qd` (m/s).
     pub q_dot: Modal,
 }
 
@@ -25,9 +29,9 @@ pub struct ArmState {
 /// "Reduced (collocated) dynamics").
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Reduced {
-    /// `m_eff = I0 + q^T D q - bv^T Mee^-1 bv` [kg m^2].
+    /// `m_eff = I0 + q^T D q - bv^T Mee^-1 bv` (kg m^2).
     pub m_eff: f64,
-    /// `h = 2 thd q^T D qd + bv^T Mee^-1 (thd^2 D q - K q - Cs qd)` [N m].
+    /// `h = 2 thd q^T D qd + bv^T Mee^-1 (thd^2 D q - K q - Cs qd)` (N m).
     pub h: f64,
 }
 
@@ -232,27 +236,27 @@ impl ArmModel {
         self.params.n_modes
     }
 
-    /// `I0 = Iz + rho L^3/3 + m_p L^2 + J_p` [kg m^2] (model.md section 1).
+    /// `I0 = Iz + rho L^3/3 + m_p L^2 + J_p` (kg m^2) (model.md section 1).
     pub fn i0(&self) -> f64 {
         self.i0
     }
 
-    /// `D = int rho phi phi^T dx + m_p phi(L) phi(L)^T` [kg] (model.md section 1).
+    /// `D = int rho phi phi^T dx + m_p phi(L) phi(L)^T` (kg) (model.md section 1).
     pub fn d(&self) -> &[[f64; 4]; 4] {
         &self.d
     }
 
-    /// `Mee = D + J_p phi'(L) phi'(L)^T` [kg] (model.md section 1).
+    /// `Mee = D + J_p phi'(L) phi'(L)^T` (kg) (model.md section 1).
     pub fn mee(&self) -> &[[f64; 4]; 4] {
         &self.mee
     }
 
-    /// `bv = int rho x phi dx + m_p L phi(L) + J_p phi'(L)` [kg m] (model.md section 1).
+    /// `bv = int rho x phi dx + m_p L phi(L) + J_p phi'(L)` (kg m) (model.md section 1).
     pub fn bv(&self) -> &Modal {
         &self.bv
     }
 
-    /// `K = EI int phi'' phi''^T dx` [N/m] (model.md section 1).
+    /// `K = EI int phi'' phi''^T dx` (N/m) (model.md section 1).
     pub fn stiffness(&self) -> &[[f64; 4]; 4] {
         &self.stiffness
     }
@@ -350,7 +354,7 @@ impl ArmModel {
         (theta_ddot, q_ddot)
     }
 
-    /// Total energy `T + U` [J] (model.md section 1, "Energy"):
+    /// Total energy `T + U` (J) (model.md section 1, "Energy"):
     /// `T = 1/2 [thd; qd]^T M(q) [thd; qd]`, `U = 1/2 q^T K q`.
     pub fn energy(&self, s: &ArmState) -> f64 {
         let n = self.n_modes();
@@ -361,23 +365,23 @@ impl ArmModel {
         0.5 * (kinetic + potential)
     }
 
-    /// Hub angular momentum `(I0 + q^T D q) thd + bv^T qd` [N m s] (model.md section 1,
+    /// Hub angular momentum `(I0 + q^T D q) thd + bv^T qd` (N m s) (model.md section 1,
     /// invariants): constant when `u = tau_d = 0`, growing as `u t` for constant `u`.
     pub fn momentum(&self, s: &ArmState) -> f64 {
         self.m_theta_theta(&s.q) * s.theta_dot + dot(&self.bv, &s.q_dot, self.n_modes())
     }
 
-    /// Tip deflection `w_tip = phi(L)^T q` [m] (model.md section 1, outputs).
+    /// Tip deflection `w_tip = phi(L)^T q` (m) (model.md section 1, outputs).
     pub fn tip_deflection(&self, q: &Modal) -> f64 {
         dot(&self.phi_tip, q, self.n_modes())
     }
 
-    /// Tip deflection rate `phi(L)^T qd` [m/s].
+    /// Tip deflection rate `phi(L)^T qd` (m/s).
     pub fn tip_deflection_rate(&self, q_dot: &Modal) -> f64 {
         dot(&self.phi_tip, q_dot, self.n_modes())
     }
 
-    /// Tip position in the plane, `(L cos theta - w_tip sin theta, L sin theta + w_tip cos theta)` [m].
+    /// Tip position in the plane, `(L cos theta - w_tip sin theta, L sin theta + w_tip cos theta)` (m).
     pub fn tip_position(&self, theta: f64, q: &Modal) -> (f64, f64) {
         let w = self.tip_deflection(q);
         let length = self.params.length;
@@ -385,7 +389,7 @@ impl ArmModel {
         (length * cos - w * sin, length * sin + w * cos)
     }
 
-    /// Linearised natural frequencies [rad/s], ascending (model.md section 1, invariants
+    /// Linearised natural frequencies (rad/s), ascending (model.md section 1, invariants
     /// table): the nonzero eigenvalues of `M(0)^-1 diag(0, K)`, square-rooted.
     ///
     /// The rigid mode is condensed out (`I0 thdd + bv^T qdd = 0`), leaving the symmetric

@@ -9,19 +9,19 @@ use crate::MAX_MODES;
 pub struct ArmParameters {
     /// Number of assumed cantilever modes `N` (1..=4).
     pub n_modes: usize,
-    /// Linear density of the beam `rho` [kg/m].
+    /// Linear density of the beam `rho` (kg/m).
     pub rho: f64,
-    /// Beam length `L` [m].
+    /// Beam length `L` (m).
     pub length: f64,
-    /// Bending stiffness `EI` [N m^2].
+    /// Bending stiffness `EI` (N m^2).
     pub ei: f64,
-    /// Hub inertia `Iz` [kg m^2].
+    /// Hub inertia `Iz` (kg m^2).
     pub iz: f64,
-    /// Tip payload mass `m_p` [kg].
+    /// Tip payload mass `m_p` (kg).
     pub m_p: f64,
-    /// Tip payload rotary inertia `J_p` [kg m^2].
+    /// Tip payload rotary inertia `J_p` (kg m^2).
     pub j_p: f64,
-    /// Stiffness-proportional damping coefficient `beta_s` [s] (`Cs = beta_s K`).
+    /// Stiffness-proportional damping coefficient `beta_s` (s) (`Cs = beta_s K`).
     pub beta_s: f64,
 }
 
@@ -48,8 +48,11 @@ impl Default for ArmParameters {
 /// `"n_modes"`, `"rho"`, `"L"`, `"EI"`, `"Iz"`, `"m_p"`, `"J_p"`, `"beta_s"`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ParameterError {
+    /// The FMU's name of the offending parameter.
     pub parameter: &'static str,
+    /// Its value (`n_modes` converted to `f64`).
     pub value: f64,
+    /// The violated condition.
     pub reason: &'static str,
 }
 
