@@ -394,7 +394,8 @@ impl ArmModel {
     ///
     /// The rigid mode is condensed out (`I0 thdd + bv^T qdd = 0`), leaving the symmetric
     /// problem `K v = omega^2 (Mee - bv bv^T / I0) v`, solved by Cholesky and a symmetric
-    /// eigen-decomposition.
+    /// eigen-decomposition. Empty only if that problem is not numerically positive
+    /// definite, which [`ArmModel::new`] rules out.
     pub fn linearised_frequencies(&self) -> Vec<f64> {
         let n = self.n_modes();
         let condensed = DMatrix::from_fn(n, n, |i, j| {
