@@ -176,6 +176,10 @@ pub fn schedule(x1: f64, x2: f64) -> Schedule {
     let mut sums = (0.0, 0.0);
     for k in 0..4 {
         let (a, b) = (clip[k], clip[k + 1]);
+        if a == 0.0 && b == 0.0 {
+            // At most three adjacent sets fire: this quarter is all zero.
+            continue;
+        }
         let t_cross = if a >= 0.5 && b >= 0.5 {
             0.5
         } else if a <= b {

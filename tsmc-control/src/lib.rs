@@ -52,7 +52,18 @@
 //! model, `q = q_1`; both channels use the same `p`, `r`, `eps_e`, `eps_s`.
 //! It uses the same filtered `p` signal as the collocated law (so the
 //! reported `p` is the one in `s`) but, as the paper, no `dp/dt` term (E13).
-//! Only `tau_1` is applied; `tau_2` is reported as `tau2_unapplied`.
+//! Only `tau_1` is applied; `tau_2` is reported as `tau2_unapplied`. The
+//! section 4 regressor assumes `Mee = D` (no payload rotary inertia); the
+//! reported `V` uses the nominal `Mee`.
+//!
+//! With the paper's `rho_xi = 25963` the sampled loop diverges within a few
+//! steps at any practical `h` (tested at 1e-4 s; also seen at 1e-5 and
+//! 1e-6 s): the robust term adds about `rho_xi a_r1` to the hub torque, and
+//! `a_r1 = -lambda S_p'(e) e_dot`, so one held step multiplies `e_dot` by
+//! about `rho_xi lambda S_p'(e) h / m_eff` (~1e6 at 1e-4 s). The controller
+//! does not clip anything: it reports the huge or non-finite `u`. With
+//! `rho_xi = 0` the law runs, and `s2` alternates sign each sample without
+//! converging (`tests/closed_loop.rs`).
 //!
 //! # Gains
 //!

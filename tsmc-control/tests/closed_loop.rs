@@ -48,13 +48,11 @@ fn measure(plant: &ArmModel, x: &ArmState) -> Measurement {
 }
 
 /// Runs `t_end` seconds from `theta(0) = 0.01 rad` (model.md section 2) with
-/// the default plant (N = 1, = the nominal model), RK6 substeps of 1e-4 s.
+/// the default plant (N = 1, = the nominal model) and flexlink-model's default
+/// integrator (RK6, substeps of 1e-4/3 s, energy drift < 1e-9).
 fn run(params: ControllerParameters, h: f64, t_end: f64, disturbance: bool) -> Figures {
     let plant = ArmModel::new(&ArmParameters::default()).expect("default plant");
-    let settings = IntegratorSettings {
-        method: Method::Rk6,
-        max_substep: 1e-4,
-    };
+    let settings = IntegratorSettings::default();
     let eps_s = params.eps_s;
     let mut controller = Controller::new(params).expect("valid parameters");
     let mut x = ArmState {
