@@ -33,23 +33,23 @@ pub struct ControllerParameters {
     pub p_fixed: f64,
     /// `r` without the scheduler, in `(0, 1]` (default 0.5).
     pub r_fixed: f64,
-    /// `lambda` [1/s] (default 10); paper law: `Lambda_11`.
+    /// `lambda` \[1/s\] (default 10); paper law: `Lambda_11`.
     pub lambda: f64,
     /// `k` (default 10); paper law: `K_gain_11`.
     pub k: f64,
-    /// `k_b` [rad/s^2] (default 3); 0 turns the boundary-layer term off.
+    /// `k_b` \[rad/s^2\] (default 3); 0 turns the boundary-layer term off.
     pub k_b: f64,
-    /// `phi_b` [rad/s] (default 1e-3).
+    /// `phi_b` \[rad/s\] (default 1e-3).
     pub phi_b: f64,
-    /// `eps_e` [rad] (default 1e-4).
+    /// `eps_e` \[rad\] (default 1e-4).
     pub eps_e: f64,
-    /// `eps_s` [rad/s] (default 1e-3).
+    /// `eps_s` \[rad/s\] (default 1e-3).
     pub eps_s: f64,
-    /// Time constant `tau_p` of the `p` filter [s] (default 0.02).
+    /// Time constant `tau_p` of the `p` filter \[s\] (default 0.02).
     pub tau_p: f64,
-    /// Scale `E1` of the fuzzy input `sat(e / E1)` [rad] (default 0.01).
+    /// Scale `E1` of the fuzzy input `sat(e / E1)` \[rad\] (default 0.01).
     pub e1: f64,
-    /// Scale `E2` of the fuzzy input `sat(w_tip / E2)` [m] (default 1e-4).
+    /// Scale `E2` of the fuzzy input `sat(w_tip / E2)` \[m\] (default 1e-4).
     pub e2: f64,
     /// Paper law: `Lambda_22` (default 10).
     pub lambda2: f64,
@@ -230,15 +230,15 @@ impl ControllerParameters {
 /// What the controller measures on the plant at one communication point.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Measurement {
-    /// Hub angle [rad].
+    /// Hub angle \[rad\].
     pub theta: f64,
-    /// Hub rate [rad/s].
+    /// Hub rate \[rad/s\].
     pub theta_dot: f64,
     /// Modal coordinates (entries beyond the nominal `N` are ignored).
     pub q: Modal,
     /// Modal rates.
     pub q_dot: Modal,
-    /// Tip deflection `w_tip` [m] (fuzzy input, section 5).
+    /// Tip deflection `w_tip` \[m\] (fuzzy input, section 5).
     pub w_tip: f64,
 }
 
@@ -252,9 +252,9 @@ pub const OUTPUT_WORDS: usize = 20;
 /// Everything the controller computes at one communication point.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Outputs {
-    /// Time of the sample [s].
+    /// Time of the sample \[s\].
     pub time: f64,
-    /// Hub torque to hold over the next step [N m].
+    /// Hub torque to hold over the next step \[N m\].
     pub u: f64,
     /// Reference.
     pub theta_d: f64,

@@ -9,17 +9,17 @@ use crate::power::{sat, signed_power, signed_power_with_derivatives};
 /// Gains of the collocated law (model.md section 3).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CollocatedGains {
-    /// `lambda` of `s = e_dot + lambda S_p(e)` [1/s].
+    /// `lambda` of `s = e_dot + lambda S_p(e)` \[1/s\].
     pub lambda: f64,
     /// `k` of the reaching term `k S_r(s)`.
     pub k: f64,
-    /// `k_b` of the boundary-layer term `k_b sat(s / phi_b)` [rad/s^2].
+    /// `k_b` of the boundary-layer term `k_b sat(s / phi_b)` \[rad/s^2\].
     pub k_b: f64,
-    /// Boundary-layer width `phi_b` [rad/s].
+    /// Boundary-layer width `phi_b` \[rad/s\].
     pub phi_b: f64,
-    /// Regularisation half-width of `S_p(e)` [rad].
+    /// Regularisation half-width of `S_p(e)` \[rad\].
     pub eps_e: f64,
-    /// Regularisation half-width of `S_r(s)` [rad/s].
+    /// Regularisation half-width of `S_r(s)` \[rad/s\].
     pub eps_s: f64,
 }
 

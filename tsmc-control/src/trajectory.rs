@@ -7,11 +7,11 @@ use core::f64::consts::PI;
 /// A reference sample: `theta_d` and its first two time derivatives.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Reference {
-    /// Desired hub angle [rad].
+    /// Desired hub angle \[rad\].
     pub theta_d: f64,
-    /// Desired hub rate [rad/s].
+    /// Desired hub rate \[rad/s\].
     pub theta_d_dot: f64,
-    /// Desired hub acceleration [rad/s^2].
+    /// Desired hub acceleration \[rad/s^2\].
     pub theta_d_ddot: f64,
 }
 
@@ -30,11 +30,11 @@ pub enum TrajectoryKind {
 /// Shape of the bump: `tau = (t - t0)/T` on `[0, 1]`, zero elsewhere.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BumpShape {
-    /// `A` [rad], default 0.15.
+    /// `A` \[rad\], default 0.15.
     pub amplitude: f64,
-    /// `t0` [s], default 1.
+    /// `t0` \[s\], default 1.
     pub start: f64,
-    /// `T` [s], default 5.
+    /// `T` \[s\], default 5.
     pub duration: f64,
 }
 
@@ -51,13 +51,13 @@ impl Default for BumpShape {
 /// Shape of the windowed sine.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SineShape {
-    /// `A` [rad], default 0.032.
+    /// `A` \[rad\], default 0.032.
     pub amplitude: f64,
-    /// `f` [Hz], default 0.2.
+    /// `f` \[Hz\], default 0.2.
     pub frequency: f64,
-    /// `t0` [s], default 1.
+    /// `t0` \[s\], default 1.
     pub start: f64,
-    /// `Tw` [s], length of the S5 fade-in window, default 2.5.
+    /// `Tw` \[s\], length of the S5 fade-in window, default 2.5.
     pub window: f64,
 }
 
