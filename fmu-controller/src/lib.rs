@@ -1,1 +1,69 @@
-//! placeholder
+//! `FuzzyTSMC`: the fuzzy terminal sliding mode controller of model.md sections 2 to 5 as an
+//! FMI 2.0 Co-Simulation FMU.
+//!
+//! The generic FMI glue is in `fmi2-export` and the controller's behaviour in `tsmc-control`;
+//! this crate declares the variable table ([`variables`]), serves it
+//! ([`controller::ControllerFmu`]) and defines `fmi2Instantiate`.
+//!
+//! Sampled-data semantics: the controller is discrete and its sample time is the communication
+//! step. `fmi2DoStep(tc, h)` advances the `p` filter over `[tc, tc + h]` and computes `u` for
+//! `tc + h` from the inputs set before the call and the reference at `tc + h`; in initialization
+//! mode `u` is computed from the inputs at the start time. A master that steps the plant first
+//! and then the controller (Gauss-Seidel) therefore has no computational delay; a Jacobi master
+//! has one step of delay.
+
+pub mod controller;
+pub mod variables;
+
+use fmi2_export::definition::{DefaultExperiment, FmuDefinition, Model};
+use fmi2_export::sys::{fmi2Boolean, fmi2CallbackFunctions, fmi2Component, fmi2String, fmi2Type};
+use fmi2_export::STANDARD_LOG_CATEGORIES;
+
+/// Everything the FuzzyTSMC FMU declares about itself.
+pub static DEFINITION: FmuDefinition = FmuDefinition {
+    model_identifier: "FuzzyTSMC",
+    model_name: "FuzzyTSMC",
+    description: "Fuzzy terminal sliding mode controller of a flexible link (Ozguney & Burkan, corrected in \
+                  model.md sections 2 to 5): collocated TSMC with filtered fuzzy-scheduled exponents or the \
+                  paper's two-channel law. Sampled-data: DoStep(tc, h) computes u for tc + h from the inputs set \
+                  before the call (Gauss-Seidel plant-then-controller: no delay; Jacobi: one step).",
+    guid: "{951c3f7d-d23b-4c8f-9bd2-572471d1d6b5}",
+    version: env!("CARGO_PKG_VERSION"),
+    variables: variables::VARIABLES,
+    log_categories: STANDARD_LOG_CATEGORIES,
+    default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 10.0, tolerance: 1e-9, step_size: 1e-4 },
+    new_model,
+};
+
+fn new_model() -> Box<dyn Model> {
+    Box::new(controller::ControllerFmu::new())
+}
+
+/// `fmi2Instantiate` for the FuzzyTSMC model; everything else is exported by `fmi2-export`.
+///
+/// # Safety
+/// The arguments must be what the FMI 2.0 standard promises (see [`fmi2_export::instantiate`]).
+#[no_mangle]
+pub unsafe extern "C" fn fmi2Instantiate(
+    instance_name: fmi2String,
+    fmu_type: fmi2Type,
+    fmu_guid: fmi2String,
+    fmu_resource_location: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    visible: fmi2Boolean,
+    logging_on: fmi2Boolean,
+) -> fmi2Component {
+    // SAFETY: forwarded unchanged; the caller upholds fmi2Instantiate's contract.
+    unsafe {
+        fmi2_export::instantiate(
+            &DEFINITION,
+            instance_name,
+            fmu_type,
+            fmu_guid,
+            fmu_resource_location,
+            functions,
+            visible,
+            logging_on,
+        )
+    }
+}

@@ -1,1 +1,66 @@
-//! placeholder
+//! `FlexibleLink`: the flexible-link arm of model.md section 1 as an FMI 2.0 Co-Simulation FMU.
+//!
+//! The generic FMI glue (state machine, argument checks, logging, FMU state) is in
+//! `fmi2-export`; this crate declares the variable table ([`variables`]), serves it
+//! ([`plant::PlantFmu`], one switch over value references per base type) and defines the one
+//! exported function that has to know which model it instantiates, `fmi2Instantiate`.
+//!
+//! Semantics of a communication step: `u` and `tau_d` are held over `[tc, tc + h]`; the
+//! built-in disturbance profile (parameter `disturbance = 1`) is evaluated continuously; the
+//! state is integrated with `ceil(h / max_substep)` equal substeps ending exactly at `tc + h`.
+
+pub mod plant;
+pub mod variables;
+
+use fmi2_export::definition::{DefaultExperiment, FmuDefinition, Model};
+use fmi2_export::sys::{fmi2Boolean, fmi2CallbackFunctions, fmi2Component, fmi2String, fmi2Type};
+use fmi2_export::STANDARD_LOG_CATEGORIES;
+
+/// Everything the FlexibleLink FMU declares about itself.
+pub static DEFINITION: FmuDefinition = FmuDefinition {
+    model_identifier: "FlexibleLink",
+    model_name: "FlexibleLink",
+    description: "Flexible link rotating in the horizontal plane: hub inertia, Euler-Bernoulli beam with \
+                  N = 1..4 clamped-free tip-normalised modes, optional tip payload and stiffness-proportional \
+                  damping (Ozguney & Burkan plant, corrected model of model.md section 1). Inputs u and tau_d \
+                  are held over each communication step.",
+    guid: "{ed7aa3bb-d2e3-48d2-8768-6428343110bb}",
+    version: env!("CARGO_PKG_VERSION"),
+    variables: variables::VARIABLES,
+    log_categories: STANDARD_LOG_CATEGORIES,
+    default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 10.0, tolerance: 1e-9, step_size: 1e-4 },
+    new_model,
+};
+
+fn new_model() -> Box<dyn Model> {
+    Box::new(plant::PlantFmu::new())
+}
+
+/// `fmi2Instantiate` for the FlexibleLink model; everything else is exported by `fmi2-export`.
+///
+/// # Safety
+/// The arguments must be what the FMI 2.0 standard promises (see [`fmi2_export::instantiate`]).
+#[no_mangle]
+pub unsafe extern "C" fn fmi2Instantiate(
+    instance_name: fmi2String,
+    fmu_type: fmi2Type,
+    fmu_guid: fmi2String,
+    fmu_resource_location: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    visible: fmi2Boolean,
+    logging_on: fmi2Boolean,
+) -> fmi2Component {
+    // SAFETY: forwarded unchanged; the caller upholds fmi2Instantiate's contract.
+    unsafe {
+        fmi2_export::instantiate(
+            &DEFINITION,
+            instance_name,
+            fmu_type,
+            fmu_guid,
+            fmu_resource_location,
+            functions,
+            visible,
+            logging_on,
+        )
+    }
+}

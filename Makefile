@@ -1,0 +1,54 @@
+# Entry points: `make run` (build both FMUs, run the default scenario, write the report into out/)
+# and `make test` (every Rust and Python test). See README.md.
+
+CARGO        ?= cargo
+PYTHON       ?= python3
+VENV         := .venv
+VENV_PY      := $(VENV)/bin/python
+RELEASE_DIR  := target/release
+DIST         := dist
+OUT          := out
+
+PLANT_SO      := $(RELEASE_DIR)/libflexible_link.so
+CONTROLLER_SO := $(RELEASE_DIR)/libfuzzy_tsmc.so
+
+.PHONY: all fmus model-descriptions run test test-rust test-python venv bench crosscheck clean
+
+all: fmus
+
+## Regenerate modelDescription/*.xml from the variable tables in the FMU crates.
+model-descriptions:
+	$(CARGO) run --quiet --release -p fmu-plant --bin flexible-link-model-description > modelDescription/FlexibleLink.xml
+	$(CARGO) run --quiet --release -p fmu-controller --bin fuzzy-tsmc-model-description > modelDescription/FuzzyTSMC.xml
+
+## Build the release cdylibs and pack dist/FlexibleLink.fmu and dist/FuzzyTSMC.fmu.
+fmus:
+	$(CARGO) build --release -p fmu-plant -p fmu-controller -p fmu-pack
+	$(RELEASE_DIR)/fmu-pack --model-description modelDescription/FlexibleLink.xml \
+		--library $(PLANT_SO) --output $(DIST)/FlexibleLink.fmu
+	$(RELEASE_DIR)/fmu-pack --model-description modelDescription/FuzzyTSMC.xml \
+		--library $(CONTROLLER_SO) --output $(DIST)/FuzzyTSMC.fmu
+
+## The main job on built-in defaults.
+run: fmus
+	$(CARGO) run --quiet --release -p cosim-runner -- run --out $(OUT)
+
+$(VENV_PY): tests/requirements.txt
+	$(PYTHON) -m venv $(VENV)
+	$(VENV_PY) -m pip install --quiet --upgrade pip
+	$(VENV_PY) -m pip install --quiet -r tests/requirements.txt
+	touch $(VENV_PY)
+
+venv: $(VENV_PY)
+
+test: test-rust test-python
+
+test-rust: fmus
+	$(CARGO) test --workspace --release
+
+test-python: fmus $(VENV_PY)
+	$(VENV_PY) -m pytest -q tests
+
+clean:
+	$(CARGO) clean
+	rm -rf $(DIST) $(OUT) $(VENV)

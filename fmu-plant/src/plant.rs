@@ -1,0 +1,433 @@
+//! The FlexibleLink model behind the FMI layer: parameters and inputs in, the physics of
+//! `flexlink-model` (model.md section 1) integrated over each communication step, outputs out.
+
+use flexlink_model::disturbance::DisturbanceProfile;
+use flexlink_model::integrator::{self, IntegratorSettings, Method};
+use flexlink_model::{ArmModel, ArmParameters, ArmState, Modal, MAX_MODES};
+use fmi2_export::definition::{Model, ModelError, ValueReference};
+use fmi2_export::state::{StateReader, StateWriter};
+
+use crate::variables::{integrator_code, vr};
+
+/// Values of the parameters as set by the master (start values come from the variable table).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlantParameters {
+    pub arm: ArmParameters,
+    /// `n_modes` as set; checked at initialization (an `usize` cannot hold a negative setting).
+    pub n_modes: i32,
+    pub theta_start: f64,
+    pub theta_dot_start: f64,
+    pub q_start: Modal,
+    pub disturbance: i32,
+    pub disturbance_amplitude: f64,
+    pub integrator: i32,
+    pub max_substep: f64,
+}
+
+/// The outputs at the current communication point, computed once per step.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PlantOutputs {
+    pub w_tip: f64,
+    pub w_tip_dot: f64,
+    pub x_tip: f64,
+    pub y_tip: f64,
+    pub energy: f64,
+    pub momentum: f64,
+    pub m_eff: f64,
+    pub tau_d_total: f64,
+    pub m_theta_theta: f64,
+}
+
+/// One instance of the plant.
+#[derive(Clone, Debug)]
+pub struct PlantFmu {
+    parameters: PlantParameters,
+    /// Hub torque `u`, held over the step.
+    u: f64,
+    /// External disturbance input `tau_d`, held over the step.
+    tau_d: f64,
+    /// Built once at initialization from the parameters.
+    arm: Option<ArmModel>,
+    settings: IntegratorSettings,
+    profile: Option<DisturbanceProfile>,
+    state: ArmState,
+    outputs: PlantOutputs,
+}
+
+impl PlantFmu {
+    /// A plant with placeholder values; the layer applies the table's start values next.
+    pub fn new() -> Self {
+        PlantFmu {
+            parameters: PlantParameters {
+                arm: ArmParameters::default(),
+                n_modes: 1,
+                theta_start: 0.0,
+                theta_dot_start: 0.0,
+                q_start: [0.0; MAX_MODES],
+                disturbance: 0,
+                disturbance_amplitude: 0.0,
+                integrator: integrator_code::RK6,
+                max_substep: IntegratorSettings::default().max_substep,
+            },
+            u: 0.0,
+            tau_d: 0.0,
+            arm: None,
+            settings: IntegratorSettings::default(),
+            profile: None,
+            state: ArmState::default(),
+            outputs: PlantOutputs::default(),
+        }
+    }
+
+    /// The arm model, once initialized.
+    pub fn arm(&self) -> Option<&ArmModel> {
+        self.arm.as_ref()
+    }
+
+    pub fn state(&self) -> &ArmState {
+        &self.state
+    }
+
+    /// The built-in disturbance at time `t` (model.md section 2), 0 when switched off.
+    fn built_in_disturbance(profile: Option<DisturbanceProfile>, t: f64) -> f64 {
+        profile.map_or(0.0, |profile| profile.torque(t))
+    }
+
+    fn update_outputs(&mut self, arm: &ArmModel, t: f64) {
+        let s = &self.state;
+        let w_tip = arm.tip_deflection(&s.q);
+        let (x_tip, y_tip) = arm.tip_position(s.theta, &s.q);
+        self.outputs = PlantOutputs {
+            w_tip,
+            w_tip_dot: arm.tip_deflection_rate(&s.q_dot),
+            x_tip,
+            y_tip,
+            energy: arm.energy(s),
+            momentum: arm.momentum(s),
+            m_eff: arm.m_eff(&s.q),
+            tau_d_total: self.tau_d + Self::built_in_disturbance(self.profile, t),
+            m_theta_theta: arm.m_theta_theta(&s.q),
+        };
+    }
+
+    fn validated_settings(
+        p: &PlantParameters,
+    ) -> Result<(IntegratorSettings, Option<DisturbanceProfile>), ModelError> {
+        let method = match p.integrator {
+            integrator_code::RK4 => Method::Rk4,
+            integrator_code::RK6 => Method::Rk6,
+            other => {
+                return Err(ModelError::Error(format!(
+                    "parameter integrator = {other} is not 0 (RK4) or 1 (RK6)"
+                )))
+            }
+        };
+        if !(p.max_substep.is_finite() && p.max_substep > 0.0) {
+            return Err(ModelError::Error(format!(
+                "parameter max_substep = {} must be positive and finite",
+                p.max_substep
+            )));
+        }
+        let profile = match p.disturbance {
+            0 => None,
+            1 if p.disturbance_amplitude.is_finite() => Some(DisturbanceProfile {
+                d0: p.disturbance_amplitude,
+                ..DisturbanceProfile::default()
+            }),
+            1 => {
+                return Err(ModelError::Error(format!(
+                    "parameter d0 = {} must be finite",
+                    p.disturbance_amplitude
+                )))
+            }
+            other => {
+                return Err(ModelError::Error(format!(
+                    "parameter disturbance = {other} is not 0 (none) or 1 (model.md profile)"
+                )))
+            }
+        };
+        let starts = [
+            ("theta_start", p.theta_start),
+            ("theta_dot_start", p.theta_dot_start),
+        ];
+        let q_names = ["q_start[1]", "q_start[2]", "q_start[3]", "q_start[4]"];
+        for (name, value) in starts.into_iter().chain(q_names.into_iter().zip(p.q_start)) {
+            if !value.is_finite() {
+                return Err(ModelError::Error(format!(
+                    "parameter {name} = {value} must be finite"
+                )));
+            }
+        }
+        Ok((
+            IntegratorSettings {
+                method,
+                max_substep: p.max_substep,
+            },
+            profile,
+        ))
+    }
+}
+
+impl Default for PlantFmu {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+fn modal_index(vr: ValueReference, first: ValueReference) -> Option<usize> {
+    let index = vr.checked_sub(first)? as usize;
+    (index < MAX_MODES).then_some(index)
+}
+
+impl Model for PlantFmu {
+    fn get_real(&self, vr: ValueReference) -> Option<f64> {
+        let p = &self.parameters;
+        let s = &self.state;
+        let o = &self.outputs;
+        let bv = self.arm.as_ref().map_or(0.0, |arm| arm.bv()[0]);
+        let mee = self.arm.as_ref().map_or(0.0, |arm| arm.mee()[0][0]);
+        Some(match vr {
+            vr::RHO => p.arm.rho,
+            vr::LENGTH => p.arm.length,
+            vr::EI => p.arm.ei,
+            vr::IZ => p.arm.iz,
+            vr::M_P => p.arm.m_p,
+            vr::J_P => p.arm.j_p,
+            vr::BETA_S => p.arm.beta_s,
+            vr::THETA_START => p.theta_start,
+            vr::THETA_DOT_START => p.theta_dot_start,
+            vr::DISTURBANCE_AMPLITUDE => p.disturbance_amplitude,
+            vr::MAX_SUBSTEP => p.max_substep,
+            vr::U => self.u,
+            vr::TAU_D => self.tau_d,
+            vr::THETA => s.theta,
+            vr::THETA_DOT => s.theta_dot,
+            vr::W_TIP => o.w_tip,
+            vr::W_TIP_DOT => o.w_tip_dot,
+            vr::X_TIP => o.x_tip,
+            vr::Y_TIP => o.y_tip,
+            vr::ENERGY => o.energy,
+            vr::MOMENTUM => o.momentum,
+            vr::M_EFF => o.m_eff,
+            vr::TAU_D_TOTAL => o.tau_d_total,
+            vr::M_THETA_THETA => o.m_theta_theta,
+            vr::M_THETA_Q1 => bv,
+            vr::M_Q1_Q1 => mee,
+            other => {
+                if let Some(i) = modal_index(other, vr::Q_START) {
+                    p.q_start[i]
+                } else if let Some(i) = modal_index(other, vr::Q) {
+                    s.q[i]
+                } else if let Some(i) = modal_index(other, vr::Q_DOT) {
+                    s.q_dot[i]
+                } else {
+                    return None;
+                }
+            }
+        })
+    }
+
+    fn set_real(&mut self, vr: ValueReference, value: f64) -> bool {
+        let p = &mut self.parameters;
+        match vr {
+            vr::RHO => p.arm.rho = value,
+            vr::LENGTH => p.arm.length = value,
+            vr::EI => p.arm.ei = value,
+            vr::IZ => p.arm.iz = value,
+            vr::M_P => p.arm.m_p = value,
+            vr::J_P => p.arm.j_p = value,
+            vr::BETA_S => p.arm.beta_s = value,
+            vr::THETA_START => p.theta_start = value,
+            vr::THETA_DOT_START => p.theta_dot_start = value,
+            vr::DISTURBANCE_AMPLITUDE => p.disturbance_amplitude = value,
+            vr::MAX_SUBSTEP => p.max_substep = value,
+            vr::U => self.u = value,
+            vr::TAU_D => self.tau_d = value,
+            other => match modal_index(other, vr::Q_START) {
+                Some(i) => p.q_start[i] = value,
+                None => return false,
+            },
+        }
+        true
+    }
+
+    fn get_integer(&self, vr: ValueReference) -> Option<i32> {
+        let p = &self.parameters;
+        match vr {
+            vr::N_MODES => Some(p.n_modes),
+            vr::DISTURBANCE => Some(p.disturbance),
+            vr::INTEGRATOR => Some(p.integrator),
+            _ => None,
+        }
+    }
+
+    fn set_integer(&mut self, vr: ValueReference, value: i32) -> bool {
+        let p = &mut self.parameters;
+        match vr {
+            vr::N_MODES => p.n_modes = value,
+            vr::DISTURBANCE => p.disturbance = value,
+            vr::INTEGRATOR => p.integrator = value,
+            _ => return false,
+        }
+        true
+    }
+
+    fn get_boolean(&self, _vr: ValueReference) -> Option<bool> {
+        None
+    }
+
+    fn set_boolean(&mut self, _vr: ValueReference, _value: bool) -> bool {
+        false
+    }
+
+    /// Builds the arm model (which validates the physical parameters, naming the one at fault)
+    /// and sets the state from the start parameters; modes beyond `n_modes` stay at rest.
+    fn initialize(&mut self, start_time: f64) -> Result<(), ModelError> {
+        let mut p = self.parameters;
+        p.arm.n_modes = usize::try_from(p.n_modes).map_err(|_| {
+            ModelError::Error(format!("parameter n_modes = {} must be in 1..4", p.n_modes))
+        })?;
+        let arm = ArmModel::new(&p.arm).map_err(|e| ModelError::Error(e.to_string()))?;
+        let (settings, profile) = Self::validated_settings(&p)?;
+        let mut q = [0.0; MAX_MODES];
+        q[..arm.n_modes()].copy_from_slice(&p.q_start[..arm.n_modes()]);
+        self.parameters.arm = p.arm;
+        self.state = ArmState {
+            theta: p.theta_start,
+            theta_dot: p.theta_dot_start,
+            q,
+            q_dot: [0.0; MAX_MODES],
+        };
+        self.settings = settings;
+        self.profile = profile;
+        self.update_outputs(&arm, start_time);
+        self.arm = Some(arm);
+        Ok(())
+    }
+
+    /// Integrates model.md section 1 from `current_time` to exactly `current_time + step` with
+    /// `u` and `tau_d` held and the built-in profile evaluated at every stage.
+    fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), ModelError> {
+        let Some(arm) = self.arm.take() else {
+            return Err(ModelError::Error(
+                "fmi2DoStep: the plant was not initialized".into(),
+            ));
+        };
+        let before = self.state;
+        let held = self.u + self.tau_d;
+        let profile = self.profile;
+        let torque = |t: f64| held + Self::built_in_disturbance(profile, t);
+        integrator::advance(
+            &arm,
+            &mut self.state,
+            current_time,
+            step,
+            &torque,
+            &self.settings,
+        );
+        let finite = [self.state.theta, self.state.theta_dot]
+            .iter()
+            .chain(&self.state.q)
+            .chain(&self.state.q_dot)
+            .all(|x| x.is_finite());
+        if !finite {
+            self.state = before;
+            self.arm = Some(arm);
+            return Err(ModelError::Discard(format!(
+                "fmi2DoStep: the state became non-finite between t = {current_time} and t = {}; \
+                 reduce max_substep or the communication step",
+                current_time + step
+            )));
+        }
+        self.update_outputs(&arm, current_time + step);
+        self.arm = Some(arm);
+        Ok(())
+    }
+
+    fn clone_box(&self) -> Box<dyn Model> {
+        Box::new(self.clone())
+    }
+
+    fn serialize_state(&self, out: &mut StateWriter) {
+        let p = &self.parameters;
+        out.i32(p.n_modes);
+        out.f64s(&[
+            p.arm.rho,
+            p.arm.length,
+            p.arm.ei,
+            p.arm.iz,
+            p.arm.m_p,
+            p.arm.j_p,
+            p.arm.beta_s,
+        ]);
+        out.f64s(&[p.theta_start, p.theta_dot_start]);
+        out.f64s(&p.q_start);
+        out.i32(p.disturbance);
+        out.f64(p.disturbance_amplitude);
+        out.i32(p.integrator);
+        out.f64(p.max_substep);
+        out.f64s(&[self.u, self.tau_d]);
+        out.bool(self.arm.is_some());
+        let s = &self.state;
+        out.f64s(&[s.theta, s.theta_dot]);
+        out.f64s(&s.q);
+        out.f64s(&s.q_dot);
+        out.f64(self.outputs.tau_d_total);
+    }
+
+    /// Restores the parameters, inputs and state, then rebuilds the derived quantities
+    /// (arm model, integrator settings, outputs) exactly as initialization computed them.
+    fn deserialize_state(&mut self, input: &mut StateReader<'_>) -> Result<(), ModelError> {
+        let mut p = self.parameters;
+        p.n_modes = input.i32()?;
+        let mut arm_values = [0.0; 7];
+        input.f64s(&mut arm_values)?;
+        let [rho, length, ei, iz, m_p, j_p, beta_s] = arm_values;
+        p.arm = ArmParameters {
+            rho,
+            length,
+            ei,
+            iz,
+            m_p,
+            j_p,
+            beta_s,
+            ..p.arm
+        };
+        p.theta_start = input.f64()?;
+        p.theta_dot_start = input.f64()?;
+        input.f64s(&mut p.q_start)?;
+        p.disturbance = input.i32()?;
+        p.disturbance_amplitude = input.f64()?;
+        p.integrator = input.i32()?;
+        p.max_substep = input.f64()?;
+        let u = input.f64()?;
+        let tau_d = input.f64()?;
+        let initialized = input.bool()?;
+        let mut state = ArmState {
+            theta: input.f64()?,
+            theta_dot: input.f64()?,
+            ..ArmState::default()
+        };
+        input.f64s(&mut state.q)?;
+        input.f64s(&mut state.q_dot)?;
+        let tau_d_total = input.f64()?;
+
+        let mut restored = PlantFmu {
+            parameters: p,
+            u,
+            tau_d,
+            ..PlantFmu::new()
+        };
+        if initialized {
+            restored.initialize(0.0)?;
+            restored.state = state;
+            if let Some(arm) = restored.arm.take() {
+                restored.update_outputs(&arm, 0.0);
+                restored.arm = Some(arm);
+            }
+            restored.outputs.tau_d_total = tau_d_total;
+        }
+        *self = restored;
+        Ok(())
+    }
+}

@@ -1,0 +1,111 @@
+//! The variable table of the FlexibleLink FMU: the single source of truth for
+//! `modelDescription/FlexibleLink.xml` (generated from it) and for the value references that
+//! [`crate::plant::PlantFmu`] serves.
+
+use fmi2_export::definition::{ValueReference, Variable};
+
+/// Value references, one constant per variable (all base types share one numbering).
+pub mod vr {
+    use super::ValueReference;
+
+    pub const N_MODES: ValueReference = 0;
+    pub const RHO: ValueReference = 1;
+    pub const LENGTH: ValueReference = 2;
+    pub const EI: ValueReference = 3;
+    pub const IZ: ValueReference = 4;
+    pub const M_P: ValueReference = 5;
+    pub const J_P: ValueReference = 6;
+    pub const BETA_S: ValueReference = 7;
+    pub const THETA_START: ValueReference = 8;
+    pub const THETA_DOT_START: ValueReference = 9;
+    /// `q_start[1]`; `q_start[i]` is `Q_START + i - 1`.
+    pub const Q_START: ValueReference = 10;
+    pub const DISTURBANCE: ValueReference = 14;
+    pub const DISTURBANCE_AMPLITUDE: ValueReference = 15;
+    pub const INTEGRATOR: ValueReference = 16;
+    pub const MAX_SUBSTEP: ValueReference = 17;
+
+    pub const U: ValueReference = 100;
+    pub const TAU_D: ValueReference = 101;
+
+    pub const THETA: ValueReference = 200;
+    pub const THETA_DOT: ValueReference = 201;
+    /// `q[1]`; `q[i]` is `Q + i - 1`.
+    pub const Q: ValueReference = 202;
+    /// `q_dot[1]`; `q_dot[i]` is `Q_DOT + i - 1`.
+    pub const Q_DOT: ValueReference = 206;
+    pub const W_TIP: ValueReference = 210;
+    pub const W_TIP_DOT: ValueReference = 211;
+    pub const X_TIP: ValueReference = 212;
+    pub const Y_TIP: ValueReference = 213;
+    pub const ENERGY: ValueReference = 214;
+    pub const MOMENTUM: ValueReference = 215;
+    pub const M_EFF: ValueReference = 216;
+    pub const TAU_D_TOTAL: ValueReference = 217;
+    pub const M_THETA_THETA: ValueReference = 218;
+    pub const M_THETA_Q1: ValueReference = 219;
+    pub const M_Q1_Q1: ValueReference = 220;
+}
+
+/// Integrator codes of the `integrator` parameter.
+pub mod integrator_code {
+    pub const RK4: i32 = 0;
+    pub const RK6: i32 = 1;
+}
+
+const RAD: Option<&str> = Some("rad");
+const RAD_S: Option<&str> = Some("rad/s");
+const M: Option<&str> = Some("m");
+const M_S: Option<&str> = Some("m/s");
+const NM: Option<&str> = Some("N.m");
+const KG: Option<&str> = Some("kg");
+const KG_M2: Option<&str> = Some("kg.m2");
+const S: Option<&str> = Some("s");
+
+/// Every variable of the FlexibleLink FMU, in value-reference order (model.md section 1).
+pub static VARIABLES: &[Variable] = &[
+    Variable::integer_parameter(vr::N_MODES, "n_modes", 1, "Number of assumed clamped-free modes N (1..4)")
+        .with_range(1.0, 4.0),
+    Variable::real_parameter(vr::RHO, "rho", 0.7597, Some("kg/m"), "Linear density of the link"),
+    Variable::real_parameter(vr::LENGTH, "L", 0.22, M, "Length of the link"),
+    Variable::real_parameter(vr::EI, "EI", 2.69, Some("N.m2"), "Bending stiffness of the link"),
+    Variable::real_parameter(vr::IZ, "Iz", 0.0007424, KG_M2, "Moment of inertia of the hub"),
+    Variable::real_parameter(vr::M_P, "m_p", 0.0, KG, "Tip payload mass"),
+    Variable::real_parameter(vr::J_P, "J_p", 0.0, KG_M2, "Tip payload rotary inertia"),
+    Variable::real_parameter(vr::BETA_S, "beta_s", 0.0, S, "Stiffness-proportional damping coefficient (Cs = beta_s K)"),
+    Variable::real_parameter(vr::THETA_START, "theta_start", 0.01, RAD, "Initial hub angle"),
+    Variable::real_parameter(vr::THETA_DOT_START, "theta_dot_start", 0.0, RAD_S, "Initial hub angular velocity"),
+    Variable::real_parameter(vr::Q_START, "q_start[1]", 0.0, M, "Initial modal coordinate of mode 1 (tip-normalised)"),
+    Variable::real_parameter(vr::Q_START + 1, "q_start[2]", 0.0, M, "Initial modal coordinate of mode 2 (tip-normalised)"),
+    Variable::real_parameter(vr::Q_START + 2, "q_start[3]", 0.0, M, "Initial modal coordinate of mode 3 (tip-normalised)"),
+    Variable::real_parameter(vr::Q_START + 3, "q_start[4]", 0.0, M, "Initial modal coordinate of mode 4 (tip-normalised)"),
+    Variable::integer_parameter(vr::DISTURBANCE, "disturbance", 0, "0: no built-in disturbance; 1: the model.md section 2 profile is added to tau_d")
+        .with_range(0.0, 1.0),
+    Variable::real_parameter(vr::DISTURBANCE_AMPLITUDE, "d0", 1e-3, NM, "Amplitude d0 of the built-in disturbance profile"),
+    Variable::integer_parameter(vr::INTEGRATOR, "integrator", integrator_code::RK6, "Internal integrator: 0 classical RK4, 1 Butcher's 6th-order RK")
+        .with_range(0.0, 1.0),
+    Variable::real_parameter(vr::MAX_SUBSTEP, "max_substep", 1e-4 / 3.0, S, "Largest internal substep; each DoStep takes ceil(h / max_substep) equal substeps ending exactly at tc + h"),
+    Variable::real_input(vr::U, "u", 0.0, NM, "Hub torque, held constant over each communication step"),
+    Variable::real_input(vr::TAU_D, "tau_d", 0.0, NM, "External disturbance torque at the hub, held constant over each communication step"),
+    Variable::real_output(vr::THETA, "theta", RAD, "Hub angle"),
+    Variable::real_output(vr::THETA_DOT, "theta_dot", RAD_S, "Hub angular velocity"),
+    Variable::real_output(vr::Q, "q[1]", M, "Modal coordinate of mode 1 (tip-normalised: the tip deflection for N = 1)"),
+    Variable::real_output(vr::Q + 1, "q[2]", M, "Modal coordinate of mode 2 (0 when n_modes < 2)"),
+    Variable::real_output(vr::Q + 2, "q[3]", M, "Modal coordinate of mode 3 (0 when n_modes < 3)"),
+    Variable::real_output(vr::Q + 3, "q[4]", M, "Modal coordinate of mode 4 (0 when n_modes < 4)"),
+    Variable::real_output(vr::Q_DOT, "q_dot[1]", M_S, "Rate of the modal coordinate of mode 1"),
+    Variable::real_output(vr::Q_DOT + 1, "q_dot[2]", M_S, "Rate of the modal coordinate of mode 2"),
+    Variable::real_output(vr::Q_DOT + 2, "q_dot[3]", M_S, "Rate of the modal coordinate of mode 3"),
+    Variable::real_output(vr::Q_DOT + 3, "q_dot[4]", M_S, "Rate of the modal coordinate of mode 4"),
+    Variable::real_output(vr::W_TIP, "w_tip", M, "Tip deflection phi(L)^T q"),
+    Variable::real_output(vr::W_TIP_DOT, "w_tip_dot", M_S, "Rate of the tip deflection"),
+    Variable::real_output(vr::X_TIP, "x_tip", M, "Tip position in the plane, x = L cos(theta) - w_tip sin(theta)"),
+    Variable::real_output(vr::Y_TIP, "y_tip", M, "Tip position in the plane, y = L sin(theta) + w_tip cos(theta)"),
+    Variable::real_output(vr::ENERGY, "energy", Some("J"), "Total mechanical energy T + U"),
+    Variable::real_output(vr::MOMENTUM, "momentum", Some("kg.m2/s"), "Hub angular momentum (I0 + q^T D q) theta_dot + bv^T q_dot"),
+    Variable::real_output(vr::M_EFF, "m_eff", KG_M2, "Effective inertia of the reduced (collocated) dynamics"),
+    Variable::real_output(vr::TAU_D_TOTAL, "tau_d_total", NM, "Total disturbance torque applied at the end of the last step (input tau_d plus the built-in profile)"),
+    Variable::real_output(vr::M_THETA_THETA, "M_theta_theta", KG_M2, "Mass-matrix entry M[theta,theta] = I0 + q^T D q"),
+    Variable::real_output(vr::M_THETA_Q1, "M_theta_q1", Some("kg.m"), "Mass-matrix entry M[theta,q1] = bv[1]"),
+    Variable::real_output(vr::M_Q1_Q1, "M_q1q1", KG, "Mass-matrix entry M[q1,q1] = Mee[1,1]"),
+];

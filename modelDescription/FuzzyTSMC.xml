@@ -1,0 +1,278 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="FuzzyTSMC" guid="{951c3f7d-d23b-4c8f-9bd2-572471d1d6b5}" description="Fuzzy terminal sliding mode controller of a flexible link (Ozguney &amp; Burkan, corrected in model.md sections 2 to 5): collocated TSMC with filtered fuzzy-scheduled exponents or the paper&apos;s two-channel law. Sampled-data: DoStep(tc, h) computes u for tc + h from the inputs set before the call (Gauss-Seidel plant-then-controller: no delay; Jacobi: one step)." version="0.1.0" generationTool="flexlink-fmi 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="FuzzyTSMC" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="Hz"/>
+    <Unit name="N">
+      <BaseUnit kg="1" m="1" s="-2"/>
+    </Unit>
+    <Unit name="N.m">
+      <BaseUnit kg="1" m="2" s="-2"/>
+    </Unit>
+    <Unit name="N.m2">
+      <BaseUnit kg="1" m="3" s="-2"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="kg.m2">
+      <BaseUnit kg="1" m="2"/>
+    </Unit>
+    <Unit name="kg/m">
+      <BaseUnit kg="1" m="-1"/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="m/s">
+      <BaseUnit m="1" s="-1"/>
+    </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+    </Unit>
+    <Unit name="rad/s">
+      <BaseUnit s="-1" rad="1"/>
+    </Unit>
+    <Unit name="rad/s2">
+      <BaseUnit s="-2" rad="1"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Changes of the FMU&apos;s state (initialization, termination, reset)"/>
+    <Category name="logStatusWarning" description="Calls that returned fmi2Warning"/>
+    <Category name="logStatusDiscard" description="Calls that returned fmi2Discard"/>
+    <Category name="logStatusError" description="Calls that returned fmi2Error"/>
+    <Category name="logStatusFatal" description="Calls that returned fmi2Fatal"/>
+    <Category name="logAll" description="All of the above"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0.0" stopTime="10.0" tolerance="1e-9" stepSize="0.0001"/>
+  <ModelVariables>
+    <ScalarVariable name="law" valueReference="0" description="Control law: 0 collocated TSMC (model.md section 3, sound), 1 the paper&apos;s two-channel law (section 4)" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="0" max="1" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="fuzzy" valueReference="1" description="Schedule p and r with the fuzzy system of section 5; false uses p_fixed and r_fixed" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <ScalarVariable name="p_fixed" valueReference="2" description="Exponent p of the sliding variable when fuzzy is false, in (0.5, 1]" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.75"/>
+    </ScalarVariable>
+    <ScalarVariable name="r_fixed" valueReference="3" description="Exponent r of the reaching law when fuzzy is false, in (0, 1]" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="lambda" valueReference="4" description="Sliding-surface gain lambda (paper law: Lambda_11)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="10.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="k" valueReference="5" description="Reaching-law gain k (paper law: K_gain_11)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="10.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="k_b" valueReference="6" description="Boundary-layer robust gain k_b (0 turns the term off)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s2" start="3.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="phi_b" valueReference="7" description="Boundary-layer width phi_b" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" start="0.001"/>
+    </ScalarVariable>
+    <ScalarVariable name="eps_e" valueReference="8" description="Regularisation band eps of S_p(e)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" start="0.0001"/>
+    </ScalarVariable>
+    <ScalarVariable name="eps_s" valueReference="9" description="Regularisation band eps of S_r(s); |s| &lt;= eps_s counts as reached" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" start="0.001"/>
+    </ScalarVariable>
+    <ScalarVariable name="tau_p" valueReference="10" description="Time constant of the filter on the scheduled p" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="0.02"/>
+    </ScalarVariable>
+    <ScalarVariable name="E1" valueReference="11" description="Scale of the fuzzy input sat(e / E1)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" start="0.01"/>
+    </ScalarVariable>
+    <ScalarVariable name="E2" valueReference="12" description="Scale of the fuzzy input sat(w_tip / E2)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="0.0001"/>
+    </ScalarVariable>
+    <ScalarVariable name="lambda2" valueReference="13" description="Paper law: Lambda_22 of the flexible channel" causality="parameter" variability="fixed" initial="exact">
+      <Real start="10.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="k2" valueReference="14" description="Paper law: K_gain_22 of the flexible channel" causality="parameter" variability="fixed" initial="exact">
+      <Real start="10.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="rho_xi" valueReference="15" description="Paper law: bound rho of the robust term xi (eq. 21; 0 turns it off)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="25963.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="nominal.n_modes" valueReference="16" description="Nominal model: number of assumed modes N (1..4)" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="4" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="nominal.rho" valueReference="17" description="Nominal model: linear density of the link" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg/m" start="0.7597"/>
+    </ScalarVariable>
+    <ScalarVariable name="nominal.L" valueReference="18" description="Nominal model: length of the link" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="0.22"/>
+    </ScalarVariable>
+    <ScalarVariable name="nominal.EI" valueReference="19" description="Nominal model: bending stiffness" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m2" start="2.69"/>
+    </ScalarVariable>
+    <ScalarVariable name="nominal.Iz" valueReference="20" description="Nominal model: hub inertia" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" start="0.0007424"/>
+    </ScalarVariable>
+    <ScalarVariable name="nominal.m_p" valueReference="21" description="Nominal model: tip payload mass" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="nominal.J_p" valueReference="22" description="Nominal model: tip payload rotary inertia" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="nominal.beta_s" valueReference="23" description="Nominal model: stiffness-proportional damping" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="trajectory" valueReference="24" description="Reference: 0 bump, 1 windowed sine (model.md section 2), 2 the inputs theta_d_in, theta_d_dot_in, theta_d_ddot_in" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="0" max="2" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="bump.amplitude" valueReference="25" description="Bump amplitude A" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" start="0.15"/>
+    </ScalarVariable>
+    <ScalarVariable name="bump.start" valueReference="26" description="Bump start time t0" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="bump.duration" valueReference="27" description="Bump duration T" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="5.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="sine.amplitude" valueReference="28" description="Sine amplitude A" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" start="0.032"/>
+    </ScalarVariable>
+    <ScalarVariable name="sine.frequency" valueReference="29" description="Sine frequency f" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Hz" start="0.2"/>
+    </ScalarVariable>
+    <ScalarVariable name="sine.start" valueReference="30" description="Sine start time t0" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="sine.window" valueReference="31" description="Length Tw of the S5 fade-in window of the sine" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="2.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="theta" valueReference="100" description="Measured hub angle (the plant at tc + h when DoStep(tc, h) is called)" causality="input" variability="continuous">
+      <Real unit="rad" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="theta_dot" valueReference="101" description="Measured hub angular velocity" causality="input" variability="continuous">
+      <Real unit="rad/s" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="q[1]" valueReference="102" description="Measured modal coordinate of mode 1" causality="input" variability="continuous">
+      <Real unit="m" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="q[2]" valueReference="103" description="Measured modal coordinate of mode 2" causality="input" variability="continuous">
+      <Real unit="m" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="q[3]" valueReference="104" description="Measured modal coordinate of mode 3" causality="input" variability="continuous">
+      <Real unit="m" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="q[4]" valueReference="105" description="Measured modal coordinate of mode 4" causality="input" variability="continuous">
+      <Real unit="m" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="q_dot[1]" valueReference="106" description="Measured rate of mode 1" causality="input" variability="continuous">
+      <Real unit="m/s" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="q_dot[2]" valueReference="107" description="Measured rate of mode 2" causality="input" variability="continuous">
+      <Real unit="m/s" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="q_dot[3]" valueReference="108" description="Measured rate of mode 3" causality="input" variability="continuous">
+      <Real unit="m/s" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="q_dot[4]" valueReference="109" description="Measured rate of mode 4" causality="input" variability="continuous">
+      <Real unit="m/s" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="w_tip" valueReference="110" description="Measured tip deflection (second input of the fuzzy scheduler)" causality="input" variability="continuous">
+      <Real unit="m" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="theta_d_in" valueReference="111" description="External reference angle (trajectory = 2)" causality="input" variability="continuous">
+      <Real unit="rad" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="theta_d_dot_in" valueReference="112" description="External reference rate (trajectory = 2)" causality="input" variability="continuous">
+      <Real unit="rad/s" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="theta_d_ddot_in" valueReference="113" description="External reference acceleration (trajectory = 2)" causality="input" variability="continuous">
+      <Real unit="rad/s2" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="u" valueReference="200" description="Hub torque for tc + h, computed in DoStep(tc, h) from the inputs set before the call: hold it over the next step (Gauss-Seidel plant-then-controller: no delay; Jacobi: one step of delay)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N.m"/>
+    </ScalarVariable>
+    <ScalarVariable name="theta_d" valueReference="201" description="Reference angle at the last sample" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="theta_d_dot" valueReference="202" description="Reference rate at the last sample" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="theta_d_ddot" valueReference="203" description="Reference acceleration at the last sample" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="e" valueReference="204" description="Tracking error theta - theta_d" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="e_dot" valueReference="205" description="Rate of the tracking error" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="s" valueReference="206" description="Sliding variable s = e_dot + lambda S_p(e) (paper law: first channel)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="V" valueReference="207" description="Lyapunov function: s^2/2 (collocated), s^T M_hat s / 2 (paper law)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="p" valueReference="208" description="Exponent p in s (the filtered scheduled value)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="r" valueReference="209" description="Exponent r of the reaching law" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="alpha" valueReference="210" description="alpha of the finite-time inequality dV/dt &lt;= -alpha V^n for the current r, with the controller&apos;s nominal model (c = 1)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="n" valueReference="211" description="n = (1 + r)/2 of the finite-time inequality" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="m_hat" valueReference="212" description="Nominal effective inertia m_hat of the reduced dynamics" causality="output" variability="continuous" initial="calculated">
+      <Real unit="kg.m2"/>
+    </ScalarVariable>
+    <ScalarVariable name="s2" valueReference="213" description="Paper law: sliding variable of the flexible channel (0 for the collocated law)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="tau2_unapplied" valueReference="214" description="Paper law: the torque tau_2 the law asks of the unactuated flexible coordinate (not applied)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="p_fuzzy" valueReference="215" description="The scheduled p before the filter (p_fixed when fuzzy is false)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="47" dependencies=""/>
+      <Unknown index="48" dependencies=""/>
+      <Unknown index="49" dependencies=""/>
+      <Unknown index="50" dependencies=""/>
+      <Unknown index="51" dependencies=""/>
+      <Unknown index="52" dependencies=""/>
+      <Unknown index="53" dependencies=""/>
+      <Unknown index="54" dependencies=""/>
+      <Unknown index="55" dependencies=""/>
+      <Unknown index="56" dependencies=""/>
+      <Unknown index="57" dependencies=""/>
+      <Unknown index="58" dependencies=""/>
+      <Unknown index="59" dependencies=""/>
+      <Unknown index="60" dependencies=""/>
+      <Unknown index="61" dependencies=""/>
+      <Unknown index="62" dependencies=""/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="47" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="48" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="49" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="50" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="51" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="52" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="53" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="54" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="55" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="56" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="57" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="58" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="59" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="60" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="61" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="62" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>
