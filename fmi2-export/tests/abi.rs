@@ -1,0 +1,772 @@
+//! The export layer through its C functions, driven like an importer would (and like one should
+//! not).
+
+mod common;
+
+use std::ffi::{c_void, CStr, CString};
+use std::ptr;
+
+use common::*;
+use fmi2_export::exports::*;
+use fmi2_export::sys::fmi2Status::{fmi2Discard, fmi2Error, fmi2Fatal, fmi2OK};
+use fmi2_export::sys::*;
+
+#[test]
+fn version_and_types_platform() {
+    assert_eq!(unsafe { CStr::from_ptr(fmi2GetVersion()) }, c"2.0");
+    assert_eq!(
+        unsafe { CStr::from_ptr(fmi2GetTypesPlatform()) },
+        c"default"
+    );
+}
+
+/// Calls `instantiate` with the given arguments; returns the component and the log.
+fn try_instantiate(
+    name: Option<&CStr>,
+    fmu_type: fmi2Type,
+    guid: Option<&CStr>,
+    resources: Option<&CStr>,
+    with_logger: bool,
+) -> (fmi2Component, Vec<Line>) {
+    let capture = Box::<Capture>::default();
+    let mut functions = callbacks(&capture);
+    if !with_logger {
+        functions.logger = None;
+    }
+    let ptr_of = |s: Option<&CStr>| s.map_or(ptr::null(), CStr::as_ptr);
+    let c = unsafe {
+        fmi2_export::instantiate(
+            &DEFINITION,
+            ptr_of(name),
+            fmu_type,
+            ptr_of(guid),
+            ptr_of(resources),
+            &*functions,
+            fmi2False,
+            fmi2False,
+        )
+    };
+    let fmu = Fmu {
+        c: ptr::null_mut(),
+        capture,
+        functions,
+    };
+    let lines = fmu.take_lines();
+    (c, lines)
+}
+
+#[test]
+fn instantiate_refuses_bad_arguments_with_a_log_line() {
+    let guid = CString::new(GUID).unwrap();
+    let g = Some(guid.as_c_str());
+    let cases: [(Option<&CStr>, fmi2Type, Option<&CStr>, &str); 6] = [
+        (None, fmi2CoSimulation, g, "instanceName"),
+        (Some(c"  "), fmi2CoSimulation, g, "instanceName"),
+        (Some(c"a"), fmi2CoSimulation, Some(c"{wrong}"), "{wrong}"),
+        (Some(c"a"), fmi2CoSimulation, None, "fmuGUID"),
+        (Some(c"a"), fmi2ModelExchange, g, "fmi2ModelExchange"),
+        (Some(c"a"), 7, g, "fmuType 7"),
+    ];
+    for (name, fmu_type, guid, expected) in cases {
+        let (c, lines) = try_instantiate(name, fmu_type, guid, None, true);
+        assert!(c.is_null(), "{expected}");
+        assert_eq!(lines.len(), 1, "{expected}: {lines:?}");
+        assert_eq!(lines[0].status, fmi2Error);
+        assert_eq!(lines[0].category, "logStatusError");
+        assert!(
+            lines[0].message.starts_with("fmi2Instantiate: "),
+            "{lines:?}"
+        );
+        assert!(lines[0].message.contains(expected), "{expected}: {lines:?}");
+    }
+    let (c, lines) = try_instantiate(Some(c"a"), fmi2CoSimulation, g, None, false);
+    assert!(c.is_null() && lines.is_empty());
+    let no_functions = unsafe {
+        fmi2_export::instantiate(
+            &DEFINITION,
+            c"a".as_ptr(),
+            fmi2CoSimulation,
+            guid.as_ptr(),
+            ptr::null(),
+            ptr::null(),
+            fmi2False,
+            fmi2False,
+        )
+    };
+    assert!(no_functions.is_null());
+}
+
+#[test]
+fn instantiate_accepts_resource_uris_and_null() {
+    let guid = CString::new(GUID).unwrap();
+    for uri in [
+        None,
+        Some(c"file:///tmp/a%20b"),
+        Some(c"file:/tmp/a%20b"),
+        Some(c"ftp://host/x"),
+    ] {
+        let (c, lines) = try_instantiate(Some(c"ok"), fmi2CoSimulation, Some(&guid), uri, true);
+        assert!(!c.is_null(), "{uri:?}: {lines:?}");
+        assert!(lines.iter().all(|l| l.status != fmi2Error), "{lines:?}");
+        unsafe { fmi2FreeInstance(c) };
+    }
+}
+
+#[test]
+fn null_instances_and_states_are_harmless() {
+    unsafe {
+        fmi2FreeInstance(ptr::null_mut());
+        assert_eq!(fmi2DoStep(ptr::null_mut(), 0.0, 1.0, fmi2False), fmi2Error);
+        assert_eq!(fmi2Reset(ptr::null_mut()), fmi2Error);
+        assert_eq!(fmi2FreeFMUstate(ptr::null_mut(), ptr::null_mut()), fmi2OK);
+        let fmu = Fmu::new("nulls");
+        let mut state: fmi2FMUstate = ptr::null_mut();
+        assert_eq!(fmi2FreeFMUstate(fmu.c, &mut state), fmi2OK);
+        assert_eq!(fmi2FreeFMUstate(fmu.c, ptr::null_mut()), fmi2OK);
+        assert_eq!(fmi2SetFMUstate(fmu.c, ptr::null_mut()), fmi2Error);
+        assert_eq!(fmi2GetFMUstate(fmu.c, ptr::null_mut()), fmi2Error);
+        // A pointer that is no instance of this layer is refused without being used.
+        let mut not_an_instance = [0u64; 16];
+        let bogus = not_an_instance.as_mut_ptr().cast::<c_void>();
+        assert_eq!(fmi2EnterInitializationMode(bogus), fmi2Error);
+        fmi2FreeInstance(bogus);
+    }
+}
+
+/// The states an instance can be driven into for the state-machine test.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Reach {
+    Instantiated,
+    Initialization,
+    StepComplete,
+    StepFailed,
+    Terminated,
+    Error,
+}
+
+fn reach(state: Reach) -> Fmu {
+    let fmu = Fmu::new("fsm");
+    match state {
+        Reach::Instantiated => {}
+        Reach::Initialization => unsafe {
+            assert_eq!(fmu.setup(0.0, None), fmi2OK);
+            assert_eq!(fmi2EnterInitializationMode(fmu.c), fmi2OK);
+        },
+        Reach::StepComplete => fmu.initialize(0.0, None),
+        Reach::StepFailed => {
+            assert_eq!(fmu.set_integer(DISCARD_AT, 1), fmi2OK);
+            fmu.initialize(0.0, None);
+            assert_eq!(fmu.step(0.0, 0.1), fmi2Discard);
+        }
+        Reach::Terminated => {
+            fmu.initialize(0.0, None);
+            assert_eq!(unsafe { fmi2Terminate(fmu.c) }, fmi2OK);
+        }
+        Reach::Error => unsafe {
+            assert_eq!(fmu.set_real(K, -1.0), fmi2OK);
+            assert_eq!(fmu.setup(0.0, None), fmi2OK);
+            assert_eq!(fmi2EnterInitializationMode(fmu.c), fmi2OK);
+            assert_eq!(fmi2ExitInitializationMode(fmu.c), fmi2Error);
+        },
+    }
+    fmu.take_lines();
+    fmu
+}
+
+type Probe = fn(fmi2Component) -> fmi2Status;
+
+/// Every state-dependent function with valid arguments, and the states that allow it.
+fn probes() -> Vec<(&'static str, Probe, &'static [Reach])> {
+    use Reach::*;
+    let live: &'static [Reach] = &[
+        Instantiated,
+        Initialization,
+        StepComplete,
+        StepFailed,
+        Terminated,
+        Error,
+    ];
+    let readable: &'static [Reach] = &[Initialization, StepComplete, StepFailed, Terminated];
+    let settable: &'static [Reach] = &[Instantiated, Initialization, StepComplete];
+    let savable: &'static [Reach] = &[
+        Instantiated,
+        Initialization,
+        StepComplete,
+        StepFailed,
+        Terminated,
+    ];
+    let status: &'static [Reach] = &[StepComplete, StepFailed, Terminated, Error];
+    vec![
+        (
+            "fmi2SetupExperiment",
+            |c| unsafe { fmi2SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0) },
+            &[Instantiated],
+        ),
+        (
+            "fmi2EnterInitializationMode",
+            |c| unsafe { fmi2EnterInitializationMode(c) },
+            &[Instantiated],
+        ),
+        (
+            "fmi2ExitInitializationMode",
+            |c| unsafe { fmi2ExitInitializationMode(c) },
+            &[Initialization],
+        ),
+        (
+            "fmi2Terminate",
+            |c| unsafe { fmi2Terminate(c) },
+            &[StepComplete, StepFailed],
+        ),
+        (
+            "fmi2DoStep",
+            |c| unsafe { fmi2DoStep(c, 0.0, 0.1, fmi2False) },
+            &[StepComplete],
+        ),
+        ("fmi2CancelStep", |c| unsafe { fmi2CancelStep(c) }, &[]),
+        (
+            "fmi2GetReal",
+            |c| unsafe { fmi2GetReal(c, &X, 1, &mut 0.0) },
+            readable,
+        ),
+        (
+            "fmi2GetInteger",
+            |c| unsafe { fmi2GetInteger(c, &STEPS, 1, &mut 0) },
+            readable,
+        ),
+        (
+            "fmi2GetBoolean",
+            |c| unsafe { fmi2GetBoolean(c, &DAMPING_ON, 1, &mut 0) },
+            readable,
+        ),
+        (
+            "fmi2SetReal",
+            |c| unsafe { fmi2SetReal(c, &F, 1, &0.5) },
+            settable,
+        ),
+        (
+            "fmi2SetInteger",
+            |c| unsafe { fmi2SetInteger(c, &DISCARD_AT, 0, ptr::null()) },
+            settable,
+        ),
+        (
+            "fmi2SetBoolean",
+            |c| unsafe { fmi2SetBoolean(c, ptr::null(), 0, ptr::null()) },
+            settable,
+        ),
+        (
+            "fmi2GetString",
+            |c| unsafe { fmi2GetString(c, ptr::null(), 0, ptr::null_mut()) },
+            readable,
+        ),
+        (
+            "fmi2SetString",
+            |c| unsafe { fmi2SetString(c, ptr::null(), 0, ptr::null()) },
+            settable,
+        ),
+        (
+            "fmi2GetFMUstate",
+            |c| unsafe {
+                let mut s = ptr::null_mut();
+                let status = fmi2GetFMUstate(c, &mut s);
+                fmi2FreeFMUstate(c, &mut s);
+                status
+            },
+            savable,
+        ),
+        (
+            "fmi2GetRealStatus",
+            |c| unsafe { fmi2GetRealStatus(c, fmi2LastSuccessfulTime, &mut 0.0) },
+            status,
+        ),
+        (
+            "fmi2GetBooleanStatus",
+            |c| unsafe { fmi2GetBooleanStatus(c, fmi2Terminated, &mut 0) },
+            status,
+        ),
+        (
+            "fmi2SetDebugLogging",
+            |c| unsafe { fmi2SetDebugLogging(c, fmi2True, 0, ptr::null()) },
+            live,
+        ),
+        ("fmi2Reset", |c| unsafe { fmi2Reset(c) }, live),
+    ]
+}
+
+#[test]
+fn every_function_in_every_wrong_state_is_an_error_with_a_log_line() {
+    use Reach::*;
+    for state in [
+        Instantiated,
+        Initialization,
+        StepComplete,
+        StepFailed,
+        Terminated,
+        Error,
+    ] {
+        for (name, probe, allowed) in probes() {
+            let fmu = reach(state);
+            let status = probe(fmu.c);
+            let errors = fmu.take_errors();
+            if allowed.contains(&state) {
+                assert_eq!(status, fmi2OK, "{name} in {state:?}: {errors:?}");
+                assert!(errors.is_empty(), "{name} in {state:?}: {errors:?}");
+            } else {
+                assert_eq!(status, fmi2Error, "{name} in {state:?}");
+                assert_eq!(errors.len(), 1, "{name} in {state:?}: {errors:?}");
+                assert!(errors[0].message.starts_with(name), "{errors:?}");
+                assert_eq!(errors[0].category, "logStatusError");
+                // The refused call changed nothing: Reset still works from here.
+                assert_eq!(unsafe { fmi2Reset(fmu.c) }, fmi2OK, "{name} in {state:?}");
+            }
+        }
+    }
+}
+
+#[test]
+fn functions_never_supported_are_errors() {
+    let fmu = reach(Reach::StepComplete);
+    let vr = [X];
+    let orders = [0];
+    let mut value = [0.0];
+    unsafe {
+        assert_eq!(fmi2CancelStep(fmu.c), fmi2Error);
+        assert_eq!(
+            fmi2GetDirectionalDerivative(
+                fmu.c,
+                vr.as_ptr(),
+                1,
+                [F].as_ptr(),
+                1,
+                [1.0].as_ptr(),
+                value.as_mut_ptr()
+            ),
+            fmi2Error
+        );
+        assert_eq!(
+            fmi2SetRealInputDerivatives(fmu.c, [F].as_ptr(), 1, [1].as_ptr(), [1.0].as_ptr()),
+            fmi2Error
+        );
+        assert_eq!(
+            fmi2GetRealOutputDerivatives(
+                fmu.c,
+                vr.as_ptr(),
+                1,
+                orders.as_ptr(),
+                value.as_mut_ptr()
+            ),
+            fmi2Error
+        );
+    }
+    let errors = fmu.take_errors();
+    let names = [
+        "fmi2CancelStep",
+        "fmi2GetDirectionalDerivative",
+        "fmi2SetRealInputDerivatives",
+        "fmi2GetRealOutputDerivatives",
+    ];
+    assert_eq!(errors.len(), 4, "{errors:?}");
+    for (line, name) in errors.iter().zip(names) {
+        assert!(line.message.starts_with(name), "{line:?}");
+    }
+    assert!(errors[3].message.contains("order 0"), "{:?}", errors[3]);
+}
+
+#[test]
+fn bad_pointers_references_types_and_values_are_errors_naming_them() {
+    let fmu = reach(Reach::StepComplete);
+    let mut value = 0.0;
+    let mut int = 0;
+    let expect_error = |status: fmi2Status, needle: &str| {
+        assert_eq!(status, fmi2Error, "{needle}");
+        let errors = fmu.take_errors();
+        assert_eq!(errors.len(), 1, "{needle}: {errors:?}");
+        assert!(errors[0].message.contains(needle), "{needle}: {errors:?}");
+    };
+    unsafe {
+        expect_error(
+            fmi2GetReal(fmu.c, ptr::null(), 1, &mut value),
+            "fmi2GetReal: vr is NULL",
+        );
+        expect_error(fmi2GetReal(fmu.c, &X, 1, ptr::null_mut()), "value is NULL");
+        expect_error(
+            fmi2SetReal(fmu.c, &F, 1, ptr::null()),
+            "fmi2SetReal: value is NULL",
+        );
+        expect_error(
+            fmi2GetReal(fmu.c, &9999, 1, &mut value),
+            "fmi2GetReal: unknown value reference 9999",
+        );
+        expect_error(
+            fmi2GetInteger(fmu.c, &X, 1, &mut int),
+            "value reference 6 (x) is of type Real",
+        );
+        expect_error(fmi2GetBoolean(fmu.c, &STEPS, 1, &mut int), "fmi2GetBoolean");
+        expect_error(fmi2SetReal(fmu.c, &F, 1, &f64::NAN), "(F): NaN");
+        expect_error(fmi2SetReal(fmu.c, &F, 1, &f64::INFINITY), "(F): inf");
+        expect_error(
+            fmi2GetString(fmu.c, &X, 1, &mut ptr::null()),
+            "fmi2GetString: value reference 6",
+        );
+        expect_error(
+            fmi2SetString(fmu.c, &X, 1, &c"s".as_ptr()),
+            "fmi2SetString: value reference 6",
+        );
+        expect_error(
+            fmi2GetString(fmu.c, &X, 1, ptr::null_mut()),
+            "fmi2GetString: value is NULL",
+        );
+        expect_error(
+            fmi2GetRealStatus(fmu.c, fmi2LastSuccessfulTime, ptr::null_mut()),
+            "value is NULL",
+        );
+        expect_error(
+            fmi2GetRealStatus(fmu.c, 42, &mut value),
+            "fmi2GetRealStatus: unknown fmi2StatusKind 42",
+        );
+        assert_eq!(fmi2GetReal(fmu.c, ptr::null(), 0, ptr::null_mut()), fmi2OK);
+        assert_eq!(fmi2SetReal(fmu.c, ptr::null(), 0, ptr::null()), fmi2OK);
+    }
+    // A failed multi-value Set applies nothing.
+    let vrs = [F, C];
+    let values = [0.25, f64::NAN];
+    assert_eq!(
+        unsafe { fmi2SetReal(fmu.c, vrs.as_ptr(), 2, values.as_ptr()) },
+        fmi2Error
+    );
+    assert_eq!(fmu.get_real(F), (fmi2OK, 0.0));
+    // Ranges are checked before instantiation ends too.
+    let fresh = Fmu::new("range");
+    assert_eq!(fresh.set_real(M, 0.0), fmi2Error);
+    assert!(fresh.take_errors()[0].message.contains("outside"));
+}
+
+#[test]
+fn set_and_get_rules_follow_causality_variability_and_state() {
+    let fmu = Fmu::new("rules");
+    // Instantiated: parameters and (as fmpy does) inputs; no reads.
+    assert_eq!(fmu.set_real(F, 0.5), fmi2OK);
+    assert_eq!(fmu.set_real(X0, 1.0), fmi2OK);
+    assert_eq!(fmu.get_real(X).0, fmi2Error);
+    for vr in [TIME, X, OMEGA, ENERGY] {
+        assert_eq!(fmu.set_real(vr, 1.0), fmi2Error, "vr {vr}");
+    }
+    assert_eq!(fmu.set_integer(REVISION, 4), fmi2Error);
+    assert_eq!(fmu.set_integer(STEPS, 4), fmi2Error);
+    fmu.take_lines();
+    // Initialization mode: initial unknowns are computed lazily after a Set.
+    assert_eq!(fmu.setup(0.0, None), fmi2OK);
+    assert_eq!(unsafe { fmi2EnterInitializationMode(fmu.c) }, fmi2OK);
+    assert_eq!(fmu.get_real(X), (fmi2OK, 1.0));
+    assert_eq!(fmu.set_real(X0, 2.0), fmi2OK);
+    assert_eq!(fmu.get_real(X), (fmi2OK, 2.0));
+    assert_eq!(fmu.get_real(OMEGA), (fmi2OK, 2.0));
+    assert_eq!(
+        fmu.get_real(ENERGY).0,
+        fmi2Error,
+        "locals are no initial unknowns"
+    );
+    assert_eq!(unsafe { fmi2ExitInitializationMode(fmu.c) }, fmi2OK);
+    // After initialization: inputs and tunable parameters only.
+    fmu.take_lines();
+    assert_eq!(fmu.set_real(F, 1.0), fmi2OK);
+    assert_eq!(fmu.set_real(C, 0.2), fmi2OK);
+    assert_eq!(fmu.set_real(M, 2.0), fmi2Error);
+    assert_eq!(fmu.set_real(TIME, 2.0), fmi2Error);
+    assert_eq!(fmu.set_real(OMEGA, 2.0), fmi2Error);
+    assert_eq!(fmu.set_integer(REVISION, 4), fmi2Error);
+    let errors = fmu.take_errors();
+    assert_eq!(errors.len(), 4);
+    assert!(
+        errors[0].message.contains("(m)") && errors[0].message.contains("tunable"),
+        "{errors:?}"
+    );
+    assert!(errors[1].message.contains("independent"), "{errors:?}");
+    assert!(errors[2].message.contains("calculated"), "{errors:?}");
+    assert!(errors[3].message.contains("constant"), "{errors:?}");
+    assert_eq!(fmu.get_real(ENERGY).0, fmi2OK);
+    assert_eq!(fmu.get_integer(REVISION), (fmi2OK, 3));
+    let mut on = -1;
+    assert_eq!(
+        unsafe { fmi2GetBoolean(fmu.c, &DAMPING_ON, 1, &mut on) },
+        fmi2OK
+    );
+    assert_eq!(on, fmi2True);
+}
+
+#[test]
+fn exit_initialization_reports_the_models_error_and_reset_recovers() {
+    let fmu = reach(Reach::Instantiated);
+    assert_eq!(fmu.set_real(K, -2.0), fmi2OK);
+    assert_eq!(fmu.setup(0.0, None), fmi2OK);
+    assert_eq!(unsafe { fmi2EnterInitializationMode(fmu.c) }, fmi2OK);
+    assert_eq!(unsafe { fmi2ExitInitializationMode(fmu.c) }, fmi2Error);
+    let errors = fmu.take_errors();
+    assert!(
+        errors[0].message.contains("fmi2ExitInitializationMode")
+            && errors[0].message.contains("k must be > 0, got -2.0"),
+        "{errors:?}"
+    );
+    assert_eq!(fmu.get_real(X).0, fmi2Error, "no reads after an error");
+    assert_eq!(unsafe { fmi2Reset(fmu.c) }, fmi2OK);
+    assert_eq!(fmu.get_real(K).0, fmi2Error, "instantiated again");
+    fmu.initialize(0.0, None);
+    assert_eq!(fmu.get_real(K), (fmi2OK, 4.0), "start values restored");
+}
+
+#[test]
+fn do_step_checks_step_size_communication_point_and_stop_time() {
+    let fmu = Fmu::new("steps");
+    fmu.initialize(1.0, Some(2.0));
+    for (t, h, needle) in [
+        (1.0, 0.0, "communicationStepSize = 0.0"),
+        (1.0, -0.1, "communicationStepSize = -0.1"),
+        (1.0, f64::NAN, "communicationStepSize = NaN"),
+        (1.0, f64::INFINITY, "communicationStepSize = inf"),
+        (0.0, 0.1, "currentCommunicationPoint = 0.0"),
+        (f64::NAN, 0.1, "currentCommunicationPoint = NaN"),
+        (1.0, 1.5, "past stopTime = 2.0"),
+    ] {
+        assert_eq!(fmu.step(t, h), fmi2Error, "{needle}");
+        let errors = fmu.take_errors();
+        assert!(
+            errors.len() == 1
+                && errors[0].message.starts_with("fmi2DoStep: ")
+                && errors[0].message.contains(needle),
+            "{needle}: {errors:?}"
+        );
+    }
+    // h = 1/60: t_k = t0 + k h is accepted although it differs from the running sum in the last bits.
+    let h = 1.0 / 60.0;
+    let mut sum = 1.0;
+    for k in 0..60u32 {
+        let t = 1.0 + f64::from(k) * h;
+        assert!((t - sum).abs() < 1e-12);
+        assert_eq!(fmu.step(t, h), fmi2OK, "step {k}: {:?}", fmu.take_lines());
+        sum += h;
+    }
+    let mut time = 0.0;
+    assert_eq!(
+        unsafe { fmi2GetRealStatus(fmu.c, fmi2LastSuccessfulTime, &mut time) },
+        fmi2OK
+    );
+    assert!((time - 2.0).abs() < 1e-12);
+    assert_eq!(fmu.step(time, 1e-3), fmi2Error, "past the stop time");
+    assert_eq!(fmu.get_integer(STEPS), (fmi2OK, 60));
+    // A wrong communication point later on.
+    let free = Fmu::new("free");
+    free.initialize(0.0, None);
+    assert_eq!(free.step(0.0, 0.5), fmi2OK);
+    assert_eq!(free.step(0.4, 0.5), fmi2Error);
+    assert!(free.take_errors()[0]
+        .message
+        .contains("expected communication point is 0.5"));
+    assert_eq!(
+        free.step(0.5 + 1e-13, 0.5),
+        fmi2OK,
+        "within the relative tolerance"
+    );
+}
+
+#[test]
+fn discard_is_answered_by_the_status_functions() {
+    let fmu = Fmu::new("discard");
+    assert_eq!(fmu.set_integer(DISCARD_AT, 3), fmi2OK);
+    fmu.initialize(0.0, None);
+    let mut status = fmi2OK;
+    let mut real = -1.0;
+    let mut int = -1;
+    let mut text: fmi2String = ptr::null();
+    unsafe {
+        assert_eq!(
+            fmi2GetRealStatus(fmu.c, fmi2LastSuccessfulTime, &mut real),
+            fmi2OK
+        );
+        assert_eq!(real, 0.0);
+        assert_eq!(
+            fmi2GetBooleanStatus(fmu.c, fmi2Terminated, &mut int),
+            fmi2OK
+        );
+        assert_eq!(int, fmi2False);
+        assert_eq!(
+            fmi2GetStatus(fmu.c, fmi2DoStepStatus, &mut status),
+            fmi2Discard
+        );
+        assert_eq!(
+            fmi2GetIntegerStatus(fmu.c, fmi2LastSuccessfulTime, &mut int),
+            fmi2Discard
+        );
+        assert_eq!(
+            fmi2GetStringStatus(fmu.c, fmi2PendingStatus, &mut text),
+            fmi2Discard
+        );
+        assert_eq!(
+            fmi2GetRealStatus(fmu.c, fmi2Terminated, &mut real),
+            fmi2Discard
+        );
+    }
+    fmu.run(0.0, 0.25, 0, 2);
+    assert_eq!(fmu.step(0.5, 0.25), fmi2Discard);
+    unsafe {
+        assert_eq!(
+            fmi2GetRealStatus(fmu.c, fmi2LastSuccessfulTime, &mut real),
+            fmi2OK
+        );
+        assert_eq!(real, 0.5);
+        assert_eq!(
+            fmi2GetBooleanStatus(fmu.c, fmi2Terminated, &mut int),
+            fmi2OK
+        );
+        assert_eq!(int, fmi2True);
+    }
+    assert_eq!(
+        fmu.step(0.5, 0.25),
+        fmi2Error,
+        "no steps after a failed one"
+    );
+    assert_eq!(fmu.outputs().len(), 3, "values can still be read");
+    assert_eq!(unsafe { fmi2Terminate(fmu.c) }, fmi2OK);
+}
+
+#[test]
+fn messages_reach_the_logger_verbatim_as_data() {
+    let fmu = Fmu::new("log %s %n");
+    assert_eq!(fmu.set_integer(DISCARD_AT, 1), fmi2OK);
+    fmu.initialize(0.0, None);
+    fmu.take_lines();
+    assert_eq!(fmu.step(0.0, 0.1), fmi2Discard);
+    let lines = fmu.take_lines();
+    assert_eq!(lines.len(), 1, "{lines:?}");
+    let line = &lines[0];
+    assert_eq!(line.format, "%s");
+    assert_eq!(line.instance, "log %s %n");
+    assert_eq!(line.status, fmi2Discard);
+    assert_eq!(line.category, "logStatusDiscard");
+    assert!(
+        line.message
+            .starts_with("fmi2DoStep: the step from t = 0.0 by 0.1 failed: "),
+        "{line:?}"
+    );
+    assert!(
+        line.message
+            .ends_with("step 1 discarded: 100% %s %n %d\\0after NUL"),
+        "{line:?}"
+    );
+}
+
+#[test]
+fn debug_logging_selects_categories_and_errors_always_pass() {
+    let fmu = Fmu::new("cats");
+    let discard = [c"logStatusDiscard".as_ptr()];
+    let unknown = [c"logNothing".as_ptr()];
+    unsafe {
+        assert_eq!(
+            fmi2SetDebugLogging(fmu.c, fmi2False, 0, ptr::null()),
+            fmi2OK
+        );
+        assert_eq!(
+            fmi2SetDebugLogging(fmu.c, fmi2True, 1, unknown.as_ptr()),
+            fmi2Error
+        );
+        assert!(fmu.take_errors()[0].message.contains("\"logNothing\""));
+        assert_eq!(
+            fmi2SetDebugLogging(fmu.c, fmi2True, 1, ptr::null()),
+            fmi2Error
+        );
+        assert_eq!(
+            fmi2SetDebugLogging(fmu.c, fmi2True, 1, [ptr::null()].as_ptr()),
+            fmi2Error
+        );
+        fmu.take_lines();
+        fmu.initialize(0.0, None);
+        assert!(fmu.take_lines().is_empty(), "logEvents is off");
+        assert_eq!(fmu.step(1.0, 0.1), fmi2Error);
+        assert_eq!(
+            fmu.take_lines().len(),
+            1,
+            "errors are logged with logging off"
+        );
+        assert_eq!(
+            fmi2SetDebugLogging(fmu.c, fmi2True, 1, discard.as_ptr()),
+            fmi2OK
+        );
+        assert_eq!(fmi2Terminate(fmu.c), fmi2OK);
+        assert!(fmu.take_lines().is_empty(), "logEvents is still off");
+        assert_eq!(
+            fmi2SetDebugLogging(fmu.c, fmi2True, 1, [c"logAll".as_ptr()].as_ptr()),
+            fmi2OK
+        );
+        assert_eq!(fmi2Reset(fmu.c), fmi2OK);
+        let lines = fmu.take_lines();
+        assert!(
+            lines.len() == 1 && lines[0].category == "logEvents",
+            "{lines:?}"
+        );
+    }
+}
+
+#[test]
+fn a_panicking_model_gives_fatal_and_no_crash() {
+    let fmu = Fmu::new("panic");
+    assert_eq!(fmu.set_integer(PANIC_AT, 2), fmi2OK);
+    fmu.initialize(0.0, None);
+    fmu.run(0.0, 0.1, 0, 1);
+    let previous = std::panic::take_hook();
+    std::panic::set_hook(Box::new(|_| {}));
+    let status = fmu.step(0.1, 0.1);
+    std::panic::set_hook(previous);
+    assert_eq!(status, fmi2Fatal);
+    let lines = fmu.take_errors();
+    assert!(
+        lines[0].category == "logStatusFatal"
+            && lines[0].message.contains("deliberate panic in step 2"),
+        "{lines:?}"
+    );
+    assert_eq!(fmu.step(0.2, 0.1), fmi2Fatal);
+    assert_eq!(unsafe { fmi2Reset(fmu.c) }, fmi2Fatal);
+    assert_eq!(fmu.take_errors().len(), 2);
+}
+
+#[test]
+fn reset_then_rerun_is_identical() {
+    let fmu = Fmu::new("reset");
+    assert_eq!(fmu.set_real(X0, 0.7), fmi2OK);
+    fmu.initialize(0.0, None);
+    assert_eq!(fmu.set_real(F, 0.3), fmi2OK);
+    let first = fmu.run(0.0, 0.05, 0, 40);
+    assert_eq!(unsafe { fmi2Terminate(fmu.c) }, fmi2OK);
+    assert_eq!(unsafe { fmi2Reset(fmu.c) }, fmi2OK);
+    assert_eq!(fmu.set_real(X0, 0.7), fmi2OK);
+    fmu.initialize(0.0, None);
+    assert_eq!(fmu.set_real(F, 0.3), fmi2OK);
+    assert_eq!(fmu.run(0.0, 0.05, 0, 40), first);
+    // Without the Sets the start values apply again: a different run.
+    assert_eq!(unsafe { fmi2Reset(fmu.c) }, fmi2OK);
+    fmu.initialize(0.0, None);
+    assert_ne!(fmu.run(0.0, 0.05, 0, 40), first);
+}
+
+fn configured(name: &str, x0: f64) -> Fmu {
+    let fmu = Fmu::new(name);
+    assert_eq!(fmu.set_real(X0, x0), fmi2OK);
+    fmu.initialize(0.0, None);
+    fmu
+}
+
+#[test]
+fn instances_are_independent_interleaved_and_on_threads() {
+    let alone_a = configured("a", 0.1).run(0.0, 0.01, 0, 200);
+    let alone_b = configured("b", 0.9).run(0.0, 0.01, 0, 200);
+    assert_ne!(alone_a, alone_b);
+    let (a, b) = (configured("a", 0.1), configured("b", 0.9));
+    let mut mixed_a = Vec::new();
+    let mut mixed_b = Vec::new();
+    for k in 0..200 {
+        mixed_a.extend(a.run(0.0, 0.01, k, 1));
+        mixed_b.extend(b.run(0.0, 0.01, k, 1));
+    }
+    assert_eq!((&mixed_a, &mixed_b), (&alone_a, &alone_b));
+    let threads =
+        [0.1, 0.9].map(|x0| std::thread::spawn(move || configured("t", x0).run(0.0, 0.01, 0, 200)));
+    let [ta, tb] = threads.map(|t| t.join().unwrap());
+    assert_eq!((ta, tb), (alone_a, alone_b));
+}

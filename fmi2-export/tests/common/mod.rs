@@ -1,0 +1,506 @@
+//! A damped oscillator FMU on the export layer, a capturing logger, and a thin driver over the
+//! exported C functions, shared by the integration tests.
+#![allow(dead_code)]
+
+use std::ffi::{c_void, CStr, CString};
+use std::ptr;
+use std::sync::Mutex;
+
+use fmi2_export::exports::*;
+use fmi2_export::sys::*;
+use fmi2_export::{
+    Causality, DefaultExperiment, FmuDefinition, Initial, Model, ModelError, StateReader,
+    StateWriter, ValueReference, Variability, Variable, VariableType, STANDARD_LOG_CATEGORIES,
+};
+
+pub const TIME: ValueReference = 0;
+pub const M: ValueReference = 1;
+pub const K: ValueReference = 2;
+pub const C: ValueReference = 3;
+pub const X0: ValueReference = 4;
+pub const F: ValueReference = 5;
+pub const X: ValueReference = 6;
+pub const V: ValueReference = 7;
+pub const A: ValueReference = 8;
+pub const OMEGA: ValueReference = 9;
+pub const STEPS: ValueReference = 10;
+pub const PANIC_AT: ValueReference = 11;
+pub const DISCARD_AT: ValueReference = 12;
+pub const DAMPING_ON: ValueReference = 13;
+pub const REVISION: ValueReference = 14;
+pub const ENERGY: ValueReference = 15;
+
+pub const GUID: &str = "{5b7f3c2e-0d2a-4f0e-9a77-oscillator-test}";
+
+pub static VARIABLES: [Variable; 16] = [
+    Variable {
+        name: "time",
+        value_reference: TIME,
+        description: "Simulation time",
+        causality: Causality::Independent,
+        variability: Variability::Continuous,
+        initial: None,
+        kind: VariableType::Real {
+            start: None,
+            unit: Some("s"),
+            min: None,
+            max: None,
+        },
+        output_dependencies: &[],
+        initial_dependencies: None,
+    },
+    Variable::real_parameter(M, "m", 1.0, Some("kg"), "Mass").with_range(1e-3, 1e3),
+    Variable::real_parameter(K, "k", 4.0, Some("N/m"), "Stiffness (must be > 0)"),
+    Variable::real_parameter(C, "c", 0.1, Some("N.s/m"), "Damping").tunable(),
+    Variable::real_parameter(X0, "x0", 0.30000000000000004, Some("m"), "Initial position"),
+    Variable::real_input(F, "F", 0.0, Some("N"), "External force"),
+    Variable::real_output(X, "x", Some("m"), "Position"),
+    Variable::real_output(V, "v", Some("m/s"), "Velocity"),
+    Variable::real_output(A, "a", Some("m/s2"), "Acceleration")
+        .output_depends_on(&[F])
+        .initially_depends_on(&[M, K, X0, F]),
+    Variable {
+        name: "omega",
+        value_reference: OMEGA,
+        description: "Undamped natural frequency",
+        causality: Causality::CalculatedParameter,
+        variability: Variability::Fixed,
+        initial: Some(Initial::Calculated),
+        kind: VariableType::Real {
+            start: None,
+            unit: Some("rad/s"),
+            min: None,
+            max: None,
+        },
+        output_dependencies: &[],
+        initial_dependencies: Some(&[M, K]),
+    },
+    Variable::integer_output(STEPS, "steps", "Completed communication steps"),
+    Variable::integer_parameter(
+        PANIC_AT,
+        "panic_at_step",
+        0,
+        "Panic in this step (0: never)",
+    ),
+    Variable::integer_parameter(
+        DISCARD_AT,
+        "discard_at_step",
+        0,
+        "Discard this step (0: never)",
+    ),
+    Variable::boolean_parameter(DAMPING_ON, "damping_on", true, "Whether c acts"),
+    Variable {
+        name: "revision",
+        value_reference: REVISION,
+        description: "Model revision",
+        causality: Causality::Local,
+        variability: Variability::Constant,
+        initial: Some(Initial::Exact),
+        kind: VariableType::Integer {
+            start: Some(3),
+            min: None,
+            max: None,
+        },
+        output_dependencies: &[],
+        initial_dependencies: None,
+    },
+    Variable {
+        name: "energy",
+        value_reference: ENERGY,
+        description: "Mechanical energy",
+        causality: Causality::Local,
+        variability: Variability::Continuous,
+        initial: None,
+        kind: VariableType::Real {
+            start: None,
+            unit: Some("J"),
+            min: None,
+            max: None,
+        },
+        output_dependencies: &[],
+        initial_dependencies: None,
+    },
+];
+
+pub static DEFINITION: FmuDefinition = FmuDefinition {
+    model_identifier: "oscillator",
+    model_name: "Oscillator",
+    description: "Damped oscillator <test> & \"friends\"",
+    guid: GUID,
+    version: "1.0",
+    variables: &VARIABLES,
+    log_categories: STANDARD_LOG_CATEGORIES,
+    default_experiment: DefaultExperiment {
+        start_time: 0.0,
+        stop_time: 10.0,
+        tolerance: 1e-6,
+        step_size: 1e-2,
+    },
+    new_model: || Box::new(Oscillator::default()),
+};
+
+/// The same model under another identity, to check that states do not cross FMUs.
+pub static OTHER_DEFINITION: FmuDefinition = FmuDefinition {
+    model_identifier: "oscillator2",
+    guid: "{another-guid}",
+    ..DEFINITION
+};
+
+#[derive(Clone, Debug, Default)]
+pub struct Oscillator {
+    m: f64,
+    k: f64,
+    c: f64,
+    x0: f64,
+    f: f64,
+    x: f64,
+    v: f64,
+    a: f64,
+    omega: f64,
+    steps: i32,
+    panic_at: i32,
+    discard_at: i32,
+    damping_on: bool,
+}
+
+impl Oscillator {
+    fn acceleration(&self) -> f64 {
+        let c = if self.damping_on { self.c } else { 0.0 };
+        (self.f - self.k * self.x - c * self.v) / self.m
+    }
+}
+
+impl Model for Oscillator {
+    fn get_real(&self, vr: ValueReference) -> Option<f64> {
+        Some(match vr {
+            M => self.m,
+            K => self.k,
+            C => self.c,
+            X0 => self.x0,
+            F => self.f,
+            X => self.x,
+            V => self.v,
+            A => self.a,
+            OMEGA => self.omega,
+            ENERGY => 0.5 * self.m * self.v * self.v + 0.5 * self.k * self.x * self.x,
+            _ => return None,
+        })
+    }
+
+    fn set_real(&mut self, vr: ValueReference, value: f64) -> bool {
+        match vr {
+            M => self.m = value,
+            K => self.k = value,
+            C => self.c = value,
+            X0 => self.x0 = value,
+            F => self.f = value,
+            _ => return false,
+        }
+        true
+    }
+
+    fn get_integer(&self, vr: ValueReference) -> Option<i32> {
+        match vr {
+            STEPS => Some(self.steps),
+            PANIC_AT => Some(self.panic_at),
+            DISCARD_AT => Some(self.discard_at),
+            REVISION => Some(3),
+            _ => None,
+        }
+    }
+
+    fn set_integer(&mut self, vr: ValueReference, value: i32) -> bool {
+        match vr {
+            PANIC_AT => self.panic_at = value,
+            DISCARD_AT => self.discard_at = value,
+            _ => return false,
+        }
+        true
+    }
+
+    fn get_boolean(&self, vr: ValueReference) -> Option<bool> {
+        (vr == DAMPING_ON).then_some(self.damping_on)
+    }
+
+    fn set_boolean(&mut self, vr: ValueReference, value: bool) -> bool {
+        if vr == DAMPING_ON {
+            self.damping_on = value;
+        }
+        vr == DAMPING_ON
+    }
+
+    fn initialize(&mut self, _start_time: f64) -> Result<(), ModelError> {
+        if !(self.k > 0.0) {
+            return Err(ModelError::Error(format!(
+                "k must be > 0, got {:?}",
+                self.k
+            )));
+        }
+        self.omega = (self.k / self.m).sqrt();
+        self.x = self.x0;
+        self.v = 0.0;
+        self.steps = 0;
+        self.a = self.acceleration();
+        Ok(())
+    }
+
+    fn do_step(&mut self, _current_time: f64, step: f64) -> Result<(), ModelError> {
+        self.steps += 1;
+        if self.steps == self.panic_at {
+            panic!("deliberate panic in step {}", self.steps);
+        }
+        if self.steps == self.discard_at {
+            return Err(ModelError::Discard(format!(
+                "step {} discarded: 100% %s %n %d\0after NUL",
+                self.steps
+            )));
+        }
+        let n = (step / 1e-3).ceil().max(1.0);
+        let dt = step / n;
+        for _ in 0..n as u64 {
+            self.v += dt * self.acceleration();
+            self.x += dt * self.v;
+        }
+        self.a = self.acceleration();
+        Ok(())
+    }
+
+    fn clone_box(&self) -> Box<dyn Model> {
+        Box::new(self.clone())
+    }
+
+    fn serialize_state(&self, out: &mut StateWriter) {
+        out.f64s(&[
+            self.m, self.k, self.c, self.x0, self.f, self.x, self.v, self.a, self.omega,
+        ]);
+        out.i32(self.steps);
+        out.i32(self.panic_at);
+        out.i32(self.discard_at);
+        out.bool(self.damping_on);
+    }
+
+    fn deserialize_state(&mut self, input: &mut StateReader<'_>) -> Result<(), ModelError> {
+        let mut reals = [0.0; 9];
+        input.f64s(&mut reals)?;
+        [
+            self.m, self.k, self.c, self.x0, self.f, self.x, self.v, self.a, self.omega,
+        ] = reals;
+        self.steps = input.i32()?;
+        self.panic_at = input.i32()?;
+        self.discard_at = input.i32()?;
+        self.damping_on = input.bool()?;
+        Ok(())
+    }
+}
+
+/// One message the layer passed to the logger.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Line {
+    pub instance: String,
+    pub status: fmi2Status,
+    pub category: String,
+    pub format: String,
+    pub message: String,
+}
+
+/// Where the test logger puts messages; its address is the component environment.
+#[derive(Default)]
+pub struct Capture {
+    lines: Mutex<Vec<Line>>,
+}
+
+/// Non-variadic stand-in for the C-variadic logger (stable Rust cannot define a variadic
+/// function). The layer always calls the logger with exactly one variadic argument, a pointer.
+/// On the SysV x86-64 and AArch64 Linux calling conventions a variadic call passes its first
+/// six integer/pointer arguments in the same registers as a non-variadic one (x86-64 only adds
+/// the vector-register count in `al`, which a non-variadic callee ignores), so this function
+/// reads the message exactly where a variadic callee's `va_arg` would.
+unsafe extern "C" fn capture_logger(
+    environment: fmi2ComponentEnvironment,
+    instance_name: fmi2String,
+    status: fmi2Status,
+    category: fmi2String,
+    format: fmi2String,
+    message: fmi2String,
+) {
+    let text = |p: fmi2String| unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned();
+    let capture = unsafe { &*(environment as *const Capture) };
+    capture.lines.lock().unwrap().push(Line {
+        instance: text(instance_name),
+        status,
+        category: text(category),
+        format: text(format),
+        message: text(message),
+    });
+}
+
+/// The capturing logger as the variadic pointer type of `fmi2CallbackFunctions`.
+pub fn test_logger() -> fmi2CallbackLogger {
+    type Plain = unsafe extern "C" fn(
+        fmi2ComponentEnvironment,
+        fmi2String,
+        fmi2Status,
+        fmi2String,
+        fmi2String,
+        fmi2String,
+    );
+    type Variadic = unsafe extern "C" fn(
+        fmi2ComponentEnvironment,
+        fmi2String,
+        fmi2Status,
+        fmi2String,
+        fmi2String,
+        ...
+    );
+    // SAFETY: see `capture_logger`: the layer calls it with exactly the arguments it reads.
+    Some(unsafe { std::mem::transmute::<Plain, Variadic>(capture_logger as Plain) })
+}
+
+/// An instance with its logger, freed on drop.
+pub struct Fmu {
+    pub c: fmi2Component,
+    pub capture: Box<Capture>,
+    pub functions: Box<fmi2CallbackFunctions>,
+}
+
+unsafe impl Send for Fmu {}
+
+pub fn callbacks(capture: &Capture) -> Box<fmi2CallbackFunctions> {
+    Box::new(fmi2CallbackFunctions {
+        logger: test_logger(),
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: capture as *const Capture as *mut c_void,
+    })
+}
+
+impl Fmu {
+    /// Instantiates `definition` (logging on) or panics.
+    pub fn of(definition: &'static FmuDefinition, name: &str) -> Fmu {
+        let capture = Box::<Capture>::default();
+        let callbacks = callbacks(&capture);
+        let name = CString::new(name).unwrap();
+        let guid = CString::new(definition.guid).unwrap();
+        let c = unsafe {
+            fmi2_export::instantiate(
+                definition,
+                name.as_ptr(),
+                fmi2CoSimulation,
+                guid.as_ptr(),
+                c"file:///tmp/some%20where/resources".as_ptr(),
+                &*callbacks,
+                fmi2False,
+                fmi2True,
+            )
+        };
+        assert!(
+            !c.is_null(),
+            "instantiate failed: {:?}",
+            capture.lines.lock().unwrap()
+        );
+        Fmu {
+            c,
+            capture,
+            functions: callbacks,
+        }
+    }
+
+    pub fn new(name: &str) -> Fmu {
+        Fmu::of(&DEFINITION, name)
+    }
+
+    /// Every message so far, emptying the record.
+    pub fn take_lines(&self) -> Vec<Line> {
+        std::mem::take(&mut *self.capture.lines.lock().unwrap())
+    }
+
+    /// The messages of status Error or Fatal so far, emptying the record.
+    pub fn take_errors(&self) -> Vec<Line> {
+        self.take_lines()
+            .into_iter()
+            .filter(|l| matches!(l.status, fmi2Status::fmi2Error | fmi2Status::fmi2Fatal))
+            .collect()
+    }
+
+    pub fn setup(&self, start: f64, stop: Option<f64>) -> fmi2Status {
+        let (defined, stop) = match stop {
+            Some(s) => (fmi2True, s),
+            None => (fmi2False, 0.0),
+        };
+        unsafe { fmi2SetupExperiment(self.c, fmi2False, 0.0, start, defined, stop) }
+    }
+
+    /// Setup, enter and exit initialization mode, asserting success.
+    pub fn initialize(&self, start: f64, stop: Option<f64>) {
+        assert_eq!(self.setup(start, stop), fmi2Status::fmi2OK);
+        assert_eq!(
+            unsafe { fmi2EnterInitializationMode(self.c) },
+            fmi2Status::fmi2OK
+        );
+        assert_eq!(
+            unsafe { fmi2ExitInitializationMode(self.c) },
+            fmi2Status::fmi2OK,
+            "{:?}",
+            self.take_lines()
+        );
+    }
+
+    pub fn step(&self, t: f64, h: f64) -> fmi2Status {
+        unsafe { fmi2DoStep(self.c, t, h, fmi2False) }
+    }
+
+    pub fn set_real(&self, vr: ValueReference, value: f64) -> fmi2Status {
+        unsafe { fmi2SetReal(self.c, &vr, 1, &value) }
+    }
+
+    pub fn set_integer(&self, vr: ValueReference, value: i32) -> fmi2Status {
+        unsafe { fmi2SetInteger(self.c, &vr, 1, &value) }
+    }
+
+    pub fn get_real(&self, vr: ValueReference) -> (fmi2Status, f64) {
+        let mut value = f64::NAN;
+        let status = unsafe { fmi2GetReal(self.c, &vr, 1, &mut value) };
+        (status, value)
+    }
+
+    pub fn get_integer(&self, vr: ValueReference) -> (fmi2Status, i32) {
+        let mut value = -1;
+        let status = unsafe { fmi2GetInteger(self.c, &vr, 1, &mut value) };
+        (status, value)
+    }
+
+    /// Position, velocity and acceleration, asserting success.
+    pub fn outputs(&self) -> [f64; 3] {
+        let vrs = [X, V, A];
+        let mut values = [0.0; 3];
+        assert_eq!(
+            unsafe { fmi2GetReal(self.c, vrs.as_ptr(), 3, values.as_mut_ptr()) },
+            fmi2Status::fmi2OK
+        );
+        values
+    }
+
+    /// `n` steps of `h` from `t0` (time of step k is t0 + k h), the bits of the outputs after each.
+    pub fn run(&self, t0: f64, h: f64, from: u32, n: u32) -> Vec<[u64; 3]> {
+        (from..from + n)
+            .map(|k| {
+                let t = t0 + f64::from(k) * h;
+                assert_eq!(
+                    self.step(t, h),
+                    fmi2Status::fmi2OK,
+                    "step {k}: {:?}",
+                    self.take_lines()
+                );
+                self.outputs().map(f64::to_bits)
+            })
+            .collect()
+    }
+}
+
+impl Drop for Fmu {
+    fn drop(&mut self) {
+        unsafe { fmi2FreeInstance(self.c) };
+        self.c = ptr::null_mut();
+    }
+}
