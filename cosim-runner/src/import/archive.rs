@@ -1,0 +1,338 @@
+//! Safe extraction of an `.fmu` (a zip archive) into a private temporary folder.
+//!
+//! The archive is untrusted input. Every entry is validated before anything is
+//! written: its name must stay inside the target folder (no `..`, no absolute
+//! path, no drive prefix, no backslash), it must be a plain file or a folder
+//! (no symlink or other special file), not encrypted, and within the size
+//! limits. Only then are the entries written, each to a freshly created file.
+
+use std::fs::{self, File, OpenOptions};
+use std::io::{self, Read, Write};
+use std::path::{Path, PathBuf};
+
+use tempfile::TempDir;
+use zip::result::ZipError;
+use zip::ZipArchive;
+
+/// Name of the model description at the archive's root.
+pub const MODEL_DESCRIPTION: &str = "modelDescription.xml";
+
+const S_IFMT: u32 = 0o170_000;
+const S_IFLNK: u32 = 0o120_000;
+const S_IFREG: u32 = 0o100_000;
+const S_IFDIR: u32 = 0o040_000;
+
+/// Upper bounds that protect against zip bombs and absurd archives.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ExtractLimits {
+    /// Largest uncompressed size of one entry, in bytes.
+    pub max_entry_bytes: u64,
+    /// Largest uncompressed size of all entries together, in bytes.
+    pub max_total_bytes: u64,
+    /// Largest number of entries (files and folders).
+    pub max_entries: usize,
+}
+
+impl Default for ExtractLimits {
+    fn default() -> Self {
+        Self {
+            max_entry_bytes: 1 << 30,
+            max_total_bytes: 1 << 30,
+            max_entries: 10_000,
+        }
+    }
+}
+
+/// Why one entry of an archive is refused.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum RejectReason {
+    #[error("has an empty name")]
+    EmptyName,
+    #[error("contains a NUL byte")]
+    NulByte,
+    #[error("is an absolute path")]
+    AbsolutePath,
+    #[error("has a drive or device prefix")]
+    DrivePrefix,
+    #[error("contains a backslash (only '/' separates folders in a zip)")]
+    Backslash,
+    #[error("escapes the target folder with '..'")]
+    ParentComponent,
+    #[error("is a symbolic link")]
+    Symlink,
+    #[error("is a special file (unix mode {mode:#o})")]
+    SpecialFile { mode: u32 },
+    #[error("is encrypted")]
+    Encrypted,
+    #[error("is {size} bytes, more than the limit of {limit} bytes per entry")]
+    EntryTooLarge { size: u64, limit: u64 },
+    #[error("brings the total size above the limit of {limit} bytes")]
+    TotalTooLarge { limit: u64 },
+    #[error("appears twice in the archive")]
+    Duplicate,
+}
+
+/// Errors of opening and extracting an archive; each names the archive file
+/// and, where one is to blame, the entry.
+#[derive(Debug, thiserror::Error)]
+pub enum ArchiveError {
+    #[error("cannot open {}: {source}", archive.display())]
+    Open { archive: PathBuf, source: io::Error },
+    #[error("{} is not a zip archive: {source}", archive.display())]
+    NotZip { archive: PathBuf, source: ZipError },
+    #[error("{} is not an FMU: it has no {MODEL_DESCRIPTION} at its root", archive.display())]
+    NotAnFmu { archive: PathBuf },
+    #[error("{} has {count} entries, more than the limit of {limit}", archive.display())]
+    TooManyEntries {
+        archive: PathBuf,
+        count: usize,
+        limit: usize,
+    },
+    #[error("{}: entry \"{entry}\" {reason}", archive.display())]
+    Rejected {
+        archive: PathBuf,
+        entry: String,
+        reason: RejectReason,
+    },
+    #[error("{}: cannot read entry \"{entry}\": {source}", archive.display())]
+    ReadEntry {
+        archive: PathBuf,
+        entry: String,
+        source: ZipError,
+    },
+    #[error("{}: cannot extract entry \"{entry}\" to {}: {source}", archive.display(), target.display())]
+    WriteEntry {
+        archive: PathBuf,
+        entry: String,
+        target: PathBuf,
+        source: io::Error,
+    },
+    #[error("{}: cannot create a temporary folder: {source}", archive.display())]
+    TempDir { archive: PathBuf, source: io::Error },
+}
+
+/// An archive's contents, extracted into a temporary folder that is removed
+/// when this value is dropped.
+#[derive(Debug)]
+pub struct ExtractedArchive {
+    archive: PathBuf,
+    dir: TempDir,
+}
+
+impl ExtractedArchive {
+    /// The archive file this was extracted from.
+    pub fn archive(&self) -> &Path {
+        &self.archive
+    }
+
+    /// The folder holding the extracted entries.
+    pub fn dir(&self) -> &Path {
+        self.dir.path()
+    }
+}
+
+/// One validated entry, ready to be written.
+struct PlannedEntry {
+    index: usize,
+    name: String,
+    relative: PathBuf,
+    is_dir: bool,
+}
+
+/// Extracts `archive` into a new temporary folder inside `parent` (the system
+/// temporary folder when `None`), after validating every entry against
+/// `limits`. Nothing is written unless the whole archive passes validation.
+pub fn extract(
+    archive: &Path,
+    parent: Option<&Path>,
+    limits: &ExtractLimits,
+) -> Result<ExtractedArchive, ArchiveError> {
+    let file = File::open(archive).map_err(|source| ArchiveError::Open {
+        archive: archive.to_path_buf(),
+        source,
+    })?;
+    let mut zip = ZipArchive::new(file).map_err(|source| ArchiveError::NotZip {
+        archive: archive.to_path_buf(),
+        source,
+    })?;
+    let plan = validate(archive, &mut zip, limits)?;
+
+    let prefix = format!(
+        "fmu-{}-",
+        archive
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    );
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(&prefix);
+    let dir = match parent {
+        Some(parent) => builder.tempdir_in(parent),
+        None => builder.tempdir(),
+    }
+    .map_err(|source| ArchiveError::TempDir {
+        archive: archive.to_path_buf(),
+        source,
+    })?;
+
+    // On any error below `dir` is dropped, which removes what was written.
+    for entry in &plan {
+        write_entry(archive, &mut zip, dir.path(), entry, limits)?;
+    }
+    Ok(ExtractedArchive {
+        archive: archive.to_path_buf(),
+        dir,
+    })
+}
+
+fn validate(
+    archive: &Path,
+    zip: &mut ZipArchive<File>,
+    limits: &ExtractLimits,
+) -> Result<Vec<PlannedEntry>, ArchiveError> {
+    if zip.len() > limits.max_entries {
+        return Err(ArchiveError::TooManyEntries {
+            archive: archive.to_path_buf(),
+            count: zip.len(),
+            limit: limits.max_entries,
+        });
+    }
+    let mut plan = Vec::with_capacity(zip.len());
+    let mut seen = std::collections::HashSet::new();
+    let mut total: u64 = 0;
+    for index in 0..zip.len() {
+        let entry = zip
+            .by_index_raw(index)
+            .map_err(|source| ArchiveError::ReadEntry {
+                archive: archive.to_path_buf(),
+                entry: format!("#{index}"),
+                source,
+            })?;
+        let name = String::from_utf8_lossy(entry.name_raw()).into_owned();
+        let reject = |reason| ArchiveError::Rejected {
+            archive: archive.to_path_buf(),
+            entry: name.clone(),
+            reason,
+        };
+        let relative = checked_relative_path(&name).map_err(reject)?;
+        let mode = unix_file_type(entry.unix_mode());
+        if mode == Some(S_IFLNK) || entry.is_symlink() {
+            return Err(reject(RejectReason::Symlink));
+        }
+        if let Some(mode) = mode.filter(|m| *m != S_IFREG && *m != S_IFDIR) {
+            return Err(reject(RejectReason::SpecialFile { mode }));
+        }
+        if entry.encrypted() {
+            return Err(reject(RejectReason::Encrypted));
+        }
+        let size = entry.size();
+        if size > limits.max_entry_bytes {
+            return Err(reject(RejectReason::EntryTooLarge {
+                size,
+                limit: limits.max_entry_bytes,
+            }));
+        }
+        total = total.saturating_add(size);
+        if total > limits.max_total_bytes {
+            return Err(reject(RejectReason::TotalTooLarge {
+                limit: limits.max_total_bytes,
+            }));
+        }
+        if !seen.insert(relative.clone()) {
+            return Err(reject(RejectReason::Duplicate));
+        }
+        plan.push(PlannedEntry {
+            index,
+            is_dir: entry.is_dir(),
+            name,
+            relative,
+        });
+    }
+    if !seen.contains(Path::new(MODEL_DESCRIPTION)) {
+        return Err(ArchiveError::NotAnFmu {
+            archive: archive.to_path_buf(),
+        });
+    }
+    Ok(plan)
+}
+
+/// The file-type bits of a unix mode, when the entry carries one.
+fn unix_file_type(mode: Option<u32>) -> Option<u32> {
+    mode.map(|m| m & S_IFMT).filter(|t| *t != 0)
+}
+
+/// Turns an entry name into a relative path made only of normal components.
+fn checked_relative_path(name: &str) -> Result<PathBuf, RejectReason> {
+    if name.contains('\0') {
+        return Err(RejectReason::NulByte);
+    }
+    if name.contains('\\') {
+        return Err(RejectReason::Backslash);
+    }
+    if name.starts_with('/') {
+        return Err(RejectReason::AbsolutePath);
+    }
+    let mut relative = PathBuf::new();
+    for (position, component) in name.split('/').enumerate() {
+        match component {
+            "" | "." => {}
+            ".." => return Err(RejectReason::ParentComponent),
+            c if position == 0 && c.contains(':') => return Err(RejectReason::DrivePrefix),
+            c => relative.push(c),
+        }
+    }
+    if relative.as_os_str().is_empty() {
+        return Err(RejectReason::EmptyName);
+    }
+    Ok(relative)
+}
+
+fn write_entry(
+    archive: &Path,
+    zip: &mut ZipArchive<File>,
+    root: &Path,
+    planned: &PlannedEntry,
+    limits: &ExtractLimits,
+) -> Result<(), ArchiveError> {
+    let target = root.join(&planned.relative);
+    let write_error = |source| ArchiveError::WriteEntry {
+        archive: archive.to_path_buf(),
+        entry: planned.name.clone(),
+        target: target.clone(),
+        source,
+    };
+    if planned.is_dir {
+        return fs::create_dir_all(&target).map_err(write_error);
+    }
+    if let Some(folder) = target.parent() {
+        fs::create_dir_all(folder).map_err(write_error)?;
+    }
+    let mut entry = zip
+        .by_index(planned.index)
+        .map_err(|source| ArchiveError::ReadEntry {
+            archive: archive.to_path_buf(),
+            entry: planned.name.clone(),
+            source,
+        })?;
+    let mut out = OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&target)
+        .map_err(write_error)?;
+    // The declared size was checked; bound the real stream as well, since a
+    // forged header may understate it.
+    let bound = limits.max_entry_bytes.min(entry.size());
+    let copied =
+        io::copy(&mut (&mut entry).take(bound.saturating_add(1)), &mut out).map_err(write_error)?;
+    if copied > bound {
+        return Err(ArchiveError::Rejected {
+            archive: archive.to_path_buf(),
+            entry: planned.name.clone(),
+            reason: RejectReason::EntryTooLarge {
+                size: copied,
+                limit: bound,
+            },
+        });
+    }
+    out.flush().map_err(write_error)
+}

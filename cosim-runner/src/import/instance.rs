@@ -1,0 +1,1062 @@
+//! Safe wrappers: [`Fmu`] (extracted archive + parsed description + loaded
+//! library) and [`Instance`] (one `fmi2Component`).
+//!
+//! Lifetimes are tied with `Arc`: an instance keeps its FMU alive, an
+//! [`FmuState`] keeps its instance's component alive. The component is freed
+//! when the last of them goes, then the library is closed, then the
+//! temporary folder removed.
+//!
+//! The wrapper follows the FMI 2.0 rules for the master: after fmi2Error only
+//! Reset, SetFMUstate and the freeing functions are called (never Terminate);
+//! after fmi2Fatal nothing is called any more, not even FreeInstance.
+
+use std::ffi::{c_int, CStr, CString};
+use std::fmt;
+use std::fs;
+use std::io;
+use std::os::unix::ffi::OsStrExt;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+
+use super::archive::{self, ArchiveError, ExtractLimits, ExtractedArchive, MODEL_DESCRIPTION};
+use super::binding::{
+    Binding, BindingError, CallbackFunctions, Component, Fmi2Boolean, Fmi2String, FmuStatePtr,
+    LogEnv, Status, FMI2_CO_SIMULATION, FMI2_FALSE, FMI2_LAST_SUCCESSFUL_TIME, FMI2_TERMINATED,
+    FMI2_TRUE,
+};
+use super::logger::{LogEcho, LogLine, LogSink};
+use super::lookup::{VariableIndex, VariableInfo};
+use super::model_description::{ModelDescription, ModelDescriptionError};
+
+#[cfg(all(target_os = "linux", target_pointer_width = "64"))]
+const PLATFORM: &str = "linux64";
+#[cfg(all(target_os = "linux", target_pointer_width = "32"))]
+const PLATFORM: &str = "linux32";
+#[cfg(target_os = "macos")]
+const PLATFORM: &str = "darwin64";
+
+#[cfg(target_os = "macos")]
+const LIBRARY_EXTENSION: &str = "dylib";
+#[cfg(not(target_os = "macos"))]
+const LIBRARY_EXTENSION: &str = "so";
+
+/// How an `.fmu` is opened.
+#[derive(Debug, Clone, Default)]
+pub struct OpenOptions {
+    pub limits: ExtractLimits,
+    /// Folder in which the temporary extraction folder is created; the
+    /// system temporary folder when `None`.
+    pub temp_parent: Option<PathBuf>,
+}
+
+/// Errors of opening an `.fmu`; each names the archive.
+#[derive(Debug, thiserror::Error)]
+pub enum FmuError {
+    #[error(transparent)]
+    Archive(#[from] ArchiveError),
+    #[error("{}: cannot read {MODEL_DESCRIPTION}: {source}", archive.display())]
+    ReadDescription { archive: PathBuf, source: io::Error },
+    #[error("{}: {source}", archive.display())]
+    ModelDescription {
+        archive: PathBuf,
+        source: ModelDescriptionError,
+    },
+    #[error("{}: not a Co-Simulation FMU ({MODEL_DESCRIPTION} has no <CoSimulation> element)", archive.display())]
+    NotCoSimulation { archive: PathBuf },
+    #[error("{}: modelIdentifier \"{identifier}\" is not a C identifier", archive.display())]
+    BadModelIdentifier {
+        archive: PathBuf,
+        identifier: String,
+    },
+    #[error("{}: no binary for {PLATFORM}: {} is missing", archive.display(), expected.display())]
+    MissingBinary { archive: PathBuf, expected: PathBuf },
+    #[error("{}: {source}", archive.display())]
+    Binding {
+        archive: PathBuf,
+        source: BindingError,
+    },
+    #[error("{}: fmi2GetVersion returns \"{found}\", expected \"2.0\"", archive.display())]
+    WrongVersion { archive: PathBuf, found: String },
+    #[error("{}: fmi2GetTypesPlatform returns \"{found}\", expected \"default\"", archive.display())]
+    WrongTypesPlatform { archive: PathBuf, found: String },
+}
+
+/// Errors of calls into an instance. Each names the FMI function and the
+/// instance; status errors carry the FMU's last log lines.
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum FmiError {
+    #[error("{function} of instance \"{instance}\" returned {status}{}", log_tail(.log))]
+    Status {
+        function: &'static str,
+        instance: String,
+        status: Status,
+        log: Vec<LogLine>,
+    },
+    #[error("{function} of instance \"{instance}\" was not called: {reason}")]
+    Refused {
+        function: &'static str,
+        instance: String,
+        reason: String,
+    },
+    #[error("fmi2Instantiate of instance \"{instance}\" failed (returned NULL){}", log_tail(.log))]
+    InstantiateFailed { instance: String, log: Vec<LogLine> },
+}
+
+impl FmiError {
+    /// The FMI function concerned.
+    pub fn function(&self) -> &'static str {
+        match self {
+            Self::Status { function, .. } | Self::Refused { function, .. } => function,
+            Self::InstantiateFailed { .. } => "fmi2Instantiate",
+        }
+    }
+
+    /// The status the FMU returned, if it was called and returned one.
+    pub fn status(&self) -> Option<Status> {
+        match self {
+            Self::Status { status, .. } => Some(*status),
+            _ => None,
+        }
+    }
+
+    /// The FMU's last log lines at the time of the error.
+    pub fn log(&self) -> &[LogLine] {
+        match self {
+            Self::Status { log, .. } | Self::InstantiateFailed { log, .. } => log,
+            Self::Refused { .. } => &[],
+        }
+    }
+}
+
+fn log_tail(log: &[LogLine]) -> String {
+    if log.is_empty() {
+        return String::new();
+    }
+    let lines: Vec<String> = log.iter().map(|l| format!("\n  {l}")).collect();
+    format!("; last FMU log lines:{}", lines.concat())
+}
+
+/// Outcome of a successful or discarded `fmi2DoStep`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StepResult {
+    Ok,
+    Warning,
+    /// The FMU could not complete the step. `terminated` and
+    /// `last_successful_time` come from fmi2GetBooleanStatus(fmi2Terminated)
+    /// and fmi2GetRealStatus(fmi2LastSuccessfulTime); when the FMU does not
+    /// answer them, `terminated` is `true` and the time is the step's start.
+    Discard {
+        terminated: bool,
+        last_successful_time: f64,
+    },
+}
+
+/// Options of `fmi2Instantiate` and the instance's log sink.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct InstanceOptions {
+    /// The `loggingOn` argument.
+    pub logging_on: bool,
+    /// How many log lines are kept.
+    pub log_capacity: usize,
+    pub echo: LogEcho,
+}
+
+impl Default for InstanceOptions {
+    fn default() -> Self {
+        Self {
+            logging_on: false,
+            log_capacity: 64,
+            echo: LogEcho::Errors,
+        }
+    }
+}
+
+/// Everything an instance needs from its FMU. Field order is drop order:
+/// the library is closed before the temporary folder is removed.
+struct Shared {
+    binding: Binding,
+    description: ModelDescription,
+    index: VariableIndex,
+    resource_uri: CString,
+    extracted: ExtractedArchive,
+}
+
+/// An opened FMU: extracted, described and loaded. Cheap to clone.
+#[derive(Clone)]
+pub struct Fmu {
+    shared: Arc<Shared>,
+}
+
+impl fmt::Debug for Fmu {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Fmu")
+            .field("archive", &self.archive())
+            .field("model", &self.shared.description.model_name)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Fmu {
+    /// Opens an `.fmu` with default limits in the system temporary folder.
+    pub fn open(archive: impl AsRef<Path>) -> Result<Self, FmuError> {
+        Self::open_with(archive, &OpenOptions::default())
+    }
+
+    /// Extracts, parses and loads an `.fmu`. On any error the temporary
+    /// folder is removed again.
+    pub fn open_with(archive: impl AsRef<Path>, options: &OpenOptions) -> Result<Self, FmuError> {
+        let archive = archive.as_ref();
+        let extracted = archive::extract(archive, options.temp_parent.as_deref(), &options.limits)?;
+        let owned = || archive.to_path_buf();
+        let text =
+            fs::read_to_string(extracted.dir().join(MODEL_DESCRIPTION)).map_err(|source| {
+                FmuError::ReadDescription {
+                    archive: owned(),
+                    source,
+                }
+            })?;
+        let description = ModelDescription::parse(&text, MODEL_DESCRIPTION).map_err(|source| {
+            FmuError::ModelDescription {
+                archive: owned(),
+                source,
+            }
+        })?;
+        let identifier = description
+            .co_simulation
+            .as_ref()
+            .map(|cs| cs.model_identifier.clone())
+            .ok_or_else(|| FmuError::NotCoSimulation { archive: owned() })?;
+        if !is_c_identifier(&identifier) {
+            return Err(FmuError::BadModelIdentifier {
+                archive: owned(),
+                identifier,
+            });
+        }
+        let relative = Path::new("binaries")
+            .join(PLATFORM)
+            .join(format!("{identifier}.{LIBRARY_EXTENSION}"));
+        let library = extracted.dir().join(&relative);
+        if !library.is_file() {
+            return Err(FmuError::MissingBinary {
+                archive: owned(),
+                expected: relative,
+            });
+        }
+        let resource_uri = file_uri(&extracted.dir().join("resources"));
+        // SAFETY: opening an FMU means running its native code; the archive
+        // was validated and the library is the one its description names.
+        // Conformance of that code to FMI 2.0 is the trust every importer
+        // places in the FMUs it loads.
+        let binding = unsafe { Binding::load(&library) }.map_err(|source| FmuError::Binding {
+            archive: owned(),
+            source,
+        })?;
+        let version = binding.version();
+        if version != "2.0" {
+            return Err(FmuError::WrongVersion {
+                archive: owned(),
+                found: version,
+            });
+        }
+        let platform = binding.types_platform();
+        if platform != "default" {
+            return Err(FmuError::WrongTypesPlatform {
+                archive: owned(),
+                found: platform,
+            });
+        }
+        Ok(Self {
+            shared: Arc::new(Shared {
+                binding,
+                index: VariableIndex::new(&description),
+                description,
+                resource_uri,
+                extracted,
+            }),
+        })
+    }
+
+    pub fn model_description(&self) -> &ModelDescription {
+        &self.shared.description
+    }
+
+    pub fn archive(&self) -> &Path {
+        self.shared.extracted.archive()
+    }
+
+    /// The temporary folder the archive was extracted to.
+    pub fn extracted_dir(&self) -> &Path {
+        self.shared.extracted.dir()
+    }
+
+    /// The `file:` URI of the extracted `resources` folder.
+    pub fn resource_uri(&self) -> &str {
+        // The URI is built from ASCII only (everything else is escaped).
+        self.shared.resource_uri.to_str().unwrap_or_default()
+    }
+
+    /// Lookup by name: value reference, base type, causality, variability.
+    pub fn variable(&self, name: &str) -> Option<VariableInfo> {
+        self.shared.index.get(name)
+    }
+
+    pub fn variables(&self) -> &VariableIndex {
+        &self.shared.index
+    }
+
+    /// `fmi2Instantiate` as a Co-Simulation slave, not visible, with the GUID
+    /// of the description and the resource URI of the extracted folder.
+    pub fn instantiate(&self, name: &str, options: &InstanceOptions) -> Result<Instance, FmiError> {
+        let c_name = CString::new(name).map_err(|_| FmiError::Refused {
+            function: "fmi2Instantiate",
+            instance: name.to_owned(),
+            reason: "the instance name contains a NUL byte".into(),
+        })?;
+        let guid =
+            CString::new(self.shared.description.guid.as_str()).map_err(|_| FmiError::Refused {
+                function: "fmi2Instantiate",
+                instance: name.to_owned(),
+                reason: "the GUID contains a NUL byte".into(),
+            })?;
+        let mut log = LogEnv::new(LogSink::new(options.log_capacity, options.echo));
+        let callbacks = log.callbacks();
+        let functions = self.shared.binding.functions();
+        // SAFETY: all strings are NUL-terminated and, like `callbacks` and the
+        // log environment it points to, outlive the component (they are
+        // moved into `Core`, which frees the component before dropping them).
+        let component = unsafe {
+            (functions.instantiate)(
+                c_name.as_ptr(),
+                FMI2_CO_SIMULATION,
+                guid.as_ptr(),
+                self.shared.resource_uri.as_ptr(),
+                &*callbacks,
+                FMI2_FALSE,
+                to_fmi_bool(options.logging_on),
+            )
+        };
+        if component.is_null() {
+            return Err(FmiError::InstantiateFailed {
+                instance: name.to_owned(),
+                log: log.sink().lines(),
+            });
+        }
+        Ok(Instance {
+            core: Arc::new(Core {
+                shared: Arc::clone(&self.shared),
+                component,
+                orphans: Mutex::new(Vec::new()),
+                fatal: AtomicBool::new(false),
+                _callbacks: callbacks,
+                log,
+                _name: c_name,
+            }),
+            name: name.to_owned(),
+            phase: Phase::Instantiated,
+        })
+    }
+}
+
+fn is_c_identifier(text: &str) -> bool {
+    let mut chars = text.chars();
+    chars
+        .next()
+        .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+}
+
+/// `file:///abs/path` with every byte outside the RFC 3986 unreserved set
+/// (and `/`) percent-encoded.
+fn file_uri(path: &Path) -> CString {
+    let absolute = fs::canonicalize(path)
+        .or_else(|_| {
+            let parent = path.parent().map(fs::canonicalize).transpose()?;
+            Ok::<_, io::Error>(match (parent, path.file_name()) {
+                (Some(parent), Some(name)) => parent.join(name),
+                _ => path.to_path_buf(),
+            })
+        })
+        .unwrap_or_else(|_| path.to_path_buf());
+    let mut uri = String::from("file://");
+    for &byte in absolute.as_os_str().as_bytes() {
+        if byte.is_ascii_alphanumeric() || b"-._~/".contains(&byte) {
+            uri.push(char::from(byte));
+        } else {
+            uri.push_str(&format!("%{byte:02X}"));
+        }
+    }
+    // Escaping removed every NUL byte, so this cannot fail.
+    CString::new(uri).unwrap_or_default()
+}
+
+fn to_fmi_bool(value: bool) -> Fmi2Boolean {
+    if value {
+        FMI2_TRUE
+    } else {
+        FMI2_FALSE
+    }
+}
+
+/// Where the instance is in the FMI 2.0 state machine, as far as the master
+/// needs to know.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Phase {
+    Instantiated,
+    Initialization,
+    Stepping,
+    Terminated,
+    /// An fmi2Error (or an unanswered fmi2Pending) was returned.
+    Errored,
+    /// fmi2Fatal or an invalid status was returned.
+    Fatal,
+}
+
+/// The component and what must outlive it. Dropped when the instance and
+/// all of its saved states are gone.
+struct Core {
+    shared: Arc<Shared>,
+    component: Component,
+    /// States dropped without the instance (stored as addresses); freed by
+    /// the instance at its next state call or when the component is freed.
+    orphans: Mutex<Vec<usize>>,
+    fatal: AtomicBool,
+    _callbacks: Box<CallbackFunctions>,
+    log: Box<LogEnv>,
+    _name: CString,
+}
+
+// SAFETY: the component is only called through `Instance` methods taking
+// `&mut self` (one caller at a time) and from `Core::drop` (sole owner).
+// `FmuState` never calls the FMU; it hands its pointer over through the
+// `orphans` mutex. The log environment is protected by its own mutex.
+unsafe impl Send for Core {}
+// SAFETY: see `Send`: shared references never reach the component.
+unsafe impl Sync for Core {}
+
+impl Core {
+    /// Frees the states queued by dropped `FmuState`s.
+    ///
+    /// # Safety
+    /// The caller has exclusive use of the component.
+    unsafe fn free_orphans(&self) {
+        let orphans: Vec<usize> = {
+            let mut queue = self.orphans.lock().unwrap_or_else(|p| p.into_inner());
+            queue.drain(..).collect()
+        };
+        for address in orphans {
+            let mut state = address as FmuStatePtr;
+            // SAFETY: the state was created by this component and is freed once.
+            unsafe { (self.shared.binding.functions().free_fmu_state)(self.component, &mut state) };
+        }
+    }
+}
+
+impl Drop for Core {
+    fn drop(&mut self) {
+        if self.fatal.load(Ordering::Acquire) {
+            return;
+        }
+        // SAFETY: sole owner; the states belong to this component and
+        // FreeInstance is the last call; the callbacks outlive it.
+        unsafe {
+            self.free_orphans();
+            (self.shared.binding.functions().free_instance)(self.component);
+        }
+    }
+}
+
+/// A saved FMU state (`fmi2FMUstate`). Freed with fmi2FreeFMUstate by
+/// [`Instance::free_fmu_state`] or, after being dropped, by its instance.
+pub struct FmuState {
+    core: Arc<Core>,
+    state: FmuStatePtr,
+    phase: Phase,
+}
+
+// SAFETY: the pointer is only handed back to the FMU by the owning
+// `Instance` (`&mut self`) or queued through a mutex on drop.
+unsafe impl Send for FmuState {}
+// SAFETY: `&FmuState` gives no access to the pointer's target.
+unsafe impl Sync for FmuState {}
+
+impl fmt::Debug for FmuState {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("FmuState")
+            .field("phase", &self.phase)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Drop for FmuState {
+    fn drop(&mut self) {
+        if !self.state.is_null() {
+            let mut queue = self.core.orphans.lock().unwrap_or_else(|p| p.into_inner());
+            queue.push(self.state as usize);
+        }
+    }
+}
+
+/// One FMU instance (an `fmi2Component` in Co-Simulation mode).
+pub struct Instance {
+    core: Arc<Core>,
+    name: String,
+    phase: Phase,
+}
+
+impl fmt::Debug for Instance {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Instance")
+            .field("name", &self.name)
+            .field("phase", &self.phase)
+            .finish_non_exhaustive()
+    }
+}
+
+/// Functions still allowed after fmi2Error.
+const ALLOWED_AFTER_ERROR: &[&str] = &[
+    "fmi2Reset",
+    "fmi2SetFMUstate",
+    "fmi2FreeFMUstate",
+    "fmi2DeSerializeFMUstate",
+];
+
+impl Instance {
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    pub fn model_description(&self) -> &ModelDescription {
+        &self.core.shared.description
+    }
+
+    /// A copy of the FMU's kept log lines, oldest first.
+    pub fn log_lines(&self) -> Vec<LogLine> {
+        self.core.log.sink().lines()
+    }
+
+    /// Removes and returns the kept log lines.
+    pub fn take_log_lines(&self) -> Vec<LogLine> {
+        self.core.log.sink().take()
+    }
+
+    /// Whether an fmi2Error was returned and not yet cleared by Reset or
+    /// SetFMUstate.
+    pub fn is_errored(&self) -> bool {
+        self.phase == Phase::Errored
+    }
+
+    /// Whether fmi2Fatal was returned: the instance is unusable.
+    pub fn is_fatal(&self) -> bool {
+        self.phase == Phase::Fatal
+    }
+
+    fn refused(&self, function: &'static str, reason: impl Into<String>) -> FmiError {
+        FmiError::Refused {
+            function,
+            instance: self.name.clone(),
+            reason: reason.into(),
+        }
+    }
+
+    fn guard(&self, function: &'static str) -> Result<(), FmiError> {
+        match self.phase {
+            Phase::Fatal => Err(self.refused(
+                function,
+                "an earlier call returned fmi2Fatal; the FMU must not be called any more",
+            )),
+            Phase::Errored if !ALLOWED_AFTER_ERROR.contains(&function) => Err(self.refused(
+                function,
+                "an earlier call returned fmi2Error; only reset or set_fmu_state may follow",
+            )),
+            _ => Ok(()),
+        }
+    }
+
+    fn same_len(&self, function: &'static str, vrs: usize, values: usize) -> Result<(), FmiError> {
+        if vrs == values {
+            Ok(())
+        } else {
+            Err(self.refused(
+                function,
+                format!("{vrs} value references but {values} values"),
+            ))
+        }
+    }
+
+    fn status_error(&self, function: &'static str, status: Status) -> FmiError {
+        FmiError::Status {
+            function,
+            instance: self.name.clone(),
+            status,
+            log: self.log_lines(),
+        }
+    }
+
+    /// Maps a returned status: Ok/Warning succeed; Error and Fatal change the
+    /// phase; everything but Ok/Warning is an error.
+    fn check(&mut self, function: &'static str, raw: c_int) -> Result<Status, FmiError> {
+        let status = Status::from_raw(raw);
+        match status {
+            Status::Ok | Status::Warning => return Ok(status),
+            Status::Discard => {}
+            Status::Error | Status::Pending => self.phase = Phase::Errored,
+            Status::Fatal | Status::Invalid(_) => self.mark_fatal(),
+        }
+        Err(self.status_error(function, status))
+    }
+
+    fn mark_fatal(&mut self) {
+        self.phase = Phase::Fatal;
+        self.core.fatal.store(true, Ordering::Release);
+    }
+
+    fn component(&self) -> Component {
+        self.core.component
+    }
+
+    fn functions(&self) -> &super::binding::Functions {
+        self.core.shared.binding.functions()
+    }
+
+    /// `fmi2SetupExperiment`.
+    pub fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> Result<(), FmiError> {
+        const F: &str = "fmi2SetupExperiment";
+        self.guard(F)?;
+        // SAFETY: live component, exclusive access through `&mut self`.
+        let raw = unsafe {
+            (self.functions().setup_experiment)(
+                self.component(),
+                to_fmi_bool(tolerance.is_some()),
+                tolerance.unwrap_or(0.0),
+                start,
+                to_fmi_bool(stop.is_some()),
+                stop.unwrap_or(0.0),
+            )
+        };
+        self.check(F, raw).map(drop)
+    }
+
+    /// `fmi2EnterInitializationMode`.
+    pub fn enter_initialization_mode(&mut self) -> Result<(), FmiError> {
+        const F: &str = "fmi2EnterInitializationMode";
+        self.guard(F)?;
+        // SAFETY: live component, exclusive access.
+        let raw = unsafe { (self.functions().enter_initialization_mode)(self.component()) };
+        self.check(F, raw)?;
+        self.phase = Phase::Initialization;
+        Ok(())
+    }
+
+    /// `fmi2ExitInitializationMode`.
+    pub fn exit_initialization_mode(&mut self) -> Result<(), FmiError> {
+        const F: &str = "fmi2ExitInitializationMode";
+        self.guard(F)?;
+        // SAFETY: live component, exclusive access.
+        let raw = unsafe { (self.functions().exit_initialization_mode)(self.component()) };
+        self.check(F, raw)?;
+        self.phase = Phase::Stepping;
+        Ok(())
+    }
+
+    /// `fmi2Terminate`.
+    pub fn terminate(&mut self) -> Result<(), FmiError> {
+        const F: &str = "fmi2Terminate";
+        self.guard(F)?;
+        // SAFETY: live component, exclusive access.
+        let raw = unsafe { (self.functions().terminate)(self.component()) };
+        self.check(F, raw)?;
+        self.phase = Phase::Terminated;
+        Ok(())
+    }
+
+    /// `fmi2Reset`: back to the instantiated state with start values. Clears
+    /// an earlier fmi2Error.
+    pub fn reset(&mut self) -> Result<(), FmiError> {
+        const F: &str = "fmi2Reset";
+        self.guard(F)?;
+        // SAFETY: live component, exclusive access.
+        let raw = unsafe { (self.functions().reset)(self.component()) };
+        self.check(F, raw)?;
+        self.phase = Phase::Instantiated;
+        Ok(())
+    }
+
+    /// `fmi2GetReal`; `values` must be as long as `vrs`. Does not allocate.
+    pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), FmiError> {
+        const F: &str = "fmi2GetReal";
+        self.guard(F)?;
+        self.same_len(F, vrs.len(), values.len())?;
+        // SAFETY: both buffers hold `vrs.len()` elements; exclusive access.
+        let raw = unsafe {
+            (self.functions().get_real)(
+                self.component(),
+                vrs.as_ptr(),
+                vrs.len(),
+                values.as_mut_ptr(),
+            )
+        };
+        self.check(F, raw).map(drop)
+    }
+
+    /// `fmi2SetReal`; `values` must be as long as `vrs`. Does not allocate.
+    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmiError> {
+        const F: &str = "fmi2SetReal";
+        self.guard(F)?;
+        self.same_len(F, vrs.len(), values.len())?;
+        // SAFETY: both buffers hold `vrs.len()` elements; exclusive access.
+        let raw = unsafe {
+            (self.functions().set_real)(self.component(), vrs.as_ptr(), vrs.len(), values.as_ptr())
+        };
+        self.check(F, raw).map(drop)
+    }
+
+    /// `fmi2GetInteger`.
+    pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<(), FmiError> {
+        const F: &str = "fmi2GetInteger";
+        self.guard(F)?;
+        self.same_len(F, vrs.len(), values.len())?;
+        // SAFETY: both buffers hold `vrs.len()` elements; exclusive access.
+        let raw = unsafe {
+            (self.functions().get_integer)(
+                self.component(),
+                vrs.as_ptr(),
+                vrs.len(),
+                values.as_mut_ptr(),
+            )
+        };
+        self.check(F, raw).map(drop)
+    }
+
+    /// `fmi2SetInteger`.
+    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), FmiError> {
+        const F: &str = "fmi2SetInteger";
+        self.guard(F)?;
+        self.same_len(F, vrs.len(), values.len())?;
+        // SAFETY: both buffers hold `vrs.len()` elements; exclusive access.
+        let raw = unsafe {
+            (self.functions().set_integer)(
+                self.component(),
+                vrs.as_ptr(),
+                vrs.len(),
+                values.as_ptr(),
+            )
+        };
+        self.check(F, raw).map(drop)
+    }
+
+    /// `fmi2GetBoolean`, converted through a stack buffer (no allocation).
+    pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Result<(), FmiError> {
+        const F: &str = "fmi2GetBoolean";
+        self.guard(F)?;
+        self.same_len(F, vrs.len(), values.len())?;
+        let mut buffer = [FMI2_FALSE; BOOL_CHUNK];
+        for (vr_chunk, value_chunk) in vrs.chunks(BOOL_CHUNK).zip(values.chunks_mut(BOOL_CHUNK)) {
+            let n = vr_chunk.len();
+            // SAFETY: `buffer` holds at least `n` elements; exclusive access.
+            let raw = unsafe {
+                (self.functions().get_boolean)(
+                    self.component(),
+                    vr_chunk.as_ptr(),
+                    n,
+                    buffer.as_mut_ptr(),
+                )
+            };
+            self.check(F, raw)?;
+            for (out, &b) in value_chunk.iter_mut().zip(&buffer[..n]) {
+                *out = b != FMI2_FALSE;
+            }
+        }
+        Ok(())
+    }
+
+    /// `fmi2SetBoolean`, converted through a stack buffer (no allocation).
+    pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), FmiError> {
+        const F: &str = "fmi2SetBoolean";
+        self.guard(F)?;
+        self.same_len(F, vrs.len(), values.len())?;
+        let mut buffer = [FMI2_FALSE; BOOL_CHUNK];
+        for (vr_chunk, value_chunk) in vrs.chunks(BOOL_CHUNK).zip(values.chunks(BOOL_CHUNK)) {
+            let n = vr_chunk.len();
+            for (slot, &b) in buffer.iter_mut().zip(value_chunk) {
+                *slot = to_fmi_bool(b);
+            }
+            // SAFETY: `buffer` holds at least `n` initialised elements.
+            let raw = unsafe {
+                (self.functions().set_boolean)(
+                    self.component(),
+                    vr_chunk.as_ptr(),
+                    n,
+                    buffer.as_ptr(),
+                )
+            };
+            self.check(F, raw)?;
+        }
+        Ok(())
+    }
+
+    /// `fmi2GetString`; the strings are copied before the next FMU call.
+    pub fn get_string(&mut self, vrs: &[u32]) -> Result<Vec<String>, FmiError> {
+        const F: &str = "fmi2GetString";
+        self.guard(F)?;
+        let mut pointers: Vec<Fmi2String> = vec![std::ptr::null(); vrs.len()];
+        // SAFETY: `pointers` holds `vrs.len()` elements; exclusive access.
+        let raw = unsafe {
+            (self.functions().get_string)(
+                self.component(),
+                vrs.as_ptr(),
+                vrs.len(),
+                pointers.as_mut_ptr(),
+            )
+        };
+        self.check(F, raw)?;
+        Ok(pointers
+            .into_iter()
+            .map(|p| {
+                if p.is_null() {
+                    String::new()
+                } else {
+                    // SAFETY: the FMU returns NUL-terminated strings valid
+                    // until its next call; they are copied right away.
+                    unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+                }
+            })
+            .collect())
+    }
+
+    /// `fmi2SetString` (the FMU copies the strings).
+    pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Result<(), FmiError> {
+        const F: &str = "fmi2SetString";
+        self.guard(F)?;
+        self.same_len(F, vrs.len(), values.len())?;
+        let owned = values
+            .iter()
+            .map(|v| CString::new(*v))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|_| self.refused(F, "a value contains a NUL byte"))?;
+        let pointers: Vec<Fmi2String> = owned.iter().map(|s| s.as_ptr()).collect();
+        // SAFETY: `pointers` holds `vrs.len()` strings alive for the call.
+        let raw = unsafe {
+            (self.functions().set_string)(
+                self.component(),
+                vrs.as_ptr(),
+                vrs.len(),
+                pointers.as_ptr(),
+            )
+        };
+        self.check(F, raw).map(drop)
+    }
+
+    /// `fmi2DoStep` from `current_time` over `step`. On fmi2Discard the
+    /// terminated flag and last successful time are queried. fmi2Pending is
+    /// not supported (no asynchronous steps): the step is cancelled and an
+    /// error returned. Does not allocate unless it fails.
+    pub fn do_step(
+        &mut self,
+        current_time: f64,
+        step: f64,
+        no_set_fmu_state_prior: bool,
+    ) -> Result<StepResult, FmiError> {
+        const F: &str = "fmi2DoStep";
+        self.guard(F)?;
+        // SAFETY: live component, exclusive access.
+        let raw = unsafe {
+            (self.functions().do_step)(
+                self.component(),
+                current_time,
+                step,
+                to_fmi_bool(no_set_fmu_state_prior),
+            )
+        };
+        match Status::from_raw(raw) {
+            Status::Ok => Ok(StepResult::Ok),
+            Status::Warning => Ok(StepResult::Warning),
+            Status::Discard => Ok(self.discarded(current_time)),
+            Status::Pending => {
+                // SAFETY: CancelStep is the call the standard allows after Pending.
+                unsafe { (self.functions().cancel_step)(self.component()) };
+                self.phase = Phase::Errored;
+                Err(self.status_error(F, Status::Pending))
+            }
+            _ => self.check(F, raw).map(|_| StepResult::Ok),
+        }
+    }
+
+    fn discarded(&mut self, current_time: f64) -> StepResult {
+        let mut terminated = FMI2_TRUE;
+        let mut last = current_time;
+        let functions = *self.functions();
+        // SAFETY: out-pointers to locals; exclusive access.
+        let (terminated_raw, time_raw) = unsafe {
+            (
+                (functions.get_boolean_status)(self.component(), FMI2_TERMINATED, &mut terminated),
+                (functions.get_real_status)(self.component(), FMI2_LAST_SUCCESSFUL_TIME, &mut last),
+            )
+        };
+        let answered = |raw| matches!(Status::from_raw(raw), Status::Ok | Status::Warning);
+        StepResult::Discard {
+            terminated: !answered(terminated_raw) || terminated != FMI2_FALSE,
+            last_successful_time: if answered(time_raw) {
+                last
+            } else {
+                current_time
+            },
+        }
+    }
+
+    /// `fmi2SetDebugLogging`.
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<(), FmiError> {
+        const F: &str = "fmi2SetDebugLogging";
+        self.guard(F)?;
+        let owned = categories
+            .iter()
+            .map(|c| CString::new(*c))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|_| self.refused(F, "a category contains a NUL byte"))?;
+        let pointers: Vec<Fmi2String> = owned.iter().map(|s| s.as_ptr()).collect();
+        // SAFETY: `pointers` holds `categories.len()` strings alive for the call.
+        let raw = unsafe {
+            (self.functions().set_debug_logging)(
+                self.component(),
+                to_fmi_bool(on),
+                pointers.len(),
+                pointers.as_ptr(),
+            )
+        };
+        self.check(F, raw).map(drop)
+    }
+
+    fn own_state(&self, function: &'static str, state: &FmuState) -> Result<(), FmiError> {
+        if Arc::ptr_eq(&state.core, &self.core) && !state.state.is_null() {
+            Ok(())
+        } else {
+            Err(self.refused(function, "the state belongs to another instance"))
+        }
+    }
+
+    /// `fmi2GetFMUstate` into a new state.
+    pub fn get_fmu_state(&mut self) -> Result<FmuState, FmiError> {
+        const F: &str = "fmi2GetFMUstate";
+        self.guard(F)?;
+        // SAFETY: exclusive access to the component.
+        unsafe { self.core.free_orphans() };
+        let mut state: FmuStatePtr = std::ptr::null_mut();
+        // SAFETY: a NULL state asks the FMU to allocate one.
+        let raw = unsafe { (self.functions().get_fmu_state)(self.component(), &mut state) };
+        let result = self.check(F, raw);
+        let saved = FmuState {
+            core: Arc::clone(&self.core),
+            state,
+            phase: self.phase,
+        };
+        result.map(|_| saved)
+    }
+
+    /// `fmi2GetFMUstate` into an existing state of this instance (the FMU
+    /// reuses its memory).
+    pub fn update_fmu_state(&mut self, state: &mut FmuState) -> Result<(), FmiError> {
+        const F: &str = "fmi2GetFMUstate";
+        self.guard(F)?;
+        self.own_state(F, state)?;
+        // SAFETY: the state was created by this component; exclusive access.
+        let raw = unsafe { (self.functions().get_fmu_state)(self.component(), &mut state.state) };
+        self.check(F, raw)?;
+        state.phase = self.phase;
+        Ok(())
+    }
+
+    /// `fmi2SetFMUstate`. Clears an earlier fmi2Error.
+    pub fn set_fmu_state(&mut self, state: &FmuState) -> Result<(), FmiError> {
+        const F: &str = "fmi2SetFMUstate";
+        self.guard(F)?;
+        self.own_state(F, state)?;
+        // SAFETY: the state was created by this component; exclusive access.
+        let raw = unsafe { (self.functions().set_fmu_state)(self.component(), state.state) };
+        self.check(F, raw)?;
+        self.phase = state.phase;
+        Ok(())
+    }
+
+    /// `fmi2FreeFMUstate`, now rather than later.
+    pub fn free_fmu_state(&mut self, mut state: FmuState) -> Result<(), FmiError> {
+        const F: &str = "fmi2FreeFMUstate";
+        self.guard(F)?;
+        self.own_state(F, &state)?;
+        // SAFETY: the state was created by this component; after the call the
+        // FMU has set it to NULL (or it is forgotten below either way).
+        let raw = unsafe { (self.functions().free_fmu_state)(self.component(), &mut state.state) };
+        state.state = std::ptr::null_mut();
+        self.check(F, raw).map(drop)
+    }
+
+    /// `fmi2SerializedFMUstateSize` + `fmi2SerializeFMUstate`.
+    pub fn serialize_fmu_state(&mut self, state: &FmuState) -> Result<Vec<u8>, FmiError> {
+        const F: &str = "fmi2SerializeFMUstate";
+        self.guard(F)?;
+        self.own_state(F, state)?;
+        let mut size = 0usize;
+        // SAFETY: out-pointer to a local; the state is this component's.
+        let raw = unsafe {
+            (self.functions().serialized_fmu_state_size)(self.component(), state.state, &mut size)
+        };
+        self.check("fmi2SerializedFMUstateSize", raw)?;
+        let mut bytes = vec![0u8; size];
+        // SAFETY: `bytes` holds `size` bytes as the FMU asked for.
+        let raw = unsafe {
+            (self.functions().serialize_fmu_state)(
+                self.component(),
+                state.state,
+                bytes.as_mut_ptr().cast(),
+                size,
+            )
+        };
+        self.check(F, raw)?;
+        Ok(bytes)
+    }
+
+    /// `fmi2DeSerializeFMUstate` into a new state of this instance.
+    pub fn deserialize_fmu_state(&mut self, bytes: &[u8]) -> Result<FmuState, FmiError> {
+        const F: &str = "fmi2DeSerializeFMUstate";
+        self.guard(F)?;
+        // SAFETY: exclusive access to the component.
+        unsafe { self.core.free_orphans() };
+        let mut state: FmuStatePtr = std::ptr::null_mut();
+        // SAFETY: `bytes` is valid for its length; a NULL state asks the FMU
+        // to allocate one.
+        let raw = unsafe {
+            (self.functions().de_serialize_fmu_state)(
+                self.component(),
+                bytes.as_ptr().cast(),
+                bytes.len(),
+                &mut state,
+            )
+        };
+        let result = self.check(F, raw);
+        let restored = FmuState {
+            core: Arc::clone(&self.core),
+            state,
+            phase: Phase::Stepping,
+        };
+        result.map(|_| restored)
+    }
+}
+
+/// Booleans converted per call without allocating.
+const BOOL_CHUNK: usize = 64;
+
+impl Drop for Instance {
+    fn drop(&mut self) {
+        if self.phase == Phase::Stepping {
+            // A running slave is terminated before it is freed; its status
+            // no longer matters. Never after fmi2Error or fmi2Fatal.
+            // SAFETY: live component, exclusive access.
+            unsafe { (self.functions().terminate)(self.component()) };
+        }
+        // FreeInstance follows in `Core::drop` once no saved state is left.
+    }
+}

@@ -1,0 +1,28 @@
+//! Importer of FMI 2.0 Co-Simulation FMUs: opens any conforming `.fmu`
+//! (not only this project's), loads its library and wraps its instances.
+//!
+//! - [`archive`]: safe extraction of the zip into a temporary folder.
+//! - [`model_description`]: typed `modelDescription.xml` with located errors.
+//! - [`binding`]: the C ABI and the dlopen'ed function table (unsafe core).
+//! - [`logger`]: per-instance sink for the FMU's log messages.
+//! - [`instance`]: safe [`Fmu`] and [`Instance`] wrappers.
+//! - [`lookup`]: variables by name.
+
+pub mod archive;
+pub mod binding;
+pub mod instance;
+pub mod logger;
+pub mod lookup;
+pub mod model_description;
+
+pub use archive::{ArchiveError, ExtractLimits, RejectReason};
+pub use binding::{BindingError, Status};
+pub use instance::{
+    FmiError, Fmu, FmuError, FmuState, Instance, InstanceOptions, OpenOptions, StepResult,
+};
+pub use logger::{LogEcho, LogLine};
+pub use lookup::{LookupError, VariableIndex, VariableInfo};
+pub use model_description::{
+    BaseType, Causality, ModelDescription, ModelDescriptionError, ScalarVariable, Variability,
+    VariableKind,
+};
