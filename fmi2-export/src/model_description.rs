@@ -367,6 +367,9 @@ pub fn validate_definition(def: &FmuDefinition) -> Vec<String> {
     if def.guid.trim().is_empty() {
         problems.push("guid is empty".to_string());
     }
+    if def.variables.is_empty() {
+        problems.push("the variable table is empty (the schema requires a ScalarVariable)".into());
+    }
     check_experiment(def, &mut problems);
     check_log_categories(def, &mut problems);
 

@@ -230,7 +230,7 @@ impl Model for Oscillator {
     }
 
     fn initialize(&mut self, _start_time: f64) -> Result<(), ModelError> {
-        if !(self.k > 0.0) {
+        if self.k.is_nan() || self.k <= 0.0 {
             return Err(ModelError::Error(format!(
                 "k must be > 0, got {:?}",
                 self.k
