@@ -340,7 +340,9 @@ pub enum ModelError {
 /// The per-model behaviour behind an [`FmuDefinition`]. The layer calls these only for value
 /// references that the variable table declares with the matching base type, and only in states
 /// where the call is allowed; `false`/`None` from a getter or setter therefore means the model's
-/// switch and the table have drifted apart, which the layer reports as an error.
+/// switch and the table have drifted apart, which the layer reports as an error. The independent
+/// variable (`time`) is answered by the layer with the current communication point and never
+/// asked of the model.
 pub trait Model: Send {
     fn get_real(&self, vr: ValueReference) -> Option<f64>;
     fn set_real(&mut self, vr: ValueReference, value: f64) -> bool;

@@ -91,6 +91,8 @@ pub struct Instance {
     resource_location: Option<PathBuf>,
     visible: bool,
     index: HashMap<ValueReference, usize>,
+    /// The value reference of the independent variable, which the layer answers itself.
+    independent: Option<ValueReference>,
     pub(crate) model: Box<dyn Model>,
     pub(crate) progress: Progress,
 }
@@ -138,6 +140,11 @@ impl Instance {
             .enumerate()
             .map(|(i, v)| (v.value_reference, i))
             .collect();
+        let independent = definition
+            .variables
+            .iter()
+            .find(|v| v.causality == Causality::Independent)
+            .map(|v| v.value_reference);
         Ok(Instance {
             tag: INSTANCE_TAG,
             definition,
@@ -145,6 +152,7 @@ impl Instance {
             resource_location,
             visible,
             index,
+            independent,
             model,
             progress: Progress::new(definition),
         })
@@ -400,9 +408,16 @@ impl Instance {
         Ok(())
     }
 
-    /// `fmi2GetReal`.
+    /// `fmi2GetReal`. The independent variable reads as the current communication point.
     pub fn get_real(&mut self, vrs: &[ValueReference], out: &mut [f64]) -> Outcome {
-        self.get_values(vrs, out, BaseType::Real, |m, vr| m.get_real(vr))
+        let (independent, now) = (self.independent, self.progress.next_time);
+        self.get_values(vrs, out, BaseType::Real, move |m, vr| {
+            if Some(vr) == independent {
+                Some(now)
+            } else {
+                m.get_real(vr)
+            }
+        })
     }
 
     /// `fmi2GetInteger`.
