@@ -238,11 +238,11 @@ fn full_call_sequence_with_state_save_and_restore() {
     // Restore the state saved before step 5 and replay: identical values.
     let saved = saved.unwrap();
     inst.set_fmu_state(&saved).unwrap();
-    for k in 5..10 {
+    for (k, expected) in x_at.iter().enumerate().skip(5) {
         inst.do_step(k as f64 * h, h, false).unwrap();
         let mut x = [0.0];
         inst.get_real(&[VR_X], &mut x).unwrap();
-        assert_eq!(x[0].to_bits(), x_at[k].to_bits());
+        assert_eq!(x[0].to_bits(), expected.to_bits());
     }
 
     // Serialize and restore through bytes.
@@ -372,7 +372,7 @@ fn long_messages_and_percent_signs_reach_the_log_sink_intact() {
         last.message,
         format!("label set to \"{label}\" ({} bytes)", label.len())
     );
-    assert_eq!(inst.get_string(&[VR_LABEL]).unwrap(), [label.clone()]);
+    assert_eq!(inst.get_string(&[VR_LABEL]).unwrap(), [label.as_str()]);
 
     // The sink keeps only the last `log_capacity` lines.
     inst.set_debug_logging(true, &["logAll"]).unwrap();

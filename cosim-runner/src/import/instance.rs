@@ -60,7 +60,7 @@ pub enum FmuError {
     #[error("{}: {source}", archive.display())]
     ModelDescription {
         archive: PathBuf,
-        source: ModelDescriptionError,
+        source: Box<ModelDescriptionError>,
     },
     #[error("{}: not a Co-Simulation FMU ({MODEL_DESCRIPTION} has no <CoSimulation> element)", archive.display())]
     NotCoSimulation { archive: PathBuf },
@@ -219,7 +219,7 @@ impl Fmu {
         let description = ModelDescription::parse(&text, MODEL_DESCRIPTION).map_err(|source| {
             FmuError::ModelDescription {
                 archive: owned(),
-                source,
+                source: Box::new(source),
             }
         })?;
         let identifier = description
