@@ -14,7 +14,9 @@
     <Unit name="kg">
       <BaseUnit kg="1"/>
     </Unit>
-    <Unit name="kg.m"/>
+    <Unit name="kg.m">
+      <BaseUnit kg="1" m="1"/>
+    </Unit>
     <Unit name="kg.m2">
       <BaseUnit kg="1" m="2"/>
     </Unit>

@@ -2,7 +2,9 @@
 <fmiModelDescription fmiVersion="2.0" modelName="FuzzyTSMC" guid="{951c3f7d-d23b-4c8f-9bd2-572471d1d6b5}" description="Fuzzy terminal sliding mode controller of a flexible link (Ozguney &amp; Burkan, corrected in model.md sections 2 to 5): collocated TSMC with filtered fuzzy-scheduled exponents or the paper&apos;s two-channel law. Sampled-data: DoStep(tc, h) computes u for tc + h from the inputs set before the call (Gauss-Seidel plant-then-controller: no delay; Jacobi: one step)." version="0.1.0" generationTool="flexlink-fmi 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FuzzyTSMC" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
-    <Unit name="Hz"/>
+    <Unit name="Hz">
+      <BaseUnit s="-1"/>
+    </Unit>
     <Unit name="N">
       <BaseUnit kg="1" m="1" s="-2"/>
     </Unit>
