@@ -1,1 +1,4 @@
 pub mod import;
+pub mod master;
+pub mod scenario;
+pub mod verify;

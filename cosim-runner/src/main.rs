@@ -1,1 +1,343 @@
-fn main() {}
+//! `cosim-runner`: runs the flexible-link co-simulation scenarios, verifies them, lists the
+//! built-in matrix and inspects FMUs. Errors are one line `cosim-runner: <culprit>: <what>`
+//! with exit code 1; usage errors exit with 2.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use cosim_runner::import::{Fmu, VariableKind};
+use cosim_runner::master::{self, output, RunOutput};
+use cosim_runner::report::{self, MatrixEntry};
+use cosim_runner::scenario::{builtin, Coupling, Scenario};
+
+#[derive(Parser)]
+#[command(
+    name = "cosim-runner",
+    version,
+    about = "FMI 2.0 co-simulation master with live Lyapunov and finite-time verification"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run one scenario (built-in by name, the default one, or a JSON file) and write
+    /// results.csv, verification.json and report.html.
+    Run(RunArgs),
+    /// Run the whole built-in matrix and write one folder per scenario plus index.html; exits
+    /// non-zero if a check that is expected to hold fails.
+    Verify(VerifyArgs),
+    /// List the built-in scenarios.
+    List,
+    /// Print an FMU's variables (causality, type, unit) and capabilities.
+    Inspect {
+        /// The .fmu archive.
+        fmu: PathBuf,
+    },
+}
+
+#[derive(Args)]
+struct Overrides {
+    /// Plant FMU (default: the scenario's, else dist/FlexibleLink.fmu).
+    #[arg(long, value_name = "F")]
+    plant: Option<PathBuf>,
+    /// Controller FMU (default: the scenario's, else dist/FuzzyTSMC.fmu).
+    #[arg(long, value_name = "F")]
+    controller: Option<PathBuf>,
+    /// Stop time in seconds instead of the scenario's.
+    #[arg(long, value_name = "T")]
+    stop: Option<f64>,
+}
+
+#[derive(Args)]
+struct RunArgs {
+    /// A built-in scenario (see `list`); the default scenario when neither this nor --config.
+    #[arg(conflicts_with = "config")]
+    scenario: Option<String>,
+    /// A JSON scenario file (format: SCENARIOS.md).
+    #[arg(long, value_name = "FILE")]
+    config: Option<PathBuf>,
+    /// Output folder.
+    #[arg(long, value_name = "DIR", default_value = "out")]
+    out: PathBuf,
+    #[command(flatten)]
+    overrides: Overrides,
+    /// Coupling instead of the scenario's.
+    #[arg(long, value_enum)]
+    coupling: Option<Coupling>,
+    /// Communication step in seconds instead of the scenario's.
+    #[arg(long, value_name = "H")]
+    step: Option<f64>,
+}
+
+#[derive(Args)]
+struct VerifyArgs {
+    /// Output folder: one subfolder per scenario and index.html.
+    #[arg(long, value_name = "DIR", default_value = "out/verify")]
+    out: PathBuf,
+    #[command(flatten)]
+    overrides: Overrides,
+}
+
+/// A failure of the command, already in its one-line form (without the program name).
+struct Failure(String);
+
+impl<E: std::fmt::Display> From<E> for Failure {
+    fn from(error: E) -> Self {
+        Failure(error.to_string())
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run(args) => run(args),
+        Command::Verify(args) => verify(args),
+        Command::List => {
+            list();
+            Ok(())
+        }
+        Command::Inspect { fmu } => inspect(&fmu),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(Failure(message)) => {
+            eprintln!("cosim-runner: {}", message.replace('\n', " "));
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn apply(scenario: &mut Scenario, overrides: &Overrides) -> Result<(), Failure> {
+    if let Some(plant) = &overrides.plant {
+        scenario.plant.fmu = Some(plant.clone());
+    }
+    if let Some(controller) = &overrides.controller {
+        scenario.controller.fmu = Some(controller.clone());
+    }
+    if let Some(stop) = overrides.stop {
+        scenario.stop = stop;
+    }
+    scenario.validate().map_err(|(field, reason)| {
+        Failure(format!("scenario \"{}\": {field}: {reason}", scenario.name))
+    })
+}
+
+fn progress_bar(label: &str) -> ProgressBar {
+    let bar = ProgressBar::new(0);
+    if std::io::stderr().is_terminal() {
+        bar.set_draw_target(ProgressDrawTarget::stderr());
+        if let Ok(style) =
+            ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} steps ({eta})")
+        {
+            bar.set_style(style);
+        }
+    } else {
+        bar.set_draw_target(ProgressDrawTarget::hidden());
+    }
+    bar.set_message(label.to_string());
+    bar
+}
+
+fn run_with_progress(scenario: &Scenario) -> Result<RunOutput, Failure> {
+    let bar = progress_bar(&scenario.name);
+    let mut report = |done: u64, total: u64| {
+        bar.set_length(total);
+        bar.set_position(done);
+    };
+    let result = master::run(scenario, &mut report);
+    bar.finish_and_clear();
+    Ok(result?)
+}
+
+fn summary(output: &RunOutput) -> String {
+    let checks = &output.verification.checks;
+    let held = checks.iter().filter(|c| c.held).count();
+    format!(
+        "{} steps in {:.2} s, {held}/{} checks held, {} unexpected",
+        output.steps,
+        output.elapsed.as_secs_f64(),
+        checks.len(),
+        output.verification.unexpected_failures().len()
+    )
+}
+
+fn run(args: RunArgs) -> Result<(), Failure> {
+    let mut scenario = match (&args.config, &args.scenario) {
+        (Some(file), _) => Scenario::from_file(file)?,
+        (None, name) => {
+            let name = name.as_deref().unwrap_or(builtin::DEFAULT_SCENARIO);
+            builtin::find(name).ok_or_else(|| {
+                Failure(format!(
+                    "scenario \"{name}\": no such built-in scenario (see `cosim-runner list`)"
+                ))
+            })?
+        }
+    };
+    if let Some(coupling) = args.coupling {
+        scenario.coupling = coupling;
+    }
+    if let Some(step) = args.step {
+        scenario.step = step;
+    }
+    apply(&mut scenario, &args.overrides)?;
+    let output = run_with_progress(&scenario)?;
+    let report = output::write_run(&args.out, &scenario, &output)?;
+    println!("{}: {}", scenario.name, summary(&output));
+    if let Some(finding) = &output.divergence {
+        println!("finding: the run stopped early as expected: {finding}");
+    }
+    for check in &output.verification.checks {
+        if check.held != check.expected_to_hold {
+            println!(
+                "  {}: {} (expected to {}), {} violations",
+                check.name,
+                if check.held { "held" } else { "failed" },
+                if check.expected_to_hold {
+                    "hold"
+                } else {
+                    "fail"
+                },
+                check.violation_count
+            );
+        }
+    }
+    println!("report: {}", report.display());
+    Ok(())
+}
+
+fn verify(args: VerifyArgs) -> Result<(), Failure> {
+    let parent = match args.out.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    std::fs::create_dir_all(&parent).map_err(|e| {
+        Failure(format!(
+            "{}: cannot create the folder: {e}",
+            parent.display()
+        ))
+    })?;
+    let staging = tempfile::Builder::new()
+        .prefix(".cosim-runner-verify-")
+        .tempdir_in(&parent)
+        .map_err(|e| {
+            Failure(format!(
+                "{}: cannot create a staging folder: {e}",
+                parent.display()
+            ))
+        })?;
+    let mut entries = Vec::new();
+    let mut unexpected = Vec::new();
+    for mut scenario in builtin::matrix() {
+        apply(&mut scenario, &args.overrides)?;
+        let output = run_with_progress(&scenario)?;
+        output::write_run(&staging.path().join(&scenario.name), &scenario, &output)?;
+        println!("{}: {}", scenario.name, summary(&output));
+        for check in output.verification.unexpected_failures() {
+            unexpected.push(format!("{}/{}", scenario.name, check.name));
+        }
+        entries.push(MatrixEntry {
+            scenario_name: scenario.name.clone(),
+            description: output::description(&scenario, &output),
+            paper_claim: scenario.paper_claim.clone(),
+            verification: output.verification,
+            report_file: Path::new(&scenario.name).join(output::REPORT_HTML),
+        });
+    }
+    report::write_matrix_report(&staging.path().join("index.html"), &entries)?;
+    output::publish(staging.path(), &args.out)?;
+    println!("report: {}", args.out.join("index.html").display());
+    if unexpected.is_empty() {
+        Ok(())
+    } else {
+        Err(Failure(format!(
+            "verify: {} checks expected to hold failed: {}",
+            unexpected.len(),
+            unexpected.join(", ")
+        )))
+    }
+}
+
+fn list() {
+    for scenario in builtin::matrix() {
+        let default = if scenario.name == builtin::DEFAULT_SCENARIO {
+            " (default)"
+        } else {
+            ""
+        };
+        println!("{}{default}\n    {}", scenario.name, scenario.description);
+    }
+}
+
+fn inspect(file: &Path) -> Result<(), Failure> {
+    let fmu = Fmu::open(file)?;
+    let md = fmu.model_description();
+    println!(
+        "model: {} (FMI {}, GUID {})",
+        md.model_name, md.fmi_version, md.guid
+    );
+    if let Some(description) = &md.description {
+        println!("description: {description}");
+    }
+    if let Some(cs) = &md.co_simulation {
+        println!("Co-Simulation: modelIdentifier {}", cs.model_identifier);
+        let capabilities = [
+            (
+                "canHandleVariableCommunicationStepSize",
+                cs.can_handle_variable_communication_step_size,
+            ),
+            ("canInterpolateInputs", cs.can_interpolate_inputs),
+            ("canGetAndSetFMUstate", cs.can_get_and_set_fmu_state),
+            ("canSerializeFMUstate", cs.can_serialize_fmu_state),
+            (
+                "canBeInstantiatedOnlyOncePerProcess",
+                cs.can_be_instantiated_only_once_per_process,
+            ),
+            ("canRunAsynchronuously", cs.can_run_asynchronuously),
+            ("needsExecutionTool", cs.needs_execution_tool),
+            (
+                "providesDirectionalDerivative",
+                cs.provides_directional_derivative,
+            ),
+        ];
+        for (name, value) in capabilities {
+            println!("  {name} = {value}");
+        }
+        println!(
+            "  maxOutputDerivativeOrder = {}",
+            cs.max_output_derivative_order
+        );
+    }
+    println!("variables ({}):", md.model_variables.len());
+    println!(
+        "  {:<20} {:>5} {:<20} {:<11} {:<8} {:<9} start",
+        "name", "vr", "causality", "variability", "type", "unit"
+    );
+    for v in &md.model_variables {
+        let (unit, start) = match &v.kind {
+            VariableKind::Real { unit, start, .. } => (unit.clone(), start.map(|x| x.to_string())),
+            VariableKind::Integer { start, .. } | VariableKind::Enumeration { start, .. } => {
+                (None, start.map(|x| x.to_string()))
+            }
+            VariableKind::Boolean { start, .. } => (None, start.map(|x| x.to_string())),
+            VariableKind::String { start, .. } => (None, start.clone()),
+        };
+        println!(
+            "  {:<20} {:>5} {:<20} {:<11} {:<8} {:<9} {}",
+            v.name,
+            v.value_reference,
+            v.causality.to_string(),
+            format!("{:?}", v.variability).to_lowercase(),
+            v.kind.base_type().to_string(),
+            unit.unwrap_or_else(|| "-".into()),
+            start.unwrap_or_else(|| "-".into())
+        );
+    }
+    Ok(())
+}

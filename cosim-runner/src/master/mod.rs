@@ -1,0 +1,16 @@
+//! The co-simulation master: runs a [`crate::scenario::Scenario`] over the plant and controller
+//! FMUs through [`crate::import`], feeding [`crate::verify`] at every communication point.
+//!
+//! - [`wiring`]: connections, parameters and recorded variables checked before anything runs.
+//! - [`run`]: the stepping algorithm (Gauss-Seidel or Jacobi, Discard/Error, step rejection).
+//! - [`output`]: the result files of a run, written only once it completed.
+//! - [`error`]: one-line errors naming the file, variable or function at fault.
+
+pub mod error;
+pub mod output;
+pub mod run;
+pub mod wiring;
+
+pub use error::{MasterError, Usage};
+pub use run::{run, Progress, RunOutput};
+pub use wiring::{Side, Wiring};

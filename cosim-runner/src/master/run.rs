@@ -1,0 +1,498 @@
+//! The master algorithm: fixed communication step `h` on the grid `t0 + k h`, Gauss-Seidel
+//! (plant, then controller: no delay) or Jacobi (both with the previous point's inputs: one step
+//! of delay), initialization with the initial exchange along the connections, Discard and Error
+//! handling, optional step rejection, and at every communication point the verifier's
+//! observation and one recorded row.
+
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use crate::import::{FmiError, Fmu, FmuState, Instance, InstanceOptions, LogEcho, StepResult};
+use crate::scenario::{Coupling, Scenario};
+use crate::verify::{LawKind, Observation, Verification, Verifier, VerifierSettings};
+
+use super::error::MasterError;
+use super::wiring::{Setting, Side, Wiring};
+
+/// What a completed (or, when expected, diverged) run produced.
+#[derive(Debug)]
+pub struct RunOutput {
+    /// `"time"` then the recorded variables (`"plant.theta"`, `"controller.u"`, ...).
+    pub columns: Vec<String>,
+    /// One row per communication point, `t0` included.
+    pub rows: Vec<Vec<f64>>,
+    pub verification: Verification,
+    /// Communication steps taken.
+    pub steps: u64,
+    /// Steps that were rejected and retried with halved steps.
+    pub rejected_steps: u64,
+    /// For a scenario that expects divergence: why the run stopped early.
+    pub divergence: Option<String>,
+    /// Wall-clock time of initialization and stepping.
+    pub elapsed: Duration,
+}
+
+/// Called with (steps done, steps in total) every few hundred steps.
+pub type Progress<'a> = &'a mut dyn FnMut(u64, u64);
+
+struct Member {
+    instance: Instance,
+    file: PathBuf,
+    saved: Option<FmuState>,
+}
+
+impl Member {
+    fn fail(&self) -> impl Fn(FmiError) -> MasterError + '_ {
+        move |source| MasterError::Fmi {
+            fmu: self.file.clone(),
+            source,
+        }
+    }
+
+    fn apply(&mut self, settings: &[Setting]) -> Result<(), MasterError> {
+        for setting in settings {
+            let result = match *setting {
+                Setting::Real(vr, x) => self.instance.set_real(&[vr], &[x]),
+                Setting::Integer(vr, i) => self.instance.set_integer(&[vr], &[i]),
+                Setting::Boolean(vr, b) => self.instance.set_boolean(&[vr], &[b]),
+            };
+            result.map_err(self.fail())?;
+        }
+        Ok(())
+    }
+
+    fn get(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), MasterError> {
+        let result = self.instance.get_real(vrs, values);
+        result.map_err(self.fail())
+    }
+
+    fn set(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), MasterError> {
+        let result = self.instance.set_real(vrs, values);
+        result.map_err(self.fail())
+    }
+
+    fn save(&mut self) -> Result<(), MasterError> {
+        let result = match self.saved.as_mut() {
+            Some(state) => self.instance.update_fmu_state(state),
+            None => self.instance.get_fmu_state().map(|s| self.saved = Some(s)),
+        };
+        result.map_err(self.fail())
+    }
+
+    fn restore(&mut self) -> Result<(), MasterError> {
+        if let Some(state) = self.saved.as_ref() {
+            let result = self.instance.set_fmu_state(state);
+            result.map_err(self.fail())?;
+        }
+        Ok(())
+    }
+
+    /// `fmi2DoStep`; a Discard becomes [`MasterError::Discarded`] with the FMU's last message.
+    fn step(&mut self, tc: f64, h: f64) -> Result<(), MasterError> {
+        let result = self.instance.do_step(tc, h, false);
+        match result.map_err(self.fail())? {
+            StepResult::Ok | StepResult::Warning => Ok(()),
+            StepResult::Discard {
+                terminated,
+                last_successful_time,
+            } => Err(MasterError::Discarded {
+                fmu: self.file.clone(),
+                instance: self.instance.name().to_string(),
+                time: tc,
+                step: h,
+                last_successful_time,
+                terminated,
+                message: self
+                    .instance
+                    .log_lines()
+                    .last()
+                    .map(|l| l.message.replace('\n', " ")),
+            }),
+        }
+    }
+}
+
+/// Value references and buffers of the exchange, allocated once.
+struct Exchange {
+    from_plant: Vec<u32>,
+    into_controller: Vec<u32>,
+    from_controller: Vec<u32>,
+    into_plant: Vec<u32>,
+    to_controller_values: Vec<f64>,
+    to_plant_values: Vec<f64>,
+}
+
+impl Exchange {
+    fn new(wiring: &Wiring) -> Self {
+        let (from_plant, into_controller) = wiring.to_controller.iter().copied().unzip();
+        let (from_controller, into_plant) = wiring.to_plant.iter().copied().unzip();
+        Self {
+            from_plant,
+            into_controller,
+            from_controller,
+            into_plant,
+            to_controller_values: vec![0.0; wiring.to_controller.len()],
+            to_plant_values: vec![0.0; wiring.to_plant.len()],
+        }
+    }
+}
+
+struct Session {
+    plant: Member,
+    controller: Member,
+    exchange: Exchange,
+    coupling: Coupling,
+    max_halvings: Option<u32>,
+    rejected_steps: u64,
+}
+
+impl Session {
+    fn plant_to_controller(&mut self) -> Result<(), MasterError> {
+        let x = &mut self.exchange;
+        self.plant.get(&x.from_plant, &mut x.to_controller_values)?;
+        self.controller
+            .set(&x.into_controller, &x.to_controller_values)
+    }
+
+    fn controller_to_plant(&mut self) -> Result<(), MasterError> {
+        let x = &mut self.exchange;
+        self.controller
+            .get(&x.from_controller, &mut x.to_plant_values)?;
+        self.plant.set(&x.into_plant, &x.to_plant_values)
+    }
+
+    /// One coupled step over `[tc, tc + h]` without rejection.
+    fn coupled_step(&mut self, tc: f64, h: f64) -> Result<(), MasterError> {
+        match self.coupling {
+            Coupling::GaussSeidel => {
+                self.plant.step(tc, h)?;
+                self.plant_to_controller()?;
+                self.controller.step(tc, h)?;
+                self.controller_to_plant()
+            }
+            Coupling::Jacobi => {
+                self.plant.step(tc, h)?;
+                self.controller.step(tc, h)?;
+                let x = &mut self.exchange;
+                self.plant.get(&x.from_plant, &mut x.to_controller_values)?;
+                self.controller
+                    .get(&x.from_controller, &mut x.to_plant_values)?;
+                self.controller
+                    .set(&x.into_controller, &x.to_controller_values)?;
+                self.plant.set(&x.into_plant, &x.to_plant_values)
+            }
+        }
+    }
+
+    /// A coupled step; with step rejection on, a Discard restores both FMUs and the step is
+    /// retried as two halves, each of which may be halved again up to the limit.
+    fn advance(&mut self, tc: f64, h: f64, halvings: u32) -> Result<(), MasterError> {
+        let Some(limit) = self.max_halvings else {
+            return self.coupled_step(tc, h);
+        };
+        self.plant.save()?;
+        self.controller.save()?;
+        match self.coupled_step(tc, h) {
+            Err(MasterError::Discarded { .. }) if halvings < limit => {
+                self.plant.restore()?;
+                self.controller.restore()?;
+                self.rejected_steps += 1;
+                let half = 0.5 * h;
+                self.advance(tc, half, halvings + 1)?;
+                self.advance(tc + half, half, halvings + 1)
+            }
+            other => other,
+        }
+    }
+}
+
+fn open(file: &Path) -> Result<Fmu, MasterError> {
+    Ok(Fmu::open(file)?)
+}
+
+fn instantiate(fmu: &Fmu, file: &Path, name: &str) -> Result<Member, MasterError> {
+    let options = InstanceOptions {
+        logging_on: true,
+        echo: LogEcho::Off,
+        ..InstanceOptions::default()
+    };
+    let instance = fmu
+        .instantiate(name, &options)
+        .map_err(|source| MasterError::Fmi {
+            fmu: file.to_path_buf(),
+            source,
+        })?;
+    Ok(Member {
+        instance,
+        file: file.to_path_buf(),
+        saved: None,
+    })
+}
+
+fn can_get_and_set_state(fmu: &Fmu) -> bool {
+    fmu.model_description()
+        .co_simulation
+        .as_ref()
+        .is_some_and(|cs| cs.can_get_and_set_fmu_state)
+}
+
+/// The verifier's settings: law and gains as the controller FMU has them after the scenario's
+/// parameters were set, tolerances and expectations from the scenario.
+fn verifier_settings(
+    scenario: &Scenario,
+    controller: &mut Member,
+    wiring: &Wiring,
+) -> Result<VerifierSettings, MasterError> {
+    let mut law = [0];
+    let result = controller.instance.get_integer(&[wiring.law], &mut law);
+    result.map_err(controller.fail())?;
+    let mut gains = [0.0; 7];
+    controller.get(&wiring.gains, &mut gains)?;
+    let [lambda, k, eps_e, eps_s, lambda2, k2, phi_b] = gains;
+    let defaults = VerifierSettings::default();
+    Ok(VerifierSettings {
+        law: if law[0] == 1 {
+            LawKind::Paper
+        } else {
+            LawKind::Collocated
+        },
+        lambda,
+        lambda2,
+        k,
+        k2,
+        eps_e,
+        eps_s,
+        phi_b,
+        step: scenario.step,
+        decrease_tolerance: scenario
+            .checks
+            .tolerances
+            .decrease
+            .unwrap_or(defaults.decrease_tolerance),
+        rate_tolerance: scenario
+            .checks
+            .tolerances
+            .rate
+            .unwrap_or(defaults.rate_tolerance),
+        settle_time: scenario.settle_time.unwrap_or(defaults.settle_time),
+        expectations: scenario.checks.expectations.clone(),
+    })
+}
+
+/// Reads the observation and the recorded row at communication point `t`.
+struct Sampler {
+    plant_values: Vec<f64>,
+    controller_values: Vec<f64>,
+    plant_recorded: Vec<u32>,
+    controller_recorded: Vec<u32>,
+    plant_recorded_values: Vec<f64>,
+    controller_recorded_values: Vec<f64>,
+    /// For each column: side and index into that side's recorded values.
+    layout: Vec<(Side, usize)>,
+}
+
+impl Sampler {
+    fn new(wiring: &Wiring) -> Self {
+        let mut plant_recorded = Vec::new();
+        let mut controller_recorded = Vec::new();
+        let layout = wiring
+            .recorded
+            .iter()
+            .map(|&(side, vr)| {
+                let list = match side {
+                    Side::Plant => &mut plant_recorded,
+                    Side::Controller => &mut controller_recorded,
+                };
+                list.push(vr);
+                (side, list.len() - 1)
+            })
+            .collect();
+        Self {
+            plant_values: vec![0.0; wiring.observed_plant.len()],
+            controller_values: vec![0.0; wiring.observed_controller.len()],
+            plant_recorded_values: vec![0.0; plant_recorded.len()],
+            controller_recorded_values: vec![0.0; controller_recorded.len()],
+            plant_recorded,
+            controller_recorded,
+            layout,
+        }
+    }
+
+    fn sample(
+        &mut self,
+        t: f64,
+        session: &mut Session,
+        wiring: &Wiring,
+    ) -> Result<(Observation, Vec<f64>), MasterError> {
+        session
+            .plant
+            .get(&wiring.observed_plant, &mut self.plant_values)?;
+        session
+            .controller
+            .get(&wiring.observed_controller, &mut self.controller_values)?;
+        session
+            .plant
+            .get(&self.plant_recorded, &mut self.plant_recorded_values)?;
+        session.controller.get(
+            &self.controller_recorded,
+            &mut self.controller_recorded_values,
+        )?;
+        let mut row = Vec::with_capacity(self.layout.len() + 1);
+        row.push(t);
+        row.extend(self.layout.iter().map(|&(side, i)| match side {
+            Side::Plant => self.plant_recorded_values[i],
+            Side::Controller => self.controller_recorded_values[i],
+        }));
+        Ok((
+            observation(t, &self.plant_values, &self.controller_values),
+            row,
+        ))
+    }
+}
+
+/// The observation from the values of [`super::wiring::OBSERVED_PLANT`] and
+/// [`super::wiring::OBSERVED_CONTROLLER`], in their order.
+fn observation(t: f64, plant: &[f64], controller: &[f64]) -> Observation {
+    let modal = |start: usize| {
+        [
+            plant[start],
+            plant[start + 1],
+            plant[start + 2],
+            plant[start + 3],
+        ]
+    };
+    Observation {
+        t,
+        theta: plant[0],
+        theta_dot: plant[1],
+        q: modal(2),
+        q_dot: modal(6),
+        w_tip: plant[10],
+        m_eff: plant[11],
+        m_theta_theta: plant[12],
+        m_theta_q1: plant[13],
+        m_q1q1: plant[14],
+        theta_d: controller[0],
+        theta_d_dot: controller[1],
+        u: controller[2],
+        p: controller[3],
+        r: controller[4],
+        m_hat: controller[5],
+        s_reported: controller[6],
+        v_reported: controller[7],
+        s2_reported: controller[8],
+        tau2_unapplied: controller[9],
+    }
+}
+
+/// How often the progress callback is called.
+const PROGRESS_EVERY: u64 = 500;
+
+/// Runs a scenario: opens both FMUs, checks the wiring before anything runs, initializes with
+/// the initial exchange, steps to `stop` and verifies at every communication point. FMUs are
+/// terminated and freed in every case (after fmi2Error freed without Terminate).
+pub fn run(scenario: &Scenario, progress: Progress<'_>) -> Result<RunOutput, MasterError> {
+    let steps = scenario
+        .step_count()
+        .map_err(|(field, reason)| MasterError::Scenario {
+            scenario: scenario.name.clone(),
+            field,
+            reason,
+        })?;
+    let plant_file = scenario.plant_fmu();
+    let controller_file = scenario.controller_fmu();
+    let plant_fmu = open(&plant_file)?;
+    let controller_fmu = open(&controller_file)?;
+    let wiring = Wiring::resolve(
+        scenario,
+        &plant_fmu,
+        &controller_fmu,
+        &plant_file,
+        &controller_file,
+    )?;
+    let max_halvings = scenario.step_rejection.map(|r| r.max_halvings);
+    if max_halvings.is_some() {
+        for (fmu, file) in [
+            (&plant_fmu, &plant_file),
+            (&controller_fmu, &controller_file),
+        ] {
+            if !can_get_and_set_state(fmu) {
+                return Err(MasterError::Capability {
+                    fmu: file.clone(),
+                    reason: "step rejection needs canGetAndSetFMUstate=\"true\"".into(),
+                });
+            }
+        }
+    }
+    let started = Instant::now();
+    let mut session = Session {
+        plant: instantiate(&plant_fmu, &plant_file, "plant")?,
+        controller: instantiate(&controller_fmu, &controller_file, "controller")?,
+        exchange: Exchange::new(&wiring),
+        coupling: scenario.coupling,
+        max_halvings,
+        rejected_steps: 0,
+    };
+    session.plant.apply(&wiring.plant_settings)?;
+    session.controller.apply(&wiring.controller_settings)?;
+    let (t0, h) = (scenario.start, scenario.step);
+    for member in [&mut session.plant, &mut session.controller] {
+        let result = member
+            .instance
+            .setup_experiment(None, t0, Some(scenario.stop))
+            .and_then(|()| member.instance.enter_initialization_mode());
+        result.map_err(member.fail())?;
+    }
+    session.plant_to_controller()?;
+    session.controller_to_plant()?;
+    for member in [&mut session.plant, &mut session.controller] {
+        let result = member.instance.exit_initialization_mode();
+        result.map_err(member.fail())?;
+    }
+    let settings = verifier_settings(scenario, &mut session.controller, &wiring)?;
+    let mut verifier = Verifier::new(settings);
+    let mut sampler = Sampler::new(&wiring);
+    let mut rows = Vec::with_capacity(usize::try_from(steps).unwrap_or(0).saturating_add(1));
+    let (first, row) = sampler.sample(t0, &mut session, &wiring)?;
+    verifier.observe(&first);
+    rows.push(row);
+    let mut divergence = None;
+    let mut taken = 0;
+    for k in 0..steps {
+        // The grid point t0 + k h, not a running sum.
+        let tc = t0 + k as f64 * h;
+        match session.advance(tc, h, 0) {
+            Ok(()) => {}
+            Err(error @ MasterError::Discarded { .. }) if scenario.expect_divergence => {
+                divergence = Some(error.to_string());
+                break;
+            }
+            Err(error) => return Err(error),
+        }
+        taken = k + 1;
+        let t = t0 + taken as f64 * h;
+        let (observed, row) = sampler.sample(t, &mut session, &wiring)?;
+        verifier.observe(&observed);
+        rows.push(row);
+        if taken % PROGRESS_EVERY == 0 || taken == steps {
+            progress(taken, steps);
+        }
+    }
+    if divergence.is_none() {
+        for member in [&mut session.plant, &mut session.controller] {
+            let result = member.instance.terminate();
+            result.map_err(member.fail())?;
+        }
+    }
+    let mut columns = vec!["time".to_string()];
+    columns.extend(wiring.columns.iter().cloned());
+    Ok(RunOutput {
+        columns,
+        rows,
+        verification: verifier.finish(),
+        steps: taken,
+        rejected_steps: session.rejected_steps,
+        divergence,
+        elapsed: started.elapsed(),
+    })
+}

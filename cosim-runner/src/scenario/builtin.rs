@@ -1,0 +1,241 @@
+//! The built-in matrix reproducing the paper's results section (model.md sections 2 to 6):
+//! the collocated law on {bump, sine} x {no disturbance, disturbance} x {fixed p, r; fuzzy},
+//! the paper's law, the Table 2 uncertainty case, unmodelled dynamics and a sampling study.
+
+use super::{ParameterValue, Scenario};
+
+/// The scenario `run` uses without arguments.
+pub const DEFAULT_SCENARIO: &str = "bump-disturbance-fuzzy";
+
+/// Name of the check of `V(t_k+1) <= V(t_k)` in the verifier.
+pub const LYAPUNOV_DECREASE: &str = "lyapunov_decrease";
+
+/// Link length and tip payload of the loaded arm of the paper's Table 2 (+10 % length, a
+/// payload of 10 % of the link's mass).
+const LOADED_LENGTH: f64 = 0.242;
+const LOADED_PAYLOAD: f64 = 0.1 * 0.7597 * 0.22;
+
+fn set(
+    parameters: &mut std::collections::BTreeMap<String, ParameterValue>,
+    name: &str,
+    value: ParameterValue,
+) {
+    parameters.insert(name.to_string(), value);
+}
+
+fn number(x: f64) -> ParameterValue {
+    ParameterValue::Number(x)
+}
+
+/// A collocated-law scenario on the bump or the sine, with or without the disturbance, with
+/// fixed or fuzzy `p`, `r`; `N = 1`, `theta(0) = 0.01 rad`, `h = 1e-4 s`, 0..10 s.
+fn collocated(sine: bool, disturbance: bool, fuzzy: bool) -> Scenario {
+    let trajectory = if sine { "sine" } else { "bump" };
+    let load = if disturbance {
+        "disturbance"
+    } else {
+        "no-disturbance"
+    };
+    let schedule = if fuzzy { "fuzzy" } else { "fixed" };
+    let mut s = Scenario::new(&format!("{trajectory}-{load}-{schedule}"));
+    s.description = format!(
+        "Collocated TSMC (law 8) tracking the {trajectory} reference, {}, {} p and r, N = 1, \
+         theta(0) = 0.01 rad, h = 1e-4 s.",
+        if disturbance {
+            "with the model.md disturbance profile"
+        } else {
+            "without disturbance"
+        },
+        if fuzzy { "fuzzy-scheduled" } else { "fixed" }
+    );
+    s.paper_claim = format!(
+        "Section 5: the {}TSMC tracks the {} reference{} with finite-time reaching and a \
+         decreasing Lyapunov function.",
+        if fuzzy { "fuzzy " } else { "" },
+        if sine { "sinusoidal" } else { "bump" },
+        if disturbance {
+            " despite the disturbance torque"
+        } else {
+            ""
+        }
+    );
+    set(&mut s.plant.parameters, "theta_start", number(0.01));
+    set(&mut s.plant.parameters, "n_modes", number(1.0));
+    set(
+        &mut s.plant.parameters,
+        "disturbance",
+        number(if disturbance { 1.0 } else { 0.0 }),
+    );
+    set(&mut s.controller.parameters, "law", number(0.0));
+    set(
+        &mut s.controller.parameters,
+        "fuzzy",
+        ParameterValue::Bool(fuzzy),
+    );
+    set(
+        &mut s.controller.parameters,
+        "trajectory",
+        number(if sine { 1.0 } else { 0.0 }),
+    );
+    s
+}
+
+fn default_based(name: &str, description: &str, paper_claim: &str) -> Scenario {
+    let mut s = collocated(false, true, true);
+    s.name = name.to_string();
+    s.description = description.to_string();
+    s.paper_claim = paper_claim.to_string();
+    s
+}
+
+fn paper(rho_xi: f64, diverges: bool) -> Scenario {
+    let mut s = default_based(
+        if diverges {
+            "paper-bump-rho-xi-25963"
+        } else {
+            "paper-bump"
+        },
+        &format!(
+            "The paper's two-channel law (model.md section 4) on the bump with disturbance, \
+             fuzzy p and r, rho_xi = {rho_xi}."
+        ),
+        "Equations 9-32: V = 1/2 s^T M s decreases and reaches zero in finite time. The law \
+         drives two channels of a one-input plant (erratum E12), so the proof does not apply.",
+    );
+    set(&mut s.controller.parameters, "law", number(1.0));
+    set(&mut s.controller.parameters, "rho_xi", number(rho_xi));
+    s.checks
+        .expectations
+        .insert(LYAPUNOV_DECREASE.to_string(), false);
+    s.expect_divergence = diverges;
+    if diverges {
+        s.description.push_str(
+            " With the paper's robust gain the sampled loop diverges within a few steps: the \
+             run is expected to stop with the plant discarding a step.",
+        );
+    }
+    s
+}
+
+fn uncertainty(nominal_loaded: bool) -> Scenario {
+    let (name, description) = if nominal_loaded {
+        (
+            "uncertainty-nominal-loaded",
+            "Table 2 uncertainty: the controller's nominal model is the loaded arm (L = 0.242 m, \
+             tip payload 0.1 rho L), the plant is the unloaded arm.",
+        )
+    } else {
+        (
+            "uncertainty-plant-loaded",
+            "Table 2 uncertainty: the plant is the loaded arm (L = 0.242 m, tip payload \
+             0.1 rho L), the controller's nominal model is the unloaded arm.",
+        )
+    };
+    let mut s = default_based(
+        name,
+        description,
+        "Table 2: the fuzzy TSMC keeps tracking with +10 % link length and a tip payload of \
+         10 % of the link's mass.",
+    );
+    let (side, prefix) = if nominal_loaded {
+        (&mut s.controller.parameters, "nominal.")
+    } else {
+        (&mut s.plant.parameters, "")
+    };
+    set(side, &format!("{prefix}L"), number(LOADED_LENGTH));
+    set(side, &format!("{prefix}m_p"), number(LOADED_PAYLOAD));
+    s
+}
+
+fn unmodelled(n_modes: u8) -> Scenario {
+    let mut s = default_based(
+        &format!("unmodelled-n{n_modes}"),
+        &format!(
+            "Unmodelled dynamics: the plant has N = {n_modes} modes, the controller's nominal \
+             model N = 1."
+        ),
+        "Section 5: robustness to the neglected higher modes of the link.",
+    );
+    set(
+        &mut s.plant.parameters,
+        "n_modes",
+        number(f64::from(n_modes)),
+    );
+    set(&mut s.controller.parameters, "nominal.n_modes", number(1.0));
+    s
+}
+
+fn sampling(step: f64, label: &str) -> Scenario {
+    let mut s = default_based(
+        &format!("sampling-h{label}"),
+        &format!("Sampling study: the default scenario with communication step h = {step} s."),
+        "The paper's continuous-time analysis; model.md section 6: with the default gains V \
+         decreases at every sample outside |s| <= eps_s only for h = 1e-4 s.",
+    );
+    s.step = step;
+    if step > 1e-4 {
+        s.checks
+            .expectations
+            .insert(LYAPUNOV_DECREASE.to_string(), false);
+    }
+    s
+}
+
+/// Every built-in scenario, the default first among the collocated ones.
+pub fn matrix() -> Vec<Scenario> {
+    let mut all = Vec::new();
+    for sine in [false, true] {
+        for disturbance in [false, true] {
+            for fuzzy in [false, true] {
+                all.push(collocated(sine, disturbance, fuzzy));
+            }
+        }
+    }
+    all.push(paper(0.0, false));
+    all.push(paper(25963.0, true));
+    all.push(uncertainty(true));
+    all.push(uncertainty(false));
+    all.push(unmodelled(2));
+    all.push(unmodelled(4));
+    all.push(sampling(1e-4, "1e-4"));
+    all.push(sampling(5e-4, "5e-4"));
+    all.push(sampling(1e-3, "1e-3"));
+    all
+}
+
+/// The built-in scenario called `name`.
+pub fn find(name: &str) -> Option<Scenario> {
+    matrix().into_iter().find(|s| s.name == name)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_are_unique_and_the_default_exists() {
+        let all = matrix();
+        let mut names: Vec<&str> = all.iter().map(|s| s.name.as_str()).collect();
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), all.len());
+        assert_eq!(all.len(), 19);
+        let default = find(DEFAULT_SCENARIO).unwrap();
+        assert_eq!(default.step, 1e-4);
+        assert_eq!(default.stop, 10.0);
+        assert_eq!(
+            default.plant.parameters["disturbance"],
+            ParameterValue::Number(1.0)
+        );
+        assert!(all.iter().all(|s| s.validate().is_ok()));
+    }
+
+    #[test]
+    fn every_scenario_round_trips_through_json() {
+        for s in matrix() {
+            let text = serde_json::to_string_pretty(&s).unwrap();
+            let back = Scenario::from_json(&text, std::path::Path::new("x.json")).unwrap();
+            assert_eq!(back, s);
+        }
+    }
+}

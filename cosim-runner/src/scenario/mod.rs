@@ -1,0 +1,404 @@
+//! Scenarios: what one co-simulation run does (FMUs, parameters, wiring, time grid, coupling,
+//! recorded variables, verifier settings), read from JSON (format in `SCENARIOS.md`) or taken
+//! from the built-in matrix of [`builtin`].
+
+pub mod builtin;
+mod locate;
+
+use std::collections::BTreeMap;
+use std::fmt;
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+/// Default plant archive, relative to the current directory.
+pub const DEFAULT_PLANT_FMU: &str = "dist/FlexibleLink.fmu";
+/// Default controller archive, relative to the current directory.
+pub const DEFAULT_CONTROLLER_FMU: &str = "dist/FuzzyTSMC.fmu";
+
+/// Errors of reading a scenario file; each names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    #[error("{}: cannot read: {source}", file.display())]
+    Read {
+        file: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{}:{line}:{column}: {path}{message}", file.display(), path = at_path(.path))]
+    Parse {
+        file: PathBuf,
+        line: usize,
+        column: usize,
+        /// Key path of the value at fault (`checks.tolerances.decrease`), when known.
+        path: Option<String>,
+        message: String,
+    },
+    #[error("{}: {field}: {reason}", file.display())]
+    Invalid {
+        file: PathBuf,
+        field: &'static str,
+        reason: String,
+    },
+}
+
+fn at_path(path: &Option<String>) -> String {
+    path.as_ref()
+        .map(|p| format!("at key \"{p}\": "))
+        .unwrap_or_default()
+}
+
+/// How the two FMUs are coupled at each communication point.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum Coupling {
+    /// Step the plant, pass its outputs to the controller, step the controller, pass `u` back:
+    /// no delay.
+    #[default]
+    GaussSeidel,
+    /// Step both with the inputs of the previous communication point: one step of delay.
+    Jacobi,
+}
+
+impl fmt::Display for Coupling {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::GaussSeidel => "gauss-seidel",
+            Self::Jacobi => "jacobi",
+        })
+    }
+}
+
+/// A parameter value as written in JSON: a number (Real or Integer variables) or a Boolean.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum ParameterValue {
+    Bool(bool),
+    Number(f64),
+}
+
+impl fmt::Display for ParameterValue {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Bool(b) => write!(f, "{b}"),
+            Self::Number(x) => write!(f, "{x}"),
+        }
+    }
+}
+
+/// One FMU of the scenario and the parameters set on it before initialization.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Component {
+    /// Path of the `.fmu`; the built-in default when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fmu: Option<PathBuf>,
+    /// Parameter name -> value; names are checked against the model description.
+    #[serde(default)]
+    pub parameters: BTreeMap<String, ParameterValue>,
+}
+
+/// Numerical tolerances of the verifier's checks.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tolerances {
+    /// Tolerance of the Lyapunov decrease check; the verifier's default when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub decrease: Option<f64>,
+    /// Tolerance of the finite-time rate check; the verifier's default when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rate: Option<f64>,
+}
+
+/// The verifier's tolerances and which checks are expected to hold.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Checks {
+    #[serde(default)]
+    pub tolerances: Tolerances,
+    /// Check name -> expected to hold; checks not named keep the verifier's default.
+    #[serde(default)]
+    pub expectations: BTreeMap<String, bool>,
+}
+
+/// Optional step rejection: restore both FMUs and retry a failed step with halved steps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StepRejection {
+    /// How often a step may be halved before the run stops.
+    pub max_halvings: u32,
+}
+
+/// One co-simulation run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    /// The claim of the paper this scenario reproduces or tests.
+    #[serde(default)]
+    pub paper_claim: String,
+    #[serde(default)]
+    pub plant: Component,
+    #[serde(default)]
+    pub controller: Component,
+    /// `[from, to]` pairs such as `["plant.theta", "controller.theta"]`; the standard wiring
+    /// of [`standard_connections`] when absent.
+    #[serde(default = "standard_connections")]
+    pub connections: Vec<[String; 2]>,
+    #[serde(default)]
+    pub start: f64,
+    #[serde(default = "default_stop")]
+    pub stop: f64,
+    #[serde(default = "default_step")]
+    pub step: f64,
+    #[serde(default)]
+    pub coupling: Coupling,
+    /// Variables recorded in addition to the connected ones (`"controller.s"`).
+    #[serde(default = "default_record")]
+    pub record: Vec<String>,
+    #[serde(default)]
+    pub checks: Checks,
+    /// Time after which the verifier's sliding-phase checks apply; its default when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub settle_time: Option<f64>,
+    /// Off when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub step_rejection: Option<StepRejection>,
+    /// The run is expected to stop early because the loop diverges (the plant discards a step);
+    /// `verify` then reports the divergence as the finding instead of failing.
+    #[serde(default)]
+    pub expect_divergence: bool,
+}
+
+fn default_stop() -> f64 {
+    10.0
+}
+
+fn default_step() -> f64 {
+    1e-4
+}
+
+/// Signals exchanged in the standard wiring: plant outputs into controller inputs, then `u`.
+pub const MEASURED: [&str; 11] = [
+    "theta",
+    "theta_dot",
+    "q[1]",
+    "q[2]",
+    "q[3]",
+    "q[4]",
+    "q_dot[1]",
+    "q_dot[2]",
+    "q_dot[3]",
+    "q_dot[4]",
+    "w_tip",
+];
+
+/// Every measured signal from the plant to the controller, and `u` back.
+pub fn standard_connections() -> Vec<[String; 2]> {
+    MEASURED
+        .iter()
+        .map(|name| [format!("plant.{name}"), format!("controller.{name}")])
+        .chain(std::iter::once([
+            "controller.u".to_string(),
+            "plant.u".to_string(),
+        ]))
+        .collect()
+}
+
+/// Recorded besides the connections unless a scenario says otherwise.
+pub fn default_record() -> Vec<String> {
+    [
+        "controller.theta_d",
+        "controller.e",
+        "controller.s",
+        "controller.V",
+        "controller.p",
+        "controller.r",
+        "plant.tau_d_total",
+        "plant.energy",
+    ]
+    .iter()
+    .map(ToString::to_string)
+    .collect()
+}
+
+impl Scenario {
+    /// A scenario with every default (the standard wiring, 0..10 s at 1e-4 s, Gauss-Seidel).
+    pub fn new(name: &str) -> Self {
+        Self {
+            name: name.to_string(),
+            description: String::new(),
+            paper_claim: String::new(),
+            plant: Component::default(),
+            controller: Component::default(),
+            connections: standard_connections(),
+            start: 0.0,
+            stop: default_stop(),
+            step: default_step(),
+            coupling: Coupling::default(),
+            record: default_record(),
+            checks: Checks::default(),
+            settle_time: None,
+            step_rejection: None,
+            expect_divergence: false,
+        }
+    }
+
+    /// Reads and checks a scenario file.
+    pub fn from_file(file: &Path) -> Result<Self, ScenarioError> {
+        let text = fs::read_to_string(file).map_err(|source| ScenarioError::Read {
+            file: file.to_path_buf(),
+            source,
+        })?;
+        Self::from_json(&text, file)
+    }
+
+    /// Parses and checks a scenario; `file` names the source in errors.
+    pub fn from_json(text: &str, file: &Path) -> Result<Self, ScenarioError> {
+        let scenario: Self = serde_json::from_str(text).map_err(|e| {
+            let (line, column) = (e.line(), e.column());
+            ScenarioError::Parse {
+                file: file.to_path_buf(),
+                line,
+                column,
+                path: locate::key_path(text, line, column),
+                message: strip_location(&e.to_string()),
+            }
+        })?;
+        scenario
+            .validate()
+            .map_err(|(field, reason)| ScenarioError::Invalid {
+                file: file.to_path_buf(),
+                field,
+                reason,
+            })?;
+        Ok(scenario)
+    }
+
+    /// Checks the time grid: `start`, `stop` finite, `step > 0`, `(stop - start) / step` a
+    /// whole number of steps. Returns the field at fault and why.
+    pub fn validate(&self) -> Result<(), (&'static str, String)> {
+        if self.name.trim().is_empty() {
+            return Err(("name", "must not be empty".into()));
+        }
+        if !self.start.is_finite() {
+            return Err(("start", format!("{} is not finite", self.start)));
+        }
+        if !(self.stop.is_finite() && self.stop > self.start) {
+            return Err((
+                "stop",
+                format!(
+                    "{} must be finite and after start = {}",
+                    self.stop, self.start
+                ),
+            ));
+        }
+        if !(self.step.is_finite() && self.step > 0.0) {
+            return Err(("step", format!("{} must be finite and > 0", self.step)));
+        }
+        self.step_count()?;
+        if let Some(rejection) = self.step_rejection {
+            if rejection.max_halvings > 30 {
+                return Err((
+                    "step_rejection.max_halvings",
+                    format!("{} is more than 30", rejection.max_halvings),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The number of communication steps from `start` to `stop`.
+    pub fn step_count(&self) -> Result<u64, (&'static str, String)> {
+        let steps = (self.stop - self.start) / self.step;
+        let rounded = steps.round();
+        if (steps - rounded).abs() > 1e-6 * rounded.max(1.0) || rounded < 1.0 {
+            return Err((
+                "step",
+                format!(
+                    "stop - start = {} is not a whole number of steps of {}",
+                    self.stop - self.start,
+                    self.step
+                ),
+            ));
+        }
+        if rounded > 1e9 {
+            return Err(("step", format!("{rounded} steps are too many")));
+        }
+        // A whole number in 1..=1e9: the conversion is exact.
+        Ok(rounded as u64)
+    }
+
+    /// The plant archive: the scenario's, else the default.
+    pub fn plant_fmu(&self) -> PathBuf {
+        self.plant
+            .fmu
+            .clone()
+            .unwrap_or_else(|| PathBuf::from(DEFAULT_PLANT_FMU))
+    }
+
+    /// The controller archive: the scenario's, else the default.
+    pub fn controller_fmu(&self) -> PathBuf {
+        self.controller
+            .fmu
+            .clone()
+            .unwrap_or_else(|| PathBuf::from(DEFAULT_CONTROLLER_FMU))
+    }
+}
+
+/// serde_json appends " at line L column C"; the error names the place itself.
+fn strip_location(message: &str) -> String {
+    match message.rfind(" at line ") {
+        Some(i) => message[..i].to_string(),
+        None => message.to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<Scenario, ScenarioError> {
+        Scenario::from_json(text, Path::new("s.json"))
+    }
+
+    #[test]
+    fn defaults_fill_a_minimal_scenario() {
+        let s = parse(r#"{"name": "x"}"#).unwrap();
+        assert_eq!(s, Scenario::new("x"));
+        assert_eq!(s.step_count().unwrap(), 100_000);
+    }
+
+    #[test]
+    fn unknown_key_is_named() {
+        let e = parse("{\"name\": \"x\",\n \"checks\": {\"tolerance\": {}}}")
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("s.json:2:"), "{e}");
+        assert!(e.contains("unknown field `tolerance`"), "{e}");
+    }
+
+    #[test]
+    fn wrong_value_names_the_key_path() {
+        let text = "{\"name\": \"x\",\n \"checks\": {\"tolerances\": {\"decrease\": \"big\"}}}";
+        let e = parse(text).unwrap_err().to_string();
+        assert!(e.contains("at key \"checks.tolerances.decrease\""), "{e}");
+        let text = "{\"name\": \"x\", \"plant\": {\"parameters\": {\"L\": \"long\"}}}";
+        let e = parse(text).unwrap_err().to_string();
+        assert!(e.contains("at key \"plant.parameters.L\""), "{e}");
+    }
+
+    #[test]
+    fn time_grid_is_checked() {
+        let e = parse(r#"{"name": "x", "stop": 1.00005, "step": 1e-3}"#)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("step: stop - start"), "{e}");
+        let e = parse(r#"{"name": "x", "step": -1}"#)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("step: -1 must be"), "{e}");
+    }
+}
