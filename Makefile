@@ -12,7 +12,7 @@ OUT          := out
 PLANT_SO      := $(RELEASE_DIR)/libflexible_link.so
 CONTROLLER_SO := $(RELEASE_DIR)/libfuzzy_tsmc.so
 
-.PHONY: all fmus model-descriptions run test test-rust test-python venv bench crosscheck clean
+.PHONY: all fmus model-descriptions run test test-rust test-python test-c venv bench crosscheck clean
 
 all: fmus
 
@@ -41,7 +41,7 @@ $(VENV_PY): tests/requirements.txt
 
 venv: $(VENV_PY)
 
-test: test-rust test-python
+test: test-rust test-python test-c
 
 test-rust: fmus
 	$(CARGO) test --workspace --release
@@ -52,3 +52,6 @@ test-python: fmus $(VENV_PY)
 clean:
 	$(CARGO) clean
 	rm -rf $(DIST) $(OUT) $(VENV)
+
+# C programs against the official FMI 2.0 headers, valgrind, threads (tests/c/).
+include tests/c/c.mk

@@ -1,0 +1,3 @@
+# Filled in by the C conformance suite.
+test-c: fmus
+	@echo "no C tests yet"
