@@ -1,0 +1,21 @@
+//! Result files of a run: `results.csv` (every row, full precision),
+//! `verification.json` (schema in [`json`] and `SCHEMA.md`), a self-contained
+//! `report.html` with SVG plots, and the matrix `index.html` over scenarios.
+//! Every file is written atomically ([`write_atomically`]).
+
+pub mod atomic;
+pub mod csv;
+pub mod error;
+pub mod html;
+pub mod json;
+pub mod matrix;
+pub mod plot;
+pub mod series;
+
+pub use atomic::write_atomically;
+pub use csv::write_results_csv;
+pub use error::ReportError;
+pub use html::write_report_html;
+pub use json::write_verification_json;
+pub use matrix::{write_matrix_report, MatrixEntry};
+pub use series::Series;

@@ -1,0 +1,74 @@
+//! The sliding variable and the Lyapunov function, recomputed from the
+//! plant's true state and the controller's reference and `p`
+//! (model.md sections 3, 4 and 6).
+
+use tsmc_control::power::signed_power;
+
+use super::observation::Observation;
+use super::settings::{LawKind, VerifierSettings};
+
+/// `s`, `|s|` and `V` at one communication point.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SlidingState {
+    /// `e = theta - theta_d`.
+    pub e: f64,
+    /// `s` (paper law: `s_1`).
+    pub s1: f64,
+    /// Paper law: `s_2 = q1_dot + lambda2 S_p(q_1)`; 0 for the collocated law.
+    pub s2: f64,
+    /// `|s|` (paper law: Euclidean norm of `[s_1, s_2]`).
+    pub norm: f64,
+    /// `V = s^2/2` (collocated) or `1/2 s^T M s` with the true `M` block (paper).
+    pub v: f64,
+    /// Size of the terms summed into `s_1`, `max(|e_dot|, |lambda S_p(e)|)`:
+    /// the scale of its rounding error.
+    pub scale1: f64,
+    /// The same for `s_2`.
+    pub scale2: f64,
+}
+
+/// `s` and `V` of observation `o` under `settings` (model.md section 3:
+/// `s = e_dot + lambda S_p(e)` with the C1-regularised power of half-width
+/// `eps_e`; section 4 for the paper law).
+pub fn sliding_state(settings: &VerifierSettings, o: &Observation) -> SlidingState {
+    let e = o.theta - o.theta_d;
+    let e_dot = o.theta_dot - o.theta_d_dot;
+    let surface1 = settings.lambda * signed_power(e, o.p, settings.eps_e);
+    let s1 = e_dot + surface1;
+    let scale1 = e_dot.abs().max(surface1.abs());
+    match settings.law {
+        LawKind::Collocated => SlidingState {
+            e,
+            s1,
+            s2: 0.0,
+            norm: s1.abs(),
+            v: 0.5 * s1 * s1,
+            scale1,
+            scale2: 0.0,
+        },
+        LawKind::Paper => {
+            let surface2 = settings.lambda2 * signed_power(o.q[0], o.p, settings.eps_e);
+            let s2 = o.q_dot[0] + surface2;
+            SlidingState {
+                e,
+                s1,
+                s2,
+                norm: s1.hypot(s2),
+                v: 0.5
+                    * (o.m_theta_theta * s1 * s1
+                        + 2.0 * o.m_theta_q1 * s1 * s2
+                        + o.m_q1q1 * s2 * s2),
+                scale1,
+                scale2: o.q_dot[0].abs().max(surface2.abs()),
+            }
+        }
+    }
+}
+
+/// Largest eigenvalue of the symmetric `(theta, q_1)` block of `M`
+/// (`m_bar` of the paper-law `alpha`, erratum E10).
+pub fn largest_mass_eigenvalue(o: &Observation) -> f64 {
+    let half_trace = 0.5 * (o.m_theta_theta + o.m_q1q1);
+    let half_gap = 0.5 * (o.m_theta_theta - o.m_q1q1);
+    half_trace + half_gap.hypot(o.m_theta_q1)
+}
