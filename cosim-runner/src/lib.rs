@@ -2,3 +2,4 @@ pub mod import;
 pub mod master;
 pub mod scenario;
 pub mod verify;
+pub mod report;
