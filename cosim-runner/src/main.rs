@@ -247,7 +247,7 @@ fn verify(args: VerifyArgs) -> Result<(), Failure> {
             description: output::description(&scenario, &output),
             paper_claim: scenario.paper_claim.clone(),
             verification: output.verification,
-            report_file: Path::new(&scenario.name).join(output::REPORT_HTML),
+            report_file: format!("{}/{}", scenario.name, output::REPORT_HTML),
         });
     }
     report::write_matrix_report(&staging.path().join("index.html"), &entries)?;

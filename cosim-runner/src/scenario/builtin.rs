@@ -10,6 +10,14 @@ pub const DEFAULT_SCENARIO: &str = "bump-disturbance-fuzzy";
 /// Name of the check of `V(t_k+1) <= V(t_k)` in the verifier.
 pub const LYAPUNOV_DECREASE: &str = "lyapunov_decrease";
 
+/// The verifier's checks of the convergence claims; a diverging run is expected to fail them.
+pub const CONVERGENCE_CHECKS: [&str; 4] = [
+    LYAPUNOV_DECREASE,
+    "finite_time_rate",
+    "reaching_time",
+    "sliding_time",
+];
+
 /// Link length and tip payload of the loaded arm of the paper's Table 2 (+10 % length, a
 /// payload of 10 % of the link's mass).
 const LOADED_LENGTH: f64 = 0.242;
@@ -104,9 +112,9 @@ fn paper(rho_xi: f64, diverges: bool) -> Scenario {
     );
     set(&mut s.controller.parameters, "law", number(1.0));
     set(&mut s.controller.parameters, "rho_xi", number(rho_xi));
-    s.checks
-        .expectations
-        .insert(LYAPUNOV_DECREASE.to_string(), false);
+    for check in CONVERGENCE_CHECKS {
+        s.checks.expectations.insert(check.to_string(), false);
+    }
     s.expect_divergence = diverges;
     if diverges {
         s.description.push_str(
@@ -144,6 +152,16 @@ fn uncertainty(nominal_loaded: bool) -> Scenario {
     };
     set(side, &format!("{prefix}L"), number(LOADED_LENGTH));
     set(side, &format!("{prefix}m_p"), number(LOADED_PAYLOAD));
+    if !nominal_loaded {
+        s.description.push_str(
+            " Measured: reaching and sliding hold, but with the nominal inertia below the plant's V \
+             increases at about a third of the samples, so the decrease and rate checks are \
+             expected to fail.",
+        );
+        for check in [LYAPUNOV_DECREASE, "finite_time_rate"] {
+            s.checks.expectations.insert(check.to_string(), false);
+        }
+    }
     s
 }
 
@@ -173,10 +191,12 @@ fn sampling(step: f64, label: &str) -> Scenario {
          decreases at every sample outside |s| <= eps_s only for h = 1e-4 s.",
     );
     s.step = step;
-    if step > 1e-4 {
-        s.checks
-            .expectations
-            .insert(LYAPUNOV_DECREASE.to_string(), false);
+    // k_b h / phi_b = 3 at h = 1e-3 exceeds the discrete stability limit 2 (model.md section
+    // 6); at h = 5e-4 it is 1.5 and the decrease was measured to hold at every sample.
+    if step >= 1e-3 {
+        for check in [LYAPUNOV_DECREASE, "finite_time_rate"] {
+            s.checks.expectations.insert(check.to_string(), false);
+        }
     }
     s
 }
@@ -219,7 +239,7 @@ mod tests {
         names.sort_unstable();
         names.dedup();
         assert_eq!(names.len(), all.len());
-        assert_eq!(all.len(), 19);
+        assert_eq!(all.len(), 17);
         let default = find(DEFAULT_SCENARIO).unwrap();
         assert_eq!(default.step, 1e-4);
         assert_eq!(default.stop, 10.0);

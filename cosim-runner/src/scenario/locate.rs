@@ -19,7 +19,15 @@ pub fn key_path(text: &str, line: usize, column: usize) -> Option<String> {
     } else {
         text.match_indices('\n').nth(line - 2)?.0 + 1
     };
-    let end = (line_start + column).min(text.len());
+    let mut end = (line_start + column).min(text.len());
+    while !text.is_char_boundary(end) {
+        end -= 1;
+    }
+    // A closing bracket at the position itself was only peeked at: the value at fault is
+    // still inside it.
+    if end > 0 && matches!(text.as_bytes()[end - 1], b'}' | b']') {
+        end -= 1;
+    }
     let mut frames: Vec<Frame> = Vec::new();
     let mut chars = text[..end].char_indices().peekable();
     while let Some((_, c)) = chars.next() {
@@ -87,6 +95,19 @@ mod tests {
         let text = "{\"a\": {\"b\": [1, 2, \"x\"]}}";
         let column = text.find("\"x\"").unwrap() + 3;
         assert_eq!(key_path(text, 1, column).as_deref(), Some("a.b[2]"));
+    }
+
+    #[test]
+    fn error_reported_at_a_closing_bracket() {
+        let text = "{\"a\": {\"b\": \"x\"}}";
+        assert_eq!(key_path(text, 1, text.len() - 1).as_deref(), Some("a.b"));
+    }
+
+    #[test]
+    fn multibyte_text_does_not_split_a_character() {
+        let text = "{\"é\": [1, 2]}";
+        assert_eq!(key_path(text, 1, 3), None);
+        assert_eq!(key_path(text, 1, 10).as_deref(), Some("é[1]"));
     }
 
     #[test]

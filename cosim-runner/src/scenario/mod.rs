@@ -70,11 +70,44 @@ impl fmt::Display for Coupling {
 }
 
 /// A parameter value as written in JSON: a number (Real or Integer variables) or a Boolean.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum ParameterValue {
     Bool(bool),
     Number(f64),
+}
+
+struct ParameterValueVisitor;
+
+impl serde::de::Visitor<'_> for ParameterValueVisitor {
+    type Value = ParameterValue;
+
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("a number or true/false")
+    }
+
+    fn visit_bool<E: serde::de::Error>(self, v: bool) -> Result<Self::Value, E> {
+        Ok(ParameterValue::Bool(v))
+    }
+
+    fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<Self::Value, E> {
+        Ok(ParameterValue::Number(v))
+    }
+
+    fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<Self::Value, E> {
+        // JSON integers beyond 2^53 round, as any JSON number does.
+        Ok(ParameterValue::Number(v as f64))
+    }
+
+    fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<Self::Value, E> {
+        Ok(ParameterValue::Number(v as f64))
+    }
+}
+
+impl<'de> Deserialize<'de> for ParameterValue {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        deserializer.deserialize_any(ParameterValueVisitor)
+    }
 }
 
 impl fmt::Display for ParameterValue {

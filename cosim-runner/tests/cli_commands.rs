@@ -1,0 +1,109 @@
+//! `list`, `inspect` and a successful `run` of the command-line interface.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn dist(file: &str) -> PathBuf {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../dist")
+        .join(file);
+    assert!(
+        path.is_file(),
+        "{} is missing: run `make fmus` first",
+        path.display()
+    );
+    path
+}
+
+fn cosim_runner(args: &[&str]) -> (String, String, Option<i32>) {
+    let output = Command::new(env!("CARGO_BIN_EXE_cosim-runner"))
+        .args(args)
+        .output()
+        .expect("the binary runs");
+    (
+        String::from_utf8_lossy(&output.stdout).into_owned(),
+        String::from_utf8_lossy(&output.stderr).into_owned(),
+        output.status.code(),
+    )
+}
+
+#[test]
+fn list_shows_the_matrix() {
+    let (stdout, stderr, code) = cosim_runner(&["list"]);
+    assert_eq!(code, Some(0), "{stderr}");
+    for name in [
+        "bump-disturbance-fuzzy (default)",
+        "bump-no-disturbance-fixed",
+        "sine-disturbance-fuzzy",
+        "paper-bump",
+        "paper-bump-rho-xi-25963",
+        "uncertainty-nominal-loaded",
+        "uncertainty-plant-loaded",
+        "unmodelled-n2",
+        "unmodelled-n4",
+        "sampling-h1e-3",
+    ] {
+        assert!(stdout.contains(name), "{name} missing from:\n{stdout}");
+    }
+}
+
+#[test]
+fn inspect_prints_variables_and_capabilities() {
+    let fmu = dist("FuzzyTSMC.fmu");
+    let (stdout, stderr, code) = cosim_runner(&["inspect", &fmu.to_string_lossy()]);
+    assert_eq!(code, Some(0), "{stderr}");
+    assert!(stdout.contains("model: FuzzyTSMC"), "{stdout}");
+    assert!(stdout.contains("canGetAndSetFMUstate = true"), "{stdout}");
+    let u = stdout
+        .lines()
+        .find(|l| l.trim_start().starts_with("u "))
+        .expect("a line for u");
+    assert!(
+        u.contains("output") && u.contains("Real") && u.contains("N.m"),
+        "{u}"
+    );
+    let fuzzy = stdout
+        .lines()
+        .find(|l| l.trim_start().starts_with("fuzzy "))
+        .expect("a line for fuzzy");
+    assert!(
+        fuzzy.contains("parameter") && fuzzy.contains("Boolean"),
+        "{fuzzy}"
+    );
+}
+
+#[test]
+fn run_writes_the_results_and_says_where_the_report_is() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let (stdout, stderr, code) = cosim_runner(&[
+        "run",
+        "--plant",
+        &dist("FlexibleLink.fmu").to_string_lossy(),
+        "--controller",
+        &dist("FuzzyTSMC.fmu").to_string_lossy(),
+        "--stop",
+        "0.2",
+        "--coupling",
+        "jacobi",
+        "--out",
+        &out.to_string_lossy(),
+    ]);
+    assert_eq!(code, Some(0), "{stderr}");
+    let report = out.join("report.html");
+    assert!(
+        stdout.contains(&format!("report: {}", report.display())),
+        "{stdout}"
+    );
+    for file in ["results.csv", "verification.json", "report.html"] {
+        assert!(out.join(file).is_file(), "{file} missing");
+    }
+    let csv = std::fs::read_to_string(out.join("results.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(header.starts_with("time,"), "{header}");
+    assert!(
+        header.contains("plant.theta") && header.contains("controller.u"),
+        "{header}"
+    );
+    assert_eq!(csv.lines().count(), 1 + 2001, "header and t0..0.2 at 1e-4");
+}

@@ -1,0 +1,279 @@
+//! Bad input to `cosim-runner run`: each case gives one clear line naming the culprit, exit code
+//! 1 (2 for usage errors) and no result files in --out.
+
+use std::fs;
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use zip::write::SimpleFileOptions;
+
+fn dist(file: &str) -> PathBuf {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../dist")
+        .join(file);
+    assert!(
+        path.is_file(),
+        "{} is missing: run `make fmus` first",
+        path.display()
+    );
+    path
+}
+
+/// Runs `cosim-runner run ARGS --out DIR/out` (with the built FMUs unless overridden) and
+/// checks the failure: exit code, a single `cosim-runner: ` line containing every `expected`
+/// fragment, and no `out` folder.
+fn fails(dir: &Path, args: &[&str], expected: &[&str]) -> String {
+    let out = dir.join("out");
+    let mut command = Command::new(env!("CARGO_BIN_EXE_cosim-runner"));
+    command.arg("run").args(args).arg("--out").arg(&out);
+    if !args.contains(&"--plant") {
+        command.arg("--plant").arg(dist("FlexibleLink.fmu"));
+    }
+    if !args.contains(&"--controller") {
+        command.arg("--controller").arg(dist("FuzzyTSMC.fmu"));
+    }
+    let output: Output = command.output().expect("the binary runs");
+    let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
+    assert_eq!(output.status.code(), Some(1), "exit code; stderr: {stderr}");
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 1, "one line on stderr: {stderr}");
+    assert!(lines[0].starts_with("cosim-runner: "), "{stderr}");
+    for fragment in expected {
+        assert!(
+            lines[0].contains(fragment),
+            "{fragment:?} missing from: {stderr}"
+        );
+    }
+    assert!(!out.exists(), "no result files after a failure: {stderr}");
+    stderr
+}
+
+fn write_zip(path: &Path, entries: &[(&str, &[u8])]) {
+    let mut zip = zip::ZipWriter::new(fs::File::create(path).expect("create zip"));
+    for (name, bytes) in entries {
+        zip.start_file(*name, SimpleFileOptions::default())
+            .expect("start entry");
+        zip.write_all(bytes).expect("write entry");
+    }
+    zip.finish().expect("finish zip");
+}
+
+/// A copy of the plant FMU with its model description edited by `edit`.
+fn edited_plant(path: &Path, edit: impl Fn(&str) -> String) {
+    let mut source = zip::ZipArchive::new(fs::File::open(dist("FlexibleLink.fmu")).unwrap())
+        .expect("the built FMU is a zip");
+    let mut entries = Vec::new();
+    for i in 0..source.len() {
+        let mut file = source.by_index(i).unwrap();
+        if file.is_dir() {
+            continue;
+        }
+        let mut bytes = Vec::new();
+        file.read_to_end(&mut bytes).unwrap();
+        let name = file.name().expect("entry name").to_string();
+        if name == "modelDescription.xml" {
+            bytes = edit(&String::from_utf8(bytes).unwrap()).into_bytes();
+        }
+        entries.push((name, bytes));
+    }
+    let borrowed: Vec<(&str, &[u8])> = entries
+        .iter()
+        .map(|(n, b)| (n.as_str(), b.as_slice()))
+        .collect();
+    write_zip(path, &borrowed);
+}
+
+fn config(dir: &Path, json: &str) -> String {
+    let path = dir.join("scenario.json");
+    fs::write(&path, json).unwrap();
+    path.to_string_lossy().into_owned()
+}
+
+#[test]
+fn missing_fmu_file() {
+    let dir = tempfile::tempdir().unwrap();
+    fails(
+        dir.path(),
+        &["--plant", "/no/such/Plant.fmu", "--stop", "0.01"],
+        &["/no/such/Plant.fmu"],
+    );
+}
+
+#[test]
+fn zip_that_is_not_an_fmu() {
+    let dir = tempfile::tempdir().unwrap();
+    let fake = dir.path().join("fake.fmu");
+    write_zip(&fake, &[("readme.txt", b"not an FMU")]);
+    let fake = fake.to_string_lossy().into_owned();
+    fails(
+        dir.path(),
+        &["--plant", &fake, "--stop", "0.01"],
+        &[&fake, "modelDescription.xml"],
+    );
+}
+
+#[test]
+fn entry_escaping_the_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let evil = dir.path().join("evil.fmu");
+    write_zip(
+        &evil,
+        &[
+            ("modelDescription.xml", b"<fmiModelDescription/>"),
+            ("../escaped.txt", b"outside"),
+        ],
+    );
+    let evil_name = evil.to_string_lossy().into_owned();
+    fails(
+        dir.path(),
+        &["--controller", &evil_name, "--stop", "0.01"],
+        &[&evil_name, "../escaped.txt"],
+    );
+    assert!(!dir.path().join("escaped.txt").exists());
+}
+
+#[test]
+fn model_description_with_a_wrong_attribute() {
+    let dir = tempfile::tempdir().unwrap();
+    let broken = dir.path().join("Broken.fmu");
+    edited_plant(&broken, |xml| {
+        xml.replacen("causality=\"output\"", "causality=\"outlet\"", 1)
+    });
+    let name = broken.to_string_lossy().into_owned();
+    let line = fails(
+        dir.path(),
+        &["--plant", &name, "--stop", "0.01"],
+        &[&name, "modelDescription.xml", "outlet"],
+    );
+    assert!(line.contains("causality"), "{line}");
+}
+
+#[test]
+fn connection_to_a_missing_variable() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = config(
+        dir.path(),
+        r#"{"name": "typo", "stop": 0.01,
+            "connections": [["plant.theta", "controller.theta"], ["plant.thetta", "controller.theta_dot"]]}"#,
+    );
+    fails(
+        dir.path(),
+        &["--config", &file],
+        &[
+            "FlexibleLink.fmu",
+            "\"thetta\"",
+            "plant.thetta -> controller.theta_dot",
+        ],
+    );
+}
+
+#[test]
+fn connection_from_an_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = config(
+        dir.path(),
+        r#"{"name": "reversed", "stop": 0.01, "connections": [["controller.theta", "plant.u"]]}"#,
+    );
+    fails(
+        dir.path(),
+        &["--config", &file],
+        &[
+            "FuzzyTSMC.fmu",
+            "\"theta\"",
+            "causality input, expected output",
+        ],
+    );
+}
+
+#[test]
+fn unknown_key_in_a_scenario_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = config(dir.path(), "{\"name\": \"x\",\n \"stpo\": 1}");
+    fails(
+        dir.path(),
+        &["--config", &file],
+        &[&format!("{file}:2:"), "unknown field `stpo`"],
+    );
+}
+
+#[test]
+fn wrong_value_names_the_key_path() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = config(
+        dir.path(),
+        r#"{"name": "x", "controller": {"parameters": {"fuzzy": "yes"}}}"#,
+    );
+    fails(
+        dir.path(),
+        &["--config", &file],
+        &[&file, "controller.parameters.fuzzy"],
+    );
+}
+
+#[test]
+fn invalid_plant_parameter_fails_at_initialization() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = config(
+        dir.path(),
+        r#"{"name": "bad-length", "stop": 0.01, "plant": {"parameters": {"L": -0.22}}}"#,
+    );
+    fails(
+        dir.path(),
+        &["--config", &file],
+        &["FlexibleLink.fmu", "instance \"plant\"", "fmi2Error"],
+    );
+}
+
+#[test]
+fn invalid_controller_parameter_fails_at_initialization() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = config(
+        dir.path(),
+        r#"{"name": "bad-gain", "stop": 0.01, "controller": {"parameters": {"k": -1}}}"#,
+    );
+    fails(
+        dir.path(),
+        &["--config", &file],
+        &["FuzzyTSMC.fmu", "instance \"controller\"", "fmi2Error", "k"],
+    );
+}
+
+#[test]
+fn state_going_non_finite_mid_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = config(
+        dir.path(),
+        r#"{"name": "stiff", "stop": 1, "step": 1e-3,
+            "plant": {"parameters": {"EI": 1e9, "max_substep": 1e-3}}}"#,
+    );
+    fails(
+        dir.path(),
+        &["--config", &file],
+        &[
+            "FlexibleLink.fmu",
+            "fmi2DoStep",
+            "fmi2Discard",
+            "non-finite",
+        ],
+    );
+}
+
+#[test]
+fn unknown_scenario_name() {
+    let dir = tempfile::tempdir().unwrap();
+    fails(
+        dir.path(),
+        &["no-such-scenario"],
+        &["\"no-such-scenario\"", "list"],
+    );
+}
+
+#[test]
+fn usage_error_exits_with_2() {
+    let output = Command::new(env!("CARGO_BIN_EXE_cosim-runner"))
+        .args(["run", "--no-such-flag"])
+        .output()
+        .unwrap();
+    assert_eq!(output.status.code(), Some(2));
+}
