@@ -12,7 +12,7 @@ OUT          := out
 PLANT_SO      := $(RELEASE_DIR)/libflexible_link.so
 CONTROLLER_SO := $(RELEASE_DIR)/libfuzzy_tsmc.so
 
-.PHONY: all fmus model-descriptions run test test-rust test-python test-c venv bench crosscheck clean
+.PHONY: all fmus runner model-descriptions run test test-rust test-python test-c venv bench crosscheck clean
 
 all: fmus
 
@@ -28,6 +28,10 @@ fmus:
 		--library $(PLANT_SO) --output $(DIST)/FlexibleLink.fmu
 	$(RELEASE_DIR)/fmu-pack --model-description modelDescription/FuzzyTSMC.xml \
 		--library $(CONTROLLER_SO) --output $(DIST)/FuzzyTSMC.fmu
+
+## The release build of the co-simulation master.
+runner:
+	$(CARGO) build --release -p cosim-runner
 
 ## The main job on built-in defaults.
 run: fmus
@@ -46,7 +50,7 @@ test: test-rust test-python test-c
 test-rust: fmus
 	$(CARGO) test --workspace --release
 
-test-python: fmus $(VENV_PY)
+test-python: fmus runner $(VENV_PY)
 	$(VENV_PY) -m pytest -q tests
 
 clean:
