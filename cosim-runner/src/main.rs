@@ -159,12 +159,23 @@ fn run_with_progress(scenario: &Scenario) -> Result<RunOutput, Failure> {
 fn summary(output: &RunOutput) -> String {
     let checks = &output.verification.checks;
     let held = checks.iter().filter(|c| c.held).count();
+    let figure = |name: &str| {
+        output
+            .verification
+            .figures
+            .get(name)
+            .map_or_else(|| "-".to_string(), |x| format!("{x:.4e}"))
+    };
     format!(
-        "{} steps in {:.2} s, {held}/{} checks held, {} unexpected",
+        "{} steps in {:.2} s, {held}/{} checks held, {} unexpected; max |e| after settle {} rad, \
+         reaching time {} s (bound {} s)",
         output.steps,
         output.elapsed.as_secs_f64(),
         checks.len(),
-        output.verification.unexpected_failures().len()
+        output.verification.unexpected_failures().len(),
+        figure("max_abs_e_after_settle"),
+        figure("reaching_time"),
+        figure("reaching_time_bound")
     )
 }
 
@@ -190,6 +201,12 @@ fn run(args: RunArgs) -> Result<(), Failure> {
     let output = run_with_progress(&scenario)?;
     let report = output::write_run(&args.out, &scenario, &output)?;
     println!("{}: {}", scenario.name, summary(&output));
+    if output.rejected_steps > 0 {
+        println!(
+            "{} steps were rejected and retried with halved steps",
+            output.rejected_steps
+        );
+    }
     if let Some(finding) = &output.divergence {
         println!("finding: the run stopped early as expected: {finding}");
     }

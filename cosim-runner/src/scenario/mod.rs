@@ -424,6 +424,25 @@ mod tests {
     }
 
     #[test]
+    fn example_files_parse() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+        let mut count = 0;
+        for entry in fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().is_some_and(|e| e == "json") {
+                Scenario::from_file(&path).unwrap_or_else(|e| panic!("{e}"));
+                count += 1;
+            }
+        }
+        assert!(count >= 3, "example scenarios in {}", dir.display());
+        let written = Scenario::from_file(&dir.join("bump-disturbance-fuzzy.json")).unwrap();
+        let builtin = builtin::find(builtin::DEFAULT_SCENARIO).unwrap();
+        assert_eq!(written.connections, builtin.connections);
+        assert_eq!(written.plant.parameters, builtin.plant.parameters);
+        assert_eq!(written.controller.parameters, builtin.controller.parameters);
+    }
+
+    #[test]
     fn time_grid_is_checked() {
         let e = parse(r#"{"name": "x", "stop": 1.00005, "step": 1e-3}"#)
             .unwrap_err()
