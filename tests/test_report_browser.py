@@ -11,7 +11,16 @@ from conftest import ROOT
 
 RUNNER = ROOT / "target" / "release" / "cosim-runner"
 # Plots the report must contain (figure captions start with these words).
-PLOTS = ["theta", "error", "theta_dot", "tip deflection", "u", "s", "V", "p and r"]
+PLOTS = [
+    "hub angle theta",
+    "tracking error",
+    "hub rate theta_dot",
+    "tip deflection",
+    "hub torque u",
+    "sliding variable s",
+    "lyapunov function v on a log scale",
+    "exponents p",
+]
 CHROMIUM_FLAGS = [
     "--headless",
     "--no-sandbox",
