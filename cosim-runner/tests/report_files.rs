@@ -287,6 +287,10 @@ fn atomic_write_leaves_only_the_target_or_nothing() {
     write_atomically(&path, b"first").expect("written");
     write_atomically(&path, b"second").expect("replaced");
     assert_eq!(std::fs::read(&path).expect("read"), b"second");
+    let mode = std::os::unix::fs::PermissionsExt::mode(
+        &std::fs::metadata(&path).expect("metadata").permissions(),
+    );
+    assert_eq!(mode & 0o777, 0o644, "result files are readable by others");
     let entries: Vec<_> = std::fs::read_dir(dir.path()).expect("dir").collect();
     assert_eq!(entries.len(), 1, "temporary file left behind");
 

@@ -2,6 +2,7 @@
 //! one, and a failed write leaves nothing behind.
 
 use std::io::Write;
+use std::os::unix::fs::PermissionsExt;
 use std::path::Path;
 
 use super::error::ReportError;
@@ -18,8 +19,11 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), ReportError> {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
+    // Result files are for people and other tools to read: 0644 like any file a user writes,
+    // not tempfile's private 0600.
     let mut file = tempfile::Builder::new()
         .prefix(".tmp-")
+        .permissions(std::fs::Permissions::from_mode(0o644))
         .tempfile_in(dir)
         .map_err(io)?;
     file.write_all(bytes).map_err(io)?;
