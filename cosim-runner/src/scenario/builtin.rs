@@ -47,7 +47,7 @@ fn collocated(sine: bool, disturbance: bool, fuzzy: bool) -> Scenario {
     let schedule = if fuzzy { "fuzzy" } else { "fixed" };
     let mut s = Scenario::new(&format!("{trajectory}-{load}-{schedule}"));
     s.description = format!(
-        "Collocated TSMC (law 8) tracking the {trajectory} reference, {}, {} p and r, N = 1, \
+        "Collocated TSMC (model.md section 3) tracking the {trajectory} reference, {}, {} p and r, N = 1, \
          theta(0) = 0.01 rad, h = 1e-4 s.",
         if disturbance {
             "with the model.md disturbance profile"
