@@ -35,3 +35,4 @@ pub use exports::instantiate;
 pub use logging::STANDARD_LOG_CATEGORIES;
 pub use model_description::{model_description_xml, validate_definition};
 pub use state::{StateReader, StateWriter};
+pub mod testing;

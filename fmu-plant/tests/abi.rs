@@ -1,0 +1,194 @@
+//! FlexibleLink through its C functions: the export layer's generic conformance checks and the
+//! plant's own cases (non-finite inputs, unknown value references, bad steps, exact step ends).
+
+use std::ffi::CStr;
+
+use flexible_link::DEFINITION;
+use flexlink_model::integrator::{self, IntegratorSettings, Method};
+use flexlink_model::{ArmModel, ArmParameters, ArmState};
+use fmi2_export::exports::{fmi2DoStep, fmi2FreeInstance};
+use fmi2_export::sys::fmi2Status::{fmi2Error, fmi2OK};
+use fmi2_export::sys::{fmi2CallbackFunctions, fmi2CoSimulation, fmi2False};
+use fmi2_export::testing::{callbacks_for, Capture, Conformance, TestInstance};
+
+fn initialized(name: &str) -> TestInstance {
+    let instance = TestInstance::new(&DEFINITION, name).expect("instantiate FlexibleLink");
+    instance.initialize(0.0).expect("initialize FlexibleLink");
+    instance
+}
+
+#[test]
+fn the_plant_passes_the_generic_conformance_checks() {
+    let break_initialization =
+        |i: &TestInstance| i.set_real("L", -1.0).map_err(|e| format!("L = -1: {e}"));
+    let problems = Conformance {
+        break_initialization: Some(&break_initialization),
+        ..Conformance::new(&DEFINITION)
+    }
+    .run();
+    assert!(problems.is_empty(), "{problems:#?}");
+}
+
+#[test]
+fn the_exported_instantiate_checks_the_guid_and_returns_a_usable_instance() {
+    let capture = Capture::default();
+    let callbacks: fmi2CallbackFunctions = callbacks_for(&capture);
+    let guid = std::ffi::CString::new(DEFINITION.guid).expect("GUID without NUL");
+    let instantiate = |guid: &CStr| unsafe {
+        flexible_link::fmi2Instantiate(
+            c"plant".as_ptr(),
+            fmi2CoSimulation,
+            guid.as_ptr(),
+            std::ptr::null(),
+            &callbacks,
+            fmi2False,
+            fmi2False,
+        )
+    };
+    assert!(instantiate(c"{00000000-0000-0000-0000-000000000000}").is_null());
+    let lines = capture.take();
+    assert!(
+        lines.len() == 1 && lines[0].message.starts_with("fmi2Instantiate: fmuGUID"),
+        "{lines:?}"
+    );
+    let c = instantiate(&guid);
+    assert!(!c.is_null(), "{:?}", capture.take());
+    assert_eq!(unsafe { fmi2DoStep(c, 0.0, 1e-3, fmi2False) }, fmi2Error);
+    assert!(capture.take()[0]
+        .message
+        .starts_with("fmi2DoStep: not allowed"));
+    unsafe { fmi2FreeInstance(c) };
+}
+
+#[test]
+fn non_finite_inputs_are_rejected_naming_the_input() {
+    let plant = initialized("nan");
+    for name in ["u", "tau_d"] {
+        let vr = plant.vr(name).expect("declared input");
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            assert_eq!(plant.set_real_vr(vr, bad), fmi2Error, "{name} = {bad}");
+            let errors = plant.take_errors();
+            assert!(
+                errors.len() == 1
+                    && errors[0].message.starts_with("fmi2SetReal: ")
+                    && errors[0].message.contains(&format!("({name})")),
+                "{name} = {bad}: {errors:?}"
+            );
+        }
+        assert_eq!(plant.get_real(name), Ok(0.0), "{name} kept its value");
+    }
+    assert_eq!(plant.do_step(0.0, 1e-3), fmi2OK, "{:?}", plant.take_lines());
+    assert!(plant.get_real("theta").expect("theta").is_finite());
+}
+
+#[test]
+fn unknown_value_references_are_errors_naming_them() {
+    let plant = initialized("vr");
+    assert_eq!(plant.get_real_vr(9999).0, fmi2Error);
+    assert_eq!(plant.set_real_vr(9999, 1.0), fmi2Error);
+    assert_eq!(plant.get_integer_vr(9999).0, fmi2Error);
+    assert_eq!(plant.set_integer_vr(9999, 1), fmi2Error);
+    assert_eq!(plant.get_boolean_vr(9999).0, fmi2Error);
+    let errors = plant.take_errors();
+    assert_eq!(errors.len(), 5, "{errors:?}");
+    for line in &errors {
+        assert!(
+            line.message.contains("unknown value reference 9999"),
+            "{line:?}"
+        );
+    }
+}
+
+#[test]
+fn bad_step_sizes_and_communication_points_are_errors() {
+    let plant = initialized("steps");
+    for (tc, h, needle) in [
+        (0.0, 0.0, "communicationStepSize = 0.0"),
+        (0.0, -1e-3, "communicationStepSize = -0.001"),
+        (0.5, 1e-3, "currentCommunicationPoint = 0.5"),
+    ] {
+        assert_eq!(plant.do_step(tc, h), fmi2Error, "{needle}");
+        let errors = plant.take_errors();
+        assert!(
+            errors.len() == 1
+                && errors[0].message.starts_with("fmi2DoStep: ")
+                && errors[0].message.contains(needle),
+            "{needle}: {errors:?}"
+        );
+    }
+    assert_eq!(plant.do_step(0.0, 1e-3), fmi2OK);
+    assert_eq!(plant.do_step(0.0, 1e-3), fmi2Error, "tc must now be 1e-3");
+    assert!(plant.take_errors()[0]
+        .message
+        .contains("expected communication point is 0.001"));
+}
+
+/// The plant's own arm model and integrator settings for the table's start values.
+fn reference_arm() -> (ArmModel, IntegratorSettings) {
+    let instance = initialized("reference");
+    let real = |name: &str| instance.get_real(name).expect(name);
+    let parameters = ArmParameters {
+        n_modes: 1,
+        rho: real("rho"),
+        length: real("L"),
+        ei: real("EI"),
+        iz: real("Iz"),
+        m_p: real("m_p"),
+        j_p: real("J_p"),
+        beta_s: real("beta_s"),
+    };
+    assert_eq!(instance.get_integer("integrator"), Ok(1), "RK6 by default");
+    let settings = IntegratorSettings {
+        method: Method::Rk6,
+        max_substep: real("max_substep"),
+    };
+    (ArmModel::new(&parameters).expect("default arm"), settings)
+}
+
+#[test]
+fn steps_of_one_sixtieth_integrate_exactly_to_tc_plus_h() {
+    let (arm, settings) = reference_arm();
+    let plant = initialized("sixtieth");
+    let u = 2e-3;
+    plant.set_real("u", u).expect("set u");
+    let mut state = ArmState {
+        theta: plant.get_real("theta").expect("theta"),
+        ..ArmState::default()
+    };
+    assert_eq!(state.theta, 0.01, "theta_start");
+    let h = 1.0 / 60.0;
+    for k in 0..6u32 {
+        let tc = f64::from(k) * h;
+        assert_eq!(plant.do_step(tc, h), fmi2OK, "{:?}", plant.take_lines());
+        integrator::advance(&arm, &mut state, tc, h, &|_t: f64| u, &settings);
+        let got = ["theta", "theta_dot", "q[1]", "q_dot[1]"]
+            .map(|name| plant.get_real(name).expect(name).to_bits());
+        let expected = [state.theta, state.theta_dot, state.q[0], state.q_dot[0]].map(f64::to_bits);
+        assert_eq!(got, expected, "step {k} ends at tc + h bit for bit");
+    }
+}
+
+#[test]
+fn the_conformance_checks_report_what_they_cannot_confirm() {
+    // d0 only acts with disturbance = 1, so varying it changes no output; L = 0.5 is valid, so
+    // initialization does not fail and the error state is not reached.
+    let harmless = |i: &TestInstance| i.set_real("L", 0.5);
+    let problems = Conformance {
+        varied_parameter: Some("d0"),
+        break_initialization: Some(&harmless),
+        ..Conformance::new(&DEFINITION)
+    }
+    .run();
+    assert!(
+        problems
+            .iter()
+            .any(|p| p.starts_with("independent instances: ") && p.contains("d0")),
+        "{problems:#?}"
+    );
+    assert!(
+        problems
+            .iter()
+            .any(|p| p.starts_with("wrong states: reaching Error")),
+        "{problems:#?}"
+    );
+}
