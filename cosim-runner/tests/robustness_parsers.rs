@@ -103,7 +103,9 @@ fn mutate(rng: &mut Rng, bytes: &mut Vec<u8>) -> String {
 /// whether the text was accepted.
 fn parse_guarded(text: &str, what: &str) -> bool {
     let started = Instant::now();
-    let outcome = catch_unwind(AssertUnwindSafe(|| ModelDescription::parse(text, "fuzz.xml")));
+    let outcome = catch_unwind(AssertUnwindSafe(|| {
+        ModelDescription::parse(text, "fuzz.xml")
+    }));
     let elapsed = started.elapsed();
     assert!(elapsed < SLOW, "{what}: parse took {elapsed:?}");
     match outcome {
@@ -123,15 +125,41 @@ fn model_description_parse_never_panics_on_random_bytes() {
             String::from_utf8_lossy(&bytes).into_owned()
         } else {
             const TOKENS: &[&str] = &[
-                "<fmiModelDescription", " fmiVersion=\"2.0\"", " guid=\"{x}\"", ">", "/>",
-                "</fmiModelDescription>", "<ModelVariables>", "</ModelVariables>",
-                "<ScalarVariable", " name=\"x\"", " valueReference=\"4294967296\"",
-                " causality=\"output\"", "<Real", " start=\"nan\"", "<ModelStructure>",
-                "<Outputs>", "<Unknown", " index=\"0\"", " index=\"99999999999\"",
-                " dependencies=\"1 2 x\"", "<CoSimulation", " modelIdentifier=\"m\"",
-                "<!--", "-->", "<![CDATA[", "]]>", "&amp;", "&#0;", "&bogus;", "\"", "=",
+                "<fmiModelDescription",
+                " fmiVersion=\"2.0\"",
+                " guid=\"{x}\"",
+                ">",
+                "/>",
+                "</fmiModelDescription>",
+                "<ModelVariables>",
+                "</ModelVariables>",
+                "<ScalarVariable",
+                " name=\"x\"",
+                " valueReference=\"4294967296\"",
+                " causality=\"output\"",
+                "<Real",
+                " start=\"nan\"",
+                "<ModelStructure>",
+                "<Outputs>",
+                "<Unknown",
+                " index=\"0\"",
+                " index=\"99999999999\"",
+                " dependencies=\"1 2 x\"",
+                "<CoSimulation",
+                " modelIdentifier=\"m\"",
+                "<!--",
+                "-->",
+                "<![CDATA[",
+                "]]>",
+                "&amp;",
+                "&#0;",
+                "&bogus;",
+                "\"",
+                "=",
             ];
-            (0..len / 8).map(|_| TOKENS[rng.below(TOKENS.len())]).collect()
+            (0..len / 8)
+                .map(|_| TOKENS[rng.below(TOKENS.len())])
+                .collect()
         };
         parse_guarded(&text, &format!("random case {case}"));
     }
@@ -154,7 +182,10 @@ fn model_description_parse_never_panics_on_mutated_descriptions() {
                 }
             }
             let mutated = String::from_utf8_lossy(&bytes);
-            parse_guarded(&mutated, &format!("{name} case {case}: {}", what.join(", ")));
+            parse_guarded(
+                &mutated,
+                &format!("{name} case {case}: {}", what.join(", ")),
+            );
         }
     }
 }
@@ -167,9 +198,15 @@ fn model_description_duplicate_attributes_are_errors() {
     for (name, text) in project_xml() {
         for (original, duplicated) in [
             ("guid=\"", "guid=\"{dup}\" guid=\""),
-            ("valueReference=\"", "valueReference=\"7\" valueReference=\""),
+            (
+                "valueReference=\"",
+                "valueReference=\"7\" valueReference=\"",
+            ),
             ("causality=\"", "causality=\"input\" causality=\""),
-            ("modelIdentifier=\"", "modelIdentifier=\"Other\" modelIdentifier=\""),
+            (
+                "modelIdentifier=\"",
+                "modelIdentifier=\"Other\" modelIdentifier=\"",
+            ),
         ] {
             let mutated = text.replacen(original, duplicated, 1);
             assert_ne!(mutated, text);
@@ -195,8 +232,10 @@ fn valid_archive() -> Vec<u8> {
     zip.start_file("modelDescription.xml", deflated).unwrap();
     zip.write_all(xml.as_bytes()).unwrap();
     zip.add_directory("binaries/linux64/", stored).unwrap();
-    zip.start_file("binaries/linux64/FlexibleLink.so", stored).unwrap();
-    zip.write_all(&[0x7f, b'E', b'L', b'F', 2, 1, 1, 0]).unwrap();
+    zip.start_file("binaries/linux64/FlexibleLink.so", stored)
+        .unwrap();
+    zip.write_all(&[0x7f, b'E', b'L', b'F', 2, 1, 1, 0])
+        .unwrap();
     zip.start_file("resources/data.txt", deflated).unwrap();
     zip.write_all(&b"resource ".repeat(200)).unwrap();
     zip.finish().unwrap().into_inner()
@@ -238,9 +277,17 @@ fn extract_guarded(sandbox: &Path, bytes: &[u8], what: &str) -> bool {
         .map(|e| e.unwrap().file_name())
         .collect();
     sandbox_entries.sort();
-    assert_eq!(sandbox_entries, ["input.fmu", "parent"], "{what}: wrote beside the parent");
+    assert_eq!(
+        sandbox_entries,
+        ["input.fmu", "parent"],
+        "{what}: wrote beside the parent"
+    );
     let leftovers: Vec<_> = fs::read_dir(&parent).unwrap().collect();
-    assert!(leftovers.is_empty(), "{what}: {} leftovers in the parent", leftovers.len());
+    assert!(
+        leftovers.is_empty(),
+        "{what}: {} leftovers in the parent",
+        leftovers.len()
+    );
     accepted
 }
 
@@ -254,7 +301,11 @@ fn archive_extract_never_panics_on_random_bytes() {
         // Half start like a zip (local header or end-of-central-directory
         // signature) so the reader gets past its first check.
         if case % 2 == 1 && bytes.len() >= 4 {
-            let signature: &[u8] = if case % 4 == 1 { b"PK\x03\x04" } else { b"PK\x05\x06" };
+            let signature: &[u8] = if case % 4 == 1 {
+                b"PK\x03\x04"
+            } else {
+                b"PK\x05\x06"
+            };
             bytes[..4].copy_from_slice(signature);
         }
         extract_guarded(sandbox.path(), &bytes, &format!("random case {case}"));
@@ -269,7 +320,10 @@ fn archive_extract_never_panics_on_mutated_archives() {
     let dist = workspace().join("dist/FlexibleLink.fmu");
     match fs::read(&dist) {
         Ok(bytes) => originals.push(("dist/FlexibleLink.fmu".into(), bytes)),
-        Err(_) => eprintln!("note: {} not built, mutating the built archive only", dist.display()),
+        Err(_) => eprintln!(
+            "note: {} not built, mutating the built archive only",
+            dist.display()
+        ),
     }
     for (name, original) in originals {
         assert!(
@@ -291,7 +345,11 @@ fn archive_extract_never_panics_on_mutated_archives() {
             } else {
                 mutate(&mut rng, &mut bytes)
             };
-            extract_guarded(sandbox.path(), &bytes, &format!("{name} case {case}: {what}"));
+            extract_guarded(
+                sandbox.path(),
+                &bytes,
+                &format!("{name} case {case}: {what}"),
+            );
         }
     }
 }
