@@ -34,6 +34,28 @@ from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
+
+
+def fmi_failures_are_problems(check):
+    """Makes a check report an FMI call that failed (fmpy raises FMICallException) as a
+    problem instead of raising, so that a broken FMU fails the check the same way a wrong
+    result does. Checks returning (problems, comparison) get an empty Comparison."""
+    import functools
+
+    from fmpy.fmi1 import FMICallException
+
+    @functools.wraps(check)
+    def wrapper(*args, **kwargs):
+        try:
+            return check(*args, **kwargs)
+        except FMICallException as e:
+            problem = f"{check.__name__}: an FMI call failed: {e}"
+            if check.__annotations__.get("return", "").startswith("tuple"):
+                return [problem], Comparison(problems=[problem])
+            return [problem]
+
+    return wrapper
+
 RUNNER = ROOT / "target" / "release" / "cosim-runner"
 
 #: A communication step that is a power of two (2^-13 s = 122.0703125 us, close to the default
@@ -412,6 +434,7 @@ def steps_of(scenario: dict) -> int:
     return int(round(steps))
 
 
+@fmi_failures_are_problems
 def check_master_matches_runner(
     plant_fmu: pathlib.Path,
     controller_fmu: pathlib.Path,
@@ -448,6 +471,7 @@ def check_trajectory_moves(results: Results, names: list[str]) -> list[str]:
 # --------------------------------------------------------------------------------------------
 
 
+@fmi_failures_are_problems
 def check_state_restore(
     plant_fmu: pathlib.Path,
     controller_fmu: pathlib.Path,
@@ -596,6 +620,7 @@ def controller_input_table(results: Results) -> np.ndarray:
     return table
 
 
+@fmi_failures_are_problems
 def check_simulate_fmu_alone(
     side: str,
     fmu: pathlib.Path,
@@ -656,13 +681,16 @@ def check_crosscheck_tree(out: pathlib.Path, expected_fmus: int) -> list[str]:
     return problems
 
 
-def check_crosscheck_reproduces(model_dir: pathlib.Path, rtol: float) -> tuple[list[str], float]:
+@fmi_failures_are_problems
+def check_crosscheck_reproduces(
+    model_dir: pathlib.Path, rtol: float
+) -> tuple[list[str], Comparison]:
     """An importer following the cross-check rules reproduces `<Model>_ref.csv`: fmpy simulates
     `<Model>.fmu` alone with the inputs of `<Model>_in.csv` and the StartTime, StopTime and
     StepSize of `<Model>_ref.opt` (as fmpy's cross_check does), and every reference signal is
     matched at every reference row to `rtol` of the signal's largest magnitude.
 
-    Returns the problems and the largest deviation found (scaled as above)."""
+    Returns the problems and the comparison (its max_scaled is the largest deviation)."""
     from fmpy import simulate_fmu
     from fmpy.util import read_csv, read_ref_opt_file
 
@@ -688,10 +716,10 @@ def check_crosscheck_reproduces(model_dir: pathlib.Path, rtol: float) -> tuple[l
     if len(result) != len(reference) or not np.allclose(result["time"], reference["time"],
                                                         rtol=0, atol=1e-12):
         problems.append(f"{model}: simulated times do not match the reference's")
-        return problems, math.inf
+        return problems, Comparison(problems=problems)
     data = np.column_stack([result[n] for n in outputs])
     comparison = compare_tables(ref, outputs, data, rtol, f"cross-check {model}", scaled=True)
-    return problems + comparison.problems, comparison.max_scaled
+    return problems + comparison.problems, comparison
 
 
 def _readme_parameters(readme: pathlib.Path, md) -> dict:

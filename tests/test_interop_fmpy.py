@@ -210,8 +210,8 @@ def test_crosscheck_files_validate_and_reproduce(tmp_path):
                                 "README.md"])
     assert ih.check_crosscheck_tree(tmp_path, expected_fmus=2) == []
     for folder in folders:
-        problems, deviation = ih.check_crosscheck_reproduces(folder, rtol=1e-10)
-        print(f"\ncross-check {folder.name}: {deviation:.3g} of the signal scale",
+        problems, comparison = ih.check_crosscheck_reproduces(folder, rtol=1e-10)
+        print(f"\ncross-check {folder.name}: {comparison.max_scaled:.3g} of the signal scale",
               file=sys.stderr)
         assert problems == []
 
