@@ -10,7 +10,7 @@ use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use cosim_runner::import::{Fmu, VariableKind};
-use cosim_runner::master::{self, output, RunOutput};
+use cosim_runner::master::{self, output, RunOptions, RunOutput};
 use cosim_runner::report::{self, MatrixEntry};
 use cosim_runner::scenario::{builtin, Coupling, Scenario};
 
@@ -74,6 +74,10 @@ struct RunArgs {
     /// Communication step in seconds instead of the scenario's.
     #[arg(long, value_name = "H")]
     step: Option<f64>,
+    /// Record no rows and write no result file, only print the summary (for timing the
+    /// master and the FMUs without the CSV and the report).
+    #[arg(long)]
+    no_results: bool,
 }
 
 #[derive(Args)]
@@ -145,13 +149,13 @@ fn progress_bar(label: &str) -> ProgressBar {
     bar
 }
 
-fn run_with_progress(scenario: &Scenario) -> Result<RunOutput, Failure> {
+fn run_with_progress(scenario: &Scenario, options: RunOptions) -> Result<RunOutput, Failure> {
     let bar = progress_bar(&scenario.name);
     let mut report = |done: u64, total: u64| {
         bar.set_length(total);
         bar.set_position(done);
     };
-    let result = master::run(scenario, &mut report);
+    let result = master::run_with(scenario, options, &mut report);
     bar.finish_and_clear();
     Ok(result?)
 }
@@ -198,8 +202,15 @@ fn run(args: RunArgs) -> Result<(), Failure> {
         scenario.step = step;
     }
     apply(&mut scenario, &args.overrides)?;
-    let output = run_with_progress(&scenario)?;
-    let report = output::write_run(&args.out, &scenario, &output)?;
+    let options = RunOptions {
+        record_rows: !args.no_results,
+    };
+    let output = run_with_progress(&scenario, options)?;
+    let report = if args.no_results {
+        None
+    } else {
+        Some(output::write_run(&args.out, &scenario, &output)?)
+    };
     println!("{}: {}", scenario.name, summary(&output));
     if output.rejected_steps > 0 {
         println!(
@@ -225,7 +236,9 @@ fn run(args: RunArgs) -> Result<(), Failure> {
             );
         }
     }
-    println!("report: {}", report.display());
+    if let Some(report) = report {
+        println!("report: {}", report.display());
+    }
     Ok(())
 }
 
@@ -253,7 +266,7 @@ fn verify(args: VerifyArgs) -> Result<(), Failure> {
     let mut unexpected = Vec::new();
     for mut scenario in builtin::matrix() {
         apply(&mut scenario, &args.overrides)?;
-        let output = run_with_progress(&scenario)?;
+        let output = run_with_progress(&scenario, RunOptions::default())?;
         output::write_run(&staging.path().join(&scenario.name), &scenario, &output)?;
         println!("{}: {}", scenario.name, summary(&output));
         for check in output.verification.unexpected_failures() {

@@ -12,5 +12,5 @@ pub mod run;
 pub mod wiring;
 
 pub use error::{MasterError, Usage};
-pub use run::{run, Progress, RunOutput};
+pub use run::{run, run_on, run_with, FmuPair, Progress, RunOptions, RunOutput};
 pub use wiring::{Side, Wiring};

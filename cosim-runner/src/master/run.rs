@@ -279,42 +279,53 @@ fn verifier_settings(
     })
 }
 
-/// Reads the observation and the recorded row at communication point `t`.
+/// Reads the observation and the recorded row at communication point `t`: one Get per FMU,
+/// the observed value references first, then the recorded ones not already observed.
 struct Sampler {
+    plant_vrs: Vec<u32>,
+    controller_vrs: Vec<u32>,
     plant_values: Vec<f64>,
     controller_values: Vec<f64>,
-    plant_recorded: Vec<u32>,
-    controller_recorded: Vec<u32>,
-    plant_recorded_values: Vec<f64>,
-    controller_recorded_values: Vec<f64>,
-    /// For each column: side and index into that side's recorded values.
+    /// For each recorded column: side and index into that side's values.
     layout: Vec<(Side, usize)>,
+    record_rows: bool,
+}
+
+/// Appends `vr` to `vrs` unless it is among them; returns its index.
+fn index_of(vrs: &mut Vec<u32>, vr: u32) -> usize {
+    match vrs.iter().position(|&v| v == vr) {
+        Some(i) => i,
+        None => {
+            vrs.push(vr);
+            vrs.len() - 1
+        }
+    }
 }
 
 impl Sampler {
-    fn new(wiring: &Wiring) -> Self {
-        let mut plant_recorded = Vec::new();
-        let mut controller_recorded = Vec::new();
-        let layout = wiring
-            .recorded
-            .iter()
-            .map(|&(side, vr)| {
-                let list = match side {
-                    Side::Plant => &mut plant_recorded,
-                    Side::Controller => &mut controller_recorded,
-                };
-                list.push(vr);
-                (side, list.len() - 1)
-            })
-            .collect();
+    /// With `record_rows` off only the observed variables are read and rows stay empty.
+    fn new(wiring: &Wiring, record_rows: bool) -> Self {
+        let mut plant_vrs = wiring.observed_plant.clone();
+        let mut controller_vrs = wiring.observed_controller.clone();
+        let layout = if record_rows {
+            wiring
+                .recorded
+                .iter()
+                .map(|&(side, vr)| match side {
+                    Side::Plant => (side, index_of(&mut plant_vrs, vr)),
+                    Side::Controller => (side, index_of(&mut controller_vrs, vr)),
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
         Self {
-            plant_values: vec![0.0; wiring.observed_plant.len()],
-            controller_values: vec![0.0; wiring.observed_controller.len()],
-            plant_recorded_values: vec![0.0; plant_recorded.len()],
-            controller_recorded_values: vec![0.0; controller_recorded.len()],
-            plant_recorded,
-            controller_recorded,
+            plant_values: vec![0.0; plant_vrs.len()],
+            controller_values: vec![0.0; controller_vrs.len()],
+            plant_vrs,
+            controller_vrs,
             layout,
+            record_rows,
         }
     }
 
@@ -322,27 +333,20 @@ impl Sampler {
         &mut self,
         t: f64,
         session: &mut Session,
-        wiring: &Wiring,
-    ) -> Result<(Observation, Vec<f64>), MasterError> {
-        session
-            .plant
-            .get(&wiring.observed_plant, &mut self.plant_values)?;
+    ) -> Result<(Observation, Option<Vec<f64>>), MasterError> {
+        session.plant.get(&self.plant_vrs, &mut self.plant_values)?;
         session
             .controller
-            .get(&wiring.observed_controller, &mut self.controller_values)?;
-        session
-            .plant
-            .get(&self.plant_recorded, &mut self.plant_recorded_values)?;
-        session.controller.get(
-            &self.controller_recorded,
-            &mut self.controller_recorded_values,
-        )?;
-        let mut row = Vec::with_capacity(self.layout.len() + 1);
-        row.push(t);
-        row.extend(self.layout.iter().map(|&(side, i)| match side {
-            Side::Plant => self.plant_recorded_values[i],
-            Side::Controller => self.controller_recorded_values[i],
-        }));
+            .get(&self.controller_vrs, &mut self.controller_values)?;
+        let row = self.record_rows.then(|| {
+            let mut row = Vec::with_capacity(self.layout.len() + 1);
+            row.push(t);
+            row.extend(self.layout.iter().map(|&(side, i)| match side {
+                Side::Plant => self.plant_values[i],
+                Side::Controller => self.controller_values[i],
+            }));
+            row
+        });
         Ok((
             observation(t, &self.plant_values, &self.controller_values),
             row,
@@ -388,34 +392,97 @@ fn observation(t: f64, plant: &[f64], controller: &[f64]) -> Observation {
 /// How often the progress callback is called.
 const PROGRESS_EVERY: u64 = 500;
 
-/// Runs a scenario: opens both FMUs, checks the wiring before anything runs, initializes with
-/// the initial exchange, steps to `stop` and verifies at every communication point. FMUs are
-/// terminated and freed in every case (after fmi2Error freed without Terminate).
-pub fn run(scenario: &Scenario, progress: Progress<'_>) -> Result<RunOutput, MasterError> {
-    let steps = scenario
+/// What a run keeps besides its verification.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RunOptions {
+    /// Record one row per communication point into [`RunOutput::rows`]; when off, only the
+    /// variables the verifier observes are read and `rows` stays empty.
+    pub record_rows: bool,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        Self { record_rows: true }
+    }
+}
+
+/// The number of communication steps, or the scenario's time grid at fault.
+fn step_count(scenario: &Scenario) -> Result<u64, MasterError> {
+    scenario
         .step_count()
         .map_err(|(field, reason)| MasterError::Scenario {
             scenario: scenario.name.clone(),
             field,
             reason,
-        })?;
-    let plant_file = scenario.plant_fmu();
-    let controller_file = scenario.controller_fmu();
-    let plant_fmu = open(&plant_file)?;
-    let controller_fmu = open(&controller_file)?;
+        })
+}
+
+/// The plant and controller archives of a scenario, opened (extracted and loaded) once so that
+/// several runs can instantiate them in turn.
+pub struct FmuPair {
+    plant: Fmu,
+    controller: Fmu,
+    plant_file: PathBuf,
+    controller_file: PathBuf,
+}
+
+impl FmuPair {
+    /// Opens the scenario's plant and controller archives.
+    pub fn open(scenario: &Scenario) -> Result<Self, MasterError> {
+        let plant_file = scenario.plant_fmu();
+        let controller_file = scenario.controller_fmu();
+        Ok(Self {
+            plant: open(&plant_file)?,
+            controller: open(&controller_file)?,
+            plant_file,
+            controller_file,
+        })
+    }
+}
+
+/// Runs a scenario: opens both FMUs, checks the wiring before anything runs, initializes with
+/// the initial exchange, steps to `stop` and verifies at every communication point. FMUs are
+/// terminated and freed in every case (after fmi2Error freed without Terminate).
+pub fn run(scenario: &Scenario, progress: Progress<'_>) -> Result<RunOutput, MasterError> {
+    run_with(scenario, RunOptions::default(), progress)
+}
+
+/// [`run`] with `options`.
+pub fn run_with(
+    scenario: &Scenario,
+    options: RunOptions,
+    progress: Progress<'_>,
+) -> Result<RunOutput, MasterError> {
+    step_count(scenario)?;
+    let pair = FmuPair::open(scenario)?;
+    run_on(&pair, scenario, options, progress)
+}
+
+/// [`run`] on archives opened before (the scenario's `fmu` paths are not looked at), with
+/// `options`.
+pub fn run_on(
+    pair: &FmuPair,
+    scenario: &Scenario,
+    options: RunOptions,
+    progress: Progress<'_>,
+) -> Result<RunOutput, MasterError> {
+    let steps = step_count(scenario)?;
+    let FmuPair {
+        plant: plant_fmu,
+        controller: controller_fmu,
+        plant_file,
+        controller_file,
+    } = pair;
     let wiring = Wiring::resolve(
         scenario,
-        &plant_fmu,
-        &controller_fmu,
-        &plant_file,
-        &controller_file,
+        plant_fmu,
+        controller_fmu,
+        plant_file,
+        controller_file,
     )?;
     let max_halvings = scenario.step_rejection.map(|r| r.max_halvings);
     if max_halvings.is_some() {
-        for (fmu, file) in [
-            (&plant_fmu, &plant_file),
-            (&controller_fmu, &controller_file),
-        ] {
+        for (fmu, file) in [(plant_fmu, plant_file), (controller_fmu, controller_file)] {
             if !can_get_and_set_state(fmu) {
                 return Err(MasterError::Capability {
                     fmu: file.clone(),
@@ -426,8 +493,8 @@ pub fn run(scenario: &Scenario, progress: Progress<'_>) -> Result<RunOutput, Mas
     }
     let started = Instant::now();
     let mut session = Session {
-        plant: instantiate(&plant_fmu, &plant_file, "plant")?,
-        controller: instantiate(&controller_fmu, &controller_file, "controller")?,
+        plant: instantiate(plant_fmu, plant_file, "plant")?,
+        controller: instantiate(controller_fmu, controller_file, "controller")?,
         exchange: Exchange::new(&wiring),
         coupling: scenario.coupling,
         max_halvings,
@@ -451,11 +518,16 @@ pub fn run(scenario: &Scenario, progress: Progress<'_>) -> Result<RunOutput, Mas
     }
     let settings = verifier_settings(scenario, &mut session.controller, &wiring)?;
     let mut verifier = Verifier::new(settings);
-    let mut sampler = Sampler::new(&wiring);
-    let mut rows = Vec::with_capacity(usize::try_from(steps).unwrap_or(0).saturating_add(1));
-    let (first, row) = sampler.sample(t0, &mut session, &wiring)?;
+    let mut sampler = Sampler::new(&wiring, options.record_rows);
+    let capacity = if options.record_rows {
+        usize::try_from(steps).unwrap_or(0).saturating_add(1)
+    } else {
+        0
+    };
+    let mut rows = Vec::with_capacity(capacity);
+    let (first, row) = sampler.sample(t0, &mut session)?;
     verifier.observe(&first);
-    rows.push(row);
+    rows.extend(row);
     let mut divergence = None;
     let mut taken = 0;
     for k in 0..steps {
@@ -471,9 +543,9 @@ pub fn run(scenario: &Scenario, progress: Progress<'_>) -> Result<RunOutput, Mas
         }
         taken = k + 1;
         let t = t0 + taken as f64 * h;
-        let (observed, row) = sampler.sample(t, &mut session, &wiring)?;
+        let (observed, row) = sampler.sample(t, &mut session)?;
         verifier.observe(&observed);
-        rows.push(row);
+        rows.extend(row);
         if taken % PROGRESS_EVERY == 0 || taken == steps {
             progress(taken, steps);
         }
