@@ -3,3 +3,4 @@ pub mod master;
 pub mod scenario;
 pub mod verify;
 pub mod report;
+pub mod sweep;

@@ -13,6 +13,7 @@ use cosim_runner::import::{Fmu, VariableKind};
 use cosim_runner::master::{self, output, RunOptions, RunOutput};
 use cosim_runner::report::{self, MatrixEntry};
 use cosim_runner::scenario::{builtin, Coupling, Scenario};
+use cosim_runner::sweep::{run_sweep, write_summary, VariationSet};
 
 #[derive(Parser)]
 #[command(
@@ -33,6 +34,9 @@ enum Command {
     /// Run the whole built-in matrix and write one folder per scenario plus index.html; exits
     /// non-zero if a check that is expected to hold fails.
     Verify(VerifyArgs),
+    /// Run many variations of one scenario (tip payload, link length, disturbance amplitude
+    /// d0) on every core and write one summary row per run into sweep.csv and sweep.json.
+    Sweep(SweepArgs),
     /// List the built-in scenarios.
     List,
     /// Print an FMU's variables (causality, type, unit) and capabilities.
@@ -81,6 +85,53 @@ struct RunArgs {
 }
 
 #[derive(Args)]
+struct SweepArgs {
+    /// The base scenario (built-in, see `list`); the default scenario when neither this nor
+    /// --config.
+    #[arg(conflicts_with = "config")]
+    scenario: Option<String>,
+    /// A JSON scenario file as the base (format: SCENARIOS.md).
+    #[arg(long, value_name = "FILE")]
+    config: Option<PathBuf>,
+    /// Output folder for sweep.csv and sweep.json.
+    #[arg(long, value_name = "DIR", default_value = "out/sweep")]
+    out: PathBuf,
+    #[command(flatten)]
+    overrides: Overrides,
+    /// Tip payloads m_p in kg: a grid's values, or `min,max` with --monte-carlo.
+    #[arg(long, value_name = "KG,..", value_delimiter = ',', default_value = "0")]
+    payload: Vec<f64>,
+    /// Link lengths L in m: a grid's values, or `min,max` with --monte-carlo.
+    #[arg(
+        long,
+        value_name = "M,..",
+        value_delimiter = ',',
+        default_value = "0.22"
+    )]
+    length: Vec<f64>,
+    /// Disturbance amplitudes d0 in N m: a grid's values, or `min,max` with --monte-carlo.
+    #[arg(
+        long,
+        value_name = "NM,..",
+        value_delimiter = ',',
+        default_value = "0.001"
+    )]
+    d0: Vec<f64>,
+    /// Draw this many runs uniformly within the `min,max` ranges instead of the grid.
+    #[arg(long, value_name = "RUNS")]
+    monte_carlo: Option<usize>,
+    /// Seed of the Monte Carlo draws.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Repeat the whole set of variations this many times (for throughput measurements).
+    #[arg(long, default_value_t = 1)]
+    repeat: usize,
+    /// Worker threads (default: every core).
+    #[arg(long, value_name = "N")]
+    threads: Option<usize>,
+}
+
+#[derive(Args)]
 struct VerifyArgs {
     /// Output folder: one subfolder per scenario and index.html.
     #[arg(long, value_name = "DIR", default_value = "out/verify")]
@@ -103,6 +154,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Run(args) => run(args),
         Command::Verify(args) => verify(args),
+        Command::Sweep(args) => sweep(args),
         Command::List => {
             list();
             Ok(())
@@ -183,18 +235,23 @@ fn summary(output: &RunOutput) -> String {
     )
 }
 
-fn run(args: RunArgs) -> Result<(), Failure> {
-    let mut scenario = match (&args.config, &args.scenario) {
-        (Some(file), _) => Scenario::from_file(file)?,
+/// The scenario of a JSON file, else the built-in one called `name`, else the default one.
+fn base_scenario(config: Option<&Path>, name: Option<&str>) -> Result<Scenario, Failure> {
+    match (config, name) {
+        (Some(file), _) => Ok(Scenario::from_file(file)?),
         (None, name) => {
-            let name = name.as_deref().unwrap_or(builtin::DEFAULT_SCENARIO);
+            let name = name.unwrap_or(builtin::DEFAULT_SCENARIO);
             builtin::find(name).ok_or_else(|| {
                 Failure(format!(
                     "scenario \"{name}\": no such built-in scenario (see `cosim-runner list`)"
                 ))
-            })?
+            })
         }
-    };
+    }
+}
+
+fn run(args: RunArgs) -> Result<(), Failure> {
+    let mut scenario = base_scenario(args.config.as_deref(), args.scenario.as_deref())?;
     if let Some(coupling) = args.coupling {
         scenario.coupling = coupling;
     }
@@ -292,6 +349,75 @@ fn verify(args: VerifyArgs) -> Result<(), Failure> {
             unexpected.join(", ")
         )))
     }
+}
+
+/// A `min,max` range given on the command line for a Monte Carlo sweep.
+fn range(name: &str, values: &[f64]) -> Result<[f64; 2], Failure> {
+    match *values {
+        [x] => Ok([x, x]),
+        [min, max] if min <= max => Ok([min, max]),
+        _ => Err(Failure(format!(
+            "sweep: --{name}: expected one value or `min,max` with min <= max for --monte-carlo"
+        ))),
+    }
+}
+
+fn variation_set(args: &SweepArgs) -> Result<VariationSet, Failure> {
+    Ok(match args.monte_carlo {
+        Some(runs) => VariationSet::MonteCarlo {
+            runs,
+            seed: args.seed,
+            payload: range("payload", &args.payload)?,
+            length: range("length", &args.length)?,
+            d0: range("d0", &args.d0)?,
+        },
+        None => VariationSet::Grid {
+            payload: args.payload.clone(),
+            length: args.length.clone(),
+            d0: args.d0.clone(),
+        },
+    })
+}
+
+fn sweep(args: SweepArgs) -> Result<(), Failure> {
+    let mut base = base_scenario(args.config.as_deref(), args.scenario.as_deref())?;
+    apply(&mut base, &args.overrides)?;
+    let once = variation_set(&args)?.variations();
+    let variations: Vec<_> = std::iter::repeat_n(once, args.repeat).flatten().collect();
+    if variations.is_empty() {
+        return Err(Failure(
+            "sweep: no runs (an empty list or --repeat 0)".into(),
+        ));
+    }
+    let threads = args
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let bar = progress_bar(&base.name);
+    if let Ok(style) = ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} runs ({eta})") {
+        bar.set_style(style);
+    }
+    bar.set_length(variations.len() as u64);
+    let done = || bar.inc(1);
+    let outcome = run_sweep(&base, &variations, threads, &done)?;
+    bar.finish_and_clear();
+    write_summary(&args.out, "sweep", &outcome.rows)?;
+    let failed = outcome.rows.iter().filter(|r| r.error.is_some()).count();
+    let unexpected = outcome
+        .rows
+        .iter()
+        .filter(|r| r.unexpected_failures > 0)
+        .count();
+    println!(
+        "{}: {} runs on {} threads in {:.2} s ({:.2} runs/s), {failed} failed, {unexpected} with \
+         checks expected to hold failing",
+        base.name,
+        outcome.rows.len(),
+        outcome.threads,
+        outcome.elapsed.as_secs_f64(),
+        outcome.runs_per_second()
+    );
+    println!("summary: {}", args.out.join("sweep.csv").display());
+    Ok(())
 }
 
 fn list() {

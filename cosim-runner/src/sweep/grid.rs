@@ -1,0 +1,141 @@
+//! The variations of a sweep and how each one is applied to the base scenario.
+
+use crate::scenario::{ParameterValue, Scenario};
+
+/// One run's plant parameters: tip payload `m_p` (kg), link length `L` (m), disturbance
+/// amplitude `d0` (N m).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Variation {
+    pub payload: f64,
+    pub length: f64,
+    pub d0: f64,
+}
+
+impl Variation {
+    /// The base scenario with this variation's plant parameters, named `<base>#<index>`.
+    pub fn apply(&self, base: &Scenario, index: usize) -> Scenario {
+        let mut s = base.clone();
+        s.name = format!("{}#{index}", base.name);
+        let p = &mut s.plant.parameters;
+        p.insert("m_p".into(), ParameterValue::Number(self.payload));
+        p.insert("L".into(), ParameterValue::Number(self.length));
+        p.insert("d0".into(), ParameterValue::Number(self.d0));
+        s
+    }
+}
+
+/// How the variations are drawn.
+#[derive(Debug, Clone, PartialEq)]
+pub enum VariationSet {
+    /// Every combination of the listed values, payload slowest, `d0` fastest.
+    Grid {
+        payload: Vec<f64>,
+        length: Vec<f64>,
+        d0: Vec<f64>,
+    },
+    /// `runs` draws, uniform in each `[min, max]`, from a seeded generator (reproducible).
+    MonteCarlo {
+        runs: usize,
+        seed: u64,
+        payload: [f64; 2],
+        length: [f64; 2],
+        d0: [f64; 2],
+    },
+}
+
+/// SplitMix64: a small, seedable generator so that a Monte Carlo sweep is reproducible.
+struct SplitMix64(u64);
+
+impl SplitMix64 {
+    fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in `[range[0], range[1]]`.
+    fn uniform(&mut self, range: [f64; 2]) -> f64 {
+        let unit = (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+        range[0] + unit * (range[1] - range[0])
+    }
+}
+
+impl VariationSet {
+    /// The variations in run order.
+    pub fn variations(&self) -> Vec<Variation> {
+        match self {
+            Self::Grid {
+                payload,
+                length,
+                d0,
+            } => {
+                let mut all = Vec::with_capacity(payload.len() * length.len() * d0.len());
+                for &p in payload {
+                    for &l in length {
+                        for &d in d0 {
+                            all.push(Variation {
+                                payload: p,
+                                length: l,
+                                d0: d,
+                            });
+                        }
+                    }
+                }
+                all
+            }
+            Self::MonteCarlo {
+                runs,
+                seed,
+                payload,
+                length,
+                d0,
+            } => {
+                let mut rng = SplitMix64(*seed);
+                (0..*runs)
+                    .map(|_| Variation {
+                        payload: rng.uniform(*payload),
+                        length: rng.uniform(*length),
+                        d0: rng.uniform(*d0),
+                    })
+                    .collect()
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grid_enumerates_every_combination_d0_fastest() {
+        let set = VariationSet::Grid {
+            payload: vec![0.0, 1.0],
+            length: vec![0.22],
+            d0: vec![1e-3, 2e-3, 3e-3],
+        };
+        let v = set.variations();
+        assert_eq!(v.len(), 6);
+        assert_eq!(v[1].d0, 2e-3);
+        assert_eq!(v[3].payload, 1.0);
+    }
+
+    #[test]
+    fn monte_carlo_is_reproducible_and_in_range() {
+        let set = VariationSet::MonteCarlo {
+            runs: 50,
+            seed: 7,
+            payload: [0.0, 0.02],
+            length: [0.2, 0.25],
+            d0: [1e-3, 1e-3],
+        };
+        let a = set.variations();
+        assert_eq!(a, set.variations());
+        assert!(a.iter().all(|v| (0.0..=0.02).contains(&v.payload)
+            && (0.2..=0.25).contains(&v.length)
+            && v.d0 == 1e-3));
+        assert_ne!(a[0].payload, a[1].payload);
+    }
+}

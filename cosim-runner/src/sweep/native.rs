@@ -1,0 +1,86 @@
+//! The closed loop of the default scenario written directly over `flexlink-model` and
+//! `tsmc-control`, without FMUs: the plant integrated over each communication step with `u`
+//! held and the built-in disturbance evaluated at every stage, then the controller stepped on
+//! the new measurement (Gauss-Seidel, no delay), as the FMUs do. The floor the benchmark
+//! compares the runner with.
+
+use flexlink_model::disturbance::DisturbanceProfile;
+use flexlink_model::integrator::{advance, IntegratorSettings};
+use flexlink_model::{ArmModel, ArmParameters, ArmState, ParameterError};
+use tsmc_control::{
+    Controller, ControllerError, ControllerParameters, ExternalReference, Measurement, Outputs,
+};
+
+/// What the native loop is built from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NativeSetup {
+    pub arm: ArmParameters,
+    pub controller: ControllerParameters,
+    pub integrator: IntegratorSettings,
+    /// The built-in disturbance; `None` for none.
+    pub disturbance: Option<DisturbanceProfile>,
+    pub theta_start: f64,
+}
+
+impl Default for NativeSetup {
+    /// The default scenario: default arm (N = 1) and gains, fuzzy collocated law on the bump,
+    /// the model.md disturbance, `theta(0) = 0.01 rad`.
+    fn default() -> Self {
+        Self {
+            arm: ArmParameters::default(),
+            controller: ControllerParameters::default(),
+            integrator: IntegratorSettings::default(),
+            disturbance: Some(DisturbanceProfile::default()),
+            theta_start: 0.01,
+        }
+    }
+}
+
+/// Why the native loop could not be built.
+#[derive(Debug, thiserror::Error)]
+pub enum NativeError {
+    #[error("arm: {0}")]
+    Arm(#[from] ParameterError),
+    #[error("controller: {0}")]
+    Controller(#[from] ControllerError),
+}
+
+fn measurement(arm: &ArmModel, x: &ArmState) -> Measurement {
+    Measurement {
+        theta: x.theta,
+        theta_dot: x.theta_dot,
+        q: x.q,
+        q_dot: x.q_dot,
+        w_tip: arm.tip_deflection(&x.q),
+    }
+}
+
+/// Runs `steps` communication steps of `h` from `t = 0`; `observe(k, state, outputs)` is
+/// called at every communication point `k h`, `k = 0` included.
+pub fn run_native(
+    setup: &NativeSetup,
+    h: f64,
+    steps: u64,
+    mut observe: impl FnMut(u64, &ArmState, &Outputs),
+) -> Result<(), NativeError> {
+    let arm = ArmModel::new(&setup.arm)?;
+    let mut controller = Controller::new(setup.controller)?;
+    let external = ExternalReference::default();
+    let profile = setup.disturbance;
+    let mut x = ArmState {
+        theta: setup.theta_start,
+        ..ArmState::default()
+    };
+    let mut out = controller.initialize(0.0, &measurement(&arm, &x), &external);
+    observe(0, &x, &out);
+    for k in 0..steps {
+        let tc = k as f64 * h;
+        // As the plant FMU holds it: `u + tau_d` with the external `tau_d = 0`.
+        let held = out.u + 0.0;
+        let torque = |t: f64| held + profile.map_or(0.0, |p| p.torque(t));
+        advance(&arm, &mut x, tc, h, &torque, &setup.integrator);
+        out = controller.step(tc, h, &measurement(&arm, &x), &external);
+        observe(k + 1, &x, &out);
+    }
+    Ok(())
+}
