@@ -1,0 +1,6 @@
+# `make bench` (not part of `make test`): the runner against fmpy's masters and a native loop,
+# the sweep throughput and the plant integrator's work-precision (bench/README.md).
+# Writes bench/results.json and bench/work_precision.svg in a few minutes.
+
+bench: fmus runner $(VENV_PY)
+	$(VENV_PY) bench/run_bench.py $(RELEASE_DIR)/cosim-runner bench/results.json
