@@ -60,3 +60,4 @@ clean:
 # C programs against the official FMI 2.0 headers, valgrind, threads (tests/c/).
 include tests/c/c.mk
 include tests/crosscheck/crosscheck.mk
+include bench/bench.mk
