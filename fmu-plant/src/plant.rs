@@ -9,6 +9,11 @@ use fmi2_export::state::{StateReader, StateWriter};
 
 use crate::variables::{integrator_code, vr};
 
+/// The most internal substeps one `fmi2DoStep` may take (about a second of computation): a step
+/// that would need more (a huge `h`, or a tiny `max_substep`) is refused instead of running for
+/// hours.
+pub const MAX_SUBSTEPS_PER_STEP: u64 = 10_000_000;
+
 /// Values of the parameters as set by the master (start values come from the variable table).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlantParameters {
@@ -308,6 +313,14 @@ impl Model for PlantFmu {
     /// Integrates model.md section 1 from `current_time` to exactly `current_time + step` with
     /// `u` and `tau_d` held and the built-in profile evaluated at every stage.
     fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), ModelError> {
+        let substeps = integrator::substep_count(step, self.settings.max_substep);
+        if substeps > MAX_SUBSTEPS_PER_STEP {
+            return Err(ModelError::Error(format!(
+                "fmi2DoStep: communicationStepSize = {step} with max_substep = {} needs {substeps} \
+                 substeps, more than the {MAX_SUBSTEPS_PER_STEP} one step may take",
+                self.settings.max_substep
+            )));
+        }
         let Some(arm) = self.arm.take() else {
             return Err(ModelError::Error(
                 "fmi2DoStep: the plant was not initialized".into(),
@@ -429,5 +442,47 @@ impl Model for PlantFmu {
         }
         *self = restored;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::DEFINITION;
+    use fmi2_export::instance::fresh_model;
+
+    fn initialized() -> Box<dyn Model> {
+        let mut plant = fresh_model(&DEFINITION).expect("start values accepted");
+        plant.initialize(0.0).expect("default parameters are valid");
+        plant
+    }
+
+    #[test]
+    fn a_step_needing_too_many_substeps_is_refused_at_once() {
+        for (step, max_substep) in [(1e7, 1e-4 / 3.0), (1e300, 1e-4 / 3.0), (1e-4, 1e-300)] {
+            let mut plant = fresh_model(&DEFINITION).expect("start values accepted");
+            assert!(plant.set_real(vr::MAX_SUBSTEP, max_substep));
+            plant.initialize(0.0).expect("valid parameters");
+            let started = std::time::Instant::now();
+            match plant.do_step(0.0, step) {
+                Err(ModelError::Error(message)) => {
+                    assert!(message.contains("communicationStepSize"), "{message}");
+                    assert!(message.contains("max_substep"), "{message}");
+                }
+                other => panic!("h = {step}, max_substep = {max_substep}: {other:?}"),
+            }
+            assert!(
+                started.elapsed().as_secs() < 1,
+                "the refusal must not integrate first"
+            );
+        }
+    }
+
+    #[test]
+    fn the_largest_allowed_step_still_integrates() {
+        let mut plant = initialized();
+        let step = 1e-4 / 3.0 * 1000.0;
+        assert_eq!(plant.do_step(0.0, step), Ok(()));
+        assert!(plant.get_real(vr::THETA).is_some_and(f64::is_finite));
     }
 }
