@@ -6,7 +6,6 @@
 //! changes nothing and returns `fmi2Error`, so the instance stays usable where the standard says
 //! so. A failure reported by the model puts the instance into the error state.
 
-use std::collections::HashMap;
 use std::path::PathBuf;
 
 use crate::definition::{
@@ -17,6 +16,7 @@ use crate::fsm::{check_get, check_set, Call, FsmState};
 use crate::logging::{Logger, LOG_EVENTS};
 use crate::sys::{fmi2DoStepStatus, fmi2LastSuccessfulTime, fmi2PendingStatus, fmi2Terminated};
 use crate::sys::{fmi2Status, fmi2StatusKind};
+use crate::vr_index::VariableIndex;
 
 /// Tag at the start of every live [`Instance`], to reject pointers that are obviously no instance.
 pub(crate) const INSTANCE_TAG: u64 = u64::from_le_bytes(*b"FLXFMI2I");
@@ -90,7 +90,7 @@ pub struct Instance {
     pub(crate) logger: Logger,
     resource_location: Option<PathBuf>,
     visible: bool,
-    index: HashMap<ValueReference, usize>,
+    index: VariableIndex,
     /// The value reference of the independent variable, which the layer answers itself.
     independent: Option<ValueReference>,
     pub(crate) model: Box<dyn Model>,
@@ -134,12 +134,7 @@ impl Instance {
         visible: bool,
     ) -> Result<Self, String> {
         let model = fresh_model(definition)?;
-        let index = definition
-            .variables
-            .iter()
-            .enumerate()
-            .map(|(i, v)| (v.value_reference, i))
-            .collect();
+        let index = VariableIndex::new(definition.variables);
         let independent = definition
             .variables
             .iter()
@@ -322,38 +317,34 @@ impl Instance {
         Ok(())
     }
 
-    /// Looks up each value reference and checks its base type and the Get/Set rule.
+    /// Looks up one value reference and checks its base type and the Get/Set rule.
     fn resolve(
         &self,
-        vrs: &[ValueReference],
+        vr: ValueReference,
         base: BaseType,
         rule: fn(FsmState, &Variable) -> Result<(), &'static str>,
-    ) -> Outcome<Vec<&'static Variable>> {
+    ) -> Outcome<&'static Variable> {
         let definition: &'static FmuDefinition = self.definition;
-        vrs.iter()
-            .map(|&vr| {
-                let variable = self
-                    .index
-                    .get(&vr)
-                    .map(|&i| &definition.variables[i])
-                    .ok_or_else(|| Refusal::error(format!("unknown value reference {vr}")))?;
-                if variable.base_type() != base {
-                    return Err(Refusal::error(format!(
-                        "value reference {vr} ({}) is of type {:?}, not {base:?}",
-                        variable.name,
-                        variable.base_type()
-                    )));
-                }
-                rule(self.progress.state, variable).map_err(|why| {
-                    Refusal::error(format!(
-                        "value reference {vr} ({}) in state {}: {why}",
-                        variable.name,
-                        self.progress.state.name()
-                    ))
-                })?;
-                Ok(variable)
-            })
-            .collect()
+        let variable = self
+            .index
+            .get(vr)
+            .map(|i| &definition.variables[i])
+            .ok_or_else(|| Refusal::error(format!("unknown value reference {vr}")))?;
+        if variable.base_type() != base {
+            return Err(Refusal::error(format!(
+                "value reference {vr} ({}) is of type {:?}, not {base:?}",
+                variable.name,
+                variable.base_type()
+            )));
+        }
+        rule(self.progress.state, variable).map_err(|why| {
+            Refusal::error(format!(
+                "value reference {vr} ({}) in state {}: {why}",
+                variable.name,
+                self.progress.state.name()
+            ))
+        })?;
+        Ok(variable)
     }
 
     /// The common part of the Get functions.
@@ -365,7 +356,9 @@ impl Instance {
         read: impl Fn(&dyn Model, ValueReference) -> Option<T>,
     ) -> Outcome {
         self.require(Call::GetValues)?;
-        self.resolve(vrs, base, check_get)?;
+        for &vr in vrs {
+            self.resolve(vr, base, check_get)?;
+        }
         self.ensure_initialized()?;
         for (slot, &vr) in out.iter_mut().zip(vrs) {
             *slot = read(self.model.as_ref(), vr).ok_or_else(|| {
@@ -387,8 +380,8 @@ impl Instance {
         write: impl Fn(&mut dyn Model, ValueReference, T) -> bool,
     ) -> Outcome {
         self.require(Call::SetValues)?;
-        let variables = self.resolve(vrs, base, check_set)?;
-        for (variable, &value) in variables.iter().zip(values) {
+        for (&vr, &value) in vrs.iter().zip(values) {
+            let variable = self.resolve(vr, base, check_set)?;
             check_value(variable, value).map_err(|why| {
                 Refusal::error(format!(
                     "value reference {} ({}): {why}",
@@ -435,7 +428,10 @@ impl Instance {
     /// `fmi2GetString`: there are no String variables, so every value reference is refused.
     pub fn get_string(&mut self, vrs: &[ValueReference]) -> Outcome {
         self.require(Call::GetValues)?;
-        self.resolve(vrs, BaseType::String, check_get).map(|_| ())
+        for &vr in vrs {
+            self.resolve(vr, BaseType::String, check_get)?;
+        }
+        Ok(())
     }
 
     /// `fmi2SetReal`: non-finite values and values outside `min`/`max` are refused.
@@ -466,7 +462,10 @@ impl Instance {
     /// `fmi2SetString`: there are no String variables, so every value reference is refused.
     pub fn set_string(&mut self, vrs: &[ValueReference]) -> Outcome {
         self.require(Call::SetValues)?;
-        self.resolve(vrs, BaseType::String, check_set).map(|_| ())
+        for &vr in vrs {
+            self.resolve(vr, BaseType::String, check_set)?;
+        }
+        Ok(())
     }
 
     /// `fmi2DoStep`.

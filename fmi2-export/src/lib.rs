@@ -26,6 +26,7 @@ pub mod state;
 pub mod sys;
 pub mod units;
 mod uri;
+pub mod vr_index;
 
 pub use definition::{
     BaseType, Causality, DefaultExperiment, FmuDefinition, Initial, LogCategory, Model, ModelError,
