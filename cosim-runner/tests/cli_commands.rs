@@ -1,19 +1,10 @@
 //! `list`, `inspect` and a successful `run` of the command-line interface.
 
-use std::path::PathBuf;
+mod common;
+
 use std::process::Command;
 
-fn dist(file: &str) -> PathBuf {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../dist")
-        .join(file);
-    assert!(
-        path.is_file(),
-        "{} is missing: run `make fmus` first",
-        path.display()
-    );
-    path
-}
+use common::dist;
 
 fn cosim_runner(args: &[&str]) -> (String, String, Option<i32>) {
     let output = Command::new(env!("CARGO_BIN_EXE_cosim-runner"))

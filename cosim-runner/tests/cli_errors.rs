@@ -1,24 +1,16 @@
 //! Bad input to `cosim-runner run`: each case gives one clear line naming the culprit, exit code
 //! 1 (2 for usage errors) and no result files in --out.
 
+mod common;
+
 use std::fs;
 use std::io::{Read, Write};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
 use zip::write::SimpleFileOptions;
 
-fn dist(file: &str) -> PathBuf {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../dist")
-        .join(file);
-    assert!(
-        path.is_file(),
-        "{} is missing: run `make fmus` first",
-        path.display()
-    );
-    path
-}
+use common::dist;
 
 /// Runs `cosim-runner run ARGS --out DIR/out` (with the built FMUs unless overridden) and
 /// checks the failure: exit code, a single `cosim-runner: ` line containing every `expected`

@@ -2,23 +2,13 @@
 //! expected check with the measured reaching time below the bound; the paper's law breaks the
 //! Lyapunov decrease, as its scenario expects.
 
-use std::path::PathBuf;
+mod common;
 
 use cosim_runner::master;
 use cosim_runner::scenario::{builtin, Scenario};
 use cosim_runner::verify::Check;
 
-fn dist(file: &str) -> PathBuf {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../dist")
-        .join(file);
-    assert!(
-        path.is_file(),
-        "{} is missing: run `make fmus` first",
-        path.display()
-    );
-    path
-}
+use common::dist;
 
 fn scenario(name: &str, stop: f64) -> Scenario {
     let mut s = builtin::find(name).unwrap_or_else(|| panic!("built-in scenario {name}"));

@@ -1,24 +1,14 @@
 //! Jacobi coupling delays the controller by one communication step against Gauss-Seidel:
 //! its `u` at `t_k+1` is computed from the plant at `t_k`.
 
-use std::path::PathBuf;
+mod common;
 
 use cosim_runner::master::{self, RunOutput};
 use cosim_runner::scenario::{builtin, Coupling, Scenario};
 use flexlink_model::{ArmModel, ArmParameters};
 use tsmc_control::{Controller, ControllerParameters, ExternalReference, Measurement};
 
-fn dist(file: &str) -> PathBuf {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../dist")
-        .join(file);
-    assert!(
-        path.is_file(),
-        "{} is missing: run `make fmus` first",
-        path.display()
-    );
-    path
-}
+use common::dist;
 
 fn run(coupling: Coupling) -> RunOutput {
     let mut s: Scenario = builtin::find(builtin::DEFAULT_SCENARIO).expect("default");

@@ -1,26 +1,14 @@
 //! The runner over the FMUs equals a direct native closed loop over the same code
-//! (`flexlink-model` + `tsmc-control`, Gauss-Seidel sampling) to 1e-12 relative.
+//! (`flexlink-model` + `tsmc-control`, Gauss-Seidel sampling, `cosim_runner::sweep::native`)
+//! to 1e-12 relative.
 
-use std::path::PathBuf;
+mod common;
 
 use cosim_runner::master::{self, RunOutput};
 use cosim_runner::scenario::{builtin, Scenario};
-use flexlink_model::disturbance::DisturbanceProfile;
-use flexlink_model::integrator::{advance, IntegratorSettings};
-use flexlink_model::{ArmModel, ArmParameters, ArmState};
-use tsmc_control::{Controller, ControllerParameters, ExternalReference, Measurement};
+use cosim_runner::sweep::native::{run_native, NativeSetup};
 
-fn dist(file: &str) -> PathBuf {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../dist")
-        .join(file);
-    assert!(
-        path.is_file(),
-        "{} is missing: run `make fmus` first",
-        path.display()
-    );
-    path
-}
+use common::dist;
 
 fn scenario(stop: f64) -> Scenario {
     let mut s = builtin::find(builtin::DEFAULT_SCENARIO).expect("the default scenario");
@@ -38,37 +26,14 @@ fn column(output: &RunOutput, name: &str) -> usize {
         .unwrap_or_else(|| panic!("column {name} missing from {:?}", output.columns))
 }
 
-fn measurement(arm: &ArmModel, x: &ArmState) -> Measurement {
-    Measurement {
-        theta: x.theta,
-        theta_dot: x.theta_dot,
-        q: x.q,
-        q_dot: x.q_dot,
-        w_tip: arm.tip_deflection(&x.q),
-    }
-}
-
-/// `(theta, u, s)` at every communication point of the default scenario, natively.
+/// `(theta, u, s)` at every communication point of the default scenario, natively: the
+/// library's native loop, which is also the floor `make bench` measures.
 fn native(steps: u64, h: f64) -> Vec<[f64; 3]> {
-    let arm = ArmModel::new(&ArmParameters::default()).expect("default arm");
-    let settings = IntegratorSettings::default();
-    let profile = DisturbanceProfile::default();
-    let mut controller = Controller::new(ControllerParameters::default()).expect("default gains");
-    let external = ExternalReference::default();
-    let mut x = ArmState {
-        theta: 0.01,
-        ..ArmState::default()
-    };
-    let mut out = controller.initialize(0.0, &measurement(&arm, &x), &external);
-    let mut points = vec![[x.theta, out.u, out.s]];
-    for k in 0..steps {
-        let tc = k as f64 * h;
-        let held = out.u + 0.0;
-        let torque = |t: f64| held + profile.torque(t);
-        advance(&arm, &mut x, tc, h, &torque, &settings);
-        out = controller.step(tc, h, &measurement(&arm, &x), &external);
-        points.push([x.theta, out.u, out.s]);
-    }
+    let mut points = Vec::with_capacity(steps as usize + 1);
+    run_native(&NativeSetup::default(), h, steps, |_, x, out| {
+        points.push([x.theta, out.u, out.s])
+    })
+    .expect("the default scenario's parameters are valid");
     points
 }
 

@@ -1,22 +1,12 @@
 //! Optional step rejection: saving and restoring FMU states does not perturb a run, and a
 //! discarded step is undone and retried with halved steps up to the limit.
 
-use std::path::PathBuf;
+mod common;
 
 use cosim_runner::master::{self, MasterError};
 use cosim_runner::scenario::{builtin, Scenario, StepRejection};
 
-fn dist(file: &str) -> PathBuf {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../dist")
-        .join(file);
-    assert!(
-        path.is_file(),
-        "{} is missing: run `make fmus` first",
-        path.display()
-    );
-    path
-}
+use common::dist;
 
 fn scenario(stop: f64) -> Scenario {
     let mut s = builtin::find(builtin::DEFAULT_SCENARIO).expect("default");

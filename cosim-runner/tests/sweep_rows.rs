@@ -2,23 +2,13 @@
 //! variation's parameters, and each row's figures equal a run of the same scenario alone
 //! through the master.
 
-use std::path::PathBuf;
+mod common;
 
 use cosim_runner::master;
 use cosim_runner::scenario::{builtin, Scenario};
 use cosim_runner::sweep::{run_sweep, write_summary, SummaryRow, VariationSet};
 
-fn dist(file: &str) -> PathBuf {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../dist")
-        .join(file);
-    assert!(
-        path.is_file(),
-        "{} is missing: run `make fmus` first",
-        path.display()
-    );
-    path
-}
+use common::dist;
 
 fn base() -> Scenario {
     let mut s = builtin::find(builtin::DEFAULT_SCENARIO).expect("the default scenario");
