@@ -252,6 +252,23 @@ fn state_going_non_finite_mid_run() {
 }
 
 #[test]
+fn fmu_returning_fmi2error_while_stepping() {
+    // Initialization succeeds; the plant then refuses the first DoStep with fmi2Error because a
+    // 1 ms step at max_substep = 1e-11 s would need 1e8 substeps (more than one step may take).
+    let dir = tempfile::tempdir().unwrap();
+    let file = config(
+        dir.path(),
+        r#"{"name": "refused-step", "stop": 0.01, "step": 1e-3,
+            "plant": {"parameters": {"max_substep": 1e-11}}}"#,
+    );
+    fails(
+        dir.path(),
+        &["--config", &file],
+        &["FlexibleLink.fmu", "fmi2DoStep", "fmi2Error", "max_substep"],
+    );
+}
+
+#[test]
 fn unknown_scenario_name() {
     let dir = tempfile::tempdir().unwrap();
     fails(
