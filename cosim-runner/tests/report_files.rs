@@ -181,12 +181,13 @@ fn verification_json_has_the_schema_keys() {
         "decrease_tolerance",
         "rate_tolerance",
         "settle_time",
+        "tracking_tolerance",
         "expectations",
     ] {
         assert!(doc["settings"].get(key).is_some(), "settings.{key}");
     }
     let checks = doc["checks"].as_array().expect("array");
-    assert_eq!(checks.len(), 5);
+    assert_eq!(checks.len(), 6);
     for check in checks {
         for key in [
             "name",

@@ -275,6 +275,7 @@ fn verifier_settings(
             .rate
             .unwrap_or(defaults.rate_tolerance),
         settle_time: scenario.settle_time.unwrap_or(defaults.settle_time),
+        tracking_tolerance: defaults.tracking_tolerance,
         expectations: scenario.checks.expectations.clone(),
     })
 }

@@ -15,7 +15,7 @@
 //!   "settings": {                          // VerifierSettings
 //!     "law": "Collocated" | "Paper",
 //!     "lambda", "lambda2", "k", "k2", "eps_e", "eps_s", "phi_b", "step",
-//!     "decrease_tolerance", "rate_tolerance", "settle_time": number,
+//!     "decrease_tolerance", "rate_tolerance", "settle_time", "tracking_tolerance": number,
 //!     "expectations": { check name: bool }
 //!   },
 //!   "checks": [ {

@@ -154,11 +154,14 @@ fn uncertainty(nominal_loaded: bool) -> Scenario {
     set(side, &format!("{prefix}m_p"), number(LOADED_PAYLOAD));
     if !nominal_loaded {
         s.description.push_str(
-            " Measured: reaching and sliding hold, but with the nominal inertia below the plant's V \
-             increases at about a third of the samples, so the decrease and rate checks are \
-             expected to fail.",
+            " Measured: the loop reaches the surface (0.022 s) and then loses the arm: the tip \
+             vibration grows without bound and theta drifts by hundreds of radians (max |e| after \
+             1 s about 640 rad). A likely cause, not yet analysed: h_hat feeds the elastic coupling \
+             forward with the unloaded arm's bv, Mee and K, and the mismatch drives the undamped \
+             mode. The decrease, rate and tracking checks are expected to fail. The paper's Table 2 claim \
+             does not hold for this direction of the mismatch.",
         );
-        for check in [LYAPUNOV_DECREASE, "finite_time_rate"] {
+        for check in [LYAPUNOV_DECREASE, "finite_time_rate", "tracking_bounded"] {
             s.checks.expectations.insert(check.to_string(), false);
         }
     }

@@ -13,7 +13,9 @@
 //! - [`finite_time_rate`]: the integrated `V_dot <= -alpha V^n` per step
 //!   while `|s| > max(eps_s, phi_b)`;
 //! - [`reaching`]: `reaching_time` against `t_r`, `sliding_time` against `t_s`;
-//! - [`s_consistency`]: the reported `s` against the recomputed one.
+//! - [`s_consistency`]: the reported `s` against the recomputed one;
+//! - [`tracking`]: `tracking_bounded`, `max |e|` after the settle time within
+//!   `tracking_tolerance` (a run-level check).
 //!
 //! The exact inequalities and tolerances are in each module. Summary figures
 //! ([`Verification::figures`]): `samples`, `duration`,
@@ -36,6 +38,7 @@ pub mod s_consistency;
 pub mod settings;
 pub mod sliding_variable;
 pub mod step_pair;
+pub mod tracking;
 pub mod verifier;
 
 pub use check::{Check, Violation, MAX_RECORDED_VIOLATIONS};

@@ -49,8 +49,17 @@ pub struct VerifierSettings {
     pub rate_tolerance: f64,
     /// The tracking-error figures are taken over `t >= settle_time` \[s\].
     pub settle_time: f64,
+    /// `tracking_bounded` holds when `max |e|` over `t >= settle_time` is at most this \[rad\].
+    #[serde(default = "default_tracking_tolerance")]
+    pub tracking_tolerance: f64,
     /// Check name -> whether it is expected to hold; a missing name means `true`.
     pub expectations: BTreeMap<String, bool>,
+}
+
+/// 1 mrad: two orders of magnitude above what every collocated scenario here reaches with the
+/// disturbance (about 5e-6 rad), far below losing the arm.
+fn default_tracking_tolerance() -> f64 {
+    1e-3
 }
 
 impl Default for VerifierSettings {
@@ -68,6 +77,7 @@ impl Default for VerifierSettings {
             decrease_tolerance: 1e-12,
             rate_tolerance: 1e-6,
             settle_time: 1.0,
+            tracking_tolerance: default_tracking_tolerance(),
             expectations: BTreeMap::new(),
         }
     }

@@ -5,6 +5,7 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 
+use super::tracking::tracking_check;
 use super::check::{running_min, Check};
 use super::finite_time_rate::FiniteTimeRate;
 use super::lyapunov_decrease::LyapunovDecrease;
@@ -130,6 +131,7 @@ impl Verifier {
             reaching,
             sliding,
             self.consistency.finish(&settings),
+            tracking_check(&settings, &figures),
         ];
         Verification {
             settings,
