@@ -36,7 +36,11 @@ fn observation(t: f64, s: f64) -> Observation {
 /// Runs `steps` observations of `s(t) = reaching_law(0.1, gain * k, t)`,
 /// letting `edit` change observation `i`.
 fn run(gain: f64, steps: usize, edit: impl Fn(usize, &mut Observation)) -> Verification {
-    let settings = VerifierSettings::default();
+    // The series lasts 0.2 s: tracking is judged after 0.1 s.
+    let settings = VerifierSettings {
+        settle_time: 0.1,
+        ..VerifierSettings::default()
+    };
     let g = gain * settings.k;
     let mut verifier = Verifier::new(settings);
     for i in 0..=steps {
@@ -209,4 +213,33 @@ fn paper_law_growing_s2_fails_decrease_but_the_collocated_view_holds() {
     assert!(paper.figures["max_abs_s2"] > 0.05);
     let collocated = verify(VerifierSettings::default());
     assert!(held(&collocated, "lyapunov_decrease"));
+}
+
+#[test]
+fn tracking_bounded_fails_on_a_lost_arm_and_on_a_run_shorter_than_the_settle_time() {
+    let settings = VerifierSettings {
+        settle_time: 0.1,
+        ..VerifierSettings::default()
+    };
+    let run_with_error = |steps: usize, e: f64| {
+        let mut verifier = Verifier::new(settings.clone());
+        for i in 0..=steps {
+            let t = i as f64 * H;
+            let mut o = observation(t, 0.0);
+            o.theta = e;
+            o.s_reported = 10.0 * tsmc_control::power::signed_power(e, 0.75, 1e-4);
+            verifier.observe(&o);
+        }
+        verifier.finish()
+    };
+    assert!(held(&run_with_error(2000, 1e-6), "tracking_bounded"));
+    let lost = run_with_error(2000, 0.5);
+    let check = lost.check("tracking_bounded").expect("tracking");
+    assert!(!check.held);
+    assert_relative_eq!(check.figures["max_abs_e_after_settle"], 0.5);
+    let short = run_with_error(500, 1e-6);
+    assert!(
+        !held(&short, "tracking_bounded"),
+        "0.05 s never reaches the settle time"
+    );
 }

@@ -117,6 +117,9 @@ fn paper(rho_xi: f64, diverges: bool) -> Scenario {
     }
     s.expect_divergence = diverges;
     if diverges {
+        s.checks
+            .expectations
+            .insert("tracking_bounded".to_string(), false);
         s.description.push_str(
             " With the paper's robust gain the sampled loop diverges within a few steps: the \
              run is expected to stop with the plant discarding a step.",

@@ -16,12 +16,16 @@ pub fn tracking_check(settings: &VerifierSettings, figures: &BTreeMap<String, f6
         .get("max_abs_e_after_settle")
         .copied()
         .unwrap_or(f64::NAN);
+    let duration = figures.get("duration").copied().unwrap_or(f64::NAN);
     let tolerance = settings.tracking_tolerance;
-    let held = max_e <= tolerance;
+    // A run that ended before the settle time (a divergence the plant discarded) has tracked
+    // nothing: it fails rather than passing on an empty interval.
+    let held = duration >= settings.settle_time && max_e <= tolerance;
     Check {
         name: TRACKING_BOUNDED.to_string(),
         description: format!(
-            "max |e| over t >= settle_time = {} s stays <= {tolerance:e} rad (a NaN fails)",
+            "the run lasts past settle_time = {} s and max |e| over t >= settle_time stays \
+             <= {tolerance:e} rad (a NaN fails)",
             settings.settle_time
         ),
         expected_to_hold: settings.expected_to_hold(TRACKING_BOUNDED),
@@ -29,6 +33,7 @@ pub fn tracking_check(settings: &VerifierSettings, figures: &BTreeMap<String, f6
         figures: BTreeMap::from([
             ("max_abs_e_after_settle".to_string(), max_e),
             ("tolerance".to_string(), tolerance),
+            ("duration".to_string(), duration),
             ("ratio".to_string(), max_e / tolerance),
         ]),
         violations: Vec::new(),
