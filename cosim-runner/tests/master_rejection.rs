@@ -51,3 +51,34 @@ fn a_discarded_step_is_retried_with_halved_steps_up_to_the_limit() {
         other => panic!("expected a discard, got {other:?}"),
     }
 }
+
+#[test]
+fn a_step_that_raises_v_is_redone_in_smaller_pieces() {
+    // At h = 1e-3 s the default gains let V rise at thousands of samples (k_b h / phi_b = 3);
+    // redoing those steps in up to 8 pieces lets the controller sample often enough.
+    let violations = |rejection: Option<StepRejection>| {
+        let mut s = scenario(2.0);
+        s.step = 1e-3;
+        s.step_rejection = rejection;
+        let output = master::run(&s, &mut |_, _| {}).expect("runs");
+        let decrease = output
+            .verification
+            .check("lyapunov_decrease")
+            .expect("decrease check")
+            .violation_count;
+        (decrease, output.rejected_steps, output.rows.len())
+    };
+    let (plain, plain_rejected, plain_rows) = violations(None);
+    let (guarded, rejected, rows) = violations(Some(StepRejection { max_halvings: 3 }));
+    assert!(plain > 100, "{plain} violations without rejection");
+    assert_eq!(plain_rejected, 0);
+    assert!(rejected > 0, "steps were redone");
+    assert!(
+        guarded < plain / 10,
+        "{guarded} violations with rejection vs {plain} without"
+    );
+    assert_eq!(
+        rows, plain_rows,
+        "the results stay on the communication grid"
+    );
+}

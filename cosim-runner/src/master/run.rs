@@ -38,7 +38,17 @@ pub type Progress<'a> = &'a mut dyn FnMut(u64, u64);
 struct Member {
     instance: Instance,
     file: PathBuf,
+    /// The state before the current (sub)step, for Discard retries.
     saved: Option<FmuState>,
+    /// The state at the start of the current grid step, for retries after a failed check.
+    checkpoint: Option<FmuState>,
+}
+
+/// Which saved FMU state an operation uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Slot {
+    Step,
+    Checkpoint,
 }
 
 impl Member {
@@ -71,20 +81,29 @@ impl Member {
         result.map_err(self.fail())
     }
 
-    fn save(&mut self) -> Result<(), MasterError> {
-        let result = match self.saved.as_mut() {
-            Some(state) => self.instance.update_fmu_state(state),
-            None => self.instance.get_fmu_state().map(|s| self.saved = Some(s)),
+    fn slot(&mut self, slot: Slot) -> (&mut Instance, &mut Option<FmuState>) {
+        match slot {
+            Slot::Step => (&mut self.instance, &mut self.saved),
+            Slot::Checkpoint => (&mut self.instance, &mut self.checkpoint),
+        }
+    }
+
+    fn save(&mut self, slot: Slot) -> Result<(), MasterError> {
+        let (instance, saved) = self.slot(slot);
+        let result = match saved.as_mut() {
+            Some(state) => instance.update_fmu_state(state),
+            None => instance.get_fmu_state().map(|s| *saved = Some(s)),
         };
         result.map_err(self.fail())
     }
 
-    fn restore(&mut self) -> Result<(), MasterError> {
-        if let Some(state) = self.saved.as_ref() {
-            let result = self.instance.set_fmu_state(state);
-            result.map_err(self.fail())?;
-        }
-        Ok(())
+    fn restore(&mut self, slot: Slot) -> Result<(), MasterError> {
+        let (instance, saved) = self.slot(slot);
+        let result = match saved.as_ref() {
+            Some(state) => instance.set_fmu_state(state),
+            None => Ok(()),
+        };
+        result.map_err(self.fail())
     }
 
     /// `fmi2DoStep`; a Discard becomes [`MasterError::Discarded`] with the FMU's last message.
@@ -184,18 +203,38 @@ impl Session {
         }
     }
 
+    fn save(&mut self, slot: Slot) -> Result<(), MasterError> {
+        self.plant.save(slot)?;
+        self.controller.save(slot)
+    }
+
+    fn restore(&mut self, slot: Slot) -> Result<(), MasterError> {
+        self.plant.restore(slot)?;
+        self.controller.restore(slot)
+    }
+
+    /// Redoes the grid step `[tc, tc + h]` from its checkpoint as `2^halvings` equal steps.
+    fn redo_in_pieces(&mut self, tc: f64, h: f64, halvings: u32) -> Result<(), MasterError> {
+        self.restore(Slot::Checkpoint)?;
+        self.rejected_steps += 1;
+        let pieces = 1u32 << halvings;
+        let piece = h / f64::from(pieces);
+        for i in 0..pieces {
+            self.advance(tc + f64::from(i) * piece, piece, halvings)?;
+        }
+        Ok(())
+    }
+
     /// A coupled step; with step rejection on, a Discard restores both FMUs and the step is
     /// retried as two halves, each of which may be halved again up to the limit.
     fn advance(&mut self, tc: f64, h: f64, halvings: u32) -> Result<(), MasterError> {
         let Some(limit) = self.max_halvings else {
             return self.coupled_step(tc, h);
         };
-        self.plant.save()?;
-        self.controller.save()?;
+        self.save(Slot::Step)?;
         match self.coupled_step(tc, h) {
             Err(MasterError::Discarded { .. }) if halvings < limit => {
-                self.plant.restore()?;
-                self.controller.restore()?;
+                self.restore(Slot::Step)?;
                 self.rejected_steps += 1;
                 let half = 0.5 * h;
                 self.advance(tc, half, halvings + 1)?;
@@ -226,6 +265,7 @@ fn instantiate(fmu: &Fmu, file: &Path, name: &str) -> Result<Member, MasterError
         instance,
         file: file.to_path_buf(),
         saved: None,
+        checkpoint: None,
     })
 }
 
@@ -534,6 +574,9 @@ pub fn run_on(
     for k in 0..steps {
         // The grid point t0 + k h, not a running sum.
         let tc = t0 + k as f64 * h;
+        if session.max_halvings.is_some() {
+            session.save(Slot::Checkpoint)?;
+        }
         match session.advance(tc, h, 0) {
             Ok(()) => {}
             Err(error @ MasterError::Discarded { .. }) if scenario.expect_divergence => {
@@ -544,7 +587,18 @@ pub fn run_on(
         }
         taken = k + 1;
         let t = t0 + taken as f64 * h;
-        let (observed, row) = sampler.sample(t, &mut session)?;
+        let (mut observed, mut row) = sampler.sample(t, &mut session)?;
+        // Step rejection after a failed check: a step that would raise V while |s| > eps_s is
+        // redone from its checkpoint in 2, 4, ... pieces (the controller samples more often)
+        // up to the limit; the last attempt stands and the verifier judges it.
+        let mut halvings = 0;
+        while session.max_halvings.is_some_and(|limit| halvings < limit)
+            && verifier.would_violate_decrease(&observed)
+        {
+            halvings += 1;
+            session.redo_in_pieces(tc, h, halvings)?;
+            (observed, row) = sampler.sample(t, &mut session)?;
+        }
         verifier.observe(&observed);
         rows.extend(row);
         if taken % PROGRESS_EVERY == 0 || taken == steps {

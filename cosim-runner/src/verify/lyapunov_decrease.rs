@@ -3,6 +3,7 @@
 
 use super::check::{at_most, excess, figures, Check, ViolationLog};
 use super::settings::VerifierSettings;
+use super::sliding_variable::SlidingState;
 use super::step_pair::Sample;
 
 /// Name of the check.
@@ -22,6 +23,18 @@ pub struct LyapunovDecrease {
     max_ratio: f64,
 }
 
+/// The largest `V(t_k+1)` the check accepts after `V(t_k) = v0`.
+pub fn allowed_v(settings: &VerifierSettings, v0: f64) -> f64 {
+    let tol = settings.decrease_tolerance;
+    v0 * (1.0 + tol) + tol * 0.5 * settings.eps_s * settings.eps_s
+}
+
+/// Whether the pair `(prev, cur)` violates the decrease (evaluated only while
+/// `|s(t_k)| > eps_s`); the master's step rejection asks this before committing a step.
+pub fn violates(settings: &VerifierSettings, prev: &SlidingState, cur: &SlidingState) -> bool {
+    prev.norm > settings.eps_s && !at_most(cur.v, allowed_v(settings, prev.v))
+}
+
 impl LyapunovDecrease {
     /// Evaluates the pair `(prev, cur)`.
     pub fn step(&mut self, settings: &VerifierSettings, prev: &Sample, cur: &Sample) {
@@ -33,9 +46,8 @@ impl LyapunovDecrease {
         if v0 > 0.0 {
             self.max_ratio = self.max_ratio.max(v1 / v0);
         }
-        let tol = settings.decrease_tolerance;
-        let allowed = v0 * (1.0 + tol) + tol * 0.5 * settings.eps_s * settings.eps_s;
-        if !at_most(v1, allowed) {
+        let allowed = allowed_v(settings, v0);
+        if violates(settings, &prev.sliding, &cur.sliding) {
             self.log.record(cur.o.t, excess(v1, allowed), || {
                 [
                     ("t_prev", prev.o.t),

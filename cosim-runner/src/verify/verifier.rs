@@ -5,10 +5,9 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 
-use super::tracking::tracking_check;
 use super::check::{running_min, Check};
 use super::finite_time_rate::FiniteTimeRate;
-use super::lyapunov_decrease::LyapunovDecrease;
+use super::lyapunov_decrease::{self, LyapunovDecrease};
 use super::observation::Observation;
 use super::reaching::Phases;
 use super::run_figures::RunFigures;
@@ -16,6 +15,7 @@ use super::s_consistency::SConsistency;
 use super::settings::VerifierSettings;
 use super::sliding_variable::{largest_mass_eigenvalue, sliding_state};
 use super::step_pair::Sample;
+use super::tracking::tracking_check;
 
 /// Checks a run while it runs; feed every communication point in time order.
 #[derive(Clone, Debug)]
@@ -113,6 +113,15 @@ impl Verifier {
         self.consistency.observe(settings, &cur);
         self.run.observe(settings, self.prev.as_ref(), &cur);
         self.prev = Some(cur);
+    }
+
+    /// Whether observing `o` next would violate `lyapunov_decrease` (nothing is recorded): the
+    /// master's step rejection retries such a step with smaller steps.
+    pub fn would_violate_decrease(&self, o: &Observation) -> bool {
+        self.prev.as_ref().is_some_and(|prev| {
+            let next = sliding_state(&self.settings, o);
+            lyapunov_decrease::violates(&self.settings, &prev.sliding, &next)
+        })
     }
 
     /// Ends the run and returns the verdict.
