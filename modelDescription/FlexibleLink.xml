@@ -103,8 +103,8 @@
     <ScalarVariable name="integrator" valueReference="16" description="Internal integrator: 0 classical RK4, 1 Butcher&apos;s 6th-order RK" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="1" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="max_substep" valueReference="17" description="Largest internal substep; each DoStep takes ceil(h / max_substep) equal substeps ending exactly at tc + h" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" start="3.3333333333333335e-5"/>
+    <ScalarVariable name="max_substep" valueReference="17" description="Largest internal substep; each DoStep takes ceil(h / max_substep) equal substeps ending exactly at tc + h. 0 (default): the least work within 1e-9 for n_modes with RK6 (1e-4 s for N = 1, 5e-5 s for N = 2, 2e-5 s for N = 3, 4)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="u" valueReference="100" description="Hub torque, held constant over each communication step" causality="input" variability="continuous">
       <Real unit="N.m" start="0.0"/>

@@ -70,6 +70,34 @@ impl Default for IntegratorSettings {
     }
 }
 
+impl IntegratorSettings {
+    /// The least work that keeps both the energy drift (table of [`Default`]) and the error of
+    /// `theta` and `w_tip` at 10 s of the closed-loop bump (relative to each signal's range,
+    /// against a 30-substep RK6 reference; `make bench`, `bench/work_precision.svg`) at most
+    /// `1e-9`, for `n_modes` modes, with RK6:
+    ///
+    /// | N | max_substep (s) | substeps per 1e-4 s | energy drift | work-precision error |
+    /// |---|-----------------|---------------------|--------------|----------------------|
+    /// | 1 | 1e-4            | 1                   | 8.9e-12      | 1.5e-14              |
+    /// | 2 | 5e-5            | 2                   | 6.3e-12      | 6.3e-12              |
+    /// | 3 | 2e-5            | 5                   | < 2.0e-12    | not measured (as N = 4) |
+    /// | 4 | 2e-5            | 5                   | < 3.4e-11    | 3.8e-10              |
+    ///
+    /// [`Default`] (RK6, `1e-4/3` s) meets the energy bound for every N but leaves `w_tip`
+    /// at 8.3e-9 for N = 4, and is three times the work needed for N = 1.
+    pub fn for_modes(n_modes: usize) -> Self {
+        let max_substep = match n_modes {
+            0 | 1 => 1e-4,
+            2 => 5e-5,
+            _ => 2e-5,
+        };
+        IntegratorSettings {
+            method: Method::Rk6,
+            max_substep,
+        }
+    }
+}
+
 /// Number of equal substeps for an interval `h`: `ceil(|h| / max_substep)`, at least 1,
 /// with a relative guard of 1e-9 so that ratios like `1.0000000000000002` from rounding
 /// (e.g. `h = 3e-4`, `max_substep = 1e-4`) do not add a substep.

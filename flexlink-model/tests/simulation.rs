@@ -64,6 +64,28 @@ fn energy_is_conserved_over_10_s_at_default_settings() {
 }
 
 #[test]
+fn energy_is_conserved_over_10_s_at_the_per_mode_settings() {
+    for n_modes in 1..=4 {
+        let m = model(ArmParameters {
+            n_modes,
+            ..ArmParameters::default()
+        });
+        let settings = IntegratorSettings::for_modes(n_modes);
+        let mut s = exercising_state();
+        let e0 = m.energy(&s);
+        let mut drift: f64 = 0.0;
+        for k in 0..100_000u64 {
+            advance(&m, &mut s, k as f64 * STEP, STEP, &|_| 0.0, &settings);
+            drift = drift.max(((m.energy(&s) - e0) / e0).abs());
+        }
+        assert!(
+            drift < 1e-9,
+            "N={n_modes}: energy drift {drift:e} at {settings:?}"
+        );
+    }
+}
+
+#[test]
 fn free_vibration_frequency_equals_omega_1() {
     let m = model(ArmParameters::default());
     let omega_1 = m.linearised_frequencies()[0];

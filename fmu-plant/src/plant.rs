@@ -72,7 +72,7 @@ impl PlantFmu {
                 disturbance: 0,
                 disturbance_amplitude: 0.0,
                 integrator: integrator_code::RK6,
-                max_substep: IntegratorSettings::default().max_substep,
+                max_substep: 0.0,
             },
             u: 0.0,
             tau_d: 0.0,
@@ -127,12 +127,17 @@ impl PlantFmu {
                 )))
             }
         };
-        if !(p.max_substep.is_finite() && p.max_substep > 0.0) {
+        // 0 selects the per-mode default of `IntegratorSettings::for_modes`.
+        let max_substep = if p.max_substep == 0.0 {
+            IntegratorSettings::for_modes(p.arm.n_modes).max_substep
+        } else if p.max_substep.is_finite() && p.max_substep > 0.0 {
+            p.max_substep
+        } else {
             return Err(ModelError::Error(format!(
-                "parameter max_substep = {} must be positive and finite",
+                "parameter max_substep = {} must be 0 (automatic) or positive and finite",
                 p.max_substep
             )));
-        }
+        };
         let profile = match p.disturbance {
             0 => None,
             1 if p.disturbance_amplitude.is_finite() => Some(DisturbanceProfile {
@@ -166,7 +171,7 @@ impl PlantFmu {
         Ok((
             IntegratorSettings {
                 method,
-                max_substep: p.max_substep,
+                max_substep,
             },
             profile,
         ))

@@ -84,7 +84,7 @@ pub static VARIABLES: &[Variable] = &[
     Variable::real_parameter(vr::DISTURBANCE_AMPLITUDE, "d0", 1e-3, NM, "Amplitude d0 of the built-in disturbance profile"),
     Variable::integer_parameter(vr::INTEGRATOR, "integrator", integrator_code::RK6, "Internal integrator: 0 classical RK4, 1 Butcher's 6th-order RK")
         .with_range(0.0, 1.0),
-    Variable::real_parameter(vr::MAX_SUBSTEP, "max_substep", 1e-4 / 3.0, S, "Largest internal substep; each DoStep takes ceil(h / max_substep) equal substeps ending exactly at tc + h"),
+    Variable::real_parameter(vr::MAX_SUBSTEP, "max_substep", 0.0, S, "Largest internal substep; each DoStep takes ceil(h / max_substep) equal substeps ending exactly at tc + h. 0 (default): the least work within 1e-9 for n_modes with RK6 (1e-4 s for N = 1, 5e-5 s for N = 2, 2e-5 s for N = 3, 4)"),
     Variable::real_input(vr::U, "u", 0.0, NM, "Hub torque, held constant over each communication step"),
     Variable::real_input(vr::TAU_D, "tau_d", 0.0, NM, "External disturbance torque at the hub, held constant over each communication step"),
     Variable::real_output(vr::THETA, "theta", RAD, "Hub angle"),

@@ -138,10 +138,9 @@ fn reference_arm() -> (ArmModel, IntegratorSettings) {
         beta_s: real("beta_s"),
     };
     assert_eq!(instance.get_integer("integrator"), Ok(1), "RK6 by default");
-    let settings = IntegratorSettings {
-        method: Method::Rk6,
-        max_substep: real("max_substep"),
-    };
+    assert_eq!(real("max_substep"), 0.0, "automatic substep by default");
+    let settings = IntegratorSettings::for_modes(1);
+    assert_eq!(settings.method, Method::Rk6);
     (ArmModel::new(&parameters).expect("default arm"), settings)
 }
 

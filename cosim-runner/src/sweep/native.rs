@@ -24,12 +24,13 @@ pub struct NativeSetup {
 
 impl Default for NativeSetup {
     /// The default scenario: default arm (N = 1) and gains, fuzzy collocated law on the bump,
-    /// the model.md disturbance, `theta(0) = 0.01 rad`.
+    /// the model.md disturbance, `theta(0) = 0.01 rad`, the plant FMU's automatic integrator
+    /// settings for N = 1.
     fn default() -> Self {
         Self {
             arm: ArmParameters::default(),
             controller: ControllerParameters::default(),
-            integrator: IntegratorSettings::default(),
+            integrator: IntegratorSettings::for_modes(1),
             disturbance: Some(DisturbanceProfile::default()),
             theta_start: 0.01,
         }
