@@ -163,7 +163,7 @@ fn main() -> ExitCode {
                     p.evaluations,
                     p.theta_error,
                     p.w_tip_error,
-                    settings == IntegratorSettings::default()
+                    settings == IntegratorSettings::for_modes(p.n_modes)
                 );
                 points.push(p);
             }
