@@ -159,7 +159,7 @@ fn uncertainty(nominal_loaded: bool) -> Scenario {
         s.description.push_str(
             " Measured: the loop reaches the surface (0.022 s) and then loses the arm: the tip \
              vibration grows without bound and theta drifts by hundreds of radians (max |e| after \
-             1 s about 640 rad). A likely cause, not yet analysed: h_hat feeds the elastic coupling \
+             1 s about 650 rad). A likely cause, not yet analysed: h_hat feeds the elastic coupling \
              forward with the unloaded arm's bv, Mee and K, and the mismatch drives the undamped \
              mode. The decrease, rate and tracking checks are expected to fail. The paper's Table 2 claim \
              does not hold for this direction of the mismatch.",
