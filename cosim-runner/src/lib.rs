@@ -1,6 +1,6 @@
 pub mod import;
 pub mod master;
-pub mod scenario;
-pub mod verify;
 pub mod report;
+pub mod scenario;
 pub mod sweep;
+pub mod verify;

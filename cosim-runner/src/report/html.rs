@@ -53,7 +53,10 @@ pub fn number(x: f64) -> String {
     } else if x == x.trunc() && x.abs() < 1e15 {
         format!("{x}")
     } else if (1e-3..1e5).contains(&x.abs()) {
-        format!("{x:.5}").trim_end_matches('0').trim_end_matches('.').to_string()
+        format!("{x:.5}")
+            .trim_end_matches('0')
+            .trim_end_matches('.')
+            .to_string()
     } else {
         format!("{x:.4e}")
     }
