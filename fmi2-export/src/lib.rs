@@ -11,8 +11,9 @@
 //! Modules: [`sys`] (the C types), [`definition`] (the contract), [`state`] (portable encoding
 //! of FMU states), [`fsm`] (state machine and Get/Set rules), [`logging`], [`instance`] (one
 //! instance and its operations), [`fmu_state`] (snapshots and their serialization), [`exports`]
-//! (the C functions), [`units`] and [`model_description`]; [`audit`] and [`conformance`] are
-//! checks the FMU crates' tests run against their own definitions.
+//! (the C functions), [`units`], [`vr_index`] (value reference -> variable lookup) and
+//! [`model_description`]; [`audit`], [`conformance`] and [`testing`] are checks and a C-ABI
+//! harness that the FMU crates' tests run against their own definitions.
 pub mod audit;
 pub mod conformance;
 pub mod definition;
