@@ -6,6 +6,8 @@
 //! nothing behind in the extraction folder. The PRNG is seeded: every failure
 //! is reproducible.
 
+mod common;
+
 use std::fs;
 use std::io::{Cursor, Write};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -15,23 +17,7 @@ use std::time::{Duration, Instant};
 use cosim_runner::import::archive;
 use cosim_runner::import::{ExtractLimits, ModelDescription};
 
-/// xorshift64*: small, deterministic, no dependency.
-struct Rng(u64);
-
-impl Rng {
-    fn new(seed: u64) -> Self {
-        Self(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)
-    }
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
-}
+use common::Rng;
 
 /// Longest a single parse or extraction may take.
 const SLOW: Duration = Duration::from_secs(2);

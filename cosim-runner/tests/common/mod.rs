@@ -1,4 +1,5 @@
-//! Helpers shared by the runner's integration tests.
+//! Helpers shared by the runner's integration tests (each test file uses a part of them).
+#![allow(dead_code)]
 
 use std::path::PathBuf;
 
@@ -13,4 +14,28 @@ pub fn dist(file: &str) -> PathBuf {
         path.display()
     );
     path
+}
+
+/// xorshift64*: small, deterministic, no dependency.
+pub struct Rng(u64);
+
+impl Rng {
+    pub fn new(seed: u64) -> Self {
+        Self(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)
+    }
+    pub fn next(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
+    }
+    pub fn below(&mut self, n: usize) -> usize {
+        (self.next() % n.max(1) as u64) as usize
+    }
+    pub fn pick<T: Copy>(&mut self, items: &[T]) -> T {
+        items[self.below(items.len())]
+    }
+    pub fn chance(&mut self, percent: usize) -> bool {
+        self.below(100) < percent
+    }
 }
