@@ -30,7 +30,10 @@ const MEASURED: [(&str, &str); 7] = [
     ("reaching_time_bound", "bound t_r [s]"),
     ("max_abs_e_after_settle", "max |e| after settle [rad]"),
     ("max_abs_w_tip", "max |w_tip| [m]"),
-    ("v_increases", "V increases, all samples (also inside |s| <= eps_s)"),
+    (
+        "v_increases",
+        "V increases, all samples (also inside |s| <= eps_s)",
+    ),
     ("max_abs_u", "max |u| [N m]"),
     ("chattering_u_variation_per_s", "chattering [N m/s]"),
 ];
