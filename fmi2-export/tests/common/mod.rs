@@ -2,9 +2,8 @@
 //! exported C functions, shared by the integration tests.
 #![allow(dead_code)]
 
-use std::ffi::{c_void, CStr, CString};
+use std::ffi::CString;
 use std::ptr;
-use std::sync::Mutex;
 
 use fmi2_export::exports::*;
 use fmi2_export::sys::*;
@@ -293,68 +292,8 @@ impl Model for Oscillator {
     }
 }
 
-/// One message the layer passed to the logger.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Line {
-    pub instance: String,
-    pub status: fmi2Status,
-    pub category: String,
-    pub format: String,
-    pub message: String,
-}
-
-/// Where the test logger puts messages; its address is the component environment.
-#[derive(Default)]
-pub struct Capture {
-    lines: Mutex<Vec<Line>>,
-}
-
-/// Non-variadic stand-in for the C-variadic logger (stable Rust cannot define a variadic
-/// function). The layer always calls the logger with exactly one variadic argument, a pointer.
-/// On the SysV x86-64 and AArch64 Linux calling conventions a variadic call passes its first
-/// six integer/pointer arguments in the same registers as a non-variadic one (x86-64 only adds
-/// the vector-register count in `al`, which a non-variadic callee ignores), so this function
-/// reads the message exactly where a variadic callee's `va_arg` would.
-unsafe extern "C" fn capture_logger(
-    environment: fmi2ComponentEnvironment,
-    instance_name: fmi2String,
-    status: fmi2Status,
-    category: fmi2String,
-    format: fmi2String,
-    message: fmi2String,
-) {
-    let text = |p: fmi2String| unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned();
-    let capture = unsafe { &*(environment as *const Capture) };
-    capture.lines.lock().unwrap().push(Line {
-        instance: text(instance_name),
-        status,
-        category: text(category),
-        format: text(format),
-        message: text(message),
-    });
-}
-
-/// The capturing logger as the variadic pointer type of `fmi2CallbackFunctions`.
-pub fn test_logger() -> fmi2CallbackLogger {
-    type Plain = unsafe extern "C" fn(
-        fmi2ComponentEnvironment,
-        fmi2String,
-        fmi2Status,
-        fmi2String,
-        fmi2String,
-        fmi2String,
-    );
-    type Variadic = unsafe extern "C" fn(
-        fmi2ComponentEnvironment,
-        fmi2String,
-        fmi2Status,
-        fmi2String,
-        fmi2String,
-        ...
-    );
-    // SAFETY: see `capture_logger`: the layer calls it with exactly the arguments it reads.
-    Some(unsafe { std::mem::transmute::<Plain, Variadic>(capture_logger as Plain) })
-}
+/// The capturing logger and its record come from the layer's own test harness.
+pub use fmi2_export::testing::{Capture, LogLine as Line};
 
 /// An instance with its logger, freed on drop.
 pub struct Fmu {
@@ -366,13 +305,7 @@ pub struct Fmu {
 unsafe impl Send for Fmu {}
 
 pub fn callbacks(capture: &Capture) -> Box<fmi2CallbackFunctions> {
-    Box::new(fmi2CallbackFunctions {
-        logger: test_logger(),
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: capture as *const Capture as *mut c_void,
-    })
+    Box::new(fmi2_export::testing::callbacks_for(capture))
 }
 
 impl Fmu {
@@ -394,11 +327,7 @@ impl Fmu {
                 fmi2True,
             )
         };
-        assert!(
-            !c.is_null(),
-            "instantiate failed: {:?}",
-            capture.lines.lock().unwrap()
-        );
+        assert!(!c.is_null(), "instantiate failed: {:?}", capture.take());
         Fmu {
             c,
             capture,
@@ -412,7 +341,7 @@ impl Fmu {
 
     /// Every message so far, emptying the record.
     pub fn take_lines(&self) -> Vec<Line> {
-        std::mem::take(&mut *self.capture.lines.lock().unwrap())
+        self.capture.take()
     }
 
     /// The messages of status Error or Fatal so far, emptying the record.
