@@ -6,7 +6,7 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 use crate::import::{BaseType, Causality, Fmu, VariableInfo};
-use crate::scenario::{ParameterValue, Scenario};
+use crate::scenario::{ParameterValue, Scenario, MEASURED};
 
 use super::error::{MasterError, Usage};
 
@@ -26,24 +26,25 @@ impl Side {
     }
 }
 
-/// Plant outputs the verifier reads, in [`super::observe`] order.
-pub const OBSERVED_PLANT: [&str; 15] = [
-    "theta",
-    "theta_dot",
-    "q[1]",
-    "q[2]",
-    "q[3]",
-    "q[4]",
-    "q_dot[1]",
-    "q_dot[2]",
-    "q_dot[3]",
-    "q_dot[4]",
-    "w_tip",
-    "m_eff",
-    "M_theta_theta",
-    "M_theta_q1",
-    "M_q1q1",
-];
+/// Plant outputs the verifier reads besides the measured ones (the true mass-matrix entries).
+const OBSERVED_PLANT_EXTRA: [&str; 4] = ["m_eff", "M_theta_theta", "M_theta_q1", "M_q1q1"];
+
+/// Plant outputs the verifier reads, in [`super::observe`] order: the measured signals of the
+/// standard wiring ([`MEASURED`]), then [`OBSERVED_PLANT_EXTRA`].
+pub const OBSERVED_PLANT: [&str; MEASURED.len() + OBSERVED_PLANT_EXTRA.len()] = {
+    let mut names = [""; MEASURED.len() + OBSERVED_PLANT_EXTRA.len()];
+    let mut i = 0;
+    while i < MEASURED.len() {
+        names[i] = MEASURED[i];
+        i += 1;
+    }
+    let mut j = 0;
+    while j < OBSERVED_PLANT_EXTRA.len() {
+        names[i + j] = OBSERVED_PLANT_EXTRA[j];
+        j += 1;
+    }
+    names
+};
 
 /// Controller outputs the verifier reads, in [`super::observe`] order.
 pub const OBSERVED_CONTROLLER: [&str; 10] = [
