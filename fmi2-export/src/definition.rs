@@ -351,6 +351,28 @@ pub trait Model: Send {
     fn get_boolean(&self, vr: ValueReference) -> Option<bool>;
     fn set_boolean(&mut self, vr: ValueReference, value: bool) -> bool;
 
+    /// Reads `vrs` into `out` (as long as `vrs`) with [`Model::get_real`]; the error is the
+    /// first value reference it does not serve. The layer makes one such call per
+    /// `fmi2GetReal`, so the model's switch is inlined into this loop instead of being called
+    /// through the vtable once per value.
+    fn get_reals(&self, vrs: &[ValueReference], out: &mut [f64]) -> Result<(), ValueReference> {
+        for (slot, &vr) in out.iter_mut().zip(vrs) {
+            *slot = self.get_real(vr).ok_or(vr)?;
+        }
+        Ok(())
+    }
+
+    /// Writes `values` to `vrs` with [`Model::set_real`], in order; the error is the first
+    /// value reference it does not accept. One call per `fmi2SetReal`, as [`Model::get_reals`].
+    fn set_reals(&mut self, vrs: &[ValueReference], values: &[f64]) -> Result<(), ValueReference> {
+        for (&vr, &value) in vrs.iter().zip(values) {
+            if !self.set_real(vr, value) {
+                return Err(vr);
+            }
+        }
+        Ok(())
+    }
+
     /// Validates the parameters and computes the initial state and outputs from the parameters
     /// and inputs at `start_time`. Called by the layer at `fmi2ExitInitializationMode` and, in
     /// initialization mode, before a Get that follows a Set. An invalid parameter is reported as

@@ -17,7 +17,8 @@ pub enum FsmState {
 }
 
 impl FsmState {
-    const ALL: [FsmState; 7] = [
+    /// Every state.
+    pub const ALL: [FsmState; 7] = [
         FsmState::Instantiated,
         FsmState::InitializationMode,
         FsmState::StepComplete,
@@ -27,7 +28,8 @@ impl FsmState {
         FsmState::Fatal,
     ];
 
-    const fn bit(self) -> u8 {
+    /// The state's bit in the state sets of [`Call`] and [`crate::vr_index::Access`].
+    pub const fn bit(self) -> u8 {
         1 << self as u8
     }
 

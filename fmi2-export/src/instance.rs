@@ -347,38 +347,84 @@ impl Instance {
         Ok(variable)
     }
 
-    /// The common part of the Get functions.
-    fn get_values<T>(
-        &mut self,
-        vrs: &[ValueReference],
-        out: &mut [T],
-        base: BaseType,
-        read: impl Fn(&dyn Model, ValueReference) -> Option<T>,
-    ) -> Outcome {
+    /// Whether every one of `vrs` names a variable of type `base` whose Get passes all checks
+    /// in the current state, and no initialization is pending: the fast path of the Get
+    /// functions, which then skip the checks that would report a culprit.
+    #[inline]
+    fn readable_without_checks(&self, vrs: &[ValueReference], base: BaseType) -> bool {
+        let p = &self.progress;
+        if !Call::GetValues.is_allowed_in(p.state)
+            || (p.state == FsmState::InitializationMode && p.needs_initialize)
+        {
+            return false;
+        }
+        let bit = p.state.bit();
+        vrs.iter().all(|&vr| {
+            let a = self.index.access(vr);
+            a.base == base && a.readable_in & bit != 0
+        })
+    }
+
+    /// The checks of the Get functions (skipped when the fast path shows they pass), and the
+    /// initialization a Get in initialization mode may need first.
+    fn check_readable(&mut self, vrs: &[ValueReference], base: BaseType) -> Outcome {
+        if self.readable_without_checks(vrs, base) {
+            return Ok(());
+        }
         self.require(Call::GetValues)?;
         for &vr in vrs {
             self.resolve(vr, base, check_get)?;
         }
-        self.ensure_initialized()?;
+        self.ensure_initialized()
+    }
+
+    /// Reads checked value references one at a time.
+    fn read_each<T>(
+        &self,
+        vrs: &[ValueReference],
+        out: &mut [T],
+        read: impl Fn(&dyn Model, ValueReference) -> Option<T>,
+    ) -> Outcome {
         for (slot, &vr) in out.iter_mut().zip(vrs) {
-            *slot = read(self.model.as_ref(), vr).ok_or_else(|| {
-                Refusal::error(format!(
-                    "the model does not serve value reference {vr} that the table declares"
-                ))
-            })?;
+            *slot = read(self.model.as_ref(), vr).ok_or_else(|| not_served(vr))?;
         }
         Ok(())
     }
 
-    /// The common part of the Set functions: all checks first, then all writes.
-    fn set_values<T: Copy>(
-        &mut self,
+    /// Whether every one of `vrs` names a variable of type `base` that may be set in the
+    /// current state to the value beside it: the fast path of the Set functions.
+    #[inline]
+    fn settable_without_checks<T: Copy>(
+        &self,
+        vrs: &[ValueReference],
+        values: &[T],
+        base: BaseType,
+        as_f64: impl Fn(T) -> f64,
+    ) -> bool {
+        let state = self.progress.state;
+        if !Call::SetValues.is_allowed_in(state) {
+            return false;
+        }
+        let bit = state.bit();
+        vrs.iter().zip(values).all(|(&vr, &value)| {
+            let a = self.index.access(vr);
+            a.base == base && a.settable_in & bit != 0 && a.accepts(as_f64(value))
+        })
+    }
+
+    /// The checks of the Set functions, all before any write (skipped when the fast path shows
+    /// they pass).
+    fn check_settable<T: Copy>(
+        &self,
         vrs: &[ValueReference],
         values: &[T],
         base: BaseType,
         check_value: impl Fn(&Variable, T) -> Result<(), String>,
-        write: impl Fn(&mut dyn Model, ValueReference, T) -> bool,
+        as_f64: impl Fn(T) -> f64,
     ) -> Outcome {
+        if self.settable_without_checks(vrs, values, base, as_f64) {
+            return Ok(());
+        }
         self.require(Call::SetValues)?;
         for (&vr, &value) in vrs.iter().zip(values) {
             let variable = self.resolve(vr, base, check_set)?;
@@ -389,40 +435,69 @@ impl Instance {
                 ))
             })?;
         }
-        for (&vr, &value) in vrs.iter().zip(values) {
-            if !write(self.model.as_mut(), vr, value) {
-                self.progress.state = FsmState::Error;
-                return Err(Refusal::error(format!(
-                    "the model does not accept value reference {vr} that the table declares"
-                )));
-            }
+        Ok(())
+    }
+
+    /// After the writes of a Set: a write the model refused (its switch and the table
+    /// disagree) is an error; any write asks for a new initialization in initialization mode.
+    fn written(&mut self, result: Result<(), ValueReference>) -> Outcome {
+        if let Err(vr) = result {
+            self.progress.state = FsmState::Error;
+            return Err(Refusal::error(format!(
+                "the model does not accept value reference {vr} that the table declares"
+            )));
         }
         self.progress.needs_initialize = true;
         Ok(())
     }
 
-    /// `fmi2GetReal`. The independent variable reads as the current communication point.
-    pub fn get_real(&mut self, vrs: &[ValueReference], out: &mut [f64]) -> Outcome {
-        let (independent, now) = (self.independent, self.progress.next_time);
-        self.get_values(vrs, out, BaseType::Real, move |m, vr| {
-            if Some(vr) == independent {
-                Some(now)
+    /// Writes checked values one at a time.
+    fn write_each<T: Copy>(
+        &mut self,
+        vrs: &[ValueReference],
+        values: &[T],
+        write: impl Fn(&mut dyn Model, ValueReference, T) -> bool,
+    ) -> Outcome {
+        let model = self.model.as_mut();
+        let result = vrs.iter().zip(values).try_for_each(|(&vr, &value)| {
+            if write(model, vr, value) {
+                Ok(())
             } else {
-                m.get_real(vr)
+                Err(vr)
             }
-        })
+        });
+        self.written(result)
+    }
+
+    /// `fmi2GetReal`: one call of [`Model::get_reals`]; the independent variable reads as the
+    /// current communication point.
+    pub fn get_real(&mut self, vrs: &[ValueReference], out: &mut [f64]) -> Outcome {
+        self.check_readable(vrs, BaseType::Real)?;
+        match self.independent {
+            Some(time) if vrs.contains(&time) => {
+                let now = self.progress.next_time;
+                self.read_each(vrs, out, |m, vr| {
+                    if vr == time {
+                        Some(now)
+                    } else {
+                        m.get_real(vr)
+                    }
+                })
+            }
+            _ => self.model.get_reals(vrs, out).map_err(not_served),
+        }
     }
 
     /// `fmi2GetInteger`.
     pub fn get_integer(&mut self, vrs: &[ValueReference], out: &mut [i32]) -> Outcome {
-        self.get_values(vrs, out, BaseType::Integer, |m, vr| m.get_integer(vr))
+        self.check_readable(vrs, BaseType::Integer)?;
+        self.read_each(vrs, out, |m, vr| m.get_integer(vr))
     }
 
     /// `fmi2GetBoolean`, written as `fmi2True`/`fmi2False`.
     pub fn get_boolean(&mut self, vrs: &[ValueReference], out: &mut [i32]) -> Outcome {
-        self.get_values(vrs, out, BaseType::Boolean, |m, vr| {
-            m.get_boolean(vr).map(i32::from)
-        })
+        self.check_readable(vrs, BaseType::Boolean)?;
+        self.read_each(vrs, out, |m, vr| m.get_boolean(vr).map(i32::from))
     }
 
     /// `fmi2GetString`: there are no String variables, so every value reference is refused.
@@ -434,29 +509,24 @@ impl Instance {
         Ok(())
     }
 
-    /// `fmi2SetReal`: non-finite values and values outside `min`/`max` are refused.
+    /// `fmi2SetReal`: non-finite values and values outside `min`/`max` are refused; then one
+    /// call of [`Model::set_reals`].
     pub fn set_real(&mut self, vrs: &[ValueReference], values: &[f64]) -> Outcome {
-        self.set_values(vrs, values, BaseType::Real, check_real, |m, vr, v| {
-            m.set_real(vr, v)
-        })
+        self.check_settable(vrs, values, BaseType::Real, check_real, |v| v)?;
+        let result = self.model.set_reals(vrs, values);
+        self.written(result)
     }
 
     /// `fmi2SetInteger`: values outside `min`/`max` are refused.
     pub fn set_integer(&mut self, vrs: &[ValueReference], values: &[i32]) -> Outcome {
-        self.set_values(vrs, values, BaseType::Integer, check_integer, |m, vr, v| {
-            m.set_integer(vr, v)
-        })
+        self.check_settable(vrs, values, BaseType::Integer, check_integer, f64::from)?;
+        self.write_each(vrs, values, |m, vr, v| m.set_integer(vr, v))
     }
 
     /// `fmi2SetBoolean`: any non-zero value is true.
     pub fn set_boolean(&mut self, vrs: &[ValueReference], values: &[i32]) -> Outcome {
-        self.set_values(
-            vrs,
-            values,
-            BaseType::Boolean,
-            |_, _| Ok(()),
-            |m, vr, v| m.set_boolean(vr, v != 0),
-        )
+        self.check_settable(vrs, values, BaseType::Boolean, |_, _| Ok(()), |_| 0.0)?;
+        self.write_each(vrs, values, |m, vr, v| m.set_boolean(vr, v != 0))
     }
 
     /// `fmi2SetString`: there are no String variables, so every value reference is refused.
@@ -557,6 +627,13 @@ impl Instance {
     }
 }
 
+/// The refusal when the model does not serve a value reference its table declares.
+fn not_served(vr: ValueReference) -> Refusal {
+    Refusal::error(format!(
+        "the model does not serve value reference {vr} that the table declares"
+    ))
+}
+
 /// Name of a valid `fmi2StatusKind`.
 #[allow(non_upper_case_globals)]
 fn status_kind_name(kind: fmi2StatusKind) -> Option<&'static str> {
@@ -570,7 +647,7 @@ fn status_kind_name(kind: fmi2StatusKind) -> Option<&'static str> {
 }
 
 /// A Real to be set must be finite and within the declared range.
-fn check_real(variable: &Variable, value: f64) -> Result<(), String> {
+pub(crate) fn check_real(variable: &Variable, value: f64) -> Result<(), String> {
     if !value.is_finite() {
         return Err(format!("{value:?} is not a finite number"));
     }
@@ -583,7 +660,7 @@ fn check_real(variable: &Variable, value: f64) -> Result<(), String> {
 }
 
 /// An Integer to be set must be within the declared range.
-fn check_integer(variable: &Variable, value: i32) -> Result<(), String> {
+pub(crate) fn check_integer(variable: &Variable, value: i32) -> Result<(), String> {
     if let VariableType::Integer { min, max, .. } = variable.kind {
         if min.is_some_and(|m| value < m) || max.is_some_and(|m| value > m) {
             return Err(format!("{value} is outside [{min:?}, {max:?}]"));

@@ -1,17 +1,88 @@
 //! The value reference -> variable-table position lookup that every Get and Set makes: a dense
 //! array when the value references are small (as in both FMUs here), a sorted list searched by
 //! bisection otherwise. No hashing and no allocation per call.
+//!
+//! Beside each position it keeps the variable's [`Access`]: what the fast path of Get and Set
+//! checks, precomputed from the rules of [`crate::fsm`] so that the two cannot disagree.
 
-use crate::definition::{ValueReference, Variable};
+use crate::definition::{BaseType, ValueReference, Variable, VariableType};
+use crate::fsm::{check_get, check_set, Call, FsmState};
 
 /// Value references below this are looked up in a dense array.
 const DENSE_LIMIT: ValueReference = 1 << 16;
 const ABSENT: u32 = u32::MAX;
 
+/// One variable as the fast path of Get and Set sees it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Access {
+    pub base: BaseType,
+    /// The states (bits of [`FsmState::bit`]) in which a Get of it passes every check.
+    pub readable_in: u8,
+    /// The states in which a Set of it passes every check but the value's.
+    pub settable_in: u8,
+    /// The range a value to be set must lie in (infinite where the table declares none).
+    pub min: f64,
+    pub max: f64,
+}
+
+impl Access {
+    /// What an undeclared value reference gets: no state allows anything.
+    pub const NONE: Access = Access {
+        base: BaseType::String,
+        readable_in: 0,
+        settable_in: 0,
+        min: f64::NAN,
+        max: f64::NAN,
+    };
+
+    /// Built from the same rules the slow path reports with: [`Call::is_allowed_in`] for the
+    /// call, [`check_get`]/[`check_set`] for the variable in each state.
+    pub fn of(variable: &Variable) -> Self {
+        let states = |call: Call, rule: fn(FsmState, &Variable) -> Result<(), &'static str>| {
+            FsmState::ALL
+                .into_iter()
+                .filter(|&s| call.is_allowed_in(s) && rule(s, variable).is_ok())
+                .fold(0, |bits, s| bits | s.bit())
+        };
+        let (min, max) = match variable.kind {
+            VariableType::Real { min, max, .. } => (min, max),
+            VariableType::Integer { min, max, .. } => (min.map(f64::from), max.map(f64::from)),
+            VariableType::Boolean { .. } => (None, None),
+        };
+        Access {
+            base: variable.base_type(),
+            readable_in: states(Call::GetValues, check_get),
+            settable_in: states(Call::SetValues, check_set),
+            min: min.unwrap_or(f64::NEG_INFINITY),
+            max: max.unwrap_or(f64::INFINITY),
+        }
+    }
+
+    /// Whether `value` passes the value check of a Set (finite and within the range); the
+    /// Integer and Boolean values of the FMI API are exact in an `f64`.
+    #[inline]
+    pub fn accepts(&self, value: f64) -> bool {
+        value.is_finite() && value >= self.min && value <= self.max
+    }
+}
+
+/// A table position with the variable's [`Access`], side by side so that the fast path makes
+/// one lookup.
+#[derive(Clone, Copy, Debug)]
+struct Entry {
+    position: u32,
+    access: Access,
+}
+
+const ABSENT_ENTRY: Entry = Entry {
+    position: ABSENT,
+    access: Access::NONE,
+};
+
 #[derive(Clone, Debug)]
 pub struct VariableIndex {
-    dense: Vec<u32>,
-    sparse: Vec<(ValueReference, u32)>,
+    dense: Vec<Entry>,
+    sparse: Vec<(ValueReference, Entry)>,
 }
 
 impl VariableIndex {
@@ -23,47 +94,162 @@ impl VariableIndex {
             .map(|v| v.value_reference)
             .max()
             .unwrap_or(0);
+        let entry = |position: usize, v: &Variable| Entry {
+            position: position as u32,
+            access: Access::of(v),
+        };
         let mut index = VariableIndex {
             dense: Vec::new(),
             sparse: Vec::new(),
         };
         if max < DENSE_LIMIT {
-            index.dense = vec![ABSENT; max as usize + 1];
+            index.dense = vec![ABSENT_ENTRY; max as usize + 1];
             for (position, v) in variables.iter().enumerate().rev() {
-                index.dense[v.value_reference as usize] = position as u32;
+                index.dense[v.value_reference as usize] = entry(position, v);
             }
         } else {
             index.sparse = variables
                 .iter()
                 .enumerate()
-                .map(|(position, v)| (v.value_reference, position as u32))
+                .map(|(position, v)| (v.value_reference, entry(position, v)))
                 .collect();
-            index.sparse.sort_by_key(|&(vr, position)| (vr, position));
+            index
+                .sparse
+                .sort_by_key(|&(vr, entry)| (vr, entry.position));
             index.sparse.dedup_by_key(|&mut (vr, _)| vr);
         }
         index
     }
 
+    #[inline]
+    fn entry(&self, vr: ValueReference) -> &Entry {
+        if self.sparse.is_empty() {
+            self.dense.get(vr as usize).unwrap_or(&ABSENT_ENTRY)
+        } else {
+            match self.sparse.binary_search_by_key(&vr, |&(vr, _)| vr) {
+                Ok(i) => &self.sparse[i].1,
+                Err(_) => &ABSENT_ENTRY,
+            }
+        }
+    }
+
     /// The table position of `vr`, if it is declared.
     #[inline]
     pub fn get(&self, vr: ValueReference) -> Option<usize> {
-        if self.sparse.is_empty() {
-            match self.dense.get(vr as usize) {
-                Some(&position) if position != ABSENT => Some(position as usize),
-                _ => None,
-            }
-        } else {
-            self.sparse
-                .binary_search_by_key(&vr, |&(vr, _)| vr)
-                .ok()
-                .map(|i| self.sparse[i].1 as usize)
-        }
+        let position = self.entry(vr).position;
+        (position != ABSENT).then_some(position as usize)
+    }
+
+    /// The [`Access`] of `vr`; [`Access::NONE`] if it is not declared.
+    #[inline]
+    pub fn access(&self, vr: ValueReference) -> &Access {
+        &self.entry(vr).access
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::definition::{Causality, Initial, Variability};
+    use crate::instance::{check_integer, check_real};
+
+    /// Every combination of causality, variability and initial, as Real, Integer and Boolean,
+    /// with and without a range.
+    fn every_kind_of_variable() -> Vec<Variable> {
+        use Causality::*;
+        use Variability::*;
+        let mut all = Vec::new();
+        for causality in [
+            Parameter,
+            CalculatedParameter,
+            Input,
+            Output,
+            Local,
+            Independent,
+        ] {
+            for variability in [Constant, Fixed, Tunable, Discrete, Continuous] {
+                for initial in [
+                    None,
+                    Some(Initial::Exact),
+                    Some(Initial::Approx),
+                    Some(Initial::Calculated),
+                ] {
+                    for mut v in [
+                        Variable::real_parameter(1, "r", 0.0, None, "").with_range(-1.5, 2.0),
+                        Variable::real_parameter(1, "r", 0.0, None, ""),
+                        Variable::integer_parameter(2, "i", 0, ""),
+                        Variable::boolean_parameter(3, "b", false, ""),
+                    ] {
+                        v.causality = causality;
+                        v.variability = variability;
+                        v.initial = initial;
+                        all.push(v);
+                    }
+                }
+            }
+        }
+        let mut ranged = Variable::integer_parameter(2, "i", 0, "");
+        ranged.kind = VariableType::Integer {
+            start: Some(0),
+            min: Some(-3),
+            max: Some(7),
+        };
+        all.push(ranged);
+        all
+    }
+
+    #[test]
+    fn the_fast_path_passes_exactly_what_the_checks_pass() {
+        let reals = [
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            -1.5000001,
+            -1.5,
+            0.0,
+            2.0,
+            2.0000001,
+            1e300,
+        ];
+        let integers = [i32::MIN, -4, -3, 0, 7, 8, i32::MAX];
+        for v in every_kind_of_variable() {
+            let access = Access::of(&v);
+            assert_eq!(access.base, v.base_type());
+            for state in FsmState::ALL {
+                assert_eq!(Access::NONE.readable_in | Access::NONE.settable_in, 0);
+                let readable = Call::GetValues.is_allowed_in(state) && check_get(state, &v).is_ok();
+                let settable = Call::SetValues.is_allowed_in(state) && check_set(state, &v).is_ok();
+                assert_eq!(
+                    access.readable_in & state.bit() != 0,
+                    readable,
+                    "{v:?} in {state:?}"
+                );
+                assert_eq!(
+                    access.settable_in & state.bit() != 0,
+                    settable,
+                    "{v:?} in {state:?}"
+                );
+            }
+            match v.kind {
+                VariableType::Real { .. } => {
+                    for x in reals {
+                        assert_eq!(
+                            access.accepts(x),
+                            check_real(&v, x).is_ok(),
+                            "{x} for {v:?}"
+                        );
+                    }
+                }
+                VariableType::Integer { .. } => {
+                    for i in integers {
+                        let fast = access.accepts(f64::from(i));
+                        assert_eq!(fast, check_integer(&v, i).is_ok(), "{i} for {v:?}");
+                    }
+                }
+                VariableType::Boolean { .. } => assert!(access.accepts(0.0)),
+            }
+        }
+    }
 
     fn table(vrs: &[ValueReference]) -> Vec<Variable> {
         vrs.iter()
