@@ -29,20 +29,6 @@ pub struct PlantParameters {
     pub max_substep: f64,
 }
 
-/// The outputs at the current communication point, computed once per step.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct PlantOutputs {
-    pub w_tip: f64,
-    pub w_tip_dot: f64,
-    pub x_tip: f64,
-    pub y_tip: f64,
-    pub energy: f64,
-    pub momentum: f64,
-    pub m_eff: f64,
-    pub tau_d_total: f64,
-    pub m_theta_theta: f64,
-}
-
 /// One instance of the plant.
 #[derive(Clone, Debug)]
 pub struct PlantFmu {
@@ -56,7 +42,10 @@ pub struct PlantFmu {
     settings: IntegratorSettings,
     profile: Option<DisturbanceProfile>,
     state: ArmState,
-    outputs: PlantOutputs,
+    /// The `tau_d_total` output: `tau_d` plus the built-in profile at the end of the last step
+    /// (at the start time before the first). The other outputs are functions of `state` alone
+    /// and are computed when read.
+    tau_d_total: f64,
 }
 
 impl PlantFmu {
@@ -80,7 +69,7 @@ impl PlantFmu {
             settings: IntegratorSettings::default(),
             profile: None,
             state: ArmState::default(),
-            outputs: PlantOutputs::default(),
+            tau_d_total: 0.0,
         }
     }
 
@@ -98,21 +87,32 @@ impl PlantFmu {
         profile.map_or(0.0, |profile| profile.torque(t))
     }
 
-    fn update_outputs(&mut self, arm: &ArmModel, t: f64) {
-        let s = &self.state;
-        let w_tip = arm.tip_deflection(&s.q);
-        let (x_tip, y_tip) = arm.tip_position(s.theta, &s.q);
-        self.outputs = PlantOutputs {
-            w_tip,
-            w_tip_dot: arm.tip_deflection_rate(&s.q_dot),
-            x_tip,
-            y_tip,
-            energy: arm.energy(s),
-            momentum: arm.momentum(s),
-            m_eff: arm.m_eff(&s.q),
-            tau_d_total: self.tau_d + Self::built_in_disturbance(self.profile, t),
-            m_theta_theta: arm.m_theta_theta(&s.q),
+    /// The disturbance the plant reports as applied at time `t`: the held input plus the
+    /// built-in profile.
+    fn tau_d_total_at(&self, t: f64) -> f64 {
+        self.tau_d + Self::built_in_disturbance(self.profile, t)
+    }
+
+    /// The outputs derived from the state (model.md section 1), computed on each read: a master
+    /// pays only for the outputs it reads. 0 before initialization, when no Get is allowed.
+    fn derived_output(&self, vr: ValueReference) -> Option<f64> {
+        let Some(arm) = self.arm.as_ref() else {
+            return Some(0.0);
         };
+        let s = &self.state;
+        Some(match vr {
+            vr::W_TIP => arm.tip_deflection(&s.q),
+            vr::W_TIP_DOT => arm.tip_deflection_rate(&s.q_dot),
+            vr::X_TIP => arm.tip_position(s.theta, &s.q).0,
+            vr::Y_TIP => arm.tip_position(s.theta, &s.q).1,
+            vr::ENERGY => arm.energy(s),
+            vr::MOMENTUM => arm.momentum(s),
+            vr::M_EFF => arm.m_eff(&s.q),
+            vr::M_THETA_THETA => arm.m_theta_theta(&s.q),
+            vr::M_THETA_Q1 => arm.bv()[0],
+            vr::M_Q1_Q1 => arm.mee()[0][0],
+            _ => return None,
+        })
     }
 
     fn validated_settings(
@@ -193,10 +193,9 @@ impl Model for PlantFmu {
     fn get_real(&self, vr: ValueReference) -> Option<f64> {
         let p = &self.parameters;
         let s = &self.state;
-        let o = &self.outputs;
-        let bv = self.arm.as_ref().map_or(0.0, |arm| arm.bv()[0]);
-        let mee = self.arm.as_ref().map_or(0.0, |arm| arm.mee()[0][0]);
         Some(match vr {
+            vr::THETA => s.theta,
+            vr::THETA_DOT => s.theta_dot,
             vr::RHO => p.arm.rho,
             vr::LENGTH => p.arm.length,
             vr::EI => p.arm.ei,
@@ -210,28 +209,16 @@ impl Model for PlantFmu {
             vr::MAX_SUBSTEP => p.max_substep,
             vr::U => self.u,
             vr::TAU_D => self.tau_d,
-            vr::THETA => s.theta,
-            vr::THETA_DOT => s.theta_dot,
-            vr::W_TIP => o.w_tip,
-            vr::W_TIP_DOT => o.w_tip_dot,
-            vr::X_TIP => o.x_tip,
-            vr::Y_TIP => o.y_tip,
-            vr::ENERGY => o.energy,
-            vr::MOMENTUM => o.momentum,
-            vr::M_EFF => o.m_eff,
-            vr::TAU_D_TOTAL => o.tau_d_total,
-            vr::M_THETA_THETA => o.m_theta_theta,
-            vr::M_THETA_Q1 => bv,
-            vr::M_Q1_Q1 => mee,
+            vr::TAU_D_TOTAL => self.tau_d_total,
             other => {
-                if let Some(i) = modal_index(other, vr::Q_START) {
-                    p.q_start[i]
-                } else if let Some(i) = modal_index(other, vr::Q) {
+                if let Some(i) = modal_index(other, vr::Q) {
                     s.q[i]
                 } else if let Some(i) = modal_index(other, vr::Q_DOT) {
                     s.q_dot[i]
+                } else if let Some(i) = modal_index(other, vr::Q_START) {
+                    p.q_start[i]
                 } else {
-                    return None;
+                    return self.derived_output(other);
                 }
             }
         })
@@ -310,7 +297,7 @@ impl Model for PlantFmu {
         };
         self.settings = settings;
         self.profile = profile;
-        self.update_outputs(&arm, start_time);
+        self.tau_d_total = self.tau_d_total_at(start_time);
         self.arm = Some(arm);
         Ok(())
     }
@@ -326,7 +313,7 @@ impl Model for PlantFmu {
                 self.settings.max_substep
             )));
         }
-        let Some(arm) = self.arm.take() else {
+        let Some(arm) = self.arm.as_ref() else {
             return Err(ModelError::Error(
                 "fmi2DoStep: the plant was not initialized".into(),
             ));
@@ -336,7 +323,7 @@ impl Model for PlantFmu {
         let profile = self.profile;
         let torque = |t: f64| held + Self::built_in_disturbance(profile, t);
         integrator::advance(
-            &arm,
+            arm,
             &mut self.state,
             current_time,
             step,
@@ -350,15 +337,13 @@ impl Model for PlantFmu {
             .all(|x| x.is_finite());
         if !finite {
             self.state = before;
-            self.arm = Some(arm);
             return Err(ModelError::Discard(format!(
                 "fmi2DoStep: the state became non-finite between t = {current_time} and t = {}; \
                  reduce max_substep or the communication step",
                 current_time + step
             )));
         }
-        self.update_outputs(&arm, current_time + step);
-        self.arm = Some(arm);
+        self.tau_d_total = self.tau_d_total_at(current_time + step);
         Ok(())
     }
 
@@ -390,11 +375,11 @@ impl Model for PlantFmu {
         out.f64s(&[s.theta, s.theta_dot]);
         out.f64s(&s.q);
         out.f64s(&s.q_dot);
-        out.f64(self.outputs.tau_d_total);
+        out.f64(self.tau_d_total);
     }
 
     /// Restores the parameters, inputs and state, then rebuilds the derived quantities
-    /// (arm model, integrator settings, outputs) exactly as initialization computed them.
+    /// (arm model, integrator settings) exactly as initialization computed them.
     fn deserialize_state(&mut self, input: &mut StateReader<'_>) -> Result<(), ModelError> {
         let mut p = self.parameters;
         p.n_modes = input.i32()?;
@@ -439,11 +424,7 @@ impl Model for PlantFmu {
         if initialized {
             restored.initialize(0.0)?;
             restored.state = state;
-            if let Some(arm) = restored.arm.take() {
-                restored.update_outputs(&arm, 0.0);
-                restored.arm = Some(arm);
-            }
-            restored.outputs.tau_d_total = tau_d_total;
+            restored.tau_d_total = tau_d_total;
         }
         *self = restored;
         Ok(())
