@@ -242,6 +242,20 @@ impl ModelDescription {
     pub fn variable(&self, name: &str) -> Option<&ScalarVariable> {
         self.model_variables.iter().find(|v| v.name == name)
     }
+
+    /// Whether value reference `vr` is served by an output that ModelStructure/Outputs lists
+    /// with `dependencies=""`: no input reaches it without a step, so setting inputs leaves
+    /// its value unchanged. An output without the attribute depends on every input.
+    pub fn output_without_feedthrough(&self, vr: u32) -> bool {
+        self.model_structure.outputs.iter().any(|unknown| {
+            unknown.dependencies.as_ref().is_some_and(Vec::is_empty)
+                && unknown
+                    .index
+                    .checked_sub(1)
+                    .and_then(|i| self.model_variables.get(i))
+                    .is_some_and(|v| v.value_reference == vr && v.causality == Causality::Output)
+        })
+    }
 }
 
 impl fmt::Display for Causality {

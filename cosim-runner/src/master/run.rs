@@ -131,29 +131,68 @@ impl Member {
     }
 }
 
-/// Value references and buffers of the exchange, allocated once.
+/// What the master reads from one FMU at a communication point: the variables the verifier
+/// observes, then those recorded, then the outputs exchanged with the other FMU that are
+/// neither. Allocated once.
+struct Reads {
+    vrs: Vec<u32>,
+    values: Vec<f64>,
+    /// The exchanged outputs, in connection order.
+    outputs: Vec<u32>,
+    /// The position of each of `outputs` in `vrs`.
+    outputs_at: Vec<usize>,
+    /// Whether the exchange reads all of `vrs` in one Get and the sample reuses the values:
+    /// possible when nothing is set into this FMU between the two, or when every one of `vrs`
+    /// is an output that depends on no input.
+    shared: bool,
+    /// `values` were read by the exchange after the latest step and not used yet.
+    fresh: bool,
+}
+
+impl Reads {
+    fn new(mut vrs: Vec<u32>, outputs: Vec<u32>) -> Self {
+        let outputs_at = outputs.iter().map(|&vr| index_of(&mut vrs, vr)).collect();
+        Self {
+            values: vec![0.0; vrs.len()],
+            vrs,
+            outputs,
+            outputs_at,
+            shared: false,
+            fresh: false,
+        }
+    }
+
+    /// Reads the exchanged outputs into `out`, and the whole of `vrs` with them when shared.
+    fn exchange(&mut self, member: &mut Member, out: &mut [f64]) -> Result<(), MasterError> {
+        if !self.shared {
+            return member.get(&self.outputs, out);
+        }
+        member.get(&self.vrs, &mut self.values)?;
+        for (slot, &i) in out.iter_mut().zip(&self.outputs_at) {
+            *slot = self.values[i];
+        }
+        self.fresh = true;
+        Ok(())
+    }
+
+    /// The values of `vrs` now: those the exchange read after the latest step, or a new Get.
+    fn sample(&mut self, member: &mut Member) -> Result<&[f64], MasterError> {
+        if !self.fresh {
+            member.get(&self.vrs, &mut self.values)?;
+        }
+        self.fresh = false;
+        Ok(&self.values)
+    }
+}
+
+/// The exchange: what is read from each FMU and the inputs it sets into the other.
 struct Exchange {
-    from_plant: Vec<u32>,
+    plant: Reads,
+    controller: Reads,
     into_controller: Vec<u32>,
-    from_controller: Vec<u32>,
     into_plant: Vec<u32>,
     to_controller_values: Vec<f64>,
     to_plant_values: Vec<f64>,
-}
-
-impl Exchange {
-    fn new(wiring: &Wiring) -> Self {
-        let (from_plant, into_controller) = wiring.to_controller.iter().copied().unzip();
-        let (from_controller, into_plant) = wiring.to_plant.iter().copied().unzip();
-        Self {
-            from_plant,
-            into_controller,
-            from_controller,
-            into_plant,
-            to_controller_values: vec![0.0; wiring.to_controller.len()],
-            to_plant_values: vec![0.0; wiring.to_plant.len()],
-        }
-    }
 }
 
 struct Session {
@@ -168,15 +207,16 @@ struct Session {
 impl Session {
     fn plant_to_controller(&mut self) -> Result<(), MasterError> {
         let x = &mut self.exchange;
-        self.plant.get(&x.from_plant, &mut x.to_controller_values)?;
+        x.plant
+            .exchange(&mut self.plant, &mut x.to_controller_values)?;
         self.controller
             .set(&x.into_controller, &x.to_controller_values)
     }
 
     fn controller_to_plant(&mut self) -> Result<(), MasterError> {
         let x = &mut self.exchange;
-        self.controller
-            .get(&x.from_controller, &mut x.to_plant_values)?;
+        x.controller
+            .exchange(&mut self.controller, &mut x.to_plant_values)?;
         self.plant.set(&x.into_plant, &x.to_plant_values)
     }
 
@@ -193,9 +233,10 @@ impl Session {
                 self.plant.step(tc, h)?;
                 self.controller.step(tc, h)?;
                 let x = &mut self.exchange;
-                self.plant.get(&x.from_plant, &mut x.to_controller_values)?;
-                self.controller
-                    .get(&x.from_controller, &mut x.to_plant_values)?;
+                x.plant
+                    .exchange(&mut self.plant, &mut x.to_controller_values)?;
+                x.controller
+                    .exchange(&mut self.controller, &mut x.to_plant_values)?;
                 self.controller
                     .set(&x.into_controller, &x.to_controller_values)?;
                 self.plant.set(&x.into_plant, &x.to_plant_values)
@@ -208,7 +249,10 @@ impl Session {
         self.controller.save(slot)
     }
 
+    /// Restores both FMUs; values read before are stale.
     fn restore(&mut self, slot: Slot) -> Result<(), MasterError> {
+        self.exchange.plant.fresh = false;
+        self.exchange.controller.fresh = false;
         self.plant.restore(slot)?;
         self.controller.restore(slot)
     }
@@ -320,18 +364,6 @@ fn verifier_settings(
     })
 }
 
-/// Reads the observation and the recorded row at communication point `t`: one Get per FMU,
-/// the observed value references first, then the recorded ones not already observed.
-struct Sampler {
-    plant_vrs: Vec<u32>,
-    controller_vrs: Vec<u32>,
-    plant_values: Vec<f64>,
-    controller_values: Vec<f64>,
-    /// For each recorded column: side and index into that side's values.
-    layout: Vec<(Side, usize)>,
-    record_rows: bool,
-}
-
 /// Appends `vr` to `vrs` unless it is among them; returns its index.
 fn index_of(vrs: &mut Vec<u32>, vr: u32) -> usize {
     match vrs.iter().position(|&v| v == vr) {
@@ -343,56 +375,79 @@ fn index_of(vrs: &mut Vec<u32>, vr: u32) -> usize {
     }
 }
 
-impl Sampler {
-    /// With `record_rows` off only the observed variables are read and rows stay empty.
-    fn new(wiring: &Wiring, record_rows: bool) -> Self {
-        let mut plant_vrs = wiring.observed_plant.clone();
-        let mut controller_vrs = wiring.observed_controller.clone();
-        let layout = if record_rows {
-            wiring
-                .recorded
-                .iter()
-                .map(|&(side, vr)| match side {
-                    Side::Plant => (side, index_of(&mut plant_vrs, vr)),
-                    Side::Controller => (side, index_of(&mut controller_vrs, vr)),
-                })
-                .collect()
-        } else {
-            Vec::new()
-        };
-        Self {
-            plant_values: vec![0.0; plant_vrs.len()],
-            controller_values: vec![0.0; controller_vrs.len()],
-            plant_vrs,
-            controller_vrs,
-            layout,
-            record_rows,
-        }
-    }
+/// Builds the exchange of `wiring` and the layout of the recorded row. With `record_rows`
+/// off only the observed variables (and the exchanged outputs) are read and rows stay empty.
+fn exchange_and_layout(
+    wiring: &Wiring,
+    record_rows: bool,
+    coupling: Coupling,
+    plant: &Fmu,
+    controller: &Fmu,
+) -> (Exchange, Vec<(Side, usize)>) {
+    let mut plant_vrs = wiring.observed_plant.clone();
+    let mut controller_vrs = wiring.observed_controller.clone();
+    let layout = if record_rows {
+        wiring
+            .recorded
+            .iter()
+            .map(|&(side, vr)| match side {
+                Side::Plant => (side, index_of(&mut plant_vrs, vr)),
+                Side::Controller => (side, index_of(&mut controller_vrs, vr)),
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let (from_plant, into_controller): (Vec<u32>, Vec<u32>) =
+        wiring.to_controller.iter().copied().unzip();
+    let (from_controller, into_plant): (Vec<u32>, Vec<u32>) =
+        wiring.to_plant.iter().copied().unzip();
+    let mut plant_reads = Reads::new(plant_vrs, from_plant);
+    let mut controller_reads = Reads::new(controller_vrs, from_controller);
+    let without_feedthrough = |fmu: &Fmu, reads: &Reads| {
+        let description = fmu.model_description();
+        reads
+            .vrs
+            .iter()
+            .all(|&vr| description.output_without_feedthrough(vr))
+    };
+    // Gauss-Seidel sets the plant's inputs after its exchange and nothing into the controller
+    // after its own; Jacobi sets both after both exchanges.
+    plant_reads.shared = without_feedthrough(plant, &plant_reads);
+    controller_reads.shared =
+        coupling == Coupling::GaussSeidel || without_feedthrough(controller, &controller_reads);
+    let exchange = Exchange {
+        to_controller_values: vec![0.0; into_controller.len()],
+        to_plant_values: vec![0.0; into_plant.len()],
+        plant: plant_reads,
+        controller: controller_reads,
+        into_controller,
+        into_plant,
+    };
+    (exchange, layout)
+}
 
-    fn sample(
-        &mut self,
-        t: f64,
-        session: &mut Session,
-    ) -> Result<(Observation, Option<Vec<f64>>), MasterError> {
-        session.plant.get(&self.plant_vrs, &mut self.plant_values)?;
-        session
-            .controller
-            .get(&self.controller_vrs, &mut self.controller_values)?;
-        let row = self.record_rows.then(|| {
-            let mut row = Vec::with_capacity(self.layout.len() + 1);
-            row.push(t);
-            row.extend(self.layout.iter().map(|&(side, i)| match side {
-                Side::Plant => self.plant_values[i],
-                Side::Controller => self.controller_values[i],
-            }));
-            row
-        });
-        Ok((
-            observation(t, &self.plant_values, &self.controller_values),
-            row,
-        ))
-    }
+/// Reads the observation and the recorded row at communication point `t`: at most one Get per
+/// FMU, none where the exchange after the latest step already read the values.
+fn sample(
+    t: f64,
+    session: &mut Session,
+    layout: &[(Side, usize)],
+    record_rows: bool,
+) -> Result<(Observation, Option<Vec<f64>>), MasterError> {
+    let x = &mut session.exchange;
+    let plant = x.plant.sample(&mut session.plant)?;
+    let controller = x.controller.sample(&mut session.controller)?;
+    let row = record_rows.then(|| {
+        let mut row = Vec::with_capacity(layout.len() + 1);
+        row.push(t);
+        row.extend(layout.iter().map(|&(side, i)| match side {
+            Side::Plant => plant[i],
+            Side::Controller => controller[i],
+        }));
+        row
+    });
+    Ok((observation(t, plant, controller), row))
 }
 
 /// The observation from the values of [`super::wiring::OBSERVED_PLANT`] and
@@ -533,10 +588,17 @@ pub fn run_on(
         }
     }
     let started = Instant::now();
+    let (exchange, layout) = exchange_and_layout(
+        &wiring,
+        options.record_rows,
+        scenario.coupling,
+        plant_fmu,
+        controller_fmu,
+    );
     let mut session = Session {
         plant: instantiate(plant_fmu, plant_file, "plant")?,
         controller: instantiate(controller_fmu, controller_file, "controller")?,
-        exchange: Exchange::new(&wiring),
+        exchange,
         coupling: scenario.coupling,
         max_halvings,
         rejected_steps: 0,
@@ -557,16 +619,18 @@ pub fn run_on(
         let result = member.instance.exit_initialization_mode();
         result.map_err(member.fail())?;
     }
+    // Values read in initialization mode are not taken for the first communication point.
+    session.exchange.plant.fresh = false;
+    session.exchange.controller.fresh = false;
     let settings = verifier_settings(scenario, &mut session.controller, &wiring)?;
     let mut verifier = Verifier::new(settings);
-    let mut sampler = Sampler::new(&wiring, options.record_rows);
     let capacity = if options.record_rows {
         usize::try_from(steps).unwrap_or(0).saturating_add(1)
     } else {
         0
     };
     let mut rows = Vec::with_capacity(capacity);
-    let (first, row) = sampler.sample(t0, &mut session)?;
+    let (first, row) = sample(t0, &mut session, &layout, options.record_rows)?;
     verifier.observe(&first);
     rows.extend(row);
     let mut divergence = None;
@@ -587,7 +651,7 @@ pub fn run_on(
         }
         taken = k + 1;
         let t = t0 + taken as f64 * h;
-        let (mut observed, mut row) = sampler.sample(t, &mut session)?;
+        let (mut observed, mut row) = sample(t, &mut session, &layout, options.record_rows)?;
         // Step rejection after a failed check: a step that would raise V while |s| > eps_s is
         // redone from its checkpoint in 2, 4, ... pieces (the controller samples more often)
         // up to the limit; the last attempt stands and the verifier judges it.
@@ -597,7 +661,7 @@ pub fn run_on(
         {
             halvings += 1;
             session.redo_in_pieces(tc, h, halvings)?;
-            (observed, row) = sampler.sample(t, &mut session)?;
+            (observed, row) = sample(t, &mut session, &layout, options.record_rows)?;
         }
         verifier.observe(&observed);
         rows.extend(row);
