@@ -1,7 +1,7 @@
 //! Fixed-step explicit Runge–Kutta integration of the equations of motion of model.md
 //! section 1.
 
-use crate::{ArmModel, ArmState, MAX_MODES};
+use crate::{ArmModel, ArmState, ModeCount, Modes, MAX_MODES};
 
 /// Integration method (fixed step, explicit).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -118,7 +118,10 @@ pub fn substep_count(h: f64, max_substep: f64) -> u64 {
 /// substeps ([`substep_count`]); `torque(t)` is the total hub torque (u held +
 /// tau_d(t)); returns the number of right-hand-side evaluations.
 ///
-/// Accepts closures directly (`&|t| u + tau_d(t)`) as well as `&dyn Fn(f64) -> f64`.
+/// Accepts closures directly (`&|t| u + tau_d(t)`) as well as `&dyn Fn(f64) -> f64`. The
+/// substeps run with the model's mode count fixed at compile time ([`Modes`]), so only the
+/// `2 + 2 N` active components are combined; the result is the same to the last bit as with
+/// all `2 + 2 MAX_MODES`, whose inactive entries stay 0.
 pub fn advance<F: Fn(f64) -> f64 + ?Sized>(
     model: &ArmModel,
     state: &mut ArmState,
@@ -126,6 +129,23 @@ pub fn advance<F: Fn(f64) -> f64 + ?Sized>(
     h: f64,
     torque: &F,
     settings: &IntegratorSettings,
+) -> u64 {
+    match model.n_modes() {
+        1 => advance_with(model, state, t0, h, torque, settings, Modes::<1>),
+        2 => advance_with(model, state, t0, h, torque, settings, Modes::<2>),
+        3 => advance_with(model, state, t0, h, torque, settings, Modes::<3>),
+        _ => advance_with(model, state, t0, h, torque, settings, Modes::<MAX_MODES>),
+    }
+}
+
+fn advance_with<F: Fn(f64) -> f64 + ?Sized>(
+    model: &ArmModel,
+    state: &mut ArmState,
+    t0: f64,
+    h: f64,
+    torque: &F,
+    settings: &IntegratorSettings,
+    n: impl ModeCount,
 ) -> u64 {
     if h == 0.0 {
         return 0;
@@ -135,8 +155,8 @@ pub fn advance<F: Fn(f64) -> f64 + ?Sized>(
     for k in 0..substeps {
         let t = t0 + k as f64 * dt;
         match settings.method {
-            Method::Rk4 => explicit_rk(model, state, t, dt, torque, &RK4),
-            Method::Rk6 => explicit_rk(model, state, t, dt, torque, &RK6),
+            Method::Rk4 => explicit_rk(model, state, t, dt, torque, &RK4, n),
+            Method::Rk6 => explicit_rk(model, state, t, dt, torque, &RK6, n),
         }
     }
     substeps * settings.method.stages()
@@ -206,8 +226,7 @@ const RK6: Tableau<7> = Tableau {
     ],
 };
 
-/// The state `(theta, theta_dot, q, q_dot)` as one flat array, so that the stage
-/// combinations are fixed-length loops the compiler vectorises.
+/// The state `(theta, theta_dot, q, q_dot)` as one flat array.
 type Flat = [f64; 2 + 2 * MAX_MODES];
 
 const Q: usize = 2;
@@ -235,11 +254,29 @@ fn unflatten(x: &Flat) -> ArmState {
     s
 }
 
+/// `x += w r` on the active components of `n` modes: `theta`, `theta_dot`, `q[..n]`,
+/// `q_dot[..n]`.
+#[inline(always)]
+fn add_scaled(x: &mut Flat, w: f64, r: &Flat, n: impl ModeCount) {
+    x[0] += w * r[0];
+    x[1] += w * r[1];
+    for i in 0..n.get() {
+        x[Q + i] += w * r[Q + i];
+        x[Q_DOT + i] += w * r[Q_DOT + i];
+    }
+}
+
 /// Time derivative `(thd, thdd, qd, qdd)` of the flat state (model.md section 1 EOM).
 #[inline(always)]
-fn rate<F: Fn(f64) -> f64 + ?Sized>(model: &ArmModel, x: &Flat, t: f64, torque: &F) -> Flat {
+fn rate<F: Fn(f64) -> f64 + ?Sized>(
+    model: &ArmModel,
+    x: &Flat,
+    t: f64,
+    torque: &F,
+    n: impl ModeCount,
+) -> Flat {
     let s = unflatten(x);
-    let (theta_ddot, q_ddot) = model.accelerations(&s, torque(t));
+    let (theta_ddot, q_ddot) = model.accelerations_with(&s, torque(t), n);
     let mut r = [0.0; 2 + 2 * MAX_MODES];
     r[0] = s.theta_dot;
     r[1] = theta_ddot;
@@ -257,25 +294,20 @@ fn explicit_rk<F: Fn(f64) -> f64 + ?Sized, const S: usize>(
     dt: f64,
     torque: &F,
     tableau: &Tableau<S>,
+    n: impl ModeCount,
 ) {
     let x0 = flatten(state);
     let mut rates = [[0.0; 2 + 2 * MAX_MODES]; S];
     for stage in 0..S {
         let mut x = x0;
         for (a, r) in tableau.a[stage].iter().zip(&rates).take(stage) {
-            let w = dt * a;
-            for (xe, re) in x.iter_mut().zip(r) {
-                *xe += w * re;
-            }
+            add_scaled(&mut x, dt * a, r, n);
         }
-        rates[stage] = rate(model, &x, t + tableau.c[stage] * dt, torque);
+        rates[stage] = rate(model, &x, t + tableau.c[stage] * dt, torque, n);
     }
     let mut x = x0;
     for (b, r) in tableau.b.iter().zip(&rates) {
-        let w = dt * b;
-        for (xe, re) in x.iter_mut().zip(r) {
-            *xe += w * re;
-        }
+        add_scaled(&mut x, dt * b, r, n);
     }
     *state = unflatten(&x);
 }
@@ -334,6 +366,41 @@ mod tests {
             &IntegratorSettings::default(),
         );
         assert_eq!((evaluations, state), (0, ArmState::default()));
+    }
+
+    #[test]
+    fn the_compile_time_mode_count_changes_no_bit() {
+        for n_modes in 1..=MAX_MODES {
+            let model = ArmModel::new(&ArmParameters {
+                n_modes,
+                ..ArmParameters::default()
+            })
+            .expect("valid");
+            let mut q = [0.0; MAX_MODES];
+            let mut q_dot = [0.0; MAX_MODES];
+            for i in 0..n_modes {
+                q[i] = 1e-3 / (i + 1) as f64;
+                q_dot[i] = -0.2 * (i as f64 - 1.5);
+            }
+            let start = ArmState {
+                theta: 0.3,
+                theta_dot: 4.0,
+                q,
+                q_dot,
+            };
+            let torque = |t: f64| 0.5 + (30.0 * t).sin();
+            for method in [Method::Rk4, Method::Rk6] {
+                let settings = IntegratorSettings {
+                    method,
+                    max_substep: 2e-5,
+                };
+                let (mut fixed, mut counted) = (start, start);
+                advance(&model, &mut fixed, 0.0, 1e-2, &torque, &settings);
+                advance_with(&model, &mut counted, 0.0, 1e-2, &torque, &settings, n_modes);
+                assert_ne!(fixed, start);
+                assert_eq!(fixed, counted, "N = {n_modes}, {method:?}");
+            }
+        }
     }
 
     /// Global error of one 2-ms run against a fine reference, for a nonlinear motion

@@ -27,7 +27,7 @@ mod model;
 mod parameters;
 mod quadrature;
 
-pub use model::{ArmModel, ArmState, Reduced};
+pub use model::{ArmModel, ArmState, ModeCount, Modes, Reduced};
 pub use parameters::{ArmParameters, ParameterError};
 
 /// Largest number of assumed modes `N` supported (model.md section 1: `N = 1..4`).

@@ -113,9 +113,36 @@ fn mat_mul(a: &ModalMatrix, b: &ModalMatrix, n: usize) -> ModalMatrix {
     out
 }
 
+/// The number of active modes: a `usize` known at run time, or [`Modes<N>`] known at compile
+/// time, for which the modal loops below are fully unrolled. Both give the same sums in the same
+/// order, so the results are bit-identical.
+pub trait ModeCount: Copy {
+    fn get(self) -> usize;
+}
+
+impl ModeCount for usize {
+    #[inline(always)]
+    fn get(self) -> usize {
+        self
+    }
+}
+
+/// `N` active modes, fixed at compile time (the integrator's hot path, see
+/// [`crate::integrator::advance`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Modes<const N: usize>;
+
+impl<const N: usize> ModeCount for Modes<N> {
+    #[inline(always)]
+    fn get(self) -> usize {
+        N
+    }
+}
+
 /// `a x` over the leading `n` entries.
 #[inline(always)]
-fn mat_vec(a: &ModalMatrix, x: &Modal, n: usize) -> Modal {
+fn mat_vec(a: &ModalMatrix, x: &Modal, n: impl ModeCount) -> Modal {
+    let n = n.get();
     let mut out = [0.0; MAX_MODES];
     for i in 0..n {
         let mut acc = 0.0;
@@ -129,9 +156,9 @@ fn mat_vec(a: &ModalMatrix, x: &Modal, n: usize) -> Modal {
 
 /// `x . y` over the leading `n` entries.
 #[inline(always)]
-fn dot(x: &Modal, y: &Modal, n: usize) -> f64 {
+fn dot(x: &Modal, y: &Modal, n: impl ModeCount) -> f64 {
     let mut acc = 0.0;
-    for i in 0..n {
+    for i in 0..n.get() {
         acc += x[i] * y[i];
     }
     acc
@@ -295,18 +322,23 @@ impl ArmModel {
 
     /// `Mee^-1 (thd^2 D q - K q - Cs qd)`, with `Cs = beta_s K`, and `D q`.
     #[inline(always)]
-    fn flexible_force_over_mee(&self, q: &Modal, theta_dot: f64, q_dot: &Modal) -> Modal {
-        let n = self.n_modes();
+    fn flexible_force_over_mee(
+        &self,
+        q: &Modal,
+        theta_dot: f64,
+        q_dot: &Modal,
+        n: impl ModeCount,
+    ) -> Modal {
         let beta_s = self.params.beta_s;
         let mut deflection = [0.0; MAX_MODES];
-        for i in 0..n {
+        for i in 0..n.get() {
             deflection[i] = q[i] + beta_s * q_dot[i];
         }
         let centrifugal = mat_vec(&self.mee_inv_d, q, n);
         let elastic = mat_vec(&self.mee_inv_k, &deflection, n);
         let omega2 = theta_dot * theta_dot;
         let mut y = [0.0; MAX_MODES];
-        for i in 0..n {
+        for i in 0..n.get() {
             y[i] = omega2 * centrifugal[i] - elastic[i];
         }
         y
@@ -317,7 +349,8 @@ impl ArmModel {
     /// `h = 2 thd q^T D qd + bv^T Mee^-1 (thd^2 D q - K q - Cs qd)`.
     #[inline]
     pub fn reduced(&self, q: &Modal, theta_dot: f64, q_dot: &Modal) -> Reduced {
-        self.reduced_with_flexible_force(q, theta_dot, q_dot).0
+        self.reduced_with_flexible_force(q, theta_dot, q_dot, self.n_modes())
+            .0
     }
 
     /// [`ArmModel::reduced`] together with `Mee^-1 (thd^2 D q - K q - Cs qd)`.
@@ -327,10 +360,10 @@ impl ArmModel {
         q: &Modal,
         theta_dot: f64,
         q_dot: &Modal,
+        n: impl ModeCount,
     ) -> (Reduced, Modal) {
-        let n = self.n_modes();
         let dq = mat_vec(&self.d, q, n);
-        let y = self.flexible_force_over_mee(q, theta_dot, q_dot);
+        let y = self.flexible_force_over_mee(q, theta_dot, q_dot, n);
         let reduced = Reduced {
             m_eff: self.i0 + dot(q, &dq, n) - self.bv_mee_inv_bv,
             h: 2.0 * theta_dot * dot(&dq, q_dot, n) + dot(&self.bv, &y, n),
@@ -345,10 +378,18 @@ impl ArmModel {
     /// Mee^-1 bv thdd`. Entries of `qdd` beyond `n_modes` are 0.
     #[inline]
     pub fn accelerations(&self, s: &ArmState, torque: f64) -> (f64, Modal) {
+        self.accelerations_with(s, torque, self.n_modes())
+    }
+
+    /// [`ArmModel::accelerations`] with the mode count `n` given (it must equal
+    /// [`ArmModel::n_modes`]): with [`Modes<N>`] the loops are unrolled for `N`.
+    #[inline(always)]
+    pub fn accelerations_with(&self, s: &ArmState, torque: f64, n: impl ModeCount) -> (f64, Modal) {
+        debug_assert_eq!(n.get(), self.n_modes());
         let (Reduced { m_eff, h }, mut q_ddot) =
-            self.reduced_with_flexible_force(&s.q, s.theta_dot, &s.q_dot);
+            self.reduced_with_flexible_force(&s.q, s.theta_dot, &s.q_dot, n);
         let theta_ddot = (torque - h) / m_eff;
-        for (q_ddot, g) in q_ddot.iter_mut().zip(&self.mee_inv_bv).take(self.n_modes()) {
+        for (q_ddot, g) in q_ddot.iter_mut().zip(&self.mee_inv_bv).take(n.get()) {
             *q_ddot -= g * theta_ddot;
         }
         (theta_ddot, q_ddot)
