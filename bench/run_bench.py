@@ -1,7 +1,8 @@
 """`make bench`: times cosim-runner, fmpy's FMU2Slave Gauss-Seidel loop, fmpy's simulate_ssp and
-the native closed loop on the default scenario at h = 1e-4 s and 1e-3 s, alternating, and
-writes the medians per communication step, the ratios, the sweep throughput (1 vs all
-threads) and the work-precision points into bench/results.json (method: bench/README.md).
+the native closed loop (bare, and with the runner's live verifier) on the default scenario at
+h = 1e-4 s and 1e-3 s, alternating, and writes the medians per communication step, the ratios,
+the sweep throughput (1 vs all threads, full 10 s runs) and the work-precision points into
+bench/results.json (method: bench/README.md).
 
 Usage: python bench/run_bench.py RUNNER RESULTS_JSON
 """
@@ -26,7 +27,8 @@ HORIZONS = {
     1e-4: {"runner": 10.0, "gs": 1.0, "ssp": 0.1, "native": 10.0},
     1e-3: {"runner": 10.0, "gs": 10.0, "ssp": 1.0, "native": 10.0},
 }
-SWEEP_RUNS, SWEEP_SINGLE_RUNS, SWEEP_STOP = 1000, 200, 0.5
+# The default scenario's full 10 s: 1000 runs on every core, 100 on one thread.
+SWEEP_RUNS, SWEEP_SINGLE_RUNS, SWEEP_STOP = 1000, 100, 10.0
 
 
 def sh(args, **kw):
@@ -48,9 +50,9 @@ def python_once(mode, *args):
     return json.loads(sh([sys.executable, os.path.join(HERE, "fmpy_loop.py"), mode, *args]))
 
 
-def native_once(h, stop):
+def native_once(h, stop, verify):
     text = sh(["cargo", "bench", "--quiet", "-p", "cosim-runner", "--bench", "native_loop",
-               "--", repr(h), repr(stop), "1"])
+               "--", repr(h), repr(stop), "1", "1" if verify else "0"])
     return json.loads(text.strip().splitlines()[-1])
 
 
@@ -70,7 +72,8 @@ def loop_benchmarks(runner, ssp):
     out = {}
     for h, horizon in HORIZONS.items():
         samples = {k: [] for k in ("runner_no_results", "runner_with_results_wall",
-                                   "runner_with_results_stepping", "fmpy_gs", "fmpy_ssp", "native")}
+                                   "runner_with_results_stepping", "fmpy_gs", "fmpy_ssp", "native",
+                                   "native_verified")}
         for _ in range(REPEATS):
             r = runner_once(runner, h, horizon["runner"], False)
             samples["runner_no_results"].append(r["stepping"] / r["steps"])
@@ -81,8 +84,10 @@ def loop_benchmarks(runner, ssp):
             samples["fmpy_gs"].append(g["seconds"] / g["steps"])
             s = python_once("ssp", ssp, repr(h), repr(horizon["ssp"]))
             samples["fmpy_ssp"].append(s["seconds"] / s["steps"])
-            n = native_once(h, horizon["native"])
+            n = native_once(h, horizon["native"], False)
             samples["native"].append(n["seconds"][0] / n["steps"])
+            n = native_once(h, horizon["native"], True)
+            samples["native_verified"].append(n["seconds"][0] / n["steps"])
         med = {k: statistics.median(v) for k, v in samples.items()}
         out[f"h={h:g}"] = {
             "horizon_s": horizon,
@@ -91,7 +96,11 @@ def loop_benchmarks(runner, ssp):
             "runner_over_fmpy_gs": med["runner_no_results"] / med["fmpy_gs"],
             "runner_over_fmpy_ssp": med["runner_no_results"] / med["fmpy_ssp"],
             "runner_over_native": med["runner_no_results"] / med["native"],
+            "runner_over_native_verified": med["runner_no_results"] / med["native_verified"],
             "runner_minus_native_us_per_step": (med["runner_no_results"] - med["native"]) * 1e6,
+            # What the FMI boundary and the master add to the same job (verifier included).
+            "runner_minus_native_verified_us_per_step":
+                (med["runner_no_results"] - med["native_verified"]) * 1e6,
         }
     return out
 
@@ -123,7 +132,7 @@ def main(argv):
     with tempfile.TemporaryDirectory() as tmp:
         ssp = os.path.join(tmp, "bench.ssp")
         python_once("make-ssp", PLANT, CONTROLLER, ssp)
-        native_once(1e-3, 0.01)  # build the bench binary before timing anything
+        native_once(1e-3, 0.01, False)  # build the bench binary before timing anything
         loops = loop_benchmarks(runner, ssp)
     sweep = sweep_benchmark(runner)
     points = work_precision()
@@ -135,7 +144,9 @@ def main(argv):
         m = r["median_us_per_step"]
         print(f"{key}: " + ", ".join(f"{k} {v:.3f} us/step" for k, v in m.items()))
         print(f"  runner/fmpy_gs {r['runner_over_fmpy_gs']:.3f}, runner/ssp "
-              f"{r['runner_over_fmpy_ssp']:.4f}, runner/native {r['runner_over_native']:.2f}")
+              f"{r['runner_over_fmpy_ssp']:.4f}, runner/native {r['runner_over_native']:.2f}, "
+              f"runner/native_verified {r['runner_over_native_verified']:.2f} "
+              f"(+{r['runner_minus_native_verified_us_per_step']:.3f} us/step)")
     print(f"sweep: 1 thread {sweep['single_thread']['runs_per_second']:.1f} runs/s, "
           f"{sweep['all_threads']['threads']} threads {sweep['all_threads']['runs_per_second']:.1f}"
           f" runs/s, speedup {sweep['speedup']:.2f}")

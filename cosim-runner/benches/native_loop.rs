@@ -1,14 +1,15 @@
-//! The floor of the runner benchmark: the default scenario's closed loop over `flexlink-model`
-//! and `tsmc-control` directly ([`cosim_runner::sweep::native`]), no FMI boundary, no master.
+//! The floors of the runner benchmark: the default scenario's closed loop over `flexlink-model`
+//! and `tsmc-control` directly ([`cosim_runner::sweep::native`]), no FMI boundary, no master;
+//! bare (`VERIFY` 0) or feeding the runner's live verifier (`VERIFY` 1).
 //!
-//! Run: `cargo bench -p cosim-runner --bench native_loop -- H STOP REPEATS`; prints one JSON
-//! line with the wall time of each repeat.
+//! Run: `cargo bench -p cosim-runner --bench native_loop -- H STOP REPEATS VERIFY`; prints one
+//! JSON line with the wall time of each repeat.
 
 use std::hint::black_box;
 use std::process::ExitCode;
 use std::time::Instant;
 
-use cosim_runner::sweep::native::{run_native, NativeSetup};
+use cosim_runner::sweep::native::{run_native, run_native_verified, NativeSetup};
 
 fn main() -> ExitCode {
     // `cargo bench` appends `--bench`; only the numbers count.
@@ -16,8 +17,8 @@ fn main() -> ExitCode {
         .skip(1)
         .filter_map(|a| a.parse().ok())
         .collect();
-    let [h, stop, repeats] = numbers[..] else {
-        eprintln!("native_loop: usage: native_loop H STOP REPEATS");
+    let [h, stop, repeats, verify] = numbers[..] else {
+        eprintln!("native_loop: usage: native_loop H STOP REPEATS VERIFY");
         return ExitCode::from(2);
     };
     let steps = (stop / h).round() as u64;
@@ -26,12 +27,18 @@ fn main() -> ExitCode {
     let mut theta_end = 0.0;
     for _ in 0..repeats as usize {
         let started = Instant::now();
-        let result = run_native(&setup, h, steps, |k, x, out| {
-            black_box((x.theta, out.u));
-            if k == steps {
-                theta_end = x.theta;
-            }
-        });
+        let result = if verify != 0.0 {
+            run_native_verified(&setup, h, steps).map(|v| {
+                black_box(v);
+            })
+        } else {
+            run_native(&setup, h, steps, |k, x, out| {
+                black_box((x.theta, out.u));
+                if k == steps {
+                    theta_end = x.theta;
+                }
+            })
+        };
         seconds.push(started.elapsed().as_secs_f64());
         if let Err(error) = result {
             eprintln!("native_loop: {error}");

@@ -223,7 +223,7 @@ fn summary(output: &RunOutput) -> String {
             .map_or_else(|| "-".to_string(), |x| format!("{x:.4e}"))
     };
     format!(
-        "{} steps in {:.2} s, {held}/{} checks held, {} unexpected; max |e| after settle {} rad, \
+        "{} steps in {:.4} s, {held}/{} checks held, {} unexpected; max |e| after settle {} rad, \
          reaching time {} s (bound {} s)",
         output.steps,
         output.elapsed.as_secs_f64(),

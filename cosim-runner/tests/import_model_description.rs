@@ -424,3 +424,32 @@ fn structural_errors_are_located() {
         "{err}"
     );
 }
+
+/// The master reuses an output read before an input was set only when the output declares it
+/// depends on no input.
+#[test]
+fn only_outputs_declaring_no_dependencies_are_without_feedthrough() {
+    let theta = 2;
+    let md = parse(VALID).unwrap();
+    assert!(!md.output_without_feedthrough(theta), "depends on tau");
+    let md = parse(&broken(
+        r#"dependencies="2" dependenciesKind="dependent""#,
+        r#"dependencies="""#,
+    ))
+    .unwrap();
+    assert!(md.output_without_feedthrough(theta));
+    assert!(!md.output_without_feedthrough(1), "tau is an input");
+    assert!(
+        !md.output_without_feedthrough(99),
+        "no such value reference"
+    );
+    let md = parse(&broken(
+        r#" dependencies="2" dependenciesKind="dependent""#,
+        "",
+    ))
+    .unwrap();
+    assert!(
+        !md.output_without_feedthrough(theta),
+        "no attribute: depends on every input"
+    );
+}

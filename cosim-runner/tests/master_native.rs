@@ -4,9 +4,10 @@
 
 mod common;
 
+use cosim_runner::master::RunOptions;
 use cosim_runner::master::{self, RunOutput};
 use cosim_runner::scenario::{builtin, Scenario};
-use cosim_runner::sweep::native::{run_native, NativeSetup};
+use cosim_runner::sweep::native::{run_native, run_native_verified, NativeSetup};
 
 use common::dist;
 
@@ -76,5 +77,34 @@ fn fmi_run_equals_the_native_closed_loop() {
     assert!(
         output.rows.iter().any(|r| r[u] != output.rows[0][u]),
         "u must change over the run"
+    );
+}
+
+/// The native floor with the verifier does the runner's whole job: the same checks and figures,
+/// to the bit, with and without recorded rows (the runner reads its observation in the same
+/// Get as the exchange when the model descriptions allow it).
+#[test]
+fn the_native_verified_loop_reaches_the_runners_verdict() {
+    let s = scenario(2.0);
+    let native = run_native_verified(&NativeSetup::default(), s.step, 20_000)
+        .expect("the default scenario's parameters are valid");
+    for record_rows in [true, false] {
+        let output = master::run_with(&s, RunOptions { record_rows }, &mut |_, _| {})
+            .expect("default scenario runs");
+        assert_eq!(
+            output.verification.figures, native.figures,
+            "rows {record_rows}"
+        );
+        assert_eq!(output.verification.checks.len(), native.checks.len());
+        for (fmi, native) in output.verification.checks.iter().zip(&native.checks) {
+            assert_eq!(fmi.name, native.name);
+            assert_eq!(fmi.held, native.held, "{}", fmi.name);
+            assert_eq!(fmi.figures, native.figures, "{}", fmi.name);
+        }
+    }
+    assert!(
+        native.figures["reaching_time"] > 0.0,
+        "{:?}",
+        native.figures
     );
 }

@@ -2,14 +2,17 @@
 //! `tsmc-control`, without FMUs: the plant integrated over each communication step with `u`
 //! held and the built-in disturbance evaluated at every stage, then the controller stepped on
 //! the new measurement (Gauss-Seidel, no delay), as the FMUs do. The floor the benchmark
-//! compares the runner with.
+//! compares the runner with, bare ([`run_native`]) and with the runner's live verifier
+//! ([`run_native_verified`]).
 
 use flexlink_model::disturbance::DisturbanceProfile;
 use flexlink_model::integrator::{advance, IntegratorSettings};
 use flexlink_model::{ArmModel, ArmParameters, ArmState, ParameterError};
 use tsmc_control::{
-    Controller, ControllerError, ControllerParameters, ExternalReference, Measurement, Outputs,
+    Controller, ControllerError, ControllerParameters, ExternalReference, Law, Measurement, Outputs,
 };
+
+use crate::verify::{LawKind, Observation, Verification, Verifier, VerifierSettings};
 
 /// What the native loop is built from.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -64,6 +67,73 @@ pub fn run_native(
     steps: u64,
     mut observe: impl FnMut(u64, &ArmState, &Outputs),
 ) -> Result<(), NativeError> {
+    run_native_with_arm(setup, h, steps, |k, _, x, out| observe(k, x, out))
+}
+
+/// The runner's whole job without the FMI boundary: [`run_native`] with the live verifier
+/// observing every communication point, as the runner does (the same [`Observation`] the
+/// runner reads from the two FMUs, and the verifier settings it derives from the controller's
+/// gains with the default tolerances).
+pub fn run_native_verified(
+    setup: &NativeSetup,
+    h: f64,
+    steps: u64,
+) -> Result<Verification, NativeError> {
+    let c = &setup.controller;
+    let mut verifier = Verifier::new(VerifierSettings {
+        law: match c.law {
+            Law::Collocated => LawKind::Collocated,
+            Law::Paper => LawKind::Paper,
+        },
+        lambda: c.lambda,
+        lambda2: c.lambda2,
+        k: c.k,
+        k2: c.k2,
+        eps_e: c.eps_e,
+        eps_s: c.eps_s,
+        phi_b: c.phi_b,
+        step: h,
+        ..VerifierSettings::default()
+    });
+    run_native_with_arm(setup, h, steps, |k, arm, x, out| {
+        verifier.observe(&observation(k as f64 * h, arm, x, out));
+    })?;
+    Ok(verifier.finish())
+}
+
+/// What the runner observes at time `t`, from the native state and controller outputs.
+fn observation(t: f64, arm: &ArmModel, x: &ArmState, out: &Outputs) -> Observation {
+    Observation {
+        t,
+        theta: x.theta,
+        theta_dot: x.theta_dot,
+        q: x.q,
+        q_dot: x.q_dot,
+        w_tip: arm.tip_deflection(&x.q),
+        m_eff: arm.m_eff(&x.q),
+        m_theta_theta: arm.m_theta_theta(&x.q),
+        m_theta_q1: arm.bv()[0],
+        m_q1q1: arm.mee()[0][0],
+        theta_d: out.theta_d,
+        theta_d_dot: out.theta_d_dot,
+        u: out.u,
+        p: out.p,
+        r: out.r,
+        m_hat: out.m_hat,
+        s_reported: out.s,
+        v_reported: out.v,
+        s2_reported: out.s2,
+        tau2_unapplied: out.tau2_unapplied,
+    }
+}
+
+/// [`run_native`] with the arm model passed to `observe(k, arm, state, outputs)`.
+fn run_native_with_arm(
+    setup: &NativeSetup,
+    h: f64,
+    steps: u64,
+    mut observe: impl FnMut(u64, &ArmModel, &ArmState, &Outputs),
+) -> Result<(), NativeError> {
     let arm = ArmModel::new(&setup.arm)?;
     let mut controller = Controller::new(setup.controller)?;
     let external = ExternalReference::default();
@@ -73,7 +143,7 @@ pub fn run_native(
         ..ArmState::default()
     };
     let mut out = controller.initialize(0.0, &measurement(&arm, &x), &external);
-    observe(0, &x, &out);
+    observe(0, &arm, &x, &out);
     for k in 0..steps {
         let tc = k as f64 * h;
         // As the plant FMU holds it: `u + tau_d` with the external `tau_d = 0`.
@@ -81,7 +151,7 @@ pub fn run_native(
         let torque = |t: f64| held + profile.map_or(0.0, |p| p.torque(t));
         advance(&arm, &mut x, tc, h, &torque, &setup.integrator);
         out = controller.step(tc, h, &measurement(&arm, &x), &external);
-        observe(k + 1, &x, &out);
+        observe(k + 1, &arm, &x, &out);
     }
     Ok(())
 }
