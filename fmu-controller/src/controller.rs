@@ -125,6 +125,7 @@ impl Default for ControllerFmu {
 }
 
 impl Model for ControllerFmu {
+    #[inline]
     fn get_real(&self, vr: ValueReference) -> Option<f64> {
         let p = &self.parameters;
         let m = &self.measurement;
@@ -192,6 +193,7 @@ impl Model for ControllerFmu {
         })
     }
 
+    #[inline]
     fn set_real(&mut self, vr: ValueReference, value: f64) -> bool {
         let p = &mut self.parameters;
         let m = &mut self.measurement;

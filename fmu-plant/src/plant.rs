@@ -190,6 +190,7 @@ fn modal_index(vr: ValueReference, first: ValueReference) -> Option<usize> {
 }
 
 impl Model for PlantFmu {
+    #[inline]
     fn get_real(&self, vr: ValueReference) -> Option<f64> {
         let p = &self.parameters;
         let s = &self.state;
@@ -224,6 +225,7 @@ impl Model for PlantFmu {
         })
     }
 
+    #[inline]
     fn set_real(&mut self, vr: ValueReference, value: f64) -> bool {
         let p = &mut self.parameters;
         match vr {

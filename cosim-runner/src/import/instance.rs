@@ -559,7 +559,17 @@ impl Instance {
         }
     }
 
+    /// Refuses calls after fmi2Fatal, and after fmi2Error all but those the standard allows.
+    #[inline]
     fn guard(&self, function: &'static str) -> Result<(), FmiError> {
+        match self.phase {
+            Phase::Fatal | Phase::Errored => self.guard_after_failure(function),
+            _ => Ok(()),
+        }
+    }
+
+    #[cold]
+    fn guard_after_failure(&self, function: &'static str) -> Result<(), FmiError> {
         match self.phase {
             Phase::Fatal => Err(self.refused(
                 function,
@@ -573,6 +583,7 @@ impl Instance {
         }
     }
 
+    #[inline]
     fn same_len(&self, function: &'static str, vrs: usize, values: usize) -> Result<(), FmiError> {
         if vrs == values {
             Ok(())
@@ -595,11 +606,20 @@ impl Instance {
 
     /// Maps a returned status: Ok/Warning succeed; Error and Fatal change the
     /// phase; everything but Ok/Warning is an error.
+    #[inline]
     fn check(&mut self, function: &'static str, raw: c_int) -> Result<Status, FmiError> {
         let status = Status::from_raw(raw);
         match status {
-            Status::Ok | Status::Warning => return Ok(status),
-            Status::Discard => {}
+            Status::Ok | Status::Warning => Ok(status),
+            _ => self.failed(function, status),
+        }
+    }
+
+    /// The error for a status other than Ok and Warning, after recording the phase it leaves.
+    #[cold]
+    fn failed(&mut self, function: &'static str, status: Status) -> Result<Status, FmiError> {
+        match status {
+            Status::Ok | Status::Warning | Status::Discard => {}
             Status::Error | Status::Pending => self.phase = Phase::Errored,
             Status::Fatal | Status::Invalid(_) => self.mark_fatal(),
         }
