@@ -27,8 +27,9 @@ HORIZONS = {
     1e-4: {"runner": 10.0, "gs": 1.0, "ssp": 0.1, "native": 10.0},
     1e-3: {"runner": 10.0, "gs": 10.0, "ssp": 1.0, "native": 10.0},
 }
-# The default scenario's full 10 s: 1000 runs on every core, 100 on one thread.
-SWEEP_RUNS, SWEEP_SINGLE_RUNS, SWEEP_STOP = 1000, 100, 10.0
+# The default scenario's full 10 s: 1000 runs on every core, and 3 rounds of 30 runs on one
+# thread then 30 per core on every core for the speedup.
+SWEEP_RUNS, SWEEP_ROUNDS, SWEEP_ROUND_RUNS, SWEEP_STOP = 1000, 3, 30, 10.0
 
 
 def sh(args, **kw):
@@ -113,10 +114,22 @@ def sweep_benchmark(runner):
         m = re.search(r"(\d+) runs on (\d+) threads in ([\d.]+) s \(([\d.]+) runs/s\)", text)
         return {"runs": int(m[1]), "threads": int(m[2]), "seconds": float(m[3]),
                 "runs_per_second": float(m[4])}
-    single = once(1, SWEEP_SINGLE_RUNS)
-    parallel = once(os.cpu_count() or 1, SWEEP_RUNS)
-    return {"stop_s": SWEEP_STOP, "single_thread": single, "all_threads": parallel,
-            "speedup": parallel["runs_per_second"] / single["runs_per_second"]}
+    cores = os.cpu_count() or 1
+    # The speedup from rounds of one thread then every core, side by side (the load moves).
+    rounds = []
+    for _ in range(SWEEP_ROUNDS):
+        single = once(1, SWEEP_ROUND_RUNS)
+        parallel = once(cores, SWEEP_ROUND_RUNS * cores)
+        rounds.append({"single_thread": single, "all_threads": parallel,
+                       "speedup": parallel["runs_per_second"] / single["runs_per_second"]})
+    full = once(cores, SWEEP_RUNS)
+    return {"stop_s": SWEEP_STOP, "rounds": rounds,
+            "speedup": statistics.median(r["speedup"] for r in rounds),
+            "single_thread_runs_per_second":
+                statistics.median(r["single_thread"]["runs_per_second"] for r in rounds),
+            "all_threads_runs_per_second":
+                statistics.median(r["all_threads"]["runs_per_second"] for r in rounds),
+            "full": full}
 
 
 def work_precision():
@@ -147,9 +160,11 @@ def main(argv):
               f"{r['runner_over_fmpy_ssp']:.4f}, runner/native {r['runner_over_native']:.2f}, "
               f"runner/native_verified {r['runner_over_native_verified']:.2f} "
               f"(+{r['runner_minus_native_verified_us_per_step']:.3f} us/step)")
-    print(f"sweep: 1 thread {sweep['single_thread']['runs_per_second']:.1f} runs/s, "
-          f"{sweep['all_threads']['threads']} threads {sweep['all_threads']['runs_per_second']:.1f}"
-          f" runs/s, speedup {sweep['speedup']:.2f}")
+    full = sweep["full"]
+    print(f"sweep: 1 thread {sweep['single_thread_runs_per_second']:.2f} runs/s, all threads "
+          f"{sweep['all_threads_runs_per_second']:.2f} runs/s, median speedup "
+          f"{sweep['speedup']:.2f}; {full['runs']} runs of {SWEEP_STOP} s on {full['threads']} "
+          f"threads in {full['seconds']:.1f} s ({full['runs_per_second']:.2f} runs/s)")
     print(f"load average before {before['load_average']}, after {machine()['load_average']}")
     print(f"wrote {results} and bench/work_precision.svg")
 
