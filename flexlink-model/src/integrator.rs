@@ -116,7 +116,8 @@ pub fn substep_count(h: f64, max_substep: f64) -> u64 {
 
 /// Advances `state` from `t0` to exactly `t0 + h` with `ceil(h / max_substep)` equal
 /// substeps ([`substep_count`]); `torque(t)` is the total hub torque (u held +
-/// tau_d(t)); returns the number of right-hand-side evaluations.
+/// tau_d(t)), a function of `t` alone, evaluated once per distinct stage time of each
+/// substep; returns the number of right-hand-side evaluations.
 ///
 /// Accepts closures directly (`&|t| u + tau_d(t)`) as well as `&dyn Fn(f64) -> f64`. The
 /// substeps run with the model's mode count fixed at compile time ([`Modes`]), so only the
@@ -266,17 +267,12 @@ fn add_scaled(x: &mut Flat, w: f64, r: &Flat, n: impl ModeCount) {
     }
 }
 
-/// Time derivative `(thd, thdd, qd, qdd)` of the flat state (model.md section 1 EOM).
+/// Time derivative `(thd, thdd, qd, qdd)` of the flat state under the hub torque `torque`
+/// (model.md section 1 EOM).
 #[inline(always)]
-fn rate<F: Fn(f64) -> f64 + ?Sized>(
-    model: &ArmModel,
-    x: &Flat,
-    t: f64,
-    torque: &F,
-    n: impl ModeCount,
-) -> Flat {
+fn rate(model: &ArmModel, x: &Flat, torque: f64, n: impl ModeCount) -> Flat {
     let s = unflatten(x);
-    let (theta_ddot, q_ddot) = model.accelerations_with(&s, torque(t), n);
+    let (theta_ddot, q_ddot) = model.accelerations_with(&s, torque, n);
     let mut r = [0.0; 2 + 2 * MAX_MODES];
     r[0] = s.theta_dot;
     r[1] = theta_ddot;
@@ -298,12 +294,19 @@ fn explicit_rk<F: Fn(f64) -> f64 + ?Sized, const S: usize>(
 ) {
     let x0 = flatten(state);
     let mut rates = [[0.0; 2 + 2 * MAX_MODES]; S];
+    let mut torques = [0.0; S];
     for stage in 0..S {
         let mut x = x0;
         for (a, r) in tableau.a[stage].iter().zip(&rates).take(stage) {
             add_scaled(&mut x, dt * a, r, n);
         }
-        rates[stage] = rate(model, &x, t + tableau.c[stage] * dt, torque, n);
+        // Stages at the same time share one torque evaluation (RK6 has 7 stages at 5 times).
+        let c = tableau.c[stage];
+        torques[stage] = match tableau.c[..stage].iter().position(|&earlier| earlier == c) {
+            Some(same) => torques[same],
+            None => torque(t + c * dt),
+        };
+        rates[stage] = rate(model, &x, torques[stage], n);
     }
     let mut x = x0;
     for (b, r) in tableau.b.iter().zip(&rates) {
@@ -337,7 +340,8 @@ mod tests {
     #[test]
     fn torque_is_sampled_on_the_stage_times_up_to_t0_plus_h() {
         let model = ArmModel::new(&ArmParameters::default()).expect("valid");
-        for (method, stages) in [(Method::Rk4, 4), (Method::Rk6, 7)] {
+        // RK4 has its 4 stages at 3 distinct times, RK6 its 7 at 5: one torque per time.
+        for (method, stages, times_per_substep) in [(Method::Rk4, 4, 3), (Method::Rk6, 7, 5)] {
             let times = RefCell::new(Vec::new());
             let torque = |t: f64| {
                 times.borrow_mut().push(t);
@@ -351,7 +355,15 @@ mod tests {
             let evaluations = advance(&model, &mut state, 2.0, 1.0, &torque, &settings);
             assert_eq!(evaluations, 3 * stages);
             let times = times.into_inner();
-            assert_eq!(times.len() as u64, evaluations);
+            assert_eq!(times.len(), 3 * times_per_substep);
+            for substep in times.chunks(times_per_substep) {
+                let mut distinct = substep.to_vec();
+                distinct.dedup();
+                assert_eq!(
+                    distinct, substep,
+                    "a time asked twice in one substep: {times:?}"
+                );
+            }
             assert_eq!(times[0], 2.0);
             assert!((times[times.len() - 1] - 3.0).abs() < 1e-15);
             assert!(times.iter().all(|&t| (2.0..=3.0 + 1e-15).contains(&t)));
