@@ -27,9 +27,10 @@ HORIZONS = {
     1e-4: {"runner": 10.0, "gs": 1.0, "ssp": 0.1, "native": 10.0},
     1e-3: {"runner": 10.0, "gs": 10.0, "ssp": 1.0, "native": 10.0},
 }
-# The default scenario's full 10 s: 1000 runs on every core, and 3 rounds of 30 runs on one
-# thread then 30 per core on every core for the speedup.
-SWEEP_RUNS, SWEEP_ROUNDS, SWEEP_ROUND_RUNS, SWEEP_STOP = 1000, 3, 30, 10.0
+# The default scenario's full 10 s: 1000 runs on every core, and 9 rounds of 10 runs on one
+# thread then 10 per core on every core for the speedup (short rounds, so that a burst of load
+# from elsewhere spoils one ratio, not the median).
+SWEEP_RUNS, SWEEP_ROUNDS, SWEEP_ROUND_RUNS, SWEEP_STOP = 1000, 9, 10, 10.0
 
 
 def sh(args, **kw):

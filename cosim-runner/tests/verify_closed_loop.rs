@@ -2,35 +2,14 @@
 //! FMI), Gauss-Seidel: plant advanced over `[tc, tc + h]` with `u` held, then
 //! the controller steps on the plant's state at `tc + h` (model.md section 6).
 
+use cosim_runner::sweep::native;
 use cosim_runner::verify::{Observation, Verification, Verifier, VerifierSettings};
 use flexlink_model::integrator::{advance, IntegratorSettings};
 use flexlink_model::{ArmModel, ArmParameters, ArmState};
 use tsmc_control::{Controller, ControllerParameters, ExternalReference, Measurement, Outputs};
 
 fn observation(plant: &ArmModel, x: &ArmState, out: &Outputs) -> Observation {
-    let m = plant.mass_matrix(&x.q);
-    Observation {
-        t: out.time,
-        theta: x.theta,
-        theta_dot: x.theta_dot,
-        q: x.q,
-        q_dot: x.q_dot,
-        w_tip: plant.tip_deflection(&x.q),
-        m_eff: plant.m_eff(&x.q),
-        m_theta_theta: m[0][0],
-        m_theta_q1: m[0][1],
-        m_q1q1: m[1][1],
-        theta_d: out.theta_d,
-        theta_d_dot: out.theta_d_dot,
-        u: out.u,
-        p: out.p,
-        r: out.r,
-        m_hat: out.m_hat,
-        s_reported: out.s,
-        v_reported: out.v,
-        s2_reported: out.s2,
-        tau2_unapplied: out.tau2_unapplied,
-    }
+    native::observation(out.time, plant, x, out)
 }
 
 /// Default plant and controller (bump, fuzzy), `theta(0) = 0.01 rad`.

@@ -102,7 +102,7 @@ pub fn run_native_verified(
 }
 
 /// What the runner observes at time `t`, from the native state and controller outputs.
-fn observation(t: f64, arm: &ArmModel, x: &ArmState, out: &Outputs) -> Observation {
+pub fn observation(t: f64, arm: &ArmModel, x: &ArmState, out: &Outputs) -> Observation {
     Observation {
         t,
         theta: x.theta,
