@@ -159,9 +159,11 @@ fn uncertainty(nominal_loaded: bool) -> Scenario {
         s.description.push_str(
             " Measured: the loop reaches the surface (0.022 s) and then loses the arm: the tip \
              vibration grows without bound and theta drifts by hundreds of radians (max |e| after \
-             1 s about 650 rad). A likely cause, not yet analysed: h_hat feeds the elastic coupling \
-             forward with the unloaded arm's bv, Mee and K, and the mismatch drives the undamped \
-             mode. The decrease, rate and tracking checks are expected to fail. The paper's Table 2 claim \
+             1 s about 650 rad). The cause is the nominal stiffness: K scales as EI / L^3, so the \
+             unloaded nominal model is about 33 % too stiff, and h_hat feeds the elastic force \
+             bv^T Mee^-1 K q forward with that K. With only the nominal EI scaled to match \
+             (scenarios/uncertainty-plant-loaded-stiffness-matched.json) every check holds. The \
+             decrease, rate and tracking checks are expected to fail. The paper's Table 2 claim \
              does not hold for this direction of the mismatch.",
         );
         for check in [LYAPUNOV_DECREASE, "finite_time_rate", "tracking_bounded"] {
