@@ -139,6 +139,7 @@ pub fn advance<F: Fn(f64) -> f64 + ?Sized>(
     }
 }
 
+/// [`advance`] with the mode count `n`, which must equal the model's.
 fn advance_with<F: Fn(f64) -> f64 + ?Sized>(
     model: &ArmModel,
     state: &mut ArmState,
