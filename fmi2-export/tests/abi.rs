@@ -770,3 +770,66 @@ fn instances_are_independent_interleaved_and_on_threads() {
     let [ta, tb] = threads.map(|t| t.join().unwrap());
     assert_eq!((ta, tb), (alone_a, alone_b));
 }
+
+/// An FMU crate's one-line `fmi2Instantiate`, as `flexible_link` and `fuzzy_tsmc` write it.
+unsafe extern "C" fn forwarding_instantiate(
+    name: fmi2String,
+    fmu_type: fmi2Type,
+    guid: fmi2String,
+    resources: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    visible: fmi2Boolean,
+    logging_on: fmi2Boolean,
+) -> fmi2Component {
+    unsafe {
+        fmi2_export::instantiate(
+            &DEFINITION,
+            name,
+            fmu_type,
+            guid,
+            resources,
+            functions,
+            visible,
+            logging_on,
+        )
+    }
+}
+
+/// A broken one that passes the right GUID whatever it is given.
+unsafe extern "C" fn guid_ignoring_instantiate(
+    name: fmi2String,
+    fmu_type: fmi2Type,
+    _guid: fmi2String,
+    resources: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    visible: fmi2Boolean,
+    logging_on: fmi2Boolean,
+) -> fmi2Component {
+    let guid = std::ffi::CString::new(DEFINITION.guid).expect("GUID without NUL");
+    unsafe {
+        fmi2_export::instantiate(
+            &DEFINITION,
+            name,
+            fmu_type,
+            guid.as_ptr(),
+            resources,
+            functions,
+            visible,
+            logging_on,
+        )
+    }
+}
+
+#[test]
+fn the_exported_instantiate_check_passes_a_forwarder_and_catches_one_ignoring_the_guid() {
+    use fmi2_export::testing::exported_instantiate_problems;
+    let problems = exported_instantiate_problems(&DEFINITION, forwarding_instantiate);
+    assert!(problems.is_empty(), "{problems:#?}");
+    let problems = exported_instantiate_problems(&DEFINITION, guid_ignoring_instantiate);
+    assert!(
+        problems
+            .iter()
+            .any(|p| p.contains("wrong GUID gave an instance")),
+        "{problems:#?}"
+    );
+}

@@ -2,12 +2,8 @@
 //! controller's own cases (non-finite inputs, unknown value references, bad steps, exact step
 //! ends).
 
-use std::ffi::{CStr, CString};
-
-use fmi2_export::exports::{fmi2DoStep, fmi2FreeInstance};
 use fmi2_export::sys::fmi2Status::{fmi2Error, fmi2OK};
-use fmi2_export::sys::{fmi2CoSimulation, fmi2False};
-use fmi2_export::testing::{callbacks_for, Capture, Conformance, TestInstance};
+use fmi2_export::testing::{exported_instantiate_problems, Conformance, TestInstance};
 use fuzzy_tsmc::DEFINITION;
 use tsmc_control::{Controller, ControllerParameters, ExternalReference, Measurement};
 
@@ -57,33 +53,8 @@ fn the_controller_passes_them_with_the_generic_inputs_too() {
 
 #[test]
 fn the_exported_instantiate_checks_the_guid_and_returns_a_usable_instance() {
-    let capture = Capture::default();
-    let callbacks = callbacks_for(&capture);
-    let guid = CString::new(DEFINITION.guid).expect("GUID without NUL");
-    let instantiate = |guid: &CStr| unsafe {
-        fuzzy_tsmc::fmi2Instantiate(
-            c"controller".as_ptr(),
-            fmi2CoSimulation,
-            guid.as_ptr(),
-            std::ptr::null(),
-            &callbacks,
-            fmi2False,
-            fmi2False,
-        )
-    };
-    assert!(instantiate(c"{00000000-0000-0000-0000-000000000000}").is_null());
-    let lines = capture.take();
-    assert!(
-        lines.len() == 1 && lines[0].message.starts_with("fmi2Instantiate: fmuGUID"),
-        "{lines:?}"
-    );
-    let c = instantiate(&guid);
-    assert!(!c.is_null(), "{:?}", capture.take());
-    assert_eq!(unsafe { fmi2DoStep(c, 0.0, 1e-4, fmi2False) }, fmi2Error);
-    assert!(capture.take()[0]
-        .message
-        .starts_with("fmi2DoStep: not allowed"));
-    unsafe { fmi2FreeInstance(c) };
+    let problems = exported_instantiate_problems(&DEFINITION, fuzzy_tsmc::fmi2Instantiate);
+    assert!(problems.is_empty(), "{problems:#?}");
 }
 
 #[test]

@@ -1,15 +1,11 @@
 //! FlexibleLink through its C functions: the export layer's generic conformance checks and the
 //! plant's own cases (non-finite inputs, unknown value references, bad steps, exact step ends).
 
-use std::ffi::CStr;
-
 use flexible_link::DEFINITION;
 use flexlink_model::integrator::{self, IntegratorSettings, Method};
 use flexlink_model::{ArmModel, ArmParameters, ArmState};
-use fmi2_export::exports::{fmi2DoStep, fmi2FreeInstance};
 use fmi2_export::sys::fmi2Status::{fmi2Error, fmi2OK};
-use fmi2_export::sys::{fmi2CallbackFunctions, fmi2CoSimulation, fmi2False};
-use fmi2_export::testing::{callbacks_for, Capture, Conformance, TestInstance};
+use fmi2_export::testing::{exported_instantiate_problems, Conformance, TestInstance};
 
 fn initialized(name: &str) -> TestInstance {
     let instance = TestInstance::new(&DEFINITION, name).expect("instantiate FlexibleLink");
@@ -31,33 +27,8 @@ fn the_plant_passes_the_generic_conformance_checks() {
 
 #[test]
 fn the_exported_instantiate_checks_the_guid_and_returns_a_usable_instance() {
-    let capture = Capture::default();
-    let callbacks: fmi2CallbackFunctions = callbacks_for(&capture);
-    let guid = std::ffi::CString::new(DEFINITION.guid).expect("GUID without NUL");
-    let instantiate = |guid: &CStr| unsafe {
-        flexible_link::fmi2Instantiate(
-            c"plant".as_ptr(),
-            fmi2CoSimulation,
-            guid.as_ptr(),
-            std::ptr::null(),
-            &callbacks,
-            fmi2False,
-            fmi2False,
-        )
-    };
-    assert!(instantiate(c"{00000000-0000-0000-0000-000000000000}").is_null());
-    let lines = capture.take();
-    assert!(
-        lines.len() == 1 && lines[0].message.starts_with("fmi2Instantiate: fmuGUID"),
-        "{lines:?}"
-    );
-    let c = instantiate(&guid);
-    assert!(!c.is_null(), "{:?}", capture.take());
-    assert_eq!(unsafe { fmi2DoStep(c, 0.0, 1e-3, fmi2False) }, fmi2Error);
-    assert!(capture.take()[0]
-        .message
-        .starts_with("fmi2DoStep: not allowed"));
-    unsafe { fmi2FreeInstance(c) };
+    let problems = exported_instantiate_problems(&DEFINITION, flexible_link::fmi2Instantiate);
+    assert!(problems.is_empty(), "{problems:#?}");
 }
 
 #[test]
