@@ -169,21 +169,45 @@ struct Tableau<const S: usize> {
     a: [[f64; S]; S],
     b: [f64; S],
     c: [f64; S],
+    /// For each stage, the first stage at the same time `c` (itself if none is earlier): the
+    /// stages that share one torque evaluation, found once at compile time.
+    first_at_time: [usize; S],
 }
 
-const RK4: Tableau<4> = Tableau {
-    a: [
+impl<const S: usize> Tableau<S> {
+    const fn new(a: [[f64; S]; S], b: [f64; S], c: [f64; S]) -> Self {
+        let mut first_at_time = [0; S];
+        let mut stage = 0;
+        while stage < S {
+            let mut earlier = 0;
+            while c[earlier] != c[stage] {
+                earlier += 1;
+            }
+            first_at_time[stage] = earlier;
+            stage += 1;
+        }
+        Tableau {
+            a,
+            b,
+            c,
+            first_at_time,
+        }
+    }
+}
+
+const RK4: Tableau<4> = Tableau::new(
+    [
         [0.0, 0.0, 0.0, 0.0],
         [0.5, 0.0, 0.0, 0.0],
         [0.0, 0.5, 0.0, 0.0],
         [0.0, 0.0, 1.0, 0.0],
     ],
-    b: [1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0],
-    c: [0.0, 0.5, 0.5, 1.0],
-};
+    [1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0],
+    [0.0, 0.5, 0.5, 1.0],
+);
 
-const RK6: Tableau<7> = Tableau {
-    a: [
+const RK6: Tableau<7> = Tableau::new(
+    [
         [0.0; 7],
         [1.0 / 3.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
         [0.0, 2.0 / 3.0, 0.0, 0.0, 0.0, 0.0, 0.0],
@@ -208,7 +232,7 @@ const RK6: Tableau<7> = Tableau {
             0.0,
         ],
     ],
-    b: [
+    [
         11.0 / 120.0,
         0.0,
         27.0 / 40.0,
@@ -217,7 +241,7 @@ const RK6: Tableau<7> = Tableau {
         -4.0 / 15.0,
         11.0 / 120.0,
     ],
-    c: [
+    [
         0.0,
         1.0 / 3.0,
         2.0 / 3.0,
@@ -226,7 +250,7 @@ const RK6: Tableau<7> = Tableau {
         1.0 / 2.0,
         1.0,
     ],
-};
+);
 
 /// The state `(theta, theta_dot, q, q_dot)` as one flat array.
 type Flat = [f64; 2 + 2 * MAX_MODES];
@@ -302,10 +326,11 @@ fn explicit_rk<F: Fn(f64) -> f64 + ?Sized, const S: usize>(
             add_scaled(&mut x, dt * a, r, n);
         }
         // Stages at the same time share one torque evaluation (RK6 has 7 stages at 5 times).
-        let c = tableau.c[stage];
-        torques[stage] = match tableau.c[..stage].iter().position(|&earlier| earlier == c) {
-            Some(same) => torques[same],
-            None => torque(t + c * dt),
+        let first = tableau.first_at_time[stage];
+        torques[stage] = if first < stage {
+            torques[first]
+        } else {
+            torque(t + tableau.c[stage] * dt)
         };
         rates[stage] = rate(model, &x, torques[stage], n);
     }
