@@ -94,25 +94,27 @@ impl PlantFmu {
     }
 
     /// The outputs derived from the state (model.md section 1), computed on each read: a master
-    /// pays only for the outputs it reads. 0 before initialization, when no Get is allowed.
+    /// pays only for the outputs it reads. 0 before initialization, when no Get is allowed;
+    /// `None` for a value reference that is not a derived output.
     fn derived_output(&self, vr: ValueReference) -> Option<f64> {
-        let Some(arm) = self.arm.as_ref() else {
-            return Some(0.0);
-        };
-        let s = &self.state;
-        Some(match vr {
-            vr::W_TIP => arm.tip_deflection(&s.q),
-            vr::W_TIP_DOT => arm.tip_deflection_rate(&s.q_dot),
-            vr::X_TIP => arm.tip_position(s.theta, &s.q).0,
-            vr::Y_TIP => arm.tip_position(s.theta, &s.q).1,
-            vr::ENERGY => arm.energy(s),
-            vr::MOMENTUM => arm.momentum(s),
-            vr::M_EFF => arm.m_eff(&s.q),
-            vr::M_THETA_THETA => arm.m_theta_theta(&s.q),
-            vr::M_THETA_Q1 => arm.bv()[0],
-            vr::M_Q1_Q1 => arm.mee()[0][0],
+        let output: fn(&ArmModel, &ArmState) -> f64 = match vr {
+            vr::W_TIP => |arm, s| arm.tip_deflection(&s.q),
+            vr::W_TIP_DOT => |arm, s| arm.tip_deflection_rate(&s.q_dot),
+            vr::X_TIP => |arm, s| arm.tip_position(s.theta, &s.q).0,
+            vr::Y_TIP => |arm, s| arm.tip_position(s.theta, &s.q).1,
+            vr::ENERGY => |arm, s| arm.energy(s),
+            vr::MOMENTUM => |arm, s| arm.momentum(s),
+            vr::M_EFF => |arm, s| arm.m_eff(&s.q),
+            vr::M_THETA_THETA => |arm, s| arm.m_theta_theta(&s.q),
+            vr::M_THETA_Q1 => |arm, _| arm.bv()[0],
+            vr::M_Q1_Q1 => |arm, _| arm.mee()[0][0],
             _ => return None,
-        })
+        };
+        Some(
+            self.arm
+                .as_ref()
+                .map_or(0.0, |arm| output(arm, &self.state)),
+        )
     }
 
     fn validated_settings(
@@ -443,6 +445,17 @@ mod tests {
         let mut plant = fresh_model(&DEFINITION).expect("start values accepted");
         plant.initialize(0.0).expect("default parameters are valid");
         plant
+    }
+
+    #[test]
+    fn derived_outputs_read_0_before_initialization_and_other_references_stay_unknown() {
+        let plant = fresh_model(&DEFINITION).expect("start values accepted");
+        assert_eq!(plant.get_real(vr::ENERGY), Some(0.0));
+        assert_eq!(plant.get_real(vr::M_Q1_Q1), Some(0.0));
+        assert_eq!(plant.get_real(9999), None);
+        let plant = initialized();
+        assert!(plant.get_real(vr::M_Q1_Q1).is_some_and(|m| m > 0.0));
+        assert_eq!(plant.get_real(9999), None);
     }
 
     #[test]
