@@ -185,7 +185,8 @@ impl Reads {
     }
 }
 
-/// The exchange: what is read from each FMU and the inputs it sets into the other.
+/// The exchange: what is read from each FMU, the inputs it sets into the other, and where
+/// each recorded column comes from.
 struct Exchange {
     plant: Reads,
     controller: Reads,
@@ -193,6 +194,17 @@ struct Exchange {
     into_plant: Vec<u32>,
     to_controller_values: Vec<f64>,
     to_plant_values: Vec<f64>,
+    /// For each recorded column: side and index into that side's values; `None` when rows
+    /// are not recorded.
+    row_layout: Option<Vec<(Side, usize)>>,
+}
+
+impl Exchange {
+    /// Values read so far no longer describe the FMUs (after a restore, or initialization).
+    fn forget_reads(&mut self) {
+        self.plant.fresh = false;
+        self.controller.fresh = false;
+    }
 }
 
 struct Session {
@@ -251,8 +263,7 @@ impl Session {
 
     /// Restores both FMUs; values read before are stale.
     fn restore(&mut self, slot: Slot) -> Result<(), MasterError> {
-        self.exchange.plant.fresh = false;
-        self.exchange.controller.fresh = false;
+        self.exchange.forget_reads();
         self.plant.restore(slot)?;
         self.controller.restore(slot)
     }
@@ -375,18 +386,18 @@ fn index_of(vrs: &mut Vec<u32>, vr: u32) -> usize {
     }
 }
 
-/// Builds the exchange of `wiring` and the layout of the recorded row. With `record_rows`
-/// off only the observed variables (and the exchanged outputs) are read and rows stay empty.
-fn exchange_and_layout(
+/// Builds the exchange of `wiring`. With `record_rows` off only the observed variables (and
+/// the exchanged outputs) are read and no row is made.
+fn exchange(
     wiring: &Wiring,
     record_rows: bool,
     coupling: Coupling,
     plant: &Fmu,
     controller: &Fmu,
-) -> (Exchange, Vec<(Side, usize)>) {
+) -> Exchange {
     let mut plant_vrs = wiring.observed_plant.clone();
     let mut controller_vrs = wiring.observed_controller.clone();
-    let layout = if record_rows {
+    let row_layout = record_rows.then(|| {
         wiring
             .recorded
             .iter()
@@ -395,9 +406,7 @@ fn exchange_and_layout(
                 Side::Controller => (side, index_of(&mut controller_vrs, vr)),
             })
             .collect()
-    } else {
-        Vec::new()
-    };
+    });
     let (from_plant, into_controller): (Vec<u32>, Vec<u32>) =
         wiring.to_controller.iter().copied().unzip();
     let (from_controller, into_plant): (Vec<u32>, Vec<u32>) =
@@ -416,29 +425,24 @@ fn exchange_and_layout(
     plant_reads.shared = without_feedthrough(plant, &plant_reads);
     controller_reads.shared =
         coupling == Coupling::GaussSeidel || without_feedthrough(controller, &controller_reads);
-    let exchange = Exchange {
+    Exchange {
         to_controller_values: vec![0.0; into_controller.len()],
         to_plant_values: vec![0.0; into_plant.len()],
         plant: plant_reads,
         controller: controller_reads,
         into_controller,
         into_plant,
-    };
-    (exchange, layout)
+        row_layout,
+    }
 }
 
 /// Reads the observation and the recorded row at communication point `t`: at most one Get per
 /// FMU, none where the exchange after the latest step already read the values.
-fn sample(
-    t: f64,
-    session: &mut Session,
-    layout: &[(Side, usize)],
-    record_rows: bool,
-) -> Result<(Observation, Option<Vec<f64>>), MasterError> {
+fn sample(t: f64, session: &mut Session) -> Result<(Observation, Option<Vec<f64>>), MasterError> {
     let x = &mut session.exchange;
     let plant = x.plant.sample(&mut session.plant)?;
     let controller = x.controller.sample(&mut session.controller)?;
-    let row = record_rows.then(|| {
+    let row = x.row_layout.as_ref().map(|layout| {
         let mut row = Vec::with_capacity(layout.len() + 1);
         row.push(t);
         row.extend(layout.iter().map(|&(side, i)| match side {
@@ -588,7 +592,7 @@ pub fn run_on(
         }
     }
     let started = Instant::now();
-    let (exchange, layout) = exchange_and_layout(
+    let exchange = exchange(
         &wiring,
         options.record_rows,
         scenario.coupling,
@@ -620,8 +624,7 @@ pub fn run_on(
         result.map_err(member.fail())?;
     }
     // Values read in initialization mode are not taken for the first communication point.
-    session.exchange.plant.fresh = false;
-    session.exchange.controller.fresh = false;
+    session.exchange.forget_reads();
     let settings = verifier_settings(scenario, &mut session.controller, &wiring)?;
     let mut verifier = Verifier::new(settings);
     let capacity = if options.record_rows {
@@ -630,7 +633,7 @@ pub fn run_on(
         0
     };
     let mut rows = Vec::with_capacity(capacity);
-    let (first, row) = sample(t0, &mut session, &layout, options.record_rows)?;
+    let (first, row) = sample(t0, &mut session)?;
     verifier.observe(&first);
     rows.extend(row);
     let mut divergence = None;
@@ -651,7 +654,7 @@ pub fn run_on(
         }
         taken = k + 1;
         let t = t0 + taken as f64 * h;
-        let (mut observed, mut row) = sample(t, &mut session, &layout, options.record_rows)?;
+        let (mut observed, mut row) = sample(t, &mut session)?;
         // Step rejection after a failed check: a step that would raise V while |s| > eps_s is
         // redone from its checkpoint in 2, 4, ... pieces (the controller samples more often)
         // up to the limit; the last attempt stands and the verifier judges it.
@@ -661,7 +664,7 @@ pub fn run_on(
         {
             halvings += 1;
             session.redo_in_pieces(tc, h, halvings)?;
-            (observed, row) = sample(t, &mut session, &layout, options.record_rows)?;
+            (observed, row) = sample(t, &mut session)?;
         }
         verifier.observe(&observed);
         rows.extend(row);
