@@ -1009,7 +1009,7 @@ impl<'a> Conformance<'a> {
         }
         instance.initialize(self.start())?;
         let unknown = self.unknown_vr();
-        let unknown_text = unknown.to_string();
+        let unknown_text = format!("unknown value reference {unknown}");
         let c = instance.component();
         let (mut real, mut int) = (0.0, 0);
         let u = &unknown_text;
@@ -1042,10 +1042,11 @@ impl<'a> Conformance<'a> {
                 continue;
             }
             let before = instance.get_real(v.name)?;
+            let named = format!("({})", v.name);
             for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
                 let status = instance.set_real_vr(v.value_reference, bad);
                 let what = format!("fmi2SetReal({} = {bad:?})", v.name);
-                Self::refused(&instance, status, &what, &["fmi2SetReal", v.name])?;
+                Self::refused(&instance, status, &what, &["fmi2SetReal: ", &named])?;
             }
             let after = instance.get_real(v.name)?;
             if after.to_bits() != before.to_bits() {
@@ -1055,7 +1056,8 @@ impl<'a> Conformance<'a> {
                 ));
             }
         }
-        // Bad step sizes and communication points are refused and change nothing.
+        // Bad step sizes and communication points are refused, naming the value, and change
+        // nothing.
         let (t0, h) = (self.start(), self.step_size);
         for (tc, step) in [
             (t0, 0.0),
@@ -1068,12 +1070,30 @@ impl<'a> Conformance<'a> {
         ] {
             let status = instance.do_step(tc, step);
             let what = format!("fmi2DoStep(tc = {tc:?}, h = {step:?})");
-            Self::refused(&instance, status, &what, &["fmi2DoStep"])?;
+            let named = if step.is_finite() && step > 0.0 {
+                format!("currentCommunicationPoint = {tc:?}")
+            } else {
+                format!("communicationStepSize = {step:?}")
+            };
+            Self::refused(&instance, status, &what, &["fmi2DoStep: ", &named])?;
         }
         instance.expect_ok(
             instance.do_step(t0, h),
             "fmi2DoStep at the right point after refusals",
         )?;
+        let status = instance.do_step(t0, h);
+        let expected = format!("expected communication point is {:?}", t0 + h);
+        let what = "fmi2DoStep repeated at the point just left";
+        Self::refused(&instance, status, what, &["fmi2DoStep: ", &expected])?;
+        // After the refused Sets and the step, every Real output is finite.
+        for v in self.definition.variables {
+            if v.causality == Causality::Output && matches!(v.kind, VariableType::Real { .. }) {
+                let value = instance.get_real(v.name)?;
+                if !value.is_finite() {
+                    return Err(format!("output {} is {value:?} after the refusals", v.name));
+                }
+            }
+        }
         // NULL components and states are harmless.
         // SAFETY: NULL is what is being tested.
         unsafe {

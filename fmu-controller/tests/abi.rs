@@ -1,8 +1,8 @@
-//! FuzzyTSMC through its C functions: the export layer's generic conformance checks and the
-//! controller's own cases (non-finite inputs, unknown value references, bad steps, exact step
-//! ends).
+//! FuzzyTSMC through its C functions: the export layer's generic conformance checks (wrong
+//! states, NULL arguments, unknown value references, non-finite inputs, bad steps, ...), its
+//! exported `fmi2Instantiate`, and the controller's own sampling at exact step ends.
 
-use fmi2_export::sys::fmi2Status::{fmi2Error, fmi2OK};
+use fmi2_export::sys::fmi2Status::fmi2OK;
 use fmi2_export::testing::{exported_instantiate_problems, Conformance, TestInstance};
 use fuzzy_tsmc::DEFINITION;
 use tsmc_control::{Controller, ControllerParameters, ExternalReference, Measurement};
@@ -55,70 +55,6 @@ fn the_controller_passes_them_with_the_generic_inputs_too() {
 fn the_exported_instantiate_checks_the_guid_and_returns_a_usable_instance() {
     let problems = exported_instantiate_problems(&DEFINITION, fuzzy_tsmc::fmi2Instantiate);
     assert!(problems.is_empty(), "{problems:#?}");
-}
-
-#[test]
-fn non_finite_inputs_are_rejected_naming_the_input() {
-    let controller = initialized("nan");
-    for name in ["theta", "theta_dot", "q[1]", "w_tip", "theta_d_in"] {
-        let vr = controller.vr(name).expect("declared input");
-        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
-            assert_eq!(controller.set_real_vr(vr, bad), fmi2Error, "{name} = {bad}");
-            let errors = controller.take_errors();
-            assert!(
-                errors.len() == 1
-                    && errors[0].message.starts_with("fmi2SetReal: ")
-                    && errors[0].message.contains(&format!("({name})")),
-                "{name} = {bad}: {errors:?}"
-            );
-        }
-        assert_eq!(controller.get_real(name), Ok(0.0), "{name} kept its value");
-    }
-    assert_eq!(controller.do_step(0.0, 1e-4), fmi2OK);
-    assert!(controller.get_real("u").expect("u").is_finite());
-}
-
-#[test]
-fn unknown_value_references_are_errors_naming_them() {
-    let controller = initialized("vr");
-    assert_eq!(controller.get_real_vr(9999).0, fmi2Error);
-    assert_eq!(controller.set_real_vr(9999, 1.0), fmi2Error);
-    assert_eq!(controller.get_integer_vr(9999).0, fmi2Error);
-    assert_eq!(controller.set_boolean_vr(9999, true), fmi2Error);
-    let errors = controller.take_errors();
-    assert_eq!(errors.len(), 4, "{errors:?}");
-    for line in &errors {
-        assert!(
-            line.message.contains("unknown value reference 9999"),
-            "{line:?}"
-        );
-    }
-}
-
-#[test]
-fn bad_step_sizes_and_communication_points_are_errors() {
-    let controller = initialized("steps");
-    for (tc, h, needle) in [
-        (0.0, 0.0, "communicationStepSize = 0.0"),
-        (0.0, -1e-4, "communicationStepSize = -0.0001"),
-        (1e-4, 1e-4, "currentCommunicationPoint = 0.0001"),
-    ] {
-        assert_eq!(controller.do_step(tc, h), fmi2Error, "{needle}");
-        let errors = controller.take_errors();
-        assert!(
-            errors.len() == 1
-                && errors[0].message.starts_with("fmi2DoStep: ")
-                && errors[0].message.contains(needle),
-            "{needle}: {errors:?}"
-        );
-    }
-    let u = controller.get_real("u").expect("u");
-    assert_eq!(
-        controller.get_real("u"),
-        Ok(u),
-        "refused steps changed nothing"
-    );
-    assert_eq!(controller.do_step(0.0, 1e-4), fmi2OK);
 }
 
 #[test]

@@ -1,10 +1,11 @@
-//! FlexibleLink through its C functions: the export layer's generic conformance checks and the
-//! plant's own cases (non-finite inputs, unknown value references, bad steps, exact step ends).
+//! FlexibleLink through its C functions: the export layer's generic conformance checks (wrong
+//! states, NULL arguments, unknown value references, non-finite inputs, bad steps, ...), its
+//! exported `fmi2Instantiate`, and the plant's own exact step ends.
 
 use flexible_link::DEFINITION;
 use flexlink_model::integrator::{self, IntegratorSettings, Method};
 use flexlink_model::{ArmModel, ArmParameters, ArmState};
-use fmi2_export::sys::fmi2Status::{fmi2Error, fmi2OK};
+use fmi2_export::sys::fmi2Status::fmi2OK;
 use fmi2_export::testing::{exported_instantiate_problems, Conformance, TestInstance};
 
 fn initialized(name: &str) -> TestInstance {
@@ -29,69 +30,6 @@ fn the_plant_passes_the_generic_conformance_checks() {
 fn the_exported_instantiate_checks_the_guid_and_returns_a_usable_instance() {
     let problems = exported_instantiate_problems(&DEFINITION, flexible_link::fmi2Instantiate);
     assert!(problems.is_empty(), "{problems:#?}");
-}
-
-#[test]
-fn non_finite_inputs_are_rejected_naming_the_input() {
-    let plant = initialized("nan");
-    for name in ["u", "tau_d"] {
-        let vr = plant.vr(name).expect("declared input");
-        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
-            assert_eq!(plant.set_real_vr(vr, bad), fmi2Error, "{name} = {bad}");
-            let errors = plant.take_errors();
-            assert!(
-                errors.len() == 1
-                    && errors[0].message.starts_with("fmi2SetReal: ")
-                    && errors[0].message.contains(&format!("({name})")),
-                "{name} = {bad}: {errors:?}"
-            );
-        }
-        assert_eq!(plant.get_real(name), Ok(0.0), "{name} kept its value");
-    }
-    assert_eq!(plant.do_step(0.0, 1e-3), fmi2OK, "{:?}", plant.take_lines());
-    assert!(plant.get_real("theta").expect("theta").is_finite());
-}
-
-#[test]
-fn unknown_value_references_are_errors_naming_them() {
-    let plant = initialized("vr");
-    assert_eq!(plant.get_real_vr(9999).0, fmi2Error);
-    assert_eq!(plant.set_real_vr(9999, 1.0), fmi2Error);
-    assert_eq!(plant.get_integer_vr(9999).0, fmi2Error);
-    assert_eq!(plant.set_integer_vr(9999, 1), fmi2Error);
-    assert_eq!(plant.get_boolean_vr(9999).0, fmi2Error);
-    let errors = plant.take_errors();
-    assert_eq!(errors.len(), 5, "{errors:?}");
-    for line in &errors {
-        assert!(
-            line.message.contains("unknown value reference 9999"),
-            "{line:?}"
-        );
-    }
-}
-
-#[test]
-fn bad_step_sizes_and_communication_points_are_errors() {
-    let plant = initialized("steps");
-    for (tc, h, needle) in [
-        (0.0, 0.0, "communicationStepSize = 0.0"),
-        (0.0, -1e-3, "communicationStepSize = -0.001"),
-        (0.5, 1e-3, "currentCommunicationPoint = 0.5"),
-    ] {
-        assert_eq!(plant.do_step(tc, h), fmi2Error, "{needle}");
-        let errors = plant.take_errors();
-        assert!(
-            errors.len() == 1
-                && errors[0].message.starts_with("fmi2DoStep: ")
-                && errors[0].message.contains(needle),
-            "{needle}: {errors:?}"
-        );
-    }
-    assert_eq!(plant.do_step(0.0, 1e-3), fmi2OK);
-    assert_eq!(plant.do_step(0.0, 1e-3), fmi2Error, "tc must now be 1e-3");
-    assert!(plant.take_errors()[0]
-        .message
-        .contains("expected communication point is 0.001"));
 }
 
 /// The plant's own arm model and integrator settings for the table's start values.
