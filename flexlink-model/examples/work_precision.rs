@@ -1,4 +1,4 @@
-//! Work-precision of the fixed-step integrators on the free arm (model.md section 1):
+//! Work-precision of the fixed-step integrators on the free arm (docs/model.md, section 'Plant'):
 //! maximum relative energy drift over 10 s, right-hand-side evaluations per simulated
 //! second and wall time per simulated millisecond (minimum of repeated runs, so that a
 //! loaded machine disturbs it less). The figures behind `IntegratorSettings::default`.
@@ -11,7 +11,8 @@ use std::time::Instant;
 use flexlink_model::integrator::{advance, IntegratorSettings, Method};
 use flexlink_model::{ArmModel, ArmParameters, ArmState};
 
-/// Default communication step of the co-simulation (model.md section 6).
+/// Default communication step of the co-simulation (docs/verification.md, section
+/// 'Sampling effects').
 const COMMUNICATION_STEP: f64 = 1e-4;
 const DURATION: f64 = 10.0;
 /// Communication steps per timing run (0.1 s simulated) and runs per figure.

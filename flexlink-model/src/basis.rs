@@ -1,6 +1,6 @@
-//! Clamped-free (cantilever) mode shapes, tip-normalised (model.md section 1, "Basis").
+//! Clamped-free (cantilever) mode shapes, tip-normalised (docs/model.md, section 'Basis').
 
-/// `b_i L`, the first four roots of `cos(bL) cosh(bL) = -1` (model.md section 1).
+/// `b_i L`, the first four roots of `cos(bL) cosh(bL) = -1` (docs/model.md, section 'Basis').
 pub const BETA_L: [f64; 4] = [1.875104069, 4.694091133, 7.854757438, 10.99554073];
 
 /// One cantilever mode

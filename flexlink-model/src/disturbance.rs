@@ -1,7 +1,7 @@
-//! Disturbance torque at the hub, model.md section 2.
+//! Disturbance torque at the hub (docs/model.md, section 'Disturbance').
 
 /// The smooth step `S5(x) = 10x^3 - 15x^4 + 6x^5` on `[0,1]`, 0 below, 1 above
-/// (model.md section 2).
+/// (docs/model.md, section 'Notation').
 pub fn s5(x: f64) -> f64 {
     if x <= 0.0 {
         0.0
@@ -12,7 +12,7 @@ pub fn s5(x: f64) -> f64 {
     }
 }
 
-/// The hub disturbance of model.md section 2:
+/// The hub disturbance of docs/model.md, section 'Disturbance':
 /// `tau_d = d0 S5((t - t_on)/Tr) (1 - S5((t - t_off)/Tr)) (bias + sin(2 pi fd (t - t_on)))`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DisturbanceProfile {
@@ -31,7 +31,7 @@ pub struct DisturbanceProfile {
 }
 
 impl Default for DisturbanceProfile {
-    /// model.md section 2: `d0 = 1e-3 N m`, `t_on = 2 s`, `t_off = 8 s`,
+    /// docs/model.md, section 'Disturbance': `d0 = 1e-3 N m`, `t_on = 2 s`, `t_off = 8 s`,
     /// `Tr = 0.5 s`, `fd = 1 Hz`, `bias = 0.5`.
     fn default() -> Self {
         DisturbanceProfile {
@@ -46,7 +46,7 @@ impl Default for DisturbanceProfile {
 }
 
 impl DisturbanceProfile {
-    /// The disturbance torque `tau_d(t)` (N m) (model.md section 2).
+    /// The disturbance torque `tau_d(t)` (N m) (docs/model.md, section 'Disturbance').
     pub fn torque(&self, t: f64) -> f64 {
         let on = s5((t - self.t_on) / self.t_ramp);
         if on == 0.0 {
@@ -59,7 +59,7 @@ impl DisturbanceProfile {
     }
 }
 
-/// `tau_d(t)` of model.md section 2 with the default profile.
+/// `tau_d(t)` of docs/model.md, section 'Disturbance', with the default profile.
 pub fn tau_d(t: f64) -> f64 {
     DisturbanceProfile::default().torque(t)
 }

@@ -1,5 +1,5 @@
-//! Fixed-step explicit Runge–Kutta integration of the equations of motion of model.md
-//! section 1.
+//! Fixed-step explicit Runge–Kutta integration of the equations of motion
+//! (docs/model.md, section 'Equations of motion').
 
 use crate::{ArmModel, ArmState, ModeCount, Modes, MAX_MODES};
 
@@ -35,7 +35,8 @@ pub struct IntegratorSettings {
 
 impl Default for IntegratorSettings {
     /// Butcher's RK6 with a substep of `1e-4 / 3` s: 3 substeps (21 right-hand-side
-    /// evaluations) per default communication step of `1e-4` s (model.md section 6).
+    /// evaluations) per default communication step of `1e-4` s (docs/verification.md,
+    /// section 'Sampling effects').
     ///
     /// Chosen as the least work that keeps the relative energy drift below `1e-9` over
     /// 10 s of free motion exercising the flexible modes (`theta_dot(0) = 0.1 rad/s`,
@@ -293,7 +294,7 @@ fn add_scaled(x: &mut Flat, w: f64, r: &Flat, n: impl ModeCount) {
 }
 
 /// Time derivative `(thd, thdd, qd, qdd)` of the flat state under the hub torque `torque`
-/// (model.md section 1 EOM).
+/// (docs/model.md, section 'Equations of motion').
 #[inline(always)]
 fn rate(model: &ArmModel, x: &Flat, torque: f64, n: impl ModeCount) -> Flat {
     let s = unflatten(x);

@@ -1,6 +1,6 @@
 //! Physics model of one flexible link rotating in the horizontal plane
-//! (`/work/shared/design/model.md`, section 1) and the disturbance profile of
-//! section 2, with a fixed-step integrator.
+//! (docs/model.md, section 'Plant') and the disturbance profile (section 'Disturbance'),
+//! with a fixed-step integrator.
 //!
 //! The crate is used natively by tests, benchmarks, the plant FMU and the
 //! controller's nominal model, so the hot path (`ArmModel::accelerations`,
@@ -30,7 +30,7 @@ mod quadrature;
 pub use model::{ArmModel, ArmState, ModeCount, Modes, Reduced};
 pub use parameters::{ArmParameters, ParameterError};
 
-/// Largest number of assumed modes `N` supported (model.md section 1: `N = 1..4`).
+/// Largest number of assumed modes `N` supported (docs/model.md, section 'Plant': `N = 1..4`).
 pub const MAX_MODES: usize = 4;
 
 /// A vector over the modes; entries beyond `n_modes` are 0.

@@ -1,4 +1,5 @@
-//! The arm model of model.md section 1: constant Ritz integrals and the equations of motion.
+//! The arm model of docs/model.md, section 'Plant': constant Ritz integrals and the equations
+//! of motion.
 
 use nalgebra::{DMatrix, SymmetricEigen};
 
@@ -9,7 +10,7 @@ use crate::{ArmParameters, Modal, ParameterError, MAX_MODES};
 /// An `N x N` matrix over the modes, zero-padded to `MAX_MODES`.
 type ModalMatrix = [[f64; MAX_MODES]; MAX_MODES];
 
-/// State of the arm (model.md section 1): hub angle `theta` (rad), its rate, modal
+/// State of the arm (docs/model.md, section 'Plant'): hub angle `theta` (rad), its rate, modal
 /// coordinates `q` (m) (tip-normalised, so `q_1` is the tip deflection for `N = 1`) and
 /// their rates. Entries beyond `n_modes` must be 0 (the model ignores them and the
 /// integrator leaves them at 0).
@@ -25,8 +26,8 @@ pub struct ArmState {
     pub q_dot: Modal,
 }
 
-/// Reduced (collocated) dynamics `m_eff thdd + h = u + tau_d` (model.md section 1,
-/// "Reduced (collocated) dynamics").
+/// Reduced (collocated) dynamics `m_eff thdd + h = u + tau_d` (docs/model.md,
+/// section 'Reduced dynamics').
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Reduced {
     /// `m_eff = I0 + q^T D q - bv^T Mee^-1 bv` (kg m^2).
@@ -35,12 +36,12 @@ pub struct Reduced {
     pub h: f64,
 }
 
-/// The arm of model.md section 1 with its constant integrals precomputed.
+/// The arm of docs/model.md, section 'Plant', with its constant integrals precomputed.
 ///
 /// `D`, `Mee`, `bv`, `K` do not depend on the state, so the hot path
 /// ([`ArmModel::accelerations`], [`ArmModel::reduced`]) solves `M(q) a = f` by a Schur
-/// complement with the precomputed `Mee^-1` (performance-notes: only the scalar
-/// `I0 + q^T D q` changes per evaluation), on fixed arrays, without allocation.
+/// complement with the precomputed `Mee^-1` (docs/model.md, section 'Reduced dynamics': only
+/// the scalar `I0 + q^T D q` changes per evaluation), on fixed arrays, without allocation.
 #[derive(Clone, Debug)]
 pub struct ArmModel {
     params: ArmParameters,
@@ -60,8 +61,8 @@ pub struct ArmModel {
     bv_mee_inv_bv: f64,
 }
 
-/// The modal integrals of model.md section 1 for the beam alone (no payload), per unit
-/// `rho` resp. `EI`: `int phi phi^T`, `int x phi`, `int phi'' phi''^T`.
+/// The modal integrals of docs/model.md, section 'Energy integrals', for the beam alone (no
+/// payload), per unit `rho` resp. `EI`: `int phi phi^T`, `int x phi`, `int phi'' phi''^T`.
 struct BeamIntegrals {
     mass: ModalMatrix,
     first_moment: Modal,
@@ -169,10 +170,10 @@ fn all_finite(values: impl IntoIterator<Item = f64>) -> bool {
 }
 
 impl ArmModel {
-    /// Builds the model of model.md section 1 for `p`: validates the parameters
+    /// Builds the model of docs/model.md, section 'Plant', for `p`: validates the parameters
     /// (`n_modes` in `1..=4`; `rho`, `L`, `EI`, `Iz` finite and `> 0`; `m_p`, `J_p`,
-    /// `beta_s` finite and `>= 0`) and computes `I0`, `D`, `Mee`, `bv`, `K` (section 1,
-    /// "Energy") by Gauss–Legendre quadrature, then `Mee^-1` for the Schur complement.
+    /// `beta_s` finite and `>= 0`) and computes `I0`, `D`, `Mee`, `bv`, `K` (section
+    /// 'Energy integrals') by Gauss–Legendre quadrature, then `Mee^-1` for the Schur complement.
     ///
     /// Parameters that are valid individually but overflow the integrals (e.g. `EI = 1e308`)
     /// are reported against the parameter that scales the overflowing quantity.
@@ -263,45 +264,48 @@ impl ArmModel {
         self.params.n_modes
     }
 
-    /// `I0 = Iz + rho L^3/3 + m_p L^2 + J_p` (kg m^2) (model.md section 1).
+    /// `I0 = Iz + rho L^3/3 + m_p L^2 + J_p` (kg m^2) (docs/model.md, section 'Energy integrals').
     pub fn i0(&self) -> f64 {
         self.i0
     }
 
-    /// `D = int rho phi phi^T dx + m_p phi(L) phi(L)^T` (kg) (model.md section 1).
+    /// `D = int rho phi phi^T dx + m_p phi(L) phi(L)^T` (kg)
+    /// (docs/model.md, section 'Energy integrals').
     pub fn d(&self) -> &[[f64; 4]; 4] {
         &self.d
     }
 
-    /// `Mee = D + J_p phi'(L) phi'(L)^T` (kg) (model.md section 1).
+    /// `Mee = D + J_p phi'(L) phi'(L)^T` (kg) (docs/model.md, section 'Energy integrals').
     pub fn mee(&self) -> &[[f64; 4]; 4] {
         &self.mee
     }
 
-    /// `bv = int rho x phi dx + m_p L phi(L) + J_p phi'(L)` (kg m) (model.md section 1).
+    /// `bv = int rho x phi dx + m_p L phi(L) + J_p phi'(L)` (kg m)
+    /// (docs/model.md, section 'Energy integrals').
     pub fn bv(&self) -> &Modal {
         &self.bv
     }
 
-    /// `K = EI int phi'' phi''^T dx` (N/m) (model.md section 1).
+    /// `K = EI int phi'' phi''^T dx` (N/m) (docs/model.md, section 'Energy integrals').
     pub fn stiffness(&self) -> &[[f64; 4]; 4] {
         &self.stiffness
     }
 
-    /// `phi_i(L)`, which is 1 by the tip normalisation of model.md section 1.
+    /// `phi_i(L)`, which is 1 by the tip normalisation of docs/model.md, section 'Basis'.
     pub fn phi_tip(&self) -> &Modal {
         &self.phi_tip
     }
 
-    /// `M_thth(q) = I0 + q^T D q` (model.md section 1, erratum E1).
+    /// `M_thth(q) = I0 + q^T D q` (docs/model.md, section 'Equations of motion', erratum E1).
     #[inline]
     pub fn m_theta_theta(&self, q: &Modal) -> f64 {
         let n = self.n_modes();
         self.i0 + dot(q, &mat_vec(&self.d, q, n), n)
     }
 
-    /// The full mass matrix `M(q) = [[I0 + q^T D q, bv^T], [bv, Mee]]` of model.md
-    /// section 1, zero-padded beyond `n_modes + 1` (for verifiers; not on the hot path).
+    /// The full mass matrix `M(q) = [[I0 + q^T D q, bv^T], [bv, Mee]]` of docs/model.md,
+    /// section 'Equations of motion', zero-padded beyond `n_modes + 1` (for verifiers; not on
+    /// the hot path).
     pub fn mass_matrix(&self, q: &Modal) -> [[f64; MAX_MODES + 1]; MAX_MODES + 1] {
         let n = self.n_modes();
         let mut m = [[0.0; MAX_MODES + 1]; MAX_MODES + 1];
@@ -314,7 +318,7 @@ impl ArmModel {
         m
     }
 
-    /// `m_eff(q) = I0 + q^T D q - bv^T Mee^-1 bv` (model.md section 1, reduced dynamics).
+    /// `m_eff(q) = I0 + q^T D q - bv^T Mee^-1 bv` (docs/model.md, section 'Reduced dynamics').
     #[inline]
     pub fn m_eff(&self, q: &Modal) -> f64 {
         self.m_theta_theta(q) - self.bv_mee_inv_bv
@@ -344,7 +348,7 @@ impl ArmModel {
         y
     }
 
-    /// Reduced (collocated) dynamics of model.md section 1:
+    /// Reduced (collocated) dynamics of docs/model.md, section 'Reduced dynamics':
     /// `m_eff = I0 + q^T D q - bv^T Mee^-1 bv`,
     /// `h = 2 thd q^T D qd + bv^T Mee^-1 (thd^2 D q - K q - Cs qd)`.
     #[inline]
@@ -371,7 +375,8 @@ impl ArmModel {
         (reduced, y)
     }
 
-    /// Accelerations `(thdd, qdd)` from the equations of motion of model.md section 1,
+    /// Accelerations `(thdd, qdd)` from the equations of motion of docs/model.md, section
+    /// 'Equations of motion',
     /// `M [thdd; qdd] + C [thd; qd] + [0; K q + Cs qd] = [1; 0] torque`, with
     /// `torque = u + tau_d`. Eliminating `qdd` (Schur complement with the constant
     /// `Mee^-1`): `thdd = (torque - h) / m_eff`, `qdd = Mee^-1 (thd^2 D q - K q - Cs qd) -
@@ -395,7 +400,7 @@ impl ArmModel {
         (theta_ddot, q_ddot)
     }
 
-    /// Total energy `T + U` (J) (model.md section 1, "Energy"):
+    /// Total energy `T + U` (J) (docs/model.md, section 'Outputs'):
     /// `T = 1/2 [thd; qd]^T M(q) [thd; qd]`, `U = 1/2 q^T K q`.
     pub fn energy(&self, s: &ArmState) -> f64 {
         let n = self.n_modes();
@@ -406,13 +411,13 @@ impl ArmModel {
         0.5 * (kinetic + potential)
     }
 
-    /// Hub angular momentum `(I0 + q^T D q) thd + bv^T qd` (N m s) (model.md section 1,
-    /// invariants): constant when `u = tau_d = 0`, growing as `u t` for constant `u`.
+    /// Hub angular momentum `(I0 + q^T D q) thd + bv^T qd` (N m s) (docs/model.md,
+    /// section 'Invariants'): constant when `u = tau_d = 0`, growing as `u t` for constant `u`.
     pub fn momentum(&self, s: &ArmState) -> f64 {
         self.m_theta_theta(&s.q) * s.theta_dot + dot(&self.bv, &s.q_dot, self.n_modes())
     }
 
-    /// Tip deflection `w_tip = phi(L)^T q` (m) (model.md section 1, outputs).
+    /// Tip deflection `w_tip = phi(L)^T q` (m) (docs/model.md, section 'Outputs').
     pub fn tip_deflection(&self, q: &Modal) -> f64 {
         dot(&self.phi_tip, q, self.n_modes())
     }
@@ -430,8 +435,8 @@ impl ArmModel {
         (length * cos - w * sin, length * sin + w * cos)
     }
 
-    /// Linearised natural frequencies (rad/s), ascending (model.md section 1, invariants
-    /// table): the nonzero eigenvalues of `M(0)^-1 diag(0, K)`, square-rooted.
+    /// Linearised natural frequencies (rad/s), ascending (docs/model.md, section
+    /// 'Invariants'): the nonzero eigenvalues of `M(0)^-1 diag(0, K)`, square-rooted.
     ///
     /// The rigid mode is condensed out (`I0 thdd + bv^T qdd = 0`), leaving the symmetric
     /// problem `K v = omega^2 (Mee - bv bv^T / I0) v`, solved by Cholesky and a symmetric

@@ -1,10 +1,10 @@
-//! Physical parameters of the arm (model.md section 1, default values of paper Table 1).
+//! Physical parameters of the arm (docs/model.md, section 'Parameters': the paper's Table 1).
 
 use std::fmt;
 
 use crate::MAX_MODES;
 
-/// Parameters of the plant of model.md section 1.
+/// Parameters of the plant of docs/model.md, section 'Parameters'.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ArmParameters {
     /// Number of assumed cantilever modes `N` (1..=4).
@@ -26,7 +26,7 @@ pub struct ArmParameters {
 }
 
 impl Default for ArmParameters {
-    /// Paper Table 1 as restated in model.md section 1: `N = 1`, `rho = 0.7597`,
+    /// Paper Table 1 as restated in docs/model.md, section 'Parameters': `N = 1`, `rho = 0.7597`,
     /// `L = 0.22`, `EI = 2.69`, `Iz = 0.0007424`, no payload, no damping.
     fn default() -> Self {
         ArmParameters {
@@ -69,7 +69,7 @@ impl fmt::Display for ParameterError {
 impl std::error::Error for ParameterError {}
 
 impl ArmParameters {
-    /// Checks the ranges of model.md section 1: `n_modes` in `1..=4`;
+    /// Checks the ranges of docs/model.md, section 'Parameters': `n_modes` in `1..=4`;
     /// `rho`, `L`, `EI`, `Iz` finite and `> 0`; `m_p`, `J_p`, `beta_s` finite and `>= 0`.
     pub fn validate(&self) -> Result<(), ParameterError> {
         if self.n_modes < 1 || self.n_modes > MAX_MODES {

@@ -1,10 +1,11 @@
-//! Gauss–Legendre quadrature for the constant integrals of model.md section 1.
+//! Gauss–Legendre quadrature for the constant integrals of docs/model.md, section
+//! 'Energy integrals'.
 
 /// Number of Gauss–Legendre points used for the modal integrals.
 ///
-/// The integrands of model.md section 1 are products of two cantilever shapes
-/// (at most `b_4 L = 11`), i.e. entire functions of moderate frequency on `[0, L]`;
-/// 48 points integrate them to rounding level (checked against closed forms in the tests).
+/// The integrands of docs/model.md, section 'Energy integrals', are products of two
+/// cantilever shapes (at most `b_4 L = 11`), i.e. entire functions of moderate frequency on
+/// `[0, L]`; 48 points integrate them to rounding level (checked against closed forms in the tests).
 pub const POINTS: usize = 48;
 
 /// Nodes and weights of an `n`-point Gauss–Legendre rule on `[-1, 1]`, by Newton's

@@ -1,5 +1,5 @@
-//! Static invariants of the arm model against model.md section 1 (integrals, frequencies,
-//! reduced dynamics, mass matrix, payload case of erratum E15, parameter validation).
+//! Static invariants of the arm model against docs/model.md, section 'Plant' (integrals,
+//! frequencies, reduced dynamics, mass matrix, payload case of erratum E15, parameter validation).
 
 use flexlink_model::{ArmModel, ArmParameters, ArmState, Modal, ParameterError, MAX_MODES};
 
@@ -25,8 +25,8 @@ fn assert_matches_printed(name: &str, value: f64, printed: f64, unit: f64) {
 }
 
 /// Independent check of the N = 1 integrals: the first cantilever mode coded directly
-/// from model.md section 1 (plain cosh/cos form, not the crate's cancellation-free form)
-/// and integrated by composite Simpson's rule with 4000 intervals (error ~ (bL/4000)^4,
+/// from docs/model.md, section 'Basis' (plain cosh/cos form, not the crate's cancellation-free
+/// form) and integrated by composite Simpson's rule with 4000 intervals (error ~ (bL/4000)^4,
 /// below 1e-12 relative), not by the crate's Gauss–Legendre rule.
 struct IndependentMode1 {
     b: f64,
@@ -70,7 +70,7 @@ fn simpson(length: f64, f: impl Fn(f64) -> f64) -> f64 {
 fn n1_integrals_match_model_md() {
     let m = model(1);
     let p = *m.parameters();
-    // Printed digits of model.md section 1, to half a unit of the last digit.
+    // Printed digits of docs/model.md, section 'Invariants', to half a unit of the last digit.
     assert_matches_printed("I0", m.i0(), 3.4388285e-3, 1e-10);
     assert_matches_printed("D", m.d()[0][0], 0.0417835, 1e-7);
     assert_matches_printed("bv", m.bv()[0], 0.0104577134, 1e-10);
@@ -113,7 +113,7 @@ fn n1_integrals_match_model_md() {
 #[test]
 fn modal_matrices_are_diagonal_to_root_precision_and_tip_normalised() {
     // Cantilever modes are orthogonal in int phi phi and int phi'' phi''; with the
-    // 10-digit roots of model.md the off-diagonal terms stay at rounding of the roots.
+    // 10-digit roots of docs/model.md the off-diagonal terms stay at rounding of the roots.
     let m = model(4);
     for i in 0..MAX_MODES {
         assert!((m.phi_tip()[i] - 1.0).abs() < 1e-14);
@@ -164,7 +164,8 @@ fn linearised_frequencies_and_effective_inertia_match_table() {
 
 #[test]
 fn payload_case_of_erratum_e15() {
-    // +10 % length, tip payload of 10 % of the (nominal) link mass, N = 1 (model.md section 7).
+    // +10 % length, tip payload of 10 % of the (nominal) link mass, N = 1 (docs/model.md,
+    // section 'Uncertainty case').
     let nominal = ArmParameters::default();
     let loaded = ArmParameters {
         length: 1.1 * nominal.length,
@@ -245,8 +246,8 @@ fn reduced_dynamics_agree_with_full_equations_of_motion() {
                     "N={n}: {lhs} vs {torque}"
                 );
 
-                // Residual of M a + C v + [0; K q + Cs qd] = [torque; 0], model.md section 1,
-                // assembled entry by entry from the public matrices.
+                // Residual of M a + C v + [0; K q + Cs qd] = [torque; 0], docs/model.md,
+                // section 'Equations of motion', assembled entry by entry from the public matrices.
                 let mass = m.mass_matrix(&s.q);
                 let (d, k) = (m.d(), m.stiffness());
                 let dq: Vec<f64> = (0..n)

@@ -1,11 +1,11 @@
-//! Time-domain invariants of the arm model (model.md section 1) under the default
+//! Time-domain invariants of the arm model (docs/model.md, section 'Invariants') under the default
 //! integrator settings: free-vibration frequency, energy and momentum conservation,
 //! momentum growth under a constant torque, dissipation with `beta_s > 0`.
 
 use flexlink_model::integrator::{advance, IntegratorSettings};
 use flexlink_model::{ArmModel, ArmParameters, ArmState};
 
-/// Default communication step (model.md section 6).
+/// Default communication step (docs/verification.md, section 'Sampling effects').
 const STEP: f64 = 1e-4;
 
 fn model(params: ArmParameters) -> ArmModel {
@@ -137,7 +137,7 @@ fn momentum_is_conserved_without_torque_and_grows_as_u_t() {
 
 #[test]
 fn damping_dissipates_energy_as_qdot_cs_qdot() {
-    // dE/dt = u thd - qd^T Cs qd (model.md section 1), here with u = 0.
+    // dE/dt = u thd - qd^T Cs qd (docs/model.md, section 'Invariants'), here with u = 0.
     let m = model(ArmParameters {
         n_modes: 2,
         beta_s: 1e-4,
