@@ -1,6 +1,7 @@
 //! The sampled-data controller: parameters and their validation, the `p`
-//! filter, the scheduling and the law (model.md sections 2-5), with its
-//! complete dynamic state serialisable as words.
+//! filter, the scheduling and the law (docs/model.md, sections 'Trajectories
+//! and disturbance' to 'Fuzzy scheduler'), with its complete dynamic state
+//! serialisable as words.
 
 use std::fmt;
 
@@ -15,19 +16,21 @@ use crate::trajectory::{BumpShape, Reference, SineShape, TrajectoryKind};
 /// Which control law runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Law {
-    /// The sound collocated law of model.md section 3.
+    /// The sound collocated law of docs/model.md, section 'Collocated law'.
     #[default]
     Collocated,
-    /// The paper-faithful two-channel law of model.md section 4.
+    /// The paper-faithful two-channel law of docs/model.md, section 'Paper law'.
     Paper,
 }
 
-/// All parameters of the controller; `Default` is model.md sections 2-5.
+/// All parameters of the controller; `Default` is docs/model.md, sections
+/// 'Trajectories and disturbance' to 'Fuzzy scheduler'.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ControllerParameters {
     /// Control law (default collocated).
     pub law: Law,
-    /// Fuzzy scheduling of `p`, `r` (section 5); `false` uses `p_fixed`, `r_fixed`.
+    /// Fuzzy scheduling of `p`, `r` (docs/model.md, section 'Fuzzy scheduler'); `false`
+    /// uses `p_fixed`, `r_fixed`.
     pub fuzzy: bool,
     /// `p` without the scheduler, in `(0.5, 1]` (default 0.75).
     pub p_fixed: f64,
@@ -61,9 +64,9 @@ pub struct ControllerParameters {
     pub nominal: ArmParameters,
     /// Reference trajectory (default bump).
     pub trajectory: TrajectoryKind,
-    /// Bump shape (section 2).
+    /// Bump shape (docs/model.md, section 'Bump').
     pub bump: BumpShape,
-    /// Sine shape (section 2).
+    /// Sine shape (docs/model.md, section 'Windowed sine').
     pub sine: SineShape,
 }
 
@@ -171,8 +174,8 @@ fn check(
 
 impl ControllerParameters {
     /// Checks every range; the error names the first offending parameter.
-    /// All values must be finite; `p_fixed` in `(0.5, 1]` (model.md section 3
-    /// and erratum E5), `r_fixed` in `(0, 1]`; `lambda`, `k`, `lambda2`,
+    /// All values must be finite; `p_fixed` in `(0.5, 1]` (docs/model.md,
+    /// section 'Default gains', and erratum E5), `r_fixed` in `(0, 1]`; `lambda`, `k`, `lambda2`,
     /// `k2`, `phi_b`, `eps_e`, `eps_s`, `tau_p`, `e1`, `e2` `> 0`; `k_b` and
     /// `rho_xi` `>= 0` (0 turns the term off); trajectory durations `> 0`,
     /// frequency `>= 0`; the nominal plant as flexlink-model checks it.
@@ -238,7 +241,7 @@ pub struct Measurement {
     pub q: Modal,
     /// Modal rates.
     pub q_dot: Modal,
-    /// Tip deflection `w_tip` \[m\] (fuzzy input, section 5).
+    /// Tip deflection `w_tip` \[m\] (fuzzy input, docs/model.md, section 'Fuzzy scheduler').
     pub w_tip: f64,
 }
 
@@ -276,7 +279,8 @@ pub struct Outputs {
     pub p_rate: f64,
     /// Reaching exponent `r`.
     pub r: f64,
-    /// `alpha` of `V_dot <= -alpha V^n` (section 3; see the crate docs for `c`).
+    /// `alpha` of `V_dot <= -alpha V^n` (docs/model.md, section 'Finite-time bounds';
+    /// see the crate docs for `c`).
     pub alpha: f64,
     /// `n = (1 + r)/2`.
     pub n: f64,

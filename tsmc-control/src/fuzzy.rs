@@ -1,4 +1,4 @@
-//! The Mamdani scheduler of `p` and `r` (model.md section 5).
+//! The Mamdani scheduler of `p` and `r` (docs/model.md, section 'Fuzzy scheduler').
 //!
 //! Inputs `x1 = sat(e / E1)`, `x2 = sat(w_tip / E2)`; five triangular input
 //! sets NO, NH, Z, PH, PO (peaks -1, -0.5, 0, 0.5, 1, half-width 0.5); the

@@ -1,12 +1,12 @@
 //! The two control laws, as pure functions of the current inputs:
-//! the collocated terminal sliding mode law of model.md section 3 and the
-//! paper-faithful two-channel law of model.md section 4.
+//! the collocated terminal sliding mode law of docs/model.md, section 'Collocated law', and
+//! the paper-faithful two-channel law of section 'Paper law'.
 
 use flexlink_model::ArmModel;
 
 use crate::power::{sat, signed_power, signed_power_with_derivatives};
 
-/// Gains of the collocated law (model.md section 3).
+/// Gains of the collocated law (docs/model.md, section 'Collocated law').
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CollocatedGains {
     /// `lambda` of `s = e_dot + lambda S_p(e)` \[1/s\].
@@ -38,7 +38,7 @@ pub struct CollocatedInputs {
     pub p_rate: f64,
     /// Reaching exponent `r`.
     pub r: f64,
-    /// Nominal effective inertia `m_hat` (model.md section 1, reduced dynamics).
+    /// Nominal effective inertia `m_hat` (docs/model.md, section 'Reduced dynamics').
     pub m_hat: f64,
     /// Nominal `h_hat`.
     pub h_hat: f64,
@@ -56,7 +56,7 @@ pub struct CollocatedLaw {
     pub u: f64,
 }
 
-/// The collocated TSMC law of model.md section 3.
+/// The collocated TSMC law of docs/model.md, section 'Sliding variable and torque'.
 #[inline]
 pub fn collocated(gains: &CollocatedGains, x: &CollocatedInputs) -> CollocatedLaw {
     let sp = signed_power_with_derivatives(x.e, x.p, gains.eps_e);
@@ -70,7 +70,7 @@ pub fn collocated(gains: &CollocatedGains, x: &CollocatedInputs) -> CollocatedLa
     }
 }
 
-/// Gains of the paper law (model.md section 4), channels `(theta, q_1)`.
+/// Gains of the paper law (docs/model.md, section 'Paper law'), channels `(theta, q_1)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PaperGains {
     /// `Lambda = diag(lambda[0], lambda[1])`.
@@ -86,7 +86,7 @@ pub struct PaperGains {
 }
 
 /// The paper's nominal parameter vector `eta0 = [I0, D, bv, K]` for `N = 1`
-/// (model.md section 4), taken from the first mode of a nominal [`ArmModel`].
+/// (docs/model.md, section 'Paper law'), taken from the first mode of a nominal [`ArmModel`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PaperNominal {
     /// `eta0`.
@@ -149,7 +149,7 @@ pub struct PaperLaw {
     pub v_r: [f64; 2],
     /// `a_r = [theta_d_ddot, 0] - Lambda S_p'(e) e_dot`.
     pub a_r: [f64; 2],
-    /// Corrected regressor `Y_r` (model.md section 4).
+    /// Corrected regressor `Y_r` (docs/model.md, section 'Paper law').
     pub regressor: [[f64; 4]; 2],
     /// Robust term `xi = -rho_xi Y_r^T s / |Y_r^T s|` (eq. 22).
     pub xi: [f64; 4],
@@ -157,7 +157,7 @@ pub struct PaperLaw {
     pub tau: [f64; 2],
 }
 
-/// The paper-faithful law of model.md section 4 (corrected regressor,
+/// The paper-faithful law of docs/model.md, section 'Paper law' (corrected regressor,
 /// `N = 1`). It ignores `dp/dt` as the paper does (erratum E13).
 pub fn paper(gains: &PaperGains, nominal: &PaperNominal, x: &PaperInputs) -> PaperLaw {
     let e = [x.e, x.q];

@@ -1,13 +1,15 @@
 //! Fuzzy terminal sliding mode control of one flexible link: the math of the
 //! FuzzyTSMC controller, without any FMI. The design reference is
-//! `/work/shared/design/model.md`; section numbers below refer to it.
+//! `docs/model.md` in this repository; the section names below are its sections.
 //!
 //! - [`power`]: the C1-regularised signed power `S_a(x)` and its derivatives
-//!   in `x` and in `a` (section 3).
-//! - [`trajectory`]: bump, windowed sine and external references (section 2).
-//! - [`fuzzy`]: the Mamdani scheduler of `p` and `r` (section 5), literal
+//!   in `x` and in `a` (section 'Regularised signed power').
+//! - [`trajectory`]: bump, windowed sine and external references (section
+//!   'Trajectories and disturbance').
+//! - [`fuzzy`]: the Mamdani scheduler of `p` and `r` (section 'Fuzzy scheduler'), literal
 //!   oracle and exact fast form.
-//! - [`law`]: the collocated law (section 3) and the paper law (section 4).
+//! - [`law`]: the collocated law (section 'Collocated law') and the paper law (section
+//!   'Paper law').
 //! - [`controller`]: parameters, validation and the sampled-data
 //!   [`Controller`] that an FMU wraps one to one.
 //!
@@ -38,7 +40,7 @@
 //!
 //! # What `alpha` means here
 //!
-//! Section 3 gives `alpha = 2^n c k` with `c = inf(m_hat/m)`. The
+//! Section 'Finite-time bounds' gives `alpha = 2^n c k` with `c = inf(m_hat/m)`. The
 //! controller only knows its nominal model, so it reports `c = 1`
 //! (`alpha = 2^n k`, exact when the nominal equals the plant); a verifier
 //! that knows the true plant recomputes `c`. For the paper law the
@@ -46,14 +48,14 @@
 //! `m_bar` the largest eigenvalue of its nominal `M(q)`, and `V` is
 //! `1/2 s^T M_hat s` with the nominal `M`.
 //!
-//! # Paper law (section 4)
+//! # Paper law
 //!
 //! `eta0 = [I0, D_11, bv_1, K_11]` comes from the first mode of the nominal
 //! model, `q = q_1`; both channels use the same `p`, `r`, `eps_e`, `eps_s`.
 //! It uses the same filtered `p` signal as the collocated law (so the
 //! reported `p` is the one in `s`) but, as the paper, no `dp/dt` term (E13).
 //! Only `tau_1` is applied; `tau_2` is reported as `tau2_unapplied`. The
-//! section 4 regressor assumes `Mee = D` (no payload rotary inertia); the
+//! regressor of section 'Paper law' assumes `Mee = D` (no payload rotary inertia); the
 //! reported `V` uses the nominal `Mee`.
 //!
 //! With the paper's `rho_xi = 25963` the sampled loop diverges within a few

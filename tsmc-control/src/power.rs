@@ -1,4 +1,5 @@
-//! The C1-regularised signed power `S_a(x)` of model.md section 3.
+//! The C1-regularised signed power `S_a(x)` of docs/model.md, section
+//! 'Regularised signed power'.
 //!
 //! ```text
 //! S_a(x) = sig(x)^a = |x|^a sign(x)     for |x| >= eps
@@ -9,7 +10,7 @@
 //! Value and slope match at `|x| = eps`, so `S_a` is C1 in `x`; it is also
 //! continuous in `a`, and so is its derivative `dS_a/da`, which the
 //! collocated law needs for the `-lambda (dS_p/dp)(e) p_f'` compensation
-//! term (model.md section 3, erratum E13).
+//! term (docs/model.md, section 'The p filter', erratum E13).
 
 /// `S_a(x)` together with its derivatives in `x` and in the exponent `a`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -22,7 +23,8 @@ pub struct SignedPower {
     pub d_da: f64,
 }
 
-/// `S_a(x)` with regularisation half-width `eps > 0` (model.md section 3).
+/// `S_a(x)` with regularisation half-width `eps > 0` (docs/model.md,
+/// section 'Regularised signed power').
 #[inline]
 pub fn signed_power(x: f64, a: f64, eps: f64) -> f64 {
     let ax = x.abs();
@@ -72,7 +74,8 @@ pub fn signed_power_with_derivatives(x: f64, a: f64, eps: f64) -> SignedPower {
 }
 
 /// Saturation `sat(x) = clamp(x, -1, 1)` used by the boundary-layer term and
-/// the fuzzy inputs (model.md sections 3 and 5). NaN stays NaN.
+/// the fuzzy inputs (docs/model.md, sections 'Collocated law' and 'Fuzzy
+/// scheduler'). NaN stays NaN.
 #[inline]
 pub fn sat(x: f64) -> f64 {
     x.clamp(-1.0, 1.0)

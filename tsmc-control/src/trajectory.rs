@@ -1,6 +1,6 @@
-//! Reference trajectories of model.md section 2: the C2 bump, the S5-windowed
-//! sine, and an external reference given as inputs. All derivatives are
-//! analytic.
+//! Reference trajectories of docs/model.md, section 'Trajectories and
+//! disturbance': the C2 bump, the S5-windowed sine, and an external reference
+//! given as inputs. All derivatives are analytic.
 
 use core::f64::consts::PI;
 
@@ -18,10 +18,11 @@ pub struct Reference {
 /// Which reference the controller follows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum TrajectoryKind {
-    /// `theta_d = A 64 tau^3 (1 - tau)^3` (model.md section 2).
+    /// `theta_d = A 64 tau^3 (1 - tau)^3` (docs/model.md, section 'Bump').
     #[default]
     Bump,
-    /// `theta_d = A S5((t - t0)/Tw) sin(2 pi f (t - t0))` (model.md section 2).
+    /// `theta_d = A S5((t - t0)/Tw) sin(2 pi f (t - t0))` (docs/model.md, section
+    /// 'Windowed sine').
     Sine,
     /// `theta_d`, `theta_d_dot`, `theta_d_ddot` are inputs of the controller.
     External,
@@ -73,7 +74,7 @@ impl Default for SineShape {
 }
 
 /// `S5(x) = 10x^3 - 15x^4 + 6x^5` on `[0, 1]`, 0 below, 1 above, with its
-/// first and second derivatives in `x` (model.md section 2).
+/// first and second derivatives in `x` (docs/model.md, section 'Notation').
 #[inline]
 pub fn smoothstep5(x: f64) -> (f64, f64, f64) {
     if x <= 0.0 {

@@ -1,7 +1,8 @@
 //! Native closed loop (this crate + flexlink-model, no FMI), Gauss-Seidel
 //! order: the plant is advanced over `[tc, tc + h]` with `u` held (plus the
 //! disturbance if enabled), then the controller steps with the plant's
-//! measurement at `tc + h` (model.md sections 3, 4 and 6).
+//! measurement at `tc + h` (docs/model.md, sections 'Collocated law' and 'Paper law';
+//! docs/verification.md).
 
 use flexlink_model::disturbance::tau_d;
 use flexlink_model::integrator::{advance, IntegratorSettings, Method};
@@ -47,7 +48,7 @@ fn measure(plant: &ArmModel, x: &ArmState) -> Measurement {
     }
 }
 
-/// Runs `t_end` seconds from `theta(0) = 0.01 rad` (model.md section 2) with
+/// Runs `t_end` seconds from `theta(0) = 0.01 rad` (docs/model.md, section 'Initial state') with
 /// the default plant (N = 1, = the nominal model) and flexlink-model's default
 /// integrator (RK6, substeps of 1e-4/3 s, energy drift < 1e-9).
 fn run(params: ControllerParameters, h: f64, t_end: f64, disturbance: bool) -> Figures {
@@ -144,8 +145,8 @@ fn collocated_with_disturbance_tracks_to_1e5() {
 }
 
 /// At h = 1e-3 s the boundary-layer term has discrete gain
-/// `k_b h / phi_b = 3 > 2` (model.md section 6) and the scheduler follows
-/// the 44 Hz tip vibration: V grows at thousands of samples outside the
+/// `k_b h / phi_b = 3 > 2` (docs/verification.md, section 'Sampling effects')
+/// and the scheduler follows the 44 Hz tip vibration: V grows at thousands of samples outside the
 /// band and s leaves `|s| <= eps_s` after reaching it.
 #[test]
 fn collocated_at_1e3_chatters_outside_the_band() {
@@ -174,8 +175,8 @@ fn paper_law_with_paper_robust_bound_diverges_within_steps() {
     assert!(step < 10, "{fig:?}");
 }
 
-/// Paper law without the robust term (rho_xi = 0, section 4): it runs, but
-/// tau_2 is needed and cannot be applied, the held -K S_r(s) term has
+/// Paper law without the robust term (rho_xi = 0, docs/model.md, section
+/// 'Paper law'): it runs, but tau_2 is needed and cannot be applied, the held -K S_r(s) term has
 /// discrete gain k h / m_eff ~ 1.2 and chatters the hub every step, which
 /// drives the flexible coordinate through the coupling `bv`: s2 alternates
 /// in sign at every sample and never gets near 0, and V = 1/2 s^T M s (true
@@ -195,7 +196,8 @@ fn paper_law_without_robust_term_runs_but_s2_does_not_converge() {
     assert!(fig.paper_v_increases > 10_000, "{fig:?}");
 }
 
-/// With the nominal model equal to the plant, section 3 makes
+/// With the nominal model equal to the plant, the law of docs/model.md, section
+/// 'Collocated law', makes
 /// `s_dot = -(k S_r(s) + k_b sat(s/phi_b))` exactly, also while `p` moves:
 /// that needs the `-lambda (dS_p/dp) p_f'` term of `a_r` (erratum E13),
 /// which is about 6 rad/s^2 here. A short held step (1e-7 s) measures

@@ -1,5 +1,6 @@
 //! Parameters, validation, sampled-data semantics and state save/restore of
-//! the Controller (model.md sections 2-5; semantics in the crate docs).
+//! the Controller (docs/model.md, sections 'Trajectories and disturbance' to 'Fuzzy scheduler';
+//! semantics in the crate docs).
 
 use flexlink_model::{ArmModel, ArmParameters};
 use tsmc_control::power::{sat, signed_power, signed_power_with_derivatives};
@@ -99,7 +100,8 @@ fn p_filter_is_advanced_exactly_with_the_held_schedule() {
     // At t = 0 the bump is 0: e = 0, w_tip = 0 -> p_fuzzy = 0.75.
     let out = c.initialize(0.0, &at_rest(0.0, 0.0), &none);
     assert!((out.p - 0.75).abs() < 1e-15 && out.p_rate == 0.0);
-    // e = 0.005 rad -> x1 = 0.5 -> p_fuzzy = 0.875, r = 0.75 (section 5).
+    // e = 0.005 rad -> x1 = 0.5 -> p_fuzzy = 0.875, r = 0.75 (docs/model.md, section
+    // 'Reference values').
     let h = 1e-3;
     let out = c.step(0.0, h, &at_rest(0.005, 0.0), &none);
     assert!(

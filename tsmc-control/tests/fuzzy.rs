@@ -1,5 +1,5 @@
-//! The scheduler of model.md section 5: reference values, range, `r = 2p - 1`
-//! and fast form == literal oracle.
+//! The scheduler of docs/model.md, section 'Fuzzy scheduler': reference values, range,
+//! `r = 2p - 1` and fast form == literal oracle.
 
 use proptest::prelude::*;
 use tsmc_control::fuzzy::{fuzzy_inputs, schedule, schedule_literal};

@@ -1,4 +1,4 @@
-//! The regularised signed power of model.md section 3.
+//! The regularised signed power of docs/model.md, section 'Regularised signed power'.
 
 use tsmc_control::power::{signed_power, signed_power_with_derivatives};
 

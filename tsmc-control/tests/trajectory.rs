@@ -1,4 +1,4 @@
-//! Reference trajectories of model.md section 2.
+//! Reference trajectories of docs/model.md, section 'Trajectories and disturbance'.
 
 use tsmc_control::trajectory::{smoothstep5, BumpShape, Reference, SineShape};
 
