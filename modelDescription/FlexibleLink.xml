@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FlexibleLink" guid="{ed7aa3bb-d2e3-48d2-8768-6428343110bb}" description="Flexible link rotating in the horizontal plane: hub inertia, Euler-Bernoulli beam with N = 1..4 clamped-free tip-normalised modes, optional tip payload and stiffness-proportional damping (Ozguney &amp; Burkan plant, corrected model of model.md section 1). Inputs u and tau_d are held over each communication step." version="0.1.0" generationTool="flexlink-fmi 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FlexibleLink" guid="{ed7aa3bb-d2e3-48d2-8768-6428343110bb}" description="Flexible link rotating in the horizontal plane: hub inertia Iz, Euler-Bernoulli beam (rho, L, EI) with N = 1..4 clamped-free modes normalised to 1 at the tip, optional tip payload (m_p, J_p) and damping Cs = beta_s K. Equations of motion M(q) [theta_ddot; q_ddot] + C [theta_dot; q_dot] + [0; K q + Cs q_dot] = [1; 0] (u + tau_d): the plant of Ozguney &amp; Burkan with the paper&apos;s mass-matrix errors corrected. Inputs u and tau_d are held over each communication step." version="0.1.0" generationTool="flexlink-fmi 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FlexibleLink" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="J">
@@ -94,7 +94,7 @@
     <ScalarVariable name="q_start[4]" valueReference="13" description="Initial modal coordinate of mode 4 (tip-normalised)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="disturbance" valueReference="14" description="0: no built-in disturbance; 1: the model.md section 2 profile is added to tau_d" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="disturbance" valueReference="14" description="0: no built-in disturbance; 1: the hub torque d0 S5((t - 2)/0.5) (1 - S5((t - 8)/0.5)) (0.5 + sin(2 pi (t - 2))), with S5(x) = 10x^3 - 15x^4 + 6x^5 on [0, 1] (0 below, 1 above), is added to tau_d and evaluated at every integrator stage" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="1" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="d0" valueReference="15" description="Amplitude d0 of the built-in disturbance profile" causality="parameter" variability="fixed" initial="exact">

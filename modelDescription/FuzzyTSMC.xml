@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FuzzyTSMC" guid="{951c3f7d-d23b-4c8f-9bd2-572471d1d6b5}" description="Fuzzy terminal sliding mode controller of a flexible link (Ozguney &amp; Burkan, corrected in model.md sections 2 to 5): collocated TSMC with filtered fuzzy-scheduled exponents or the paper&apos;s two-channel law. Sampled-data: DoStep(tc, h) computes u for tc + h from the inputs set before the call (Gauss-Seidel plant-then-controller: no delay; Jacobi: one step)." version="0.1.0" generationTool="flexlink-fmi 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FuzzyTSMC" guid="{951c3f7d-d23b-4c8f-9bd2-572471d1d6b5}" description="Fuzzy terminal sliding mode controller of a flexible link (Ozguney &amp; Burkan, with the paper&apos;s errors corrected): by default a collocated TSMC on the hub, s = e_dot + lambda S_p(e) with e = theta - theta_d and u = h_hat + m_hat [a_r - k S_r(s) - k_b sat(s / phi_b)], whose exponents p and r a fuzzy system schedules from e and w_tip (p through a first-order filter); or the paper&apos;s two-channel law. S_a(x) is the signed power |x|^a sign(x), replaced by l1 x + l2 x |x| inside |x| &lt; eps so that it is continuously differentiable. Sampled-data: DoStep(tc, h) computes u for tc + h from the inputs set before the call (Gauss-Seidel plant-then-controller: no delay; Jacobi: one step)." version="0.1.0" generationTool="flexlink-fmi 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FuzzyTSMC" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="Hz">
@@ -52,10 +52,10 @@
   </LogCategories>
   <DefaultExperiment startTime="0.0" stopTime="10.0" tolerance="1e-9" stepSize="0.0001"/>
   <ModelVariables>
-    <ScalarVariable name="law" valueReference="0" description="Control law: 0 collocated TSMC (model.md section 3, sound), 1 the paper&apos;s two-channel law (section 4)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="law" valueReference="0" description="Control law: 0 collocated TSMC on the hub (the default, for which the Lyapunov decrease holds), 1 the paper&apos;s two-channel law on (theta, q[1]), of which only the hub torque can be applied" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="1" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="fuzzy" valueReference="1" description="Schedule p and r with the fuzzy system of section 5; false uses p_fixed and r_fixed" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="fuzzy" valueReference="1" description="Schedule p and r with the Mamdani fuzzy system of the paper (inputs sat(e / E1) and sat(w_tip / E2), 25 rules; p in [0.54, 0.96], r = 2p - 1); false uses p_fixed and r_fixed" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="true"/>
     </ScalarVariable>
     <ScalarVariable name="p_fixed" valueReference="2" description="Exponent p of the sliding variable when fuzzy is false, in (0.5, 1]" causality="parameter" variability="fixed" initial="exact">
@@ -97,7 +97,7 @@
     <ScalarVariable name="k2" valueReference="14" description="Paper law: K_gain_22 of the flexible channel" causality="parameter" variability="fixed" initial="exact">
       <Real start="10.0"/>
     </ScalarVariable>
-    <ScalarVariable name="rho_xi" valueReference="15" description="Paper law: bound rho of the robust term xi (eq. 21; 0 turns it off)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="rho_xi" valueReference="15" description="Paper law: bound rho_xi of the robust term xi = -rho_xi Y_r^T s / |Y_r^T s| with Y_r the regressor of the paper&apos;s law (default: the paper&apos;s value; 0 turns the term off)" causality="parameter" variability="fixed" initial="exact">
       <Real start="25963.0"/>
     </ScalarVariable>
     <ScalarVariable name="nominal.n_modes" valueReference="16" description="Nominal model: number of assumed modes N (1..4)" causality="parameter" variability="fixed" initial="exact">
@@ -124,7 +124,7 @@
     <ScalarVariable name="nominal.beta_s" valueReference="23" description="Nominal model: stiffness-proportional damping" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="trajectory" valueReference="24" description="Reference: 0 bump, 1 windowed sine (model.md section 2), 2 the inputs theta_d_in, theta_d_dot_in, theta_d_ddot_in" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="trajectory" valueReference="24" description="Reference: 0 bump theta_d = A 64 tau^3 (1 - tau)^3 with tau = (t - t0)/T in (0, 1), else 0; 1 windowed sine theta_d = A S5((t - t0)/Tw) sin(2 pi f (t - t0)) for t &gt; t0 with S5(x) = 10x^3 - 15x^4 + 6x^5 on [0, 1]; 2 the inputs theta_d_in, theta_d_dot_in, theta_d_ddot_in" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="2" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="bump.amplitude" valueReference="25" description="Bump amplitude A" causality="parameter" variability="fixed" initial="exact">

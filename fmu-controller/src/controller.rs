@@ -1,5 +1,6 @@
 //! The FuzzyTSMC model behind the FMI layer: a thin map from value references to the
-//! `tsmc-control` controller, which holds all of the behaviour (model.md sections 2 to 5).
+//! `tsmc-control` controller, which holds all of the behaviour (docs/model.md, sections
+//! 'Trajectories and disturbance' to 'Fuzzy scheduler').
 
 use flexlink_model::MAX_MODES;
 use fmi2_export::definition::{Model, ModelError, ValueReference};

@@ -1,5 +1,5 @@
-//! `FuzzyTSMC`: the fuzzy terminal sliding mode controller of model.md sections 2 to 5 as an
-//! FMI 2.0 Co-Simulation FMU.
+//! `FuzzyTSMC`: the fuzzy terminal sliding mode controller of docs/model.md, sections
+//! 'Trajectories and disturbance' to 'Fuzzy scheduler', as an FMI 2.0 Co-Simulation FMU.
 //!
 //! The generic FMI glue is in `fmi2-export` and the controller's behaviour in `tsmc-control`;
 //! this crate declares the variable table ([`variables`]), serves it
@@ -23,9 +23,12 @@ use fmi2_export::STANDARD_LOG_CATEGORIES;
 pub static DEFINITION: FmuDefinition = FmuDefinition {
     model_identifier: "FuzzyTSMC",
     model_name: "FuzzyTSMC",
-    description: "Fuzzy terminal sliding mode controller of a flexible link (Ozguney & Burkan, corrected in \
-                  model.md sections 2 to 5): collocated TSMC with filtered fuzzy-scheduled exponents or the \
-                  paper's two-channel law. Sampled-data: DoStep(tc, h) computes u for tc + h from the inputs set \
+    description: "Fuzzy terminal sliding mode controller of a flexible link (Ozguney & Burkan, with the \
+                  paper's errors corrected): by default a collocated TSMC on the hub, s = e_dot + lambda S_p(e) \
+                  with e = theta - theta_d and u = h_hat + m_hat [a_r - k S_r(s) - k_b sat(s / phi_b)], whose \
+                  exponents p and r a fuzzy system schedules from e and w_tip (p through a first-order filter); \
+                  or the paper's two-channel law. S_a(x) is the signed power |x|^a sign(x), replaced by \
+                  l1 x + l2 x |x| inside |x| < eps so that it is continuously differentiable. Sampled-data: DoStep(tc, h) computes u for tc + h from the inputs set \
                   before the call (Gauss-Seidel plant-then-controller: no delay; Jacobi: one step).",
     guid: "{951c3f7d-d23b-4c8f-9bd2-572471d1d6b5}",
     version: env!("CARGO_PKG_VERSION"),

@@ -153,11 +153,12 @@ const fn output(
         .initially_depends_on(INITIAL_KNOWNS)
 }
 
-/// Every variable of the FuzzyTSMC FMU, in value-reference order (model.md sections 2 to 5).
+/// Every variable of the FuzzyTSMC FMU, in value-reference order (docs/model.md, sections
+/// 'Trajectories and disturbance' to 'Fuzzy scheduler').
 pub static VARIABLES: &[Variable] = &[
-    Variable::integer_parameter(vr::LAW, "law", law_code::COLLOCATED, "Control law: 0 collocated TSMC (model.md section 3, sound), 1 the paper's two-channel law (section 4)")
+    Variable::integer_parameter(vr::LAW, "law", law_code::COLLOCATED, "Control law: 0 collocated TSMC on the hub (the default, for which the Lyapunov decrease holds), 1 the paper's two-channel law on (theta, q[1]), of which only the hub torque can be applied")
         .with_range(0.0, 1.0),
-    Variable::boolean_parameter(vr::FUZZY, "fuzzy", true, "Schedule p and r with the fuzzy system of section 5; false uses p_fixed and r_fixed"),
+    Variable::boolean_parameter(vr::FUZZY, "fuzzy", true, "Schedule p and r with the Mamdani fuzzy system of the paper (inputs sat(e / E1) and sat(w_tip / E2), 25 rules; p in [0.54, 0.96], r = 2p - 1); false uses p_fixed and r_fixed"),
     Variable::real_parameter(vr::P_FIXED, "p_fixed", 0.75, None, "Exponent p of the sliding variable when fuzzy is false, in (0.5, 1]"),
     Variable::real_parameter(vr::R_FIXED, "r_fixed", 0.5, None, "Exponent r of the reaching law when fuzzy is false, in (0, 1]"),
     Variable::real_parameter(vr::LAMBDA, "lambda", 10.0, None, "Sliding-surface gain lambda (paper law: Lambda_11)"),
@@ -171,7 +172,7 @@ pub static VARIABLES: &[Variable] = &[
     Variable::real_parameter(vr::E2, "E2", 1e-4, M, "Scale of the fuzzy input sat(w_tip / E2)"),
     Variable::real_parameter(vr::LAMBDA2, "lambda2", 10.0, None, "Paper law: Lambda_22 of the flexible channel"),
     Variable::real_parameter(vr::K2, "k2", 10.0, None, "Paper law: K_gain_22 of the flexible channel"),
-    Variable::real_parameter(vr::RHO_XI, "rho_xi", 25963.0, None, "Paper law: bound rho of the robust term xi (eq. 21; 0 turns it off)"),
+    Variable::real_parameter(vr::RHO_XI, "rho_xi", 25963.0, None, "Paper law: bound rho_xi of the robust term xi = -rho_xi Y_r^T s / |Y_r^T s| with Y_r the regressor of the paper's law (default: the paper's value; 0 turns the term off)"),
     Variable::integer_parameter(vr::NOMINAL_N_MODES, "nominal.n_modes", 1, "Nominal model: number of assumed modes N (1..4)")
         .with_range(1.0, 4.0),
     Variable::real_parameter(vr::NOMINAL_RHO, "nominal.rho", 0.7597, Some("kg/m"), "Nominal model: linear density of the link"),
@@ -181,7 +182,7 @@ pub static VARIABLES: &[Variable] = &[
     Variable::real_parameter(vr::NOMINAL_M_P, "nominal.m_p", 0.0, KG, "Nominal model: tip payload mass"),
     Variable::real_parameter(vr::NOMINAL_J_P, "nominal.J_p", 0.0, KG_M2, "Nominal model: tip payload rotary inertia"),
     Variable::real_parameter(vr::NOMINAL_BETA_S, "nominal.beta_s", 0.0, S, "Nominal model: stiffness-proportional damping"),
-    Variable::integer_parameter(vr::TRAJECTORY, "trajectory", trajectory_code::BUMP, "Reference: 0 bump, 1 windowed sine (model.md section 2), 2 the inputs theta_d_in, theta_d_dot_in, theta_d_ddot_in")
+    Variable::integer_parameter(vr::TRAJECTORY, "trajectory", trajectory_code::BUMP, "Reference: 0 bump theta_d = A 64 tau^3 (1 - tau)^3 with tau = (t - t0)/T in (0, 1), else 0; 1 windowed sine theta_d = A S5((t - t0)/Tw) sin(2 pi f (t - t0)) for t > t0 with S5(x) = 10x^3 - 15x^4 + 6x^5 on [0, 1]; 2 the inputs theta_d_in, theta_d_dot_in, theta_d_ddot_in")
         .with_range(0.0, 2.0),
     Variable::real_parameter(vr::BUMP_AMPLITUDE, "bump.amplitude", 0.15, RAD, "Bump amplitude A"),
     Variable::real_parameter(vr::BUMP_START, "bump.start", 1.0, S, "Bump start time t0"),

@@ -1,4 +1,5 @@
-//! `FlexibleLink`: the flexible-link arm of model.md section 1 as an FMI 2.0 Co-Simulation FMU.
+//! `FlexibleLink`: the flexible-link arm of docs/model.md, section 'Plant', as an FMI 2.0
+//! Co-Simulation FMU.
 //!
 //! The generic FMI glue (state machine, argument checks, logging, FMU state) is in
 //! `fmi2-export`; this crate declares the variable table ([`variables`]), serves it
@@ -20,10 +21,12 @@ use fmi2_export::STANDARD_LOG_CATEGORIES;
 pub static DEFINITION: FmuDefinition = FmuDefinition {
     model_identifier: "FlexibleLink",
     model_name: "FlexibleLink",
-    description: "Flexible link rotating in the horizontal plane: hub inertia, Euler-Bernoulli beam with \
-                  N = 1..4 clamped-free tip-normalised modes, optional tip payload and stiffness-proportional \
-                  damping (Ozguney & Burkan plant, corrected model of model.md section 1). Inputs u and tau_d \
-                  are held over each communication step.",
+    description: "Flexible link rotating in the horizontal plane: hub inertia Iz, Euler-Bernoulli beam \
+                  (rho, L, EI) with N = 1..4 clamped-free modes normalised to 1 at the tip, optional tip payload \
+                  (m_p, J_p) and damping Cs = beta_s K. Equations of motion M(q) [theta_ddot; q_ddot] + \
+                  C [theta_dot; q_dot] + [0; K q + Cs q_dot] = [1; 0] (u + tau_d): the plant of Ozguney & Burkan \
+                  with the paper's mass-matrix errors corrected. Inputs u and tau_d are held over each \
+                  communication step.",
     guid: "{ed7aa3bb-d2e3-48d2-8768-6428343110bb}",
     version: env!("CARGO_PKG_VERSION"),
     variables: variables::VARIABLES,

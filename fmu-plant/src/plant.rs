@@ -1,5 +1,5 @@
 //! The FlexibleLink model behind the FMI layer: parameters and inputs in, the physics of
-//! `flexlink-model` (model.md section 1) integrated over each communication step, outputs out.
+//! `flexlink-model` (docs/model.md, section 'Plant') integrated over each communication step, outputs out.
 
 use flexlink_model::disturbance::DisturbanceProfile;
 use flexlink_model::integrator::{self, IntegratorSettings, Method};
@@ -82,7 +82,8 @@ impl PlantFmu {
         &self.state
     }
 
-    /// The built-in disturbance at time `t` (model.md section 2), 0 when switched off.
+    /// The built-in disturbance at time `t` (docs/model.md, section 'Disturbance'), 0 when
+    /// switched off.
     fn built_in_disturbance(profile: Option<DisturbanceProfile>, t: f64) -> f64 {
         profile.map_or(0.0, |profile| profile.torque(t))
     }
@@ -93,7 +94,8 @@ impl PlantFmu {
         self.tau_d + Self::built_in_disturbance(self.profile, t)
     }
 
-    /// The outputs derived from the state (model.md section 1), computed on each read: a master
+    /// The outputs derived from the state (docs/model.md, section 'Outputs'), computed on each
+    /// read: a master
     /// pays only for the outputs it reads. 0 before initialization, when no Get is allowed;
     /// `None` for a value reference that is not a derived output.
     fn derived_output(&self, vr: ValueReference) -> Option<f64> {
@@ -154,7 +156,7 @@ impl PlantFmu {
             }
             other => {
                 return Err(ModelError::Error(format!(
-                    "parameter disturbance = {other} is not 0 (none) or 1 (model.md profile)"
+                    "parameter disturbance = {other} is not 0 (none) or 1 (the built-in profile)"
                 )))
             }
         };
@@ -306,7 +308,8 @@ impl Model for PlantFmu {
         Ok(())
     }
 
-    /// Integrates model.md section 1 from `current_time` to exactly `current_time + step` with
+    /// Integrates the equations of motion (docs/model.md, section 'Equations of motion') from
+    /// `current_time` to exactly `current_time + step` with
     /// `u` and `tau_d` held and the built-in profile evaluated at every stage.
     fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), ModelError> {
         let substeps = integrator::substep_count(step, self.settings.max_substep);

@@ -62,7 +62,7 @@ const KG: Option<&str> = Some("kg");
 const KG_M2: Option<&str> = Some("kg.m2");
 const S: Option<&str> = Some("s");
 
-/// Every variable of the FlexibleLink FMU, in value-reference order (model.md section 1).
+/// Every variable of the FlexibleLink FMU, in value-reference order (docs/model.md, section 'Plant').
 pub static VARIABLES: &[Variable] = &[
     Variable::integer_parameter(vr::N_MODES, "n_modes", 1, "Number of assumed clamped-free modes N (1..4)")
         .with_range(1.0, 4.0),
@@ -79,7 +79,7 @@ pub static VARIABLES: &[Variable] = &[
     Variable::real_parameter(vr::Q_START + 1, "q_start[2]", 0.0, M, "Initial modal coordinate of mode 2 (tip-normalised)"),
     Variable::real_parameter(vr::Q_START + 2, "q_start[3]", 0.0, M, "Initial modal coordinate of mode 3 (tip-normalised)"),
     Variable::real_parameter(vr::Q_START + 3, "q_start[4]", 0.0, M, "Initial modal coordinate of mode 4 (tip-normalised)"),
-    Variable::integer_parameter(vr::DISTURBANCE, "disturbance", 0, "0: no built-in disturbance; 1: the model.md section 2 profile is added to tau_d")
+    Variable::integer_parameter(vr::DISTURBANCE, "disturbance", 0, "0: no built-in disturbance; 1: the hub torque d0 S5((t - 2)/0.5) (1 - S5((t - 8)/0.5)) (0.5 + sin(2 pi (t - 2))), with S5(x) = 10x^3 - 15x^4 + 6x^5 on [0, 1] (0 below, 1 above), is added to tau_d and evaluated at every integrator stage")
         .with_range(0.0, 1.0),
     Variable::real_parameter(vr::DISTURBANCE_AMPLITUDE, "d0", 1e-3, NM, "Amplitude d0 of the built-in disturbance profile"),
     Variable::integer_parameter(vr::INTEGRATOR, "integrator", integrator_code::RK6, "Internal integrator: 0 classical RK4, 1 Butcher's 6th-order RK")

@@ -1,4 +1,4 @@
-//! The physics of model.md section 1 as seen through FlexibleLink's C functions: the first
+//! The physics of docs/model.md, section 'Plant', as seen through FlexibleLink's C functions: the first
 //! free-vibration frequency, conservation of energy, growth of the hub momentum under a
 //! constant torque, and the built-in disturbance profile.
 
@@ -7,7 +7,8 @@ use flexlink_model::disturbance::tau_d;
 use fmi2_export::sys::fmi2Status::fmi2OK;
 use fmi2_export::testing::TestInstance;
 
-/// Linearised first frequency for N = 1 and the default parameters (model.md section 1 table).
+/// Linearised first frequency for N = 1 and the default parameters (docs/model.md, section
+/// 'Invariants').
 const OMEGA_1_N1: f64 = 279.6910296;
 
 /// A plant with the given parameters, initialized at t = 0.
