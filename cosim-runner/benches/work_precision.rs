@@ -1,7 +1,8 @@
 //! Work-precision of the plant integrator on the bump scenario, open loop: the hub torque is
 //! the one the default closed loop (N = 1, defaults, h = 1e-4 s) applied, recorded per
-//! communication step and held over it, plus the model.md disturbance evaluated at every
-//! stage, exactly as the plant FMU sees it. For N = 1, 2, 4 and RK4/RK6 at several substeps,
+//! communication step and held over it, plus the built-in disturbance (docs/model.md, section
+//! 'Disturbance') evaluated at every stage, exactly as the plant FMU sees it. For N = 1, 2, 4
+//! and RK4/RK6 at several substeps,
 //! the error of `theta` and `w_tip` at 10 s against RK6 with 30 substeps per step, relative
 //! to the largest magnitude of each over the run (`theta(10 s)` itself is near 0), versus
 //! right-hand-side evaluations; writes the curves as an SVG plot and one JSON line per

@@ -1,9 +1,10 @@
 //! The co-simulation master of the FlexibleLink/FuzzyTSMC pair, usable as a library:
 //! [`import`] loads any FMI 2.0 Co-Simulation `.fmu` safely, [`master`] steps two FMUs
 //! (Gauss-Seidel or Jacobi, step rejection), [`scenario`] describes runs (JSON and the built-in
-//! matrix), [`verify`] checks model.md section 6 live from the plant's true state, [`report`]
-//! writes `results.csv`, `verification.json` and `report.html`, and [`sweep`] runs scenario
-//! variations on all cores (with the native closed loop `sweep::native`).
+//! matrix), [`verify`] checks the controller's claims live from the plant's true state
+//! (docs/verification.md), [`report`] writes `results.csv`, `verification.json` and
+//! `report.html`, and [`sweep`] runs scenario variations on all cores (with the native closed
+//! loop `sweep::native`).
 
 pub mod import;
 pub mod master;

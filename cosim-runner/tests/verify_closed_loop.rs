@@ -1,6 +1,6 @@
 //! The verifier on a native closed loop (flexlink-model + tsmc-control, no
 //! FMI), Gauss-Seidel: plant advanced over `[tc, tc + h]` with `u` held, then
-//! the controller steps on the plant's state at `tc + h` (model.md section 6).
+//! the controller steps on the plant's state at `tc + h` (docs/verification.md).
 
 use cosim_runner::sweep::native;
 use cosim_runner::verify::{Observation, Verification, Verifier, VerifierSettings};

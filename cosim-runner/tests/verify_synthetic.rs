@@ -1,5 +1,5 @@
 //! The verifier on synthetic observations whose `s` follows a known law
-//! (model.md sections 3, 4 and 6): every check must be able to fail.
+//! (docs/verification.md): every check must be able to fail.
 
 use approx::assert_relative_eq;
 use cosim_runner::verify::sliding_variable::sliding_state;

@@ -1,5 +1,5 @@
 //! An independent audit of a generated `modelDescription.xml` for the ModelStructure rules that
-//! fmpy's validation does not check (fmi2-checklist.md): unique value references per base type,
+//! fmpy's validation does not check: unique value references per base type,
 //! no `initial` on inputs, every output listed once in `<Outputs>` in index order,
 //! `<InitialUnknowns>` exactly the outputs with `initial` approx/calculated (plus calculated
 //! parameters), sorted, no duplicates, dependencies ascending and pointing at knowns.

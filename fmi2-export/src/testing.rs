@@ -11,9 +11,9 @@
 //! - [`TestInstance`]: one instance with its logger, freed on drop; helpers that set and get
 //!   variables by name, drive the state machine, and save, restore and (de)serialize states
 //!   ([`FmuState`], freed on drop).
-//! - [`Conformance`] and [`run_conformance`]: the generic checks of
-//!   `shared/design/fmi2-checklist.md` that need no knowledge of the model, returning the
-//!   list of problems found (empty: conforming).
+//! - [`Conformance`] and [`run_conformance`]: the generic checks of the FMI 2.0 Co-Simulation
+//!   rules (states, arguments, values, steps, FMU states) that need no knowledge of the model,
+//!   returning the list of problems found (empty: conforming).
 
 use std::ffi::{c_void, CStr, CString};
 use std::ptr;

@@ -152,7 +152,7 @@ const PLOTS: [PlotRequest; 7] = [
         columns: &["plant.theta_dot"],
     },
     PlotRequest {
-        caption: "Tip deflection w_tip (not controlled by the collocated law, model.md section 3)",
+        caption: "Tip deflection w_tip (not controlled by the collocated law, only bounded)",
         y_label: "w_tip [m]",
         columns: &["plant.w_tip"],
     },
@@ -225,7 +225,8 @@ fn band(traces: &[Trace], eps: f64) -> [Trace; 2] {
 }
 
 /// `log10` of the integrated finite-time bound
-/// `V_bound(t)^(1-n) = V(t0)^(1-n) - alpha (1-n) (t - t0)` (model.md section 3)
+/// `V_bound(t)^(1-n) = V(t0)^(1-n) - alpha (1-n) (t - t0)` (docs/model.md, section
+/// 'Finite-time bounds')
 /// at 400 points, while above `10^floor_log10`.
 fn lyapunov_bound(
     verification: &Verification,
@@ -303,7 +304,7 @@ pub fn report_html(
         h = number(verification.settings.step),
         samples = series.rows.len(),
     );
-    out.push_str("<h2>Verification (model.md section 6)</h2>");
+    out.push_str("<h2>Verification (definitions: docs/verification.md)</h2>");
     verification_table(&mut out, verification);
     out.push_str("<h2>Summary figures</h2>");
     figures_list(&mut out, &verification.figures);

@@ -54,7 +54,7 @@ pub fn matrix_html(entries: &[MatrixEntry]) -> String {
          <title>cosim-runner scenario matrix</title><style>{STYLE}</style></head><body>\
          <h1>Scenario matrix</h1><p class=\"lead\">The paper's claim beside what the \
          co-simulation measured; each check's outcome against its expectation \
-         (model.md section 6).</p><p>{}</p>",
+         (definitions: docs/verification.md).</p><p>{}</p>",
         if unexpected == 0 {
             format!(
                 "<span class=\"badge ok\">{} scenario(s), every check as expected</span>",

@@ -1,4 +1,5 @@
-//! The built-in matrix reproducing the paper's results section (model.md sections 2 to 6):
+//! The built-in matrix reproducing the paper's results section (docs/model.md and
+//! docs/verification.md):
 //! the collocated law on {bump, sine} x {no disturbance, disturbance} x {fixed p, r; fuzzy},
 //! the paper's law, the Table 2 uncertainty case, unmodelled dynamics and a sampling study.
 
@@ -47,17 +48,17 @@ fn collocated(sine: bool, disturbance: bool, fuzzy: bool) -> Scenario {
     let schedule = if fuzzy { "fuzzy" } else { "fixed" };
     let mut s = Scenario::new(&format!("{trajectory}-{load}-{schedule}"));
     s.description = format!(
-        "Collocated TSMC (model.md section 3) tracking the {trajectory} reference, {}, {} p and r, N = 1, \
+        "Collocated TSMC tracking the {trajectory} reference, {}, {} p and r, N = 1, \
          theta(0) = 0.01 rad, h = 1e-4 s.",
         if disturbance {
-            "with the model.md disturbance profile"
+            "with the built-in disturbance profile"
         } else {
             "without disturbance"
         },
         if fuzzy { "fuzzy-scheduled" } else { "fixed" }
     );
     s.paper_claim = format!(
-        "Section 5: the {}TSMC tracks the {} reference{} with finite-time reaching and a \
+        "Section 4 (Results): the {}TSMC tracks the {} reference{} with finite-time reaching and a \
          decreasing Lyapunov function.",
         if fuzzy { "fuzzy " } else { "" },
         if sine { "sinusoidal" } else { "bump" },
@@ -104,7 +105,7 @@ fn paper(rho_xi: f64, diverges: bool) -> Scenario {
             "paper-bump"
         },
         &format!(
-            "The paper's two-channel law (model.md section 4) on the bump with disturbance, \
+            "The paper's two-channel law on the bump with disturbance, \
              fuzzy p and r, rho_xi = {rho_xi}."
         ),
         "Equations 9-32: V = 1/2 s^T M s decreases and reaches zero in finite time. The law \
@@ -180,7 +181,7 @@ fn unmodelled(n_modes: u8) -> Scenario {
             "Unmodelled dynamics: the plant has N = {n_modes} modes, the controller's nominal \
              model N = 1."
         ),
-        "Section 5: robustness to the neglected higher modes of the link.",
+        "Section 4 (Results): robustness to the neglected higher modes of the link.",
     );
     set(
         &mut s.plant.parameters,
@@ -195,12 +196,13 @@ fn sampling(step: f64, label: &str) -> Scenario {
     let mut s = default_based(
         &format!("sampling-h{label}"),
         &format!("Sampling study: the default scenario with communication step h = {step} s."),
-        "The paper's continuous-time analysis; model.md section 6: with the default gains V \
+        "The paper's continuous-time analysis; with the default gains V \
          decreases at every sample outside |s| <= eps_s only for h = 1e-4 s.",
     );
     s.step = step;
-    // k_b h / phi_b = 3 at h = 1e-3 exceeds the discrete stability limit 2 (model.md section
-    // 6); at h = 5e-4 it is 1.5 and the decrease was measured to hold at every sample.
+    // k_b h / phi_b = 3 at h = 1e-3 exceeds the discrete stability limit 2 (docs/verification.md,
+    // section 'Sampling effects'); at h = 5e-4 it is 1.5 and the decrease was measured to hold at
+    // every sample.
     if step >= 1e-3 {
         for check in [LYAPUNOV_DECREASE, "finite_time_rate"] {
             s.checks.expectations.insert(check.to_string(), false);

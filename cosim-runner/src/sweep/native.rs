@@ -27,7 +27,7 @@ pub struct NativeSetup {
 
 impl Default for NativeSetup {
     /// The default scenario: default arm (N = 1) and gains, fuzzy collocated law on the bump,
-    /// the model.md disturbance, `theta(0) = 0.01 rad`, the plant FMU's automatic integrator
+    /// the built-in disturbance, `theta(0) = 0.01 rad`, the plant FMU's automatic integrator
     /// settings for N = 1.
     fn default() -> Self {
         Self {

@@ -1,5 +1,5 @@
 //! The result of one check and the bounded recorder of its violations
-//! (model.md section 6: every violation is reported, never hidden).
+//! (docs/verification.md: every violation is reported, never hidden).
 
 use std::collections::BTreeMap;
 

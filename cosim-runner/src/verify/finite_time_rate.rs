@@ -1,5 +1,5 @@
 //! `finite_time_rate`: the integrated form of `V_dot <= -alpha V^n` over each
-//! communication step (model.md sections 3 and 6).
+//! communication step (docs/verification.md, section 'finite_time_rate').
 
 use super::check::{at_most, excess, figures, running_min, Check, ViolationLog};
 use super::settings::{LawKind, VerifierSettings};
@@ -11,7 +11,8 @@ pub const NAME: &str = "finite_time_rate";
 /// Relative rounding allowance on `V(t_k)^(1-n)` (absolute on `ln V` when `n = 1`).
 pub const ROUNDING: f64 = 1e-12;
 
-/// `(alpha, n)` of the bound for reaching exponent `r` (model.md section 3):
+/// `(alpha, n)` of the bound for reaching exponent `r` (docs/model.md, section
+/// 'Finite-time bounds'):
 /// collocated `alpha = 2^n c k` with `c = inf(m_hat/m)`; paper law
 /// `alpha = min(k, k2) (2 / m_bar)^n` with `m_bar` the largest eigenvalue of
 /// the true `M` block (erratum E10). `n = (1 + r)/2`.
@@ -27,10 +28,10 @@ pub fn alpha_n(settings: &VerifierSettings, r: f64, c_min: f64, m_bar_max: f64) 
 /// Streaming state of the finite-time rate check.
 ///
 /// Evaluated on every pair `(t_k, t_k+1)` with both `|s(t_k)|` and
-/// `|s(t_k+1)|` above `max(eps_s, phi_b)` (the region where section 3 claims
-/// the rate; non-finite `s` counts as above), with `n = (1 + r(t_k))/2` (the
-/// `r` of the torque held over the step), `alpha` from [`alpha_n`] with `c`
-/// the infimum up to `t_k+1`, and `dt = t_k+1 - t_k`. It fails when, for `n < 1`,
+/// `|s(t_k+1)|` above `max(eps_s, phi_b)` (the region where docs/model.md,
+/// section 'Finite-time bounds', claims the rate; non-finite `s` counts as above), with
+/// `n = (1 + r(t_k))/2` (the `r` of the torque held over the step), `alpha` from [`alpha_n`]
+/// with `c` the infimum up to `t_k+1`, and `dt = t_k+1 - t_k`. It fails when, for `n < 1`,
 ///
 /// `V(t_k+1)^(1-n) <= V(t_k)^(1-n) - (1 - tol) alpha (1-n) dt + ROUNDING V(t_k)^(1-n)`
 ///
@@ -107,7 +108,7 @@ impl FiniteTimeRate {
                 "V(t_k+1)^(1-n) <= V(t_k)^(1-n) - (1 - {tol:e}) alpha (1-n) h \
                  (+ {ROUNDING:e} V(t_k)^(1-n) rounding; ln V form at n = 1) on every step \
                  starting and ending with |s| > max(eps_s, phi_b) = {band:e}, \
-                 n = (1 + r(t_k))/2, alpha = {alpha} (model.md sections 3, 6)",
+                 n = (1 + r(t_k))/2, alpha = {alpha} (docs/verification.md)",
                 tol = settings.rate_tolerance,
                 band = settings.eps_s.max(settings.phi_b),
                 alpha = match settings.law {

@@ -1,5 +1,5 @@
 //! `lyapunov_decrease`: `V(t_k+1) <= V(t_k)` at every communication point
-//! `t_k` with `|s(t_k)| > eps_s` (model.md section 6).
+//! `t_k` with `|s(t_k)| > eps_s` (docs/verification.md, section 'lyapunov_decrease').
 
 use super::check::{at_most, excess, figures, Check, ViolationLog};
 use super::settings::VerifierSettings;
@@ -79,7 +79,7 @@ impl LyapunovDecrease {
             description: format!(
                 "V(t_k+1) <= V(t_k) (1 + {tol:e}) + {tol:e} eps_s^2/2 at every t_k with \
                  |s(t_k)| > eps_s = {eps:e} (V recomputed from the plant's true state; \
-                 model.md section 6)",
+                 docs/verification.md)",
                 tol = settings.decrease_tolerance,
                 eps = settings.eps_s
             ),

@@ -1,12 +1,12 @@
-//! Live verification of the controller's claims (model.md section 6).
+//! Live verification of the controller's claims (docs/verification.md).
 //!
 //! A [`Verifier`] takes one [`Observation`] per communication point — the
 //! plant's true state and the controller's outputs — recomputes the sliding
 //! variable `s` and the Lyapunov function `V` from the plant's state and the
 //! controller's `theta_d`, `theta_d_dot`, `p` and the settings' `lambda`
-//! (collocated: `s = e_dot + lambda S_p(e)`, `V = s^2/2`, section 3; paper
-//! law: `s = e_dot + Lambda S_p(e)` with `e = [theta - theta_d, q_1]`,
-//! `V = 1/2 s^T M s` with the true `M` block, section 4), and evaluates, in
+//! (collocated: `s = e_dot + lambda S_p(e)`, `V = s^2/2`, docs/model.md, section
+//! 'Collocated law'; paper law: `s = e_dot + Lambda S_p(e)` with `e = [theta - theta_d, q_1]`,
+//! `V = 1/2 s^T M s` with the true `M` block, section 'Paper law'), and evaluates, in
 //! one streaming pass (O(1) per observation):
 //!
 //! - [`lyapunov_decrease`]: `V(t_k+1) <= V(t_k)` while `|s(t_k)| > eps_s`;

@@ -16,7 +16,7 @@ pub struct Observation {
     pub q_dot: [f64; 4],
     /// Tip deflection \[m\] (plant).
     pub w_tip: f64,
-    /// True effective inertia `m_eff` \[kg m^2\] (plant, model.md section 1).
+    /// True effective inertia `m_eff` \[kg m^2\] (plant, docs/model.md, section 'Reduced dynamics').
     pub m_eff: f64,
     /// True `M_thth = I0 + q^T D q` (plant; paper-law `V`).
     pub m_theta_theta: f64,

@@ -1,6 +1,6 @@
 //! `reaching_time` and `sliding_time`: the measured reaching of `|s| <= eps_s`
-//! and then of `|e| <= eps_e`, against the finite-time bounds of model.md
-//! section 3.
+//! and then of `|e| <= eps_e`, against the finite-time bounds of docs/model.md,
+//! section 'Finite-time bounds'.
 
 use super::check::{at_most, figures, running_max, Check, ViolationLog};
 use super::finite_time_rate::alpha_n;
@@ -60,14 +60,16 @@ impl Range {
 /// Reaching phase: from the first observation `t0` to the first `t` with
 /// `|s| <= eps_s` (both included in the ranges of `r`, `c`, `m_bar`).
 /// Collocated bound: [`finite_time_bound`]`(|s(t0)|, c k, r_min, r_max)`,
-/// which is `|s(0)|^(1-r) / (c k (1-r))` of section 3 for `|s(0)| <= 1`.
+/// which is `|s(0)|^(1-r) / (c k (1-r))` of docs/model.md, section 'Finite-time bounds', for
+/// `|s(0)| <= 1`.
 /// Paper law: `V(t0)^(1-n) / (alpha (1-n))` with `n = (1 + r_max)/2` and
 /// `alpha = min(k, k2) (2/m_bar)^n` (valid while `2V/m_bar <= 1`).
-/// Held if reached and `t_reach - t0 <= bound`.
+/// Held if `t_reach - t0 <= bound`; a run that never reaches has an infinite measured time,
+/// which only an infinite bound admits.
 ///
 /// Sliding phase: from `t_reach` to the first `t` with `|e| <= eps_e`
 /// (paper law: `|e|` is the norm of `[theta - theta_d, q_1]`). Bound:
-/// [`finite_time_bound`]`(|e(t_reach)|, lambda, p_min, p_max)`, section 3's
+/// [`finite_time_bound`]`(|e(t_reach)|, lambda, p_min, p_max)`, that section's
 /// `|e(t_r)|^(1-p) / (lambda (1-p))` (paper law: `min(lambda, lambda2)`).
 /// The bound assumes `s = 0` after reaching; the run only keeps
 /// `|s| <= eps_s`, so it is a figure of merit more than a theorem. Held if
@@ -159,7 +161,7 @@ impl Phases {
         alpha_n(settings, self.r.max, self.c_min, self.m_bar_max)
     }
 
-    /// The reaching bound `t_r` (section 3).
+    /// The reaching bound `t_r` (docs/model.md, section 'Finite-time bounds').
     pub fn reaching_bound(&self, settings: &VerifierSettings) -> f64 {
         match settings.law {
             LawKind::Collocated => {
@@ -210,7 +212,7 @@ impl Phases {
                 name: REACHING.to_string(),
                 description: format!(
                     "first time |s| <= eps_s = {:e} no later than the finite-time bound t_r \
-                     ({}; r_max over the reaching phase, model.md section 3)",
+                     ({}; r_max over the reaching phase; docs/verification.md)",
                     settings.eps_s,
                     match settings.law {
                         LawKind::Collocated => "|s(0)|^(1-r) / (c k (1-r)), c = inf(m_hat/m)",
@@ -272,7 +274,7 @@ impl Phases {
             description: format!(
                 "after reaching, first time |e| <= eps_e = {:e} no later than \
                  t_s = |e(t_r)|^(1-p) / (lambda (1-p)), p_max over the sliding phase \
-                 (assumes s = 0 after reaching; model.md section 3)",
+                 (assumes s = 0 after reaching; docs/verification.md)",
                 settings.eps_e
             ),
             expected_to_hold: settings.expected_to_hold(SLIDING),

@@ -1,6 +1,5 @@
-//! Summary figures of a run (model.md section 6, "the report shows the
-//! effect of larger steps with figures"): tracking, tip deflection, control
-//! effort and chattering, collected in one pass.
+//! Summary figures of a run (docs/verification.md, section 'Summary figures'): tracking, tip
+//! deflection, control effort and chattering, collected in one pass.
 
 use std::collections::BTreeMap;
 

@@ -1,6 +1,6 @@
 //! `s_consistency`: the controller's reported `s` equals the one recomputed
-//! from the plant's true state (model.md section 6) — catches a controller
-//! that misreports its state.
+//! from the plant's true state (docs/verification.md, section 's_consistency') — catches a
+//! controller that misreports its state.
 
 use super::check::{at_most, excess, figures, running_max, Check, ViolationLog};
 use super::settings::{LawKind, VerifierSettings};

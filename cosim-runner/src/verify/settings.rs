@@ -1,5 +1,5 @@
 //! What the verifier is told: the law, the gains it recomputes `s` with, the
-//! bands and the tolerances (model.md sections 3, 4 and 6).
+//! bands and the tolerances (docs/verification.md).
 
 use std::collections::BTreeMap;
 
@@ -8,16 +8,16 @@ use serde::{Deserialize, Serialize};
 /// Which sliding variable and Lyapunov function the verifier recomputes.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub enum LawKind {
-    /// Scalar `s = e_dot + lambda S_p(e)`, `V = s^2/2` (model.md section 3).
+    /// Scalar `s = e_dot + lambda S_p(e)`, `V = s^2/2` (docs/model.md, section 'Collocated law').
     Collocated,
     /// Two-channel `s = e_dot + Lambda S_p(e)` with `e = [theta - theta_d, q_1]`,
     /// `V = 1/2 s^T M s` with the plant's true `(theta, q_1)` block of `M`
-    /// (model.md section 4).
+    /// (docs/model.md, section 'Paper law').
     Paper,
 }
 
-/// Settings of a [`crate::verify::Verifier`]; `Default` is model.md
-/// section 3's gains, the collocated law and `h = 1e-4 s`.
+/// Settings of a [`crate::verify::Verifier`]; `Default` is the gains of
+/// docs/model.md, section 'Default gains', the collocated law and `h = 1e-4 s`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct VerifierSettings {
     /// The law whose `s` and `V` are recomputed.
@@ -35,7 +35,8 @@ pub struct VerifierSettings {
     /// Reaching band: "reached" means `|s| <= eps_s` \[rad/s\].
     pub eps_s: f64,
     /// Boundary-layer width `phi_b` \[rad/s\]: the finite-time rate is only
-    /// claimed for `|s| >= max(eps_s, phi_b)` (model.md section 3).
+    /// claimed for `|s| >= max(eps_s, phi_b)` (docs/model.md, section
+    /// 'Finite-time bounds').
     pub phi_b: f64,
     /// Nominal communication step `h` \[s\] (the checks use the observed
     /// interval between consecutive observations).

@@ -1,6 +1,6 @@
 //! The sliding variable and the Lyapunov function, recomputed from the
 //! plant's true state and the controller's reference and `p`
-//! (model.md sections 3, 4 and 6).
+//! (docs/verification.md, section 'Recomputed sliding variable').
 
 use tsmc_control::power::signed_power;
 
@@ -27,9 +27,9 @@ pub struct SlidingState {
     pub scale2: f64,
 }
 
-/// `s` and `V` of observation `o` under `settings` (model.md section 3:
+/// `s` and `V` of observation `o` under `settings` (docs/model.md, section 'Collocated law':
 /// `s = e_dot + lambda S_p(e)` with the C1-regularised power of half-width
-/// `eps_e`; section 4 for the paper law).
+/// `eps_e`; section 'Paper law' for the paper law).
 pub fn sliding_state(settings: &VerifierSettings, o: &Observation) -> SlidingState {
     let e = o.theta - o.theta_d;
     let e_dot = o.theta_dot - o.theta_d_dot;

@@ -1,5 +1,5 @@
 //! The streaming [`Verifier`]: O(1) work per observation, no allocation
-//! except the bounded violation lists (model.md section 6).
+//! except the bounded violation lists (docs/verification.md).
 
 use std::collections::BTreeMap;
 
@@ -32,7 +32,7 @@ pub struct Verifier {
 }
 
 /// The verdict of a run: the checks (in a fixed order: `lyapunov_decrease`,
-/// `finite_time_rate`, `reaching_time`, `sliding_time`, `s_consistency`) and
+/// `finite_time_rate`, `reaching_time`, `sliding_time`, `s_consistency`, `tracking_bounded`) and
 /// the summary figures.
 #[derive(Clone, Debug, Serialize)]
 pub struct Verification {
