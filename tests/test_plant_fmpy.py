@@ -9,7 +9,7 @@ from fmpy.validation import validate_fmu
 
 from conftest import FMI2_FUNCTIONS
 
-# Linearised first frequency for N = 1, default parameters (model.md section 1 table).
+# Linearised first frequency for N = 1, default parameters (docs/model.md, section 'Invariants').
 OMEGA_1_N1 = 279.6910296
 
 
@@ -35,7 +35,7 @@ def test_default_experiment_step_is_1e_4(plant_fmu):
 
 
 def test_constant_torque_grows_the_hub_momentum_as_u_t(plant_fmu):
-    """With u constant, momentum(t) = momentum(0) + u t (model.md section 1)."""
+    """With u constant, momentum(t) = momentum(0) + u t (docs/model.md, section 'Invariants')."""
     u = 2e-4
     result = simulate_fmu(
         str(plant_fmu),
