@@ -20,7 +20,8 @@
 //!   },
 //!   "checks": [ {
 //!     "name": string,                      // lyapunov_decrease, finite_time_rate,
-//!                                          // reaching_time, sliding_time, s_consistency
+//!                                          // reaching_time, sliding_time, s_consistency,
+//!                                          // tracking_bounded
 //!     "description": string,               // the inequality and its tolerance
 //!     "expected_to_hold": bool, "held": bool,
 //!     "figures": { string: number|null },
