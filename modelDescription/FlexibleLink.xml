@@ -29,6 +29,7 @@
     <Unit name="m">
       <BaseUnit m="1"/>
     </Unit>
+    <Unit name="m/rad"/>
     <Unit name="m/s">
       <BaseUnit m="1" s="-1"/>
     </Unit>
@@ -175,6 +176,15 @@
     <ScalarVariable name="M_q1q1" valueReference="220" description="Mass-matrix entry M[q1,q1] = Mee[1,1]" causality="output" variability="continuous" initial="calculated">
       <Real unit="kg"/>
     </ScalarVariable>
+    <ScalarVariable name="elastic_energy" valueReference="221" description="Energy stored in the elastic coordinates, E_el = 1/2 q^T K q + 1/2 q_dot^T Mee q_dot (strain energy plus the kinetic energy of the modal motion in the rotating frame): 0 exactly when the link is straight and at rest relative to the hub" causality="output" variability="continuous" initial="calculated">
+      <Real unit="J"/>
+    </ScalarVariable>
+    <ScalarVariable name="omega_1" valueReference="222" description="Lowest natural frequency of the arm linearised at rest with a free hub (constant after initialization)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="tip_coupling" valueReference="223" description="Tip coupling G = sum_i (Mee^-1 bv)_i: the tip acceleration the hub acceleration causes per rad/s2, with the sign removed (constant after initialization)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/rad"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -199,6 +209,9 @@
       <Unknown index="39" dependencies=""/>
       <Unknown index="40" dependencies=""/>
       <Unknown index="41" dependencies=""/>
+      <Unknown index="42" dependencies=""/>
+      <Unknown index="43" dependencies=""/>
+      <Unknown index="44" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="21"/>
@@ -222,6 +235,9 @@
       <Unknown index="39"/>
       <Unknown index="40"/>
       <Unknown index="41"/>
+      <Unknown index="42"/>
+      <Unknown index="43"/>
+      <Unknown index="44"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

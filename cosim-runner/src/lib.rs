@@ -10,5 +10,6 @@ pub mod import;
 pub mod master;
 pub mod report;
 pub mod scenario;
+pub mod stability;
 pub mod sweep;
 pub mod verify;

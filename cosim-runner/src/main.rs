@@ -13,6 +13,9 @@ use cosim_runner::import::{Fmu, VariableKind};
 use cosim_runner::master::{self, output, RunOptions, RunOutput};
 use cosim_runner::report::{self, MatrixEntry};
 use cosim_runner::scenario::{builtin, Coupling, Scenario};
+use cosim_runner::stability::plot::{stability_map_svg, MapLine};
+use cosim_runner::stability::setup::native_setup;
+use cosim_runner::stability::{self, Stability};
 use cosim_runner::sweep::{run_sweep, write_summary, VariationSet};
 
 #[derive(Parser)]
@@ -37,6 +40,11 @@ enum Command {
     /// Run many variations of one scenario (tip payload, link length, disturbance amplitude
     /// d0) on every core and write one summary row per run into sweep.csv and sweep.json.
     Sweep(SweepArgs),
+    /// Linearise the sampled-data closed loop of a scenario at rest (constant reference, no
+    /// disturbance) and print the eigenvalues of its one-step map: modulus, growth rate
+    /// ln|lambda|/h and frequency, the spectral radius and a verdict; with --sweep-steps,
+    /// write an SVG stability map over the communication step.
+    Stability(StabilityArgs),
     /// List the built-in scenarios.
     List,
     /// Print an FMU's variables (causality, type, unit) and capabilities.
@@ -82,6 +90,35 @@ struct RunArgs {
     /// master and the FMUs without the CSV and the report).
     #[arg(long)]
     no_results: bool,
+    /// Record a row every T seconds (a whole number of steps) instead of at every
+    /// communication point; every check still runs at every point.
+    #[arg(long, value_name = "T")]
+    output_interval: Option<f64>,
+}
+
+#[derive(Args)]
+struct StabilityArgs {
+    /// A built-in scenario (see `list`); the default scenario when neither this nor --config.
+    #[arg(conflicts_with = "config")]
+    scenario: Option<String>,
+    /// A JSON scenario file (format: SCENARIOS.md).
+    #[arg(long, value_name = "FILE")]
+    config: Option<PathBuf>,
+    /// Communication step in seconds instead of the scenario's.
+    #[arg(long, value_name = "H", allow_negative_numbers = true)]
+    step: Option<f64>,
+    /// Print the result as JSON.
+    #[arg(long)]
+    json: bool,
+    /// Sweep the step over `FROM,TO,COUNT` (log-spaced) and write the stability map as SVG.
+    #[arg(long, value_name = "FROM,TO,COUNT", value_delimiter = ',', num_args = 3)]
+    sweep_steps: Option<Vec<f64>>,
+    /// With --sweep-steps: one line per tip payload m_p in kg.
+    #[arg(long, value_name = "KG,..", value_delimiter = ',', default_value = "0")]
+    payloads: Vec<f64>,
+    /// With --sweep-steps: the SVG file.
+    #[arg(long, value_name = "FILE", default_value = "out/stability.svg")]
+    svg: PathBuf,
 }
 
 #[derive(Args)]
@@ -150,11 +187,18 @@ impl<E: std::fmt::Display> From<E> for Failure {
 }
 
 fn main() -> ExitCode {
+    // A closed pipe (`cosim-runner inspect x.fmu | head -1`) ends the process quietly, as for
+    // any Unix filter, instead of a panic in `println!`.
+    // SAFETY: restoring the default disposition of SIGPIPE before any thread is started.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run(args) => run(args),
         Command::Verify(args) => verify(args),
         Command::Sweep(args) => sweep(args),
+        Command::Stability(args) => stability(args),
         Command::List => {
             list();
             Ok(())
@@ -258,6 +302,9 @@ fn run(args: RunArgs) -> Result<(), Failure> {
     if let Some(step) = args.step {
         scenario.step = step;
     }
+    if args.output_interval.is_some() {
+        scenario.output_interval = args.output_interval;
+    }
     apply(&mut scenario, &args.overrides)?;
     let options = RunOptions {
         record_rows: !args.no_results,
@@ -296,6 +343,133 @@ fn run(args: RunArgs) -> Result<(), Failure> {
     if let Some(report) = report {
         println!("report: {}", report.display());
     }
+    let unexpected: Vec<&str> = output
+        .verification
+        .unexpected_failures()
+        .iter()
+        .map(|c| c.name.as_str())
+        .collect();
+    if unexpected.is_empty() {
+        Ok(())
+    } else {
+        Err(Failure(format!(
+            "scenario \"{}\": {} checks expected to hold failed: {}",
+            scenario.name,
+            unexpected.len(),
+            unexpected.join(", ")
+        )))
+    }
+}
+
+fn print_stability(name: &str, result: &Stability) {
+    println!(
+        "{name}: h = {:e} s, spectral radius {:.12}, growth rate of the least stable mode \
+         {:+.6e} /s at {:.3} Hz: {}",
+        result.step,
+        result.spectral_radius,
+        result.growth_rate_per_s,
+        result.least_stable_frequency_hz,
+        if result.stable {
+            format!("stable (margin {:.3e})", result.margin)
+        } else {
+            "UNSTABLE".to_string()
+        }
+    );
+    println!(
+        "  {:>24} {:>24} {:>16} {:>14} {:>12}",
+        "re", "im", "|lambda|", "rate [1/s]", "freq [Hz]"
+    );
+    for mode in &result.modes {
+        println!(
+            "  {:>24.16e} {:>24.16e} {:>16.12} {:>14} {:>12.3}",
+            mode.re,
+            mode.im,
+            mode.modulus,
+            mode.rate_per_s
+                .map_or_else(|| "-inf".to_string(), |r| format!("{r:+.5e}")),
+            mode.frequency_hz
+        );
+    }
+}
+
+fn stability(args: StabilityArgs) -> Result<(), Failure> {
+    let mut scenario = base_scenario(args.config.as_deref(), args.scenario.as_deref())?;
+    if let Some(step) = args.step {
+        scenario.step = step;
+    }
+    scenario.validate().map_err(|(field, reason)| {
+        Failure(format!("scenario \"{}\": {field}: {reason}", scenario.name))
+    })?;
+    let setup = native_setup(&scenario)
+        .map_err(|e| Failure(format!("scenario \"{}\": {e}", scenario.name)))?;
+    let Some(sweep) = args.sweep_steps else {
+        let result = stability::analyse(&setup, scenario.step)?;
+        if args.json {
+            println!("{}", serde_json::to_string_pretty(&result)?);
+        } else {
+            print_stability(&scenario.name, &result);
+        }
+        return if result.stable {
+            Ok(())
+        } else {
+            Err(Failure(format!(
+                "scenario \"{}\": the sampled-data loop is unstable at h = {:e} s (growth rate \
+                 {:+.4e} /s)",
+                scenario.name, scenario.step, result.growth_rate_per_s
+            )))
+        };
+    };
+    let [from, to, count] = sweep[..] else {
+        return Err(Failure("stability: --sweep-steps takes FROM,TO,COUNT".into()));
+    };
+    if !(from > 0.0 && to > from && count >= 2.0 && count <= 1000.0 && count.fract() == 0.0) {
+        return Err(Failure(format!(
+            "stability: --sweep-steps {from},{to},{count}: need 0 < FROM < TO and a whole COUNT \
+             in 2..=1000"
+        )));
+    }
+    if let Some(bad) = args.payloads.iter().find(|m| !(m.is_finite() && **m >= 0.0)) {
+        return Err(Failure(format!(
+            "stability: --payloads: {bad} is not a finite mass >= 0"
+        )));
+    }
+    let steps: Vec<f64> = (0..count as usize)
+        .map(|i| from * (to / from).powf(i as f64 / (count - 1.0)))
+        .collect();
+    let mut lines = Vec::new();
+    let mut results = Vec::new();
+    for &payload in &args.payloads {
+        let mut variant = setup;
+        variant.arm.m_p = payload;
+        let mut points = Vec::new();
+        for &h in &steps {
+            let result = stability::analyse(&variant, h)?;
+            points.push((h, result.growth_rate_per_s));
+            results.push(serde_json::json!({
+                "payload": payload,
+                "step": h,
+                "spectral_radius": result.spectral_radius,
+                "growth_rate_per_s": result.growth_rate_per_s,
+                "stable": result.stable,
+            }));
+        }
+        lines.push(MapLine {
+            label: format!("m_p = {payload} kg"),
+            points,
+        });
+    }
+    let svg = stability_map_svg(&lines).map_err(|e| Failure(format!("stability map: {e}")))?;
+    report::atomic::write_atomically(&args.svg, svg.as_bytes())?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&results)?);
+    } else {
+        for line in &lines {
+            for (h, rate) in &line.points {
+                println!("{}: h = {h:.4e} s: growth rate {rate:+.6e} /s", line.label);
+            }
+        }
+    }
+    println!("stability map: {}", args.svg.display());
     Ok(())
 }
 

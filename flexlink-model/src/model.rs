@@ -357,6 +357,35 @@ impl ArmModel {
             .0
     }
 
+    /// [`ArmModel::reduced`] together with the modal accelerations the elastic, damping and
+    /// centrifugal forces alone would cause, `y = Mee^-1 (thd^2 D q - K q - Cs qd)` (m/s^2):
+    /// with the hub acceleration `thdd`, `qdd = y - Mee^-1 bv thdd`.
+    #[inline]
+    pub fn reduced_and_free_modal_acceleration(
+        &self,
+        q: &Modal,
+        theta_dot: f64,
+        q_dot: &Modal,
+    ) -> (Reduced, Modal) {
+        self.reduced_with_flexible_force(q, theta_dot, q_dot, self.n_modes())
+    }
+
+    /// `g = Mee^-1 bv` (m/rad): the modal accelerations per unit hub acceleration,
+    /// `qdd = y - g thdd`.
+    pub fn mee_inv_bv(&self) -> &Modal {
+        &self.mee_inv_bv
+    }
+
+    /// `Mee^-1 K` (1/s^2).
+    pub fn mee_inv_k(&self) -> &[[f64; MAX_MODES]; MAX_MODES] {
+        &self.mee_inv_k
+    }
+
+    /// `Mee^-1 D` (dimensionless).
+    pub fn mee_inv_d(&self) -> &[[f64; MAX_MODES]; MAX_MODES] {
+        &self.mee_inv_d
+    }
+
     /// [`ArmModel::reduced`] together with `Mee^-1 (thd^2 D q - K q - Cs qd)`.
     #[inline(always)]
     fn reduced_with_flexible_force(
@@ -409,6 +438,20 @@ impl ArmModel {
             + dot(&s.q_dot, &mat_vec(&self.mee, &s.q_dot, n), n);
         let potential = dot(&s.q, &mat_vec(&self.stiffness, &s.q, n), n);
         0.5 * (kinetic + potential)
+    }
+
+    /// Energy stored in the elastic coordinates (J): the strain energy plus the kinetic energy
+    /// of the modal motion relative to the rotating frame,
+    /// `E_el = 1/2 q^T K q + 1/2 qd^T Mee qd`. It is zero exactly when the link is straight
+    /// and not vibrating, whatever the hub does, and it is a positive definite quadratic form
+    /// of `(q, qd)`: for free vibration of one mode it is constant over a period, so its
+    /// growth or decay measures the growth or decay of the vibration (twice the amplitude
+    /// rate).
+    pub fn elastic_energy(&self, s: &ArmState) -> f64 {
+        let n = self.n_modes();
+        let strain = dot(&s.q, &mat_vec(&self.stiffness, &s.q, n), n);
+        let modal_kinetic = dot(&s.q_dot, &mat_vec(&self.mee, &s.q_dot, n), n);
+        0.5 * (strain + modal_kinetic)
     }
 
     /// Hub angular momentum `(I0 + q^T D q) thd + bv^T qd` (N m s) (docs/model.md,

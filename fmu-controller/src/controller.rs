@@ -61,6 +61,7 @@ fn parameter_error(error: &ControllerError) -> ModelError {
             )
         }
         ControllerError::InvalidState { reason } => format!("controller state: {reason}"),
+        ControllerError::TipRateSign { .. } => format!("parameter {error}"),
     };
     ModelError::Error(message)
 }
@@ -93,9 +94,10 @@ impl ControllerFmu {
         p.law = match self.codes.law {
             law_code::COLLOCATED => Law::Collocated,
             law_code::PAPER => Law::Paper,
+            law_code::TIP_RATE => Law::TipRate,
             other => {
                 return Err(ModelError::Error(format!(
-                    "parameter law = {other} is not 0 (collocated) or 1 (paper)"
+                    "parameter law = {other} is not 0 (collocated), 1 (paper) or 2 (tip-rate)"
                 )))
             }
         };
@@ -160,6 +162,12 @@ impl Model for ControllerFmu {
             vr::SINE_FREQUENCY => p.sine.frequency,
             vr::SINE_START => p.sine.start,
             vr::SINE_WINDOW => p.sine.window,
+            vr::GAMMA => p.gamma,
+            vr::REACHING_FRACTION => p.reaching_fraction,
+            vr::UNCERTAINTY_LENGTH => p.uncertainty.length,
+            vr::UNCERTAINTY_PAYLOAD => p.uncertainty.payload,
+            vr::UNCERTAINTY_STIFFNESS => p.uncertainty.stiffness,
+            vr::UNCERTAINTY_DAMPING => p.uncertainty.damping,
             vr::THETA => m.theta,
             vr::THETA_DOT => m.theta_dot,
             vr::W_TIP => m.w_tip,
@@ -182,6 +190,8 @@ impl Model for ControllerFmu {
             vr::S2 => o.s2,
             vr::TAU2_UNAPPLIED => o.tau2_unapplied,
             vr::P_FUZZY => o.p_scheduled,
+            vr::BAND => o.band,
+            vr::K_ROBUST => o.k_robust,
             other => {
                 if let Some(i) = modal_index(other, vr::Q) {
                     m.q[i]
@@ -227,6 +237,12 @@ impl Model for ControllerFmu {
             vr::SINE_FREQUENCY => p.sine.frequency = value,
             vr::SINE_START => p.sine.start = value,
             vr::SINE_WINDOW => p.sine.window = value,
+            vr::GAMMA => p.gamma = value,
+            vr::REACHING_FRACTION => p.reaching_fraction = value,
+            vr::UNCERTAINTY_LENGTH => p.uncertainty.length = value,
+            vr::UNCERTAINTY_PAYLOAD => p.uncertainty.payload = value,
+            vr::UNCERTAINTY_STIFFNESS => p.uncertainty.stiffness = value,
+            vr::UNCERTAINTY_DAMPING => p.uncertainty.damping = value,
             vr::THETA => m.theta = value,
             vr::THETA_DOT => m.theta_dot = value,
             vr::W_TIP => m.w_tip = value,
@@ -313,6 +329,15 @@ impl Model for ControllerFmu {
             p.p_fixed, p.r_fixed, p.lambda, p.k, p.k_b, p.phi_b, p.eps_e, p.eps_s, p.tau_p, p.e1,
             p.e2, p.lambda2, p.k2, p.rho_xi,
         ]);
+        let u = &p.uncertainty;
+        out.f64s(&[
+            p.gamma,
+            p.reaching_fraction,
+            u.length,
+            u.payload,
+            u.stiffness,
+            u.damping,
+        ]);
         let n = &p.nominal;
         out.f64s(&[n.rho, n.length, n.ei, n.iz, n.m_p, n.j_p, n.beta_s]);
         out.f64s(&[p.bump.amplitude, p.bump.start, p.bump.duration]);
@@ -356,6 +381,17 @@ impl Model for ControllerFmu {
             p.p_fixed, p.r_fixed, p.lambda, p.k, p.k_b, p.phi_b, p.eps_e, p.eps_s, p.tau_p, p.e1,
             p.e2, p.lambda2, p.k2, p.rho_xi,
         ] = gains;
+        let mut tip_rate = [0.0; 6];
+        input.f64s(&mut tip_rate)?;
+        let u = &mut p.uncertainty;
+        [
+            p.gamma,
+            p.reaching_fraction,
+            u.length,
+            u.payload,
+            u.stiffness,
+            u.damping,
+        ] = tip_rate;
         let mut nominal = [0.0; 7];
         input.f64s(&mut nominal)?;
         let n = &mut p.nominal;

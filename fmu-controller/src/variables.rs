@@ -40,6 +40,12 @@ pub mod vr {
     pub const SINE_FREQUENCY: ValueReference = 29;
     pub const SINE_START: ValueReference = 30;
     pub const SINE_WINDOW: ValueReference = 31;
+    pub const GAMMA: ValueReference = 32;
+    pub const REACHING_FRACTION: ValueReference = 33;
+    pub const UNCERTAINTY_LENGTH: ValueReference = 34;
+    pub const UNCERTAINTY_PAYLOAD: ValueReference = 35;
+    pub const UNCERTAINTY_STIFFNESS: ValueReference = 36;
+    pub const UNCERTAINTY_DAMPING: ValueReference = 37;
 
     pub const THETA: ValueReference = 100;
     pub const THETA_DOT: ValueReference = 101;
@@ -68,12 +74,15 @@ pub mod vr {
     pub const S2: ValueReference = 213;
     pub const TAU2_UNAPPLIED: ValueReference = 214;
     pub const P_FUZZY: ValueReference = 215;
+    pub const BAND: ValueReference = 216;
+    pub const K_ROBUST: ValueReference = 217;
 }
 
 /// Codes of the `law` parameter.
 pub mod law_code {
     pub const COLLOCATED: i32 = 0;
     pub const PAPER: i32 = 1;
+    pub const TIP_RATE: i32 = 2;
 }
 
 /// Codes of the `trajectory` parameter.
@@ -127,6 +136,12 @@ const INITIAL_KNOWNS: &[ValueReference] = &[
     vr::SINE_FREQUENCY,
     vr::SINE_START,
     vr::SINE_WINDOW,
+    vr::GAMMA,
+    vr::REACHING_FRACTION,
+    vr::UNCERTAINTY_LENGTH,
+    vr::UNCERTAINTY_PAYLOAD,
+    vr::UNCERTAINTY_STIFFNESS,
+    vr::UNCERTAINTY_DAMPING,
     vr::THETA,
     vr::THETA_DOT,
     vr::Q,
@@ -156,8 +171,8 @@ const fn output(
 /// Every variable of the FuzzyTSMC FMU, in value-reference order (docs/model.md, sections
 /// 'Trajectories and disturbance' to 'Fuzzy scheduler').
 pub static VARIABLES: &[Variable] = &[
-    Variable::integer_parameter(vr::LAW, "law", law_code::COLLOCATED, "Control law: 0 collocated TSMC on the hub (the default, for which the Lyapunov decrease holds), 1 the paper's two-channel law on (theta, q[1]), of which only the hub torque can be applied")
-        .with_range(0.0, 1.0),
+    Variable::integer_parameter(vr::LAW, "law", law_code::COLLOCATED, "Control law: 0 collocated TSMC on the hub (the default, for which the Lyapunov decrease holds), 1 the paper's two-channel law on (theta, q[1]), of which only the hub torque can be applied, 2 the tip-rate law (s gains a tip-rate term that damps the elastic modes; robust gain over the uncertainty box; reaching term limited for the communication step)")
+        .with_range(0.0, 2.0),
     Variable::boolean_parameter(vr::FUZZY, "fuzzy", true, "Schedule p and r with the Mamdani fuzzy system of the paper (inputs sat(e / E1) and sat(w_tip / E2), 25 rules; p in [0.54, 0.96], r = 2p - 1); false uses p_fixed and r_fixed"),
     Variable::real_parameter(vr::P_FIXED, "p_fixed", 0.75, None, "Exponent p of the sliding variable when fuzzy is false, in (0.5, 1]"),
     Variable::real_parameter(vr::R_FIXED, "r_fixed", 0.5, None, "Exponent r of the reaching law when fuzzy is false, in (0, 1]"),
@@ -191,6 +206,12 @@ pub static VARIABLES: &[Variable] = &[
     Variable::real_parameter(vr::SINE_FREQUENCY, "sine.frequency", 0.2, Some("Hz"), "Sine frequency f"),
     Variable::real_parameter(vr::SINE_START, "sine.start", 1.0, S, "Sine start time t0"),
     Variable::real_parameter(vr::SINE_WINDOW, "sine.window", 2.5, S, "Length Tw of the S5 fade-in window of the sine"),
+    Variable::real_parameter(vr::GAMMA, "gamma", 1.0, Some("rad/m"), "Tip-rate law: gain gamma of the tip-rate term of s = e_dot + lambda S_p(e) + gamma w_dot, with w_dot the sum of the measured modal rates of the nominal model's modes (tip-normalised modes: the tip rate); on the sliding surface it damps the elastic modes. 1 - gamma G must stay > 0 over the uncertainty box (G: tip coupling)"),
+    Variable::real_parameter(vr::REACHING_FRACTION, "reaching_fraction", 0.5, None, "Tip-rate law: fraction beta in (0, 1) of |s| that one held step may remove; the reaching term is limited to beta |s| / h for the communication step h"),
+    Variable::real_parameter(vr::UNCERTAINTY_LENGTH, "uncertainty.length", 0.1, None, "Tip-rate law: relative error of the link length the robust gain covers, L in [L_nominal (1 - x), L_nominal (1 + x)]"),
+    Variable::real_parameter(vr::UNCERTAINTY_PAYLOAD, "uncertainty.payload", 0.1, None, "Tip-rate law: largest tip payload the robust gain covers, as a fraction of the link's mass rho L, added to the nominal m_p"),
+    Variable::real_parameter(vr::UNCERTAINTY_STIFFNESS, "uncertainty.stiffness", 0.2, None, "Tip-rate law: relative error of the bending stiffness EI the robust gain covers"),
+    Variable::real_parameter(vr::UNCERTAINTY_DAMPING, "uncertainty.damping", 1e-3, S, "Tip-rate law: largest stiffness-proportional damping beta_s the robust gain covers, added to the nominal beta_s"),
     Variable::real_input(vr::THETA, "theta", 0.0, RAD, "Measured hub angle (the plant at tc + h when DoStep(tc, h) is called)"),
     Variable::real_input(vr::THETA_DOT, "theta_dot", 0.0, RAD_S, "Measured hub angular velocity"),
     Variable::real_input(vr::Q, "q[1]", 0.0, M, "Measured modal coordinate of mode 1"),
@@ -221,4 +242,6 @@ pub static VARIABLES: &[Variable] = &[
     output(vr::S2, "s2", M_S, "Paper law: sliding variable of the flexible channel (0 for the collocated law)"),
     output(vr::TAU2_UNAPPLIED, "tau2_unapplied", Some("N"), "Paper law: the torque tau_2 the law asks of the unactuated flexible coordinate (not applied)"),
     output(vr::P_FUZZY, "p_fuzzy", None, "The scheduled p before the filter (p_fixed when fuzzy is false)"),
+    output(vr::BAND, "band", RAD_S, "The band outside which V is claimed to decrease at every sample: max(eps_s, phi_b) for laws 0 and 1; for the tip-rate law the quasi-sliding band max(eps_s, phi_b, 2 h k_robust / beta, (2 h k / beta)^(1/(1-r))) for the communication step h"),
+    output(vr::K_ROBUST, "k_robust", RAD_S2, "Robust reaching gain in use: k_b for laws 0 and 1; for the tip-rate law k_b plus the bound on the model error over the uncertainty box at the measured state, divided by the smallest input-gain ratio c_min"),
 ];

@@ -110,6 +110,14 @@ impl PlantFmu {
             vr::M_THETA_THETA => |arm, s| arm.m_theta_theta(&s.q),
             vr::M_THETA_Q1 => |arm, _| arm.bv()[0],
             vr::M_Q1_Q1 => |arm, _| arm.mee()[0][0],
+            vr::ELASTIC_ENERGY => |arm, s| arm.elastic_energy(s),
+            vr::OMEGA_1 => |arm, _| {
+                arm.linearised_frequencies()
+                    .first()
+                    .copied()
+                    .unwrap_or(f64::NAN)
+            },
+            vr::TIP_COUPLING => |arm, _| arm.mee_inv_bv().iter().sum(),
             _ => return None,
         };
         Some(

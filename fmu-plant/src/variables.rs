@@ -45,6 +45,9 @@ pub mod vr {
     pub const M_THETA_THETA: ValueReference = 218;
     pub const M_THETA_Q1: ValueReference = 219;
     pub const M_Q1_Q1: ValueReference = 220;
+    pub const ELASTIC_ENERGY: ValueReference = 221;
+    pub const OMEGA_1: ValueReference = 222;
+    pub const TIP_COUPLING: ValueReference = 223;
 }
 
 /// Integrator codes of the `integrator` parameter.
@@ -108,4 +111,7 @@ pub static VARIABLES: &[Variable] = &[
     Variable::real_output(vr::M_THETA_THETA, "M_theta_theta", KG_M2, "Mass-matrix entry M[theta,theta] = I0 + q^T D q"),
     Variable::real_output(vr::M_THETA_Q1, "M_theta_q1", Some("kg.m"), "Mass-matrix entry M[theta,q1] = bv[1]"),
     Variable::real_output(vr::M_Q1_Q1, "M_q1q1", KG, "Mass-matrix entry M[q1,q1] = Mee[1,1]"),
+    Variable::real_output(vr::ELASTIC_ENERGY, "elastic_energy", Some("J"), "Energy stored in the elastic coordinates, E_el = 1/2 q^T K q + 1/2 q_dot^T Mee q_dot (strain energy plus the kinetic energy of the modal motion in the rotating frame): 0 exactly when the link is straight and at rest relative to the hub"),
+    Variable::real_output(vr::OMEGA_1, "omega_1", Some("rad/s"), "Lowest natural frequency of the arm linearised at rest with a free hub (constant after initialization)"),
+    Variable::real_output(vr::TIP_COUPLING, "tip_coupling", Some("m/rad"), "Tip coupling G = sum_i (Mee^-1 bv)_i: the tip acceleration the hub acceleration causes per rad/s2, with the sign removed (constant after initialization)"),
 ];

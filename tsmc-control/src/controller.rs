@@ -9,8 +9,10 @@ use flexlink_model::{ArmModel, ArmParameters, Modal, ParameterError};
 
 use crate::fuzzy::{fuzzy_inputs, schedule};
 use crate::law::{
-    collocated, paper, CollocatedGains, CollocatedInputs, PaperGains, PaperInputs, PaperNominal,
+    collocated, paper, tip_rate, CollocatedGains, CollocatedInputs, PaperGains, PaperInputs,
+    PaperNominal, TipRateGains, TipRateInputs,
 };
+use crate::robust::{tip_coupling, BoundError, ModelErrorBound, UncertaintyBox};
 use crate::trajectory::{BumpShape, Reference, SineShape, TrajectoryKind};
 
 /// Which control law runs.
@@ -21,6 +23,10 @@ pub enum Law {
     Collocated,
     /// The paper-faithful two-channel law of docs/model.md, section 'Paper law'.
     Paper,
+    /// The tip-rate law: a sliding surface with a tip-rate term that damps the elastic
+    /// modes, a robust gain over an uncertainty box and a reaching term limited for the
+    /// sample time (docs/model.md, section 'Tip-rate law').
+    TipRate,
 }
 
 /// All parameters of the controller; `Default` is docs/model.md, sections
@@ -60,6 +66,13 @@ pub struct ControllerParameters {
     pub k2: f64,
     /// Paper law: robust bound `rho_xi` (default 25963; 0 turns it off).
     pub rho_xi: f64,
+    /// Tip-rate law: `gamma` of the tip-rate term \[rad/m\] (default 1).
+    pub gamma: f64,
+    /// Tip-rate law: the fraction `beta` of `|s|` one held step may remove, in `(0, 1)`
+    /// (default 0.5).
+    pub reaching_fraction: f64,
+    /// Tip-rate law: the plants the robust gain covers (default [`UncertaintyBox::default`]).
+    pub uncertainty: UncertaintyBox,
     /// The controller's nominal plant (default paper Table 1, `N = 1`).
     pub nominal: ArmParameters,
     /// Reference trajectory (default bump).
@@ -89,6 +102,9 @@ impl Default for ControllerParameters {
             lambda2: 10.0,
             k2: 10.0,
             rho_xi: 25963.0,
+            gamma: 1.0,
+            reaching_fraction: 0.5,
+            uncertainty: UncertaintyBox::default(),
             nominal: ArmParameters::default(),
             trajectory: TrajectoryKind::Bump,
             bump: BumpShape::default(),
@@ -112,6 +128,9 @@ pub enum ControllerError {
     InvalidNominal(ParameterError),
     /// A serialised state has the wrong length or layout.
     InvalidState { reason: &'static str },
+    /// The tip-rate gain reverses the sign of the input gain of `s` at some plant of the
+    /// uncertainty box: `1 - gamma G` is the factor there.
+    TipRateSign { gamma: f64, factor: f64 },
 }
 
 impl ControllerError {
@@ -121,6 +140,7 @@ impl ControllerError {
         match self {
             Self::InvalidParameter { parameter, .. } => Some((*parameter).to_string()),
             Self::InvalidNominal(err) => Some(format!("nominal.{}", err.parameter)),
+            Self::TipRateSign { .. } => Some("gamma".to_string()),
             Self::InvalidState { .. } => None,
         }
     }
@@ -143,6 +163,12 @@ impl fmt::Display for ControllerError {
                 err.parameter, err.value, err.reason
             ),
             Self::InvalidState { reason } => write!(f, "invalid controller state: {reason}"),
+            Self::TipRateSign { gamma, factor } => write!(
+                f,
+                "invalid controller parameter gamma = {gamma}: 1 - gamma G = {factor} <= 0 at a \
+                 plant of the uncertainty box (the tip-rate term would reverse the sign of the \
+                 input gain of s); lower gamma"
+            ),
         }
     }
 }
@@ -214,8 +240,23 @@ impl ControllerParameters {
             ("k_b", self.k_b),
             ("rho_xi", self.rho_xi),
             ("sine.frequency", self.sine.frequency),
+            ("gamma", self.gamma),
+            ("uncertainty.payload", self.uncertainty.payload),
+            ("uncertainty.damping", self.uncertainty.damping),
         ] {
             check(name, value, value >= 0.0, NON_NEGATIVE)?;
+        }
+        check(
+            "reaching_fraction",
+            self.reaching_fraction,
+            self.reaching_fraction > 0.0 && self.reaching_fraction < 1.0,
+            "must be in (0, 1)",
+        )?;
+        for (name, value) in [
+            ("uncertainty.length", self.uncertainty.length),
+            ("uncertainty.stiffness", self.uncertainty.stiffness),
+        ] {
+            check(name, value, (0.0..1.0).contains(&value), "must be in [0, 1)")?;
         }
         for (name, value) in [
             ("bump.amplitude", self.bump.amplitude),
@@ -250,7 +291,7 @@ pub struct Measurement {
 pub type ExternalReference = Reference;
 
 /// Number of words of [`Outputs::to_words`].
-pub const OUTPUT_WORDS: usize = 20;
+pub const OUTPUT_WORDS: usize = 22;
 
 /// Everything the controller computes at one communication point.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -294,6 +335,12 @@ pub struct Outputs {
     /// Paper law: `tau_2`, the torque the flexible coordinate would need but
     /// cannot get (0 for the collocated law).
     pub tau2_unapplied: f64,
+    /// The band outside which `V` is claimed to decrease at every sample \[rad/s\]:
+    /// `max(eps_s, phi_b)` for the collocated and paper laws; the tip-rate law's
+    /// quasi-sliding band ([`crate::law::TipRateLaw::band`]).
+    pub band: f64,
+    /// Tip-rate law: the robust gain `k_robust` of this sample \[rad/s^2\]; `k_b` otherwise.
+    pub k_robust: f64,
 }
 
 impl Outputs {
@@ -320,6 +367,8 @@ impl Outputs {
             self.a_r,
             self.s2,
             self.tau2_unapplied,
+            self.band,
+            self.k_robust,
         ]
     }
 
@@ -346,12 +395,14 @@ impl Outputs {
             a_r: w[17],
             s2: w[18],
             tau2_unapplied: w[19],
+            band: w[20],
+            k_robust: w[21],
         }
     }
 }
 
 /// First word of a serialised state: layout tag, bumped when it changes.
-pub const STATE_TAG: f64 = 7_301_001.0;
+pub const STATE_TAG: f64 = 7_301_002.0;
 
 /// Number of words of [`Controller::to_words`]: tag, initialised flag, outputs.
 pub const STATE_WORDS: usize = 2 + OUTPUT_WORDS;
@@ -364,6 +415,9 @@ pub struct Controller {
     collocated_gains: CollocatedGains,
     paper_gains: PaperGains,
     paper_nominal: PaperNominal,
+    tip_rate_gains: TipRateGains,
+    /// Tip-rate law: the model-error bound over the uncertainty box, and `G_hat`.
+    tip_rate_bound: Option<(ModelErrorBound, f64)>,
     initialized: bool,
     last: Outputs,
 }
@@ -374,15 +428,36 @@ impl Controller {
         params.validate()?;
         let nominal = ArmModel::new(&params.nominal)?;
         let paper_nominal = PaperNominal::from_model(&nominal);
+        let collocated_gains = CollocatedGains {
+            lambda: params.lambda,
+            k: params.k,
+            k_b: params.k_b,
+            phi_b: params.phi_b,
+            eps_e: params.eps_e,
+            eps_s: params.eps_s,
+        };
+        let tip_rate_bound = match params.law {
+            Law::TipRate => {
+                let bound = ModelErrorBound::new(&nominal, params.gamma, &params.uncertainty)
+                    .map_err(|e| match e {
+                        BoundError::Corner(e) => ControllerError::InvalidNominal(e),
+                        BoundError::InputGainSign(factor) => ControllerError::TipRateSign {
+                            gamma: params.gamma,
+                            factor,
+                        },
+                    })?;
+                Some((bound, tip_coupling(&nominal, nominal.n_modes())))
+            }
+            Law::Collocated | Law::Paper => None,
+        };
         Ok(Self {
-            collocated_gains: CollocatedGains {
-                lambda: params.lambda,
-                k: params.k,
-                k_b: params.k_b,
-                phi_b: params.phi_b,
-                eps_e: params.eps_e,
-                eps_s: params.eps_s,
+            collocated_gains,
+            tip_rate_gains: TipRateGains {
+                collocated: collocated_gains,
+                gamma: params.gamma,
+                reaching_fraction: params.reaching_fraction,
             },
+            tip_rate_bound,
             paper_gains: PaperGains {
                 lambda: [params.lambda, params.lambda2],
                 k: [params.k, params.k2],
@@ -439,7 +514,7 @@ impl Controller {
         let reference = self.reference(t0, external);
         let e = measurement.theta - reference.theta_d;
         let (p_scheduled, r) = self.schedule(e, measurement.w_tip);
-        self.last = self.evaluate(t0, measurement, &reference, p_scheduled, p_scheduled, r);
+        self.last = self.evaluate(t0, 0.0, measurement, &reference, p_scheduled, p_scheduled, r);
         self.initialized = true;
         self.last
     }
@@ -469,7 +544,7 @@ impl Controller {
         let reference = self.reference(t, external);
         let e = measurement.theta - reference.theta_d;
         let (p_scheduled, r) = self.schedule(e, measurement.w_tip);
-        self.last = self.evaluate(t, measurement, &reference, p, p_scheduled, r);
+        self.last = self.evaluate(t, h, measurement, &reference, p, p_scheduled, r);
         self.last
     }
 
@@ -486,10 +561,14 @@ impl Controller {
         }
     }
 
+    /// The outputs at `t` for the measurement `m`; `h` is the step the torque will be held
+    /// for (0 when unknown, at initialization).
+    #[allow(clippy::too_many_arguments)]
     #[inline]
     fn evaluate(
         &self,
         t: f64,
+        h: f64,
         m: &Measurement,
         reference: &Reference,
         p: f64,
@@ -515,6 +594,8 @@ impl Controller {
             n,
             m_hat: reduced.m_eff,
             h_hat: reduced.h,
+            band: self.params.eps_s.max(self.params.phi_b),
+            k_robust: self.params.k_b,
             ..Outputs::default()
         };
         match self.params.law {
@@ -538,6 +619,7 @@ impl Controller {
                 out.v = 0.5 * law.sliding_variable * law.sliding_variable;
                 out.alpha = n.exp2() * self.params.k;
             }
+            Law::TipRate => self.evaluate_tip_rate(h, m, reference, &mut out),
             Law::Paper => {
                 let law = paper(
                     &self.paper_gains,
@@ -570,6 +652,57 @@ impl Controller {
             }
         }
         out
+    }
+
+    /// The tip-rate law on `m` into `out` (which holds the reference, errors, exponents and
+    /// the nominal `m_hat`, `h_hat` already). `m_hat` becomes the inertia of the sliding
+    /// dynamics `m_s_hat = m_eff_hat / (1 - gamma G_hat)`.
+    #[inline]
+    fn evaluate_tip_rate(
+        &self,
+        h: f64,
+        m: &Measurement,
+        reference: &Reference,
+        out: &mut Outputs,
+    ) {
+        let Some((bound, tip_coupling)) = &self.tip_rate_bound else {
+            return;
+        };
+        let n_modes = self.nominal.n_modes();
+        let (reduced, free) =
+            self.nominal
+                .reduced_and_free_modal_acceleration(&m.q, m.theta_dot, &m.q_dot);
+        let tip_rate_measured: f64 = m.q_dot.iter().take(n_modes).sum();
+        let free_tip_acceleration: f64 = free.iter().take(n_modes).sum();
+        let collocated = CollocatedInputs {
+            e: out.e,
+            e_dot: out.e_dot,
+            theta_d_ddot: reference.theta_d_ddot,
+            p: out.p,
+            p_rate: out.p_rate,
+            r: out.r,
+            m_hat: reduced.m_eff,
+            h_hat: reduced.h,
+        };
+        let law = tip_rate(
+            &self.tip_rate_gains,
+            &TipRateInputs {
+                collocated,
+                tip_rate: tip_rate_measured,
+                tip_coupling: *tip_coupling,
+                free_tip_acceleration,
+                step: h,
+            },
+            |a| bound.robust_gain(self.params.k_b, m.theta_dot, &m.q, &m.q_dot, a),
+        );
+        out.u = law.u;
+        out.s = law.sliding_variable;
+        out.a_r = law.a_r;
+        out.v = 0.5 * law.sliding_variable * law.sliding_variable;
+        out.alpha = out.n.exp2() * self.params.k;
+        out.m_hat = law.m_s;
+        out.band = law.band;
+        out.k_robust = law.k_robust;
     }
 
     /// Writes the complete dynamic state (tag, initialised flag, the last

@@ -208,3 +208,99 @@ pub fn paper(gains: &PaperGains, nominal: &PaperNominal, x: &PaperInputs) -> Pap
         tau,
     }
 }
+
+/// Gains of the tip-rate law (law 2, docs/model.md, section 'Tip-rate law').
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TipRateGains {
+    /// `lambda`, `k`, `k_b` (here the bound on the external disturbance's acceleration
+    /// `|b tau_d|`), `phi_b`, `eps_e`, `eps_s`, as in the collocated law.
+    pub collocated: CollocatedGains,
+    /// `gamma` of `s = e_dot + lambda S_p(e) + gamma w_dot` \[rad/m\].
+    pub gamma: f64,
+    /// `beta` of the sampled reaching law: the reaching term is limited to `beta |s| / h`, so
+    /// one held step removes at most the fraction `c beta` of `s`; in `(0, 1)`.
+    pub reaching_fraction: f64,
+}
+
+/// What the tip-rate law is evaluated on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TipRateInputs {
+    /// `e`, `e_dot`, `theta_d_ddot`, `p`, `p_f'`, `r`, and `m_hat`, `h_hat` of the nominal
+    /// reduced dynamics, as in the collocated law.
+    pub collocated: CollocatedInputs,
+    /// `w_dot = sum_i qd_i` over the controller's modes: the tip rate of the modelled modes
+    /// (tip-normalised, `phi_i(L) = 1`) \[m/s\].
+    pub tip_rate: f64,
+    /// Nominal tip coupling `G_hat = sum_i (Mee^-1 bv)_i` \[m/rad\].
+    pub tip_coupling: f64,
+    /// Nominal `Y_hat = sum_i (Mee^-1 (thd^2 D q - K q - Cs qd))_i`: the tip acceleration
+    /// of the elastic forces alone \[m/s^2\].
+    pub free_tip_acceleration: f64,
+    /// The sample time `h` the torque is held for \[s\]; 0 when unknown (no limit).
+    pub step: f64,
+}
+
+/// Result of the tip-rate law.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TipRateLaw {
+    /// `s = e_dot + lambda S_p(e) + gamma w_dot`.
+    pub sliding_variable: f64,
+    /// `a_r = theta_d_ddot - lambda S_p'(e) e_dot - lambda (dS_p/dp)(e) p_f'`.
+    pub a_r: f64,
+    /// `m_s_hat = m_hat / (1 - gamma G_hat)`: the nominal inertia of the sliding dynamics.
+    pub m_s: f64,
+    /// The applied reaching term `rho_h = sign(s) min(|rho(s)|, beta |s| / h)` with
+    /// `rho(s) = k S_r(s) + k_robust sat(s / phi_b)` \[rad/s^2\].
+    pub reaching: f64,
+    /// The robust gain `k_robust` used \[rad/s^2\].
+    pub k_robust: f64,
+    /// The quasi-sliding band: `max(eps_s, phi_b, 2 h k_robust / beta, (2 h k / beta)^(1/(1-r)))`
+    /// \[rad/s\]. Outside it the limit is inactive, so the continuous law acts and `V` falls
+    /// at every sample by the finite-time rate.
+    pub band: f64,
+    /// Hub torque `u = h_hat + m_s_hat (a_r - gamma Y_hat - rho_h)` \[N m\].
+    pub u: f64,
+}
+
+/// The tip-rate law (law 2): the terminal sliding surface with a tip-rate term that damps the
+/// elastic modes on the surface, a reaching gain that covers the model error over an
+/// uncertainty box, and a reaching term limited for the sample time (docs/model.md section
+/// "Tip-rate law"). `k_robust(a)` gives the robust gain for `a = a_r - gamma Y_hat`
+/// ([`crate::robust::ModelErrorBound::robust_gain`]).
+#[inline]
+pub fn tip_rate(
+    gains: &TipRateGains,
+    x: &TipRateInputs,
+    k_robust: impl FnOnce(f64) -> f64,
+) -> TipRateLaw {
+    let g = &gains.collocated;
+    let c = &x.collocated;
+    let sp = signed_power_with_derivatives(c.e, c.p, g.eps_e);
+    let s = c.e_dot + g.lambda * sp.value + gains.gamma * x.tip_rate;
+    let a_r = c.theta_d_ddot - g.lambda * (sp.d_dx * c.e_dot + sp.d_da * c.p_rate);
+    let a = a_r - gains.gamma * x.free_tip_acceleration;
+    let k_robust = k_robust(a);
+    let continuous = g.k * signed_power(s, c.r, g.eps_s) + k_robust * sat(s / g.phi_b);
+    let beta = gains.reaching_fraction;
+    let (reaching, band) = if x.step > 0.0 {
+        let limit = beta * s.abs() / x.step;
+        let band = g
+            .eps_s
+            .max(g.phi_b)
+            .max(2.0 * x.step * k_robust / beta)
+            .max((2.0 * x.step * g.k / beta).powf(1.0 / (1.0 - c.r)));
+        (continuous.clamp(-limit, limit), band)
+    } else {
+        (continuous, g.eps_s.max(g.phi_b))
+    };
+    let m_s = c.m_hat / (1.0 - gains.gamma * x.tip_coupling);
+    TipRateLaw {
+        sliding_variable: s,
+        a_r,
+        m_s,
+        reaching,
+        k_robust,
+        band,
+        u: c.h_hat + m_s * (a - reaching),
+    }
+}

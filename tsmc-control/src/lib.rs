@@ -76,6 +76,7 @@ pub mod controller;
 pub mod fuzzy;
 pub mod law;
 pub mod power;
+pub mod robust;
 pub mod trajectory;
 
 pub use controller::{

@@ -7,6 +7,7 @@
 //! - [`error`]: one-line errors naming the file, variable or function at fault.
 
 pub mod error;
+pub mod observe;
 pub mod output;
 pub mod run;
 pub mod wiring;

@@ -9,9 +9,11 @@ use std::time::{Duration, Instant};
 
 use crate::import::{FmiError, Fmu, FmuState, Instance, InstanceOptions, LogEcho, StepResult};
 use crate::scenario::{Coupling, Scenario};
+use crate::verify::settings::vibration_window;
 use crate::verify::{LawKind, Observation, Verification, Verifier, VerifierSettings};
 
-use super::error::MasterError;
+use super::error::{MasterError, Usage};
+use super::observe::{observation, ControllerSignals, PlantConstants, PlantSignals};
 use super::wiring::{Setting, Side, Wiring};
 
 /// What a completed (or, when expected, diverged) run produced.
@@ -197,6 +199,12 @@ struct Exchange {
     /// For each recorded column: side and index into that side's values; `None` when rows
     /// are not recorded.
     row_layout: Option<Vec<(Side, usize)>>,
+    /// Where each observed plant signal is in the plant's values.
+    plant_at: PlantSignals<usize>,
+    /// Where each observed controller signal is in the controller's values.
+    controller_at: ControllerSignals<usize>,
+    /// The plant's constants, read once after initialization.
+    constants: PlantConstants<f64>,
 }
 
 impl Exchange {
@@ -332,29 +340,44 @@ fn can_get_and_set_state(fmu: &Fmu) -> bool {
 }
 
 /// The verifier's settings: law and gains as the controller FMU has them after the scenario's
-/// parameters were set, tolerances and expectations from the scenario.
+/// parameters were set, the window of `vibration_decay` from the plant's lowest natural
+/// frequency, tolerances and expectations from the scenario.
 fn verifier_settings(
     scenario: &Scenario,
     controller: &mut Member,
     wiring: &Wiring,
+    constants: &PlantConstants<f64>,
 ) -> Result<VerifierSettings, MasterError> {
-    let mut law = [0];
-    let result = controller.instance.get_integer(&[wiring.law], &mut law);
+    let g = &wiring.gains;
+    let mut codes = [0; 2];
+    let result = controller
+        .instance
+        .get_integer(&[g.law, g.nominal_modes], &mut codes);
     result.map_err(controller.fail())?;
-    let mut gains = [0.0; 7];
-    controller.get(&wiring.gains, &mut gains)?;
-    let [lambda, k, eps_e, eps_s, lambda2, k2, phi_b] = gains;
+    let [law_code, nominal_modes] = codes;
+    let mut gains = [0.0; 8];
+    controller.get(
+        &[
+            g.lambda, g.k, g.eps_e, g.eps_s, g.lambda2, g.k2, g.phi_b, g.gamma,
+        ],
+        &mut gains,
+    )?;
+    let [lambda, k, eps_e, eps_s, lambda2, k2, phi_b, gamma] = gains;
+    let law = LawKind::from_code(law_code).ok_or_else(|| MasterError::Variable {
+        fmu: controller.file.clone(),
+        name: "law".to_string(),
+        usage: Usage::Observed,
+        reason: format!("is {law_code}, not a law the verifier knows (0, 1 or 2)"),
+    })?;
     let defaults = VerifierSettings::default();
     Ok(VerifierSettings {
-        law: if law[0] == 1 {
-            LawKind::Paper
-        } else {
-            LawKind::Collocated
-        },
+        law,
         lambda,
         lambda2,
         k,
         k2,
+        gamma,
+        nominal_modes: usize::try_from(nominal_modes).unwrap_or(1).clamp(1, 4),
         eps_e,
         eps_s,
         phi_b,
@@ -371,6 +394,11 @@ fn verifier_settings(
             .unwrap_or(defaults.rate_tolerance),
         settle_time: scenario.settle_time.unwrap_or(defaults.settle_time),
         tracking_tolerance: defaults.tracking_tolerance,
+        vibration_window: if constants.omega_1.is_finite() && constants.omega_1 > 0.0 {
+            vibration_window(constants.omega_1)
+        } else {
+            defaults.vibration_window
+        },
         expectations: scenario.checks.expectations.clone(),
     })
 }
@@ -395,8 +423,16 @@ fn exchange(
     plant: &Fmu,
     controller: &Fmu,
 ) -> Exchange {
-    let mut plant_vrs = wiring.observed_plant.clone();
-    let mut controller_vrs = wiring.observed_controller.clone();
+    let mut plant_vrs = Vec::new();
+    let mut controller_vrs = Vec::new();
+    let plant_at = wiring
+        .plant_signals
+        .try_map(|vr| Ok::<_, ()>(index_of(&mut plant_vrs, vr)))
+        .unwrap_or_else(|()| unreachable!());
+    let controller_at = wiring
+        .controller_signals
+        .try_map(|vr| Ok::<_, ()>(index_of(&mut controller_vrs, vr)))
+        .unwrap_or_else(|()| unreachable!());
     let row_layout = record_rows.then(|| {
         wiring
             .recorded
@@ -433,16 +469,27 @@ fn exchange(
         into_controller,
         into_plant,
         row_layout,
+        plant_at,
+        controller_at,
+        constants: PlantConstants {
+            omega_1: f64::NAN,
+            tip_coupling: f64::NAN,
+        },
     }
 }
 
-/// Reads the observation and the recorded row at communication point `t`: at most one Get per
-/// FMU, none where the exchange after the latest step already read the values.
-fn sample(t: f64, session: &mut Session) -> Result<(Observation, Option<Vec<f64>>), MasterError> {
+/// Reads the observation and the recorded row at communication point `t` (the row only when
+/// `record` and rows are kept): at most one Get per FMU, none where the exchange after the
+/// latest step already read the values.
+fn sample(
+    t: f64,
+    session: &mut Session,
+    record: bool,
+) -> Result<(Observation, Option<Vec<f64>>), MasterError> {
     let x = &mut session.exchange;
     let plant = x.plant.sample(&mut session.plant)?;
     let controller = x.controller.sample(&mut session.controller)?;
-    let row = x.row_layout.as_ref().map(|layout| {
+    let row = x.row_layout.as_ref().filter(|_| record).map(|layout| {
         let mut row = Vec::with_capacity(layout.len() + 1);
         row.push(t);
         row.extend(layout.iter().map(|&(side, i)| match side {
@@ -451,42 +498,27 @@ fn sample(t: f64, session: &mut Session) -> Result<(Observation, Option<Vec<f64>
         }));
         row
     });
-    Ok((observation(t, plant, controller), row))
+    let observed = observation(
+        t,
+        &x.plant_at,
+        plant,
+        &x.controller_at,
+        controller,
+        &x.constants,
+    );
+    Ok((observed, row))
 }
 
-/// The observation from the values of [`super::wiring::OBSERVED_PLANT`] and
-/// [`super::wiring::OBSERVED_CONTROLLER`], in their order.
-fn observation(t: f64, plant: &[f64], controller: &[f64]) -> Observation {
-    let modal = |start: usize| {
-        [
-            plant[start],
-            plant[start + 1],
-            plant[start + 2],
-            plant[start + 3],
-        ]
-    };
-    Observation {
-        t,
-        theta: plant[0],
-        theta_dot: plant[1],
-        q: modal(2),
-        q_dot: modal(6),
-        w_tip: plant[10],
-        m_eff: plant[11],
-        m_theta_theta: plant[12],
-        m_theta_q1: plant[13],
-        m_q1q1: plant[14],
-        theta_d: controller[0],
-        theta_d_dot: controller[1],
-        u: controller[2],
-        p: controller[3],
-        r: controller[4],
-        m_hat: controller[5],
-        s_reported: controller[6],
-        v_reported: controller[7],
-        s2_reported: controller[8],
-        tau2_unapplied: controller[9],
-    }
+/// Reads the plant's constants once, after initialization.
+fn read_constants(plant: &mut Member, wiring: &Wiring) -> Result<PlantConstants<f64>, MasterError> {
+    let c = &wiring.plant_constants;
+    let mut values = [0.0; 2];
+    plant.get(&[c.omega_1, c.tip_coupling], &mut values)?;
+    let [omega_1, tip_coupling] = values;
+    Ok(PlantConstants {
+        omega_1,
+        tip_coupling,
+    })
 }
 
 /// How often the progress callback is called.
@@ -625,15 +657,28 @@ pub fn run_on(
     }
     // Values read in initialization mode are not taken for the first communication point.
     session.exchange.forget_reads();
-    let settings = verifier_settings(scenario, &mut session.controller, &wiring)?;
+    session.exchange.constants = read_constants(&mut session.plant, &wiring)?;
+    let settings = verifier_settings(
+        scenario,
+        &mut session.controller,
+        &wiring,
+        &session.exchange.constants,
+    )?;
+    let record_every = scenario.record_every().map_err(|(field, reason)| MasterError::Scenario {
+        scenario: scenario.name.clone(),
+        field,
+        reason,
+    })?;
     let mut verifier = Verifier::new(settings);
     let capacity = if options.record_rows {
-        usize::try_from(steps).unwrap_or(0).saturating_add(1)
+        usize::try_from(steps / record_every)
+            .unwrap_or(0)
+            .saturating_add(2)
     } else {
         0
     };
     let mut rows = Vec::with_capacity(capacity);
-    let (first, row) = sample(t0, &mut session)?;
+    let (first, row) = sample(t0, &mut session, true)?;
     verifier.observe(&first);
     rows.extend(row);
     let mut divergence = None;
@@ -654,7 +699,9 @@ pub fn run_on(
         }
         taken = k + 1;
         let t = t0 + taken as f64 * h;
-        let (mut observed, mut row) = sample(t, &mut session)?;
+        // Rows at every `record_every`-th point and at the last one.
+        let record = taken % record_every == 0 || taken == steps;
+        let (mut observed, mut row) = sample(t, &mut session, record)?;
         // Step rejection after a failed check: a step that would raise V while |s| > eps_s is
         // redone from its checkpoint in 2, 4, ... pieces (the controller samples more often)
         // up to the limit; the last attempt stands and the verifier judges it.
@@ -664,7 +711,7 @@ pub fn run_on(
         {
             halvings += 1;
             session.redo_in_pieces(tc, h, halvings)?;
-            (observed, row) = sample(t, &mut session)?;
+            (observed, row) = sample(t, &mut session, record)?;
         }
         verifier.observe(&observed);
         rows.extend(row);

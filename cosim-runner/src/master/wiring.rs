@@ -6,9 +6,13 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 use crate::import::{BaseType, Causality, Fmu, VariableInfo};
-use crate::scenario::{ParameterValue, Scenario, MEASURED};
+use crate::scenario::{ParameterValue, Scenario};
 
 use super::error::{MasterError, Usage};
+use super::observe::{
+    ControllerGains, ControllerSignals, PlantConstants, PlantSignals, CONTROLLER_GAINS,
+    CONTROLLER_SIGNALS, PLANT_CONSTANTS, PLANT_SIGNALS,
+};
 
 /// Which FMU a variable belongs to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -26,40 +30,6 @@ impl Side {
     }
 }
 
-/// Plant outputs the verifier reads besides the measured ones (the true mass-matrix entries).
-const OBSERVED_PLANT_EXTRA: [&str; 4] = ["m_eff", "M_theta_theta", "M_theta_q1", "M_q1q1"];
-
-/// Plant outputs the verifier reads, in [`super::observe`] order: the measured signals of the
-/// standard wiring ([`MEASURED`]), then [`OBSERVED_PLANT_EXTRA`].
-pub const OBSERVED_PLANT: [&str; MEASURED.len() + OBSERVED_PLANT_EXTRA.len()] = {
-    let mut names = [""; MEASURED.len() + OBSERVED_PLANT_EXTRA.len()];
-    let mut i = 0;
-    while i < MEASURED.len() {
-        names[i] = MEASURED[i];
-        i += 1;
-    }
-    let mut j = 0;
-    while j < OBSERVED_PLANT_EXTRA.len() {
-        names[i + j] = OBSERVED_PLANT_EXTRA[j];
-        j += 1;
-    }
-    names
-};
-
-/// Controller outputs the verifier reads, in [`super::observe`] order.
-pub const OBSERVED_CONTROLLER: [&str; 10] = [
-    "theta_d",
-    "theta_d_dot",
-    "u",
-    "p",
-    "r",
-    "m_hat",
-    "s",
-    "V",
-    "s2",
-    "tau2_unapplied",
-];
-
 /// A parameter ready to be set.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Setting {
@@ -69,7 +39,7 @@ pub enum Setting {
 }
 
 /// The checked wiring of a scenario.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub struct Wiring {
     /// Plant output -> controller input value references.
     pub to_controller: Vec<(u32, u32)>,
@@ -81,15 +51,15 @@ pub struct Wiring {
     pub columns: Vec<String>,
     /// Side and value reference of each column.
     pub recorded: Vec<(Side, u32)>,
-    pub observed_plant: Vec<u32>,
-    pub observed_controller: Vec<u32>,
-    /// Controller parameters the verifier needs: law (Integer) and the Real gains.
-    pub law: u32,
-    pub gains: Vec<u32>,
+    /// The plant outputs the verifier reads at every communication point.
+    pub plant_signals: PlantSignals<u32>,
+    /// The controller outputs the verifier reads at every communication point.
+    pub controller_signals: ControllerSignals<u32>,
+    /// The plant outputs read once after initialization.
+    pub plant_constants: PlantConstants<u32>,
+    /// The controller parameters the verifier needs.
+    pub gains: ControllerGains<u32, u32>,
 }
-
-/// Names of the Real controller parameters read for the verifier, in [`Wiring::gains`] order.
-pub const GAINS: [&str; 7] = ["lambda", "k", "eps_e", "eps_s", "lambda2", "k2", "phi_b"];
 
 struct Models<'a> {
     plant: &'a Fmu,
@@ -248,7 +218,49 @@ impl Wiring {
             plant_file,
             controller_file,
         };
-        let mut wiring = Wiring::default();
+        let observed = Usage::Observed;
+        let output = |side: Side, name: &str| models.real(side, name, &[Causality::Output], &observed);
+        let integer = |name: &str| {
+            let info = models.lookup(Side::Controller, name, &observed)?;
+            if info.base_type != BaseType::Integer {
+                return Err(models.error(
+                    Side::Controller,
+                    name,
+                    &observed,
+                    format!("is {}, expected Integer", info.base_type),
+                ));
+            }
+            Ok(info.value_reference)
+        };
+        let parameter =
+            |name: &str| models.real(Side::Controller, name, &[Causality::Parameter], &observed);
+        let mut wiring = Wiring {
+            to_controller: Vec::new(),
+            to_plant: Vec::new(),
+            plant_settings: Vec::new(),
+            controller_settings: Vec::new(),
+            columns: Vec::new(),
+            recorded: Vec::new(),
+            plant_signals: PLANT_SIGNALS.try_map(|name| output(Side::Plant, name))?,
+            controller_signals: CONTROLLER_SIGNALS
+                .try_map(|name| output(Side::Controller, name))?,
+            plant_constants: PlantConstants {
+                omega_1: output(Side::Plant, PLANT_CONSTANTS.omega_1)?,
+                tip_coupling: output(Side::Plant, PLANT_CONSTANTS.tip_coupling)?,
+            },
+            gains: ControllerGains {
+                law: integer(CONTROLLER_GAINS.law)?,
+                nominal_modes: integer(CONTROLLER_GAINS.nominal_modes)?,
+                lambda: parameter(CONTROLLER_GAINS.lambda)?,
+                k: parameter(CONTROLLER_GAINS.k)?,
+                eps_e: parameter(CONTROLLER_GAINS.eps_e)?,
+                eps_s: parameter(CONTROLLER_GAINS.eps_s)?,
+                lambda2: parameter(CONTROLLER_GAINS.lambda2)?,
+                k2: parameter(CONTROLLER_GAINS.k2)?,
+                phi_b: parameter(CONTROLLER_GAINS.phi_b)?,
+                gamma: parameter(CONTROLLER_GAINS.gamma)?,
+            },
+        };
         let mut targets = BTreeSet::new();
         let mut recorded = BTreeSet::new();
         for [from, to] in &scenario.connections {
@@ -304,29 +316,6 @@ impl Wiring {
         for (name, value) in &scenario.controller.parameters {
             let setting = models.setting(Side::Controller, name, *value)?;
             wiring.controller_settings.push(setting);
-        }
-        let observed = Usage::Observed;
-        for name in OBSERVED_PLANT {
-            let vr = models.real(Side::Plant, name, &[Causality::Output], &observed)?;
-            wiring.observed_plant.push(vr);
-        }
-        for name in OBSERVED_CONTROLLER {
-            let vr = models.real(Side::Controller, name, &[Causality::Output], &observed)?;
-            wiring.observed_controller.push(vr);
-        }
-        let law = models.lookup(Side::Controller, "law", &observed)?;
-        if law.base_type != BaseType::Integer {
-            return Err(models.error(
-                Side::Controller,
-                "law",
-                &observed,
-                format!("is {}, expected Integer", law.base_type),
-            ));
-        }
-        wiring.law = law.value_reference;
-        for name in GAINS {
-            let vr = models.real(Side::Controller, name, &[Causality::Parameter], &observed)?;
-            wiring.gains.push(vr);
         }
         Ok(wiring)
     }

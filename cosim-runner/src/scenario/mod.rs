@@ -203,6 +203,11 @@ pub struct Scenario {
     /// `verify` then reports the divergence as the finding instead of failing.
     #[serde(default)]
     pub expect_divergence: bool,
+    /// Record one row of results every `output_interval` seconds (a whole number of steps)
+    /// instead of at every communication point; the checks still see every point. Absent:
+    /// every point.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub output_interval: Option<f64>,
 }
 
 fn default_stop() -> f64 {
@@ -276,6 +281,7 @@ impl Scenario {
             settle_time: None,
             step_rejection: None,
             expect_divergence: false,
+            output_interval: None,
         }
     }
 
@@ -332,6 +338,7 @@ impl Scenario {
             return Err(("step", format!("{} must be finite and > 0", self.step)));
         }
         self.step_count()?;
+        self.record_every()?;
         if let Some(rejection) = self.step_rejection {
             if rejection.max_halvings > 30 {
                 return Err((
@@ -362,6 +369,29 @@ impl Scenario {
         }
         // A whole number in 1..=1e9: the conversion is exact.
         Ok(rounded as u64)
+    }
+
+    /// Every how many communication steps a row is recorded ([`Scenario::output_interval`]):
+    /// 1 when absent; the interval must be finite, at least one step and a whole number of
+    /// steps.
+    pub fn record_every(&self) -> Result<u64, (&'static str, String)> {
+        let Some(interval) = self.output_interval else {
+            return Ok(1);
+        };
+        let steps = interval / self.step;
+        let rounded = steps.round();
+        if !(interval.is_finite() && rounded >= 1.0 && (steps - rounded).abs() <= 1e-6 * rounded)
+        {
+            return Err((
+                "output_interval",
+                format!(
+                    "{interval} must be finite and a whole number (>= 1) of steps of {}",
+                    self.step
+                ),
+            ));
+        }
+        // A finite whole number >= 1 below the step count's bound of 1e9 is exact.
+        Ok(rounded.min(1e9) as u64)
     }
 
     /// The plant archive: the scenario's, else the default.

@@ -84,7 +84,10 @@ pub fn run_native_verified(
         law: match c.law {
             Law::Collocated => LawKind::Collocated,
             Law::Paper => LawKind::Paper,
+            Law::TipRate => LawKind::TipRate,
         },
+        gamma: c.gamma,
+        nominal_modes: c.nominal.n_modes,
         lambda: c.lambda,
         lambda2: c.lambda2,
         k: c.k,
@@ -124,6 +127,9 @@ pub fn observation(t: f64, arm: &ArmModel, x: &ArmState, out: &Outputs) -> Obser
         v_reported: out.v,
         s2_reported: out.s2,
         tau2_unapplied: out.tau2_unapplied,
+        elastic_energy: arm.elastic_energy(x),
+        tip_coupling: arm.mee_inv_bv().iter().sum(),
+        band: out.band,
     }
 }
 

@@ -19,7 +19,7 @@ pub const ROUNDING: f64 = 1e-12;
 pub fn alpha_n(settings: &VerifierSettings, r: f64, c_min: f64, m_bar_max: f64) -> (f64, f64) {
     let n = 0.5 * (1.0 + r);
     let alpha = match settings.law {
-        LawKind::Collocated => n.exp2() * c_min * settings.k,
+        LawKind::Collocated | LawKind::TipRate => n.exp2() * c_min * settings.k,
         LawKind::Paper => settings.k.min(settings.k2) * (2.0 / m_bar_max).powf(n),
     };
     (alpha, n)
@@ -60,8 +60,8 @@ impl Default for FiniteTimeRate {
 impl FiniteTimeRate {
     /// Evaluates the pair `(prev, cur)`.
     pub fn step(&mut self, settings: &VerifierSettings, prev: &Sample, cur: &Sample) {
-        let band = settings.eps_s.max(settings.phi_b);
-        if prev.sliding.norm <= band || cur.sliding.norm <= band {
+        let band = settings.phi_b.max(prev.sliding.band);
+        if prev.sliding.norm <= band || cur.sliding.norm <= band.max(cur.sliding.band) {
             return;
         }
         self.evaluated += 1;
@@ -107,12 +107,14 @@ impl FiniteTimeRate {
             description: format!(
                 "V(t_k+1)^(1-n) <= V(t_k)^(1-n) - (1 - {tol:e}) alpha (1-n) h \
                  (+ {ROUNDING:e} V(t_k)^(1-n) rounding; ln V form at n = 1) on every step \
-                 starting and ending with |s| > max(eps_s, phi_b) = {band:e}, \
+                 starting and ending with |s| > max(eps_s, phi_b) = {band:e} (tip-rate law: \
+                 and above the controller's quasi-sliding band), \
                  n = (1 + r(t_k))/2, alpha = {alpha} (docs/verification.md)",
                 tol = settings.rate_tolerance,
                 band = settings.eps_s.max(settings.phi_b),
                 alpha = match settings.law {
                     LawKind::Collocated => "2^n c k, c = inf(m_hat/m) so far",
+                    LawKind::TipRate => "2^n c k, c = inf(m_s_hat/m_s) so far",
                     LawKind::Paper => "min(k, k2) (2/m_bar)^n, m_bar = sup eig(M) so far",
                 }
             ),

@@ -2,7 +2,7 @@
 //! `t_k` with `|s(t_k)| > eps_s` (docs/verification.md, section 'lyapunov_decrease').
 
 use super::check::{at_most, excess, figures, Check, ViolationLog};
-use super::settings::VerifierSettings;
+use super::settings::{LawKind, VerifierSettings};
 use super::sliding_variable::SlidingState;
 use super::step_pair::Sample;
 
@@ -32,13 +32,13 @@ pub fn allowed_v(settings: &VerifierSettings, v0: f64) -> f64 {
 /// Whether the pair `(prev, cur)` violates the decrease (evaluated only while
 /// `|s(t_k)| > eps_s`); the master's step rejection asks this before committing a step.
 pub fn violates(settings: &VerifierSettings, prev: &SlidingState, cur: &SlidingState) -> bool {
-    prev.norm > settings.eps_s && !at_most(cur.v, allowed_v(settings, prev.v))
+    prev.norm > prev.band && !at_most(cur.v, allowed_v(settings, prev.v))
 }
 
 impl LyapunovDecrease {
     /// Evaluates the pair `(prev, cur)`.
     pub fn step(&mut self, settings: &VerifierSettings, prev: &Sample, cur: &Sample) {
-        if prev.sliding.norm <= settings.eps_s {
+        if prev.sliding.norm <= prev.sliding.band {
             return;
         }
         self.evaluated += 1;
@@ -78,10 +78,16 @@ impl LyapunovDecrease {
             name: NAME.to_string(),
             description: format!(
                 "V(t_k+1) <= V(t_k) (1 + {tol:e}) + {tol:e} eps_s^2/2 at every t_k with \
-                 |s(t_k)| > eps_s = {eps:e} (V recomputed from the plant's true state; \
+                 |s(t_k)| > {band} (V recomputed from the plant's true state; \
                  docs/verification.md)",
                 tol = settings.decrease_tolerance,
-                eps = settings.eps_s
+                band = match settings.law {
+                    LawKind::TipRate => format!(
+                        "max(eps_s = {:e}, the controller's quasi-sliding band at t_k)",
+                        settings.eps_s
+                    ),
+                    LawKind::Collocated | LawKind::Paper => format!("eps_s = {:e}", settings.eps_s),
+                }
             ),
             expected_to_hold: settings.expected_to_hold(NAME),
             held: violation_count == 0,

@@ -15,7 +15,9 @@
 //! - [`reaching`]: `reaching_time` against `t_r`, `sliding_time` against `t_s`;
 //! - [`s_consistency`]: the reported `s` against the recomputed one;
 //! - [`tracking`]: `tracking_bounded`, `max |e|` after the settle time within
-//!   `tracking_tolerance` (a run-level check).
+//!   `tracking_tolerance` (a run-level check);
+//! - [`vibration`]: `vibration_decay`, the fitted growth rate of the plant's elastic energy
+//!   after the settle time (a run-level check of the whole state).
 //!
 //! The exact inequalities and tolerances are in each module. Summary figures
 //! ([`Verification::figures`]): `samples`, `duration`,
@@ -40,6 +42,7 @@ pub mod sliding_variable;
 pub mod step_pair;
 pub mod tracking;
 pub mod verifier;
+pub mod vibration;
 
 pub use check::{Check, Violation, MAX_RECORDED_VIOLATIONS};
 pub use observation::Observation;

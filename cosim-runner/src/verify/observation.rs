@@ -44,4 +44,10 @@ pub struct Observation {
     pub s2_reported: f64,
     /// Paper law: the torque `tau_2` the flexible coordinate cannot get.
     pub tau2_unapplied: f64,
+    /// Energy stored in the elastic coordinates `1/2 q^T K q + 1/2 qd^T Mee qd` \[J\] (plant).
+    pub elastic_energy: f64,
+    /// The plant's tip coupling `G = sum_i (Mee^-1 bv)_i` \[m/rad\] (constant).
+    pub tip_coupling: f64,
+    /// The controller's band outside which it claims `V` decreases \[rad/s\].
+    pub band: f64,
 }

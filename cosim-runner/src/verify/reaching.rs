@@ -114,7 +114,7 @@ impl Default for Phases {
 /// `|e|` of the law: scalar for the collocated law, `[e, q_1]` for the paper law.
 fn error_norm(settings: &VerifierSettings, x: &Sample) -> f64 {
     match settings.law {
-        LawKind::Collocated => x.sliding.e.abs(),
+        LawKind::Collocated | LawKind::TipRate => x.sliding.e.abs(),
         LawKind::Paper => x.sliding.e.hypot(x.o.q[0]),
     }
 }
@@ -128,7 +128,7 @@ impl Phases {
             self.s0 = x.sliding.norm;
             self.v0 = x.sliding.v;
         }
-        let inside = x.sliding.norm <= settings.eps_s;
+        let inside = x.sliding.norm <= x.sliding.band;
         match self.t_reach {
             None => {
                 self.r.include(x.o.r);
@@ -164,7 +164,7 @@ impl Phases {
     /// The reaching bound `t_r` (docs/model.md, section 'Finite-time bounds').
     pub fn reaching_bound(&self, settings: &VerifierSettings) -> f64 {
         match settings.law {
-            LawKind::Collocated => {
+            LawKind::Collocated | LawKind::TipRate => {
                 finite_time_bound(self.s0, self.c_min * settings.k, self.r.min, self.r.max)
             }
             LawKind::Paper => {
@@ -216,6 +216,9 @@ impl Phases {
                     settings.eps_s,
                     match settings.law {
                         LawKind::Collocated => "|s(0)|^(1-r) / (c k (1-r)), c = inf(m_hat/m)",
+                        LawKind::TipRate =>
+                            "|s(0)|^(1-r) / (c k (1-r)), c = inf(m_s_hat/m_s); reached means \
+                             |s| <= the controller's quasi-sliding band",
                         LawKind::Paper =>
                             "V(0)^(1-n) / (alpha (1-n)), alpha = min(k,k2) (2/m_bar)^n",
                     }
@@ -242,7 +245,7 @@ impl Phases {
             }
         };
         let lambda = match settings.law {
-            LawKind::Collocated => settings.lambda,
+            LawKind::Collocated | LawKind::TipRate => settings.lambda,
             LawKind::Paper => settings.lambda.min(settings.lambda2),
         };
         let slide_bound = if reached {

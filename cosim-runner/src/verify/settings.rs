@@ -14,6 +14,23 @@ pub enum LawKind {
     /// `V = 1/2 s^T M s` with the plant's true `(theta, q_1)` block of `M`
     /// (docs/model.md, section 'Paper law').
     Paper,
+    /// Scalar `s = e_dot + lambda S_p(e) + gamma sum_i qd_i` (the tip rate of the
+    /// controller's `nominal_modes` modes), `V = s^2/2`, decrease claimed outside the
+    /// controller's reported quasi-sliding band (docs/model.md, section 'Tip-rate law').
+    TipRate,
+}
+
+impl LawKind {
+    /// The verifier's law for the controller FMU's `law` code (0 collocated, 1 paper,
+    /// 2 tip-rate); `None` for any other code.
+    pub fn from_code(code: i32) -> Option<Self> {
+        match code {
+            0 => Some(Self::Collocated),
+            1 => Some(Self::Paper),
+            2 => Some(Self::TipRate),
+            _ => None,
+        }
+    }
 }
 
 /// Settings of a [`crate::verify::Verifier`]; `Default` is the gains of
@@ -30,6 +47,12 @@ pub struct VerifierSettings {
     pub k: f64,
     /// Paper law: `K_gain_22`.
     pub k2: f64,
+    /// Tip-rate law: `gamma` of the tip-rate term \[rad/m\] (0 for the other laws).
+    #[serde(default)]
+    pub gamma: f64,
+    /// Tip-rate law: how many modes the controller's tip rate sums (its nominal `n_modes`).
+    #[serde(default = "default_nominal_modes")]
+    pub nominal_modes: usize,
     /// Regularisation half-width of `S_p(e)` \[rad\].
     pub eps_e: f64,
     /// Reaching band: "reached" means `|s| <= eps_s` \[rad/s\].
@@ -53,8 +76,30 @@ pub struct VerifierSettings {
     /// `tracking_bounded` holds when `max |e|` over `t >= settle_time` is at most this \[rad\].
     #[serde(default = "default_tracking_tolerance")]
     pub tracking_tolerance: f64,
+    /// Length of the windows of `vibration_decay` \[s\]: [`VIBRATION_PERIODS`] periods of the
+    /// plant's lowest natural frequency.
+    #[serde(default = "default_vibration_window")]
+    pub vibration_window: f64,
     /// Check name -> whether it is expected to hold; a missing name means `true`.
     pub expectations: BTreeMap<String, bool>,
+}
+
+/// How many periods of the lowest mode one window of `vibration_decay` spans.
+pub const VIBRATION_PERIODS: f64 = 8.0;
+
+/// The window for a lowest natural frequency `omega_1` \[rad/s\]:
+/// `VIBRATION_PERIODS 2 pi / omega_1`.
+pub fn vibration_window(omega_1: f64) -> f64 {
+    VIBRATION_PERIODS * std::f64::consts::TAU / omega_1
+}
+
+/// The window of the default plant (`omega_1 = 279.691 rad/s`, N = 1).
+fn default_vibration_window() -> f64 {
+    vibration_window(279.691_029_6)
+}
+
+fn default_nominal_modes() -> usize {
+    1
 }
 
 /// 1 mrad: two orders of magnitude above what every collocated scenario here reaches with the
@@ -71,6 +116,8 @@ impl Default for VerifierSettings {
             lambda2: 10.0,
             k: 10.0,
             k2: 10.0,
+            gamma: 0.0,
+            nominal_modes: 1,
             eps_e: 1e-4,
             eps_s: 1e-3,
             phi_b: 1e-3,
@@ -79,6 +126,7 @@ impl Default for VerifierSettings {
             rate_tolerance: 1e-6,
             settle_time: 1.0,
             tracking_tolerance: default_tracking_tolerance(),
+            vibration_window: default_vibration_window(),
             expectations: BTreeMap::new(),
         }
     }

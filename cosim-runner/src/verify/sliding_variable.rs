@@ -25,11 +25,24 @@ pub struct SlidingState {
     pub scale1: f64,
     /// The same for `s_2`.
     pub scale2: f64,
+    /// The band outside which `V` must decrease ([`decrease_band`]): "reached" means
+    /// `|s| <= band`.
+    pub band: f64,
+}
+
+/// The band outside which the decrease of `V` is checked at observation `o`: `eps_s`, or for
+/// the tip-rate law the larger of `eps_s` and the controller's reported quasi-sliding band.
+pub fn decrease_band(settings: &VerifierSettings, o: &Observation) -> f64 {
+    match settings.law {
+        LawKind::TipRate => settings.eps_s.max(o.band),
+        LawKind::Collocated | LawKind::Paper => settings.eps_s,
+    }
 }
 
 /// `s` and `V` of observation `o` under `settings` (docs/model.md, section 'Collocated law':
 /// `s = e_dot + lambda S_p(e)` with the C1-regularised power of half-width
-/// `eps_e`; section 'Paper law' for the paper law).
+/// `eps_e`; section 'Paper law' for the paper law; the tip-rate law adds `gamma sum_i qd_i`
+/// over the controller's modes).
 pub fn sliding_state(settings: &VerifierSettings, o: &Observation) -> SlidingState {
     let e = o.theta - o.theta_d;
     let e_dot = o.theta_dot - o.theta_d_dot;
@@ -45,7 +58,23 @@ pub fn sliding_state(settings: &VerifierSettings, o: &Observation) -> SlidingSta
             v: 0.5 * s1 * s1,
             scale1,
             scale2: 0.0,
+            band: settings.eps_s,
         },
+        LawKind::TipRate => {
+            let tip_rate: f64 = o.q_dot.iter().take(settings.nominal_modes).sum();
+            let tip_term = settings.gamma * tip_rate;
+            let s1 = s1 + tip_term;
+            SlidingState {
+                e,
+                s1,
+                s2: 0.0,
+                norm: s1.abs(),
+                v: 0.5 * s1 * s1,
+                scale1: scale1.max(tip_term.abs()),
+                scale2: 0.0,
+                band: decrease_band(settings, o),
+            }
+        }
         LawKind::Paper => {
             let surface2 = settings.lambda2 * signed_power(o.q[0], o.p, settings.eps_e);
             let s2 = o.q_dot[0] + surface2;
@@ -60,6 +89,7 @@ pub fn sliding_state(settings: &VerifierSettings, o: &Observation) -> SlidingSta
                         + o.m_q1q1 * s2 * s2),
                 scale1,
                 scale2: o.q_dot[0].abs().max(surface2.abs()),
+                band: settings.eps_s,
             }
         }
     }

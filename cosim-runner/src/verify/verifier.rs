@@ -12,10 +12,11 @@ use super::observation::Observation;
 use super::reaching::Phases;
 use super::run_figures::RunFigures;
 use super::s_consistency::SConsistency;
-use super::settings::VerifierSettings;
+use super::settings::{LawKind, VerifierSettings};
 use super::sliding_variable::{largest_mass_eigenvalue, sliding_state};
 use super::step_pair::Sample;
 use super::tracking::tracking_check;
+use super::vibration::VibrationDecay;
 
 /// Checks a run while it runs; feed every communication point in time order.
 #[derive(Clone, Debug)]
@@ -29,10 +30,12 @@ pub struct Verifier {
     phases: Phases,
     consistency: SConsistency,
     run: RunFigures,
+    vibration: VibrationDecay,
 }
 
 /// The verdict of a run: the checks (in a fixed order: `lyapunov_decrease`,
-/// `finite_time_rate`, `reaching_time`, `sliding_time`, `s_consistency`, `tracking_bounded`) and
+/// `finite_time_rate`, `reaching_time`, `sliding_time`, `s_consistency`, `tracking_bounded`,
+/// `vibration_decay`) and
 /// the summary figures.
 #[derive(Clone, Debug, Serialize)]
 pub struct Verification {
@@ -80,6 +83,7 @@ impl Verifier {
             phases: Phases::default(),
             consistency: SConsistency::default(),
             run: RunFigures::default(),
+            vibration: VibrationDecay::default(),
         }
     }
 
@@ -95,7 +99,12 @@ impl Verifier {
 
     /// Takes the next communication point.
     pub fn observe(&mut self, o: &Observation) {
-        let ratio = o.m_hat / o.m_eff;
+        // c = inf(m_hat / m): for the tip-rate law the inertia of the sliding dynamics,
+        // m_s = m_eff / (1 - gamma G), the controller reporting its nominal m_s_hat as m_hat.
+        let ratio = match self.settings.law {
+            LawKind::TipRate => o.m_hat * (1.0 - self.settings.gamma * o.tip_coupling) / o.m_eff,
+            LawKind::Collocated | LawKind::Paper => o.m_hat / o.m_eff,
+        };
         self.c_min = running_min(self.c_min, ratio);
         self.m_bar_max = self.m_bar_max.max(largest_mass_eigenvalue(o));
         let cur = Sample {
@@ -112,6 +121,7 @@ impl Verifier {
         self.phases.observe(settings, &cur);
         self.consistency.observe(settings, &cur);
         self.run.observe(settings, self.prev.as_ref(), &cur);
+        self.vibration.observe(settings, o.t, o.elastic_energy);
         self.prev = Some(cur);
     }
 
@@ -141,6 +151,7 @@ impl Verifier {
             sliding,
             self.consistency.finish(&settings),
             tracking_check(&settings, &figures),
+            self.vibration.finish(&settings),
         ];
         Verification {
             settings,

@@ -1,0 +1,197 @@
+//! What the verifier reads from each FMU, by name: the plant's true state and the
+//! controller's claims at every communication point, the plant's constants once after
+//! initialization, and the controller's law and gains once before the run. Each is a struct of
+//! named fields, generic over what a field holds: the FMU variable's name, its value
+//! reference, or its position in the values one Get returns. No code indexes by position.
+
+use crate::verify::Observation;
+
+/// The plant outputs read at every communication point.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PlantSignals<T> {
+    pub theta: T,
+    pub theta_dot: T,
+    pub q: [T; 4],
+    pub q_dot: [T; 4],
+    pub w_tip: T,
+    pub m_eff: T,
+    pub m_theta_theta: T,
+    pub m_theta_q1: T,
+    pub m_q1q1: T,
+    pub elastic_energy: T,
+}
+
+/// The plant's FMU variable names.
+pub const PLANT_SIGNALS: PlantSignals<&str> = PlantSignals {
+    theta: "theta",
+    theta_dot: "theta_dot",
+    q: ["q[1]", "q[2]", "q[3]", "q[4]"],
+    q_dot: ["q_dot[1]", "q_dot[2]", "q_dot[3]", "q_dot[4]"],
+    w_tip: "w_tip",
+    m_eff: "m_eff",
+    m_theta_theta: "M_theta_theta",
+    m_theta_q1: "M_theta_q1",
+    m_q1q1: "M_q1q1",
+    elastic_energy: "elastic_energy",
+};
+
+impl<T: Copy> PlantSignals<T> {
+    /// The same fields through `f`, in declaration order (the first error stops).
+    pub fn try_map<U, E>(&self, mut f: impl FnMut(T) -> Result<U, E>) -> Result<PlantSignals<U>, E> {
+        Ok(PlantSignals {
+            theta: f(self.theta)?,
+            theta_dot: f(self.theta_dot)?,
+            q: [f(self.q[0])?, f(self.q[1])?, f(self.q[2])?, f(self.q[3])?],
+            q_dot: [
+                f(self.q_dot[0])?,
+                f(self.q_dot[1])?,
+                f(self.q_dot[2])?,
+                f(self.q_dot[3])?,
+            ],
+            w_tip: f(self.w_tip)?,
+            m_eff: f(self.m_eff)?,
+            m_theta_theta: f(self.m_theta_theta)?,
+            m_theta_q1: f(self.m_theta_q1)?,
+            m_q1q1: f(self.m_q1q1)?,
+            elastic_energy: f(self.elastic_energy)?,
+        })
+    }
+}
+
+/// The controller outputs read at every communication point.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ControllerSignals<T> {
+    pub theta_d: T,
+    pub theta_d_dot: T,
+    pub u: T,
+    pub p: T,
+    pub r: T,
+    pub m_hat: T,
+    pub s: T,
+    pub v: T,
+    pub s2: T,
+    pub tau2_unapplied: T,
+    pub band: T,
+}
+
+/// The controller's FMU variable names.
+pub const CONTROLLER_SIGNALS: ControllerSignals<&str> = ControllerSignals {
+    theta_d: "theta_d",
+    theta_d_dot: "theta_d_dot",
+    u: "u",
+    p: "p",
+    r: "r",
+    m_hat: "m_hat",
+    s: "s",
+    v: "V",
+    s2: "s2",
+    tau2_unapplied: "tau2_unapplied",
+    band: "band",
+};
+
+impl<T: Copy> ControllerSignals<T> {
+    /// The same fields through `f`, in declaration order (the first error stops).
+    pub fn try_map<U, E>(
+        &self,
+        mut f: impl FnMut(T) -> Result<U, E>,
+    ) -> Result<ControllerSignals<U>, E> {
+        Ok(ControllerSignals {
+            theta_d: f(self.theta_d)?,
+            theta_d_dot: f(self.theta_d_dot)?,
+            u: f(self.u)?,
+            p: f(self.p)?,
+            r: f(self.r)?,
+            m_hat: f(self.m_hat)?,
+            s: f(self.s)?,
+            v: f(self.v)?,
+            s2: f(self.s2)?,
+            tau2_unapplied: f(self.tau2_unapplied)?,
+            band: f(self.band)?,
+        })
+    }
+}
+
+/// Plant outputs that are constant after initialization, read once.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlantConstants<T> {
+    /// Lowest natural frequency \[rad/s\]: sets the windows of `vibration_decay`.
+    pub omega_1: T,
+    /// Tip coupling `G` \[m/rad\]: the tip-rate law's true input gain.
+    pub tip_coupling: T,
+}
+
+/// The plant's FMU variable names of its constants.
+pub const PLANT_CONSTANTS: PlantConstants<&str> = PlantConstants {
+    omega_1: "omega_1",
+    tip_coupling: "tip_coupling",
+};
+
+/// Controller parameters the verifier recomputes `s` and its bounds with.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControllerGains<I, R> {
+    /// Integer `law`: 0 collocated, 1 paper, 2 tip-rate.
+    pub law: I,
+    /// Integer `nominal.n_modes`: the modes the tip-rate law's tip rate sums.
+    pub nominal_modes: I,
+    pub lambda: R,
+    pub k: R,
+    pub eps_e: R,
+    pub eps_s: R,
+    pub lambda2: R,
+    pub k2: R,
+    pub phi_b: R,
+    pub gamma: R,
+}
+
+/// The controller's FMU variable names of those parameters.
+pub const CONTROLLER_GAINS: ControllerGains<&str, &str> = ControllerGains {
+    law: "law",
+    nominal_modes: "nominal.n_modes",
+    lambda: "lambda",
+    k: "k",
+    eps_e: "eps_e",
+    eps_s: "eps_s",
+    lambda2: "lambda2",
+    k2: "k2",
+    phi_b: "phi_b",
+    gamma: "gamma",
+};
+
+/// The observation at time `t` from the values one Get of each FMU returned, with `plant` and
+/// `controller` the positions of each signal in those values.
+pub fn observation(
+    t: f64,
+    plant: &PlantSignals<usize>,
+    plant_values: &[f64],
+    controller: &ControllerSignals<usize>,
+    controller_values: &[f64],
+    constants: &PlantConstants<f64>,
+) -> Observation {
+    let p = |i: usize| plant_values[i];
+    let c = |i: usize| controller_values[i];
+    Observation {
+        t,
+        theta: p(plant.theta),
+        theta_dot: p(plant.theta_dot),
+        q: plant.q.map(p),
+        q_dot: plant.q_dot.map(p),
+        w_tip: p(plant.w_tip),
+        m_eff: p(plant.m_eff),
+        m_theta_theta: p(plant.m_theta_theta),
+        m_theta_q1: p(plant.m_theta_q1),
+        m_q1q1: p(plant.m_q1q1),
+        elastic_energy: p(plant.elastic_energy),
+        tip_coupling: constants.tip_coupling,
+        theta_d: c(controller.theta_d),
+        theta_d_dot: c(controller.theta_d_dot),
+        u: c(controller.u),
+        p: c(controller.p),
+        r: c(controller.r),
+        m_hat: c(controller.m_hat),
+        s_reported: c(controller.s),
+        v_reported: c(controller.v),
+        s2_reported: c(controller.s2),
+        tau2_unapplied: c(controller.tau2_unapplied),
+        band: c(controller.band),
+    }
+}
