@@ -150,7 +150,7 @@
       <Real unit="s" start="2.5"/>
     </ScalarVariable>
     <ScalarVariable name="gamma" valueReference="32" description="Tip-rate law: gain gamma of the tip-rate term of s = e_dot + lambda S_p(e) + gamma w_dot, with w_dot the sum of the measured modal rates of the nominal model&apos;s modes (tip-normalised modes: the tip rate); on the sliding surface it damps the elastic modes. 1 - gamma G must stay &gt; 0 over the uncertainty box (G: tip coupling)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/m" start="1.0"/>
+      <Real unit="rad/m" start="2.0"/>
     </ScalarVariable>
     <ScalarVariable name="reaching_fraction" valueReference="33" description="Tip-rate law: fraction beta in (0, 1) of |s| that one held step may remove; the reaching term is limited to beta |s| / h for the communication step h" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.5"/>

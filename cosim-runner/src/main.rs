@@ -154,6 +154,21 @@ struct SweepArgs {
         default_value = "0.001"
     )]
     d0: Vec<f64>,
+    /// Bending stiffnesses EI in N m^2: a grid's values, or `min,max` with --monte-carlo.
+    #[arg(
+        long,
+        value_name = "NM2,..",
+        value_delimiter = ',',
+        default_value = "2.69"
+    )]
+    stiffness: Vec<f64>,
+    /// Stiffness-proportional damping beta_s in s: a grid's values, or `min,max` with
+    /// --monte-carlo.
+    #[arg(long, value_name = "S,..", value_delimiter = ',', default_value = "0")]
+    damping: Vec<f64>,
+    /// Communication step in seconds instead of the scenario's.
+    #[arg(long, value_name = "H", allow_negative_numbers = true)]
+    step: Option<f64>,
     /// Draw this many runs uniformly within the `min,max` ranges instead of the grid.
     #[arg(long, value_name = "RUNS")]
     monte_carlo: Option<usize>,
@@ -544,17 +559,24 @@ fn variation_set(args: &SweepArgs) -> Result<VariationSet, Failure> {
             payload: range("payload", &args.payload)?,
             length: range("length", &args.length)?,
             d0: range("d0", &args.d0)?,
+            stiffness: range("stiffness", &args.stiffness)?,
+            damping: range("damping", &args.damping)?,
         },
         None => VariationSet::Grid {
             payload: args.payload.clone(),
             length: args.length.clone(),
             d0: args.d0.clone(),
+            stiffness: args.stiffness.clone(),
+            damping: args.damping.clone(),
         },
     })
 }
 
 fn sweep(args: SweepArgs) -> Result<(), Failure> {
     let mut base = base_scenario(args.config.as_deref(), args.scenario.as_deref())?;
+    if let Some(step) = args.step {
+        base.step = step;
+    }
     apply(&mut base, &args.overrides)?;
     let once = variation_set(&args)?.variations();
     let variations: Vec<_> = std::iter::repeat_n(once, args.repeat).flatten().collect();
@@ -590,7 +612,23 @@ fn sweep(args: SweepArgs) -> Result<(), Failure> {
         outcome.elapsed.as_secs_f64(),
         outcome.runs_per_second()
     );
+    let held_all = outcome
+        .rows
+        .iter()
+        .filter(|r| r.error.is_none() && r.checks_total > 0 && r.checks_held == r.checks_total)
+        .count();
+    println!(
+        "{held_all} of {} runs held every check",
+        outcome.rows.len()
+    );
     println!("summary: {}", args.out.join("sweep.csv").display());
+    if failed + unexpected > 0 {
+        return Err(Failure(format!(
+            "sweep: {failed} runs failed and {unexpected} had checks expected to hold failing \
+             (rows in {})",
+            args.out.join("sweep.csv").display()
+        )));
+    }
     Ok(())
 }
 

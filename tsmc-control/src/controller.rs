@@ -66,7 +66,7 @@ pub struct ControllerParameters {
     pub k2: f64,
     /// Paper law: robust bound `rho_xi` (default 25963; 0 turns it off).
     pub rho_xi: f64,
-    /// Tip-rate law: `gamma` of the tip-rate term \[rad/m\] (default 1).
+    /// Tip-rate law: `gamma` of the tip-rate term \[rad/m\] (default 2).
     pub gamma: f64,
     /// Tip-rate law: the fraction `beta` of `|s|` one held step may remove, in `(0, 1)`
     /// (default 0.5).
@@ -102,7 +102,7 @@ impl Default for ControllerParameters {
             lambda2: 10.0,
             k2: 10.0,
             rho_xi: 25963.0,
-            gamma: 1.0,
+            gamma: 2.0,
             reaching_fraction: 0.5,
             uncertainty: UncertaintyBox::default(),
             nominal: ArmParameters::default(),

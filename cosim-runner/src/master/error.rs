@@ -72,6 +72,25 @@ pub enum MasterError {
         /// The FMU's last log message about it.
         message: Option<String>,
     },
+    #[error(
+        "{}: the loop diverged: output value reference {value_reference} is {value} at t = {time}, \
+         so it cannot be passed on",
+        fmu.display()
+    )]
+    Diverged {
+        fmu: PathBuf,
+        value_reference: u32,
+        value: f64,
+        time: f64,
+    },
+}
+
+impl MasterError {
+    /// Whether the error is the loop diverging (a step the plant discards, or an output that is
+    /// no longer a finite number), which a scenario may expect.
+    pub fn is_divergence(&self) -> bool {
+        matches!(self, Self::Discarded { .. } | Self::Diverged { .. })
+    }
 }
 
 /// An FMI error in one line: the function, the instance, the status and the FMU's last message.

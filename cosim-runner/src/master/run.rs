@@ -165,16 +165,31 @@ impl Reads {
     }
 
     /// Reads the exchanged outputs into `out`, and the whole of `vrs` with them when shared.
-    fn exchange(&mut self, member: &mut Member, out: &mut [f64]) -> Result<(), MasterError> {
-        if !self.shared {
-            return member.get(&self.outputs, out);
+    /// An output that is not a finite number is the loop diverging: it is not passed on.
+    fn exchange(
+        &mut self,
+        member: &mut Member,
+        out: &mut [f64],
+        time: f64,
+    ) -> Result<(), MasterError> {
+        if self.shared {
+            member.get(&self.vrs, &mut self.values)?;
+            for (slot, &i) in out.iter_mut().zip(&self.outputs_at) {
+                *slot = self.values[i];
+            }
+            self.fresh = true;
+        } else {
+            member.get(&self.outputs, out)?;
         }
-        member.get(&self.vrs, &mut self.values)?;
-        for (slot, &i) in out.iter_mut().zip(&self.outputs_at) {
-            *slot = self.values[i];
+        match out.iter().position(|x| !x.is_finite()) {
+            None => Ok(()),
+            Some(i) => Err(MasterError::Diverged {
+                fmu: member.file.clone(),
+                value_reference: self.outputs[i],
+                value: out[i],
+                time,
+            }),
         }
-        self.fresh = true;
-        Ok(())
     }
 
     /// The values of `vrs` now: those the exchange read after the latest step, or a new Get.
@@ -225,18 +240,18 @@ struct Session {
 }
 
 impl Session {
-    fn plant_to_controller(&mut self) -> Result<(), MasterError> {
+    fn plant_to_controller(&mut self, time: f64) -> Result<(), MasterError> {
         let x = &mut self.exchange;
         x.plant
-            .exchange(&mut self.plant, &mut x.to_controller_values)?;
+            .exchange(&mut self.plant, &mut x.to_controller_values, time)?;
         self.controller
             .set(&x.into_controller, &x.to_controller_values)
     }
 
-    fn controller_to_plant(&mut self) -> Result<(), MasterError> {
+    fn controller_to_plant(&mut self, time: f64) -> Result<(), MasterError> {
         let x = &mut self.exchange;
         x.controller
-            .exchange(&mut self.controller, &mut x.to_plant_values)?;
+            .exchange(&mut self.controller, &mut x.to_plant_values, time)?;
         self.plant.set(&x.into_plant, &x.to_plant_values)
     }
 
@@ -245,18 +260,18 @@ impl Session {
         match self.coupling {
             Coupling::GaussSeidel => {
                 self.plant.step(tc, h)?;
-                self.plant_to_controller()?;
+                self.plant_to_controller(tc + h)?;
                 self.controller.step(tc, h)?;
-                self.controller_to_plant()
+                self.controller_to_plant(tc + h)
             }
             Coupling::Jacobi => {
                 self.plant.step(tc, h)?;
                 self.controller.step(tc, h)?;
                 let x = &mut self.exchange;
                 x.plant
-                    .exchange(&mut self.plant, &mut x.to_controller_values)?;
+                    .exchange(&mut self.plant, &mut x.to_controller_values, tc + h)?;
                 x.controller
-                    .exchange(&mut self.controller, &mut x.to_plant_values)?;
+                    .exchange(&mut self.controller, &mut x.to_plant_values, tc + h)?;
                 self.controller
                     .set(&x.into_controller, &x.to_controller_values)?;
                 self.plant.set(&x.into_plant, &x.to_plant_values)
@@ -649,8 +664,8 @@ pub fn run_on(
             .and_then(|()| member.instance.enter_initialization_mode());
         result.map_err(member.fail())?;
     }
-    session.plant_to_controller()?;
-    session.controller_to_plant()?;
+    session.plant_to_controller(t0)?;
+    session.controller_to_plant(t0)?;
     for member in [&mut session.plant, &mut session.controller] {
         let result = member.instance.exit_initialization_mode();
         result.map_err(member.fail())?;
@@ -691,7 +706,7 @@ pub fn run_on(
         }
         match session.advance(tc, h, 0) {
             Ok(()) => {}
-            Err(error @ MasterError::Discarded { .. }) if scenario.expect_divergence => {
+            Err(error) if error.is_divergence() && scenario.expect_divergence => {
                 divergence = Some(error.to_string());
                 break;
             }

@@ -38,6 +38,142 @@ const MEASURED: [(&str, &str); 7] = [
     ("chattering_u_variation_per_s", "chattering [N m/s]"),
 ];
 
+/// One claim of the paper and the scenarios that test it: `(law label, scenario name)`.
+struct Claim {
+    claim: &'static str,
+    runs: &'static [(&'static str, &'static str)],
+    /// The checks whose verdicts are shown.
+    checks: &'static [&'static str],
+    /// The figures shown: `(key, label)`; a key `check/figure` reads a check's figure.
+    figures: &'static [(&'static str, &'static str)],
+}
+
+/// The paper's claims, each against the collocated, the paper's and the tip-rate law.
+const CLAIMS: [Claim; 4] = [
+    Claim {
+        claim: "Finite-time reaching and a decreasing Lyapunov function (10 s, bump, \
+                disturbance, fuzzy)",
+        runs: &[
+            ("collocated", "bump-disturbance-fuzzy"),
+            ("paper (rho_xi = 0)", "paper-bump"),
+            ("tip-rate", "tip-rate-bump-disturbance-fuzzy"),
+        ],
+        checks: &["lyapunov_decrease", "reaching_time"],
+        figures: &[
+            ("reaching_time", "reaching time [s]"),
+            ("max_abs_e_after_settle", "max |e| after settle [rad]"),
+        ],
+    },
+    Claim {
+        claim: "Vibration suppression of the flexible link (600 s, h = 1e-4 s)",
+        runs: &[
+            ("collocated", "bump-disturbance-fuzzy-600s"),
+            ("paper (rho_xi = 0)", "paper-bump-600s"),
+            ("tip-rate", "tip-rate-bump-disturbance-fuzzy-600s"),
+        ],
+        checks: &["vibration_decay", "lyapunov_decrease"],
+        figures: &[
+            ("vibration_decay/growth_rate_per_s", "vibration growth rate [1/s]"),
+            (
+                "vibration_decay/final_window_max_energy",
+                "elastic energy at the end [J]",
+            ),
+        ],
+    },
+    Claim {
+        claim: "Robustness to Table 2: plant +10 % length with a tip payload, nominal model \
+                unloaded (10 s and 600 s)",
+        runs: &[
+            ("collocated", "uncertainty-plant-loaded"),
+            ("tip-rate", "tip-rate-uncertainty-plant-loaded"),
+            ("tip-rate, 600 s", "tip-rate-uncertainty-plant-loaded-600s"),
+        ],
+        checks: &["tracking_bounded", "vibration_decay"],
+        figures: &[("max_abs_e_after_settle", "max |e| after settle [rad]")],
+    },
+    Claim {
+        claim: "The law works at the sample rate of an embedded loop (h = 1e-3 s, 1 kHz)",
+        runs: &[
+            ("collocated", "sampling-h1e-3"),
+            ("collocated, 600 s", "sampling-h1e-3-600s"),
+            ("paper, 600 s", "paper-bump-h1e-3-600s"),
+            ("tip-rate, 600 s", "tip-rate-bump-disturbance-fuzzy-h1e-3-600s"),
+        ],
+        checks: &["lyapunov_decrease", "vibration_decay"],
+        figures: &[
+            ("lyapunov_decrease/increases", "V increases outside the band"),
+            ("max_abs_e_after_settle", "max |e| after settle [rad]"),
+        ],
+    },
+];
+
+/// The figure `key` of a verification: a summary figure, or `check/figure`.
+fn figure(verification: &Verification, key: &str) -> Option<f64> {
+    match key.split_once('/') {
+        Some((check, name)) => verification.check(check)?.figures.get(name).copied(),
+        None => verification.figures.get(key).copied(),
+    }
+}
+
+/// The table of the paper's claims against the three laws, for the scenarios of the matrix.
+fn claims_table(entries: &[MatrixEntry], out: &mut String) {
+    out.push_str(
+        "<h2>The paper's claims, measured</h2><table><thead><tr><th>claim</th><th>law</th>\
+         <th>verdicts</th><th>figures</th></tr></thead><tbody>",
+    );
+    for claim in &CLAIMS {
+        let runs: Vec<(&str, &MatrixEntry)> = claim
+            .runs
+            .iter()
+            .filter_map(|(law, name)| {
+                entries
+                    .iter()
+                    .find(|e| e.scenario_name == *name)
+                    .map(|e| (*law, e))
+            })
+            .collect();
+        for (i, (law, entry)) in runs.iter().enumerate() {
+            out.push_str("<tr>");
+            if i == 0 {
+                let _ = write!(
+                    out,
+                    "<td rowspan=\"{}\">{}</td>",
+                    runs.len(),
+                    escape(claim.claim)
+                );
+            }
+            let _ = write!(
+                out,
+                "<td><a href=\"{}\">{}</a></td><td>",
+                escape(&entry.report_file),
+                escape(law)
+            );
+            for name in claim.checks {
+                if let Some(check) = entry.verification.check(name) {
+                    let _ = write!(
+                        out,
+                        "<code>{}</code>: {}<br>",
+                        escape(name),
+                        verdict_cell(check)
+                    );
+                }
+            }
+            out.push_str("</td><td>");
+            for (key, label) in claim.figures {
+                let value = figure(&entry.verification, key);
+                let _ = write!(
+                    out,
+                    "{}: {}<br>",
+                    escape(label),
+                    value.map_or_else(|| "—".to_string(), number)
+                );
+            }
+            out.push_str("</td></tr>");
+        }
+    }
+    out.push_str("</tbody></table><h2>Every scenario</h2>");
+}
+
 /// The HTML document of the matrix.
 pub fn matrix_html(entries: &[MatrixEntry]) -> String {
     let mut out = String::new();
@@ -64,6 +200,7 @@ pub fn matrix_html(entries: &[MatrixEntry]) -> String {
             format!("<span class=\"badge bad\">{unexpected} check(s) not as expected</span>")
         }
     );
+    claims_table(entries, &mut out);
     out.push_str("<table><thead><tr><th>scenario</th><th>paper's claim</th><th>checks</th>");
     for (_, heading) in MEASURED {
         let _ = write!(out, "<th>{}</th>", escape(heading));

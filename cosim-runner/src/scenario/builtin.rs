@@ -167,7 +167,12 @@ fn uncertainty(nominal_loaded: bool) -> Scenario {
              decrease, rate and tracking checks are expected to fail. The paper's Table 2 claim \
              does not hold for this direction of the mismatch.",
         );
-        for check in [LYAPUNOV_DECREASE, "finite_time_rate", "tracking_bounded"] {
+        for check in [
+            LYAPUNOV_DECREASE,
+            "finite_time_rate",
+            "tracking_bounded",
+            "vibration_decay",
+        ] {
             s.checks.expectations.insert(check.to_string(), false);
         }
     }
@@ -211,6 +216,129 @@ fn sampling(step: f64, label: &str) -> Scenario {
     s
 }
 
+/// The horizon of the long runs \[s\]: long enough for an instability of the elastic modes
+/// of a few hundredths per second to grow by orders of magnitude.
+pub const LONG_HORIZON: f64 = 600.0;
+
+/// The output interval of the long runs \[s\]: 60 001 rows for 600 s; the checks still see
+/// every communication point.
+pub const LONG_OUTPUT_INTERVAL: f64 = 0.01;
+
+/// The scenario `s` with the tip-rate law (law 2) instead of its own, named
+/// `tip-rate-<name>`. Every check is expected to hold: the tip-rate law damps the elastic
+/// modes, covers the uncertainty box with its robust gain and limits its reaching term for the
+/// sample time.
+fn tip_rate(mut s: Scenario) -> Scenario {
+    s.name = format!("tip-rate-{}", s.name);
+    s.description = format!(
+        "Tip-rate law (law 2: s = e_dot + lambda S_p(e) + gamma w_dot, robust over the \
+         uncertainty box, reaching term limited for h) instead of the collocated law. {}",
+        s.description
+            .split(" Measured:")
+            .next()
+            .unwrap_or_default()
+            .replace("Collocated TSMC tracking", "Tracking")
+    );
+    set(&mut s.controller.parameters, "law", number(2.0));
+    s.checks.expectations.clear();
+    s
+}
+
+/// The scenario `s` run for [`LONG_HORIZON`] seconds, rows every [`LONG_OUTPUT_INTERVAL`],
+/// named `<name>-600s`; `fails` lists the checks measured to fail, with the finding appended
+/// to the description.
+fn long(mut s: Scenario, fails: &[&str], finding: &str) -> Scenario {
+    s.name = format!("{}-600s", s.name);
+    s.stop = LONG_HORIZON;
+    s.output_interval = Some(LONG_OUTPUT_INTERVAL);
+    s.description = format!(
+        "{} Run for {LONG_HORIZON} s (rows every {LONG_OUTPUT_INTERVAL} s, every check at every \
+         communication point).{}{finding}",
+        s.description.split(" Measured:").next().unwrap_or_default(),
+        if finding.is_empty() { "" } else { " " }
+    );
+    for check in fails {
+        s.checks.expectations.insert((*check).to_string(), false);
+    }
+    s
+}
+
+/// The scenario `s` at communication step `step`, labelled `-h<label>`.
+fn at_step(mut s: Scenario, step: f64, label: &str) -> Scenario {
+    s.name = format!("{}-h{label}", s.name);
+    s.step = step;
+    s.description = s.description.replace("h = 1e-4 s", &format!("h = {step} s"));
+    s
+}
+
+/// The tip-rate law's matrix: the collocated matrix's ten-second runs, the Table 2 cases in
+/// both directions, unmodelled modes, the 1 kHz sample rate, and long runs at both steps.
+fn tip_rate_matrix() -> Vec<Scenario> {
+    let mut all = Vec::new();
+    for sine in [false, true] {
+        for disturbance in [false, true] {
+            for fuzzy in [false, true] {
+                all.push(tip_rate(collocated(sine, disturbance, fuzzy)));
+            }
+        }
+    }
+    all.push(tip_rate(uncertainty(true)));
+    all.push(tip_rate(uncertainty(false)));
+    all.push(tip_rate(unmodelled(2)));
+    all.push(tip_rate(unmodelled(4)));
+    let default = || tip_rate(collocated(false, true, true));
+    all.push(at_step(default(), 1e-3, "1e-3"));
+    all.push(long(default(), &[], ""));
+    all.push(long(at_step(default(), 1e-3, "1e-3"), &[], ""));
+    all.push(long(tip_rate(uncertainty(false)), &[], ""));
+    all.push(long(tip_rate(uncertainty(true)), &[], ""));
+    all
+}
+
+/// Long runs of the collocated and the paper's law: what a ten-second run cannot show.
+fn long_matrix() -> Vec<Scenario> {
+    vec![
+        long(
+            collocated(false, true, true),
+            &[LYAPUNOV_DECREASE, "finite_time_rate", "vibration_decay"],
+            "Measured: the ten-second verdicts do not hold. Once the hub is pinned to the \
+             sliding surface the elastic mode is internal dynamics the law does not damp, and \
+             the sampling makes it unstable: from t = 8.5 s the tip vibration grows at 0.0252 \
+             /s (`cosim-runner stability` predicts 0.0263 /s for the linearised loop) until it \
+             settles near 4 mm at about 360 s; V then rises at about a million samples.",
+        ),
+        long(
+            sampling(1e-3, "1e-3"),
+            &[LYAPUNOV_DECREASE, "finite_time_rate"],
+            "Measured: s chatters across the band as at 10 s (k_b h / phi_b = 3), but the \
+             elastic energy stays bounded.",
+        ),
+        long(
+            paper(0.0, false),
+            &[],
+            "Measured: the tip keeps vibrating at about 0.27 mm (s2 does not converge) without \
+             growing.",
+        ),
+        {
+            let mut s = long(
+                at_step(paper(0.0, false), 1e-3, "1e-3"),
+                &["tracking_bounded", "vibration_decay"],
+                "Measured: at 1 kHz the paper's law loses the arm: the vibration grows at about \
+                 2.3 /s from t = 84 s until the torque is no longer a finite number (t = 225 s), \
+                 where the run is expected to stop.",
+            );
+            s.expect_divergence = true;
+            s
+        },
+        long(
+            uncertainty(true),
+            &[],
+            "Measured: with a nominal model softer than the plant the vibration decays below \
+             the round-off floor.",
+        ),
+    ]
+}
+
 /// Every built-in scenario, the default first among the collocated ones.
 pub fn matrix() -> Vec<Scenario> {
     let mut all = Vec::new();
@@ -230,6 +358,8 @@ pub fn matrix() -> Vec<Scenario> {
     all.push(sampling(1e-4, "1e-4"));
     all.push(sampling(5e-4, "5e-4"));
     all.push(sampling(1e-3, "1e-3"));
+    all.extend(long_matrix());
+    all.extend(tip_rate_matrix());
     all
 }
 
@@ -249,7 +379,7 @@ mod tests {
         names.sort_unstable();
         names.dedup();
         assert_eq!(names.len(), all.len());
-        assert_eq!(all.len(), 17);
+        assert_eq!(all.len(), 39);
         let default = find(DEFAULT_SCENARIO).unwrap();
         assert_eq!(default.step, 1e-4);
         assert_eq!(default.stop, 10.0);

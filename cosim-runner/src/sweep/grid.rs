@@ -3,12 +3,15 @@
 use crate::scenario::{ParameterValue, Scenario};
 
 /// One run's plant parameters: tip payload `m_p` (kg), link length `L` (m), disturbance
-/// amplitude `d0` (N m).
+/// amplitude `d0` (N m), bending stiffness `EI` (N m^2), stiffness-proportional damping
+/// `beta_s` (s).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Variation {
     pub payload: f64,
     pub length: f64,
     pub d0: f64,
+    pub stiffness: f64,
+    pub damping: f64,
 }
 
 impl Variation {
@@ -20,6 +23,8 @@ impl Variation {
         p.insert("m_p".into(), ParameterValue::Number(self.payload));
         p.insert("L".into(), ParameterValue::Number(self.length));
         p.insert("d0".into(), ParameterValue::Number(self.d0));
+        p.insert("EI".into(), ParameterValue::Number(self.stiffness));
+        p.insert("beta_s".into(), ParameterValue::Number(self.damping));
         s
     }
 }
@@ -27,19 +32,25 @@ impl Variation {
 /// How the variations are drawn.
 #[derive(Debug, Clone, PartialEq)]
 pub enum VariationSet {
-    /// Every combination of the listed values, payload slowest, `d0` fastest.
+    /// Every combination of the listed values, payload slowest, then length, `d0`, `EI`,
+    /// `beta_s` fastest.
     Grid {
         payload: Vec<f64>,
         length: Vec<f64>,
         d0: Vec<f64>,
+        stiffness: Vec<f64>,
+        damping: Vec<f64>,
     },
-    /// `runs` draws, uniform in each `[min, max]`, from a seeded generator (reproducible).
+    /// `runs` draws, uniform in each `[min, max]`, from a seeded generator (reproducible):
+    /// per run payload, length, `d0`, `EI`, `beta_s` in that order.
     MonteCarlo {
         runs: usize,
         seed: u64,
         payload: [f64; 2],
         length: [f64; 2],
         d0: [f64; 2],
+        stiffness: [f64; 2],
+        damping: [f64; 2],
     },
 }
 
@@ -70,16 +81,24 @@ impl VariationSet {
                 payload,
                 length,
                 d0,
+                stiffness,
+                damping,
             } => {
-                let mut all = Vec::with_capacity(payload.len() * length.len() * d0.len());
+                let mut all = Vec::new();
                 for &p in payload {
                     for &l in length {
                         for &d in d0 {
-                            all.push(Variation {
-                                payload: p,
-                                length: l,
-                                d0: d,
-                            });
+                            for &k in stiffness {
+                                for &c in damping {
+                                    all.push(Variation {
+                                        payload: p,
+                                        length: l,
+                                        d0: d,
+                                        stiffness: k,
+                                        damping: c,
+                                    });
+                                }
+                            }
                         }
                     }
                 }
@@ -91,6 +110,8 @@ impl VariationSet {
                 payload,
                 length,
                 d0,
+                stiffness,
+                damping,
             } => {
                 let mut rng = SplitMix64(*seed);
                 (0..*runs)
@@ -98,6 +119,8 @@ impl VariationSet {
                         payload: rng.uniform(*payload),
                         length: rng.uniform(*length),
                         d0: rng.uniform(*d0),
+                        stiffness: rng.uniform(*stiffness),
+                        damping: rng.uniform(*damping),
                     })
                     .collect()
             }
@@ -115,6 +138,8 @@ mod tests {
             payload: vec![0.0, 1.0],
             length: vec![0.22],
             d0: vec![1e-3, 2e-3, 3e-3],
+            stiffness: vec![2.69],
+            damping: vec![0.0],
         };
         let v = set.variations();
         assert_eq!(v.len(), 6);
@@ -130,6 +155,8 @@ mod tests {
             payload: [0.0, 0.02],
             length: [0.2, 0.25],
             d0: [1e-3, 1e-3],
+            stiffness: [2.69, 2.69],
+            damping: [0.0, 1e-3],
         };
         let a = set.variations();
         assert_eq!(a, set.variations());

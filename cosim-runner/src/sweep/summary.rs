@@ -17,6 +17,10 @@ pub struct SummaryRow {
     pub payload: f64,
     pub length: f64,
     pub d0: f64,
+    /// Bending stiffness `EI` (N m^2).
+    pub stiffness: f64,
+    /// Stiffness-proportional damping `beta_s` (s).
+    pub damping: f64,
     /// Communication steps taken.
     pub steps: u64,
     /// `max |e|` after the settle time (rad).
@@ -53,6 +57,8 @@ impl SummaryRow {
             payload: variation.payload,
             length: variation.length,
             d0: variation.d0,
+            stiffness: variation.stiffness,
+            damping: variation.damping,
             steps: output.steps,
             max_abs_e_after_settle: figure(output, "max_abs_e_after_settle"),
             reaching_time,
@@ -72,6 +78,8 @@ impl SummaryRow {
             payload: variation.payload,
             length: variation.length,
             d0: variation.d0,
+            stiffness: variation.stiffness,
+            damping: variation.damping,
             steps: 0,
             max_abs_e_after_settle: f64::NAN,
             reaching_time: f64::NAN,
@@ -85,8 +93,8 @@ impl SummaryRow {
     }
 }
 
-const CSV_HEADER: &str = "index,payload,length,d0,steps,max_abs_e_after_settle,reaching_time,\
-reaching_time_bound,reached_within_bound,checks_held,checks_total,unexpected_failures,error";
+const CSV_HEADER: &str = "index,payload,length,d0,stiffness,damping,steps,max_abs_e_after_settle,\
+reaching_time,reaching_time_bound,reached_within_bound,checks_held,checks_total,unexpected_failures,error";
 
 /// The rows as CSV (full precision: Rust's shortest round-trip form); an error's commas and
 /// quotes are quoted.
@@ -102,11 +110,13 @@ pub fn to_csv(rows: &[SummaryRow]) -> String {
         // Writing into a String cannot fail.
         let _ = writeln!(
             out,
-            "{},{:e},{:e},{:e},{},{:e},{:e},{:e},{},{},{},{},{error}",
+            "{},{:e},{:e},{:e},{:e},{:e},{},{:e},{:e},{:e},{},{},{},{},{error}",
             r.index,
             r.payload,
             r.length,
             r.d0,
+            r.stiffness,
+            r.damping,
             r.steps,
             r.max_abs_e_after_settle,
             r.reaching_time,
