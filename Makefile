@@ -12,7 +12,7 @@ OUT          := out
 PLANT_SO      := $(RELEASE_DIR)/libflexible_link.so
 CONTROLLER_SO := $(RELEASE_DIR)/libfuzzy_tsmc.so
 
-.PHONY: all fmus runner model-descriptions run test test-rust test-python test-c venv bench crosscheck clean
+.PHONY: all fmus runner model-descriptions run test test-rust test-python test-c venv bench crosscheck clean monte-carlo
 
 all: fmus
 
@@ -52,6 +52,20 @@ test-rust: fmus
 
 test-python: fmus runner $(VENV_PY)
 	$(VENV_PY) -m pytest -q tests
+
+## The robustness certificate: MC_RUNS plants drawn from the tip-rate law's uncertainty box (L
+## within 10 %, a tip payload of 0 to 10 % of the link's mass, EI within 20 %, beta_s from 0 to
+## 1e-3 s), MC_STOP seconds each, at h = 1e-4 and 1e-3 s, for the tip-rate law (which must hold
+## every check on every plant) and, beside it, the collocated law on the same plants.
+MC_RUNS ?= 1000
+MC_STOP ?= 60
+MC_BOX  := --payload 0,0.016713 --length 0.198,0.242 --stiffness 2.152,3.228 --damping 0,0.001
+MC_RUN   = $(RELEASE_DIR)/cosim-runner sweep --stop $(MC_STOP) --monte-carlo $(MC_RUNS) --seed 1 $(MC_BOX)
+monte-carlo: fmus runner
+	$(MC_RUN) tip-rate-bump-disturbance-fuzzy --step 1e-4 --out $(OUT)/monte-carlo/tip-rate-h1e-4
+	$(MC_RUN) tip-rate-bump-disturbance-fuzzy --step 1e-3 --out $(OUT)/monte-carlo/tip-rate-h1e-3
+	-$(MC_RUN) bump-disturbance-fuzzy --step 1e-4 --out $(OUT)/monte-carlo/collocated-h1e-4
+	-$(MC_RUN) bump-disturbance-fuzzy --step 1e-3 --out $(OUT)/monte-carlo/collocated-h1e-3
 
 clean:
 	$(CARGO) clean

@@ -111,7 +111,12 @@ struct StabilityArgs {
     #[arg(long)]
     json: bool,
     /// Sweep the step over `FROM,TO,COUNT` (log-spaced) and write the stability map as SVG.
-    #[arg(long, value_name = "FROM,TO,COUNT", value_delimiter = ',', num_args = 3)]
+    #[arg(
+        long,
+        value_name = "FROM,TO,COUNT",
+        value_delimiter = ',',
+        num_args = 3
+    )]
     sweep_steps: Option<Vec<f64>>,
     /// With --sweep-steps: one line per tip payload m_p in kg.
     #[arg(long, value_name = "KG,..", value_delimiter = ',', default_value = "0")]
@@ -435,7 +440,9 @@ fn stability(args: StabilityArgs) -> Result<(), Failure> {
         };
     };
     let [from, to, count] = sweep[..] else {
-        return Err(Failure("stability: --sweep-steps takes FROM,TO,COUNT".into()));
+        return Err(Failure(
+            "stability: --sweep-steps takes FROM,TO,COUNT".into(),
+        ));
     };
     if !(from > 0.0 && to > from && count >= 2.0 && count <= 1000.0 && count.fract() == 0.0) {
         return Err(Failure(format!(
@@ -443,7 +450,11 @@ fn stability(args: StabilityArgs) -> Result<(), Failure> {
              in 2..=1000"
         )));
     }
-    if let Some(bad) = args.payloads.iter().find(|m| !(m.is_finite() && **m >= 0.0)) {
+    if let Some(bad) = args
+        .payloads
+        .iter()
+        .find(|m| !(m.is_finite() && **m >= 0.0))
+    {
         return Err(Failure(format!(
             "stability: --payloads: {bad} is not a finite mass >= 0"
         )));
@@ -617,10 +628,7 @@ fn sweep(args: SweepArgs) -> Result<(), Failure> {
         .iter()
         .filter(|r| r.error.is_none() && r.checks_total > 0 && r.checks_held == r.checks_total)
         .count();
-    println!(
-        "{held_all} of {} runs held every check",
-        outcome.rows.len()
-    );
+    println!("{held_all} of {} runs held every check", outcome.rows.len());
     println!("summary: {}", args.out.join("sweep.csv").display());
     if failed + unexpected > 0 {
         return Err(Failure(format!(

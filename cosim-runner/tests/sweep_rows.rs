@@ -25,6 +25,8 @@ fn sweep_rows_match_single_runs() {
         payload: vec![0.0, 0.0167],
         length: vec![0.22, 0.242],
         d0: vec![1e-3, 5e-3],
+        stiffness: vec![2.69],
+        damping: vec![0.0],
     };
     let variations = set.variations();
     let counted = std::sync::atomic::AtomicUsize::new(0);

@@ -256,7 +256,12 @@ impl ControllerParameters {
             ("uncertainty.length", self.uncertainty.length),
             ("uncertainty.stiffness", self.uncertainty.stiffness),
         ] {
-            check(name, value, (0.0..1.0).contains(&value), "must be in [0, 1)")?;
+            check(
+                name,
+                value,
+                (0.0..1.0).contains(&value),
+                "must be in [0, 1)",
+            )?;
         }
         for (name, value) in [
             ("bump.amplitude", self.bump.amplitude),
@@ -514,7 +519,15 @@ impl Controller {
         let reference = self.reference(t0, external);
         let e = measurement.theta - reference.theta_d;
         let (p_scheduled, r) = self.schedule(e, measurement.w_tip);
-        self.last = self.evaluate(t0, 0.0, measurement, &reference, p_scheduled, p_scheduled, r);
+        self.last = self.evaluate(
+            t0,
+            0.0,
+            measurement,
+            &reference,
+            p_scheduled,
+            p_scheduled,
+            r,
+        );
         self.initialized = true;
         self.last
     }
@@ -658,13 +671,7 @@ impl Controller {
     /// the nominal `m_hat`, `h_hat` already). `m_hat` becomes the inertia of the sliding
     /// dynamics `m_s_hat = m_eff_hat / (1 - gamma G_hat)`.
     #[inline]
-    fn evaluate_tip_rate(
-        &self,
-        h: f64,
-        m: &Measurement,
-        reference: &Reference,
-        out: &mut Outputs,
-    ) {
+    fn evaluate_tip_rate(&self, h: f64, m: &Measurement, reference: &Reference, out: &mut Outputs) {
         let Some((bound, tip_coupling)) = &self.tip_rate_bound else {
             return;
         };

@@ -210,8 +210,8 @@ impl ModelErrorBound {
             bound.c_max = bound.c_max.max(c);
             bound.on_acceleration = bound.on_acceleration.max((c - 1.0).abs());
             for i in 0..n {
-                let on_q = x.b * (x.kappa_h[i] - hat.kappa_h[i])
-                    - gamma * (x.kappa_y[i] - hat.kappa_y[i]);
+                let on_q =
+                    x.b * (x.kappa_h[i] - hat.kappa_h[i]) - gamma * (x.kappa_y[i] - hat.kappa_y[i]);
                 let on_q_dot = x.b * (x.beta_s * x.kappa_h[i] - hat.beta_s * hat.kappa_h[i])
                     - gamma * (x.beta_s * x.kappa_y[i] - hat.beta_s * hat.kappa_y[i]);
                 bound.on_q[i] = bound.on_q[i].max(on_q.abs());

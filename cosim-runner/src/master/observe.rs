@@ -37,7 +37,10 @@ pub const PLANT_SIGNALS: PlantSignals<&str> = PlantSignals {
 
 impl<T: Copy> PlantSignals<T> {
     /// The same fields through `f`, in declaration order (the first error stops).
-    pub fn try_map<U, E>(&self, mut f: impl FnMut(T) -> Result<U, E>) -> Result<PlantSignals<U>, E> {
+    pub fn try_map<U, E>(
+        &self,
+        mut f: impl FnMut(T) -> Result<U, E>,
+    ) -> Result<PlantSignals<U>, E> {
         Ok(PlantSignals {
             theta: f(self.theta)?,
             theta_dot: f(self.theta_dot)?,

@@ -679,11 +679,14 @@ pub fn run_on(
         &wiring,
         &session.exchange.constants,
     )?;
-    let record_every = scenario.record_every().map_err(|(field, reason)| MasterError::Scenario {
-        scenario: scenario.name.clone(),
-        field,
-        reason,
-    })?;
+    let record_every =
+        scenario
+            .record_every()
+            .map_err(|(field, reason)| MasterError::Scenario {
+                scenario: scenario.name.clone(),
+                field,
+                reason,
+            })?;
     let mut verifier = Verifier::new(settings);
     let capacity = if options.record_rows {
         usize::try_from(steps / record_every)

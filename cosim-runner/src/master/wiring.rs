@@ -219,7 +219,8 @@ impl Wiring {
             controller_file,
         };
         let observed = Usage::Observed;
-        let output = |side: Side, name: &str| models.real(side, name, &[Causality::Output], &observed);
+        let output =
+            |side: Side, name: &str| models.real(side, name, &[Causality::Output], &observed);
         let integer = |name: &str| {
             let info = models.lookup(Side::Controller, name, &observed)?;
             if info.base_type != BaseType::Integer {

@@ -73,7 +73,10 @@ const CLAIMS: [Claim; 4] = [
         ],
         checks: &["vibration_decay", "lyapunov_decrease"],
         figures: &[
-            ("vibration_decay/growth_rate_per_s", "vibration growth rate [1/s]"),
+            (
+                "vibration_decay/growth_rate_per_s",
+                "vibration growth rate [1/s]",
+            ),
             (
                 "vibration_decay/final_window_max_energy",
                 "elastic energy at the end [J]",
@@ -97,11 +100,17 @@ const CLAIMS: [Claim; 4] = [
             ("collocated", "sampling-h1e-3"),
             ("collocated, 600 s", "sampling-h1e-3-600s"),
             ("paper, 600 s", "paper-bump-h1e-3-600s"),
-            ("tip-rate, 600 s", "tip-rate-bump-disturbance-fuzzy-h1e-3-600s"),
+            (
+                "tip-rate, 600 s",
+                "tip-rate-bump-disturbance-fuzzy-h1e-3-600s",
+            ),
         ],
         checks: &["lyapunov_decrease", "vibration_decay"],
         figures: &[
-            ("lyapunov_decrease/increases", "V increases outside the band"),
+            (
+                "lyapunov_decrease/increases",
+                "V increases outside the band",
+            ),
             ("max_abs_e_after_settle", "max |e| after settle [rad]"),
         ],
     },

@@ -241,8 +241,13 @@ fn tip_rate(mut s: Scenario) -> Scenario {
     );
     set(&mut s.controller.parameters, "law", number(2.0));
     s.checks.expectations.clear();
+    // Rows every millisecond keep `verify`'s output small; every check sees every point.
+    s.output_interval = Some(TIP_RATE_OUTPUT_INTERVAL);
     s
 }
+
+/// The output interval of the tip-rate scenarios \[s\].
+pub const TIP_RATE_OUTPUT_INTERVAL: f64 = 1e-3;
 
 /// The scenario `s` run for [`LONG_HORIZON`] seconds, rows every [`LONG_OUTPUT_INTERVAL`],
 /// named `<name>-600s`; `fails` lists the checks measured to fail, with the finding appended
@@ -267,7 +272,9 @@ fn long(mut s: Scenario, fails: &[&str], finding: &str) -> Scenario {
 fn at_step(mut s: Scenario, step: f64, label: &str) -> Scenario {
     s.name = format!("{}-h{label}", s.name);
     s.step = step;
-    s.description = s.description.replace("h = 1e-4 s", &format!("h = {step} s"));
+    s.description = s
+        .description
+        .replace("h = 1e-4 s", &format!("h = {step} s"));
     s
 }
 

@@ -380,8 +380,7 @@ impl Scenario {
         };
         let steps = interval / self.step;
         let rounded = steps.round();
-        if !(interval.is_finite() && rounded >= 1.0 && (steps - rounded).abs() <= 1e-6 * rounded)
-        {
+        if !(interval.is_finite() && rounded >= 1.0 && (steps - rounded).abs() <= 1e-6 * rounded) {
             return Err((
                 "output_interval",
                 format!(

@@ -171,12 +171,12 @@ fn from_vector(base: &LoopState, z: &[f64], n: usize) -> LoopState {
 /// of the regularised powers.
 fn perturbation(index: usize, n: usize) -> f64 {
     match index {
-        0 => 1e-9,                  // theta [rad]
-        1 => 1e-8,                  // theta_dot [rad/s]
-        i if i < 2 + n => 1e-11,    // q [m]
-        i if i < 2 + 2 * n => 1e-9, // q_dot [m/s]
+        0 => 1e-9,                   // theta [rad]
+        1 => 1e-8,                   // theta_dot [rad/s]
+        i if i < 2 + n => 1e-11,     // q [m]
+        i if i < 2 + 2 * n => 1e-9,  // q_dot [m/s]
         i if i == 2 + 2 * n => 1e-9, // u [N m]
-        _ => 1e-7,                  // p_f, p_scheduled
+        _ => 1e-7,                   // p_f, p_scheduled
     }
 }
 

@@ -32,7 +32,9 @@ fn number(value: ParameterValue) -> Option<f64> {
 }
 
 fn integer(value: ParameterValue) -> Option<i64> {
-    number(value).filter(|x| x.fract() == 0.0 && x.abs() < 1e9).map(|x| x as i64)
+    number(value)
+        .filter(|x| x.fract() == 0.0 && x.abs() < 1e9)
+        .map(|x| x as i64)
 }
 
 fn modal_index(name: &str, prefix: &str) -> Option<usize> {

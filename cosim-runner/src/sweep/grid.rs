@@ -148,6 +148,29 @@ mod tests {
     }
 
     #[test]
+    fn a_variation_sets_every_plant_parameter_it_holds() {
+        let v = Variation {
+            payload: 0.01,
+            length: 0.23,
+            d0: 2e-3,
+            stiffness: 3.0,
+            damping: 5e-4,
+        };
+        let s = v.apply(&Scenario::new("base"), 3);
+        assert_eq!(s.name, "base#3");
+        let p = &s.plant.parameters;
+        for (name, value) in [
+            ("m_p", 0.01),
+            ("L", 0.23),
+            ("d0", 2e-3),
+            ("EI", 3.0),
+            ("beta_s", 5e-4),
+        ] {
+            assert_eq!(p[name], ParameterValue::Number(value), "{name}");
+        }
+    }
+
+    #[test]
     fn monte_carlo_is_reproducible_and_in_range() {
         let set = VariationSet::MonteCarlo {
             runs: 50,

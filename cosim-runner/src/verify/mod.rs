@@ -22,7 +22,7 @@
 //! The exact inequalities and tolerances are in each module. Summary figures
 //! ([`Verification::figures`]): `samples`, `duration`,
 //! `max_abs_e_after_settle`, `rms_e_after_settle` (over `t >= settle_time`),
-//! `max_abs_w_tip`, `max_abs_u`, `control_effort_u2_integral` (`sum u_k^2 dt`,
+//! `max_abs_w_tip`, `max_abs_w_tip_after_settle`, `max_abs_u`, `control_effort_u2_integral` (`sum u_k^2 dt`,
 //! `u` held), `chattering_u_variation_per_s` (total variation of `u` over
 //! the duration), `min_v`, `final_abs_s`, `v_increases` (all samples),
 //! `max_v_increase_ratio` (largest `V(t_k+1)/V(t_k)` where the decrease is

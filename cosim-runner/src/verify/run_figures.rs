@@ -17,6 +17,7 @@ pub struct RunFigures {
     max_e_settled: f64,
     sum_e2_settled: f64,
     max_w_tip: f64,
+    max_w_tip_settled: f64,
     max_u: f64,
     u_squared_integral: f64,
     u_variation: f64,
@@ -37,6 +38,7 @@ impl Default for RunFigures {
             max_e_settled: 0.0,
             sum_e2_settled: 0.0,
             max_w_tip: 0.0,
+            max_w_tip_settled: 0.0,
             max_u: 0.0,
             u_squared_integral: 0.0,
             u_variation: 0.0,
@@ -71,6 +73,7 @@ impl RunFigures {
             self.settled_samples += 1;
             self.max_e_settled = max_nan(self.max_e_settled, cur.sliding.e.abs());
             self.sum_e2_settled += cur.sliding.e * cur.sliding.e;
+            self.max_w_tip_settled = max_nan(self.max_w_tip_settled, o.w_tip.abs());
         }
         self.max_w_tip = max_nan(self.max_w_tip, o.w_tip.abs());
         self.max_u = max_nan(self.max_u, o.u.abs());
@@ -104,6 +107,7 @@ impl RunFigures {
                 (self.sum_e2_settled / self.settled_samples as f64).sqrt(),
             ),
             ("max_abs_w_tip", self.max_w_tip),
+            ("max_abs_w_tip_after_settle", self.max_w_tip_settled),
             ("max_abs_u", self.max_u),
             ("control_effort_u2_integral", self.u_squared_integral),
             ("chattering_u_variation_per_s", self.u_variation / duration),

@@ -95,10 +95,7 @@ fn fit(points: &[(f64, f64)]) -> Option<Fit> {
     let t_mean = points.iter().map(|p| p.0).sum::<f64>() / nf;
     let y_mean = points.iter().map(|p| p.1).sum::<f64>() / nf;
     let stt: f64 = points.iter().map(|p| (p.0 - t_mean).powi(2)).sum();
-    let sty: f64 = points
-        .iter()
-        .map(|p| (p.0 - t_mean) * (p.1 - y_mean))
-        .sum();
+    let sty: f64 = points.iter().map(|p| (p.0 - t_mean) * (p.1 - y_mean)).sum();
     let sigma = sty / stt;
     let residual: f64 = points
         .iter()
@@ -237,15 +234,19 @@ impl VibrationDecay {
         let onset_time = onset.map_or(f64::NAN, |k| windows[k].t);
         let mut log = ViolationLog::default();
         if !held {
-            log.record(onset_time, if diverged { f64::INFINITY } else { sigma }, || {
-                [
-                    ("growth_rate_per_s", sigma),
-                    ("growth_rate_stderr", se),
-                    ("onset_time", onset_time),
-                    ("growth_ratio", growth_ratio),
-                    ("max_elastic_energy", self.max_energy),
-                ]
-            });
+            log.record(
+                onset_time,
+                if diverged { f64::INFINITY } else { sigma },
+                || {
+                    [
+                        ("growth_rate_per_s", sigma),
+                        ("growth_rate_stderr", se),
+                        ("onset_time", onset_time),
+                        ("growth_ratio", growth_ratio),
+                        ("max_elastic_energy", self.max_energy),
+                    ]
+                },
+            );
         }
         let (violations, violation_count) = log.into_parts();
         let final_energy = self.windows.last().map_or(f64::NAN, |w| w.max_energy);
@@ -337,7 +338,8 @@ mod tests {
 
     #[test]
     fn a_disturbance_switched_on_after_the_settle_time_holds() {
-        let forced = |t: f64| if (2.0..8.0).contains(&t) { 1e-9 } else { 1e-12 } * (1.0 + (300.0 * t).cos());
+        let forced =
+            |t: f64| if (2.0..8.0).contains(&t) { 1e-9 } else { 1e-12 } * (1.0 + (300.0 * t).cos());
         assert!(run(forced, 10.0).held);
         assert!(run(forced, 60.0).held);
     }
