@@ -318,6 +318,15 @@ fn run(args: RunArgs) -> Result<(), Failure> {
     let mut scenario = base_scenario(args.config.as_deref(), args.scenario.as_deref())?;
     if let Some(coupling) = args.coupling {
         scenario.coupling = coupling;
+        if coupling == Coupling::Jacobi {
+            // The controller's s is computed from the plant one step earlier by design, so it
+            // cannot equal the s recomputed from the current state (as the Jacobi scenario
+            // files declare).
+            scenario
+                .checks
+                .expectations
+                .insert("s_consistency".to_string(), false);
+        }
     }
     if let Some(step) = args.step {
         scenario.step = step;

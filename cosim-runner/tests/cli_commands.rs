@@ -74,7 +74,7 @@ fn run_writes_the_results_and_says_where_the_report_is() {
         "--controller",
         &dist("FuzzyTSMC.fmu").to_string_lossy(),
         "--stop",
-        "0.2",
+        "1.2",
         "--coupling",
         "jacobi",
         "--out",

@@ -182,12 +182,27 @@ fn verification_json_has_the_schema_keys() {
         "rate_tolerance",
         "settle_time",
         "tracking_tolerance",
+        "vibration_window",
+        "gamma",
+        "nominal_modes",
         "expectations",
     ] {
         assert!(doc["settings"].get(key).is_some(), "settings.{key}");
     }
     let checks = doc["checks"].as_array().expect("array");
-    assert_eq!(checks.len(), 6);
+    let names: Vec<&str> = checks.iter().filter_map(|c| c["name"].as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "lyapunov_decrease",
+            "finite_time_rate",
+            "reaching_time",
+            "sliding_time",
+            "s_consistency",
+            "tracking_bounded",
+            "vibration_decay"
+        ]
+    );
     for check in checks {
         for key in [
             "name",

@@ -78,8 +78,7 @@ fn every_ten_second_scenario_keeps_its_verdicts_with_vibration_decay() {
     }
 }
 
-/// The long runs are slow (the tip-rate law drives the elastic state into subnormal numbers);
-/// each is its own test so that the harness runs them on both cores.
+/// Each long run is its own test so that the harness runs them on both cores.
 fn long_run_as_expected(name: &str) -> RunOutput {
     let s = scenario(name);
     assert_eq!(s.stop, builtin::LONG_HORIZON);

@@ -118,7 +118,8 @@ pub fn substep_count(h: f64, max_substep: f64) -> u64 {
 /// Advances `state` from `t0` to exactly `t0 + h` with `ceil(h / max_substep)` equal
 /// substeps ([`substep_count`]); `torque(t)` is the total hub torque (u held +
 /// tau_d(t)), a function of `t` alone, evaluated once per distinct stage time of each
-/// substep; returns the number of right-hand-side evaluations.
+/// substep; returns the number of right-hand-side evaluations. At the end, components below
+/// 1e-150 are set to exactly 0 ([`ArmState::settle_at_rest`]).
 ///
 /// Accepts closures directly (`&|t| u + tau_d(t)`) as well as `&dyn Fn(f64) -> f64`. The
 /// substeps run with the model's mode count fixed at compile time ([`Modes`]), so only the
@@ -162,6 +163,7 @@ fn advance_with<F: Fn(f64) -> f64 + ?Sized>(
             Method::Rk6 => explicit_rk(model, state, t, dt, torque, &RK6, n),
         }
     }
+    state.settle_at_rest();
     substeps * settings.method.stages()
 }
 

@@ -27,7 +27,7 @@ mod model;
 mod parameters;
 mod quadrature;
 
-pub use model::{ArmModel, ArmState, ModeCount, Modes, Reduced};
+pub use model::{ArmModel, ArmState, ModeCount, Modes, Reduced, AT_REST};
 pub use parameters::{ArmParameters, ParameterError};
 
 /// Largest number of assumed modes `N` supported (docs/model.md, section 'Plant': `N = 1..4`).

@@ -26,6 +26,30 @@ pub struct ArmState {
     pub q_dot: Modal,
 }
 
+/// Below this magnitude (in SI units) a state component counts as exactly at rest
+/// ([`ArmState::settle_at_rest`]).
+pub const AT_REST: f64 = 1e-150;
+
+impl ArmState {
+    /// Sets every component whose magnitude is below [`AT_REST`] (1e-150, far beyond any
+    /// physical meaning) to exactly 0. An arm the controller brings to rest then reaches rest
+    /// instead of decaying on into subnormal floating-point numbers (below 2.2e-308), whose
+    /// arithmetic is one to two orders of magnitude slower on common processors; squares and
+    /// products of two components stay in the normal range. Components beyond the model's
+    /// modes are 0 already.
+    #[inline]
+    pub fn settle_at_rest(&mut self) {
+        let snap = |x: &mut f64| {
+            if x.abs() < AT_REST {
+                *x = 0.0;
+            }
+        };
+        snap(&mut self.theta);
+        snap(&mut self.theta_dot);
+        self.q.iter_mut().chain(self.q_dot.iter_mut()).for_each(snap);
+    }
+}
+
 /// Reduced (collocated) dynamics `m_eff thdd + h = u + tau_d` (docs/model.md,
 /// section 'Reduced dynamics').
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -96,12 +96,24 @@ pub fn run_native_verified(
         eps_s: c.eps_s,
         phi_b: c.phi_b,
         step: h,
+        vibration_window: arm_vibration_window(&setup.arm)?,
         ..VerifierSettings::default()
     });
     run_native_with_arm(setup, h, steps, |k, arm, x, out| {
         verifier.observe(&observation(k as f64 * h, arm, x, out));
     })?;
     Ok(verifier.finish())
+}
+
+/// The window of `vibration_decay` for the arm, from its lowest natural frequency as the plant
+/// FMU reports it (`omega_1`).
+fn arm_vibration_window(arm: &ArmParameters) -> Result<f64, NativeError> {
+    let omega_1 = ArmModel::new(arm)?
+        .linearised_frequencies()
+        .first()
+        .copied()
+        .unwrap_or(f64::NAN);
+    Ok(crate::verify::settings::vibration_window(omega_1))
 }
 
 /// What the runner observes at time `t`, from the native state and controller outputs.
