@@ -29,7 +29,9 @@
     <Unit name="m">
       <BaseUnit m="1"/>
     </Unit>
-    <Unit name="m/rad"/>
+    <Unit name="m/rad">
+      <BaseUnit m="1" rad="-1"/>
+    </Unit>
     <Unit name="m/s">
       <BaseUnit m="1" s="-1"/>
     </Unit>

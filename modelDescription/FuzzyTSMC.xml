@@ -32,7 +32,9 @@
     <Unit name="rad">
       <BaseUnit rad="1"/>
     </Unit>
-    <Unit name="rad/m"/>
+    <Unit name="rad/m">
+      <BaseUnit m="-1" rad="1"/>
+    </Unit>
     <Unit name="rad/s">
       <BaseUnit s="-1" rad="1"/>
     </Unit>

@@ -96,5 +96,5 @@ fn run_writes_the_results_and_says_where_the_report_is() {
         header.contains("plant.theta") && header.contains("controller.u"),
         "{header}"
     );
-    assert_eq!(csv.lines().count(), 1 + 2001, "header and t0..0.2 at 1e-4");
+    assert_eq!(csv.lines().count(), 1 + 12001, "header and t0..1.2 at 1e-4");
 }
