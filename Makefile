@@ -12,7 +12,7 @@ OUT          := out
 PLANT_SO      := $(RELEASE_DIR)/libflexible_link.so
 CONTROLLER_SO := $(RELEASE_DIR)/libfuzzy_tsmc.so
 
-.PHONY: all fmus runner model-descriptions run test test-rust test-python test-c venv bench crosscheck clean monte-carlo
+.PHONY: system-packages all fmus runner model-descriptions run test test-rust test-python test-c venv bench crosscheck clean monte-carlo
 
 all: fmus
 
@@ -45,7 +45,11 @@ $(VENV_PY): tests/requirements.txt
 
 venv: $(VENV_PY)
 
-test: test-rust test-python test-c
+## valgrind and chromium, installed with apt-get when missing (as root), else the command to run.
+system-packages:
+	@bash tests/system-packages.sh
+
+test: system-packages test-rust test-python test-c
 
 test-rust: fmus
 	$(CARGO) test --workspace --release

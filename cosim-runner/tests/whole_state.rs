@@ -360,3 +360,32 @@ fn collocated_law_is_unstable_at_the_default_step_and_stable_with_damping() {
     setup.arm.beta_s = 1e-3;
     assert!(analyse(&setup, 1e-4).unwrap().stable);
 }
+
+/// CI's sample of the robustness certificate (`make monte-carlo` runs 1000 plants for 60 s):
+/// 40 plants of the uncertainty box for 20 s at both steps, every check held by each.
+#[test]
+fn monte_carlo_sample_of_the_box_holds_every_check_at_both_steps() {
+    use cosim_runner::sweep::{run_sweep, VariationSet};
+    let set = VariationSet::MonteCarlo {
+        runs: 40,
+        seed: 1,
+        payload: [0.0, 0.1 * 0.7597 * 0.22],
+        length: [0.198, 0.242],
+        d0: [1e-3, 1e-3],
+        stiffness: [2.152, 3.228],
+        damping: [0.0, 1e-3],
+    };
+    for h in [1e-4, 1e-3] {
+        let mut base = with_fmus(scenario("tip-rate-bump-disturbance-fuzzy"));
+        base.stop = 20.0;
+        base.step = h;
+        let outcome = run_sweep(&base, &set.variations(), 2, &|| {}).unwrap();
+        assert_eq!(outcome.rows.len(), 40);
+        for row in &outcome.rows {
+            assert!(
+                row.error.is_none() && row.checks_held == row.checks_total,
+                "h = {h}: {row:?}"
+            );
+        }
+    }
+}
