@@ -12,7 +12,9 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use cosim_runner::import::{Fmu, VariableKind};
 use cosim_runner::master::{self, output, RunOptions, RunOutput};
 use cosim_runner::report::{self, MatrixEntry};
-use cosim_runner::scenario::{builtin, Coupling, Scenario};
+use cosim_runner::scenario::{
+    builtin, Coupling, Scenario, DEFAULT_CONTROLLER_FMU, DEFAULT_PLANT_FMU,
+};
 use cosim_runner::stability::plot::{stability_map_svg, MapLine};
 use cosim_runner::stability::setup::native_setup;
 use cosim_runner::stability::{self, Stability};
@@ -246,7 +248,20 @@ fn apply(scenario: &mut Scenario, overrides: &Overrides) -> Result<(), Failure> 
     }
     scenario.validate().map_err(|(field, reason)| {
         Failure(format!("scenario \"{}\": {field}: {reason}", scenario.name))
-    })
+    })?;
+    for file in [scenario.plant_fmu(), scenario.controller_fmu()] {
+        let default = [DEFAULT_PLANT_FMU, DEFAULT_CONTROLLER_FMU]
+            .iter()
+            .any(|d| file == Path::new(d));
+        if default && !file.exists() {
+            return Err(Failure(format!(
+                "{}: no such file: build the FMUs with `make fmus` in the repository, or pass \
+                 --plant and --controller",
+                file.display()
+            )));
+        }
+    }
+    Ok(())
 }
 
 fn progress_bar(label: &str) -> ProgressBar {

@@ -286,3 +286,40 @@ fn usage_error_exits_with_2() {
         .unwrap();
     assert_eq!(output.status.code(), Some(2));
 }
+
+#[test]
+fn a_run_before_the_fmus_are_built_says_how_to_build_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let output = Command::new(env!("CARGO_BIN_EXE_cosim-runner"))
+        .arg("run")
+        .current_dir(dir.path())
+        .output()
+        .expect("the binary runs");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("dist/FlexibleLink.fmu") && stderr.contains("make fmus"),
+        "{stderr}"
+    );
+    assert!(!dir.path().join("out").exists());
+}
+
+#[test]
+fn a_run_whose_expected_check_fails_exits_1_after_writing_its_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    // Shorter than the settle time: tracking_bounded fails (the run tracked nothing).
+    let output = Command::new(env!("CARGO_BIN_EXE_cosim-runner"))
+        .args(["run", "--stop", "0.5", "--out"])
+        .arg(&out)
+        .arg("--plant")
+        .arg(dist("FlexibleLink.fmu"))
+        .arg("--controller")
+        .arg(dist("FuzzyTSMC.fmu"))
+        .output()
+        .expect("the binary runs");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("tracking_bounded"), "{stderr}");
+    assert!(out.join("verification.json").is_file());
+}
