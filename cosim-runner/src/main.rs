@@ -18,7 +18,7 @@ use cosim_runner::scenario::{
 use cosim_runner::stability::plot::{stability_map_svg, MapLine};
 use cosim_runner::stability::setup::native_setup;
 use cosim_runner::stability::{self, Stability};
-use cosim_runner::sweep::{run_sweep, write_summary, VariationSet};
+use cosim_runner::sweep::{run_sweep, write_summary, Variation, VariationSet};
 
 #[derive(Parser)]
 #[command(
@@ -65,7 +65,7 @@ struct Overrides {
     #[arg(long, value_name = "F")]
     controller: Option<PathBuf>,
     /// Stop time in seconds instead of the scenario's.
-    #[arg(long, value_name = "T")]
+    #[arg(long, value_name = "T", allow_hyphen_values = true)]
     stop: Option<f64>,
 }
 
@@ -86,7 +86,7 @@ struct RunArgs {
     #[arg(long, value_enum)]
     coupling: Option<Coupling>,
     /// Communication step in seconds instead of the scenario's.
-    #[arg(long, value_name = "H")]
+    #[arg(long, value_name = "H", allow_hyphen_values = true)]
     step: Option<f64>,
     /// Record no rows and write no result file, only print the summary (for timing the
     /// master and the FMUs without the CSV and the report).
@@ -94,7 +94,7 @@ struct RunArgs {
     no_results: bool,
     /// Record a row every T seconds (a whole number of steps) instead of at every
     /// communication point; every check still runs at every point.
-    #[arg(long, value_name = "T")]
+    #[arg(long, value_name = "T", allow_hyphen_values = true)]
     output_interval: Option<f64>,
 }
 
@@ -107,7 +107,7 @@ struct StabilityArgs {
     #[arg(long, value_name = "FILE")]
     config: Option<PathBuf>,
     /// Communication step in seconds instead of the scenario's.
-    #[arg(long, value_name = "H", allow_negative_numbers = true)]
+    #[arg(long, value_name = "H", allow_hyphen_values = true)]
     step: Option<f64>,
     /// Print the result as JSON.
     #[arg(long)]
@@ -117,11 +117,18 @@ struct StabilityArgs {
         long,
         value_name = "FROM,TO,COUNT",
         value_delimiter = ',',
+        allow_hyphen_values = true,
         num_args = 3
     )]
     sweep_steps: Option<Vec<f64>>,
     /// With --sweep-steps: one line per tip payload m_p in kg.
-    #[arg(long, value_name = "KG,..", value_delimiter = ',', default_value = "0")]
+    #[arg(
+        long,
+        value_name = "KG,..",
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        default_value = "0"
+    )]
     payloads: Vec<f64>,
     /// With --sweep-steps: the SVG file.
     #[arg(long, value_name = "FILE", default_value = "out/stability.svg")]
@@ -143,13 +150,20 @@ struct SweepArgs {
     #[command(flatten)]
     overrides: Overrides,
     /// Tip payloads m_p in kg: a grid's values, or `min,max` with --monte-carlo.
-    #[arg(long, value_name = "KG,..", value_delimiter = ',', default_value = "0")]
+    #[arg(
+        long,
+        value_name = "KG,..",
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        default_value = "0"
+    )]
     payload: Vec<f64>,
     /// Link lengths L in m: a grid's values, or `min,max` with --monte-carlo.
     #[arg(
         long,
         value_name = "M,..",
         value_delimiter = ',',
+        allow_hyphen_values = true,
         default_value = "0.22"
     )]
     length: Vec<f64>,
@@ -158,6 +172,7 @@ struct SweepArgs {
         long,
         value_name = "NM,..",
         value_delimiter = ',',
+        allow_hyphen_values = true,
         default_value = "0.001"
     )]
     d0: Vec<f64>,
@@ -166,15 +181,22 @@ struct SweepArgs {
         long,
         value_name = "NM2,..",
         value_delimiter = ',',
+        allow_hyphen_values = true,
         default_value = "2.69"
     )]
     stiffness: Vec<f64>,
     /// Stiffness-proportional damping beta_s in s: a grid's values, or `min,max` with
     /// --monte-carlo.
-    #[arg(long, value_name = "S,..", value_delimiter = ',', default_value = "0")]
+    #[arg(
+        long,
+        value_name = "S,..",
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        default_value = "0"
+    )]
     damping: Vec<f64>,
     /// Communication step in seconds instead of the scenario's.
-    #[arg(long, value_name = "H", allow_negative_numbers = true)]
+    #[arg(long, value_name = "H", allow_hyphen_values = true)]
     step: Option<f64>,
     /// Draw this many runs uniformly within the `min,max` ranges instead of the grid.
     #[arg(long, value_name = "RUNS")]
@@ -200,11 +222,28 @@ struct VerifyArgs {
 }
 
 /// A failure of the command, already in its one-line form (without the program name).
-struct Failure(String);
+/// Its exit code is 1 (a run failed or a check expected to hold failed), or 2 for input refused
+/// before anything ran where a command promises that ([`Failure::input`]).
+struct Failure {
+    message: String,
+    code: u8,
+}
 
 impl<E: std::fmt::Display> From<E> for Failure {
     fn from(error: E) -> Self {
-        Failure(error.to_string())
+        Failure::new(error.to_string())
+    }
+}
+
+impl Failure {
+    /// A failure with exit code 1.
+    fn new(message: String) -> Self {
+        Self { message, code: 1 }
+    }
+
+    /// Bad input, refused before anything ran: exit code 2.
+    fn input(message: String) -> Self {
+        Self { message, code: 2 }
     }
 }
 
@@ -229,9 +268,9 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(Failure(message)) => {
+        Err(Failure { message, code }) => {
             eprintln!("cosim-runner: {}", message.replace('\n', " "));
-            ExitCode::from(1)
+            ExitCode::from(code)
         }
     }
 }
@@ -247,14 +286,14 @@ fn apply(scenario: &mut Scenario, overrides: &Overrides) -> Result<(), Failure> 
         scenario.stop = stop;
     }
     scenario.validate().map_err(|(field, reason)| {
-        Failure(format!("scenario \"{}\": {field}: {reason}", scenario.name))
+        Failure::new(format!("scenario \"{}\": {field}: {reason}", scenario.name))
     })?;
     for file in [scenario.plant_fmu(), scenario.controller_fmu()] {
         let default = [DEFAULT_PLANT_FMU, DEFAULT_CONTROLLER_FMU]
             .iter()
             .any(|d| file == Path::new(d));
         if default && !file.exists() {
-            return Err(Failure(format!(
+            return Err(Failure::new(format!(
                 "{}: no such file: build the FMUs with `make fmus` in the repository, or pass \
                  --plant and --controller",
                 file.display()
@@ -321,7 +360,7 @@ fn base_scenario(config: Option<&Path>, name: Option<&str>) -> Result<Scenario, 
         (None, name) => {
             let name = name.unwrap_or(builtin::DEFAULT_SCENARIO);
             builtin::find(name).ok_or_else(|| {
-                Failure(format!(
+                Failure::new(format!(
                     "scenario \"{name}\": no such built-in scenario (see `cosim-runner list`)"
                 ))
             })
@@ -396,7 +435,7 @@ fn run(args: RunArgs) -> Result<(), Failure> {
     if unexpected.is_empty() {
         Ok(())
     } else {
-        Err(Failure(format!(
+        Err(Failure::new(format!(
             "scenario \"{}\": {} checks expected to hold failed: {}",
             scenario.name,
             unexpected.len(),
@@ -442,10 +481,10 @@ fn stability(args: StabilityArgs) -> Result<(), Failure> {
         scenario.step = step;
     }
     scenario.validate().map_err(|(field, reason)| {
-        Failure(format!("scenario \"{}\": {field}: {reason}", scenario.name))
+        Failure::new(format!("scenario \"{}\": {field}: {reason}", scenario.name))
     })?;
     let setup = native_setup(&scenario)
-        .map_err(|e| Failure(format!("scenario \"{}\": {e}", scenario.name)))?;
+        .map_err(|e| Failure::new(format!("scenario \"{}\": {e}", scenario.name)))?;
     let Some(sweep) = args.sweep_steps else {
         let result = stability::analyse(&setup, scenario.step)?;
         if args.json {
@@ -456,7 +495,7 @@ fn stability(args: StabilityArgs) -> Result<(), Failure> {
         return if result.stable {
             Ok(())
         } else {
-            Err(Failure(format!(
+            Err(Failure::new(format!(
                 "scenario \"{}\": the sampled-data loop is unstable at h = {:e} s (growth rate \
                  {:+.4e} /s)",
                 scenario.name, scenario.step, result.growth_rate_per_s
@@ -464,12 +503,12 @@ fn stability(args: StabilityArgs) -> Result<(), Failure> {
         };
     };
     let [from, to, count] = sweep[..] else {
-        return Err(Failure(
+        return Err(Failure::new(
             "stability: --sweep-steps takes FROM,TO,COUNT".into(),
         ));
     };
     if !(from > 0.0 && to > from && count >= 2.0 && count <= 1000.0 && count.fract() == 0.0) {
-        return Err(Failure(format!(
+        return Err(Failure::new(format!(
             "stability: --sweep-steps {from},{to},{count}: need 0 < FROM < TO and a whole COUNT \
              in 2..=1000"
         )));
@@ -479,7 +518,7 @@ fn stability(args: StabilityArgs) -> Result<(), Failure> {
         .iter()
         .find(|m| !(m.is_finite() && **m >= 0.0))
     {
-        return Err(Failure(format!(
+        return Err(Failure::new(format!(
             "stability: --payloads: {bad} is not a finite mass >= 0"
         )));
     }
@@ -508,7 +547,7 @@ fn stability(args: StabilityArgs) -> Result<(), Failure> {
             points,
         });
     }
-    let svg = stability_map_svg(&lines).map_err(|e| Failure(format!("stability map: {e}")))?;
+    let svg = stability_map_svg(&lines).map_err(|e| Failure::new(format!("stability map: {e}")))?;
     report::atomic::write_atomically(&args.svg, svg.as_bytes())?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&results)?);
@@ -529,7 +568,7 @@ fn verify(args: VerifyArgs) -> Result<(), Failure> {
         _ => PathBuf::from("."),
     };
     std::fs::create_dir_all(&parent).map_err(|e| {
-        Failure(format!(
+        Failure::new(format!(
             "{}: cannot create the folder: {e}",
             parent.display()
         ))
@@ -538,7 +577,7 @@ fn verify(args: VerifyArgs) -> Result<(), Failure> {
         .prefix(".cosim-runner-verify-")
         .tempdir_in(&parent)
         .map_err(|e| {
-            Failure(format!(
+            Failure::new(format!(
                 "{}: cannot create a staging folder: {e}",
                 parent.display()
             ))
@@ -567,7 +606,7 @@ fn verify(args: VerifyArgs) -> Result<(), Failure> {
     if unexpected.is_empty() {
         Ok(())
     } else {
-        Err(Failure(format!(
+        Err(Failure::new(format!(
             "verify: {} checks expected to hold failed: {}",
             unexpected.len(),
             unexpected.join(", ")
@@ -580,7 +619,7 @@ fn range(name: &str, values: &[f64]) -> Result<[f64; 2], Failure> {
     match *values {
         [x] => Ok([x, x]),
         [min, max] if min <= max => Ok([min, max]),
-        _ => Err(Failure(format!(
+        _ => Err(Failure::input(format!(
             "sweep: --{name}: expected one value or `min,max` with min <= max for --monte-carlo"
         ))),
     }
@@ -607,19 +646,42 @@ fn variation_set(args: &SweepArgs) -> Result<VariationSet, Failure> {
     })
 }
 
+/// Refuses, before anything runs, a variation whose plant is not a valid arm (the plant FMU
+/// would refuse it only at initialization, one run at a time).
+fn check_variations(base: &Scenario, variations: &[Variation]) -> Result<(), Failure> {
+    for (index, variation) in variations.iter().enumerate() {
+        let scenario = variation.apply(base, index);
+        let setup = native_setup(&scenario)
+            .map_err(|e| Failure::input(format!("sweep: run {index}: {e}")))?;
+        setup.arm.validate().map_err(|e| {
+            Failure::input(format!("sweep: run {index} ({variation:?}): plant {e}"))
+        })?;
+        if !variation.d0.is_finite() {
+            return Err(Failure::input(format!(
+                "sweep: run {index}: d0 = {} is not finite",
+                variation.d0
+            )));
+        }
+    }
+    Ok(())
+}
+
 fn sweep(args: SweepArgs) -> Result<(), Failure> {
-    let mut base = base_scenario(args.config.as_deref(), args.scenario.as_deref())?;
+    let input = |f: Failure| Failure::input(f.message);
+    let mut base =
+        base_scenario(args.config.as_deref(), args.scenario.as_deref()).map_err(input)?;
     if let Some(step) = args.step {
         base.step = step;
     }
-    apply(&mut base, &args.overrides)?;
+    apply(&mut base, &args.overrides).map_err(input)?;
     let once = variation_set(&args)?.variations();
     let variations: Vec<_> = std::iter::repeat_n(once, args.repeat).flatten().collect();
     if variations.is_empty() {
-        return Err(Failure(
+        return Err(Failure::input(
             "sweep: no runs (an empty list or --repeat 0)".into(),
         ));
     }
+    check_variations(&base, &variations)?;
     let threads = args
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
@@ -655,7 +717,7 @@ fn sweep(args: SweepArgs) -> Result<(), Failure> {
     println!("{held_all} of {} runs held every check", outcome.rows.len());
     println!("summary: {}", args.out.join("sweep.csv").display());
     if failed + unexpected > 0 {
-        return Err(Failure(format!(
+        return Err(Failure::new(format!(
             "sweep: {failed} runs failed and {unexpected} had checks expected to hold failing \
              (rows in {})",
             args.out.join("sweep.csv").display()

@@ -323,3 +323,92 @@ fn a_run_whose_expected_check_fails_exits_1_after_writing_its_report() {
     assert!(stderr.contains("tracking_bounded"), "{stderr}");
     assert!(out.join("verification.json").is_file());
 }
+
+fn command_output(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_cosim-runner"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+#[test]
+fn negative_numbers_are_values_refused_with_their_range() {
+    for (args, expected) in [
+        (
+            &["run", "--step", "-1e-4"][..],
+            "step: -0.0001 must be finite and > 0",
+        ),
+        (
+            &["run", "--stop", "-1"][..],
+            "stop: -1 must be finite and after start",
+        ),
+        (
+            &["stability", "--step", "-1e-3"][..],
+            "step: -0.001 must be finite and > 0",
+        ),
+    ] {
+        let output = command_output(args);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(1), "{args:?}: {stderr}");
+        assert!(stderr.contains(expected), "{args:?}: {stderr}");
+        assert!(!stderr.contains("unexpected argument"), "{stderr}");
+    }
+}
+
+#[test]
+fn a_sweep_with_bad_input_is_refused_before_it_runs_with_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.json");
+    fs::write(&bad, "{ not json").unwrap();
+    let out = dir.path().join("sweep");
+    let out_arg = out.to_str().unwrap();
+    for (args, expected) in [
+        (vec!["--config", bad.to_str().unwrap()], "bad.json:1:3"),
+        (vec!["--length", "0"], "L = 0"),
+        (vec!["--payload=-0.1"], "m_p = -0.1"),
+        (vec!["--stiffness", "-2"], "EI = -2"),
+        (
+            vec!["--monte-carlo", "3", "--damping", "1e-3,0"],
+            "--damping",
+        ),
+    ] {
+        let plant = dist("FlexibleLink.fmu");
+        let controller = dist("FuzzyTSMC.fmu");
+        let mut all = vec![
+            "sweep",
+            "--out",
+            out_arg,
+            "--plant",
+            plant.to_str().unwrap(),
+            "--controller",
+            controller.to_str().unwrap(),
+        ];
+        all.extend(args.iter().copied());
+        let output = command_output(&all);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{all:?}: {stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{stderr}");
+        assert!(stderr.contains(expected), "{all:?}: {stderr}");
+        assert!(!out.exists(), "nothing written for {all:?}");
+    }
+}
+
+#[test]
+fn inspect_into_a_closed_pipe_ends_quietly() {
+    use std::process::Stdio;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_cosim-runner"))
+        .arg("inspect")
+        .arg(dist("FlexibleLink.fmu"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the binary runs");
+    let mut stdout = child.stdout.take().unwrap();
+    let mut first = [0u8; 16];
+    stdout.read_exact(&mut first).unwrap();
+    drop(stdout);
+    let output = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert_ne!(output.status.code(), Some(101), "{stderr}");
+}

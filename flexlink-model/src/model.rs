@@ -46,7 +46,10 @@ impl ArmState {
         };
         snap(&mut self.theta);
         snap(&mut self.theta_dot);
-        self.q.iter_mut().chain(self.q_dot.iter_mut()).for_each(snap);
+        self.q
+            .iter_mut()
+            .chain(self.q_dot.iter_mut())
+            .for_each(snap);
     }
 }
 
