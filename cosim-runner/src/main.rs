@@ -13,7 +13,7 @@ use cosim_runner::import::{Fmu, VariableKind};
 use cosim_runner::master::{self, output, RunOptions, RunOutput};
 use cosim_runner::report::{self, MatrixEntry};
 use cosim_runner::scenario::{
-    builtin, Coupling, Scenario, DEFAULT_CONTROLLER_FMU, DEFAULT_PLANT_FMU,
+    builtin, Coupling, ParameterValue, Scenario, DEFAULT_CONTROLLER_FMU, DEFAULT_PLANT_FMU,
 };
 use cosim_runner::stability::plot::{stability_map_svg, MapLine};
 use cosim_runner::stability::setup::native_setup;
@@ -67,6 +67,44 @@ struct Overrides {
     /// Stop time in seconds instead of the scenario's.
     #[arg(long, value_name = "T", allow_hyphen_values = true)]
     stop: Option<f64>,
+    /// Set a parameter's start value, `plant.NAME=VALUE` or `controller.NAME=VALUE` (a number,
+    /// true or false); repeatable, applied after the scenario's own parameters.
+    #[arg(
+        long = "set",
+        value_name = "SIDE.NAME=VALUE",
+        allow_hyphen_values = true
+    )]
+    set: Vec<String>,
+}
+
+/// `plant.NAME=VALUE` or `controller.NAME=VALUE` into the scenario's parameters.
+fn set_parameter(scenario: &mut Scenario, assignment: &str) -> Result<(), Failure> {
+    let bad = |why: &str| Failure::new(format!("--set {assignment}: {why}"));
+    let (target, value) = assignment
+        .split_once('=')
+        .ok_or_else(|| bad("expected SIDE.NAME=VALUE"))?;
+    let (side, name) = target
+        .split_once('.')
+        .ok_or_else(|| bad("the name must start with plant. or controller."))?;
+    let parameters = match side {
+        "plant" => &mut scenario.plant.parameters,
+        "controller" => &mut scenario.controller.parameters,
+        _ => return Err(bad("the name must start with plant. or controller.")),
+    };
+    if name.is_empty() {
+        return Err(bad("no variable name"));
+    }
+    let value = match value.trim() {
+        "true" => ParameterValue::Bool(true),
+        "false" => ParameterValue::Bool(false),
+        number => ParameterValue::Number(
+            number
+                .parse()
+                .map_err(|_| bad("the value is not a number, true or false"))?,
+        ),
+    };
+    parameters.insert(name.to_string(), value);
+    Ok(())
 }
 
 #[derive(Args)]
@@ -112,6 +150,13 @@ struct StabilityArgs {
     /// Print the result as JSON.
     #[arg(long)]
     json: bool,
+    /// Set a parameter, `plant.NAME=VALUE` or `controller.NAME=VALUE`; repeatable.
+    #[arg(
+        long = "set",
+        value_name = "SIDE.NAME=VALUE",
+        allow_hyphen_values = true
+    )]
+    set: Vec<String>,
     /// Sweep the step over `FROM,TO,COUNT` (log-spaced) and write the stability map as SVG.
     #[arg(
         long,
@@ -285,6 +330,9 @@ fn apply(scenario: &mut Scenario, overrides: &Overrides) -> Result<(), Failure> 
     if let Some(stop) = overrides.stop {
         scenario.stop = stop;
     }
+    for assignment in &overrides.set {
+        set_parameter(scenario, assignment)?;
+    }
     scenario.validate().map_err(|(field, reason)| {
         Failure::new(format!("scenario \"{}\": {field}: {reason}", scenario.name))
     })?;
@@ -340,14 +388,24 @@ fn summary(output: &RunOutput) -> String {
             .get(name)
             .map_or_else(|| "-".to_string(), |x| format!("{x:.4e}"))
     };
+    let settings = &output.verification.settings;
+    let duration = output.verification.figures.get("duration").copied();
+    let after_settle = if duration.is_some_and(|d| d >= settings.settle_time) {
+        format!("{} rad", figure("max_abs_e_after_settle"))
+    } else {
+        format!(
+            "n/a (the run ends before the settle time {} s)",
+            settings.settle_time
+        )
+    };
     format!(
-        "{} steps in {:.4} s, {held}/{} checks held, {} unexpected; max |e| after settle {} rad, \
+        "{} steps in {:.4} s, {held}/{} checks held, {} unexpected; max |e| after settle {}, \
          reaching time {} s (bound {} s)",
         output.steps,
         output.elapsed.as_secs_f64(),
         checks.len(),
         output.verification.unexpected_failures().len(),
-        figure("max_abs_e_after_settle"),
+        after_settle,
         figure("reaching_time"),
         figure("reaching_time_bound")
     )
@@ -396,7 +454,18 @@ fn run(args: RunArgs) -> Result<(), Failure> {
     let report = if args.no_results {
         None
     } else {
-        Some(output::write_run(&args.out, &scenario, &output)?)
+        let bar = progress_bar(&scenario.name);
+        if let Ok(style) = ProgressStyle::with_template("{msg} {spinner} {elapsed}") {
+            bar.set_style(style);
+        }
+        bar.set_message(format!(
+            "{}: writing results.csv, verification.json and report.html",
+            scenario.name
+        ));
+        bar.enable_steady_tick(std::time::Duration::from_millis(120));
+        let written = output::write_run(&args.out, &scenario, &output);
+        bar.finish_and_clear();
+        Some(written?)
     };
     println!("{}: {}", scenario.name, summary(&output));
     if output.rejected_steps > 0 {
@@ -479,6 +548,9 @@ fn stability(args: StabilityArgs) -> Result<(), Failure> {
     let mut scenario = base_scenario(args.config.as_deref(), args.scenario.as_deref())?;
     if let Some(step) = args.step {
         scenario.step = step;
+    }
+    for assignment in &args.set {
+        set_parameter(&mut scenario, assignment)?;
     }
     scenario.validate().map_err(|(field, reason)| {
         Failure::new(format!("scenario \"{}\": {field}: {reason}", scenario.name))

@@ -98,3 +98,47 @@ fn run_writes_the_results_and_says_where_the_report_is() {
     );
     assert_eq!(csv.lines().count(), 1 + 12001, "header and t0..1.2 at 1e-4");
 }
+
+#[test]
+fn set_gives_parameters_on_the_command_line_and_refuses_bad_ones() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let plant = dist("FlexibleLink.fmu");
+    let controller = dist("FuzzyTSMC.fmu");
+    let common = [
+        "--plant",
+        plant.to_str().unwrap(),
+        "--controller",
+        controller.to_str().unwrap(),
+        "--stop",
+        "1.5",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let mut args = vec![
+        "run",
+        "--set",
+        "controller.law=2",
+        "--set",
+        "plant.beta_s=1e-3",
+    ];
+    args.extend(common);
+    let (_, stderr, code) = cosim_runner(&args);
+    assert_eq!(code, Some(0), "{stderr}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("verification.json")).unwrap())
+            .unwrap();
+    assert_eq!(json["settings"]["law"], "TipRate");
+    for (set, expected) in [
+        ("law=2", "must start with plant. or controller."),
+        ("controller.law", "expected SIDE.NAME=VALUE"),
+        ("plant.L=long", "not a number, true or false"),
+        ("controller.nope=1", "\"nope\""),
+    ] {
+        let mut args = vec!["run", "--set", set];
+        args.extend(common);
+        let (_, stderr, code) = cosim_runner(&args);
+        assert_eq!(code, Some(1), "{set}: {stderr}");
+        assert!(stderr.contains(expected), "{set}: {stderr}");
+    }
+}

@@ -6,7 +6,7 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 use crate::import::{BaseType, Causality, Fmu, VariableInfo};
-use crate::scenario::{ParameterValue, Scenario};
+use crate::scenario::{default_record, ParameterValue, Scenario};
 
 use super::error::{MasterError, Usage};
 use super::observe::{
@@ -301,7 +301,7 @@ impl Wiring {
             Causality::CalculatedParameter,
             Causality::Local,
         ];
-        for name in &scenario.record {
+        for name in default_record().iter().chain(&scenario.record) {
             let usage = Usage::Record;
             let (side, variable) = split(name, &usage)?;
             let vr = models.real(side, &variable, &readable, &usage)?;

@@ -188,8 +188,9 @@ pub struct Scenario {
     pub step: f64,
     #[serde(default)]
     pub coupling: Coupling,
-    /// Variables recorded in addition to the connected ones (`"controller.s"`).
-    #[serde(default = "default_record")]
+    /// Variables recorded in addition to the connected ones and to [`default_record`]
+    /// (`"controller.s"`), after them.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub record: Vec<String>,
     #[serde(default)]
     pub checks: Checks,
@@ -245,7 +246,7 @@ pub fn standard_connections() -> Vec<[String; 2]> {
         .collect()
 }
 
-/// Recorded besides the connections unless a scenario says otherwise.
+/// Recorded besides the connections, before a scenario's own `record`.
 pub fn default_record() -> Vec<String> {
     [
         "controller.theta_d",
@@ -276,7 +277,7 @@ impl Scenario {
             stop: default_stop(),
             step: default_step(),
             coupling: Coupling::default(),
-            record: default_record(),
+            record: Vec::new(),
             checks: Checks::default(),
             settle_time: None,
             step_rejection: None,
