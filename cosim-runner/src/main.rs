@@ -162,8 +162,7 @@ struct StabilityArgs {
         long,
         value_name = "FROM,TO,COUNT",
         value_delimiter = ',',
-        allow_hyphen_values = true,
-        num_args = 3
+        allow_hyphen_values = true
     )]
     sweep_steps: Option<Vec<f64>>,
     /// With --sweep-steps: one line per tip payload m_p in kg.

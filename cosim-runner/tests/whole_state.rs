@@ -389,3 +389,53 @@ fn monte_carlo_sample_of_the_box_holds_every_check_at_both_steps() {
         }
     }
 }
+
+#[test]
+fn stability_json_has_its_keys_and_the_sweep_writes_a_stability_map() {
+    let (stdout, stderr, code) =
+        cosim_runner(&["stability", "tip-rate-bump-disturbance-fuzzy", "--json"]);
+    assert_eq!(code, Some(0), "{stderr}");
+    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    for key in [
+        "spectral_radius",
+        "growth_rate_per_s",
+        "stable",
+        "margin",
+        "modes",
+    ] {
+        assert!(json.get(key).is_some(), "{key} missing: {stdout}");
+    }
+    assert_eq!(json["stable"], true);
+    let (_, stderr, code) = cosim_runner(&["stability", "--json"]);
+    assert_eq!(code, Some(1), "an unstable loop exits 1: {stderr}");
+    assert!(stderr.contains("unstable"), "{stderr}");
+    let dir = tempfile::tempdir().unwrap();
+    let svg = dir.path().join("map.svg");
+    let (stdout, stderr, code) = cosim_runner(&[
+        "stability",
+        "--sweep-steps",
+        "5e-5,1e-3,4",
+        "--payloads",
+        "0,0.0167",
+        "--svg",
+        svg.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(code, Some(0), "{stderr}");
+    let rows: serde_json::Value = serde_json::from_str(
+        stdout
+            .lines()
+            .take_while(|l| !l.starts_with("stability map"))
+            .collect::<Vec<_>>()
+            .join("\n")
+            .as_str(),
+    )
+    .unwrap();
+    assert_eq!(rows.as_array().unwrap().len(), 8);
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        text.starts_with("<svg") && text.contains("m_p = 0.0167 kg"),
+        "{}",
+        &text[..200.min(text.len())]
+    );
+}
