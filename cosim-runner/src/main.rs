@@ -578,7 +578,7 @@ fn stability(args: StabilityArgs) -> Result<(), Failure> {
             "stability: --sweep-steps takes FROM,TO,COUNT".into(),
         ));
     };
-    if !(from > 0.0 && to > from && count >= 2.0 && count <= 1000.0 && count.fract() == 0.0) {
+    if !(from > 0.0 && to > from && (2.0..=1000.0).contains(&count) && count.fract() == 0.0) {
         return Err(Failure::new(format!(
             "stability: --sweep-steps {from},{to},{count}: need 0 < FROM < TO and a whole COUNT \
              in 2..=1000"

@@ -234,7 +234,7 @@ fn no_tracked_file_points_outside_the_repository() {
                 let known = match document {
                     Some(doc) => cited_headings
                         .iter()
-                        .any(|(d, h)| d == doc && h.iter().any(|x| *x == name)),
+                        .any(|(d, h)| d == doc && h.contains(&name)),
                     None => every_cited_heading.contains(name.as_str()),
                 };
                 if !known {
