@@ -2,21 +2,8 @@
 
 mod common;
 
-use std::process::Command;
 
-use common::dist;
-
-fn cosim_runner(args: &[&str]) -> (String, String, Option<i32>) {
-    let output = Command::new(env!("CARGO_BIN_EXE_cosim-runner"))
-        .args(args)
-        .output()
-        .expect("the binary runs");
-    (
-        String::from_utf8_lossy(&output.stdout).into_owned(),
-        String::from_utf8_lossy(&output.stderr).into_owned(),
-        output.status.code(),
-    )
-}
+use common::{cosim_runner, dist};
 
 #[test]
 fn list_shows_the_matrix() {

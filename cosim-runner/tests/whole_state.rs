@@ -5,7 +5,6 @@
 
 mod common;
 
-use std::process::Command;
 
 use cosim_runner::master::{self, RunOptions, RunOutput};
 use cosim_runner::scenario::{builtin, ParameterValue, Scenario};
@@ -15,7 +14,7 @@ use cosim_runner::verify::Verification;
 use flexlink_model::ArmState;
 use tsmc_control::robust::UncertaintyBox;
 
-use common::dist;
+use common::{cosim_runner, dist};
 
 fn with_fmus(mut s: Scenario) -> Scenario {
     s.plant.fmu = Some(dist("FlexibleLink.fmu"));
@@ -159,18 +158,6 @@ fn tip_rate_default_scenario_tracks_and_damps_the_tip() {
     let last = figure(v, "vibration_decay", "final_window_max_energy");
     let largest = figure(v, "vibration_decay", "max_elastic_energy_after_settle");
     assert!(last < 1e-6 * largest, "last {last}, largest {largest}");
-}
-
-fn cosim_runner(args: &[&str]) -> (String, String, Option<i32>) {
-    let output = Command::new(env!("CARGO_BIN_EXE_cosim-runner"))
-        .args(args)
-        .output()
-        .expect("the binary runs");
-    (
-        String::from_utf8_lossy(&output.stdout).into_owned(),
-        String::from_utf8_lossy(&output.stderr).into_owned(),
-        output.status.code(),
-    )
 }
 
 fn default_scenario_file(dir: &std::path::Path, stop: f64, beta_s: f64) -> std::path::PathBuf {

@@ -24,11 +24,9 @@ use serde::Serialize;
 
 use flexlink_model::integrator::advance;
 use flexlink_model::{ArmModel, ArmState, MAX_MODES};
-use tsmc_control::{
-    Controller, ExternalReference, Measurement, Outputs, TrajectoryKind, STATE_WORDS,
-};
+use tsmc_control::{Controller, ExternalReference, Outputs, TrajectoryKind, STATE_WORDS};
 
-use crate::sweep::native::{NativeError, NativeSetup};
+use crate::sweep::native::{measurement, NativeError, NativeSetup};
 
 /// One eigenvalue of the linearised one-step map.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -79,16 +77,6 @@ pub struct Loop {
     controller: Controller,
     setup: NativeSetup,
     external: ExternalReference,
-}
-
-fn measurement(arm: &ArmModel, x: &ArmState) -> Measurement {
-    Measurement {
-        theta: x.theta,
-        theta_dot: x.theta_dot,
-        q: x.q,
-        q_dot: x.q_dot,
-        w_tip: arm.tip_deflection(&x.q),
-    }
 }
 
 impl Loop {

@@ -49,7 +49,8 @@ pub enum NativeError {
     Controller(#[from] ControllerError),
 }
 
-fn measurement(arm: &ArmModel, x: &ArmState) -> Measurement {
+/// What the controller measures on the arm in state `x`: the plant FMU's outputs.
+pub fn measurement(arm: &ArmModel, x: &ArmState) -> Measurement {
     Measurement {
         theta: x.theta,
         theta_dot: x.theta_dot,

@@ -3,6 +3,19 @@
 
 use std::path::PathBuf;
 
+/// Runs the `cosim-runner` binary with `args`: `(stdout, stderr, exit code)`.
+pub fn cosim_runner(args: &[&str]) -> (String, String, Option<i32>) {
+    let output = std::process::Command::new(env!("CARGO_BIN_EXE_cosim-runner"))
+        .args(args)
+        .output()
+        .expect("the binary runs");
+    (
+        String::from_utf8_lossy(&output.stdout).into_owned(),
+        String::from_utf8_lossy(&output.stderr).into_owned(),
+        output.status.code(),
+    )
+}
+
 /// `dist/<file>`, built by `make fmus` before `cargo test` in `make test`.
 pub fn dist(file: &str) -> PathBuf {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
