@@ -81,6 +81,7 @@ const CLAIMS: [Claim; 4] = [
                 "vibration_decay/final_window_max_energy",
                 "elastic energy at the end [J]",
             ),
+            ("max_abs_w_tip_after_settle", "max |w_tip| after settle [m]"),
         ],
     },
     Claim {
