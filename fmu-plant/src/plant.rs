@@ -322,9 +322,12 @@ impl Model for PlantFmu {
     fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), ModelError> {
         let substeps = integrator::substep_count(step, self.settings.max_substep);
         if substeps > MAX_SUBSTEPS_PER_STEP {
+            // The count itself carries the rounding guard of `substep_count`; the message
+            // states the ratio, which is what the user set.
+            let needed = (step / self.settings.max_substep).abs().ceil();
             return Err(ModelError::Error(format!(
-                "fmi2DoStep: communicationStepSize = {step} with max_substep = {} needs {substeps} \
-                 substeps, more than the {MAX_SUBSTEPS_PER_STEP} one step may take",
+                "fmi2DoStep: communicationStepSize = {step} with max_substep = {} needs {needed:e} \
+                 substeps, more than the {MAX_SUBSTEPS_PER_STEP:e} one step may take",
                 self.settings.max_substep
             )));
         }
@@ -470,6 +473,19 @@ mod tests {
     }
 
     #[test]
+    fn the_substep_limit_message_states_the_ratio_the_user_set() {
+        let mut plant = fresh_model(&DEFINITION).expect("start values accepted");
+        assert!(plant.set_real(vr::MAX_SUBSTEP, 1e-4));
+        plant.initialize(0.0).expect("valid parameters");
+        match plant.do_step(0.0, 1e6) {
+            Err(ModelError::Error(message)) => {
+                assert!(message.contains("needs 1e10 substeps"), "{message}");
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
     fn a_step_needing_too_many_substeps_is_refused_at_once() {
         for (step, max_substep) in [(1e7, 1e-4 / 3.0), (1e300, 1e-4 / 3.0), (1e-4, 1e-300)] {
             let mut plant = fresh_model(&DEFINITION).expect("start values accepted");
@@ -480,6 +496,7 @@ mod tests {
                 Err(ModelError::Error(message)) => {
                     assert!(message.contains("communicationStepSize"), "{message}");
                     assert!(message.contains("max_substep"), "{message}");
+                    assert!(message.contains("than the 1e7 one step"), "{message}");
                 }
                 other => panic!("h = {step}, max_substep = {max_substep}: {other:?}"),
             }
