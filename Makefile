@@ -12,7 +12,7 @@ OUT          := out
 PLANT_SO      := $(RELEASE_DIR)/libflexible_link.so
 CONTROLLER_SO := $(RELEASE_DIR)/libfuzzy_tsmc.so
 
-.PHONY: system-packages all fmus runner model-descriptions run test test-rust test-python test-c venv bench crosscheck clean monte-carlo
+.PHONY: lint system-packages all fmus runner model-descriptions run test test-rust test-python test-c venv bench crosscheck clean monte-carlo
 
 all: fmus
 
@@ -49,7 +49,13 @@ venv: $(VENV_PY)
 system-packages:
 	@bash tests/system-packages.sh
 
-test: system-packages test-rust test-python test-c
+## Formatting, clippy with warnings as errors, and the API docs without warnings.
+lint:
+	$(CARGO) fmt --all -- --check
+	$(CARGO) clippy --workspace --all-targets --release -- -D warnings
+	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --workspace --no-deps --quiet
+
+test: system-packages lint test-rust test-python test-c
 
 test-rust: fmus
 	$(CARGO) test --workspace --release

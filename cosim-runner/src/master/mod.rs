@@ -2,7 +2,7 @@
 //! FMUs through [`crate::import`], feeding [`crate::verify`] at every communication point.
 //!
 //! - [`wiring`]: connections, parameters and recorded variables checked before anything runs.
-//! - [`run`]: the stepping algorithm (Gauss-Seidel or Jacobi, Discard/Error, step rejection).
+//! - [`mod@run`]: the stepping algorithm (Gauss-Seidel or Jacobi, Discard/Error, step rejection).
 //! - [`output`]: the result files of a run, written only once it completed.
 //! - [`error`]: one-line errors naming the file, variable or function at fault.
 

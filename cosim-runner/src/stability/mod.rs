@@ -8,7 +8,7 @@
 //! `z = [theta, theta_dot, q_1..q_N, qd_1..qd_N, u, p_f, p_scheduled]`
 //!
 //! (the plant's state, the held torque, the `p` filter and the scheduled `p` it moves to).
-//! [`one_step`] is that map, computed with the same code the FMUs run (`flexlink-model`'s
+//! [`Loop::one_step`] is that map, computed with the same code the FMUs run (`flexlink-model`'s
 //! integrator, `tsmc-control`'s controller). [`analyse`] linearises it at the rest point of a
 //! constant reference with the disturbance off (everything zero, `p_f = p_scheduled` at the
 //! scheduler's value at rest) by central differences, and returns the eigenvalues `lambda` of
