@@ -8,14 +8,12 @@
 //! matching `modelDescription.xml` and [`validate_definition`] lists what in a table breaks the
 //! standard's rules.
 //!
-//! Modules: [`sys`] (the C types), [`definition`] (the contract), [`state`] (portable encoding
+//! Modules: [`sys`] (the C types, re-exported from `fmi2-sys`), [`definition`] (the contract), [`state`] (portable encoding
 //! of FMU states), [`fsm`] (state machine and Get/Set rules), [`logging`], [`instance`] (one
 //! instance and its operations), [`fmu_state`] (snapshots and their serialization), [`exports`]
 //! (the C functions), [`units`], [`vr_index`] (value reference -> variable lookup) and
-//! [`model_description`]; [`audit`], [`conformance`] and [`testing`] are checks and a C-ABI
-//! harness that the FMU crates' tests run against their own definitions.
-pub mod audit;
-pub mod conformance;
+//! [`model_description`]. The conformance checks and the C-ABI test harness that the FMU
+//! crates' tests run against their own definitions are in the dev-only `fmi2-conformance`.
 pub mod definition;
 pub mod exports;
 pub mod fmu_state;
@@ -24,7 +22,6 @@ pub mod instance;
 pub mod logging;
 pub mod model_description;
 pub mod state;
-pub mod sys;
 pub mod units;
 mod uri;
 pub mod vr_index;
@@ -34,7 +31,8 @@ pub use definition::{
     ValueReference, Variability, Variable, VariableType,
 };
 pub use exports::instantiate;
+/// The C types of the FMI 2.0 interface, from [`fmi2_sys`].
+pub use fmi2_sys as sys;
 pub use logging::STANDARD_LOG_CATEGORIES;
 pub use model_description::{model_description_xml, validate_definition};
 pub use state::{StateReader, StateWriter};
-pub mod testing;

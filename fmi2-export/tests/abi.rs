@@ -29,7 +29,7 @@ fn try_instantiate(
     with_logger: bool,
 ) -> (fmi2Component, Vec<Line>) {
     let capture = Box::<Capture>::default();
-    let mut functions = callbacks(&capture);
+    let mut functions = Box::new(callbacks_for(&capture));
     if !with_logger {
         functions.logger = None;
     }
@@ -46,13 +46,7 @@ fn try_instantiate(
             fmi2False,
         )
     };
-    let fmu = Fmu {
-        c: ptr::null_mut(),
-        capture,
-        functions,
-    };
-    let lines = fmu.take_lines();
-    (c, lines)
+    (c, capture.take())
 }
 
 #[test]
@@ -119,12 +113,12 @@ fn null_instances_and_states_are_harmless() {
         assert_eq!(fmi2DoStep(ptr::null_mut(), 0.0, 1.0, fmi2False), fmi2Error);
         assert_eq!(fmi2Reset(ptr::null_mut()), fmi2Error);
         assert_eq!(fmi2FreeFMUstate(ptr::null_mut(), ptr::null_mut()), fmi2OK);
-        let fmu = Fmu::new("nulls");
+        let fmu = oscillator("nulls");
         let mut state: fmi2FMUstate = ptr::null_mut();
-        assert_eq!(fmi2FreeFMUstate(fmu.c, &mut state), fmi2OK);
-        assert_eq!(fmi2FreeFMUstate(fmu.c, ptr::null_mut()), fmi2OK);
-        assert_eq!(fmi2SetFMUstate(fmu.c, ptr::null_mut()), fmi2Error);
-        assert_eq!(fmi2GetFMUstate(fmu.c, ptr::null_mut()), fmi2Error);
+        assert_eq!(fmi2FreeFMUstate(fmu.component(), &mut state), fmi2OK);
+        assert_eq!(fmi2FreeFMUstate(fmu.component(), ptr::null_mut()), fmi2OK);
+        assert_eq!(fmi2SetFMUstate(fmu.component(), ptr::null_mut()), fmi2Error);
+        assert_eq!(fmi2GetFMUstate(fmu.component(), ptr::null_mut()), fmi2Error);
         // A pointer that is no instance of this layer is refused without being used.
         let mut not_an_instance = [0u64; 16];
         let bogus = not_an_instance.as_mut_ptr().cast::<c_void>();
@@ -144,29 +138,29 @@ enum Reach {
     Error,
 }
 
-fn reach(state: Reach) -> Fmu {
-    let fmu = Fmu::new("fsm");
+fn reach(state: Reach) -> TestInstance {
+    let fmu = oscillator("fsm");
     match state {
         Reach::Instantiated => {}
         Reach::Initialization => unsafe {
             assert_eq!(fmu.setup(0.0, None), fmi2OK);
-            assert_eq!(fmi2EnterInitializationMode(fmu.c), fmi2OK);
+            assert_eq!(fmi2EnterInitializationMode(fmu.component()), fmi2OK);
         },
-        Reach::StepComplete => fmu.initialize(0.0, None),
+        Reach::StepComplete => fmu.initialize(0.0).unwrap(),
         Reach::StepFailed => {
-            assert_eq!(fmu.set_integer(DISCARD_AT, 1), fmi2OK);
-            fmu.initialize(0.0, None);
-            assert_eq!(fmu.step(0.0, 0.1), fmi2Discard);
+            assert_eq!(fmu.set_integer_vr(DISCARD_AT, 1), fmi2OK);
+            fmu.initialize(0.0).unwrap();
+            assert_eq!(fmu.do_step(0.0, 0.1), fmi2Discard);
         }
         Reach::Terminated => {
-            fmu.initialize(0.0, None);
-            assert_eq!(unsafe { fmi2Terminate(fmu.c) }, fmi2OK);
+            fmu.initialize(0.0).unwrap();
+            assert_eq!(unsafe { fmi2Terminate(fmu.component()) }, fmi2OK);
         }
         Reach::Error => unsafe {
-            assert_eq!(fmu.set_real(K, -1.0), fmi2OK);
+            assert_eq!(fmu.set_real_vr(K, -1.0), fmi2OK);
             assert_eq!(fmu.setup(0.0, None), fmi2OK);
-            assert_eq!(fmi2EnterInitializationMode(fmu.c), fmi2OK);
-            assert_eq!(fmi2ExitInitializationMode(fmu.c), fmi2Error);
+            assert_eq!(fmi2EnterInitializationMode(fmu.component()), fmi2OK);
+            assert_eq!(fmi2ExitInitializationMode(fmu.component()), fmi2Error);
         },
     }
     fmu.take_lines();
@@ -305,7 +299,7 @@ fn every_function_in_every_wrong_state_is_an_error_with_a_log_line() {
     ] {
         for (name, probe, allowed) in probes() {
             let fmu = reach(state);
-            let status = probe(fmu.c);
+            let status = probe(fmu.component());
             let errors = fmu.take_errors();
             if allowed.contains(&state) {
                 assert_eq!(status, fmi2OK, "{name} in {state:?}: {errors:?}");
@@ -316,7 +310,11 @@ fn every_function_in_every_wrong_state_is_an_error_with_a_log_line() {
                 assert!(errors[0].message.starts_with(name), "{errors:?}");
                 assert_eq!(errors[0].category, "logStatusError");
                 // The refused call changed nothing: Reset still works from here.
-                assert_eq!(unsafe { fmi2Reset(fmu.c) }, fmi2OK, "{name} in {state:?}");
+                assert_eq!(
+                    unsafe { fmi2Reset(fmu.component()) },
+                    fmi2OK,
+                    "{name} in {state:?}"
+                );
             }
         }
     }
@@ -329,10 +327,10 @@ fn functions_never_supported_are_errors() {
     let orders = [0];
     let mut value = [0.0];
     unsafe {
-        assert_eq!(fmi2CancelStep(fmu.c), fmi2Error);
+        assert_eq!(fmi2CancelStep(fmu.component()), fmi2Error);
         assert_eq!(
             fmi2GetDirectionalDerivative(
-                fmu.c,
+                fmu.component(),
                 vr.as_ptr(),
                 1,
                 [F].as_ptr(),
@@ -343,12 +341,18 @@ fn functions_never_supported_are_errors() {
             fmi2Error
         );
         assert_eq!(
-            fmi2SetRealInputDerivatives(fmu.c, [F].as_ptr(), 1, [1].as_ptr(), [1.0].as_ptr()),
+            fmi2SetRealInputDerivatives(
+                fmu.component(),
+                [F].as_ptr(),
+                1,
+                [1].as_ptr(),
+                [1.0].as_ptr()
+            ),
             fmi2Error
         );
         assert_eq!(
             fmi2GetRealOutputDerivatives(
-                fmu.c,
+                fmu.component(),
                 vr.as_ptr(),
                 1,
                 orders.as_ptr(),
@@ -384,96 +388,117 @@ fn bad_pointers_references_types_and_values_are_errors_naming_them() {
     };
     unsafe {
         expect_error(
-            fmi2GetReal(fmu.c, ptr::null(), 1, &mut value),
+            fmi2GetReal(fmu.component(), ptr::null(), 1, &mut value),
             "fmi2GetReal: vr is NULL",
         );
-        expect_error(fmi2GetReal(fmu.c, &X, 1, ptr::null_mut()), "value is NULL");
         expect_error(
-            fmi2SetReal(fmu.c, &F, 1, ptr::null()),
-            "fmi2SetReal: value is NULL",
-        );
-        expect_error(
-            fmi2GetReal(fmu.c, &9999, 1, &mut value),
-            "fmi2GetReal: unknown value reference 9999",
-        );
-        expect_error(
-            fmi2GetInteger(fmu.c, &X, 1, &mut int),
-            "value reference 6 (x) is of type Real",
-        );
-        expect_error(fmi2GetBoolean(fmu.c, &STEPS, 1, &mut int), "fmi2GetBoolean");
-        expect_error(fmi2SetReal(fmu.c, &F, 1, &f64::NAN), "(F): NaN");
-        expect_error(fmi2SetReal(fmu.c, &F, 1, &f64::INFINITY), "(F): inf");
-        expect_error(
-            fmi2GetString(fmu.c, &X, 1, &mut ptr::null()),
-            "fmi2GetString: value reference 6",
-        );
-        expect_error(
-            fmi2SetString(fmu.c, &X, 1, &c"s".as_ptr()),
-            "fmi2SetString: value reference 6",
-        );
-        expect_error(
-            fmi2GetString(fmu.c, &X, 1, ptr::null_mut()),
-            "fmi2GetString: value is NULL",
-        );
-        expect_error(
-            fmi2GetRealStatus(fmu.c, fmi2LastSuccessfulTime, ptr::null_mut()),
+            fmi2GetReal(fmu.component(), &X, 1, ptr::null_mut()),
             "value is NULL",
         );
         expect_error(
-            fmi2GetRealStatus(fmu.c, 42, &mut value),
+            fmi2SetReal(fmu.component(), &F, 1, ptr::null()),
+            "fmi2SetReal: value is NULL",
+        );
+        expect_error(
+            fmi2GetReal(fmu.component(), &9999, 1, &mut value),
+            "fmi2GetReal: unknown value reference 9999",
+        );
+        expect_error(
+            fmi2GetInteger(fmu.component(), &X, 1, &mut int),
+            "value reference 6 (x) is of type Real",
+        );
+        expect_error(
+            fmi2GetBoolean(fmu.component(), &STEPS, 1, &mut int),
+            "fmi2GetBoolean",
+        );
+        expect_error(fmi2SetReal(fmu.component(), &F, 1, &f64::NAN), "(F): NaN");
+        expect_error(
+            fmi2SetReal(fmu.component(), &F, 1, &f64::INFINITY),
+            "(F): inf",
+        );
+        expect_error(
+            fmi2GetString(fmu.component(), &X, 1, &mut ptr::null()),
+            "fmi2GetString: value reference 6",
+        );
+        expect_error(
+            fmi2SetString(fmu.component(), &X, 1, &c"s".as_ptr()),
+            "fmi2SetString: value reference 6",
+        );
+        expect_error(
+            fmi2GetString(fmu.component(), &X, 1, ptr::null_mut()),
+            "fmi2GetString: value is NULL",
+        );
+        expect_error(
+            fmi2GetRealStatus(fmu.component(), fmi2LastSuccessfulTime, ptr::null_mut()),
+            "value is NULL",
+        );
+        expect_error(
+            fmi2GetRealStatus(fmu.component(), 42, &mut value),
             "fmi2GetRealStatus: unknown fmi2StatusKind 42",
         );
-        assert_eq!(fmi2GetReal(fmu.c, ptr::null(), 0, ptr::null_mut()), fmi2OK);
-        assert_eq!(fmi2SetReal(fmu.c, ptr::null(), 0, ptr::null()), fmi2OK);
+        assert_eq!(
+            fmi2GetReal(fmu.component(), ptr::null(), 0, ptr::null_mut()),
+            fmi2OK
+        );
+        assert_eq!(
+            fmi2SetReal(fmu.component(), ptr::null(), 0, ptr::null()),
+            fmi2OK
+        );
     }
     // A failed multi-value Set applies nothing.
     let vrs = [F, C];
     let values = [0.25, f64::NAN];
     assert_eq!(
-        unsafe { fmi2SetReal(fmu.c, vrs.as_ptr(), 2, values.as_ptr()) },
+        unsafe { fmi2SetReal(fmu.component(), vrs.as_ptr(), 2, values.as_ptr()) },
         fmi2Error
     );
-    assert_eq!(fmu.get_real(F), (fmi2OK, 0.0));
+    assert_eq!(fmu.get_real_vr(F), (fmi2OK, 0.0));
     // Ranges are checked before instantiation ends too.
-    let fresh = Fmu::new("range");
-    assert_eq!(fresh.set_real(M, 0.0), fmi2Error);
+    let fresh = oscillator("range");
+    assert_eq!(fresh.set_real_vr(M, 0.0), fmi2Error);
     assert!(fresh.take_errors()[0].message.contains("outside"));
 }
 
 #[test]
 fn set_and_get_rules_follow_causality_variability_and_state() {
-    let fmu = Fmu::new("rules");
+    let fmu = oscillator("rules");
     // Instantiated: parameters and (as fmpy does) inputs; no reads.
-    assert_eq!(fmu.set_real(F, 0.5), fmi2OK);
-    assert_eq!(fmu.set_real(X0, 1.0), fmi2OK);
-    assert_eq!(fmu.get_real(X).0, fmi2Error);
+    assert_eq!(fmu.set_real_vr(F, 0.5), fmi2OK);
+    assert_eq!(fmu.set_real_vr(X0, 1.0), fmi2OK);
+    assert_eq!(fmu.get_real_vr(X).0, fmi2Error);
     for vr in [TIME, X, OMEGA, ENERGY] {
-        assert_eq!(fmu.set_real(vr, 1.0), fmi2Error, "vr {vr}");
+        assert_eq!(fmu.set_real_vr(vr, 1.0), fmi2Error, "vr {vr}");
     }
-    assert_eq!(fmu.set_integer(REVISION, 4), fmi2Error);
-    assert_eq!(fmu.set_integer(STEPS, 4), fmi2Error);
+    assert_eq!(fmu.set_integer_vr(REVISION, 4), fmi2Error);
+    assert_eq!(fmu.set_integer_vr(STEPS, 4), fmi2Error);
     fmu.take_lines();
     // Initialization mode: initial unknowns are computed lazily after a Set.
     assert_eq!(fmu.setup(0.0, None), fmi2OK);
-    assert_eq!(unsafe { fmi2EnterInitializationMode(fmu.c) }, fmi2OK);
-    assert_eq!(fmu.get_real(X), (fmi2OK, 1.0));
-    assert_eq!(fmu.set_real(X0, 2.0), fmi2OK);
-    assert_eq!(fmu.get_real(X), (fmi2OK, 2.0));
-    assert_eq!(fmu.get_real(OMEGA), (fmi2OK, 2.0));
     assert_eq!(
-        fmu.get_real(ENERGY).0,
+        unsafe { fmi2EnterInitializationMode(fmu.component()) },
+        fmi2OK
+    );
+    assert_eq!(fmu.get_real_vr(X), (fmi2OK, 1.0));
+    assert_eq!(fmu.set_real_vr(X0, 2.0), fmi2OK);
+    assert_eq!(fmu.get_real_vr(X), (fmi2OK, 2.0));
+    assert_eq!(fmu.get_real_vr(OMEGA), (fmi2OK, 2.0));
+    assert_eq!(
+        fmu.get_real_vr(ENERGY).0,
         fmi2Error,
         "locals are no initial unknowns"
     );
-    assert_eq!(unsafe { fmi2ExitInitializationMode(fmu.c) }, fmi2OK);
+    assert_eq!(
+        unsafe { fmi2ExitInitializationMode(fmu.component()) },
+        fmi2OK
+    );
     // After initialization: inputs and tunable parameters only.
     fmu.take_lines();
-    assert_eq!(fmu.set_real(F, 1.0), fmi2OK);
-    assert_eq!(fmu.set_real(C, 0.2), fmi2OK);
-    assert_eq!(fmu.set_real(M, 2.0), fmi2Error);
-    assert_eq!(fmu.set_real(TIME, 2.0), fmi2Error);
-    assert_eq!(fmu.set_real(OMEGA, 2.0), fmi2Error);
-    assert_eq!(fmu.set_integer(REVISION, 4), fmi2Error);
+    assert_eq!(fmu.set_real_vr(F, 1.0), fmi2OK);
+    assert_eq!(fmu.set_real_vr(C, 0.2), fmi2OK);
+    assert_eq!(fmu.set_real_vr(M, 2.0), fmi2Error);
+    assert_eq!(fmu.set_real_vr(TIME, 2.0), fmi2Error);
+    assert_eq!(fmu.set_real_vr(OMEGA, 2.0), fmi2Error);
+    assert_eq!(fmu.set_integer_vr(REVISION, 4), fmi2Error);
     let errors = fmu.take_errors();
     assert_eq!(errors.len(), 4);
     assert!(
@@ -483,11 +508,11 @@ fn set_and_get_rules_follow_causality_variability_and_state() {
     assert!(errors[1].message.contains("independent"), "{errors:?}");
     assert!(errors[2].message.contains("calculated"), "{errors:?}");
     assert!(errors[3].message.contains("constant"), "{errors:?}");
-    assert_eq!(fmu.get_real(ENERGY).0, fmi2OK);
-    assert_eq!(fmu.get_integer(REVISION), (fmi2OK, 3));
+    assert_eq!(fmu.get_real_vr(ENERGY).0, fmi2OK);
+    assert_eq!(fmu.get_integer_vr(REVISION), (fmi2OK, 3));
     let mut on = -1;
     assert_eq!(
-        unsafe { fmi2GetBoolean(fmu.c, &DAMPING_ON, 1, &mut on) },
+        unsafe { fmi2GetBoolean(fmu.component(), &DAMPING_ON, 1, &mut on) },
         fmi2OK
     );
     assert_eq!(on, fmi2True);
@@ -496,27 +521,33 @@ fn set_and_get_rules_follow_causality_variability_and_state() {
 #[test]
 fn exit_initialization_reports_the_models_error_and_reset_recovers() {
     let fmu = reach(Reach::Instantiated);
-    assert_eq!(fmu.set_real(K, -2.0), fmi2OK);
+    assert_eq!(fmu.set_real_vr(K, -2.0), fmi2OK);
     assert_eq!(fmu.setup(0.0, None), fmi2OK);
-    assert_eq!(unsafe { fmi2EnterInitializationMode(fmu.c) }, fmi2OK);
-    assert_eq!(unsafe { fmi2ExitInitializationMode(fmu.c) }, fmi2Error);
+    assert_eq!(
+        unsafe { fmi2EnterInitializationMode(fmu.component()) },
+        fmi2OK
+    );
+    assert_eq!(
+        unsafe { fmi2ExitInitializationMode(fmu.component()) },
+        fmi2Error
+    );
     let errors = fmu.take_errors();
     assert!(
         errors[0].message.contains("fmi2ExitInitializationMode")
             && errors[0].message.contains("k must be > 0, got -2.0"),
         "{errors:?}"
     );
-    assert_eq!(fmu.get_real(X).0, fmi2Error, "no reads after an error");
-    assert_eq!(unsafe { fmi2Reset(fmu.c) }, fmi2OK);
-    assert_eq!(fmu.get_real(K).0, fmi2Error, "instantiated again");
-    fmu.initialize(0.0, None);
-    assert_eq!(fmu.get_real(K), (fmi2OK, 4.0), "start values restored");
+    assert_eq!(fmu.get_real_vr(X).0, fmi2Error, "no reads after an error");
+    assert_eq!(unsafe { fmi2Reset(fmu.component()) }, fmi2OK);
+    assert_eq!(fmu.get_real_vr(K).0, fmi2Error, "instantiated again");
+    fmu.initialize(0.0).unwrap();
+    assert_eq!(fmu.get_real_vr(K), (fmi2OK, 4.0), "start values restored");
 }
 
 #[test]
 fn do_step_checks_step_size_communication_point_and_stop_time() {
-    let fmu = Fmu::new("steps");
-    fmu.initialize(1.0, Some(2.0));
+    let fmu = oscillator("steps");
+    fmu.initialize_until(1.0, Some(2.0)).unwrap();
     for (t, h, needle) in [
         (1.0, 0.0, "communicationStepSize = 0.0"),
         (1.0, -0.1, "communicationStepSize = -0.1"),
@@ -526,7 +557,7 @@ fn do_step_checks_step_size_communication_point_and_stop_time() {
         (f64::NAN, 0.1, "currentCommunicationPoint = NaN"),
         (1.0, 1.5, "past stopTime = 2.0"),
     ] {
-        assert_eq!(fmu.step(t, h), fmi2Error, "{needle}");
+        assert_eq!(fmu.do_step(t, h), fmi2Error, "{needle}");
         let errors = fmu.take_errors();
         assert!(
             errors.len() == 1
@@ -541,27 +572,32 @@ fn do_step_checks_step_size_communication_point_and_stop_time() {
     for k in 0..60u32 {
         let t = 1.0 + f64::from(k) * h;
         assert!((t - sum).abs() < 1e-12);
-        assert_eq!(fmu.step(t, h), fmi2OK, "step {k}: {:?}", fmu.take_lines());
+        assert_eq!(
+            fmu.do_step(t, h),
+            fmi2OK,
+            "step {k}: {:?}",
+            fmu.take_lines()
+        );
         sum += h;
     }
     let mut time = 0.0;
     assert_eq!(
-        unsafe { fmi2GetRealStatus(fmu.c, fmi2LastSuccessfulTime, &mut time) },
+        unsafe { fmi2GetRealStatus(fmu.component(), fmi2LastSuccessfulTime, &mut time) },
         fmi2OK
     );
     assert!((time - 2.0).abs() < 1e-12);
-    assert_eq!(fmu.step(time, 1e-3), fmi2Error, "past the stop time");
-    assert_eq!(fmu.get_integer(STEPS), (fmi2OK, 60));
+    assert_eq!(fmu.do_step(time, 1e-3), fmi2Error, "past the stop time");
+    assert_eq!(fmu.get_integer_vr(STEPS), (fmi2OK, 60));
     // A wrong communication point later on.
-    let free = Fmu::new("free");
-    free.initialize(0.0, None);
-    assert_eq!(free.step(0.0, 0.5), fmi2OK);
-    assert_eq!(free.step(0.4, 0.5), fmi2Error);
+    let free = oscillator("free");
+    free.initialize(0.0).unwrap();
+    assert_eq!(free.do_step(0.0, 0.5), fmi2OK);
+    assert_eq!(free.do_step(0.4, 0.5), fmi2Error);
     assert!(free.take_errors()[0]
         .message
         .contains("expected communication point is 0.5"));
     assert_eq!(
-        free.step(0.5 + 1e-13, 0.5),
+        free.do_step(0.5 + 1e-13, 0.5),
         fmi2OK,
         "within the relative tolerance"
     );
@@ -569,71 +605,71 @@ fn do_step_checks_step_size_communication_point_and_stop_time() {
 
 #[test]
 fn discard_is_answered_by_the_status_functions() {
-    let fmu = Fmu::new("discard");
-    assert_eq!(fmu.set_integer(DISCARD_AT, 3), fmi2OK);
-    fmu.initialize(0.0, None);
+    let fmu = oscillator("discard");
+    assert_eq!(fmu.set_integer_vr(DISCARD_AT, 3), fmi2OK);
+    fmu.initialize(0.0).unwrap();
     let mut status = fmi2OK;
     let mut real = -1.0;
     let mut int = -1;
     let mut text: fmi2String = ptr::null();
     unsafe {
         assert_eq!(
-            fmi2GetRealStatus(fmu.c, fmi2LastSuccessfulTime, &mut real),
+            fmi2GetRealStatus(fmu.component(), fmi2LastSuccessfulTime, &mut real),
             fmi2OK
         );
         assert_eq!(real, 0.0);
         assert_eq!(
-            fmi2GetBooleanStatus(fmu.c, fmi2Terminated, &mut int),
+            fmi2GetBooleanStatus(fmu.component(), fmi2Terminated, &mut int),
             fmi2OK
         );
         assert_eq!(int, fmi2False);
         assert_eq!(
-            fmi2GetStatus(fmu.c, fmi2DoStepStatus, &mut status),
+            fmi2GetStatus(fmu.component(), fmi2DoStepStatus, &mut status),
             fmi2Discard
         );
         assert_eq!(
-            fmi2GetIntegerStatus(fmu.c, fmi2LastSuccessfulTime, &mut int),
+            fmi2GetIntegerStatus(fmu.component(), fmi2LastSuccessfulTime, &mut int),
             fmi2Discard
         );
         assert_eq!(
-            fmi2GetStringStatus(fmu.c, fmi2PendingStatus, &mut text),
+            fmi2GetStringStatus(fmu.component(), fmi2PendingStatus, &mut text),
             fmi2Discard
         );
         assert_eq!(
-            fmi2GetRealStatus(fmu.c, fmi2Terminated, &mut real),
+            fmi2GetRealStatus(fmu.component(), fmi2Terminated, &mut real),
             fmi2Discard
         );
     }
     fmu.run(0.0, 0.25, 0, 2);
-    assert_eq!(fmu.step(0.5, 0.25), fmi2Discard);
+    assert_eq!(fmu.do_step(0.5, 0.25), fmi2Discard);
     unsafe {
         assert_eq!(
-            fmi2GetRealStatus(fmu.c, fmi2LastSuccessfulTime, &mut real),
+            fmi2GetRealStatus(fmu.component(), fmi2LastSuccessfulTime, &mut real),
             fmi2OK
         );
         assert_eq!(real, 0.5);
         assert_eq!(
-            fmi2GetBooleanStatus(fmu.c, fmi2Terminated, &mut int),
+            fmi2GetBooleanStatus(fmu.component(), fmi2Terminated, &mut int),
             fmi2OK
         );
         assert_eq!(int, fmi2True);
     }
     assert_eq!(
-        fmu.step(0.5, 0.25),
+        fmu.do_step(0.5, 0.25),
         fmi2Error,
         "no steps after a failed one"
     );
     assert_eq!(fmu.outputs().len(), 3, "values can still be read");
-    assert_eq!(unsafe { fmi2Terminate(fmu.c) }, fmi2OK);
+    assert_eq!(unsafe { fmi2Terminate(fmu.component()) }, fmi2OK);
 }
 
 #[test]
 fn messages_reach_the_logger_verbatim_as_data() {
-    let fmu = Fmu::new("log %s %n");
-    assert_eq!(fmu.set_integer(DISCARD_AT, 1), fmi2OK);
-    fmu.initialize(0.0, None);
+    let fmu = oscillator("log %s %n");
+    assert_eq!(fmu.set_integer_vr(DISCARD_AT, 1), fmi2OK);
+    fmu.initialize(0.0).unwrap();
     fmu.take_lines();
-    assert_eq!(fmu.step(0.0, 0.1), fmi2Discard);
+    assert_eq!(fmu.do_step(0.0, 0.1), fmi2Discard);
     let lines = fmu.take_lines();
     assert_eq!(lines.len(), 1, "{lines:?}");
     let line = &lines[0];
@@ -655,47 +691,47 @@ fn messages_reach_the_logger_verbatim_as_data() {
 
 #[test]
 fn debug_logging_selects_categories_and_errors_always_pass() {
-    let fmu = Fmu::new("cats");
+    let fmu = oscillator("cats");
     let discard = [c"logStatusDiscard".as_ptr()];
     let unknown = [c"logNothing".as_ptr()];
     unsafe {
         assert_eq!(
-            fmi2SetDebugLogging(fmu.c, fmi2False, 0, ptr::null()),
+            fmi2SetDebugLogging(fmu.component(), fmi2False, 0, ptr::null()),
             fmi2OK
         );
         assert_eq!(
-            fmi2SetDebugLogging(fmu.c, fmi2True, 1, unknown.as_ptr()),
+            fmi2SetDebugLogging(fmu.component(), fmi2True, 1, unknown.as_ptr()),
             fmi2Error
         );
         assert!(fmu.take_errors()[0].message.contains("\"logNothing\""));
         assert_eq!(
-            fmi2SetDebugLogging(fmu.c, fmi2True, 1, ptr::null()),
+            fmi2SetDebugLogging(fmu.component(), fmi2True, 1, ptr::null()),
             fmi2Error
         );
         assert_eq!(
-            fmi2SetDebugLogging(fmu.c, fmi2True, 1, [ptr::null()].as_ptr()),
+            fmi2SetDebugLogging(fmu.component(), fmi2True, 1, [ptr::null()].as_ptr()),
             fmi2Error
         );
         fmu.take_lines();
-        fmu.initialize(0.0, None);
+        fmu.initialize(0.0).unwrap();
         assert!(fmu.take_lines().is_empty(), "logEvents is off");
-        assert_eq!(fmu.step(1.0, 0.1), fmi2Error);
+        assert_eq!(fmu.do_step(1.0, 0.1), fmi2Error);
         assert_eq!(
             fmu.take_lines().len(),
             1,
             "errors are logged with logging off"
         );
         assert_eq!(
-            fmi2SetDebugLogging(fmu.c, fmi2True, 1, discard.as_ptr()),
+            fmi2SetDebugLogging(fmu.component(), fmi2True, 1, discard.as_ptr()),
             fmi2OK
         );
-        assert_eq!(fmi2Terminate(fmu.c), fmi2OK);
+        assert_eq!(fmi2Terminate(fmu.component()), fmi2OK);
         assert!(fmu.take_lines().is_empty(), "logEvents is still off");
         assert_eq!(
-            fmi2SetDebugLogging(fmu.c, fmi2True, 1, [c"logAll".as_ptr()].as_ptr()),
+            fmi2SetDebugLogging(fmu.component(), fmi2True, 1, [c"logAll".as_ptr()].as_ptr()),
             fmi2OK
         );
-        assert_eq!(fmi2Reset(fmu.c), fmi2OK);
+        assert_eq!(fmi2Reset(fmu.component()), fmi2OK);
         let lines = fmu.take_lines();
         assert!(
             lines.len() == 1 && lines[0].category == "logEvents",
@@ -706,13 +742,13 @@ fn debug_logging_selects_categories_and_errors_always_pass() {
 
 #[test]
 fn a_panicking_model_gives_fatal_and_no_crash() {
-    let fmu = Fmu::new("panic");
-    assert_eq!(fmu.set_integer(PANIC_AT, 2), fmi2OK);
-    fmu.initialize(0.0, None);
+    let fmu = oscillator("panic");
+    assert_eq!(fmu.set_integer_vr(PANIC_AT, 2), fmi2OK);
+    fmu.initialize(0.0).unwrap();
     fmu.run(0.0, 0.1, 0, 1);
     let previous = std::panic::take_hook();
     std::panic::set_hook(Box::new(|_| {}));
-    let status = fmu.step(0.1, 0.1);
+    let status = fmu.do_step(0.1, 0.1);
     std::panic::set_hook(previous);
     assert_eq!(status, fmi2Fatal);
     let lines = fmu.take_errors();
@@ -721,34 +757,34 @@ fn a_panicking_model_gives_fatal_and_no_crash() {
             && lines[0].message.contains("deliberate panic in step 2"),
         "{lines:?}"
     );
-    assert_eq!(fmu.step(0.2, 0.1), fmi2Fatal);
-    assert_eq!(unsafe { fmi2Reset(fmu.c) }, fmi2Fatal);
+    assert_eq!(fmu.do_step(0.2, 0.1), fmi2Fatal);
+    assert_eq!(unsafe { fmi2Reset(fmu.component()) }, fmi2Fatal);
     assert_eq!(fmu.take_errors().len(), 2);
 }
 
 #[test]
 fn reset_then_rerun_is_identical() {
-    let fmu = Fmu::new("reset");
-    assert_eq!(fmu.set_real(X0, 0.7), fmi2OK);
-    fmu.initialize(0.0, None);
-    assert_eq!(fmu.set_real(F, 0.3), fmi2OK);
+    let fmu = oscillator("reset");
+    assert_eq!(fmu.set_real_vr(X0, 0.7), fmi2OK);
+    fmu.initialize(0.0).unwrap();
+    assert_eq!(fmu.set_real_vr(F, 0.3), fmi2OK);
     let first = fmu.run(0.0, 0.05, 0, 40);
-    assert_eq!(unsafe { fmi2Terminate(fmu.c) }, fmi2OK);
-    assert_eq!(unsafe { fmi2Reset(fmu.c) }, fmi2OK);
-    assert_eq!(fmu.set_real(X0, 0.7), fmi2OK);
-    fmu.initialize(0.0, None);
-    assert_eq!(fmu.set_real(F, 0.3), fmi2OK);
+    assert_eq!(unsafe { fmi2Terminate(fmu.component()) }, fmi2OK);
+    assert_eq!(unsafe { fmi2Reset(fmu.component()) }, fmi2OK);
+    assert_eq!(fmu.set_real_vr(X0, 0.7), fmi2OK);
+    fmu.initialize(0.0).unwrap();
+    assert_eq!(fmu.set_real_vr(F, 0.3), fmi2OK);
     assert_eq!(fmu.run(0.0, 0.05, 0, 40), first);
     // Without the Sets the start values apply again: a different run.
-    assert_eq!(unsafe { fmi2Reset(fmu.c) }, fmi2OK);
-    fmu.initialize(0.0, None);
+    assert_eq!(unsafe { fmi2Reset(fmu.component()) }, fmi2OK);
+    fmu.initialize(0.0).unwrap();
     assert_ne!(fmu.run(0.0, 0.05, 0, 40), first);
 }
 
-fn configured(name: &str, x0: f64) -> Fmu {
-    let fmu = Fmu::new(name);
-    assert_eq!(fmu.set_real(X0, x0), fmi2OK);
-    fmu.initialize(0.0, None);
+fn configured(name: &str, x0: f64) -> TestInstance {
+    let fmu = oscillator(name);
+    assert_eq!(fmu.set_real_vr(X0, x0), fmi2OK);
+    fmu.initialize(0.0).unwrap();
     fmu
 }
 
@@ -822,7 +858,7 @@ unsafe extern "C" fn guid_ignoring_instantiate(
 
 #[test]
 fn the_exported_instantiate_check_passes_a_forwarder_and_catches_one_ignoring_the_guid() {
-    use fmi2_export::testing::exported_instantiate_problems;
+    use fmi2_conformance::exported_instantiate_problems;
     let problems = exported_instantiate_problems(&DEFINITION, forwarding_instantiate);
     assert!(problems.is_empty(), "{problems:#?}");
     let problems = exported_instantiate_problems(&DEFINITION, guid_ignoring_instantiate);

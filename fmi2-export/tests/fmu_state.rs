@@ -9,28 +9,29 @@ use fmi2_export::exports::*;
 use fmi2_export::sys::fmi2Status::{fmi2Error, fmi2OK};
 use fmi2_export::sys::*;
 
-fn running(name: &str) -> Fmu {
-    let fmu = Fmu::new(name);
-    assert_eq!(fmu.set_real(X0, 0.4), fmi2OK);
-    fmu.initialize(0.0, Some(5.0));
-    assert_eq!(fmu.set_real(F, 0.2), fmi2OK);
+fn running(name: &str) -> TestInstance {
+    let fmu = oscillator(name);
+    assert_eq!(fmu.set_real_vr(X0, 0.4), fmi2OK);
+    fmu.initialize_until(0.0, Some(5.0)).unwrap();
+    assert_eq!(fmu.set_real_vr(F, 0.2), fmi2OK);
     fmu
 }
 
-fn serialize(fmu: &Fmu, state: fmi2FMUstate) -> Vec<u8> {
+fn serialize(fmu: &TestInstance, state: fmi2FMUstate) -> Vec<u8> {
     let mut size = 0;
     assert_eq!(
-        unsafe { fmi2SerializedFMUstateSize(fmu.c, state, &mut size) },
+        unsafe { fmi2SerializedFMUstateSize(fmu.component(), state, &mut size) },
         fmi2OK
     );
     let mut bytes = vec![0u8; size];
-    let status = unsafe { fmi2SerializeFMUstate(fmu.c, state, bytes.as_mut_ptr().cast(), size) };
+    let status =
+        unsafe { fmi2SerializeFMUstate(fmu.component(), state, bytes.as_mut_ptr().cast(), size) };
     assert_eq!(status, fmi2OK);
     bytes
 }
 
-fn deserialize(fmu: &Fmu, bytes: &[u8], state: &mut fmi2FMUstate) -> fmi2Status {
-    unsafe { fmi2DeSerializeFMUstate(fmu.c, bytes.as_ptr().cast(), bytes.len(), state) }
+fn deserialize(fmu: &TestInstance, bytes: &[u8], state: &mut fmi2FMUstate) -> fmi2Status {
+    unsafe { fmi2DeSerializeFMUstate(fmu.component(), bytes.as_ptr().cast(), bytes.len(), state) }
 }
 
 #[test]
@@ -38,28 +39,37 @@ fn restore_and_rerun_is_bit_identical() {
     let fmu = running("save");
     fmu.run(0.0, 0.01, 0, 50);
     let mut state = ptr::null_mut();
-    assert_eq!(unsafe { fmi2GetFMUstate(fmu.c, &mut state) }, fmi2OK);
+    assert_eq!(
+        unsafe { fmi2GetFMUstate(fmu.component(), &mut state) },
+        fmi2OK
+    );
     assert!(!state.is_null());
     let first = fmu.run(0.0, 0.01, 50, 100);
-    assert_eq!(unsafe { fmi2SetFMUstate(fmu.c, state) }, fmi2OK);
-    assert_eq!(fmu.get_integer(STEPS), (fmi2OK, 50));
+    assert_eq!(unsafe { fmi2SetFMUstate(fmu.component(), state) }, fmi2OK);
+    assert_eq!(fmu.get_integer_vr(STEPS), (fmi2OK, 50));
     assert_eq!(
         fmu.run(0.0, 0.01, 50, 100),
         first,
         "same outputs, same expected time"
     );
     // The restored layer state includes the next communication point.
-    assert_eq!(unsafe { fmi2SetFMUstate(fmu.c, state) }, fmi2OK);
-    assert_eq!(fmu.step(1.5, 0.01), fmi2Error);
+    assert_eq!(unsafe { fmi2SetFMUstate(fmu.component(), state) }, fmi2OK);
+    assert_eq!(fmu.do_step(1.5, 0.01), fmi2Error);
     // Reuse: GetFMUstate into the existing state overwrites it in place.
-    assert_eq!(fmu.step(0.5, 0.01), fmi2OK);
+    assert_eq!(fmu.do_step(0.5, 0.01), fmi2OK);
     let before = state;
-    assert_eq!(unsafe { fmi2GetFMUstate(fmu.c, &mut state) }, fmi2OK);
+    assert_eq!(
+        unsafe { fmi2GetFMUstate(fmu.component(), &mut state) },
+        fmi2OK
+    );
     assert_eq!(state, before);
     let again = fmu.run(0.0, 0.01, 51, 10);
-    assert_eq!(unsafe { fmi2SetFMUstate(fmu.c, state) }, fmi2OK);
+    assert_eq!(unsafe { fmi2SetFMUstate(fmu.component(), state) }, fmi2OK);
     assert_eq!(fmu.run(0.0, 0.01, 51, 10), again);
-    assert_eq!(unsafe { fmi2FreeFMUstate(fmu.c, &mut state) }, fmi2OK);
+    assert_eq!(
+        unsafe { fmi2FreeFMUstate(fmu.component(), &mut state) },
+        fmi2OK
+    );
     assert!(state.is_null());
 }
 
@@ -68,21 +78,33 @@ fn a_state_restores_an_instance_in_the_error_or_terminated_state() {
     let fmu = running("recover");
     fmu.run(0.0, 0.01, 0, 5);
     let mut state = ptr::null_mut();
-    assert_eq!(unsafe { fmi2GetFMUstate(fmu.c, &mut state) }, fmi2OK);
+    assert_eq!(
+        unsafe { fmi2GetFMUstate(fmu.component(), &mut state) },
+        fmi2OK
+    );
     let expected = fmu.run(0.0, 0.01, 5, 5);
-    assert_eq!(unsafe { fmi2Terminate(fmu.c) }, fmi2OK);
-    assert_eq!(unsafe { fmi2SetFMUstate(fmu.c, state) }, fmi2OK);
+    assert_eq!(unsafe { fmi2Terminate(fmu.component()) }, fmi2OK);
+    assert_eq!(unsafe { fmi2SetFMUstate(fmu.component(), state) }, fmi2OK);
     assert_eq!(fmu.run(0.0, 0.01, 5, 5), expected);
     // A second instance that failed to initialize is revived by the first one's state.
-    let failed = Fmu::new("failed");
-    assert_eq!(failed.set_real(K, -1.0), fmi2OK);
+    let failed = oscillator("failed");
+    assert_eq!(failed.set_real_vr(K, -1.0), fmi2OK);
     assert_eq!(failed.setup(0.0, None), fmi2OK);
-    assert_eq!(unsafe { fmi2EnterInitializationMode(failed.c) }, fmi2OK);
-    assert_eq!(unsafe { fmi2ExitInitializationMode(failed.c) }, fmi2Error);
-    assert_eq!(failed.step(0.05, 0.01), fmi2Error);
-    assert_eq!(unsafe { fmi2SetFMUstate(failed.c, state) }, fmi2OK);
+    assert_eq!(
+        unsafe { fmi2EnterInitializationMode(failed.component()) },
+        fmi2OK
+    );
+    assert_eq!(
+        unsafe { fmi2ExitInitializationMode(failed.component()) },
+        fmi2Error
+    );
+    assert_eq!(failed.do_step(0.05, 0.01), fmi2Error);
+    assert_eq!(
+        unsafe { fmi2SetFMUstate(failed.component(), state) },
+        fmi2OK
+    );
     assert_eq!(failed.run(0.0, 0.01, 5, 5), expected);
-    unsafe { fmi2FreeFMUstate(fmu.c, &mut state) };
+    unsafe { fmi2FreeFMUstate(fmu.component(), &mut state) };
 }
 
 #[test]
@@ -90,12 +112,15 @@ fn serialized_states_carry_over_to_a_fresh_instance() {
     let fmu = running("origin");
     fmu.run(0.0, 0.02, 0, 30);
     let mut state = ptr::null_mut();
-    assert_eq!(unsafe { fmi2GetFMUstate(fmu.c, &mut state) }, fmi2OK);
+    assert_eq!(
+        unsafe { fmi2GetFMUstate(fmu.component(), &mut state) },
+        fmi2OK
+    );
     let bytes = serialize(&fmu, state);
     assert!(bytes.starts_with(b"FLXFMI2S"));
     let expected = fmu.run(0.0, 0.02, 30, 60);
 
-    let fresh = Fmu::new("copy");
+    let fresh = oscillator("copy");
     let mut copy = ptr::null_mut();
     assert_eq!(
         deserialize(&fresh, &bytes, &mut copy),
@@ -108,15 +133,15 @@ fn serialized_states_carry_over_to_a_fresh_instance() {
         bytes,
         "serialization is deterministic"
     );
-    assert_eq!(unsafe { fmi2SetFMUstate(fresh.c, copy) }, fmi2OK);
+    assert_eq!(unsafe { fmi2SetFMUstate(fresh.component(), copy) }, fmi2OK);
     assert_eq!(fresh.run(0.0, 0.02, 30, 60), expected);
     // Deserializing into an existing state reuses it.
     let before = copy;
     assert_eq!(deserialize(&fresh, &bytes, &mut copy), fmi2OK);
     assert_eq!(copy, before);
     unsafe {
-        fmi2FreeFMUstate(fresh.c, &mut copy);
-        fmi2FreeFMUstate(fmu.c, &mut state);
+        fmi2FreeFMUstate(fresh.component(), &mut copy);
+        fmi2FreeFMUstate(fmu.component(), &mut state);
     }
 }
 
@@ -124,26 +149,30 @@ fn serialized_states_carry_over_to_a_fresh_instance() {
 fn wrong_sizes_garbage_and_foreign_states_are_rejected() {
     let fmu = running("checks");
     let mut state = ptr::null_mut();
-    assert_eq!(unsafe { fmi2GetFMUstate(fmu.c, &mut state) }, fmi2OK);
+    assert_eq!(
+        unsafe { fmi2GetFMUstate(fmu.component(), &mut state) },
+        fmi2OK
+    );
     let bytes = serialize(&fmu, state);
     fmu.take_lines();
     let n = bytes.len();
     let mut buffer = vec![0u8; n + 1];
     unsafe {
         for size in [n - 1, n + 1, 0] {
-            let status = fmi2SerializeFMUstate(fmu.c, state, buffer.as_mut_ptr().cast(), size);
+            let status =
+                fmi2SerializeFMUstate(fmu.component(), state, buffer.as_mut_ptr().cast(), size);
             assert_eq!(status, fmi2Error, "size {size}");
         }
         assert_eq!(
-            fmi2SerializeFMUstate(fmu.c, state, ptr::null_mut(), n),
+            fmi2SerializeFMUstate(fmu.component(), state, ptr::null_mut(), n),
             fmi2Error
         );
         assert_eq!(
-            fmi2SerializedFMUstateSize(fmu.c, state, ptr::null_mut()),
+            fmi2SerializedFMUstateSize(fmu.component(), state, ptr::null_mut()),
             fmi2Error
         );
         assert_eq!(
-            fmi2SerializedFMUstateSize(fmu.c, ptr::null_mut(), &mut 0),
+            fmi2SerializedFMUstateSize(fmu.component(), ptr::null_mut(), &mut 0),
             fmi2Error
         );
     }
@@ -158,11 +187,14 @@ fn wrong_sizes_garbage_and_foreign_states_are_rejected() {
     let mut longer = bytes.clone();
     longer.push(0);
     let foreign = {
-        let other = Fmu::of(&OTHER_DEFINITION, "other");
+        let other = instance_of(&OTHER_DEFINITION, "other");
         let mut s = ptr::null_mut();
-        assert_eq!(unsafe { fmi2GetFMUstate(other.c, &mut s) }, fmi2OK);
+        assert_eq!(
+            unsafe { fmi2GetFMUstate(other.component(), &mut s) },
+            fmi2OK
+        );
         let b = serialize(&other, s);
-        unsafe { fmi2FreeFMUstate(other.c, &mut s) };
+        unsafe { fmi2FreeFMUstate(other.component(), &mut s) };
         b
     };
     let cases: [(&str, &[u8], &str); 8] = [
@@ -188,15 +220,18 @@ fn wrong_sizes_garbage_and_foreign_states_are_rejected() {
         );
     }
     // A state of another FMU's definition is refused by SetFMUstate as well.
-    let other = Fmu::of(&OTHER_DEFINITION, "other");
-    assert_eq!(unsafe { fmi2SetFMUstate(other.c, state) }, fmi2Error);
+    let other = instance_of(&OTHER_DEFINITION, "other");
+    assert_eq!(
+        unsafe { fmi2SetFMUstate(other.component(), state) },
+        fmi2Error
+    );
     assert!(other.take_errors()[0]
         .message
         .contains("no FMU state of oscillator2"));
     let mut garbage = [0u64; 8];
     assert_eq!(
-        unsafe { fmi2SetFMUstate(fmu.c, garbage.as_mut_ptr().cast()) },
+        unsafe { fmi2SetFMUstate(fmu.component(), garbage.as_mut_ptr().cast()) },
         fmi2Error
     );
-    unsafe { fmi2FreeFMUstate(fmu.c, &mut state) };
+    unsafe { fmi2FreeFMUstate(fmu.component(), &mut state) };
 }

@@ -2,8 +2,8 @@
 //! states, NULL arguments, unknown value references, non-finite inputs, bad steps, ...), its
 //! exported `fmi2Instantiate`, and the controller's own sampling at exact step ends.
 
+use fmi2_conformance::{exported_instantiate_problems, Conformance, TestInstance};
 use fmi2_export::sys::fmi2Status::fmi2OK;
-use fmi2_export::testing::{exported_instantiate_problems, Conformance, TestInstance};
 use fuzzy_tsmc::DEFINITION;
 use tsmc_control::{Controller, ControllerParameters, ExternalReference, Measurement};
 

@@ -3,8 +3,8 @@
 //! variable; `u` in initialization mode and after each step equals `tsmc-control`'s
 //! `Controller` bit for bit.
 
+use fmi2_conformance::TestInstance;
 use fmi2_export::sys::fmi2Status::{fmi2Error, fmi2OK};
-use fmi2_export::testing::TestInstance;
 use fuzzy_tsmc::DEFINITION;
 use tsmc_control::{Controller, ControllerParameters, ExternalReference, Measurement};
 

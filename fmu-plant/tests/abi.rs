@@ -5,8 +5,8 @@
 use flexible_link::DEFINITION;
 use flexlink_model::integrator::{self, IntegratorSettings, Method};
 use flexlink_model::{ArmModel, ArmParameters, ArmState};
+use fmi2_conformance::{exported_instantiate_problems, Conformance, TestInstance};
 use fmi2_export::sys::fmi2Status::fmi2OK;
-use fmi2_export::testing::{exported_instantiate_problems, Conformance, TestInstance};
 
 fn initialized(name: &str) -> TestInstance {
     let instance = TestInstance::new(&DEFINITION, name).expect("instantiate FlexibleLink");

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use fmi2_export::conformance::{committed_model_description_problems, table_and_model_agree};
+use fmi2_conformance::{committed_model_description_problems, table_and_model_agree};
 
 #[test]
 fn committed_model_description_is_generated_and_well_formed() {

@@ -4,8 +4,8 @@
 
 use flexible_link::DEFINITION;
 use flexlink_model::disturbance::tau_d;
+use fmi2_conformance::TestInstance;
 use fmi2_export::sys::fmi2Status::fmi2OK;
-use fmi2_export::testing::TestInstance;
 
 /// Linearised first frequency for N = 1 and the default parameters (docs/model.md, section
 /// 'Invariants').

@@ -1,11 +1,9 @@
-//! A damped oscillator FMU on the export layer, a capturing logger, and a thin driver over the
-//! exported C functions, shared by the integration tests.
+//! A damped oscillator FMU on the export layer, the fixture of the integration tests, which
+//! drive it through `fmi2-conformance`'s harness.
 #![allow(dead_code)]
 
-use std::ffi::CString;
-use std::ptr;
+use std::ffi::CStr;
 
-use fmi2_export::exports::*;
 use fmi2_export::sys::*;
 use fmi2_export::{
     Causality, DefaultExperiment, FmuDefinition, Initial, Model, ModelError, StateReader,
@@ -292,131 +290,45 @@ impl Model for Oscillator {
     }
 }
 
-/// The capturing logger and its record come from the layer's own test harness.
-pub use fmi2_export::testing::{Capture, LogLine as Line};
+/// The harness and the capturing logger come from `fmi2-conformance`.
+#[allow(unused_imports)] // each test file uses a part of it
+pub use fmi2_conformance::{callbacks_for, Capture, LogLine as Line, TestInstance};
 
-/// An instance with its logger, freed on drop.
-pub struct Fmu {
-    pub c: fmi2Component,
-    pub capture: Box<Capture>,
-    pub functions: Box<fmi2CallbackFunctions>,
+/// The resource location the oscillator's instances are given.
+pub const RESOURCES: &CStr = c"file:///tmp/some%20where/resources";
+
+/// An instance of `definition` (logging on) with [`RESOURCES`], or a panic.
+pub fn instance_of(definition: &'static FmuDefinition, name: &str) -> TestInstance {
+    TestInstance::with_resource_location(definition, name, Some(RESOURCES))
+        .unwrap_or_else(|problem| panic!("{problem}"))
 }
 
-unsafe impl Send for Fmu {}
-
-pub fn callbacks(capture: &Capture) -> Box<fmi2CallbackFunctions> {
-    Box::new(fmi2_export::testing::callbacks_for(capture))
+/// An instance of the oscillator, or a panic.
+pub fn oscillator(name: &str) -> TestInstance {
+    instance_of(&DEFINITION, name)
 }
 
-impl Fmu {
-    /// Instantiates `definition` (logging on) or panics.
-    pub fn of(definition: &'static FmuDefinition, name: &str) -> Fmu {
-        let capture = Box::<Capture>::default();
-        let callbacks = callbacks(&capture);
-        let name = CString::new(name).unwrap();
-        let guid = CString::new(definition.guid).unwrap();
-        let c = unsafe {
-            fmi2_export::instantiate(
-                definition,
-                name.as_ptr(),
-                fmi2CoSimulation,
-                guid.as_ptr(),
-                c"file:///tmp/some%20where/resources".as_ptr(),
-                &*callbacks,
-                fmi2False,
-                fmi2True,
-            )
-        };
-        assert!(!c.is_null(), "instantiate failed: {:?}", capture.take());
-        Fmu {
-            c,
-            capture,
-            functions: callbacks,
-        }
-    }
-
-    pub fn new(name: &str) -> Fmu {
-        Fmu::of(&DEFINITION, name)
-    }
-
-    /// Every message so far, emptying the record.
-    pub fn take_lines(&self) -> Vec<Line> {
-        self.capture.take()
-    }
-
-    /// The messages of status Error or Fatal so far, emptying the record.
-    pub fn take_errors(&self) -> Vec<Line> {
-        self.take_lines()
-            .into_iter()
-            .filter(|l| matches!(l.status, fmi2Status::fmi2Error | fmi2Status::fmi2Fatal))
-            .collect()
-    }
-
-    pub fn setup(&self, start: f64, stop: Option<f64>) -> fmi2Status {
-        let (defined, stop) = match stop {
-            Some(s) => (fmi2True, s),
-            None => (fmi2False, 0.0),
-        };
-        unsafe { fmi2SetupExperiment(self.c, fmi2False, 0.0, start, defined, stop) }
-    }
-
-    /// Setup, enter and exit initialization mode, asserting success.
-    pub fn initialize(&self, start: f64, stop: Option<f64>) {
-        assert_eq!(self.setup(start, stop), fmi2Status::fmi2OK);
-        assert_eq!(
-            unsafe { fmi2EnterInitializationMode(self.c) },
-            fmi2Status::fmi2OK
-        );
-        assert_eq!(
-            unsafe { fmi2ExitInitializationMode(self.c) },
-            fmi2Status::fmi2OK,
-            "{:?}",
-            self.take_lines()
-        );
-    }
-
-    pub fn step(&self, t: f64, h: f64) -> fmi2Status {
-        unsafe { fmi2DoStep(self.c, t, h, fmi2False) }
-    }
-
-    pub fn set_real(&self, vr: ValueReference, value: f64) -> fmi2Status {
-        unsafe { fmi2SetReal(self.c, &vr, 1, &value) }
-    }
-
-    pub fn set_integer(&self, vr: ValueReference, value: i32) -> fmi2Status {
-        unsafe { fmi2SetInteger(self.c, &vr, 1, &value) }
-    }
-
-    pub fn get_real(&self, vr: ValueReference) -> (fmi2Status, f64) {
-        let mut value = f64::NAN;
-        let status = unsafe { fmi2GetReal(self.c, &vr, 1, &mut value) };
-        (status, value)
-    }
-
-    pub fn get_integer(&self, vr: ValueReference) -> (fmi2Status, i32) {
-        let mut value = -1;
-        let status = unsafe { fmi2GetInteger(self.c, &vr, 1, &mut value) };
-        (status, value)
-    }
-
+/// What the tests read of an oscillator instance.
+pub trait OscillatorOutputs {
     /// Position, velocity and acceleration, asserting success.
-    pub fn outputs(&self) -> [f64; 3] {
-        let vrs = [X, V, A];
-        let mut values = [0.0; 3];
-        assert_eq!(
-            unsafe { fmi2GetReal(self.c, vrs.as_ptr(), 3, values.as_mut_ptr()) },
-            fmi2Status::fmi2OK
-        );
-        values
+    fn outputs(&self) -> [f64; 3];
+    /// `n` steps of `h` from `t0` (time of step k is t0 + k h), the bits of the outputs after
+    /// each, asserting success.
+    fn run(&self, t0: f64, h: f64, from: u32, n: u32) -> Vec<[u64; 3]>;
+}
+
+impl OscillatorOutputs for TestInstance {
+    fn outputs(&self) -> [f64; 3] {
+        let values = self.get_reals(&[X, V, A]).unwrap_or_else(|e| panic!("{e}"));
+        [values[0], values[1], values[2]]
     }
 
-    /// `n` steps of `h` from `t0` (time of step k is t0 + k h), the bits of the outputs after each.
-    pub fn run(&self, t0: f64, h: f64, from: u32, n: u32) -> Vec<[u64; 3]> {
+    fn run(&self, t0: f64, h: f64, from: u32, n: u32) -> Vec<[u64; 3]> {
         (from..from + n)
             .map(|k| {
                 let t = t0 + f64::from(k) * h;
                 assert_eq!(
-                    self.step(t, h),
+                    self.do_step(t, h),
                     fmi2Status::fmi2OK,
                     "step {k}: {:?}",
                     self.take_lines()
@@ -424,12 +336,5 @@ impl Fmu {
                 self.outputs().map(f64::to_bits)
             })
             .collect()
-    }
-}
-
-impl Drop for Fmu {
-    fn drop(&mut self) {
-        unsafe { fmi2FreeInstance(self.c) };
-        self.c = ptr::null_mut();
     }
 }

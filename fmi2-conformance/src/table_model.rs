@@ -2,8 +2,8 @@
 //! FMU crates' own tests: the table is the single source of truth, and these checks make a
 //! variable that the model does not serve (or serves without declaring) a test failure.
 
-use crate::definition::{Causality, FmuDefinition, ValueReference, Variability, VariableType};
-use crate::instance::fresh_model;
+use fmi2_export::instance::fresh_model;
+use fmi2_export::{Causality, FmuDefinition, ValueReference, Variability, VariableType};
 
 /// Value references probed beyond the declared ones: none of them may be served.
 const PROBED_RANGE: std::ops::Range<ValueReference> = 0..1024;
@@ -98,27 +98,5 @@ pub fn table_and_model_agree(definition: &FmuDefinition, start_time: f64) -> Vec
             ));
         }
     }
-    problems
-}
-
-/// Problems with the committed model description at `committed`: it must equal the one
-/// generated from the table (regenerate with `make model-descriptions`), the table must pass
-/// [`crate::validate_definition`] and the XML must pass
-/// [`crate::audit::audit_model_description_xml`].
-pub fn committed_model_description_problems(
-    definition: &FmuDefinition,
-    committed: &std::path::Path,
-) -> Vec<String> {
-    let generated = crate::model_description_xml(definition);
-    let mut problems = crate::validate_definition(definition);
-    match std::fs::read_to_string(committed) {
-        Ok(text) if text == generated => {}
-        Ok(_) => problems.push(format!(
-            "{} differs from the description generated from the variable table: run `make model-descriptions`",
-            committed.display()
-        )),
-        Err(error) => problems.push(format!("{}: {error}", committed.display())),
-    }
-    problems.extend(crate::audit::audit_model_description_xml(&generated));
     problems
 }

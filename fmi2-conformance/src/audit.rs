@@ -5,10 +5,12 @@
 //! parameters), sorted, no duplicates, dependencies ascending and pointing at knowns.
 //!
 //! It parses the XML text itself rather than trusting the table it was generated from, so a bug
-//! in the writer shows up here.
+//! in the writer shows up here. [`committed_model_description_problems`] adds the comparison
+//! of a committed file with the generated one and the table's own rules.
 
 use std::collections::{BTreeMap, BTreeSet};
 
+use fmi2_export::FmuDefinition;
 use quick_xml::events::{BytesStart, Event};
 use quick_xml::Reader;
 
@@ -227,6 +229,28 @@ pub fn audit_model_description_xml(xml: &str) -> Vec<String> {
         };
     check_dependencies("<Outputs>", &outputs, &is_output_known);
     check_dependencies("<InitialUnknowns>", &initial_unknowns, &is_initial_known);
+    problems
+}
+
+/// Problems with the committed model description at `committed`: it must equal the one
+/// generated from the table (regenerate with `make model-descriptions`), the table must pass
+/// [`fmi2_export::validate_definition`] and the XML must pass
+/// [`audit_model_description_xml`].
+pub fn committed_model_description_problems(
+    definition: &FmuDefinition,
+    committed: &std::path::Path,
+) -> Vec<String> {
+    let generated = fmi2_export::model_description_xml(definition);
+    let mut problems = fmi2_export::validate_definition(definition);
+    match std::fs::read_to_string(committed) {
+        Ok(text) if text == generated => {}
+        Ok(_) => problems.push(format!(
+            "{} differs from the description generated from the variable table: run `make model-descriptions`",
+            committed.display()
+        )),
+        Err(error) => problems.push(format!("{}: {error}", committed.display())),
+    }
+    problems.extend(audit_model_description_xml(&generated));
     problems
 }
 

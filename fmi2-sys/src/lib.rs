@@ -1,5 +1,7 @@
-//! The C types of the FMI 2.0 interface, laid out as `fmi2TypesPlatform.h` and
-//! `fmi2FunctionTypes.h` declare them (platform "default").
+//! The FMI 2.0 vocabulary of this workspace, defined once for the exporter (`fmi2-export`)
+//! and the importer (`cosim-runner`): the C types, laid out as `fmi2TypesPlatform.h` and
+//! `fmi2FunctionTypes.h` declare them (platform "default"). `tests/c/headers_agree.c` checks
+//! them against the official headers.
 //!
 //! Enumerations that the importer passes *in* (`fmi2Type`, `fmi2StatusKind`) are plain `c_int`
 //! aliases with constants, so that an out-of-range value from C is a value the layer can reject

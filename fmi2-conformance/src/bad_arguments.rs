@@ -1,0 +1,152 @@
+//! Bad arguments: non-finite parameters and inputs, NULL pointers, unknown value references,
+//! bad step sizes and communication points, NULL components and states.
+
+use std::ptr;
+
+use fmi2_export::exports::*;
+use fmi2_export::sys::fmi2Status::{fmi2Error, fmi2OK};
+use fmi2_export::sys::*;
+use fmi2_export::{Causality, ValueReference, VariableType};
+
+use crate::suite::Conformance;
+
+impl Conformance<'_> {
+    /// An unknown value reference: 9999, or one past the largest declared.
+    fn unknown_vr(&self) -> ValueReference {
+        let declared = |vr| {
+            self.definition
+                .variables
+                .iter()
+                .any(|v| v.value_reference == vr)
+        };
+        if declared(9999) {
+            self.definition
+                .variables
+                .iter()
+                .map(|v| v.value_reference)
+                .max()
+                .map_or(0, |m| m.saturating_add(1))
+        } else {
+            9999
+        }
+    }
+
+    /// Every bad argument refused with one error line naming the function and the culprit,
+    /// and nothing changed by it.
+    pub(crate) fn bad_arguments(&self) -> Result<(), String> {
+        let instance = self.instance("bad-arguments")?;
+        // Non-finite parameters are refused at Set, naming the parameter.
+        for v in self.definition.variables {
+            if v.causality == Causality::Parameter && matches!(v.kind, VariableType::Real { .. }) {
+                for bad in [f64::NAN, f64::INFINITY] {
+                    let status = instance.set_real_vr(v.value_reference, bad);
+                    let what = format!("fmi2SetReal({} = {bad:?}) when instantiated", v.name);
+                    Self::refused(&instance, status, &what, &["fmi2SetReal", v.name])?;
+                }
+            }
+        }
+        instance.initialize(self.start())?;
+        let unknown = self.unknown_vr();
+        let unknown_text = format!("unknown value reference {unknown}");
+        let c = instance.component();
+        let (mut real, mut int) = (0.0, 0);
+        let u = &unknown_text;
+        let check = |what: &str, status: fmi2Status, needles: &[&str]| {
+            Self::refused(&instance, status, what, needles)
+        };
+        // SAFETY (all calls below): NULL only where the layer must check it; valid single
+        // elements otherwise.
+        let status = unsafe { fmi2GetReal(c, ptr::null(), 1, &mut real) };
+        check("fmi2GetReal(vr NULL)", status, &["fmi2GetReal", "vr"])?;
+        let status = unsafe { fmi2GetReal(c, &unknown, 1, ptr::null_mut()) };
+        check("fmi2GetReal(value NULL)", status, &["fmi2GetReal", "value"])?;
+        let status = unsafe { fmi2SetReal(c, &unknown, 1, ptr::null()) };
+        check("fmi2SetReal(value NULL)", status, &["fmi2SetReal", "value"])?;
+        let status = unsafe { fmi2GetReal(c, &unknown, 1, &mut real) };
+        check("fmi2GetReal(unknown vr)", status, &["fmi2GetReal", u])?;
+        let status = unsafe { fmi2SetReal(c, &unknown, 1, &0.0) };
+        check("fmi2SetReal(unknown vr)", status, &["fmi2SetReal", u])?;
+        let status = unsafe { fmi2GetInteger(c, &unknown, 1, &mut int) };
+        check("fmi2GetInteger(unknown vr)", status, &["fmi2GetInteger", u])?;
+        let status = unsafe { fmi2SetInteger(c, &unknown, 1, &0) };
+        check("fmi2SetInteger(unknown vr)", status, &["fmi2SetInteger", u])?;
+        let status = unsafe { fmi2GetBoolean(c, &unknown, 1, &mut int) };
+        check("fmi2GetBoolean(unknown vr)", status, &["fmi2GetBoolean", u])?;
+        let status = unsafe { fmi2SetBoolean(c, &unknown, 1, &0) };
+        check("fmi2SetBoolean(unknown vr)", status, &["fmi2SetBoolean", u])?;
+        // Non-finite inputs are refused naming the input, and leave its value unchanged.
+        for v in self.definition.variables {
+            if v.causality != Causality::Input || !matches!(v.kind, VariableType::Real { .. }) {
+                continue;
+            }
+            let before = instance.get_real(v.name)?;
+            let named = format!("({})", v.name);
+            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                let status = instance.set_real_vr(v.value_reference, bad);
+                let what = format!("fmi2SetReal({} = {bad:?})", v.name);
+                Self::refused(&instance, status, &what, &["fmi2SetReal: ", &named])?;
+            }
+            let after = instance.get_real(v.name)?;
+            if after.to_bits() != before.to_bits() {
+                return Err(format!(
+                    "{} changed from {before:?} to {after:?} by refused Sets",
+                    v.name
+                ));
+            }
+        }
+        // Bad step sizes and communication points are refused, naming the value, and change
+        // nothing.
+        let (t0, h) = (self.start(), self.step_size);
+        for (tc, step) in [
+            (t0, 0.0),
+            (t0, -h),
+            (t0, f64::NAN),
+            (t0, f64::INFINITY),
+            (t0 + 10.0 * h, h),
+            (t0 - h, h),
+            (f64::NAN, h),
+        ] {
+            let status = instance.do_step(tc, step);
+            let what = format!("fmi2DoStep(tc = {tc:?}, h = {step:?})");
+            let named = if step.is_finite() && step > 0.0 {
+                format!("currentCommunicationPoint = {tc:?}")
+            } else {
+                format!("communicationStepSize = {step:?}")
+            };
+            Self::refused(&instance, status, &what, &["fmi2DoStep: ", &named])?;
+        }
+        instance.expect_ok(
+            instance.do_step(t0, h),
+            "fmi2DoStep at the right point after refusals",
+        )?;
+        let status = instance.do_step(t0, h);
+        let expected = format!("expected communication point is {:?}", t0 + h);
+        let what = "fmi2DoStep repeated at the point just left";
+        Self::refused(&instance, status, what, &["fmi2DoStep: ", &expected])?;
+        // After the refused Sets and the step, every Real output is finite.
+        for v in self.definition.variables {
+            if v.causality == Causality::Output && matches!(v.kind, VariableType::Real { .. }) {
+                let value = instance.get_real(v.name)?;
+                if !value.is_finite() {
+                    return Err(format!("output {} is {value:?} after the refusals", v.name));
+                }
+            }
+        }
+        // NULL components and states are harmless.
+        // SAFETY: NULL is what is being tested.
+        unsafe {
+            fmi2FreeInstance(ptr::null_mut());
+            if fmi2DoStep(ptr::null_mut(), t0, h, fmi2False) != fmi2Error {
+                return Err("fmi2DoStep(NULL component) is not fmi2Error".into());
+            }
+            if fmi2FreeFMUstate(c, ptr::null_mut()) != fmi2OK {
+                return Err("fmi2FreeFMUstate(NULL) is not fmi2OK".into());
+            }
+            if fmi2SetFMUstate(c, ptr::null_mut()) != fmi2Error {
+                return Err("fmi2SetFMUstate(NULL) is not fmi2Error".into());
+            }
+        }
+        instance.take_lines();
+        Ok(())
+    }
+}

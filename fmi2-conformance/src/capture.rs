@@ -1,0 +1,148 @@
+//! The capturing logger: every message an FMU logs, recorded with its format and its formatted
+//! text.
+//!
+//! The FMU calls the C-variadic `fmi2CallbackLogger`. Stable Rust cannot define such a
+//! function, so the logger is `csrc/capture_logger.c`: it formats the message with `vsnprintf`
+//! and calls the non-variadic [`deliver`] through the first field of the [`Capture`] that the
+//! component environment points to.
+
+use std::ffi::{c_char, c_int, c_void, CStr};
+use std::ptr;
+use std::sync::{Mutex, PoisonError};
+
+use fmi2_export::sys::{
+    fmi2CallbackFunctions, fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status, fmi2String,
+};
+
+/// One message the FMU passed to the logger.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LogLine {
+    /// The instance name the FMU passed.
+    pub instance: String,
+    /// The status of the message; a value outside `fmi2Status` is recorded as `fmi2Fatal`.
+    pub status: fmi2Status,
+    /// The log category.
+    pub category: String,
+    /// The printf format the FMU passed (`"%s"` for fmi2-export).
+    pub format: String,
+    /// The message, formatted by `vsnprintf`.
+    pub message: String,
+}
+
+/// The non-variadic function the C shim calls with a formatted message.
+type Deliver = unsafe extern "C" fn(
+    environment: *mut c_void,
+    instance_name: *const c_char,
+    status: c_int,
+    category: *const c_char,
+    format: *const c_char,
+    message: *const c_char,
+);
+
+/// Where the capturing logger records messages; its address is the component environment.
+/// The C shim reads only `deliver`, the first field (hence `repr(C)`).
+#[repr(C)]
+#[derive(Debug)]
+pub struct Capture {
+    deliver: Deliver,
+    lines: Mutex<Vec<LogLine>>,
+}
+
+impl Default for Capture {
+    fn default() -> Self {
+        Capture {
+            deliver,
+            lines: Mutex::default(),
+        }
+    }
+}
+
+impl Capture {
+    /// Every message recorded so far, emptying the record.
+    pub fn take(&self) -> Vec<LogLine> {
+        std::mem::take(&mut *self.lines.lock().unwrap_or_else(PoisonError::into_inner))
+    }
+
+    fn push(&self, line: LogLine) {
+        self.lines
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .push(line);
+    }
+}
+
+extern "C" {
+    /// The variadic logger of `csrc/capture_logger.c`.
+    fn fmi2_conformance_capture_logger(
+        environment: fmi2ComponentEnvironment,
+        instance_name: fmi2String,
+        status: fmi2Status,
+        category: fmi2String,
+        format: fmi2String,
+        ...
+    );
+}
+
+/// The status an FMU logged; a value outside the enum (which fmi2-export never passes) is
+/// recorded as `fmi2Fatal` so that no check can mistake it for a harmless line.
+fn status_of(raw: c_int) -> fmi2Status {
+    match raw {
+        0 => fmi2Status::fmi2OK,
+        1 => fmi2Status::fmi2Warning,
+        2 => fmi2Status::fmi2Discard,
+        3 => fmi2Status::fmi2Error,
+        5 => fmi2Status::fmi2Pending,
+        _ => fmi2Status::fmi2Fatal,
+    }
+}
+
+/// Records one formatted message into the [`Capture`] at `environment`.
+///
+/// # Safety
+/// `environment` is NULL or the address of a live `Capture`; the strings are NULL or
+/// NUL-terminated and valid for the call.
+unsafe extern "C" fn deliver(
+    environment: *mut c_void,
+    instance_name: *const c_char,
+    status: c_int,
+    category: *const c_char,
+    format: *const c_char,
+    message: *const c_char,
+) {
+    let text = |p: *const c_char| {
+        if p.is_null() {
+            "<NULL>".to_string()
+        } else {
+            // SAFETY: non-NULL and NUL-terminated per the contract.
+            unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+        }
+    };
+    // SAFETY: the environment is the address of a `Capture` that outlives the instance.
+    let Some(capture) = (unsafe { environment.cast::<Capture>().as_ref() }) else {
+        return;
+    };
+    capture.push(LogLine {
+        instance: text(instance_name),
+        status: status_of(status),
+        category: text(category),
+        format: text(format),
+        message: text(message),
+    });
+}
+
+/// The capturing logger as the variadic pointer type of `fmi2CallbackFunctions`; its
+/// component environment must point to a [`Capture`].
+pub fn capturing_logger() -> fmi2CallbackLogger {
+    Some(fmi2_conformance_capture_logger)
+}
+
+/// Callbacks that log into `capture` (no memory callbacks, no step-finished callback).
+pub fn callbacks_for(capture: &Capture) -> fmi2CallbackFunctions {
+    fmi2CallbackFunctions {
+        logger: capturing_logger(),
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: ptr::from_ref(capture).cast_mut().cast::<c_void>(),
+    }
+}
