@@ -14,6 +14,7 @@ use cosim_runner::import::{
     BaseType, Causality, FmiError, Fmu, FmuError, InstanceOptions, LogEcho, OpenOptions, Status,
     StepResult,
 };
+use fmi2_sys::fmi2Status;
 use zip::write::SimpleFileOptions;
 
 const GUID: &str = "{c0a7e2b4-counter-fixture-0001}";
@@ -182,7 +183,7 @@ fn full_call_sequence_with_state_save_and_restore() {
     // The logger shim formatted the printf-style arguments of fmi2Instantiate.
     let first = &inst.log_lines()[0];
     assert_eq!(first.instance, "counter one");
-    assert_eq!(first.status, Status::Ok);
+    assert_eq!(first.status, Status::Known(fmi2Status::fmi2OK));
     assert_eq!(first.category, "logAll");
     assert!(
         first
@@ -288,7 +289,7 @@ fn fmi2_error_is_reported_with_log_and_blocks_terminate() {
 
     let err = inst.do_step(0.0, 0.1, true).unwrap_err();
     assert_eq!(err.function(), "fmi2DoStep");
-    assert_eq!(err.status(), Some(Status::Error));
+    assert_eq!(err.status(), Some(Status::Known(fmi2Status::fmi2Error)));
     let messages: Vec<&str> = err.log().iter().map(|l| l.message.as_str()).collect();
     assert!(
         messages.contains(&"step at t=0 failed on request (mode=1)"),
@@ -396,7 +397,7 @@ fn unknown_log_category_is_an_fmu_error() {
     let err = inst
         .set_debug_logging(true, &["noSuchCategory"])
         .unwrap_err();
-    assert_eq!(err.status(), Some(Status::Error));
+    assert_eq!(err.status(), Some(Status::Known(fmi2Status::fmi2Error)));
     assert!(
         err.to_string()
             .contains("unknown log category \"noSuchCategory\""),
@@ -444,7 +445,7 @@ fn deserializing_garbage_is_an_error_naming_the_function() {
     let mut inst = fmu.instantiate("bytes", &quiet()).unwrap();
     let err = inst.deserialize_fmu_state(b"not a state").unwrap_err();
     assert_eq!(err.function(), "fmi2DeSerializeFMUstate");
-    assert_eq!(err.status(), Some(Status::Error));
+    assert_eq!(err.status(), Some(Status::Known(fmi2Status::fmi2Error)));
     assert!(err.to_string().contains("wrong header"), "{err}");
 }
 

@@ -23,6 +23,7 @@ use std::time::Duration;
 use cosim_runner::import::{
     BaseType, FmiError, Fmu, FmuState, Instance, InstanceOptions, LogEcho, Status, StepResult,
 };
+use fmi2_sys::fmi2Status;
 
 use common::Rng;
 
@@ -173,7 +174,9 @@ impl Sequence<'_> {
     /// never fmi2Fatal, fmi2Pending or an invalid status.
     fn failed(&mut self, error: &FmiError) {
         match error.status() {
-            None | Some(Status::Error) | Some(Status::Discard) => self.tally.errors += 1,
+            None
+            | Some(Status::Known(fmi2Status::fmi2Error))
+            | Some(Status::Known(fmi2Status::fmi2Discard)) => self.tally.errors += 1,
             Some(other) => panic!("{}: returned {other}: {error}", self.traced()),
         }
     }
@@ -562,7 +565,12 @@ fn huge_steps_return() {
                 }
                 if let Err(e) = inst.do_step(0.0, h, true) {
                     assert!(
-                        matches!(e.status(), Some(Status::Error | Status::Discard)),
+                        matches!(
+                            e.status(),
+                            Some(Status::Known(
+                                fmi2Status::fmi2Error | fmi2Status::fmi2Discard
+                            ))
+                        ),
                         "{what}: {e}"
                     );
                 }

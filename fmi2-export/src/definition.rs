@@ -9,34 +9,7 @@
 /// An FMI 2.0 value reference (`fmi2ValueReference`).
 pub type ValueReference = u32;
 
-/// `causality` of a ScalarVariable (FMI 2.0 section 2.2.7).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Causality {
-    Parameter,
-    CalculatedParameter,
-    Input,
-    Output,
-    Local,
-    Independent,
-}
-
-/// `variability` of a ScalarVariable.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Variability {
-    Constant,
-    Fixed,
-    Tunable,
-    Discrete,
-    Continuous,
-}
-
-/// `initial` of a ScalarVariable; `None` in [`Variable::initial`] omits the attribute.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Initial {
-    Exact,
-    Approx,
-    Calculated,
-}
+pub use fmi2_sys::{BaseType, Causality, Initial, Variability};
 
 /// Base type of a variable, with its type-specific attributes.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -55,15 +28,6 @@ pub enum VariableType {
     Boolean {
         start: Option<bool>,
     },
-}
-
-/// Which of the FMI base types a value reference is served as.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum BaseType {
-    Real,
-    Integer,
-    Boolean,
-    String,
 }
 
 /// One ScalarVariable.

@@ -30,35 +30,6 @@ fn bool_text(value: bool) -> &'static str {
     }
 }
 
-fn causality_name(c: Causality) -> &'static str {
-    match c {
-        Causality::Parameter => "parameter",
-        Causality::CalculatedParameter => "calculatedParameter",
-        Causality::Input => "input",
-        Causality::Output => "output",
-        Causality::Local => "local",
-        Causality::Independent => "independent",
-    }
-}
-
-fn variability_name(v: Variability) -> &'static str {
-    match v {
-        Variability::Constant => "constant",
-        Variability::Fixed => "fixed",
-        Variability::Tunable => "tunable",
-        Variability::Discrete => "discrete",
-        Variability::Continuous => "continuous",
-    }
-}
-
-fn initial_name(i: Initial) -> &'static str {
-    match i {
-        Initial::Exact => "exact",
-        Initial::Approx => "approx",
-        Initial::Calculated => "calculated",
-    }
-}
-
 /// Whether `v` belongs into `<InitialUnknowns>`: outputs with initial approx or calculated, and
 /// calculated parameters.
 pub fn is_initial_unknown(v: &Variable) -> bool {
@@ -244,10 +215,10 @@ fn write_variable(xml: &mut Xml, v: &Variable) -> io::Result<()> {
     if !v.description.is_empty() {
         attributes.push(("description", v.description));
     }
-    attributes.push(("causality", causality_name(v.causality)));
-    attributes.push(("variability", variability_name(v.variability)));
+    attributes.push(("causality", v.causality.name()));
+    attributes.push(("variability", v.variability.name()));
     if let Some(i) = v.initial {
-        attributes.push(("initial", initial_name(i)));
+        attributes.push(("initial", i.name()));
     }
     xml.start("ScalarVariable", &attributes)?;
     let (element, texts): (&str, Vec<(&str, String)>) = match v.kind {
@@ -437,8 +408,8 @@ fn check_variable(v: &Variable, problems: &mut Vec<String>) {
     if !is_legal_combination(v.causality, v.variability) {
         problems.push(format!(
             "{name}: causality {} with variability {} is not allowed",
-            causality_name(v.causality),
-            variability_name(v.variability)
+            v.causality.name(),
+            v.variability.name()
         ));
     }
     if v.variability == Variability::Continuous && !matches!(v.kind, VariableType::Real { .. }) {
@@ -449,9 +420,9 @@ fn check_variable(v: &Variable, problems: &mut Vec<String>) {
         if !allowed.contains(&i) {
             problems.push(format!(
                 "{name}: initial {} is not allowed for causality {} and variability {}",
-                initial_name(i),
-                causality_name(v.causality),
-                variability_name(v.variability)
+                i.name(),
+                v.causality.name(),
+                v.variability.name()
             ));
         }
     }

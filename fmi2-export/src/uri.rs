@@ -1,6 +1,9 @@
 //! `fmuResourceLocation`: a `file` URI (RFC 8089) of the unzipped `resources` folder.
 
+use std::borrow::Cow;
 use std::path::PathBuf;
+
+use percent_encoding::percent_decode_str;
 
 /// Turns `file:///abs/path`, `file://localhost/abs/path` or `file:/abs/path` into a path,
 /// decoding `%XX` escapes. A bare absolute path is accepted as well, since some importers pass
@@ -30,26 +33,23 @@ pub fn resource_path(uri: &str) -> Result<PathBuf, String> {
     percent_decode(path).map(PathBuf::from)
 }
 
-/// Decodes `%XX` escapes; the result must be UTF-8.
+/// Decodes `%XX` escapes with `percent-encoding`; every `%` must start an escape of two hex
+/// digits, and the result must be UTF-8.
 fn percent_decode(text: &str) -> Result<String, String> {
     let bytes = text.as_bytes();
-    let mut out = Vec::with_capacity(bytes.len());
-    let mut i = 0;
-    while i < bytes.len() {
-        if bytes[i] == b'%' {
-            let hex = bytes
+    let escapes_are_whole = bytes.iter().enumerate().all(|(i, &byte)| {
+        byte != b'%'
+            || bytes
                 .get(i + 1..i + 3)
-                .and_then(|h| std::str::from_utf8(h).ok())
-                .and_then(|h| u8::from_str_radix(h, 16).ok())
-                .ok_or_else(|| format!("invalid percent escape in {text:?}"))?;
-            out.push(hex);
-            i += 3;
-        } else {
-            out.push(bytes[i]);
-            i += 1;
-        }
+                .is_some_and(|hex| hex.iter().all(u8::is_ascii_hexdigit))
+    });
+    if !escapes_are_whole {
+        return Err(format!("invalid percent escape in {text:?}"));
     }
-    String::from_utf8(out).map_err(|_| format!("{text:?} does not decode to UTF-8"))
+    percent_decode_str(text)
+        .decode_utf8()
+        .map(Cow::into_owned)
+        .map_err(|_| format!("{text:?} does not decode to UTF-8"))
 }
 
 #[cfg(test)]

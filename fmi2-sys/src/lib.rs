@@ -10,6 +10,7 @@
 #![allow(non_camel_case_types, non_upper_case_globals, non_snake_case)]
 
 use std::ffi::{c_char, c_int, c_uint, c_void};
+use std::fmt;
 
 /// Pointer to an FMU instance.
 pub type fmi2Component = *mut c_void;
@@ -97,4 +98,118 @@ pub struct fmi2EventInfo {
     pub valuesOfContinuousStatesChanged: fmi2Boolean,
     pub nextEventTimeDefined: fmi2Boolean,
     pub nextEventTime: fmi2Real,
+}
+
+impl fmi2Status {
+    /// The status of a raw `fmi2Status` value received from C, or `None` for a value outside
+    /// the enum (never transmuted into one).
+    pub fn from_raw(raw: c_int) -> Option<Self> {
+        match raw {
+            0 => Some(Self::fmi2OK),
+            1 => Some(Self::fmi2Warning),
+            2 => Some(Self::fmi2Discard),
+            3 => Some(Self::fmi2Error),
+            4 => Some(Self::fmi2Fatal),
+            5 => Some(Self::fmi2Pending),
+            _ => None,
+        }
+    }
+}
+
+impl fmt::Display for fmi2Status {
+    /// The C name of the status, for example `fmi2OK`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fmt::Debug::fmt(self, f)
+    }
+}
+
+/// `causality` of a ScalarVariable (FMI 2.0 section 2.2.7).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Causality {
+    Parameter,
+    CalculatedParameter,
+    Input,
+    Output,
+    Local,
+    Independent,
+}
+
+impl Causality {
+    /// The attribute value in `modelDescription.xml`, for example `calculatedParameter`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Parameter => "parameter",
+            Self::CalculatedParameter => "calculatedParameter",
+            Self::Input => "input",
+            Self::Output => "output",
+            Self::Local => "local",
+            Self::Independent => "independent",
+        }
+    }
+}
+
+impl fmt::Display for Causality {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// `variability` of a ScalarVariable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Variability {
+    Constant,
+    Fixed,
+    Tunable,
+    Discrete,
+    Continuous,
+}
+
+impl Variability {
+    /// The attribute value in `modelDescription.xml`, for example `tunable`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Constant => "constant",
+            Self::Fixed => "fixed",
+            Self::Tunable => "tunable",
+            Self::Discrete => "discrete",
+            Self::Continuous => "continuous",
+        }
+    }
+}
+
+/// `initial` of a ScalarVariable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Initial {
+    Exact,
+    Approx,
+    Calculated,
+}
+
+impl Initial {
+    /// The attribute value in `modelDescription.xml`, for example `approx`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Exact => "exact",
+            Self::Approx => "approx",
+            Self::Calculated => "calculated",
+        }
+    }
+}
+
+/// The base type of a ScalarVariable: the name of its type element, and the family of
+/// `fmi2Get*`/`fmi2Set*` functions that serve it (an Enumeration is served as Integer).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum BaseType {
+    Real,
+    Integer,
+    Boolean,
+    String,
+    Enumeration,
+}
+
+impl fmt::Display for BaseType {
+    /// The element name, for example `Real`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fmt::Debug::fmt(self, f)
+    }
 }

@@ -1,72 +1,48 @@
-//! The C ABI of FMI 2.0: types, the table of all 34 functions resolved from
-//! the FMU's shared library, and the trampoline that feeds the C logger shim's
-//! output into a Rust [`LogSink`].
+//! The C ABI of FMI 2.0 as the importer calls it: the table of all 34 functions resolved from
+//! the FMU's shared library (loaded with `libloading`), and the trampoline that feeds the C
+//! logger shim's output into a Rust [`LogSink`].
 //!
-//! The types are written from `fmi2TypesPlatform.h` / `fmi2FunctionTypes.h`
-//! (platform "default"): `fmi2Component`, `fmi2ComponentEnvironment` and
-//! `fmi2FMUstate` are opaque pointers, `fmi2Real` is `double`, `fmi2Integer`
-//! and `fmi2Boolean` are `int`, `fmi2ValueReference` is `unsigned int`, and
-//! the enums are C `int`s. Enum values coming back from the FMU are received
-//! as `c_int` and checked, never transmuted into Rust enums.
+//! The C types come from `fmi2-sys`. The functions' `fmi2Status` results, and the enum values
+//! an FMU writes back, are received as C `int`s and checked ([`Status::from_raw`]), never
+//! transmuted into Rust enums.
 
-use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
+use std::ffi::{c_char, c_int, c_void, CStr};
 use std::fmt;
 use std::os::unix::ffi::OsStrExt;
 use std::path::{Path, PathBuf};
 
+use fmi2_sys::{
+    fmi2Boolean, fmi2CallbackFunctions, fmi2Component, fmi2ComponentEnvironment, fmi2FMUstate,
+    fmi2Integer, fmi2Real, fmi2Status, fmi2StatusKind, fmi2String, fmi2Type, fmi2ValueReference,
+};
+use libloading::os::unix::{Library, RTLD_LOCAL, RTLD_NOW};
+
 use super::logger::{LogLine, LogSink};
 
-pub type Component = *mut c_void;
-pub type ComponentEnvironment = *mut c_void;
-pub type FmuStatePtr = *mut c_void;
-pub type ValueReference = c_uint;
-pub type Fmi2Boolean = c_int;
-pub type Fmi2String = *const c_char;
-
-pub const FMI2_TRUE: Fmi2Boolean = 1;
-pub const FMI2_FALSE: Fmi2Boolean = 0;
-
-/// `fmi2Type`.
-pub const FMI2_CO_SIMULATION: c_int = 1;
-
-/// `fmi2StatusKind`.
-pub const FMI2_LAST_SUCCESSFUL_TIME: c_int = 2;
-pub const FMI2_TERMINATED: c_int = 3;
-
-/// `fmi2Status`, as returned by an FMU. A value outside the enum is kept as
-/// `Invalid` and treated as fatal.
+/// An `fmi2Status` as returned by an FMU: one of the enum, or a value outside it, which is
+/// kept as `Invalid` and treated as fatal.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Status {
-    Ok,
-    Warning,
-    Discard,
-    Error,
-    Fatal,
-    Pending,
+    /// A value of the enum.
+    Known(fmi2Status),
+    /// A value outside the enum.
     Invalid(i32),
 }
 
 impl Status {
+    /// The status of a raw return value.
     pub fn from_raw(raw: c_int) -> Self {
-        match raw {
-            0 => Self::Ok,
-            1 => Self::Warning,
-            2 => Self::Discard,
-            3 => Self::Error,
-            4 => Self::Fatal,
-            5 => Self::Pending,
-            other => Self::Invalid(other),
-        }
+        fmi2Status::from_raw(raw).map_or(Self::Invalid(raw), Self::Known)
     }
 
     /// Orders statuses by how bad they are (Ok lowest, Fatal/Invalid highest).
     pub fn severity(self) -> u8 {
         match self {
-            Self::Ok => 0,
-            Self::Pending | Self::Warning => 1,
-            Self::Discard => 2,
-            Self::Error => 3,
-            Self::Fatal | Self::Invalid(_) => 4,
+            Self::Known(fmi2Status::fmi2OK) => 0,
+            Self::Known(fmi2Status::fmi2Pending | fmi2Status::fmi2Warning) => 1,
+            Self::Known(fmi2Status::fmi2Discard) => 2,
+            Self::Known(fmi2Status::fmi2Error) => 3,
+            Self::Known(fmi2Status::fmi2Fatal) | Self::Invalid(_) => 4,
         }
     }
 }
@@ -74,46 +50,26 @@ impl Status {
 impl fmt::Display for Status {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Self::Ok => f.write_str("fmi2OK"),
-            Self::Warning => f.write_str("fmi2Warning"),
-            Self::Discard => f.write_str("fmi2Discard"),
-            Self::Error => f.write_str("fmi2Error"),
-            Self::Fatal => f.write_str("fmi2Fatal"),
-            Self::Pending => f.write_str("fmi2Pending"),
+            Self::Known(status) => fmt::Display::fmt(status, f),
             Self::Invalid(raw) => write!(f, "invalid fmi2Status {raw}"),
         }
     }
 }
 
-pub type CallbackLogger =
-    unsafe extern "C" fn(ComponentEnvironment, Fmi2String, c_int, Fmi2String, Fmi2String, ...);
-pub type CallbackAllocateMemory = unsafe extern "C" fn(usize, usize) -> *mut c_void;
-pub type CallbackFreeMemory = unsafe extern "C" fn(*mut c_void);
-pub type StepFinished = unsafe extern "C" fn(ComponentEnvironment, c_int);
-
-/// `fmi2CallbackFunctions`.
-#[repr(C)]
-pub struct CallbackFunctions {
-    pub logger: Option<CallbackLogger>,
-    pub allocate_memory: Option<CallbackAllocateMemory>,
-    pub free_memory: Option<CallbackFreeMemory>,
-    pub step_finished: Option<StepFinished>,
-    pub component_environment: ComponentEnvironment,
-}
-
 extern "C" {
     /// The variadic logger of `csrc/logger_shim.c`.
     fn cosim_fmi2_logger(
-        env: ComponentEnvironment,
-        instance_name: Fmi2String,
-        status: c_int,
-        category: Fmi2String,
-        message: Fmi2String,
+        env: fmi2ComponentEnvironment,
+        instance_name: fmi2String,
+        status: fmi2Status,
+        category: fmi2String,
+        message: fmi2String,
         ...
     );
 }
 
-type LogDeliver = unsafe extern "C" fn(*mut c_void, Fmi2String, c_int, Fmi2String, Fmi2String);
+/// The non-variadic function the C shim calls with a formatted message.
+type LogDeliver = unsafe extern "C" fn(*mut c_void, fmi2String, c_int, fmi2String, fmi2String);
 
 /// The component environment handed to the FMU. The C shim reads only
 /// `deliver` (the first field, hence `repr(C)`) and calls it with the
@@ -138,14 +94,14 @@ impl LogEnv {
 
     /// The callbacks struct for `fmi2Instantiate`, pointing at this
     /// environment. The caller keeps both alive as long as the instance.
-    pub fn callbacks(self: &mut Box<Self>) -> Box<CallbackFunctions> {
+    pub fn callbacks(self: &mut Box<Self>) -> Box<fmi2CallbackFunctions> {
         let env: *mut LogEnv = &mut **self;
-        Box::new(CallbackFunctions {
+        Box::new(fmi2CallbackFunctions {
             logger: Some(cosim_fmi2_logger),
-            allocate_memory: Some(libc::calloc),
-            free_memory: Some(libc::free),
-            step_finished: None,
-            component_environment: env.cast(),
+            allocateMemory: Some(libc::calloc),
+            freeMemory: Some(libc::free),
+            stepFinished: None,
+            componentEnvironment: env.cast(),
         })
     }
 }
@@ -172,10 +128,10 @@ unsafe fn lossy(text: *const c_char) -> String {
 /// live `LogEnv`; the strings are NULL or NUL-terminated.
 unsafe extern "C" fn deliver_log_line(
     env: *mut c_void,
-    instance: Fmi2String,
+    instance: fmi2String,
     status: c_int,
-    category: Fmi2String,
-    message: Fmi2String,
+    category: fmi2String,
+    message: fmi2String,
 ) {
     if env.is_null() {
         return;
@@ -195,72 +151,109 @@ unsafe extern "C" fn deliver_log_line(
     env.sink.push(line);
 }
 
+// The signatures of `fmi2FunctionTypes.h`, with the `fmi2Status` results and the enum values
+// written back as C `int` (see the module documentation).
 pub type GetTypesPlatformFn = unsafe extern "C" fn() -> *const c_char;
 pub type GetVersionFn = unsafe extern "C" fn() -> *const c_char;
 pub type SetDebugLoggingFn =
-    unsafe extern "C" fn(Component, Fmi2Boolean, usize, *const Fmi2String) -> c_int;
+    unsafe extern "C" fn(fmi2Component, fmi2Boolean, usize, *const fmi2String) -> c_int;
 pub type InstantiateFn = unsafe extern "C" fn(
-    Fmi2String,
-    c_int,
-    Fmi2String,
-    Fmi2String,
-    *const CallbackFunctions,
-    Fmi2Boolean,
-    Fmi2Boolean,
-) -> Component;
-pub type FreeInstanceFn = unsafe extern "C" fn(Component);
-pub type SetupExperimentFn =
-    unsafe extern "C" fn(Component, Fmi2Boolean, f64, f64, Fmi2Boolean, f64) -> c_int;
-pub type ComponentFn = unsafe extern "C" fn(Component) -> c_int;
+    fmi2String,
+    fmi2Type,
+    fmi2String,
+    fmi2String,
+    *const fmi2CallbackFunctions,
+    fmi2Boolean,
+    fmi2Boolean,
+) -> fmi2Component;
+pub type FreeInstanceFn = unsafe extern "C" fn(fmi2Component);
+pub type SetupExperimentFn = unsafe extern "C" fn(
+    fmi2Component,
+    fmi2Boolean,
+    fmi2Real,
+    fmi2Real,
+    fmi2Boolean,
+    fmi2Real,
+) -> c_int;
+pub type ComponentFn = unsafe extern "C" fn(fmi2Component) -> c_int;
 pub type GetRealFn =
-    unsafe extern "C" fn(Component, *const ValueReference, usize, *mut f64) -> c_int;
-pub type GetIntegerFn =
-    unsafe extern "C" fn(Component, *const ValueReference, usize, *mut c_int) -> c_int;
-pub type GetBooleanFn =
-    unsafe extern "C" fn(Component, *const ValueReference, usize, *mut Fmi2Boolean) -> c_int;
+    unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *mut fmi2Real) -> c_int;
+pub type GetIntegerFn = unsafe extern "C" fn(
+    fmi2Component,
+    *const fmi2ValueReference,
+    usize,
+    *mut fmi2Integer,
+) -> c_int;
+pub type GetBooleanFn = unsafe extern "C" fn(
+    fmi2Component,
+    *const fmi2ValueReference,
+    usize,
+    *mut fmi2Boolean,
+) -> c_int;
 pub type GetStringFn =
-    unsafe extern "C" fn(Component, *const ValueReference, usize, *mut Fmi2String) -> c_int;
+    unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *mut fmi2String) -> c_int;
 pub type SetRealFn =
-    unsafe extern "C" fn(Component, *const ValueReference, usize, *const f64) -> c_int;
-pub type SetIntegerFn =
-    unsafe extern "C" fn(Component, *const ValueReference, usize, *const c_int) -> c_int;
-pub type SetBooleanFn =
-    unsafe extern "C" fn(Component, *const ValueReference, usize, *const Fmi2Boolean) -> c_int;
-pub type SetStringFn =
-    unsafe extern "C" fn(Component, *const ValueReference, usize, *const Fmi2String) -> c_int;
-pub type GetFmuStateFn = unsafe extern "C" fn(Component, *mut FmuStatePtr) -> c_int;
-pub type SetFmuStateFn = unsafe extern "C" fn(Component, FmuStatePtr) -> c_int;
-pub type FreeFmuStateFn = unsafe extern "C" fn(Component, *mut FmuStatePtr) -> c_int;
+    unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2Real) -> c_int;
+pub type SetIntegerFn = unsafe extern "C" fn(
+    fmi2Component,
+    *const fmi2ValueReference,
+    usize,
+    *const fmi2Integer,
+) -> c_int;
+pub type SetBooleanFn = unsafe extern "C" fn(
+    fmi2Component,
+    *const fmi2ValueReference,
+    usize,
+    *const fmi2Boolean,
+) -> c_int;
+pub type SetStringFn = unsafe extern "C" fn(
+    fmi2Component,
+    *const fmi2ValueReference,
+    usize,
+    *const fmi2String,
+) -> c_int;
+pub type GetFmuStateFn = unsafe extern "C" fn(fmi2Component, *mut fmi2FMUstate) -> c_int;
+pub type SetFmuStateFn = unsafe extern "C" fn(fmi2Component, fmi2FMUstate) -> c_int;
+pub type FreeFmuStateFn = unsafe extern "C" fn(fmi2Component, *mut fmi2FMUstate) -> c_int;
 pub type SerializedFmuStateSizeFn =
-    unsafe extern "C" fn(Component, FmuStatePtr, *mut usize) -> c_int;
+    unsafe extern "C" fn(fmi2Component, fmi2FMUstate, *mut usize) -> c_int;
 pub type SerializeFmuStateFn =
-    unsafe extern "C" fn(Component, FmuStatePtr, *mut c_char, usize) -> c_int;
+    unsafe extern "C" fn(fmi2Component, fmi2FMUstate, *mut c_char, usize) -> c_int;
 pub type DeSerializeFmuStateFn =
-    unsafe extern "C" fn(Component, *const c_char, usize, *mut FmuStatePtr) -> c_int;
+    unsafe extern "C" fn(fmi2Component, *const c_char, usize, *mut fmi2FMUstate) -> c_int;
 pub type GetDirectionalDerivativeFn = unsafe extern "C" fn(
-    Component,
-    *const ValueReference,
+    fmi2Component,
+    *const fmi2ValueReference,
     usize,
-    *const ValueReference,
+    *const fmi2ValueReference,
     usize,
-    *const f64,
-    *mut f64,
+    *const fmi2Real,
+    *mut fmi2Real,
 ) -> c_int;
 pub type RealInputDerivativesFn = unsafe extern "C" fn(
-    Component,
-    *const ValueReference,
+    fmi2Component,
+    *const fmi2ValueReference,
     usize,
-    *const c_int,
-    *const f64,
+    *const fmi2Integer,
+    *const fmi2Real,
 ) -> c_int;
-pub type RealOutputDerivativesFn =
-    unsafe extern "C" fn(Component, *const ValueReference, usize, *const c_int, *mut f64) -> c_int;
-pub type DoStepFn = unsafe extern "C" fn(Component, f64, f64, Fmi2Boolean) -> c_int;
-pub type GetStatusFn = unsafe extern "C" fn(Component, c_int, *mut c_int) -> c_int;
-pub type GetRealStatusFn = unsafe extern "C" fn(Component, c_int, *mut f64) -> c_int;
-pub type GetIntegerStatusFn = unsafe extern "C" fn(Component, c_int, *mut c_int) -> c_int;
-pub type GetBooleanStatusFn = unsafe extern "C" fn(Component, c_int, *mut Fmi2Boolean) -> c_int;
-pub type GetStringStatusFn = unsafe extern "C" fn(Component, c_int, *mut Fmi2String) -> c_int;
+pub type RealOutputDerivativesFn = unsafe extern "C" fn(
+    fmi2Component,
+    *const fmi2ValueReference,
+    usize,
+    *const fmi2Integer,
+    *mut fmi2Real,
+) -> c_int;
+pub type DoStepFn = unsafe extern "C" fn(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean) -> c_int;
+pub type GetStatusFn = unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut c_int) -> c_int;
+pub type GetRealStatusFn =
+    unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2Real) -> c_int;
+pub type GetIntegerStatusFn =
+    unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2Integer) -> c_int;
+pub type GetBooleanStatusFn =
+    unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2Boolean) -> c_int;
+pub type GetStringStatusFn =
+    unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2String) -> c_int;
 
 macro_rules! fmi2_functions {
     ($($field:ident: $symbol:literal => $ty:ty),* $(,)?) => {
@@ -275,28 +268,23 @@ macro_rules! fmi2_functions {
 
         impl Functions {
             /// # Safety
-            /// `handle` is a live handle from `dlopen`, and each exported
-            /// symbol has the FMI 2.0 signature of its name.
-            unsafe fn resolve(handle: *mut c_void) -> Result<Self, Vec<&'static str>> {
+            /// Each symbol `library` exports under an FMI 2.0 name has the
+            /// signature of that name.
+            unsafe fn resolve(library: &Library) -> Result<Self, Vec<&'static str>> {
                 let mut missing = Vec::new();
                 $(
                     // SAFETY: forwarded from this function's contract.
-                    let $field = unsafe { lookup(handle, concat!($symbol, "\0")) };
-                    if $field.is_null() {
+                    let $field = unsafe { library.get::<$ty>(concat!($symbol, "\0").as_bytes()) }
+                        .ok()
+                        .map(|symbol| *symbol);
+                    if $field.is_none() {
                         missing.push($symbol);
                     }
                 )*
-                if !missing.is_empty() {
-                    return Err(missing);
+                match ($($field,)*) {
+                    ($(Some($field),)*) => Ok(Self { $($field,)* }),
+                    _ => Err(missing),
                 }
-                Ok(Self {
-                    $(
-                        // SAFETY: non-NULL symbol address; the FMI standard
-                        // fixes its signature to `$ty`, and data and function
-                        // pointers have the same size on supported platforms.
-                        $field: unsafe { std::mem::transmute::<*mut c_void, $ty>($field) },
-                    )*
-                })
             }
         }
     };
@@ -339,13 +327,7 @@ fmi2_functions! {
     get_string_status: "fmi2GetStringStatus" => GetStringStatusFn,
 }
 
-/// # Safety
-/// `handle` is live and `name` ends with a NUL byte.
-unsafe fn lookup(handle: *mut c_void, name: &str) -> *mut c_void {
-    // SAFETY: per the contract; dlsym only reads the name.
-    unsafe { libc::dlsym(handle, name.as_ptr().cast()) }
-}
-
+/// Why an FMU library could not be bound.
 #[derive(Debug, thiserror::Error)]
 pub enum BindingError {
     #[error("cannot load {}: {reason}", library.display())]
@@ -361,23 +343,16 @@ pub enum BindingError {
 /// must drop every instance created through it first (the importer ties
 /// this with `Arc`).
 pub struct Binding {
-    handle: *mut c_void,
-    library: PathBuf,
     functions: Functions,
+    library_path: PathBuf,
+    // Dropped last: unloading the library invalidates the function pointers.
+    _library: Library,
 }
-
-// SAFETY: the handle and function pointers are plain addresses that any
-// thread may use; the FMI standard lets functions of different instances be
-// called from different threads, and per-instance exclusivity is enforced by
-// `Instance` (`&mut self`).
-unsafe impl Send for Binding {}
-// SAFETY: see `Send`; `Binding` has no interior mutability.
-unsafe impl Sync for Binding {}
 
 impl fmt::Debug for Binding {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.debug_struct("Binding")
-            .field("library", &self.library)
+            .field("library", &self.library_path)
             .finish_non_exhaustive()
     }
 }
@@ -395,38 +370,34 @@ impl Binding {
             library: library.to_path_buf(),
             reason,
         };
-        let c_path = CString::new(library.as_os_str().as_bytes())
-            .map_err(|_| open_error("the path contains a NUL byte".into()))?;
-        // SAFETY: c_path is a valid C string; the library's initialisers are
-        // trusted per this function's contract.
-        let handle = unsafe { libc::dlopen(c_path.as_ptr(), libc::RTLD_NOW | libc::RTLD_LOCAL) };
-        if handle.is_null() {
-            return Err(open_error(last_dl_error()));
+        if library.as_os_str().as_bytes().contains(&0) {
+            return Err(open_error("the path contains a NUL byte".into()));
         }
-        // SAFETY: handle is live; the signatures are trusted per the contract.
-        match unsafe { Functions::resolve(handle) } {
+        // SAFETY: the library's initialisers are trusted per this function's contract.
+        let loaded = unsafe { Library::open(Some(library), RTLD_NOW | RTLD_LOCAL) }
+            .map_err(|error| open_error(error.to_string()))?;
+        // SAFETY: the signatures are trusted per the contract.
+        match unsafe { Functions::resolve(&loaded) } {
             Ok(functions) => Ok(Self {
-                handle,
-                library: library.to_path_buf(),
                 functions,
+                library_path: library.to_path_buf(),
+                _library: loaded,
             }),
-            Err(missing) => {
-                // SAFETY: nothing from the library is in use yet.
-                unsafe { libc::dlclose(handle) };
-                Err(BindingError::MissingSymbols {
-                    library: library.to_path_buf(),
-                    missing,
-                })
-            }
+            Err(missing) => Err(BindingError::MissingSymbols {
+                library: library.to_path_buf(),
+                missing,
+            }),
         }
     }
 
+    /// The resolved function table.
     pub fn functions(&self) -> &Functions {
         &self.functions
     }
 
+    /// The path the library was loaded from.
     pub fn library(&self) -> &Path {
-        &self.library
+        &self.library_path
     }
 
     /// `fmi2GetVersion()`.
@@ -439,25 +410,5 @@ impl Binding {
     pub fn types_platform(&self) -> String {
         // SAFETY: takes no arguments and returns a static string or NULL.
         unsafe { lossy((self.functions.get_types_platform)()) }
-    }
-}
-
-impl Drop for Binding {
-    fn drop(&mut self) {
-        // SAFETY: every instance holds an Arc to this binding, so none is
-        // alive any more; no pointer into the library survives.
-        unsafe { libc::dlclose(self.handle) };
-    }
-}
-
-fn last_dl_error() -> String {
-    // SAFETY: dlerror returns NULL or a NUL-terminated message that stays
-    // valid until the next dl* call on this thread.
-    let message = unsafe { libc::dlerror() };
-    if message.is_null() {
-        "unknown dlopen error".into()
-    } else {
-        // SAFETY: non-NULL and NUL-terminated, copied before any other dl call.
-        unsafe { lossy(message) }
     }
 }

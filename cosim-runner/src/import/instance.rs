@@ -19,12 +19,14 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
-use super::archive::{self, ArchiveError, ExtractLimits, ExtractedArchive, MODEL_DESCRIPTION};
-use super::binding::{
-    Binding, BindingError, CallbackFunctions, Component, Fmi2Boolean, Fmi2String, FmuStatePtr,
-    LogEnv, Status, FMI2_CO_SIMULATION, FMI2_FALSE, FMI2_LAST_SUCCESSFUL_TIME, FMI2_TERMINATED,
-    FMI2_TRUE,
+use fmi2_sys::{
+    fmi2Boolean, fmi2CallbackFunctions, fmi2CoSimulation, fmi2Component, fmi2FMUstate, fmi2False,
+    fmi2LastSuccessfulTime, fmi2Status, fmi2String, fmi2Terminated, fmi2True,
 };
+use percent_encoding::{percent_encode, AsciiSet, NON_ALPHANUMERIC};
+
+use super::archive::{self, ArchiveError, ExtractLimits, ExtractedArchive, MODEL_DESCRIPTION};
+use super::binding::{Binding, BindingError, LogEnv, Status};
 use super::logger::{LogEcho, LogLine, LogSink};
 use super::lookup::{VariableIndex, VariableInfo};
 use super::model_description::{ModelDescription, ModelDescriptionError};
@@ -328,11 +330,11 @@ impl Fmu {
         let component = unsafe {
             (functions.instantiate)(
                 c_name.as_ptr(),
-                FMI2_CO_SIMULATION,
+                fmi2CoSimulation,
                 guid.as_ptr(),
                 self.shared.resource_uri.as_ptr(),
                 &*callbacks,
-                FMI2_FALSE,
+                fmi2False,
                 to_fmi_bool(options.logging_on),
             )
         };
@@ -366,6 +368,15 @@ fn is_c_identifier(text: &str) -> bool {
         && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
 }
 
+/// The bytes of a path that a `file:` URI percent-encodes: all but the RFC 3986 unreserved
+/// set and `/`.
+const URI_PATH: &AsciiSet = &NON_ALPHANUMERIC
+    .remove(b'-')
+    .remove(b'.')
+    .remove(b'_')
+    .remove(b'~')
+    .remove(b'/');
+
 /// `file:///abs/path` with every byte outside the RFC 3986 unreserved set
 /// (and `/`) percent-encoded.
 fn file_uri(path: &Path) -> CString {
@@ -378,23 +389,17 @@ fn file_uri(path: &Path) -> CString {
             })
         })
         .unwrap_or_else(|_| path.to_path_buf());
-    let mut uri = String::from("file://");
-    for &byte in absolute.as_os_str().as_bytes() {
-        if byte.is_ascii_alphanumeric() || b"-._~/".contains(&byte) {
-            uri.push(char::from(byte));
-        } else {
-            uri.push_str(&format!("%{byte:02X}"));
-        }
-    }
+    let path = percent_encode(absolute.as_os_str().as_bytes(), URI_PATH);
+    let uri = format!("file://{path}");
     // Escaping removed every NUL byte, so this cannot fail.
     CString::new(uri).unwrap_or_default()
 }
 
-fn to_fmi_bool(value: bool) -> Fmi2Boolean {
+fn to_fmi_bool(value: bool) -> fmi2Boolean {
     if value {
-        FMI2_TRUE
+        fmi2True
     } else {
-        FMI2_FALSE
+        fmi2False
     }
 }
 
@@ -416,12 +421,12 @@ enum Phase {
 /// all of its saved states are gone.
 struct Core {
     shared: Arc<Shared>,
-    component: Component,
+    component: fmi2Component,
     /// States dropped without the instance (stored as addresses); freed by
     /// the instance at its next state call or when the component is freed.
     orphans: Mutex<Vec<usize>>,
     fatal: AtomicBool,
-    _callbacks: Box<CallbackFunctions>,
+    _callbacks: Box<fmi2CallbackFunctions>,
     log: Box<LogEnv>,
     _name: CString,
 }
@@ -445,7 +450,7 @@ impl Core {
             queue.drain(..).collect()
         };
         for address in orphans {
-            let mut state = address as FmuStatePtr;
+            let mut state = address as fmi2FMUstate;
             // SAFETY: the state was created by this component and is freed once.
             unsafe { (self.shared.binding.functions().free_fmu_state)(self.component, &mut state) };
         }
@@ -470,7 +475,7 @@ impl Drop for Core {
 /// [`Instance::free_fmu_state`] or, after being dropped, by its instance.
 pub struct FmuState {
     core: Arc<Core>,
-    state: FmuStatePtr,
+    state: fmi2FMUstate,
     phase: Phase,
 }
 
@@ -610,7 +615,9 @@ impl Instance {
     fn check(&mut self, function: &'static str, raw: c_int) -> Result<Status, FmiError> {
         let status = Status::from_raw(raw);
         match status {
-            Status::Ok | Status::Warning => Ok(status),
+            Status::Known(fmi2Status::fmi2OK) | Status::Known(fmi2Status::fmi2Warning) => {
+                Ok(status)
+            }
             _ => self.failed(function, status),
         }
     }
@@ -619,9 +626,13 @@ impl Instance {
     #[cold]
     fn failed(&mut self, function: &'static str, status: Status) -> Result<Status, FmiError> {
         match status {
-            Status::Ok | Status::Warning | Status::Discard => {}
-            Status::Error | Status::Pending => self.phase = Phase::Errored,
-            Status::Fatal | Status::Invalid(_) => self.mark_fatal(),
+            Status::Known(fmi2Status::fmi2OK)
+            | Status::Known(fmi2Status::fmi2Warning)
+            | Status::Known(fmi2Status::fmi2Discard) => {}
+            Status::Known(fmi2Status::fmi2Error) | Status::Known(fmi2Status::fmi2Pending) => {
+                self.phase = Phase::Errored
+            }
+            Status::Known(fmi2Status::fmi2Fatal) | Status::Invalid(_) => self.mark_fatal(),
         }
         Err(self.status_error(function, status))
     }
@@ -631,7 +642,7 @@ impl Instance {
         self.core.fatal.store(true, Ordering::Release);
     }
 
-    fn component(&self) -> Component {
+    fn component(&self) -> fmi2Component {
         self.core.component
     }
 
@@ -775,7 +786,7 @@ impl Instance {
         const F: &str = "fmi2GetBoolean";
         self.guard(F)?;
         self.same_len(F, vrs.len(), values.len())?;
-        let mut buffer = [FMI2_FALSE; BOOL_CHUNK];
+        let mut buffer = [fmi2False; BOOL_CHUNK];
         for (vr_chunk, value_chunk) in vrs.chunks(BOOL_CHUNK).zip(values.chunks_mut(BOOL_CHUNK)) {
             let n = vr_chunk.len();
             // SAFETY: `buffer` holds at least `n` elements; exclusive access.
@@ -789,7 +800,7 @@ impl Instance {
             };
             self.check(F, raw)?;
             for (out, &b) in value_chunk.iter_mut().zip(&buffer[..n]) {
-                *out = b != FMI2_FALSE;
+                *out = b != fmi2False;
             }
         }
         Ok(())
@@ -800,7 +811,7 @@ impl Instance {
         const F: &str = "fmi2SetBoolean";
         self.guard(F)?;
         self.same_len(F, vrs.len(), values.len())?;
-        let mut buffer = [FMI2_FALSE; BOOL_CHUNK];
+        let mut buffer = [fmi2False; BOOL_CHUNK];
         for (vr_chunk, value_chunk) in vrs.chunks(BOOL_CHUNK).zip(values.chunks(BOOL_CHUNK)) {
             let n = vr_chunk.len();
             for (slot, &b) in buffer.iter_mut().zip(value_chunk) {
@@ -824,7 +835,7 @@ impl Instance {
     pub fn get_string(&mut self, vrs: &[u32]) -> Result<Vec<String>, FmiError> {
         const F: &str = "fmi2GetString";
         self.guard(F)?;
-        let mut pointers: Vec<Fmi2String> = vec![std::ptr::null(); vrs.len()];
+        let mut pointers: Vec<fmi2String> = vec![std::ptr::null(); vrs.len()];
         // SAFETY: `pointers` holds `vrs.len()` elements; exclusive access.
         let raw = unsafe {
             (self.functions().get_string)(
@@ -859,7 +870,7 @@ impl Instance {
             .map(|v| CString::new(*v))
             .collect::<Result<Vec<_>, _>>()
             .map_err(|_| self.refused(F, "a value contains a NUL byte"))?;
-        let pointers: Vec<Fmi2String> = owned.iter().map(|s| s.as_ptr()).collect();
+        let pointers: Vec<fmi2String> = owned.iter().map(|s| s.as_ptr()).collect();
         // SAFETY: `pointers` holds `vrs.len()` strings alive for the call.
         let raw = unsafe {
             (self.functions().set_string)(
@@ -894,33 +905,38 @@ impl Instance {
             )
         };
         match Status::from_raw(raw) {
-            Status::Ok => Ok(StepResult::Ok),
-            Status::Warning => Ok(StepResult::Warning),
-            Status::Discard => Ok(self.discarded(current_time)),
-            Status::Pending => {
+            Status::Known(fmi2Status::fmi2OK) => Ok(StepResult::Ok),
+            Status::Known(fmi2Status::fmi2Warning) => Ok(StepResult::Warning),
+            Status::Known(fmi2Status::fmi2Discard) => Ok(self.discarded(current_time)),
+            Status::Known(fmi2Status::fmi2Pending) => {
                 // SAFETY: CancelStep is the call the standard allows after Pending.
                 unsafe { (self.functions().cancel_step)(self.component()) };
                 self.phase = Phase::Errored;
-                Err(self.status_error(F, Status::Pending))
+                Err(self.status_error(F, Status::Known(fmi2Status::fmi2Pending)))
             }
             _ => self.check(F, raw).map(|_| StepResult::Ok),
         }
     }
 
     fn discarded(&mut self, current_time: f64) -> StepResult {
-        let mut terminated = FMI2_TRUE;
+        let mut terminated = fmi2True;
         let mut last = current_time;
         let functions = *self.functions();
         // SAFETY: out-pointers to locals; exclusive access.
         let (terminated_raw, time_raw) = unsafe {
             (
-                (functions.get_boolean_status)(self.component(), FMI2_TERMINATED, &mut terminated),
-                (functions.get_real_status)(self.component(), FMI2_LAST_SUCCESSFUL_TIME, &mut last),
+                (functions.get_boolean_status)(self.component(), fmi2Terminated, &mut terminated),
+                (functions.get_real_status)(self.component(), fmi2LastSuccessfulTime, &mut last),
             )
         };
-        let answered = |raw| matches!(Status::from_raw(raw), Status::Ok | Status::Warning);
+        let answered = |raw| {
+            matches!(
+                Status::from_raw(raw),
+                Status::Known(fmi2Status::fmi2OK) | Status::Known(fmi2Status::fmi2Warning)
+            )
+        };
         StepResult::Discard {
-            terminated: !answered(terminated_raw) || terminated != FMI2_FALSE,
+            terminated: !answered(terminated_raw) || terminated != fmi2False,
             last_successful_time: if answered(time_raw) {
                 last
             } else {
@@ -938,7 +954,7 @@ impl Instance {
             .map(|c| CString::new(*c))
             .collect::<Result<Vec<_>, _>>()
             .map_err(|_| self.refused(F, "a category contains a NUL byte"))?;
-        let pointers: Vec<Fmi2String> = owned.iter().map(|s| s.as_ptr()).collect();
+        let pointers: Vec<fmi2String> = owned.iter().map(|s| s.as_ptr()).collect();
         // SAFETY: `pointers` holds `categories.len()` strings alive for the call.
         let raw = unsafe {
             (self.functions().set_debug_logging)(
@@ -965,7 +981,7 @@ impl Instance {
         self.guard(F)?;
         // SAFETY: exclusive access to the component.
         unsafe { self.core.free_orphans() };
-        let mut state: FmuStatePtr = std::ptr::null_mut();
+        let mut state: fmi2FMUstate = std::ptr::null_mut();
         // SAFETY: a NULL state asks the FMU to allocate one.
         let raw = unsafe { (self.functions().get_fmu_state)(self.component(), &mut state) };
         let result = self.check(F, raw);
@@ -1045,7 +1061,7 @@ impl Instance {
         self.guard(F)?;
         // SAFETY: exclusive access to the component.
         unsafe { self.core.free_orphans() };
-        let mut state: FmuStatePtr = std::ptr::null_mut();
+        let mut state: fmi2FMUstate = std::ptr::null_mut();
         // SAFETY: `bytes` is valid for its length; a NULL state asks the FMU
         // to allocate one.
         let raw = unsafe {

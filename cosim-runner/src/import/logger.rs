@@ -10,6 +10,8 @@ use std::fmt;
 use std::io::Write;
 use std::sync::Mutex;
 
+use fmi2_sys::fmi2Status;
+
 use super::binding::Status;
 
 /// One message logged by an FMU.
@@ -51,8 +53,8 @@ impl LogEcho {
         let severity = status.severity();
         match self {
             Self::Off => false,
-            Self::Errors => severity >= Status::Error.severity(),
-            Self::Warnings => severity >= Status::Warning.severity(),
+            Self::Errors => severity >= Status::Known(fmi2Status::fmi2Error).severity(),
+            Self::Warnings => severity >= Status::Known(fmi2Status::fmi2Warning).severity(),
             Self::All => true,
         }
     }

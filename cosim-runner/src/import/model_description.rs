@@ -6,7 +6,6 @@
 //! details) are skipped.
 
 use std::collections::HashMap;
-use std::fmt;
 use std::str::FromStr;
 
 use quick_xml::events::{BytesStart, Event};
@@ -59,41 +58,7 @@ pub struct LogCategory {
     pub description: Option<String>,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Causality {
-    Parameter,
-    CalculatedParameter,
-    Input,
-    Output,
-    Local,
-    Independent,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Variability {
-    Constant,
-    Fixed,
-    Tunable,
-    Discrete,
-    Continuous,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Initial {
-    Exact,
-    Approx,
-    Calculated,
-}
-
-/// The base type of a variable, without its attributes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum BaseType {
-    Real,
-    Integer,
-    Boolean,
-    String,
-    Enumeration,
-}
+pub use fmi2_sys::{BaseType, Causality, Initial, Variability};
 
 /// The type element of a variable with its type-specific attributes.
 #[derive(Debug, Clone, PartialEq)]
@@ -255,25 +220,6 @@ impl ModelDescription {
                     .and_then(|i| self.model_variables.get(i))
                     .is_some_and(|v| v.value_reference == vr && v.causality == Causality::Output)
         })
-    }
-}
-
-impl fmt::Display for Causality {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Self::Parameter => "parameter",
-            Self::CalculatedParameter => "calculatedParameter",
-            Self::Input => "input",
-            Self::Output => "output",
-            Self::Local => "local",
-            Self::Independent => "independent",
-        })
-    }
-}
-
-impl fmt::Display for BaseType {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        fmt::Debug::fmt(self, f)
     }
 }
 
