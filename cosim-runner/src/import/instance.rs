@@ -1,5 +1,5 @@
-//! Safe wrappers: [`Fmu`] (extracted archive + parsed description + loaded
-//! library) and [`Instance`] (one `fmi2Component`).
+//! [`Instance`]: one `fmi2Component` of an opened [`Fmu`], made with
+//! [`Instance::new`], and its saved [`FmuState`]s.
 //!
 //! Lifetimes are tied with `Arc`: an instance keeps its FMU alive, an
 //! [`FmuState`] keeps its instance's component alive. The component is freed
@@ -12,10 +12,6 @@
 
 use std::ffi::{c_int, CStr, CString};
 use std::fmt;
-use std::fs;
-use std::io;
-use std::os::unix::ffi::OsStrExt;
-use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
@@ -23,121 +19,12 @@ use fmi2_sys::{
     fmi2Boolean, fmi2CallbackFunctions, fmi2CoSimulation, fmi2Component, fmi2FMUstate, fmi2False,
     fmi2LastSuccessfulTime, fmi2Status, fmi2String, fmi2Terminated, fmi2True,
 };
-use percent_encoding::{percent_encode, AsciiSet, NON_ALPHANUMERIC};
 
-use super::archive::{self, ArchiveError, ExtractLimits, ExtractedArchive, MODEL_DESCRIPTION};
-use super::binding::{Binding, BindingError, LogEnv, Status};
+use super::binding::{LogEnv, Status};
+use super::error::FmiError;
+use super::fmu::{Fmu, Shared};
 use super::logger::{LogEcho, LogLine, LogSink};
-use super::lookup::{VariableIndex, VariableInfo};
-use super::model_description::{ModelDescription, ModelDescriptionError};
-
-#[cfg(all(target_os = "linux", target_pointer_width = "64"))]
-const PLATFORM: &str = "linux64";
-#[cfg(all(target_os = "linux", target_pointer_width = "32"))]
-const PLATFORM: &str = "linux32";
-#[cfg(target_os = "macos")]
-const PLATFORM: &str = "darwin64";
-
-#[cfg(target_os = "macos")]
-const LIBRARY_EXTENSION: &str = "dylib";
-#[cfg(not(target_os = "macos"))]
-const LIBRARY_EXTENSION: &str = "so";
-
-/// How an `.fmu` is opened.
-#[derive(Debug, Clone, Default)]
-pub struct OpenOptions {
-    pub limits: ExtractLimits,
-    /// Folder in which the temporary extraction folder is created; the
-    /// system temporary folder when `None`.
-    pub temp_parent: Option<PathBuf>,
-}
-
-/// Errors of opening an `.fmu`; each names the archive.
-#[derive(Debug, thiserror::Error)]
-pub enum FmuError {
-    #[error(transparent)]
-    Archive(#[from] ArchiveError),
-    #[error("{}: cannot read {MODEL_DESCRIPTION}: {source}", archive.display())]
-    ReadDescription { archive: PathBuf, source: io::Error },
-    #[error("{}: {source}", archive.display())]
-    ModelDescription {
-        archive: PathBuf,
-        source: Box<ModelDescriptionError>,
-    },
-    #[error("{}: not a Co-Simulation FMU ({MODEL_DESCRIPTION} has no <CoSimulation> element)", archive.display())]
-    NotCoSimulation { archive: PathBuf },
-    #[error("{}: modelIdentifier \"{identifier}\" is not a C identifier", archive.display())]
-    BadModelIdentifier {
-        archive: PathBuf,
-        identifier: String,
-    },
-    #[error("{}: no binary for {PLATFORM}: {} is missing", archive.display(), expected.display())]
-    MissingBinary { archive: PathBuf, expected: PathBuf },
-    #[error("{}: {source}", archive.display())]
-    Binding {
-        archive: PathBuf,
-        source: BindingError,
-    },
-    #[error("{}: fmi2GetVersion returns \"{found}\", expected \"2.0\"", archive.display())]
-    WrongVersion { archive: PathBuf, found: String },
-    #[error("{}: fmi2GetTypesPlatform returns \"{found}\", expected \"default\"", archive.display())]
-    WrongTypesPlatform { archive: PathBuf, found: String },
-}
-
-/// Errors of calls into an instance. Each names the FMI function and the
-/// instance; status errors carry the FMU's last log lines.
-#[derive(Debug, Clone, thiserror::Error)]
-pub enum FmiError {
-    #[error("{function} of instance \"{instance}\" returned {status}{}", log_tail(.log))]
-    Status {
-        function: &'static str,
-        instance: String,
-        status: Status,
-        log: Vec<LogLine>,
-    },
-    #[error("{function} of instance \"{instance}\" was not called: {reason}")]
-    Refused {
-        function: &'static str,
-        instance: String,
-        reason: String,
-    },
-    #[error("fmi2Instantiate of instance \"{instance}\" failed (returned NULL){}", log_tail(.log))]
-    InstantiateFailed { instance: String, log: Vec<LogLine> },
-}
-
-impl FmiError {
-    /// The FMI function concerned.
-    pub fn function(&self) -> &'static str {
-        match self {
-            Self::Status { function, .. } | Self::Refused { function, .. } => function,
-            Self::InstantiateFailed { .. } => "fmi2Instantiate",
-        }
-    }
-
-    /// The status the FMU returned, if it was called and returned one.
-    pub fn status(&self) -> Option<Status> {
-        match self {
-            Self::Status { status, .. } => Some(*status),
-            _ => None,
-        }
-    }
-
-    /// The FMU's last log lines at the time of the error.
-    pub fn log(&self) -> &[LogLine] {
-        match self {
-            Self::Status { log, .. } | Self::InstantiateFailed { log, .. } => log,
-            Self::Refused { .. } => &[],
-        }
-    }
-}
-
-fn log_tail(log: &[LogLine]) -> String {
-    if log.is_empty() {
-        return String::new();
-    }
-    let lines: Vec<String> = log.iter().map(|l| format!("\n  {l}")).collect();
-    format!("; last FMU log lines:{}", lines.concat())
-}
+use super::model_description::ModelDescription;
 
 /// Outcome of a successful or discarded `fmi2DoStep`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -172,227 +59,6 @@ impl Default for InstanceOptions {
             echo: LogEcho::Errors,
         }
     }
-}
-
-/// Everything an instance needs from its FMU. Field order is drop order:
-/// the library is closed before the temporary folder is removed.
-struct Shared {
-    binding: Binding,
-    description: ModelDescription,
-    index: VariableIndex,
-    resource_uri: CString,
-    extracted: ExtractedArchive,
-}
-
-/// An opened FMU: extracted, described and loaded. Cheap to clone.
-#[derive(Clone)]
-pub struct Fmu {
-    shared: Arc<Shared>,
-}
-
-impl fmt::Debug for Fmu {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.debug_struct("Fmu")
-            .field("archive", &self.archive())
-            .field("model", &self.shared.description.model_name)
-            .finish_non_exhaustive()
-    }
-}
-
-impl Fmu {
-    /// Opens an `.fmu` with default limits in the system temporary folder.
-    pub fn open(archive: impl AsRef<Path>) -> Result<Self, FmuError> {
-        Self::open_with(archive, &OpenOptions::default())
-    }
-
-    /// Extracts, parses and loads an `.fmu`. On any error the temporary
-    /// folder is removed again.
-    pub fn open_with(archive: impl AsRef<Path>, options: &OpenOptions) -> Result<Self, FmuError> {
-        let archive = archive.as_ref();
-        let extracted = archive::extract(archive, options.temp_parent.as_deref(), &options.limits)?;
-        let owned = || archive.to_path_buf();
-        let text =
-            fs::read_to_string(extracted.dir().join(MODEL_DESCRIPTION)).map_err(|source| {
-                FmuError::ReadDescription {
-                    archive: owned(),
-                    source,
-                }
-            })?;
-        let description = ModelDescription::parse(&text, MODEL_DESCRIPTION).map_err(|source| {
-            FmuError::ModelDescription {
-                archive: owned(),
-                source: Box::new(source),
-            }
-        })?;
-        let identifier = description
-            .co_simulation
-            .as_ref()
-            .map(|cs| cs.model_identifier.clone())
-            .ok_or_else(|| FmuError::NotCoSimulation { archive: owned() })?;
-        if !is_c_identifier(&identifier) {
-            return Err(FmuError::BadModelIdentifier {
-                archive: owned(),
-                identifier,
-            });
-        }
-        let relative = Path::new("binaries")
-            .join(PLATFORM)
-            .join(format!("{identifier}.{LIBRARY_EXTENSION}"));
-        let library = extracted.dir().join(&relative);
-        if !library.is_file() {
-            return Err(FmuError::MissingBinary {
-                archive: owned(),
-                expected: relative,
-            });
-        }
-        let resource_uri = file_uri(&extracted.dir().join("resources"));
-        // SAFETY: opening an FMU means running its native code; the archive
-        // was validated and the library is the one its description names.
-        // Conformance of that code to FMI 2.0 is the trust every importer
-        // places in the FMUs it loads.
-        let binding = unsafe { Binding::load(&library) }.map_err(|source| FmuError::Binding {
-            archive: owned(),
-            source,
-        })?;
-        let version = binding.version();
-        if version != "2.0" {
-            return Err(FmuError::WrongVersion {
-                archive: owned(),
-                found: version,
-            });
-        }
-        let platform = binding.types_platform();
-        if platform != "default" {
-            return Err(FmuError::WrongTypesPlatform {
-                archive: owned(),
-                found: platform,
-            });
-        }
-        Ok(Self {
-            shared: Arc::new(Shared {
-                binding,
-                index: VariableIndex::new(&description),
-                description,
-                resource_uri,
-                extracted,
-            }),
-        })
-    }
-
-    pub fn model_description(&self) -> &ModelDescription {
-        &self.shared.description
-    }
-
-    pub fn archive(&self) -> &Path {
-        self.shared.extracted.archive()
-    }
-
-    /// The temporary folder the archive was extracted to.
-    pub fn extracted_dir(&self) -> &Path {
-        self.shared.extracted.dir()
-    }
-
-    /// The `file:` URI of the extracted `resources` folder.
-    pub fn resource_uri(&self) -> &str {
-        // The URI is built from ASCII only (everything else is escaped).
-        self.shared.resource_uri.to_str().unwrap_or_default()
-    }
-
-    /// Lookup by name: value reference, base type, causality, variability.
-    pub fn variable(&self, name: &str) -> Option<VariableInfo> {
-        self.shared.index.get(name)
-    }
-
-    pub fn variables(&self) -> &VariableIndex {
-        &self.shared.index
-    }
-
-    /// `fmi2Instantiate` as a Co-Simulation slave, not visible, with the GUID
-    /// of the description and the resource URI of the extracted folder.
-    pub fn instantiate(&self, name: &str, options: &InstanceOptions) -> Result<Instance, FmiError> {
-        let c_name = CString::new(name).map_err(|_| FmiError::Refused {
-            function: "fmi2Instantiate",
-            instance: name.to_owned(),
-            reason: "the instance name contains a NUL byte".into(),
-        })?;
-        let guid =
-            CString::new(self.shared.description.guid.as_str()).map_err(|_| FmiError::Refused {
-                function: "fmi2Instantiate",
-                instance: name.to_owned(),
-                reason: "the GUID contains a NUL byte".into(),
-            })?;
-        let mut log = LogEnv::new(LogSink::new(options.log_capacity, options.echo));
-        let callbacks = log.callbacks();
-        let functions = self.shared.binding.functions();
-        // SAFETY: all strings are NUL-terminated and, like `callbacks` and the
-        // log environment it points to, outlive the component (they are
-        // moved into `Core`, which frees the component before dropping them).
-        let component = unsafe {
-            (functions.instantiate)(
-                c_name.as_ptr(),
-                fmi2CoSimulation,
-                guid.as_ptr(),
-                self.shared.resource_uri.as_ptr(),
-                &*callbacks,
-                fmi2False,
-                to_fmi_bool(options.logging_on),
-            )
-        };
-        if component.is_null() {
-            return Err(FmiError::InstantiateFailed {
-                instance: name.to_owned(),
-                log: log.sink().lines(),
-            });
-        }
-        Ok(Instance {
-            core: Arc::new(Core {
-                shared: Arc::clone(&self.shared),
-                component,
-                orphans: Mutex::new(Vec::new()),
-                fatal: AtomicBool::new(false),
-                _callbacks: callbacks,
-                log,
-                _name: c_name,
-            }),
-            name: name.to_owned(),
-            phase: Phase::Instantiated,
-        })
-    }
-}
-
-fn is_c_identifier(text: &str) -> bool {
-    let mut chars = text.chars();
-    chars
-        .next()
-        .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
-        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
-}
-
-/// The bytes of a path that a `file:` URI percent-encodes: all but the RFC 3986 unreserved
-/// set and `/`.
-const URI_PATH: &AsciiSet = &NON_ALPHANUMERIC
-    .remove(b'-')
-    .remove(b'.')
-    .remove(b'_')
-    .remove(b'~')
-    .remove(b'/');
-
-/// `file:///abs/path` with every byte outside the RFC 3986 unreserved set
-/// (and `/`) percent-encoded.
-fn file_uri(path: &Path) -> CString {
-    let absolute = fs::canonicalize(path)
-        .or_else(|_| {
-            let parent = path.parent().map(fs::canonicalize).transpose()?;
-            Ok::<_, io::Error>(match (parent, path.file_name()) {
-                (Some(parent), Some(name)) => parent.join(name),
-                _ => path.to_path_buf(),
-            })
-        })
-        .unwrap_or_else(|_| path.to_path_buf());
-    let path = percent_encode(absolute.as_os_str().as_bytes(), URI_PATH);
-    let uri = format!("file://{path}");
-    // Escaping removed every NUL byte, so this cannot fail.
-    CString::new(uri).unwrap_or_default()
 }
 
 fn to_fmi_bool(value: bool) -> fmi2Boolean {
@@ -527,6 +193,59 @@ const ALLOWED_AFTER_ERROR: &[&str] = &[
 ];
 
 impl Instance {
+    /// `fmi2Instantiate` of `fmu` as a Co-Simulation slave, not visible, with
+    /// the GUID of the description and the resource URI of the extracted folder.
+    pub fn new(fmu: &Fmu, name: &str, options: &InstanceOptions) -> Result<Self, FmiError> {
+        let shared = fmu.shared();
+        let c_name = CString::new(name).map_err(|_| FmiError::Refused {
+            function: "fmi2Instantiate",
+            instance: name.to_owned(),
+            reason: "the instance name contains a NUL byte".into(),
+        })?;
+        let guid =
+            CString::new(shared.description.guid.as_str()).map_err(|_| FmiError::Refused {
+                function: "fmi2Instantiate",
+                instance: name.to_owned(),
+                reason: "the GUID contains a NUL byte".into(),
+            })?;
+        let mut log = LogEnv::new(LogSink::new(options.log_capacity, options.echo));
+        let callbacks = log.callbacks();
+        let functions = shared.binding.functions();
+        // SAFETY: all strings are NUL-terminated and, like `callbacks` and the
+        // log environment it points to, outlive the component (they are
+        // moved into `Core`, which frees the component before dropping them).
+        let component = unsafe {
+            (functions.instantiate)(
+                c_name.as_ptr(),
+                fmi2CoSimulation,
+                guid.as_ptr(),
+                shared.resource_uri.as_ptr(),
+                &*callbacks,
+                fmi2False,
+                to_fmi_bool(options.logging_on),
+            )
+        };
+        if component.is_null() {
+            return Err(FmiError::InstantiateFailed {
+                instance: name.to_owned(),
+                log: log.sink().lines(),
+            });
+        }
+        Ok(Instance {
+            core: Arc::new(Core {
+                shared: Arc::clone(shared),
+                component,
+                orphans: Mutex::new(Vec::new()),
+                fatal: AtomicBool::new(false),
+                _callbacks: callbacks,
+                log,
+                _name: c_name,
+            }),
+            name: name.to_owned(),
+            phase: Phase::Instantiated,
+        })
+    }
+
     pub fn name(&self) -> &str {
         &self.name
     }
@@ -1094,5 +813,12 @@ impl Drop for Instance {
             unsafe { (self.functions().terminate)(self.component()) };
         }
         // FreeInstance follows in `Core::drop` once no saved state is left.
+    }
+}
+
+impl Fmu {
+    /// [`Instance::new`] of this FMU.
+    pub fn instantiate(&self, name: &str, options: &InstanceOptions) -> Result<Instance, FmiError> {
+        Instance::new(self, name, options)
     }
 }

@@ -5,11 +5,15 @@
 //! - [`model_description`]: typed `modelDescription.xml` with located errors.
 //! - [`binding`]: the C ABI and the dlopen'ed function table (unsafe core).
 //! - [`logger`]: per-instance sink for the FMU's log messages.
-//! - [`instance`]: safe [`Fmu`] and [`Instance`] wrappers.
+//! - [`fmu`]: [`Fmu`], an opened archive (extracted, described, loaded).
+//! - [`error`]: [`FmiError`], the errors of calls into an instance.
+//! - [`instance`]: [`Instance`], one instance of an [`Fmu`], and its saved states.
 //! - [`lookup`]: variables by name.
 
 pub mod archive;
 pub mod binding;
+pub mod error;
+pub mod fmu;
 pub mod instance;
 pub mod logger;
 pub mod lookup;
@@ -17,9 +21,9 @@ pub mod model_description;
 
 pub use archive::{ArchiveError, ExtractLimits, RejectReason};
 pub use binding::{BindingError, Status};
-pub use instance::{
-    FmiError, Fmu, FmuError, FmuState, Instance, InstanceOptions, OpenOptions, StepResult,
-};
+pub use error::FmiError;
+pub use fmu::{Fmu, FmuError, OpenOptions};
+pub use instance::{FmuState, Instance, InstanceOptions, StepResult};
 pub use logger::{LogEcho, LogLine};
 pub use lookup::{LookupError, VariableIndex, VariableInfo};
 pub use model_description::{
