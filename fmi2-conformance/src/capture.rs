@@ -3,7 +3,7 @@
 //!
 //! The FMU calls the C-variadic `fmi2CallbackLogger`. Stable Rust cannot define such a
 //! function, so the logger is `csrc/capture_logger.c`: it formats the message with `vsnprintf`
-//! and calls the non-variadic [`deliver`] through the first field of the [`Capture`] that the
+//! and calls a non-variadic Rust function through the first field of the [`Capture`] that the
 //! component environment points to.
 
 use std::ffi::{c_char, c_int, c_void, CStr};
@@ -83,19 +83,6 @@ extern "C" {
     );
 }
 
-/// The status an FMU logged; a value outside the enum (which fmi2-export never passes) is
-/// recorded as `fmi2Fatal` so that no check can mistake it for a harmless line.
-fn status_of(raw: c_int) -> fmi2Status {
-    match raw {
-        0 => fmi2Status::fmi2OK,
-        1 => fmi2Status::fmi2Warning,
-        2 => fmi2Status::fmi2Discard,
-        3 => fmi2Status::fmi2Error,
-        5 => fmi2Status::fmi2Pending,
-        _ => fmi2Status::fmi2Fatal,
-    }
-}
-
 /// Records one formatted message into the [`Capture`] at `environment`.
 ///
 /// # Safety
@@ -123,7 +110,7 @@ unsafe extern "C" fn deliver(
     };
     capture.push(LogLine {
         instance: text(instance_name),
-        status: status_of(status),
+        status: fmi2Status::from_raw(status).unwrap_or(fmi2Status::fmi2Fatal),
         category: text(category),
         format: text(format),
         message: text(message),

@@ -78,6 +78,7 @@ impl TestInstance {
         })
     }
 
+    /// The definition this instance was made of.
     pub fn definition(&self) -> &'static FmuDefinition {
         self.definition
     }
@@ -124,11 +125,13 @@ impl TestInstance {
         unsafe { fmi2SetupExperiment(self.component, fmi2False, 0.0, start, defined, stop) }
     }
 
+    /// `fmi2EnterInitializationMode`.
     pub fn enter(&self) -> fmi2Status {
         // SAFETY: a live component.
         unsafe { fmi2EnterInitializationMode(self.component) }
     }
 
+    /// `fmi2ExitInitializationMode`.
     pub fn exit(&self) -> fmi2Status {
         // SAFETY: a live component.
         unsafe { fmi2ExitInitializationMode(self.component) }
@@ -149,26 +152,31 @@ impl TestInstance {
         self.expect_ok(self.exit(), "fmi2ExitInitializationMode")
     }
 
+    /// `fmi2DoStep(tc, h)` without discarding earlier steps.
     pub fn do_step(&self, tc: f64, h: f64) -> fmi2Status {
         // SAFETY: a live component.
         unsafe { fmi2DoStep(self.component, tc, h, fmi2False) }
     }
 
+    /// `fmi2Reset`.
     pub fn reset(&self) -> fmi2Status {
         // SAFETY: a live component.
         unsafe { fmi2Reset(self.component) }
     }
 
+    /// `fmi2Terminate`.
     pub fn terminate(&self) -> fmi2Status {
         // SAFETY: a live component.
         unsafe { fmi2Terminate(self.component) }
     }
 
+    /// `fmi2SetReal` of one value.
     pub fn set_real_vr(&self, vr: ValueReference, value: f64) -> fmi2Status {
         // SAFETY: one element each.
         unsafe { fmi2SetReal(self.component, &vr, 1, &value) }
     }
 
+    /// `fmi2GetReal` of one value, NaN unless written.
     pub fn get_real_vr(&self, vr: ValueReference) -> (fmi2Status, f64) {
         let mut value = f64::NAN;
         // SAFETY: one element each.
@@ -176,11 +184,13 @@ impl TestInstance {
         (status, value)
     }
 
+    /// `fmi2SetInteger` of one value.
     pub fn set_integer_vr(&self, vr: ValueReference, value: i32) -> fmi2Status {
         // SAFETY: one element each.
         unsafe { fmi2SetInteger(self.component, &vr, 1, &value) }
     }
 
+    /// `fmi2GetInteger` of one value, `i32::MIN` unless written.
     pub fn get_integer_vr(&self, vr: ValueReference) -> (fmi2Status, i32) {
         let mut value = i32::MIN;
         // SAFETY: one element each.
@@ -188,12 +198,14 @@ impl TestInstance {
         (status, value)
     }
 
+    /// `fmi2SetBoolean` of one value.
     pub fn set_boolean_vr(&self, vr: ValueReference, value: bool) -> fmi2Status {
         let value = if value { fmi2True } else { fmi2False };
         // SAFETY: one element each.
         unsafe { fmi2SetBoolean(self.component, &vr, 1, &value) }
     }
 
+    /// `fmi2GetBoolean` of one value, -1 unless written.
     pub fn get_boolean_vr(&self, vr: ValueReference) -> (fmi2Status, fmi2Boolean) {
         let mut value = -1;
         // SAFETY: one element each.
@@ -211,33 +223,39 @@ impl TestInstance {
         Ok(values)
     }
 
+    /// `fmi2SetReal` of the variable called `name`.
     pub fn set_real(&self, name: &str, value: f64) -> Result<(), String> {
         let status = self.set_real_vr(self.vr(name)?, value);
         self.expect_ok(status, &format!("fmi2SetReal({name} = {value:?})"))
     }
 
+    /// `fmi2GetReal` of the variable called `name`.
     pub fn get_real(&self, name: &str) -> Result<f64, String> {
         let (status, value) = self.get_real_vr(self.vr(name)?);
         self.expect_ok(status, &format!("fmi2GetReal({name})"))?;
         Ok(value)
     }
 
+    /// `fmi2SetInteger` of the variable called `name`.
     pub fn set_integer(&self, name: &str, value: i32) -> Result<(), String> {
         let status = self.set_integer_vr(self.vr(name)?, value);
         self.expect_ok(status, &format!("fmi2SetInteger({name} = {value})"))
     }
 
+    /// `fmi2GetInteger` of the variable called `name`.
     pub fn get_integer(&self, name: &str) -> Result<i32, String> {
         let (status, value) = self.get_integer_vr(self.vr(name)?);
         self.expect_ok(status, &format!("fmi2GetInteger({name})"))?;
         Ok(value)
     }
 
+    /// `fmi2SetBoolean` of the variable called `name`.
     pub fn set_boolean(&self, name: &str, value: bool) -> Result<(), String> {
         let status = self.set_boolean_vr(self.vr(name)?, value);
         self.expect_ok(status, &format!("fmi2SetBoolean({name} = {value})"))
     }
 
+    /// `fmi2GetBoolean` of the variable called `name`.
     pub fn get_boolean(&self, name: &str) -> Result<bool, String> {
         let (status, value) = self.get_boolean_vr(self.vr(name)?);
         self.expect_ok(status, &format!("fmi2GetBoolean({name})"))?;

@@ -1,6 +1,7 @@
 //! [`Conformance`]: the generic checks of the FMI 2.0 Co-Simulation rules (states, arguments,
 //! values, steps, FMU states) that need no knowledge of the model, run through the C ABI against
-//! any `&'static` [`FmuDefinition`] built on fmi2-export. The checks themselves live by job in [`crate::wrong_state`], [`crate::bad_arguments`] and [`crate::bit_runs`];
+//! any `&'static` [`FmuDefinition`] built on fmi2-export. The checks themselves live by job in
+//! the private modules `wrong_state`, `bad_arguments` and `bit_runs`;
 //! this module holds what they share.
 
 use fmi2_export::sys::fmi2Status::{self, fmi2Error};
@@ -37,6 +38,7 @@ pub fn generic_inputs(instance: &TestInstance, tc: f64) -> Result<(), String> {
 
 /// What [`Conformance::run`] exercises and how.
 pub struct Conformance<'a> {
+    /// The FMU under test.
     pub definition: &'static FmuDefinition,
     /// Sets the inputs before each step ([`generic_inputs`] by default).
     pub scenario: Scenario<'a>,

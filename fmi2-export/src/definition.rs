@@ -7,8 +7,7 @@
 //! start values applied at instantiation and reset are the ones it declares.
 
 /// An FMI 2.0 value reference (`fmi2ValueReference`).
-pub type ValueReference = u32;
-
+pub use fmi2_sys::fmi2ValueReference as ValueReference;
 pub use fmi2_sys::{BaseType, Causality, Initial, Variability};
 
 /// Base type of a variable, with its type-specific attributes.

@@ -18,15 +18,24 @@ pub type fmi2Component = *mut c_void;
 pub type fmi2ComponentEnvironment = *mut c_void;
 /// Pointer to a saved FMU state.
 pub type fmi2FMUstate = *mut c_void;
+/// Identifies a variable of an FMU in the Get/Set functions.
 pub type fmi2ValueReference = c_uint;
+/// `fmi2Real`: `double`.
 pub type fmi2Real = f64;
+/// `fmi2Integer`: `int`.
 pub type fmi2Integer = c_int;
+/// `fmi2Boolean`: `int`, [`fmi2True`] or [`fmi2False`].
 pub type fmi2Boolean = c_int;
+/// `fmi2Char`: `char`.
 pub type fmi2Char = c_char;
+/// `fmi2String`: a NUL-terminated C string.
 pub type fmi2String = *const fmi2Char;
+/// `fmi2Byte`: one byte of a serialized FMU state.
 pub type fmi2Byte = c_char;
 
+/// The `fmi2Boolean` true.
 pub const fmi2True: fmi2Boolean = 1;
+/// The `fmi2Boolean` false.
 pub const fmi2False: fmi2Boolean = 0;
 
 /// `fmi2TypesPlatform`.
@@ -48,14 +57,20 @@ pub enum fmi2Status {
 
 /// `fmi2Type` as passed to `fmi2Instantiate`.
 pub type fmi2Type = c_int;
+/// `fmi2Type` of a Model Exchange instance.
 pub const fmi2ModelExchange: fmi2Type = 0;
+/// `fmi2Type` of a Co-Simulation instance.
 pub const fmi2CoSimulation: fmi2Type = 1;
 
 /// `fmi2StatusKind` as passed to the `fmi2Get*Status` functions.
 pub type fmi2StatusKind = c_int;
+/// Asks for the status of an asynchronous `fmi2DoStep`.
 pub const fmi2DoStepStatus: fmi2StatusKind = 0;
+/// Asks for the text of a pending `fmi2DoStep`.
 pub const fmi2PendingStatus: fmi2StatusKind = 1;
+/// Asks for the end time of the last successful step.
 pub const fmi2LastSuccessfulTime: fmi2StatusKind = 2;
+/// Asks whether the slave wants to end the simulation.
 pub const fmi2Terminated: fmi2StatusKind = 3;
 
 /// `fmi2CallbackLogger`: C-variadic; the layer always calls it with the format `"%s"` and the
@@ -70,9 +85,12 @@ pub type fmi2CallbackLogger = Option<
         ...
     ),
 >;
+/// `fmi2CallbackAllocateMemory`: `calloc`-like.
 pub type fmi2CallbackAllocateMemory =
     Option<unsafe extern "C" fn(nobj: usize, size: usize) -> *mut c_void>;
+/// `fmi2CallbackFreeMemory`: `free`-like.
 pub type fmi2CallbackFreeMemory = Option<unsafe extern "C" fn(obj: *mut c_void)>;
+/// `fmi2StepFinished`: called when an asynchronous `fmi2DoStep` ends.
 pub type fmi2StepFinished = Option<
     unsafe extern "C" fn(componentEnvironment: fmi2ComponentEnvironment, status: fmi2Status),
 >;
@@ -81,10 +99,15 @@ pub type fmi2StepFinished = Option<
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
 pub struct fmi2CallbackFunctions {
+    /// Receives the FMU's log messages.
     pub logger: fmi2CallbackLogger,
+    /// Allocates memory for the FMU.
     pub allocateMemory: fmi2CallbackAllocateMemory,
+    /// Frees memory from `allocateMemory`.
     pub freeMemory: fmi2CallbackFreeMemory,
+    /// Called when an asynchronous step ends (NULL: steps are synchronous).
     pub stepFinished: fmi2StepFinished,
+    /// Handed back as the first argument of `logger` and `stepFinished`.
     pub componentEnvironment: fmi2ComponentEnvironment,
 }
 
@@ -135,6 +158,16 @@ pub enum Causality {
 }
 
 impl Causality {
+    /// Every causality, in the order of the standard.
+    pub const ALL: [Self; 6] = [
+        Self::Parameter,
+        Self::CalculatedParameter,
+        Self::Input,
+        Self::Output,
+        Self::Local,
+        Self::Independent,
+    ];
+
     /// The attribute value in `modelDescription.xml`, for example `calculatedParameter`.
     pub const fn name(self) -> &'static str {
         match self {
@@ -165,6 +198,15 @@ pub enum Variability {
 }
 
 impl Variability {
+    /// Every variability, in the order of the standard.
+    pub const ALL: [Self; 5] = [
+        Self::Constant,
+        Self::Fixed,
+        Self::Tunable,
+        Self::Discrete,
+        Self::Continuous,
+    ];
+
     /// The attribute value in `modelDescription.xml`, for example `tunable`.
     pub const fn name(self) -> &'static str {
         match self {
@@ -186,6 +228,9 @@ pub enum Initial {
 }
 
 impl Initial {
+    /// Every initial, in the order of the standard.
+    pub const ALL: [Self; 3] = [Self::Exact, Self::Approx, Self::Calculated];
+
     /// The attribute value in `modelDescription.xml`, for example `approx`.
     pub const fn name(self) -> &'static str {
         match self {

@@ -81,6 +81,7 @@ pub struct LogEnv {
 }
 
 impl LogEnv {
+    /// An environment that delivers every message into `sink`.
     pub fn new(sink: LogSink) -> Box<Self> {
         Box::new(Self {
             deliver: deliver_log_line,
@@ -88,6 +89,7 @@ impl LogEnv {
         })
     }
 
+    /// Where the messages go.
     pub fn sink(&self) -> &LogSink {
         &self.sink
     }
@@ -153,10 +155,14 @@ unsafe extern "C" fn deliver_log_line(
 
 // The signatures of `fmi2FunctionTypes.h`, with the `fmi2Status` results and the enum values
 // written back as C `int` (see the module documentation).
+/// The signature of fmi2GetTypesPlatform.
 pub type GetTypesPlatformFn = unsafe extern "C" fn() -> *const c_char;
+/// The signature of fmi2GetVersion.
 pub type GetVersionFn = unsafe extern "C" fn() -> *const c_char;
+/// The signature of fmi2SetDebugLogging.
 pub type SetDebugLoggingFn =
     unsafe extern "C" fn(fmi2Component, fmi2Boolean, usize, *const fmi2String) -> c_int;
+/// The signature of fmi2Instantiate.
 pub type InstantiateFn = unsafe extern "C" fn(
     fmi2String,
     fmi2Type,
@@ -166,7 +172,9 @@ pub type InstantiateFn = unsafe extern "C" fn(
     fmi2Boolean,
     fmi2Boolean,
 ) -> fmi2Component;
+/// The signature of fmi2FreeInstance.
 pub type FreeInstanceFn = unsafe extern "C" fn(fmi2Component);
+/// The signature of fmi2SetupExperiment.
 pub type SetupExperimentFn = unsafe extern "C" fn(
     fmi2Component,
     fmi2Boolean,
@@ -175,52 +183,68 @@ pub type SetupExperimentFn = unsafe extern "C" fn(
     fmi2Boolean,
     fmi2Real,
 ) -> c_int;
+/// The signature of fmi2EnterInitializationMode, fmi2ExitInitializationMode, fmi2Terminate, fmi2Reset and fmi2CancelStep.
 pub type ComponentFn = unsafe extern "C" fn(fmi2Component) -> c_int;
+/// The signature of fmi2GetReal.
 pub type GetRealFn =
     unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *mut fmi2Real) -> c_int;
+/// The signature of fmi2GetInteger.
 pub type GetIntegerFn = unsafe extern "C" fn(
     fmi2Component,
     *const fmi2ValueReference,
     usize,
     *mut fmi2Integer,
 ) -> c_int;
+/// The signature of fmi2GetBoolean.
 pub type GetBooleanFn = unsafe extern "C" fn(
     fmi2Component,
     *const fmi2ValueReference,
     usize,
     *mut fmi2Boolean,
 ) -> c_int;
+/// The signature of fmi2GetString.
 pub type GetStringFn =
     unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *mut fmi2String) -> c_int;
+/// The signature of fmi2SetReal.
 pub type SetRealFn =
     unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *const fmi2Real) -> c_int;
+/// The signature of fmi2SetInteger.
 pub type SetIntegerFn = unsafe extern "C" fn(
     fmi2Component,
     *const fmi2ValueReference,
     usize,
     *const fmi2Integer,
 ) -> c_int;
+/// The signature of fmi2SetBoolean.
 pub type SetBooleanFn = unsafe extern "C" fn(
     fmi2Component,
     *const fmi2ValueReference,
     usize,
     *const fmi2Boolean,
 ) -> c_int;
+/// The signature of fmi2SetString.
 pub type SetStringFn = unsafe extern "C" fn(
     fmi2Component,
     *const fmi2ValueReference,
     usize,
     *const fmi2String,
 ) -> c_int;
+/// The signature of fmi2GetFMUstate.
 pub type GetFmuStateFn = unsafe extern "C" fn(fmi2Component, *mut fmi2FMUstate) -> c_int;
+/// The signature of fmi2SetFMUstate.
 pub type SetFmuStateFn = unsafe extern "C" fn(fmi2Component, fmi2FMUstate) -> c_int;
+/// The signature of fmi2FreeFMUstate.
 pub type FreeFmuStateFn = unsafe extern "C" fn(fmi2Component, *mut fmi2FMUstate) -> c_int;
+/// The signature of fmi2SerializedFMUstateSize.
 pub type SerializedFmuStateSizeFn =
     unsafe extern "C" fn(fmi2Component, fmi2FMUstate, *mut usize) -> c_int;
+/// The signature of fmi2SerializeFMUstate.
 pub type SerializeFmuStateFn =
     unsafe extern "C" fn(fmi2Component, fmi2FMUstate, *mut c_char, usize) -> c_int;
+/// The signature of fmi2DeSerializeFMUstate.
 pub type DeSerializeFmuStateFn =
     unsafe extern "C" fn(fmi2Component, *const c_char, usize, *mut fmi2FMUstate) -> c_int;
+/// The signature of fmi2GetDirectionalDerivative.
 pub type GetDirectionalDerivativeFn = unsafe extern "C" fn(
     fmi2Component,
     *const fmi2ValueReference,
@@ -230,6 +254,7 @@ pub type GetDirectionalDerivativeFn = unsafe extern "C" fn(
     *const fmi2Real,
     *mut fmi2Real,
 ) -> c_int;
+/// The signature of fmi2SetRealInputDerivatives.
 pub type RealInputDerivativesFn = unsafe extern "C" fn(
     fmi2Component,
     *const fmi2ValueReference,
@@ -237,6 +262,7 @@ pub type RealInputDerivativesFn = unsafe extern "C" fn(
     *const fmi2Integer,
     *const fmi2Real,
 ) -> c_int;
+/// The signature of fmi2GetRealOutputDerivatives.
 pub type RealOutputDerivativesFn = unsafe extern "C" fn(
     fmi2Component,
     *const fmi2ValueReference,
@@ -244,14 +270,20 @@ pub type RealOutputDerivativesFn = unsafe extern "C" fn(
     *const fmi2Integer,
     *mut fmi2Real,
 ) -> c_int;
+/// The signature of fmi2DoStep.
 pub type DoStepFn = unsafe extern "C" fn(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean) -> c_int;
+/// The signature of fmi2GetStatus.
 pub type GetStatusFn = unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut c_int) -> c_int;
+/// The signature of fmi2GetRealStatus.
 pub type GetRealStatusFn =
     unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2Real) -> c_int;
+/// The signature of fmi2GetIntegerStatus.
 pub type GetIntegerStatusFn =
     unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2Integer) -> c_int;
+/// The signature of fmi2GetBooleanStatus.
 pub type GetBooleanStatusFn =
     unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2Boolean) -> c_int;
+/// The signature of fmi2GetStringStatus.
 pub type GetStringStatusFn =
     unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2String) -> c_int;
 

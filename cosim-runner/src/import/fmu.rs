@@ -32,6 +32,7 @@ const LIBRARY_EXTENSION: &str = "so";
 /// How an `.fmu` is opened.
 #[derive(Debug, Clone, Default)]
 pub struct OpenOptions {
+    /// What the extraction accepts.
     pub limits: ExtractLimits,
     /// Folder in which the temporary extraction folder is created; the
     /// system temporary folder when `None`.
@@ -175,10 +176,12 @@ impl Fmu {
         })
     }
 
+    /// The parsed `modelDescription.xml`.
     pub fn model_description(&self) -> &ModelDescription {
         &self.shared.description
     }
 
+    /// The `.fmu` file this was opened from.
     pub fn archive(&self) -> &Path {
         self.shared.extracted.archive()
     }

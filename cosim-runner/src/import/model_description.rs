@@ -270,39 +270,27 @@ impl AttrValue for bool {
     }
 }
 
+/// An attribute whose values are the names of an enum of `fmi2-sys`.
 macro_rules! enum_attr {
-    ($ty:ty, $expected:literal, { $($text:literal => $value:expr),* $(,)? }) => {
+    ($ty:ty, $expected:literal) => {
         impl AttrValue for $ty {
             const EXPECTED: &'static str = $expected;
             fn parse_attr(text: &str) -> Option<Self> {
-                match text { $($text => Some($value),)* _ => None }
+                <$ty>::ALL.into_iter().find(|value| value.name() == text)
             }
         }
     };
 }
 
-enum_attr!(Causality, "a causality (parameter, calculatedParameter, input, output, local, independent)", {
-    "parameter" => Causality::Parameter,
-    "calculatedParameter" => Causality::CalculatedParameter,
-    "input" => Causality::Input,
-    "output" => Causality::Output,
-    "local" => Causality::Local,
-    "independent" => Causality::Independent,
-});
-
-enum_attr!(Variability, "a variability (constant, fixed, tunable, discrete, continuous)", {
-    "constant" => Variability::Constant,
-    "fixed" => Variability::Fixed,
-    "tunable" => Variability::Tunable,
-    "discrete" => Variability::Discrete,
-    "continuous" => Variability::Continuous,
-});
-
-enum_attr!(Initial, "an initial (exact, approx, calculated)", {
-    "exact" => Initial::Exact,
-    "approx" => Initial::Approx,
-    "calculated" => Initial::Calculated,
-});
+enum_attr!(
+    Causality,
+    "a causality (parameter, calculatedParameter, input, output, local, independent)"
+);
+enum_attr!(
+    Variability,
+    "a variability (constant, fixed, tunable, discrete, continuous)"
+);
+enum_attr!(Initial, "an initial (exact, approx, calculated)");
 
 /// A whitespace-separated list of values.
 struct List<T>(Vec<T>);
