@@ -133,3 +133,54 @@ pub fn callbacks_for(capture: &Capture) -> fmi2CallbackFunctions {
         componentEnvironment: ptr::from_ref(capture).cast_mut().cast::<c_void>(),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Calls the capturing logger as an FMU would, with `format` and two arguments.
+    fn log(capture: &Capture, format: &CStr, text: &CStr, number: c_int) {
+        let callbacks = callbacks_for(capture);
+        let logger = callbacks.logger.expect("the capture has a logger");
+        // SAFETY: NUL-terminated strings, and `format` takes one string and one int.
+        unsafe {
+            logger(
+                callbacks.componentEnvironment,
+                c"instance".as_ptr(),
+                fmi2Status::fmi2Warning,
+                c"logStatusWarning".as_ptr(),
+                format.as_ptr(),
+                text.as_ptr(),
+                number,
+            );
+        }
+    }
+
+    #[test]
+    fn the_shim_formats_the_message_and_keeps_the_format() {
+        let capture = Capture::default();
+        log(&capture, c"%s holds %d values", c"the table", 3);
+        assert_eq!(
+            capture.take(),
+            vec![LogLine {
+                instance: "instance".into(),
+                status: fmi2Status::fmi2Warning,
+                category: "logStatusWarning".into(),
+                format: "%s holds %d values".into(),
+                message: "the table holds 3 values".into(),
+            }]
+        );
+        assert!(capture.take().is_empty(), "take empties the record");
+    }
+
+    #[test]
+    fn a_message_longer_than_the_stack_buffer_arrives_whole() {
+        let capture = Capture::default();
+        let long = "x".repeat(5000);
+        let text = std::ffi::CString::new(long.clone()).expect("no NUL byte");
+        log(&capture, c"%s%d", &text, 7);
+        let lines = capture.take();
+        assert_eq!(lines.len(), 1);
+        assert_eq!(lines[0].message, format!("{long}7"));
+    }
+}
