@@ -1,5 +1,5 @@
-//! Safe wrappers: [`Fmu`] (extracted archive + parsed description + loaded
-//! library) and [`Instance`] (one `fmi2Component`).
+//! [`Instance`]: one `fmi2Component` of an opened [`Fmu`], made with
+//! [`Instance::new`], and its saved [`FmuState`]s.
 //!
 //! Lifetimes are tied with `Arc`: an instance keeps its FMU alive, an
 //! [`FmuState`] keeps its instance's component alive. The component is freed
@@ -12,130 +12,19 @@
 
 use std::ffi::{c_int, CStr, CString};
 use std::fmt;
-use std::fs;
-use std::io;
-use std::os::unix::ffi::OsStrExt;
-use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
-use super::archive::{self, ArchiveError, ExtractLimits, ExtractedArchive, MODEL_DESCRIPTION};
-use super::binding::{
-    Binding, BindingError, CallbackFunctions, Component, Fmi2Boolean, Fmi2String, FmuStatePtr,
-    LogEnv, Status, FMI2_CO_SIMULATION, FMI2_FALSE, FMI2_LAST_SUCCESSFUL_TIME, FMI2_TERMINATED,
-    FMI2_TRUE,
+use fmi2_sys::{
+    fmi2Boolean, fmi2CallbackFunctions, fmi2CoSimulation, fmi2Component, fmi2FMUstate, fmi2False,
+    fmi2LastSuccessfulTime, fmi2Status, fmi2String, fmi2Terminated, fmi2True,
 };
+
+use super::binding::{LogEnv, Status};
+use super::error::FmiError;
+use super::fmu::{Fmu, Shared};
 use super::logger::{LogEcho, LogLine, LogSink};
-use super::lookup::{VariableIndex, VariableInfo};
-use super::model_description::{ModelDescription, ModelDescriptionError};
-
-#[cfg(all(target_os = "linux", target_pointer_width = "64"))]
-const PLATFORM: &str = "linux64";
-#[cfg(all(target_os = "linux", target_pointer_width = "32"))]
-const PLATFORM: &str = "linux32";
-#[cfg(target_os = "macos")]
-const PLATFORM: &str = "darwin64";
-
-#[cfg(target_os = "macos")]
-const LIBRARY_EXTENSION: &str = "dylib";
-#[cfg(not(target_os = "macos"))]
-const LIBRARY_EXTENSION: &str = "so";
-
-/// How an `.fmu` is opened.
-#[derive(Debug, Clone, Default)]
-pub struct OpenOptions {
-    pub limits: ExtractLimits,
-    /// Folder in which the temporary extraction folder is created; the
-    /// system temporary folder when `None`.
-    pub temp_parent: Option<PathBuf>,
-}
-
-/// Errors of opening an `.fmu`; each names the archive.
-#[derive(Debug, thiserror::Error)]
-pub enum FmuError {
-    #[error(transparent)]
-    Archive(#[from] ArchiveError),
-    #[error("{}: cannot read {MODEL_DESCRIPTION}: {source}", archive.display())]
-    ReadDescription { archive: PathBuf, source: io::Error },
-    #[error("{}: {source}", archive.display())]
-    ModelDescription {
-        archive: PathBuf,
-        source: Box<ModelDescriptionError>,
-    },
-    #[error("{}: not a Co-Simulation FMU ({MODEL_DESCRIPTION} has no <CoSimulation> element)", archive.display())]
-    NotCoSimulation { archive: PathBuf },
-    #[error("{}: modelIdentifier \"{identifier}\" is not a C identifier", archive.display())]
-    BadModelIdentifier {
-        archive: PathBuf,
-        identifier: String,
-    },
-    #[error("{}: no binary for {PLATFORM}: {} is missing", archive.display(), expected.display())]
-    MissingBinary { archive: PathBuf, expected: PathBuf },
-    #[error("{}: {source}", archive.display())]
-    Binding {
-        archive: PathBuf,
-        source: BindingError,
-    },
-    #[error("{}: fmi2GetVersion returns \"{found}\", expected \"2.0\"", archive.display())]
-    WrongVersion { archive: PathBuf, found: String },
-    #[error("{}: fmi2GetTypesPlatform returns \"{found}\", expected \"default\"", archive.display())]
-    WrongTypesPlatform { archive: PathBuf, found: String },
-}
-
-/// Errors of calls into an instance. Each names the FMI function and the
-/// instance; status errors carry the FMU's last log lines.
-#[derive(Debug, Clone, thiserror::Error)]
-pub enum FmiError {
-    #[error("{function} of instance \"{instance}\" returned {status}{}", log_tail(.log))]
-    Status {
-        function: &'static str,
-        instance: String,
-        status: Status,
-        log: Vec<LogLine>,
-    },
-    #[error("{function} of instance \"{instance}\" was not called: {reason}")]
-    Refused {
-        function: &'static str,
-        instance: String,
-        reason: String,
-    },
-    #[error("fmi2Instantiate of instance \"{instance}\" failed (returned NULL){}", log_tail(.log))]
-    InstantiateFailed { instance: String, log: Vec<LogLine> },
-}
-
-impl FmiError {
-    /// The FMI function concerned.
-    pub fn function(&self) -> &'static str {
-        match self {
-            Self::Status { function, .. } | Self::Refused { function, .. } => function,
-            Self::InstantiateFailed { .. } => "fmi2Instantiate",
-        }
-    }
-
-    /// The status the FMU returned, if it was called and returned one.
-    pub fn status(&self) -> Option<Status> {
-        match self {
-            Self::Status { status, .. } => Some(*status),
-            _ => None,
-        }
-    }
-
-    /// The FMU's last log lines at the time of the error.
-    pub fn log(&self) -> &[LogLine] {
-        match self {
-            Self::Status { log, .. } | Self::InstantiateFailed { log, .. } => log,
-            Self::Refused { .. } => &[],
-        }
-    }
-}
-
-fn log_tail(log: &[LogLine]) -> String {
-    if log.is_empty() {
-        return String::new();
-    }
-    let lines: Vec<String> = log.iter().map(|l| format!("\n  {l}")).collect();
-    format!("; last FMU log lines:{}", lines.concat())
-}
+use super::model_description::ModelDescription;
 
 /// Outcome of a successful or discarded `fmi2DoStep`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -172,229 +61,11 @@ impl Default for InstanceOptions {
     }
 }
 
-/// Everything an instance needs from its FMU. Field order is drop order:
-/// the library is closed before the temporary folder is removed.
-struct Shared {
-    binding: Binding,
-    description: ModelDescription,
-    index: VariableIndex,
-    resource_uri: CString,
-    extracted: ExtractedArchive,
-}
-
-/// An opened FMU: extracted, described and loaded. Cheap to clone.
-#[derive(Clone)]
-pub struct Fmu {
-    shared: Arc<Shared>,
-}
-
-impl fmt::Debug for Fmu {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.debug_struct("Fmu")
-            .field("archive", &self.archive())
-            .field("model", &self.shared.description.model_name)
-            .finish_non_exhaustive()
-    }
-}
-
-impl Fmu {
-    /// Opens an `.fmu` with default limits in the system temporary folder.
-    pub fn open(archive: impl AsRef<Path>) -> Result<Self, FmuError> {
-        Self::open_with(archive, &OpenOptions::default())
-    }
-
-    /// Extracts, parses and loads an `.fmu`. On any error the temporary
-    /// folder is removed again.
-    pub fn open_with(archive: impl AsRef<Path>, options: &OpenOptions) -> Result<Self, FmuError> {
-        let archive = archive.as_ref();
-        let extracted = archive::extract(archive, options.temp_parent.as_deref(), &options.limits)?;
-        let owned = || archive.to_path_buf();
-        let text =
-            fs::read_to_string(extracted.dir().join(MODEL_DESCRIPTION)).map_err(|source| {
-                FmuError::ReadDescription {
-                    archive: owned(),
-                    source,
-                }
-            })?;
-        let description = ModelDescription::parse(&text, MODEL_DESCRIPTION).map_err(|source| {
-            FmuError::ModelDescription {
-                archive: owned(),
-                source: Box::new(source),
-            }
-        })?;
-        let identifier = description
-            .co_simulation
-            .as_ref()
-            .map(|cs| cs.model_identifier.clone())
-            .ok_or_else(|| FmuError::NotCoSimulation { archive: owned() })?;
-        if !is_c_identifier(&identifier) {
-            return Err(FmuError::BadModelIdentifier {
-                archive: owned(),
-                identifier,
-            });
-        }
-        let relative = Path::new("binaries")
-            .join(PLATFORM)
-            .join(format!("{identifier}.{LIBRARY_EXTENSION}"));
-        let library = extracted.dir().join(&relative);
-        if !library.is_file() {
-            return Err(FmuError::MissingBinary {
-                archive: owned(),
-                expected: relative,
-            });
-        }
-        let resource_uri = file_uri(&extracted.dir().join("resources"));
-        // SAFETY: opening an FMU means running its native code; the archive
-        // was validated and the library is the one its description names.
-        // Conformance of that code to FMI 2.0 is the trust every importer
-        // places in the FMUs it loads.
-        let binding = unsafe { Binding::load(&library) }.map_err(|source| FmuError::Binding {
-            archive: owned(),
-            source,
-        })?;
-        let version = binding.version();
-        if version != "2.0" {
-            return Err(FmuError::WrongVersion {
-                archive: owned(),
-                found: version,
-            });
-        }
-        let platform = binding.types_platform();
-        if platform != "default" {
-            return Err(FmuError::WrongTypesPlatform {
-                archive: owned(),
-                found: platform,
-            });
-        }
-        Ok(Self {
-            shared: Arc::new(Shared {
-                binding,
-                index: VariableIndex::new(&description),
-                description,
-                resource_uri,
-                extracted,
-            }),
-        })
-    }
-
-    pub fn model_description(&self) -> &ModelDescription {
-        &self.shared.description
-    }
-
-    pub fn archive(&self) -> &Path {
-        self.shared.extracted.archive()
-    }
-
-    /// The temporary folder the archive was extracted to.
-    pub fn extracted_dir(&self) -> &Path {
-        self.shared.extracted.dir()
-    }
-
-    /// The `file:` URI of the extracted `resources` folder.
-    pub fn resource_uri(&self) -> &str {
-        // The URI is built from ASCII only (everything else is escaped).
-        self.shared.resource_uri.to_str().unwrap_or_default()
-    }
-
-    /// Lookup by name: value reference, base type, causality, variability.
-    pub fn variable(&self, name: &str) -> Option<VariableInfo> {
-        self.shared.index.get(name)
-    }
-
-    pub fn variables(&self) -> &VariableIndex {
-        &self.shared.index
-    }
-
-    /// `fmi2Instantiate` as a Co-Simulation slave, not visible, with the GUID
-    /// of the description and the resource URI of the extracted folder.
-    pub fn instantiate(&self, name: &str, options: &InstanceOptions) -> Result<Instance, FmiError> {
-        let c_name = CString::new(name).map_err(|_| FmiError::Refused {
-            function: "fmi2Instantiate",
-            instance: name.to_owned(),
-            reason: "the instance name contains a NUL byte".into(),
-        })?;
-        let guid =
-            CString::new(self.shared.description.guid.as_str()).map_err(|_| FmiError::Refused {
-                function: "fmi2Instantiate",
-                instance: name.to_owned(),
-                reason: "the GUID contains a NUL byte".into(),
-            })?;
-        let mut log = LogEnv::new(LogSink::new(options.log_capacity, options.echo));
-        let callbacks = log.callbacks();
-        let functions = self.shared.binding.functions();
-        // SAFETY: all strings are NUL-terminated and, like `callbacks` and the
-        // log environment it points to, outlive the component (they are
-        // moved into `Core`, which frees the component before dropping them).
-        let component = unsafe {
-            (functions.instantiate)(
-                c_name.as_ptr(),
-                FMI2_CO_SIMULATION,
-                guid.as_ptr(),
-                self.shared.resource_uri.as_ptr(),
-                &*callbacks,
-                FMI2_FALSE,
-                to_fmi_bool(options.logging_on),
-            )
-        };
-        if component.is_null() {
-            return Err(FmiError::InstantiateFailed {
-                instance: name.to_owned(),
-                log: log.sink().lines(),
-            });
-        }
-        Ok(Instance {
-            core: Arc::new(Core {
-                shared: Arc::clone(&self.shared),
-                component,
-                orphans: Mutex::new(Vec::new()),
-                fatal: AtomicBool::new(false),
-                _callbacks: callbacks,
-                log,
-                _name: c_name,
-            }),
-            name: name.to_owned(),
-            phase: Phase::Instantiated,
-        })
-    }
-}
-
-fn is_c_identifier(text: &str) -> bool {
-    let mut chars = text.chars();
-    chars
-        .next()
-        .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
-        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
-}
-
-/// `file:///abs/path` with every byte outside the RFC 3986 unreserved set
-/// (and `/`) percent-encoded.
-fn file_uri(path: &Path) -> CString {
-    let absolute = fs::canonicalize(path)
-        .or_else(|_| {
-            let parent = path.parent().map(fs::canonicalize).transpose()?;
-            Ok::<_, io::Error>(match (parent, path.file_name()) {
-                (Some(parent), Some(name)) => parent.join(name),
-                _ => path.to_path_buf(),
-            })
-        })
-        .unwrap_or_else(|_| path.to_path_buf());
-    let mut uri = String::from("file://");
-    for &byte in absolute.as_os_str().as_bytes() {
-        if byte.is_ascii_alphanumeric() || b"-._~/".contains(&byte) {
-            uri.push(char::from(byte));
-        } else {
-            uri.push_str(&format!("%{byte:02X}"));
-        }
-    }
-    // Escaping removed every NUL byte, so this cannot fail.
-    CString::new(uri).unwrap_or_default()
-}
-
-fn to_fmi_bool(value: bool) -> Fmi2Boolean {
+fn to_fmi_bool(value: bool) -> fmi2Boolean {
     if value {
-        FMI2_TRUE
+        fmi2True
     } else {
-        FMI2_FALSE
+        fmi2False
     }
 }
 
@@ -416,12 +87,12 @@ enum Phase {
 /// all of its saved states are gone.
 struct Core {
     shared: Arc<Shared>,
-    component: Component,
+    component: fmi2Component,
     /// States dropped without the instance (stored as addresses); freed by
     /// the instance at its next state call or when the component is freed.
     orphans: Mutex<Vec<usize>>,
     fatal: AtomicBool,
-    _callbacks: Box<CallbackFunctions>,
+    _callbacks: Box<fmi2CallbackFunctions>,
     log: Box<LogEnv>,
     _name: CString,
 }
@@ -445,7 +116,7 @@ impl Core {
             queue.drain(..).collect()
         };
         for address in orphans {
-            let mut state = address as FmuStatePtr;
+            let mut state = address as fmi2FMUstate;
             // SAFETY: the state was created by this component and is freed once.
             unsafe { (self.shared.binding.functions().free_fmu_state)(self.component, &mut state) };
         }
@@ -470,7 +141,7 @@ impl Drop for Core {
 /// [`Instance::free_fmu_state`] or, after being dropped, by its instance.
 pub struct FmuState {
     core: Arc<Core>,
-    state: FmuStatePtr,
+    state: fmi2FMUstate,
     phase: Phase,
 }
 
@@ -522,6 +193,59 @@ const ALLOWED_AFTER_ERROR: &[&str] = &[
 ];
 
 impl Instance {
+    /// `fmi2Instantiate` of `fmu` as a Co-Simulation slave, not visible, with
+    /// the GUID of the description and the resource URI of the extracted folder.
+    pub fn new(fmu: &Fmu, name: &str, options: &InstanceOptions) -> Result<Self, FmiError> {
+        let shared = fmu.shared();
+        let c_name = CString::new(name).map_err(|_| FmiError::Refused {
+            function: "fmi2Instantiate",
+            instance: name.to_owned(),
+            reason: "the instance name contains a NUL byte".into(),
+        })?;
+        let guid =
+            CString::new(shared.description.guid.as_str()).map_err(|_| FmiError::Refused {
+                function: "fmi2Instantiate",
+                instance: name.to_owned(),
+                reason: "the GUID contains a NUL byte".into(),
+            })?;
+        let mut log = LogEnv::new(LogSink::new(options.log_capacity, options.echo));
+        let callbacks = log.callbacks();
+        let functions = shared.binding.functions();
+        // SAFETY: all strings are NUL-terminated and, like `callbacks` and the
+        // log environment it points to, outlive the component (they are
+        // moved into `Core`, which frees the component before dropping them).
+        let component = unsafe {
+            (functions.instantiate)(
+                c_name.as_ptr(),
+                fmi2CoSimulation,
+                guid.as_ptr(),
+                shared.resource_uri.as_ptr(),
+                &*callbacks,
+                fmi2False,
+                to_fmi_bool(options.logging_on),
+            )
+        };
+        if component.is_null() {
+            return Err(FmiError::InstantiateFailed {
+                instance: name.to_owned(),
+                log: log.sink().lines(),
+            });
+        }
+        Ok(Instance {
+            core: Arc::new(Core {
+                shared: Arc::clone(shared),
+                component,
+                orphans: Mutex::new(Vec::new()),
+                fatal: AtomicBool::new(false),
+                _callbacks: callbacks,
+                log,
+                _name: c_name,
+            }),
+            name: name.to_owned(),
+            phase: Phase::Instantiated,
+        })
+    }
+
     pub fn name(&self) -> &str {
         &self.name
     }
@@ -610,7 +334,9 @@ impl Instance {
     fn check(&mut self, function: &'static str, raw: c_int) -> Result<Status, FmiError> {
         let status = Status::from_raw(raw);
         match status {
-            Status::Ok | Status::Warning => Ok(status),
+            Status::Known(fmi2Status::fmi2OK) | Status::Known(fmi2Status::fmi2Warning) => {
+                Ok(status)
+            }
             _ => self.failed(function, status),
         }
     }
@@ -619,9 +345,13 @@ impl Instance {
     #[cold]
     fn failed(&mut self, function: &'static str, status: Status) -> Result<Status, FmiError> {
         match status {
-            Status::Ok | Status::Warning | Status::Discard => {}
-            Status::Error | Status::Pending => self.phase = Phase::Errored,
-            Status::Fatal | Status::Invalid(_) => self.mark_fatal(),
+            Status::Known(fmi2Status::fmi2OK)
+            | Status::Known(fmi2Status::fmi2Warning)
+            | Status::Known(fmi2Status::fmi2Discard) => {}
+            Status::Known(fmi2Status::fmi2Error) | Status::Known(fmi2Status::fmi2Pending) => {
+                self.phase = Phase::Errored
+            }
+            Status::Known(fmi2Status::fmi2Fatal) | Status::Invalid(_) => self.mark_fatal(),
         }
         Err(self.status_error(function, status))
     }
@@ -631,7 +361,7 @@ impl Instance {
         self.core.fatal.store(true, Ordering::Release);
     }
 
-    fn component(&self) -> Component {
+    fn component(&self) -> fmi2Component {
         self.core.component
     }
 
@@ -775,7 +505,7 @@ impl Instance {
         const F: &str = "fmi2GetBoolean";
         self.guard(F)?;
         self.same_len(F, vrs.len(), values.len())?;
-        let mut buffer = [FMI2_FALSE; BOOL_CHUNK];
+        let mut buffer = [fmi2False; BOOL_CHUNK];
         for (vr_chunk, value_chunk) in vrs.chunks(BOOL_CHUNK).zip(values.chunks_mut(BOOL_CHUNK)) {
             let n = vr_chunk.len();
             // SAFETY: `buffer` holds at least `n` elements; exclusive access.
@@ -789,7 +519,7 @@ impl Instance {
             };
             self.check(F, raw)?;
             for (out, &b) in value_chunk.iter_mut().zip(&buffer[..n]) {
-                *out = b != FMI2_FALSE;
+                *out = b != fmi2False;
             }
         }
         Ok(())
@@ -800,7 +530,7 @@ impl Instance {
         const F: &str = "fmi2SetBoolean";
         self.guard(F)?;
         self.same_len(F, vrs.len(), values.len())?;
-        let mut buffer = [FMI2_FALSE; BOOL_CHUNK];
+        let mut buffer = [fmi2False; BOOL_CHUNK];
         for (vr_chunk, value_chunk) in vrs.chunks(BOOL_CHUNK).zip(values.chunks(BOOL_CHUNK)) {
             let n = vr_chunk.len();
             for (slot, &b) in buffer.iter_mut().zip(value_chunk) {
@@ -824,7 +554,7 @@ impl Instance {
     pub fn get_string(&mut self, vrs: &[u32]) -> Result<Vec<String>, FmiError> {
         const F: &str = "fmi2GetString";
         self.guard(F)?;
-        let mut pointers: Vec<Fmi2String> = vec![std::ptr::null(); vrs.len()];
+        let mut pointers: Vec<fmi2String> = vec![std::ptr::null(); vrs.len()];
         // SAFETY: `pointers` holds `vrs.len()` elements; exclusive access.
         let raw = unsafe {
             (self.functions().get_string)(
@@ -859,7 +589,7 @@ impl Instance {
             .map(|v| CString::new(*v))
             .collect::<Result<Vec<_>, _>>()
             .map_err(|_| self.refused(F, "a value contains a NUL byte"))?;
-        let pointers: Vec<Fmi2String> = owned.iter().map(|s| s.as_ptr()).collect();
+        let pointers: Vec<fmi2String> = owned.iter().map(|s| s.as_ptr()).collect();
         // SAFETY: `pointers` holds `vrs.len()` strings alive for the call.
         let raw = unsafe {
             (self.functions().set_string)(
@@ -894,33 +624,38 @@ impl Instance {
             )
         };
         match Status::from_raw(raw) {
-            Status::Ok => Ok(StepResult::Ok),
-            Status::Warning => Ok(StepResult::Warning),
-            Status::Discard => Ok(self.discarded(current_time)),
-            Status::Pending => {
+            Status::Known(fmi2Status::fmi2OK) => Ok(StepResult::Ok),
+            Status::Known(fmi2Status::fmi2Warning) => Ok(StepResult::Warning),
+            Status::Known(fmi2Status::fmi2Discard) => Ok(self.discarded(current_time)),
+            Status::Known(fmi2Status::fmi2Pending) => {
                 // SAFETY: CancelStep is the call the standard allows after Pending.
                 unsafe { (self.functions().cancel_step)(self.component()) };
                 self.phase = Phase::Errored;
-                Err(self.status_error(F, Status::Pending))
+                Err(self.status_error(F, Status::Known(fmi2Status::fmi2Pending)))
             }
             _ => self.check(F, raw).map(|_| StepResult::Ok),
         }
     }
 
     fn discarded(&mut self, current_time: f64) -> StepResult {
-        let mut terminated = FMI2_TRUE;
+        let mut terminated = fmi2True;
         let mut last = current_time;
         let functions = *self.functions();
         // SAFETY: out-pointers to locals; exclusive access.
         let (terminated_raw, time_raw) = unsafe {
             (
-                (functions.get_boolean_status)(self.component(), FMI2_TERMINATED, &mut terminated),
-                (functions.get_real_status)(self.component(), FMI2_LAST_SUCCESSFUL_TIME, &mut last),
+                (functions.get_boolean_status)(self.component(), fmi2Terminated, &mut terminated),
+                (functions.get_real_status)(self.component(), fmi2LastSuccessfulTime, &mut last),
             )
         };
-        let answered = |raw| matches!(Status::from_raw(raw), Status::Ok | Status::Warning);
+        let answered = |raw| {
+            matches!(
+                Status::from_raw(raw),
+                Status::Known(fmi2Status::fmi2OK) | Status::Known(fmi2Status::fmi2Warning)
+            )
+        };
         StepResult::Discard {
-            terminated: !answered(terminated_raw) || terminated != FMI2_FALSE,
+            terminated: !answered(terminated_raw) || terminated != fmi2False,
             last_successful_time: if answered(time_raw) {
                 last
             } else {
@@ -938,7 +673,7 @@ impl Instance {
             .map(|c| CString::new(*c))
             .collect::<Result<Vec<_>, _>>()
             .map_err(|_| self.refused(F, "a category contains a NUL byte"))?;
-        let pointers: Vec<Fmi2String> = owned.iter().map(|s| s.as_ptr()).collect();
+        let pointers: Vec<fmi2String> = owned.iter().map(|s| s.as_ptr()).collect();
         // SAFETY: `pointers` holds `categories.len()` strings alive for the call.
         let raw = unsafe {
             (self.functions().set_debug_logging)(
@@ -965,7 +700,7 @@ impl Instance {
         self.guard(F)?;
         // SAFETY: exclusive access to the component.
         unsafe { self.core.free_orphans() };
-        let mut state: FmuStatePtr = std::ptr::null_mut();
+        let mut state: fmi2FMUstate = std::ptr::null_mut();
         // SAFETY: a NULL state asks the FMU to allocate one.
         let raw = unsafe { (self.functions().get_fmu_state)(self.component(), &mut state) };
         let result = self.check(F, raw);
@@ -1045,7 +780,7 @@ impl Instance {
         self.guard(F)?;
         // SAFETY: exclusive access to the component.
         unsafe { self.core.free_orphans() };
-        let mut state: FmuStatePtr = std::ptr::null_mut();
+        let mut state: fmi2FMUstate = std::ptr::null_mut();
         // SAFETY: `bytes` is valid for its length; a NULL state asks the FMU
         // to allocate one.
         let raw = unsafe {
@@ -1078,5 +813,12 @@ impl Drop for Instance {
             unsafe { (self.functions().terminate)(self.component()) };
         }
         // FreeInstance follows in `Core::drop` once no saved state is left.
+    }
+}
+
+impl Fmu {
+    /// [`Instance::new`] of this FMU.
+    pub fn instantiate(&self, name: &str, options: &InstanceOptions) -> Result<Instance, FmiError> {
+        Instance::new(self, name, options)
     }
 }

@@ -6,7 +6,6 @@
 //! details) are skipped.
 
 use std::collections::HashMap;
-use std::fmt;
 use std::str::FromStr;
 
 use quick_xml::events::{BytesStart, Event};
@@ -59,41 +58,7 @@ pub struct LogCategory {
     pub description: Option<String>,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Causality {
-    Parameter,
-    CalculatedParameter,
-    Input,
-    Output,
-    Local,
-    Independent,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Variability {
-    Constant,
-    Fixed,
-    Tunable,
-    Discrete,
-    Continuous,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Initial {
-    Exact,
-    Approx,
-    Calculated,
-}
-
-/// The base type of a variable, without its attributes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum BaseType {
-    Real,
-    Integer,
-    Boolean,
-    String,
-    Enumeration,
-}
+pub use fmi2_sys::{BaseType, Causality, Initial, Variability};
 
 /// The type element of a variable with its type-specific attributes.
 #[derive(Debug, Clone, PartialEq)]
@@ -258,25 +223,6 @@ impl ModelDescription {
     }
 }
 
-impl fmt::Display for Causality {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Self::Parameter => "parameter",
-            Self::CalculatedParameter => "calculatedParameter",
-            Self::Input => "input",
-            Self::Output => "output",
-            Self::Local => "local",
-            Self::Independent => "independent",
-        })
-    }
-}
-
-impl fmt::Display for BaseType {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        fmt::Debug::fmt(self, f)
-    }
-}
-
 /// An attribute value type with the words used when it does not parse.
 trait AttrValue: Sized {
     const EXPECTED: &'static str;
@@ -324,39 +270,27 @@ impl AttrValue for bool {
     }
 }
 
+/// An attribute whose values are the names of an enum of `fmi2-sys`.
 macro_rules! enum_attr {
-    ($ty:ty, $expected:literal, { $($text:literal => $value:expr),* $(,)? }) => {
+    ($ty:ty, $expected:literal) => {
         impl AttrValue for $ty {
             const EXPECTED: &'static str = $expected;
             fn parse_attr(text: &str) -> Option<Self> {
-                match text { $($text => Some($value),)* _ => None }
+                <$ty>::ALL.into_iter().find(|value| value.name() == text)
             }
         }
     };
 }
 
-enum_attr!(Causality, "a causality (parameter, calculatedParameter, input, output, local, independent)", {
-    "parameter" => Causality::Parameter,
-    "calculatedParameter" => Causality::CalculatedParameter,
-    "input" => Causality::Input,
-    "output" => Causality::Output,
-    "local" => Causality::Local,
-    "independent" => Causality::Independent,
-});
-
-enum_attr!(Variability, "a variability (constant, fixed, tunable, discrete, continuous)", {
-    "constant" => Variability::Constant,
-    "fixed" => Variability::Fixed,
-    "tunable" => Variability::Tunable,
-    "discrete" => Variability::Discrete,
-    "continuous" => Variability::Continuous,
-});
-
-enum_attr!(Initial, "an initial (exact, approx, calculated)", {
-    "exact" => Initial::Exact,
-    "approx" => Initial::Approx,
-    "calculated" => Initial::Calculated,
-});
+enum_attr!(
+    Causality,
+    "a causality (parameter, calculatedParameter, input, output, local, independent)"
+);
+enum_attr!(
+    Variability,
+    "a variability (constant, fixed, tunable, discrete, continuous)"
+);
+enum_attr!(Initial, "an initial (exact, approx, calculated)");
 
 /// A whitespace-separated list of values.
 struct List<T>(Vec<T>);
