@@ -144,7 +144,10 @@ def run_runner(
 ) -> pathlib.Path:
     """Runs `cosim-runner run` from the repository root; returns the output folder.
 
-    Raises AssertionError with the runner's output if it exits non-zero."""
+    A run whose only fault is a check expected to hold that failed exits 1 after writing its
+    files; that is accepted here, since the callers judge the verification themselves
+    (`check_runner_verification`). Raises AssertionError with the runner's output on any other
+    non-zero exit."""
     if not RUNNER.exists():
         raise AssertionError(f"{RUNNER} is missing: run `make runner` first")
     command = [str(RUNNER), "run"]
@@ -163,7 +166,12 @@ def run_runner(
         if value is not None:
             command += [flag, str(value)]
     done = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=300)
-    if done.returncode != 0:
+    checks_failed = (
+        done.returncode == 1
+        and "checks expected to hold failed" in done.stderr
+        and (out / "verification.json").is_file()
+    )
+    if done.returncode != 0 and not checks_failed:
         raise AssertionError(
             f"{' '.join(command)} exited with {done.returncode}:\n{done.stdout}\n{done.stderr}"
         )
