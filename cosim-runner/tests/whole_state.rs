@@ -5,7 +5,6 @@
 
 mod common;
 
-
 use cosim_runner::master::{self, RunOptions, RunOutput};
 use cosim_runner::scenario::{builtin, ParameterValue, Scenario};
 use cosim_runner::stability::setup::native_setup;
