@@ -99,7 +99,14 @@ fn the_native_verified_loop_reaches_the_runners_verdict() {
         for (fmi, native) in output.verification.checks.iter().zip(&native.checks) {
             assert_eq!(fmi.name, native.name);
             assert_eq!(fmi.held, native.held, "{}", fmi.name);
-            assert_eq!(fmi.figures, native.figures, "{}", fmi.name);
+            // Bit for bit, a NaN figure (a fit with too few windows) included.
+            let bits = |figures: &std::collections::BTreeMap<String, f64>| {
+                figures
+                    .iter()
+                    .map(|(k, v)| (k.clone(), v.to_bits()))
+                    .collect::<Vec<_>>()
+            };
+            assert_eq!(bits(&fmi.figures), bits(&native.figures), "{}", fmi.name);
         }
     }
     assert!(

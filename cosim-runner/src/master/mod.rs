@@ -7,6 +7,8 @@
 //! - [`error`]: one-line errors naming the file, variable or function at fault.
 
 pub mod error;
+mod exchange;
+mod member;
 pub mod observe;
 pub mod output;
 pub mod run;

@@ -4,17 +4,19 @@
 //! handling, optional step rejection, and at every communication point the verifier's
 //! observation and one recorded row.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-use crate::import::{FmiError, Fmu, FmuState, Instance, InstanceOptions, LogEcho, StepResult};
+use crate::import::Fmu;
 use crate::scenario::{Coupling, Scenario};
 use crate::verify::settings::vibration_window;
-use crate::verify::{LawKind, Observation, Verification, Verifier, VerifierSettings};
+use crate::verify::{LawKind, Verification, Verifier, VerifierSettings};
 
 use super::error::{MasterError, Usage};
-use super::observe::{observation, ControllerSignals, PlantConstants, PlantSignals};
-use super::wiring::{Setting, Side, Wiring};
+use super::exchange::{exchange, read_constants, sample, Exchange};
+use super::member::{instantiate, open, Member, Slot};
+use super::observe::PlantConstants;
+use super::wiring::Wiring;
 
 /// What a completed (or, when expected, diverged) run produced.
 #[derive(Debug)]
@@ -36,199 +38,6 @@ pub struct RunOutput {
 
 /// Called with (steps done, steps in total) every few hundred steps.
 pub type Progress<'a> = &'a mut dyn FnMut(u64, u64);
-
-struct Member {
-    instance: Instance,
-    file: PathBuf,
-    /// The state before the current (sub)step, for Discard retries.
-    saved: Option<FmuState>,
-    /// The state at the start of the current grid step, for retries after a failed check.
-    checkpoint: Option<FmuState>,
-}
-
-/// Which saved FMU state an operation uses.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Slot {
-    Step,
-    Checkpoint,
-}
-
-impl Member {
-    fn fail(&self) -> impl Fn(FmiError) -> MasterError + '_ {
-        move |source| MasterError::Fmi {
-            fmu: self.file.clone(),
-            source,
-        }
-    }
-
-    fn apply(&mut self, settings: &[Setting]) -> Result<(), MasterError> {
-        for setting in settings {
-            let result = match *setting {
-                Setting::Real(vr, x) => self.instance.set_real(&[vr], &[x]),
-                Setting::Integer(vr, i) => self.instance.set_integer(&[vr], &[i]),
-                Setting::Boolean(vr, b) => self.instance.set_boolean(&[vr], &[b]),
-            };
-            result.map_err(self.fail())?;
-        }
-        Ok(())
-    }
-
-    fn get(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), MasterError> {
-        let result = self.instance.get_real(vrs, values);
-        result.map_err(self.fail())
-    }
-
-    fn set(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), MasterError> {
-        let result = self.instance.set_real(vrs, values);
-        result.map_err(self.fail())
-    }
-
-    fn slot(&mut self, slot: Slot) -> (&mut Instance, &mut Option<FmuState>) {
-        match slot {
-            Slot::Step => (&mut self.instance, &mut self.saved),
-            Slot::Checkpoint => (&mut self.instance, &mut self.checkpoint),
-        }
-    }
-
-    fn save(&mut self, slot: Slot) -> Result<(), MasterError> {
-        let (instance, saved) = self.slot(slot);
-        let result = match saved.as_mut() {
-            Some(state) => instance.update_fmu_state(state),
-            None => instance.get_fmu_state().map(|s| *saved = Some(s)),
-        };
-        result.map_err(self.fail())
-    }
-
-    fn restore(&mut self, slot: Slot) -> Result<(), MasterError> {
-        let (instance, saved) = self.slot(slot);
-        let result = match saved.as_ref() {
-            Some(state) => instance.set_fmu_state(state),
-            None => Ok(()),
-        };
-        result.map_err(self.fail())
-    }
-
-    /// `fmi2DoStep`; a Discard becomes [`MasterError::Discarded`] with the FMU's last message.
-    fn step(&mut self, tc: f64, h: f64) -> Result<(), MasterError> {
-        let result = self.instance.do_step(tc, h, false);
-        match result.map_err(self.fail())? {
-            StepResult::Ok | StepResult::Warning => Ok(()),
-            StepResult::Discard {
-                terminated,
-                last_successful_time,
-            } => Err(MasterError::Discarded {
-                fmu: self.file.clone(),
-                instance: self.instance.name().to_string(),
-                time: tc,
-                step: h,
-                last_successful_time,
-                terminated,
-                message: self
-                    .instance
-                    .log_lines()
-                    .last()
-                    .map(|l| l.message.replace('\n', " ")),
-            }),
-        }
-    }
-}
-
-/// What the master reads from one FMU at a communication point: the variables the verifier
-/// observes, then those recorded, then the outputs exchanged with the other FMU that are
-/// neither. Allocated once.
-struct Reads {
-    vrs: Vec<u32>,
-    values: Vec<f64>,
-    /// The exchanged outputs, in connection order.
-    outputs: Vec<u32>,
-    /// The position of each of `outputs` in `vrs`.
-    outputs_at: Vec<usize>,
-    /// Whether the exchange reads all of `vrs` in one Get and the sample reuses the values:
-    /// possible when nothing is set into this FMU between the two, or when every one of `vrs`
-    /// is an output that depends on no input.
-    shared: bool,
-    /// `values` were read by the exchange after the latest step and not used yet.
-    fresh: bool,
-}
-
-impl Reads {
-    fn new(mut vrs: Vec<u32>, outputs: Vec<u32>) -> Self {
-        let outputs_at = outputs.iter().map(|&vr| index_of(&mut vrs, vr)).collect();
-        Self {
-            values: vec![0.0; vrs.len()],
-            vrs,
-            outputs,
-            outputs_at,
-            shared: false,
-            fresh: false,
-        }
-    }
-
-    /// Reads the exchanged outputs into `out`, and the whole of `vrs` with them when shared.
-    /// An output that is not a finite number is the loop diverging: it is not passed on.
-    fn exchange(
-        &mut self,
-        member: &mut Member,
-        out: &mut [f64],
-        time: f64,
-    ) -> Result<(), MasterError> {
-        if self.shared {
-            member.get(&self.vrs, &mut self.values)?;
-            for (slot, &i) in out.iter_mut().zip(&self.outputs_at) {
-                *slot = self.values[i];
-            }
-            self.fresh = true;
-        } else {
-            member.get(&self.outputs, out)?;
-        }
-        match out.iter().position(|x| !x.is_finite()) {
-            None => Ok(()),
-            Some(i) => Err(MasterError::Diverged {
-                fmu: member.file.clone(),
-                value_reference: self.outputs[i],
-                value: out[i],
-                time,
-            }),
-        }
-    }
-
-    /// The values of `vrs` now: those the exchange read after the latest step, or a new Get.
-    fn sample(&mut self, member: &mut Member) -> Result<&[f64], MasterError> {
-        if !self.fresh {
-            member.get(&self.vrs, &mut self.values)?;
-        }
-        self.fresh = false;
-        Ok(&self.values)
-    }
-}
-
-/// The exchange: what is read from each FMU, the inputs it sets into the other, and where
-/// each recorded column comes from.
-struct Exchange {
-    plant: Reads,
-    controller: Reads,
-    into_controller: Vec<u32>,
-    into_plant: Vec<u32>,
-    to_controller_values: Vec<f64>,
-    to_plant_values: Vec<f64>,
-    /// For each recorded column: side and index into that side's values; `None` when rows
-    /// are not recorded.
-    row_layout: Option<Vec<(Side, usize)>>,
-    /// Where each observed plant signal is in the plant's values.
-    plant_at: PlantSignals<usize>,
-    /// Where each observed controller signal is in the controller's values.
-    controller_at: ControllerSignals<usize>,
-    /// The plant's constants, read once after initialization.
-    constants: PlantConstants<f64>,
-}
-
-impl Exchange {
-    /// Values read so far no longer describe the FMUs (after a restore, or initialization).
-    fn forget_reads(&mut self) {
-        self.plant.fresh = false;
-        self.controller.fresh = false;
-    }
-}
 
 struct Session {
     plant: Member,
@@ -323,30 +132,6 @@ impl Session {
     }
 }
 
-fn open(file: &Path) -> Result<Fmu, MasterError> {
-    Ok(Fmu::open(file)?)
-}
-
-fn instantiate(fmu: &Fmu, file: &Path, name: &str) -> Result<Member, MasterError> {
-    let options = InstanceOptions {
-        logging_on: true,
-        echo: LogEcho::Off,
-        ..InstanceOptions::default()
-    };
-    let instance = fmu
-        .instantiate(name, &options)
-        .map_err(|source| MasterError::Fmi {
-            fmu: file.to_path_buf(),
-            source,
-        })?;
-    Ok(Member {
-        instance,
-        file: file.to_path_buf(),
-        saved: None,
-        checkpoint: None,
-    })
-}
-
 fn can_get_and_set_state(fmu: &Fmu) -> bool {
     fmu.model_description()
         .co_simulation
@@ -415,124 +200,6 @@ fn verifier_settings(
             defaults.vibration_window
         },
         expectations: scenario.checks.expectations.clone(),
-    })
-}
-
-/// Appends `vr` to `vrs` unless it is among them; returns its index.
-fn index_of(vrs: &mut Vec<u32>, vr: u32) -> usize {
-    match vrs.iter().position(|&v| v == vr) {
-        Some(i) => i,
-        None => {
-            vrs.push(vr);
-            vrs.len() - 1
-        }
-    }
-}
-
-/// Builds the exchange of `wiring`. With `record_rows` off only the observed variables (and
-/// the exchanged outputs) are read and no row is made.
-fn exchange(
-    wiring: &Wiring,
-    record_rows: bool,
-    coupling: Coupling,
-    plant: &Fmu,
-    controller: &Fmu,
-) -> Exchange {
-    let mut plant_vrs = Vec::new();
-    let mut controller_vrs = Vec::new();
-    let plant_at = wiring
-        .plant_signals
-        .try_map(|vr| Ok::<_, ()>(index_of(&mut plant_vrs, vr)))
-        .unwrap_or_else(|()| unreachable!());
-    let controller_at = wiring
-        .controller_signals
-        .try_map(|vr| Ok::<_, ()>(index_of(&mut controller_vrs, vr)))
-        .unwrap_or_else(|()| unreachable!());
-    let row_layout = record_rows.then(|| {
-        wiring
-            .recorded
-            .iter()
-            .map(|&(side, vr)| match side {
-                Side::Plant => (side, index_of(&mut plant_vrs, vr)),
-                Side::Controller => (side, index_of(&mut controller_vrs, vr)),
-            })
-            .collect()
-    });
-    let (from_plant, into_controller): (Vec<u32>, Vec<u32>) =
-        wiring.to_controller.iter().copied().unzip();
-    let (from_controller, into_plant): (Vec<u32>, Vec<u32>) =
-        wiring.to_plant.iter().copied().unzip();
-    let mut plant_reads = Reads::new(plant_vrs, from_plant);
-    let mut controller_reads = Reads::new(controller_vrs, from_controller);
-    let without_feedthrough = |fmu: &Fmu, reads: &Reads| {
-        let description = fmu.model_description();
-        reads
-            .vrs
-            .iter()
-            .all(|&vr| description.output_without_feedthrough(vr))
-    };
-    // Gauss-Seidel sets the plant's inputs after its exchange and nothing into the controller
-    // after its own; Jacobi sets both after both exchanges.
-    plant_reads.shared = without_feedthrough(plant, &plant_reads);
-    controller_reads.shared =
-        coupling == Coupling::GaussSeidel || without_feedthrough(controller, &controller_reads);
-    Exchange {
-        to_controller_values: vec![0.0; into_controller.len()],
-        to_plant_values: vec![0.0; into_plant.len()],
-        plant: plant_reads,
-        controller: controller_reads,
-        into_controller,
-        into_plant,
-        row_layout,
-        plant_at,
-        controller_at,
-        constants: PlantConstants {
-            omega_1: f64::NAN,
-            tip_coupling: f64::NAN,
-        },
-    }
-}
-
-/// Reads the observation and the recorded row at communication point `t` (the row only when
-/// `record` and rows are kept): at most one Get per FMU, none where the exchange after the
-/// latest step already read the values.
-fn sample(
-    t: f64,
-    session: &mut Session,
-    record: bool,
-) -> Result<(Observation, Option<Vec<f64>>), MasterError> {
-    let x = &mut session.exchange;
-    let plant = x.plant.sample(&mut session.plant)?;
-    let controller = x.controller.sample(&mut session.controller)?;
-    let row = x.row_layout.as_ref().filter(|_| record).map(|layout| {
-        let mut row = Vec::with_capacity(layout.len() + 1);
-        row.push(t);
-        row.extend(layout.iter().map(|&(side, i)| match side {
-            Side::Plant => plant[i],
-            Side::Controller => controller[i],
-        }));
-        row
-    });
-    let observed = observation(
-        t,
-        &x.plant_at,
-        plant,
-        &x.controller_at,
-        controller,
-        &x.constants,
-    );
-    Ok((observed, row))
-}
-
-/// Reads the plant's constants once, after initialization.
-fn read_constants(plant: &mut Member, wiring: &Wiring) -> Result<PlantConstants<f64>, MasterError> {
-    let c = &wiring.plant_constants;
-    let mut values = [0.0; 2];
-    plant.get(&[c.omega_1, c.tip_coupling], &mut values)?;
-    let [omega_1, tip_coupling] = values;
-    Ok(PlantConstants {
-        omega_1,
-        tip_coupling,
     })
 }
 
@@ -696,7 +363,13 @@ pub fn run_on(
         0
     };
     let mut rows = Vec::with_capacity(capacity);
-    let (first, row) = sample(t0, &mut session, true)?;
+    let (first, row) = sample(
+        t0,
+        &mut session.exchange,
+        &mut session.plant,
+        &mut session.controller,
+        true,
+    )?;
     verifier.observe(&first);
     rows.extend(row);
     let mut divergence = None;
@@ -719,7 +392,13 @@ pub fn run_on(
         let t = t0 + taken as f64 * h;
         // Rows at every `record_every`-th point and at the last one.
         let record = taken % record_every == 0 || taken == steps;
-        let (mut observed, mut row) = sample(t, &mut session, record)?;
+        let (mut observed, mut row) = sample(
+            t,
+            &mut session.exchange,
+            &mut session.plant,
+            &mut session.controller,
+            record,
+        )?;
         // Step rejection after a failed check: a step that would raise V while |s| > eps_s is
         // redone from its checkpoint in 2, 4, ... pieces (the controller samples more often)
         // up to the limit; the last attempt stands and the verifier judges it.
@@ -729,7 +408,13 @@ pub fn run_on(
         {
             halvings += 1;
             session.redo_in_pieces(tc, h, halvings)?;
-            (observed, row) = sample(t, &mut session, record)?;
+            (observed, row) = sample(
+                t,
+                &mut session.exchange,
+                &mut session.plant,
+                &mut session.controller,
+                record,
+            )?;
         }
         verifier.observe(&observed);
         rows.extend(row);

@@ -1,0 +1,132 @@
+//! One FMU of a run: its instance, its file (for messages) and the FMU states saved for step
+//! rejection, with the calls the master makes on it.
+
+use std::path::{Path, PathBuf};
+
+use crate::import::{FmiError, Fmu, FmuState, Instance, InstanceOptions, LogEcho, StepResult};
+
+use super::error::MasterError;
+use super::wiring::Setting;
+
+/// One FMU instance of a run.
+pub(super) struct Member {
+    pub(super) instance: Instance,
+    /// The archive it came from, named in every error.
+    pub(super) file: PathBuf,
+    /// The state before the current (sub)step, for Discard retries.
+    pub(super) saved: Option<FmuState>,
+    /// The state at the start of the current grid step, for retries after a failed check.
+    pub(super) checkpoint: Option<FmuState>,
+}
+
+/// Which saved FMU state an operation uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Slot {
+    Step,
+    Checkpoint,
+}
+
+impl Member {
+    /// Turns an FMI error of this FMU into the master's error naming its file.
+    pub(super) fn fail(&self) -> impl Fn(FmiError) -> MasterError + '_ {
+        move |source| MasterError::Fmi {
+            fmu: self.file.clone(),
+            source,
+        }
+    }
+
+    pub(super) fn apply(&mut self, settings: &[Setting]) -> Result<(), MasterError> {
+        for setting in settings {
+            let result = match *setting {
+                Setting::Real(vr, x) => self.instance.set_real(&[vr], &[x]),
+                Setting::Integer(vr, i) => self.instance.set_integer(&[vr], &[i]),
+                Setting::Boolean(vr, b) => self.instance.set_boolean(&[vr], &[b]),
+            };
+            result.map_err(self.fail())?;
+        }
+        Ok(())
+    }
+
+    pub(super) fn get(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), MasterError> {
+        let result = self.instance.get_real(vrs, values);
+        result.map_err(self.fail())
+    }
+
+    pub(super) fn set(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), MasterError> {
+        let result = self.instance.set_real(vrs, values);
+        result.map_err(self.fail())
+    }
+
+    pub(super) fn slot(&mut self, slot: Slot) -> (&mut Instance, &mut Option<FmuState>) {
+        match slot {
+            Slot::Step => (&mut self.instance, &mut self.saved),
+            Slot::Checkpoint => (&mut self.instance, &mut self.checkpoint),
+        }
+    }
+
+    pub(super) fn save(&mut self, slot: Slot) -> Result<(), MasterError> {
+        let (instance, saved) = self.slot(slot);
+        let result = match saved.as_mut() {
+            Some(state) => instance.update_fmu_state(state),
+            None => instance.get_fmu_state().map(|s| *saved = Some(s)),
+        };
+        result.map_err(self.fail())
+    }
+
+    pub(super) fn restore(&mut self, slot: Slot) -> Result<(), MasterError> {
+        let (instance, saved) = self.slot(slot);
+        let result = match saved.as_ref() {
+            Some(state) => instance.set_fmu_state(state),
+            None => Ok(()),
+        };
+        result.map_err(self.fail())
+    }
+
+    /// `fmi2DoStep`; a Discard becomes [`MasterError::Discarded`] with the FMU's last message.
+    pub(super) fn step(&mut self, tc: f64, h: f64) -> Result<(), MasterError> {
+        let result = self.instance.do_step(tc, h, false);
+        match result.map_err(self.fail())? {
+            StepResult::Ok | StepResult::Warning => Ok(()),
+            StepResult::Discard {
+                terminated,
+                last_successful_time,
+            } => Err(MasterError::Discarded {
+                fmu: self.file.clone(),
+                instance: self.instance.name().to_string(),
+                time: tc,
+                step: h,
+                last_successful_time,
+                terminated,
+                message: self
+                    .instance
+                    .log_lines()
+                    .last()
+                    .map(|l| l.message.replace('\n', " ")),
+            }),
+        }
+    }
+}
+
+pub(super) fn open(file: &Path) -> Result<Fmu, MasterError> {
+    Ok(Fmu::open(file)?)
+}
+
+pub(super) fn instantiate(fmu: &Fmu, file: &Path, name: &str) -> Result<Member, MasterError> {
+    let options = InstanceOptions {
+        logging_on: true,
+        echo: LogEcho::Off,
+        ..InstanceOptions::default()
+    };
+    let instance = fmu
+        .instantiate(name, &options)
+        .map_err(|source| MasterError::Fmi {
+            fmu: file.to_path_buf(),
+            source,
+        })?;
+    Ok(Member {
+        instance,
+        file: file.to_path_buf(),
+        saved: None,
+        checkpoint: None,
+    })
+}
