@@ -3,7 +3,7 @@
 
 use approx::assert_relative_eq;
 use cosim_runner::verify::sliding_variable::sliding_state;
-use cosim_runner::verify::{LawKind, Observation, Verification, Verifier, VerifierSettings};
+use cosim_runner::verify::{Law, Observation, Verification, Verifier, VerifierSettings};
 
 const H: f64 = 1e-4;
 const R: f64 = 0.5;
@@ -156,7 +156,7 @@ fn expectations_turn_a_failure_into_an_expected_one() {
 
 fn paper_settings() -> VerifierSettings {
     VerifierSettings {
-        law: LawKind::Paper,
+        law: Law::Paper,
         ..VerifierSettings::default()
     }
 }

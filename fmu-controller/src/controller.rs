@@ -10,7 +10,7 @@ use tsmc_control::{
     Outputs, TrajectoryKind, STATE_WORDS,
 };
 
-use crate::variables::{law_code, trajectory_code, vr};
+use crate::variables::{trajectory_code, vr};
 
 /// Integer parameters kept as set, checked at initialization.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -77,7 +77,7 @@ impl ControllerFmu {
         ControllerFmu {
             parameters: ControllerParameters::default(),
             codes: Codes {
-                law: law_code::COLLOCATED,
+                law: Law::Collocated.code(),
                 nominal_n_modes: 1,
                 trajectory: trajectory_code::BUMP,
             },
@@ -91,16 +91,12 @@ impl ControllerFmu {
     /// The controller parameters with the integer codes decoded, or an error naming the code.
     fn decoded_parameters(&self) -> Result<ControllerParameters, ModelError> {
         let mut p = self.parameters;
-        p.law = match self.codes.law {
-            law_code::COLLOCATED => Law::Collocated,
-            law_code::PAPER => Law::Paper,
-            law_code::TIP_RATE => Law::TipRate,
-            other => {
-                return Err(ModelError::Error(format!(
-                    "parameter law = {other} is not 0 (collocated), 1 (paper) or 2 (tip-rate)"
-                )))
-            }
-        };
+        p.law = Law::from_code(self.codes.law).ok_or_else(|| {
+            ModelError::Error(format!(
+                "parameter law = {} is not 0 (collocated), 1 (paper) or 2 (tip-rate)",
+                self.codes.law
+            ))
+        })?;
         p.trajectory = match self.codes.trajectory {
             trajectory_code::BUMP => TrajectoryKind::Bump,
             trajectory_code::SINE => TrajectoryKind::Sine,

@@ -3,6 +3,7 @@
 //! [`crate::controller::ControllerFmu`] serves.
 
 use fmi2_export::definition::{ValueReference, Variable};
+use tsmc_control::Law;
 
 /// Value references, one constant per variable (all base types share one numbering).
 pub mod vr {
@@ -76,13 +77,6 @@ pub mod vr {
     pub const P_FUZZY: ValueReference = 215;
     pub const BAND: ValueReference = 216;
     pub const K_ROBUST: ValueReference = 217;
-}
-
-/// Codes of the `law` parameter.
-pub mod law_code {
-    pub const COLLOCATED: i32 = 0;
-    pub const PAPER: i32 = 1;
-    pub const TIP_RATE: i32 = 2;
 }
 
 /// Codes of the `trajectory` parameter.
@@ -171,7 +165,7 @@ const fn output(
 /// Every variable of the FuzzyTSMC FMU, in value-reference order (docs/model.md, sections
 /// 'Trajectories and disturbance' to 'Fuzzy scheduler').
 pub static VARIABLES: &[Variable] = &[
-    Variable::integer_parameter(vr::LAW, "law", law_code::COLLOCATED, "Control law: 0 collocated TSMC on the hub (the default, for which the Lyapunov decrease holds), 1 the paper's two-channel law on (theta, q[1]), of which only the hub torque can be applied, 2 the tip-rate law (s gains a tip-rate term that damps the elastic modes; robust gain over the uncertainty box; reaching term limited for the communication step)")
+    Variable::integer_parameter(vr::LAW, "law", Law::Collocated.code(), "Control law: 0 collocated TSMC on the hub (the default, for which the Lyapunov decrease holds), 1 the paper's two-channel law on (theta, q[1]), of which only the hub torque can be applied, 2 the tip-rate law (s gains a tip-rate term that damps the elastic modes; robust gain over the uncertainty box; reaching term limited for the communication step)")
         .with_range(0.0, 2.0),
     Variable::boolean_parameter(vr::FUZZY, "fuzzy", true, "Schedule p and r with the Mamdani fuzzy system of the paper (inputs sat(e / E1) and sat(w_tip / E2), 25 rules; p in [0.54, 0.96], r = 2p - 1); false uses p_fixed and r_fixed"),
     Variable::real_parameter(vr::P_FIXED, "p_fixed", 0.75, None, "Exponent p of the sliding variable when fuzzy is false, in (0.5, 1]"),

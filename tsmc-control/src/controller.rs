@@ -15,8 +15,8 @@ use crate::law::{
 use crate::robust::{tip_coupling, BoundError, ModelErrorBound, UncertaintyBox};
 use crate::trajectory::{BumpShape, Reference, SineShape, TrajectoryKind};
 
-/// Which control law runs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// Which control law runs; the controller FMU's `law` parameter holds its [`Law::code`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum Law {
     /// The sound collocated law of docs/model.md, section 'Collocated law'.
     #[default]
@@ -27,6 +27,27 @@ pub enum Law {
     /// modes, a robust gain over an uncertainty box and a reaching term limited for the
     /// sample time (docs/model.md, section 'Tip-rate law').
     TipRate,
+}
+
+impl Law {
+    /// The code of the FMU parameter `law`: 0 collocated, 1 paper, 2 tip-rate.
+    pub const fn code(self) -> i32 {
+        match self {
+            Self::Collocated => 0,
+            Self::Paper => 1,
+            Self::TipRate => 2,
+        }
+    }
+
+    /// The law of a `law` code; `None` for any other code.
+    pub const fn from_code(code: i32) -> Option<Self> {
+        match code {
+            0 => Some(Self::Collocated),
+            1 => Some(Self::Paper),
+            2 => Some(Self::TipRate),
+            _ => None,
+        }
+    }
 }
 
 /// All parameters of the controller; `Default` is docs/model.md, sections

@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 use crate::import::Fmu;
 use crate::scenario::{Coupling, Scenario};
 use crate::verify::settings::vibration_window;
-use crate::verify::{LawKind, Verification, Verifier, VerifierSettings};
+use crate::verify::{Law, Verification, Verifier, VerifierSettings};
 
 use super::error::{MasterError, Usage};
 use super::exchange::{exchange, read_constants, sample, Exchange};
@@ -163,7 +163,7 @@ fn verifier_settings(
         &mut gains,
     )?;
     let [lambda, k, eps_e, eps_s, lambda2, k2, phi_b, gamma] = gains;
-    let law = LawKind::from_code(law_code).ok_or_else(|| MasterError::Variable {
+    let law = Law::from_code(law_code).ok_or_else(|| MasterError::Variable {
         fmu: controller.file.clone(),
         name: "law".to_string(),
         usage: Usage::Observed,

@@ -25,7 +25,7 @@ pub struct MatrixEntry {
 }
 
 /// Summary figures shown in the matrix, with their headings.
-const MEASURED: [(&str, &str); 7] = [
+const SUMMARY_COLUMNS: [(&str, &str); 7] = [
     ("reaching_time", "reaching time [s]"),
     ("reaching_time_bound", "bound t_r [s]"),
     ("max_abs_e_after_settle", "max |e| after settle [rad]"),
@@ -212,7 +212,7 @@ pub fn matrix_html(entries: &[MatrixEntry]) -> String {
     );
     claims_table(entries, &mut out);
     out.push_str("<table><thead><tr><th>scenario</th><th>paper's claim</th><th>checks</th>");
-    for (_, heading) in MEASURED {
+    for (_, heading) in SUMMARY_COLUMNS {
         let _ = write!(out, "<th>{}</th>", escape(heading));
     }
     out.push_str("</tr></thead><tbody>");
@@ -239,7 +239,7 @@ pub fn matrix_html(entries: &[MatrixEntry]) -> String {
             );
         }
         out.push_str("</td>");
-        for (key, _) in MEASURED {
+        for (key, _) in SUMMARY_COLUMNS {
             let value = entry.verification.figures.get(key).copied();
             let _ = write!(
                 out,

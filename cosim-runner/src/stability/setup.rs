@@ -114,12 +114,10 @@ fn controller(
     let x = number(value).ok_or("is not a number");
     match name {
         "law" => {
-            c.law = match integer(value) {
-                Some(0) => Law::Collocated,
-                Some(1) => Law::Paper,
-                Some(2) => Law::TipRate,
-                _ => return Err("is not 0, 1 or 2"),
-            }
+            c.law = integer(value)
+                .and_then(|code| i32::try_from(code).ok())
+                .and_then(Law::from_code)
+                .ok_or("is not 0, 1 or 2")?;
         }
         "fuzzy" => match value {
             ParameterValue::Bool(b) => c.fuzzy = b,

@@ -9,10 +9,10 @@ use flexlink_model::disturbance::DisturbanceProfile;
 use flexlink_model::integrator::{advance, IntegratorSettings};
 use flexlink_model::{ArmModel, ArmParameters, ArmState, ParameterError};
 use tsmc_control::{
-    Controller, ControllerError, ControllerParameters, ExternalReference, Law, Measurement, Outputs,
+    Controller, ControllerError, ControllerParameters, ExternalReference, Measurement, Outputs,
 };
 
-use crate::verify::{LawKind, Observation, Verification, Verifier, VerifierSettings};
+use crate::verify::{Observation, Verification, Verifier, VerifierSettings};
 
 /// What the native loop is built from.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -82,11 +82,7 @@ pub fn run_native_verified(
 ) -> Result<Verification, NativeError> {
     let c = &setup.controller;
     let mut verifier = Verifier::new(VerifierSettings {
-        law: match c.law {
-            Law::Collocated => LawKind::Collocated,
-            Law::Paper => LawKind::Paper,
-            Law::TipRate => LawKind::TipRate,
-        },
+        law: c.law,
         gamma: c.gamma,
         nominal_modes: c.nominal.n_modes,
         lambda: c.lambda,

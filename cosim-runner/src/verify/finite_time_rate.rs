@@ -2,8 +2,8 @@
 //! communication step (docs/verification.md, section 'finite_time_rate').
 
 use super::check::{at_most, excess, figures, running_min, Check, ViolationLog};
-use super::settings::{LawKind, VerifierSettings};
-use super::step_pair::Sample;
+use super::sample::Sample;
+use super::settings::{Law, VerifierSettings};
 
 /// Name of the check.
 pub const NAME: &str = "finite_time_rate";
@@ -19,8 +19,8 @@ pub const ROUNDING: f64 = 1e-12;
 pub fn alpha_n(settings: &VerifierSettings, r: f64, c_min: f64, m_bar_max: f64) -> (f64, f64) {
     let n = 0.5 * (1.0 + r);
     let alpha = match settings.law {
-        LawKind::Collocated | LawKind::TipRate => n.exp2() * c_min * settings.k,
-        LawKind::Paper => settings.k.min(settings.k2) * (2.0 / m_bar_max).powf(n),
+        Law::Collocated | Law::TipRate => n.exp2() * c_min * settings.k,
+        Law::Paper => settings.k.min(settings.k2) * (2.0 / m_bar_max).powf(n),
     };
     (alpha, n)
 }
@@ -113,9 +113,9 @@ impl FiniteTimeRate {
                 tol = settings.rate_tolerance,
                 band = settings.eps_s.max(settings.phi_b),
                 alpha = match settings.law {
-                    LawKind::Collocated => "2^n c k, c = inf(m_hat/m) so far",
-                    LawKind::TipRate => "2^n c k, c = inf(m_s_hat/m_s) so far",
-                    LawKind::Paper => "min(k, k2) (2/m_bar)^n, m_bar = sup eig(M) so far",
+                    Law::Collocated => "2^n c k, c = inf(m_hat/m) so far",
+                    Law::TipRate => "2^n c k, c = inf(m_s_hat/m_s) so far",
+                    Law::Paper => "min(k, k2) (2/m_bar)^n, m_bar = sup eig(M) so far",
                 }
             ),
             expected_to_hold: settings.expected_to_hold(NAME),

@@ -2,9 +2,9 @@
 //! `t_k` with `|s(t_k)| > eps_s` (docs/verification.md, section 'lyapunov_decrease').
 
 use super::check::{at_most, excess, figures, Check, ViolationLog};
-use super::settings::{LawKind, VerifierSettings};
+use super::sample::Sample;
+use super::settings::{Law, VerifierSettings};
 use super::sliding_variable::SlidingState;
-use super::step_pair::Sample;
 
 /// Name of the check.
 pub const NAME: &str = "lyapunov_decrease";
@@ -82,11 +82,11 @@ impl LyapunovDecrease {
                  docs/verification.md)",
                 tol = settings.decrease_tolerance,
                 band = match settings.law {
-                    LawKind::TipRate => format!(
+                    Law::TipRate => format!(
                         "max(eps_s = {:e}, the controller's quasi-sliding band at t_k)",
                         settings.eps_s
                     ),
-                    LawKind::Collocated | LawKind::Paper => format!("eps_s = {:e}", settings.eps_s),
+                    Law::Collocated | Law::Paper => format!("eps_s = {:e}", settings.eps_s),
                 }
             ),
             expected_to_hold: settings.expected_to_hold(NAME),

@@ -37,14 +37,14 @@ pub mod observation;
 pub mod reaching;
 pub mod run_figures;
 pub mod s_consistency;
+pub mod sample;
 pub mod settings;
 pub mod sliding_variable;
-pub mod step_pair;
 pub mod tracking;
 pub mod verifier;
 pub mod vibration;
 
 pub use check::{Check, Violation, MAX_RECORDED_VIOLATIONS};
 pub use observation::Observation;
-pub use settings::{LawKind, VerifierSettings};
+pub use settings::{Law, VerifierSettings};
 pub use verifier::{Verification, Verifier};

@@ -4,8 +4,8 @@
 
 use super::check::{at_most, figures, running_max, Check, ViolationLog};
 use super::finite_time_rate::alpha_n;
-use super::settings::{LawKind, VerifierSettings};
-use super::step_pair::Sample;
+use super::sample::Sample;
+use super::settings::{Law, VerifierSettings};
 
 /// Name of the reaching check.
 pub const REACHING: &str = "reaching_time";
@@ -114,8 +114,8 @@ impl Default for Phases {
 /// `|e|` of the law: scalar for the collocated law, `[e, q_1]` for the paper law.
 fn error_norm(settings: &VerifierSettings, x: &Sample) -> f64 {
     match settings.law {
-        LawKind::Collocated | LawKind::TipRate => x.sliding.e.abs(),
-        LawKind::Paper => x.sliding.e.hypot(x.o.q[0]),
+        Law::Collocated | Law::TipRate => x.sliding.e.abs(),
+        Law::Paper => x.sliding.e.hypot(x.o.q[0]),
     }
 }
 
@@ -164,10 +164,10 @@ impl Phases {
     /// The reaching bound `t_r` (docs/model.md, section 'Finite-time bounds').
     pub fn reaching_bound(&self, settings: &VerifierSettings) -> f64 {
         match settings.law {
-            LawKind::Collocated | LawKind::TipRate => {
+            Law::Collocated | Law::TipRate => {
                 finite_time_bound(self.s0, self.c_min * settings.k, self.r.min, self.r.max)
             }
-            LawKind::Paper => {
+            Law::Paper => {
                 let (alpha, n) = self.bound_rate(settings);
                 if n >= 1.0 {
                     f64::INFINITY
@@ -215,12 +215,11 @@ impl Phases {
                      ({}; r_max over the reaching phase; docs/verification.md)",
                     settings.eps_s,
                     match settings.law {
-                        LawKind::Collocated => "|s(0)|^(1-r) / (c k (1-r)), c = inf(m_hat/m)",
-                        LawKind::TipRate =>
+                        Law::Collocated => "|s(0)|^(1-r) / (c k (1-r)), c = inf(m_hat/m)",
+                        Law::TipRate =>
                             "|s(0)|^(1-r) / (c k (1-r)), c = inf(m_s_hat/m_s); reached means \
                              |s| <= the controller's quasi-sliding band",
-                        LawKind::Paper =>
-                            "V(0)^(1-n) / (alpha (1-n)), alpha = min(k,k2) (2/m_bar)^n",
+                        Law::Paper => "V(0)^(1-n) / (alpha (1-n)), alpha = min(k,k2) (2/m_bar)^n",
                     }
                 ),
                 expected_to_hold: settings.expected_to_hold(REACHING),
@@ -245,8 +244,8 @@ impl Phases {
             }
         };
         let lambda = match settings.law {
-            LawKind::Collocated | LawKind::TipRate => settings.lambda,
-            LawKind::Paper => settings.lambda.min(settings.lambda2),
+            Law::Collocated | Law::TipRate => settings.lambda,
+            Law::Paper => settings.lambda.min(settings.lambda2),
         };
         let slide_bound = if reached {
             finite_time_bound(self.e_reach, lambda, self.p.min, self.p.max)

@@ -4,8 +4,8 @@
 use std::collections::BTreeMap;
 
 use super::check::{figures, running_max};
-use super::settings::{LawKind, VerifierSettings};
-use super::step_pair::Sample;
+use super::sample::Sample;
+use super::settings::{Law, VerifierSettings};
 
 /// Streaming accumulators of the summary figures.
 #[derive(Clone, Debug)]
@@ -116,7 +116,7 @@ impl RunFigures {
             ("v_increases", self.v_increases as f64),
             ("max_v_increase_ratio", max_v_increase_ratio),
         ]);
-        if settings.law == LawKind::Paper {
+        if settings.law == Law::Paper {
             out.insert("max_abs_s2".to_string(), self.max_s2);
             out.insert("max_abs_tau2_unapplied".to_string(), self.max_tau2);
         }

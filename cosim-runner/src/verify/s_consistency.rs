@@ -3,8 +3,8 @@
 //! controller that misreports its state.
 
 use super::check::{at_most, excess, figures, running_max, Check, ViolationLog};
-use super::settings::{LawKind, VerifierSettings};
-use super::step_pair::Sample;
+use super::sample::Sample;
+use super::settings::{Law, VerifierSettings};
 
 /// Name of the check.
 pub const NAME: &str = "s_consistency";
@@ -35,7 +35,7 @@ impl SConsistency {
     /// Takes one observation.
     pub fn observe(&mut self, settings: &VerifierSettings, x: &Sample) {
         let (mut margin, mut relative) = deviation(x.o.s_reported, x.sliding.s1, x.sliding.scale1);
-        if settings.law == LawKind::Paper {
+        if settings.law == Law::Paper {
             let (margin2, relative2) = deviation(x.o.s2_reported, x.sliding.s2, x.sliding.scale2);
             margin = margin.max(margin2);
             relative = relative.max(relative2);
@@ -62,7 +62,7 @@ impl SConsistency {
             description: format!(
                 "the controller's reported s{} equals s recomputed from the plant's true state, \
                  theta_d, theta_d_dot, p and lambda within {RELATIVE:e} of the largest term of s",
-                if settings.law == LawKind::Paper {
+                if settings.law == Law::Paper {
                     " (and s2)"
                 } else {
                     ""

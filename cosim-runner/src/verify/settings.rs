@@ -5,40 +5,21 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-/// Which sliding variable and Lyapunov function the verifier recomputes.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub enum LawKind {
-    /// Scalar `s = e_dot + lambda S_p(e)`, `V = s^2/2` (docs/model.md, section 'Collocated law').
-    Collocated,
-    /// Two-channel `s = e_dot + Lambda S_p(e)` with `e = [theta - theta_d, q_1]`,
-    /// `V = 1/2 s^T M s` with the plant's true `(theta, q_1)` block of `M`
-    /// (docs/model.md, section 'Paper law').
-    Paper,
-    /// Scalar `s = e_dot + lambda S_p(e) + gamma sum_i qd_i` (the tip rate of the
-    /// controller's `nominal_modes` modes), `V = s^2/2`, decrease claimed outside the
-    /// controller's reported quasi-sliding band (docs/model.md, section 'Tip-rate law').
-    TipRate,
-}
-
-impl LawKind {
-    /// The verifier's law for the controller FMU's `law` code (0 collocated, 1 paper,
-    /// 2 tip-rate); `None` for any other code.
-    pub fn from_code(code: i32) -> Option<Self> {
-        match code {
-            0 => Some(Self::Collocated),
-            1 => Some(Self::Paper),
-            2 => Some(Self::TipRate),
-            _ => None,
-        }
-    }
-}
+/// Which law's sliding variable and Lyapunov function the verifier recomputes: the
+/// controller's [`Law`]. Collocated: `s = e_dot + lambda S_p(e)`, `V = s^2/2`. Paper: the
+/// two-channel `s = e_dot + Lambda S_p(e)` with `e = [theta - theta_d, q_1]` and
+/// `V = 1/2 s^T M s` with the plant's true `(theta, q_1)` block of `M`. Tip-rate:
+/// `s = e_dot + lambda S_p(e) + gamma sum_i qd_i` (the tip rate of the controller's
+/// `nominal_modes` modes), `V = s^2/2`, the decrease claimed outside the controller's reported
+/// quasi-sliding band (docs/model.md, section 'Tip-rate law').
+pub use tsmc_control::Law;
 
 /// Settings of a [`crate::verify::Verifier`]; `Default` is the gains of
 /// docs/model.md, section 'Default gains', the collocated law and `h = 1e-4 s`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct VerifierSettings {
     /// The law whose `s` and `V` are recomputed.
-    pub law: LawKind,
+    pub law: Law,
     /// `lambda` (paper law: `Lambda_11`) \[1/s\].
     pub lambda: f64,
     /// Paper law: `Lambda_22` \[1/s\].
@@ -111,7 +92,7 @@ fn default_tracking_tolerance() -> f64 {
 impl Default for VerifierSettings {
     fn default() -> Self {
         Self {
-            law: LawKind::Collocated,
+            law: Law::Collocated,
             lambda: 10.0,
             lambda2: 10.0,
             k: 10.0,

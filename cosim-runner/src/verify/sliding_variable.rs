@@ -5,7 +5,7 @@
 use tsmc_control::power::signed_power;
 
 use super::observation::Observation;
-use super::settings::{LawKind, VerifierSettings};
+use super::settings::{Law, VerifierSettings};
 
 /// `s`, `|s|` and `V` at one communication point.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -34,8 +34,8 @@ pub struct SlidingState {
 /// the tip-rate law the larger of `eps_s` and the controller's reported quasi-sliding band.
 pub fn decrease_band(settings: &VerifierSettings, o: &Observation) -> f64 {
     match settings.law {
-        LawKind::TipRate => settings.eps_s.max(o.band),
-        LawKind::Collocated | LawKind::Paper => settings.eps_s,
+        Law::TipRate => settings.eps_s.max(o.band),
+        Law::Collocated | Law::Paper => settings.eps_s,
     }
 }
 
@@ -50,7 +50,7 @@ pub fn sliding_state(settings: &VerifierSettings, o: &Observation) -> SlidingSta
     let s1 = e_dot + surface1;
     let scale1 = e_dot.abs().max(surface1.abs());
     match settings.law {
-        LawKind::Collocated => SlidingState {
+        Law::Collocated => SlidingState {
             e,
             s1,
             s2: 0.0,
@@ -60,7 +60,7 @@ pub fn sliding_state(settings: &VerifierSettings, o: &Observation) -> SlidingSta
             scale2: 0.0,
             band: settings.eps_s,
         },
-        LawKind::TipRate => {
+        Law::TipRate => {
             let tip_rate: f64 = o.q_dot.iter().take(settings.nominal_modes).sum();
             let tip_term = settings.gamma * tip_rate;
             let s1 = s1 + tip_term;
@@ -75,7 +75,7 @@ pub fn sliding_state(settings: &VerifierSettings, o: &Observation) -> SlidingSta
                 band: decrease_band(settings, o),
             }
         }
-        LawKind::Paper => {
+        Law::Paper => {
             let surface2 = settings.lambda2 * signed_power(o.q[0], o.p, settings.eps_e);
             let s2 = o.q_dot[0] + surface2;
             SlidingState {

@@ -12,9 +12,9 @@ use super::observation::Observation;
 use super::reaching::Phases;
 use super::run_figures::RunFigures;
 use super::s_consistency::SConsistency;
-use super::settings::{LawKind, VerifierSettings};
+use super::sample::Sample;
+use super::settings::{Law, VerifierSettings};
 use super::sliding_variable::{largest_mass_eigenvalue, sliding_state};
-use super::step_pair::Sample;
 use super::tracking::tracking_check;
 use super::vibration::VibrationDecay;
 
@@ -102,8 +102,8 @@ impl Verifier {
         // c = inf(m_hat / m): for the tip-rate law the inertia of the sliding dynamics,
         // m_s = m_eff / (1 - gamma G), the controller reporting its nominal m_s_hat as m_hat.
         let ratio = match self.settings.law {
-            LawKind::TipRate => o.m_hat * (1.0 - self.settings.gamma * o.tip_coupling) / o.m_eff,
-            LawKind::Collocated | LawKind::Paper => o.m_hat / o.m_eff,
+            Law::TipRate => o.m_hat * (1.0 - self.settings.gamma * o.tip_coupling) / o.m_eff,
+            Law::Collocated | Law::Paper => o.m_hat / o.m_eff,
         };
         self.c_min = running_min(self.c_min, ratio);
         self.m_bar_max = self.m_bar_max.max(largest_mass_eigenvalue(o));
