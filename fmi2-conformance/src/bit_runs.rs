@@ -28,7 +28,7 @@ impl Conformance<'_> {
         let mut trace = Vec::with_capacity(n as usize);
         for k in from..from + n {
             let tc = self.start() + f64::from(k) * h;
-            (self.scenario)(instance, tc)?;
+            (self.input_schedule)(instance, tc)?;
             instance.expect_ok(
                 instance.do_step(tc, h),
                 &format!("fmi2DoStep(tc = {tc:?}, h = {h:?}) (step {k})"),
@@ -83,7 +83,7 @@ impl Conformance<'_> {
         let t0 = self.start();
         for k in 0..6u32 {
             let tc = t0 + f64::from(k) * h;
-            (self.scenario)(&instance, tc)?;
+            (self.input_schedule)(&instance, tc)?;
             instance.expect_ok(
                 instance.do_step(tc, h),
                 &format!("fmi2DoStep(tc = {tc:?}, h = 1/60)"),

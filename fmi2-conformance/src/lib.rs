@@ -30,5 +30,5 @@ pub use audit::{audit_model_description_xml, committed_model_description_problem
 pub use capture::{callbacks_for, capturing_logger, Capture, LogLine};
 pub use harness::{variable, FmuState, TestInstance};
 pub use instantiate::{exported_instantiate_problems, InstantiateFn};
-pub use suite::{generic_inputs, run_conformance, Breaker, Conformance, Scenario};
+pub use suite::{generic_inputs, run_conformance, Breaker, Conformance, InputSchedule};
 pub use table_model::table_and_model_agree;

@@ -10,7 +10,7 @@ use fmi2_export::{Causality, FmuDefinition, ValueReference, VariableType};
 use crate::harness::TestInstance;
 
 /// Sets the inputs of an instance before `fmi2DoStep(tc, h)`; called with `tc`.
-pub type Scenario<'a> = &'a (dyn Fn(&TestInstance, f64) -> Result<(), String> + Sync);
+pub type InputSchedule<'a> = &'a (dyn Fn(&TestInstance, f64) -> Result<(), String> + Sync);
 
 /// Puts an instance in the instantiated state into one whose `fmi2ExitInitializationMode`
 /// fails (typically by setting an invalid parameter), to reach the error state.
@@ -41,7 +41,7 @@ pub struct Conformance<'a> {
     /// The FMU under test.
     pub definition: &'static FmuDefinition,
     /// Sets the inputs before each step ([`generic_inputs`] by default).
-    pub scenario: Scenario<'a>,
+    pub input_schedule: InputSchedule<'a>,
     /// Communication step of the runs (default: the default experiment's step size).
     pub step_size: f64,
     /// Number of steps of each run (default 40).
@@ -54,10 +54,13 @@ pub struct Conformance<'a> {
     pub break_initialization: Option<Breaker<'a>>,
 }
 
-/// Runs [`Conformance::run`] with the defaults of [`Conformance::new`] and `scenario`.
-pub fn run_conformance(definition: &'static FmuDefinition, scenario: Scenario<'_>) -> Vec<String> {
+/// Runs [`Conformance::run`] with the defaults of [`Conformance::new`] and `input_schedule`.
+pub fn run_conformance(
+    definition: &'static FmuDefinition,
+    input_schedule: InputSchedule<'_>,
+) -> Vec<String> {
     Conformance {
-        scenario,
+        input_schedule,
         ..Conformance::new(definition)
     }
     .run()
@@ -69,7 +72,7 @@ impl<'a> Conformance<'a> {
     pub fn new(definition: &'static FmuDefinition) -> Conformance<'static> {
         Conformance {
             definition,
-            scenario: &generic_inputs,
+            input_schedule: &generic_inputs,
             step_size: definition.default_experiment.step_size,
             steps: 40,
             varied_parameter: None,

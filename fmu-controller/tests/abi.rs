@@ -31,7 +31,7 @@ fn the_controller_passes_the_generic_conformance_checks() {
             .map_err(|e| format!("tau_p = 0: {e}"))
     };
     let problems = Conformance {
-        scenario: &measurement,
+        input_schedule: &measurement,
         varied_parameter: Some("lambda"),
         break_initialization: Some(&break_initialization),
         ..Conformance::new(&DEFINITION)
