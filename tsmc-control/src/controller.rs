@@ -609,7 +609,11 @@ impl Controller {
         p_scheduled: f64,
         r: f64,
     ) -> Outputs {
-        let reduced = self.nominal.reduced(&m.q, m.theta_dot, &m.q_dot);
+        // The same arithmetic as `reduced`, with the free modal accelerations the tip-rate law
+        // needs kept.
+        let (reduced, free) =
+            self.nominal
+                .reduced_and_free_modal_acceleration(&m.q, m.theta_dot, &m.q_dot);
         let e = m.theta - reference.theta_d;
         let e_dot = m.theta_dot - reference.theta_d_dot;
         let p_rate = (p_scheduled - p) / self.params.tau_p;
@@ -653,7 +657,7 @@ impl Controller {
                 out.v = 0.5 * law.sliding_variable * law.sliding_variable;
                 out.alpha = n.exp2() * self.params.k;
             }
-            Law::TipRate => self.evaluate_tip_rate(h, m, reference, &mut out),
+            Law::TipRate => self.evaluate_tip_rate(h, m, reference, &free, &mut out),
             Law::Paper => {
                 let law = paper(
                     &self.paper_gains,
@@ -689,17 +693,22 @@ impl Controller {
     }
 
     /// The tip-rate law on `m` into `out` (which holds the reference, errors, exponents and
-    /// the nominal `m_hat`, `h_hat` already). `m_hat` becomes the inertia of the sliding
-    /// dynamics `m_s_hat = m_eff_hat / (1 - gamma G_hat)`.
+    /// the nominal `m_hat`, `h_hat` already); `free` are the nominal model's free modal
+    /// accelerations `Mee^-1 (thd^2 D q - K q - Cs qd)`. `m_hat` becomes the inertia of the
+    /// sliding dynamics `m_s_hat = m_eff_hat / (1 - gamma G_hat)`.
     #[inline]
-    fn evaluate_tip_rate(&self, h: f64, m: &Measurement, reference: &Reference, out: &mut Outputs) {
+    fn evaluate_tip_rate(
+        &self,
+        h: f64,
+        m: &Measurement,
+        reference: &Reference,
+        free: &Modal,
+        out: &mut Outputs,
+    ) {
         let Some((bound, tip_coupling)) = &self.tip_rate_bound else {
             return;
         };
         let n_modes = self.nominal.n_modes();
-        let (reduced, free) =
-            self.nominal
-                .reduced_and_free_modal_acceleration(&m.q, m.theta_dot, &m.q_dot);
         let tip_rate_measured: f64 = m.q_dot.iter().take(n_modes).sum();
         let free_tip_acceleration: f64 = free.iter().take(n_modes).sum();
         let collocated = CollocatedInputs {
@@ -709,8 +718,8 @@ impl Controller {
             p: out.p,
             p_rate: out.p_rate,
             r: out.r,
-            m_hat: reduced.m_eff,
-            h_hat: reduced.h,
+            m_hat: out.m_hat,
+            h_hat: out.h_hat,
         };
         let law = tip_rate(
             &self.tip_rate_gains,
