@@ -1,11 +1,42 @@
 //! Compiles the C shim that turns the FMU's variadic logger call into a
-//! formatted message for Rust (stable Rust cannot define C-variadic functions).
+//! formatted message for Rust (stable Rust cannot define C-variadic functions),
+//! and captures the git revision for the reports' provenance
+//! (`COSIM_RUNNER_GIT_REVISION`: `git rev-parse --short HEAD`, or `unknown` when git or the
+//! checkout is missing; never an error).
+
+use std::path::Path;
+use std::process::Command;
+
+/// The output of `git <args>` run in this crate's folder, trimmed; `None` on any failure.
+fn git(args: &[&str]) -> Option<String> {
+    let output = Command::new("git")
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .ok()?;
+    let text = String::from_utf8(output.stdout).ok()?;
+    let text = text.trim();
+    (output.status.success() && !text.is_empty()).then(|| text.to_string())
+}
 
 fn main() {
     println!("cargo:rerun-if-changed=csrc/logger_shim.c");
+    println!("cargo:rerun-if-changed=build.rs");
     cc::Build::new()
         .file("csrc/logger_shim.c")
         .warnings(true)
         .extra_warnings(true)
         .compile("cosim_logger_shim");
+
+    let revision = git(&["rev-parse", "--short", "HEAD"]).unwrap_or_else(|| "unknown".into());
+    println!("cargo:rustc-env=COSIM_RUNNER_GIT_REVISION={revision}");
+    // Rebuild when HEAD moves: a commit rewrites the HEAD log of the (worktree's) git folder.
+    if let Some(dir) = git(&["rev-parse", "--absolute-git-dir"]) {
+        for file in ["HEAD", "logs/HEAD"] {
+            let path = Path::new(&dir).join(file);
+            if path.exists() {
+                println!("cargo:rerun-if-changed={}", path.display());
+            }
+        }
+    }
 }

@@ -5,8 +5,8 @@ use std::fs;
 use std::io;
 use std::path::{Path, PathBuf};
 
-use crate::report::{self, ReportError, Series};
-use crate::scenario::Scenario;
+use crate::report::{self, Provenance, ReportError, Series};
+use crate::scenario::{Coupling, Scenario};
 
 use super::run::RunOutput;
 
@@ -24,15 +24,47 @@ pub enum OutputError {
     Report(#[from] ReportError),
 }
 
-/// The description shown in the report: the scenario's, and the divergence finding if any.
-pub fn description(scenario: &Scenario, output: &RunOutput) -> String {
-    match &output.divergence {
-        Some(finding) => format!(
-            "{} Finding: the run stopped early as expected: {finding}",
-            scenario.description
-        ),
-        None => scenario.description.clone(),
+/// `text` with every `h = <number> s` that names another step than `step` set to `step`
+/// (a built-in description states its own step, which `--step` may have changed).
+fn with_step(text: &str, step: f64) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(at) = rest.find("h = ") {
+        let (before, after) = rest.split_at(at + 4);
+        out.push_str(before);
+        let end = after.find(" s").unwrap_or(0);
+        match after[..end].parse::<f64>() {
+            Ok(stated) if end > 0 && stated != step => {
+                out.push_str(&report::html::step_text(step));
+                rest = &after[end..];
+            }
+            _ => rest = after,
+        }
     }
+    out.push_str(rest);
+    out
+}
+
+/// The description shown in the report: the scenario's with the step actually run, the
+/// coupling, step and horizon of the run, and the divergence finding if any.
+pub fn description(scenario: &Scenario, output: &RunOutput) -> String {
+    let mut text = format!(
+        "{} Run: {} coupling, h = {} s, from {} s to {} s.",
+        with_step(&scenario.description, scenario.step),
+        match scenario.coupling {
+            Coupling::GaussSeidel => "Gauss-Seidel",
+            Coupling::Jacobi => "Jacobi",
+        },
+        report::html::step_text(scenario.step),
+        scenario.start,
+        scenario.stop
+    );
+    if let Some(finding) = &output.divergence {
+        text.push_str(&format!(
+            " Finding: the run stopped early as expected: {finding}"
+        ));
+    }
+    text.trim_start().to_string()
 }
 
 /// Writes the three result files of one run into `dir` (created if needed); returns the path
@@ -50,11 +82,13 @@ pub fn write_run(
         columns: &output.columns,
         rows: &output.rows,
     };
+    let provenance = Provenance::of_run(scenario)?;
     report::write_results_csv(&dir.join(RESULTS_CSV), &series)?;
     report::write_verification_json(
         &dir.join(VERIFICATION_JSON),
         &scenario.name,
         &output.verification,
+        &provenance,
     )?;
     let report = dir.join(REPORT_HTML);
     report::write_report_html(
@@ -63,8 +97,25 @@ pub fn write_run(
         &description(scenario, output),
         &series,
         &output.verification,
+        &provenance,
     )?;
     Ok(report)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::with_step;
+
+    #[test]
+    fn a_stated_step_becomes_the_step_run() {
+        assert_eq!(
+            with_step("N = 1, h = 1e-4 s. Sampling h = 1e-4 s.", 5e-4),
+            "N = 1, h = 5e-4 s. Sampling h = 5e-4 s."
+        );
+        assert_eq!(with_step("h = 0.001 s", 1e-3), "h = 0.001 s");
+        assert_eq!(with_step("with h = k s", 1e-3), "with h = k s");
+        assert_eq!(with_step("ends with h = ", 1e-3), "ends with h = ");
+    }
 }
 
 /// Moves every entry of `staging` into `out` (created if needed), replacing entries of the same

@@ -22,4 +22,10 @@ pub enum ReportError {
     /// The series handed in is malformed (the reason says how).
     #[error("cannot write {path}: {reason}")]
     InvalidSeries { path: PathBuf, reason: String },
+    /// An FMU's model description could not be read for the provenance.
+    #[error("{path}: cannot read the model description for the provenance: {reason}")]
+    Provenance { path: PathBuf, reason: String },
+    /// A file the report reads back (a run's results.csv) could not be read.
+    #[error("cannot read {path}: {reason}")]
+    ReadBack { path: PathBuf, reason: String },
 }

@@ -13,7 +13,7 @@
 //!     "unexpected_passes": [string]        // expected to fail, held
 //!   },
 //!   "settings": {                          // VerifierSettings
-//!     "law": "Collocated" | "Paper",
+//!     "law": "Collocated" | "Paper" | "TipRate",
 //!     "lambda", "lambda2", "k", "k2", "eps_e", "eps_s", "phi_b", "step",
 //!     "decrease_tolerance", "rate_tolerance", "settle_time", "tracking_tolerance": number,
 //!     "expectations": { check name: bool }
@@ -29,7 +29,16 @@
 //!                       "margin": number|null } ],   // the first 100; margin = lhs - rhs > 0
 //!     "violation_count": int               // all of them
 //!   } ],
-//!   "figures": { string: number|null }     // summary figures (crate::verify docs)
+//!   "figures": { string: number|null },    // summary figures (crate::verify docs)
+//!   "provenance": {                        // what produced the files (report::provenance)
+//!     "command_line": [string], "version": string, "git_revision": string,
+//!     "date": string,                      // UTC, RFC 3339
+//!     "plant", "controller": { "path": string, "model_name": string, "guid": string },
+//!     "coupling": "gauss-seidel" | "jacobi",
+//!     "step", "start", "stop", "output_interval": number,
+//!     "changed_parameters": [ { "fmu": "plant" | "controller", "name": string,
+//!                               "value": number|bool, "start": number|bool|null } ]
+//!   }
 //! }
 //! ```
 //!
@@ -42,6 +51,7 @@ use serde::Serialize;
 
 use super::atomic::write_atomically;
 use super::error::ReportError;
+use super::provenance::Provenance;
 use crate::verify::{Check, Verification, VerifierSettings};
 
 /// Identifier of the schema above.
@@ -65,16 +75,18 @@ struct Document<'a> {
     settings: &'a VerifierSettings,
     checks: &'a [Check],
     figures: &'a std::collections::BTreeMap<String, f64>,
+    provenance: &'a Provenance,
 }
 
 fn names(list: Vec<&Check>) -> Vec<&str> {
     list.into_iter().map(|c| c.name.as_str()).collect()
 }
 
-/// The JSON document of `verification` (schema in the module docs).
+/// The JSON document of `verification` and `provenance` (schema in the module docs).
 pub fn verification_json(
     scenario_name: &str,
     verification: &Verification,
+    provenance: &Provenance,
 ) -> Result<Vec<u8>, serde_json::Error> {
     let held = verification.checks.iter().filter(|c| c.held).count();
     let document = Document {
@@ -91,6 +103,7 @@ pub fn verification_json(
         settings: &verification.settings,
         checks: &verification.checks,
         figures: &verification.figures,
+        provenance,
     };
     let mut bytes = serde_json::to_vec_pretty(&document)?;
     bytes.push(b'\n');
@@ -102,11 +115,13 @@ pub fn write_verification_json(
     path: &Path,
     scenario_name: &str,
     verification: &Verification,
+    provenance: &Provenance,
 ) -> Result<(), ReportError> {
-    let bytes =
-        verification_json(scenario_name, verification).map_err(|source| ReportError::Json {
+    let bytes = verification_json(scenario_name, verification, provenance).map_err(|source| {
+        ReportError::Json {
             path: path.to_path_buf(),
             source,
-        })?;
+        }
+    })?;
     write_atomically(path, &bytes)
 }
