@@ -1,12 +1,15 @@
-//! The matrix report (`index.html`): one row per scenario, the paper's claim
-//! beside the measured figures and each check's outcome against its expectation.
+//! The matrix report (`index.html`): one row per scenario, the paper's claim beside the
+//! measured figures and each check's outcome against its expectation. Writing it also writes
+//! the paper comparison `paper.html` beside it ([`super::paper`]) and links each scenario's
+//! report back to both.
 
 use std::fmt::Write as _;
 use std::path::Path;
 
 use super::atomic::write_atomically;
 use super::error::ReportError;
-use super::html::{escape, number, verdict_cell, STYLE};
+use super::html::{escape, number, verdict_cell, FILE_LINKS, STYLE};
+use super::paper::paper_html;
 use crate::verify::Verification;
 
 /// One scenario of the matrix.
@@ -200,7 +203,8 @@ pub fn matrix_html(entries: &[MatrixEntry]) -> String {
          <title>cosim-runner scenario matrix</title><style>{STYLE}</style></head><body>\
          <h1>Scenario matrix</h1><p class=\"lead\">The paper's claim beside what the \
          co-simulation measured; each check's outcome against its expectation \
-         (definitions: docs/verification.md).</p><p>{}</p>",
+         (definitions: docs/verification.md). <a href=\"paper.html\">The paper's figures \
+         re-drawn from these runs, with a table of its claims</a>.</p><p>{}</p>",
         if unexpected == 0 {
             format!(
                 "<span class=\"badge ok\">{} scenario(s), every check as expected</span>",
@@ -253,7 +257,45 @@ pub fn matrix_html(entries: &[MatrixEntry]) -> String {
     out
 }
 
-/// Writes the matrix report atomically to `path`.
+/// The navigation of a scenario's report inside the matrix: `report_file`'s way up to the
+/// folder of `index.html`, then the links to the index and the paper comparison.
+fn matrix_links(report_file: &str) -> String {
+    let up = "../".repeat(report_file.matches('/').count());
+    format!(
+        "<nav class=\"files\"><a href=\"{up}index.html\">scenario matrix</a> · \
+         <a href=\"{up}paper.html\">paper comparison</a> · files of this run:"
+    )
+}
+
+/// Links the report of `entry` (under `root`), when it is there, back to the matrix.
+fn link_back(root: &Path, entry: &MatrixEntry) -> Result<(), ReportError> {
+    let path = root.join(&entry.report_file);
+    let Ok(html) = std::fs::read_to_string(&path) else {
+        return Ok(());
+    };
+    let own = FILE_LINKS
+        .split_once("files of this run:")
+        .map_or(FILE_LINKS, |(head, _)| head);
+    let own = format!("{own}files of this run:");
+    if !html.contains(&own) {
+        return Ok(());
+    }
+    let linked = html.replacen(&own, &matrix_links(&entry.report_file), 1);
+    write_atomically(&path, linked.as_bytes())
+}
+
+/// Writes the matrix report atomically to `path`, the paper comparison `paper.html` beside
+/// it (its curves read back from the runs' `results.csv`), and links every scenario report
+/// that is there back to both.
 pub fn write_matrix_report(path: &Path, entries: &[MatrixEntry]) -> Result<(), ReportError> {
-    write_atomically(path, matrix_html(entries).as_bytes())
+    let root = path.parent().unwrap_or_else(|| Path::new("."));
+    write_atomically(path, matrix_html(entries).as_bytes())?;
+    write_atomically(
+        &root.join("paper.html"),
+        paper_html(root, entries)?.as_bytes(),
+    )?;
+    for entry in entries {
+        link_back(root, entry)?;
+    }
+    Ok(())
 }
