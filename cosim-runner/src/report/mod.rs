@@ -1,6 +1,7 @@
 //! Result files of a run: `results.csv` (every row, full precision),
 //! `verification.json` (schema in [`json`] and `SCHEMA.md`), a self-contained
-//! `report.html` with SVG plots, and the matrix `index.html` over scenarios.
+//! `report.html` with SVG plots and the run's provenance, the matrix `index.html` over
+//! scenarios with the paper comparison `paper.html`, and a sweep's `sweep.html`.
 //! Every file is written atomically ([`write_atomically`]).
 
 pub mod atomic;
@@ -9,8 +10,11 @@ pub mod error;
 pub mod html;
 pub mod json;
 pub mod matrix;
+pub mod paper;
 pub mod plot;
+pub mod provenance;
 pub mod series;
+pub mod sweep;
 
 pub use atomic::write_atomically;
 pub use csv::write_results_csv;
@@ -18,4 +22,5 @@ pub use error::ReportError;
 pub use html::write_report_html;
 pub use json::write_verification_json;
 pub use matrix::{write_matrix_report, MatrixEntry};
+pub use provenance::Provenance;
 pub use series::Series;

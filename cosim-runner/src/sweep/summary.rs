@@ -130,7 +130,8 @@ pub fn to_csv(rows: &[SummaryRow]) -> String {
     out
 }
 
-/// Writes `<stem>.csv` and `<stem>.json` (an array of the rows; NaN as null) into `dir`, each
+/// Writes `<stem>.csv`, `<stem>.json` (an array of the rows; NaN as null) and the summary page
+/// `<stem>.html` (pass/fail map and error plots, [`crate::report::sweep`]) into `dir`, each
 /// atomically.
 pub fn write_summary(dir: &Path, stem: &str, rows: &[SummaryRow]) -> Result<(), ReportError> {
     std::fs::create_dir_all(dir).map_err(|source| ReportError::Io {
@@ -142,5 +143,9 @@ pub fn write_summary(dir: &Path, stem: &str, rows: &[SummaryRow]) -> Result<(), 
         path: dir.join(format!("{stem}.json")),
         source,
     })?;
-    write_atomically(&dir.join(format!("{stem}.json")), &json)
+    write_atomically(&dir.join(format!("{stem}.json")), &json)?;
+    write_atomically(
+        &dir.join(format!("{stem}.html")),
+        crate::report::sweep::sweep_html(stem, rows).as_bytes(),
+    )
 }
