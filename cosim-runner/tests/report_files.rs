@@ -1,10 +1,15 @@
 //! The result files: bit-exact CSV, the verification.json schema, a
 //! self-contained report.html, the matrix and atomic writes.
 
+mod common;
+
+use cosim_runner::master::{output, RunOutput};
+use cosim_runner::report::provenance::{FmuProvenance, GIT_REVISION, VERSION};
 use cosim_runner::report::{
     write_atomically, write_matrix_report, write_report_html, write_results_csv,
-    write_verification_json, MatrixEntry, ReportError, Series,
+    write_verification_json, MatrixEntry, Provenance, ReportError, Series,
 };
+use cosim_runner::scenario::{builtin, Coupling};
 use cosim_runner::verify::{Observation, Verification, Verifier, VerifierSettings};
 
 fn columns(names: &[&str]) -> Vec<String> {
@@ -29,6 +34,29 @@ fn verification() -> Verification {
         });
     }
     verifier.finish()
+}
+
+/// A provenance with recognisable GUIDs.
+fn provenance() -> Provenance {
+    let fmu = |name: &str, guid: &str| FmuProvenance {
+        path: format!("dist/{name}.fmu"),
+        model_name: name.to_string(),
+        guid: guid.to_string(),
+    };
+    Provenance {
+        command_line: vec!["cosim-runner".into(), "run".into(), "a b".into()],
+        version: VERSION.to_string(),
+        git_revision: GIT_REVISION.to_string(),
+        date: "2026-12-15T21:00:00Z".to_string(),
+        plant: fmu("FlexibleLink", "{plant-guid}"),
+        controller: fmu("FuzzyTSMC", "{controller-guid}"),
+        coupling: "jacobi".to_string(),
+        step: 5e-4,
+        start: 0.0,
+        stop: 10.0,
+        output_interval: 5e-4,
+        changed_parameters: Vec::new(),
+    }
 }
 
 const PLOT_COLUMNS: [&str; 11] = [
@@ -146,7 +174,7 @@ fn verification_json_has_the_schema_keys() {
     let dir = tempfile::tempdir().expect("tempdir");
     let path = dir.path().join("verification.json");
     let v = verification();
-    write_verification_json(&path, "synthetic", &v).expect("written");
+    write_verification_json(&path, "synthetic", &v, &provenance()).expect("written");
     let doc: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&path).expect("read")).expect("json");
     assert_eq!(doc["schema"], "cosim-runner/verification/1");
@@ -245,11 +273,32 @@ fn report_html_is_self_contained_with_one_svg_per_plot() {
         columns: &names,
         rows: &data,
     };
-    write_report_html(&path, "bump <default>", "A & B", &series, &verification()).expect("written");
+    write_report_html(
+        &path,
+        "bump <default>",
+        "A & B",
+        &series,
+        &verification(),
+        &provenance(),
+    )
+    .expect("written");
     let html = std::fs::read_to_string(&path).expect("read");
-    assert_eq!(svg_count(&html), (8, 8));
-    assert_eq!(html.matches("<figure>").count(), 8);
-    assert_eq!(html.matches("<figcaption>").count(), 8);
+    // Every plot but the disturbance torque's, whose column the synthetic series lacks.
+    assert_eq!(svg_count(&html), (11, 11));
+    assert_eq!(html.matches("<figure>").count(), 11);
+    assert_eq!(html.matches("<figcaption>").count(), 11);
+    for key in ["abs-e", "abs-s", "abs-w-tip", "v"] {
+        let tag = format!("data-plot=\"{key}\" data-x-scale=\"linear\" data-y-scale=\"log\"");
+        assert!(html.contains(&tag), "no log plot {key}");
+    }
+    assert!(html.contains("data-plot=\"phase\""));
+    assert!(html.contains("href=\"results.csv\"") && html.contains("href=\"verification.json\""));
+    assert!(html.contains("{plant-guid}") && html.contains("{controller-guid}"));
+    assert!(html.contains("Jacobi coupling") && html.contains("step h = 5e-4 s"));
+    assert!(
+        html.contains("run &#39;a b&#39;"),
+        "the command line is quoted"
+    );
     assert!(html.contains("bump &lt;default&gt;") && html.contains("A &amp; B"));
     let without_xmlns = html.replace("xmlns=\"http://www.w3.org/2000/svg\"", "");
     assert!(!without_xmlns.contains("http"), "external reference");
@@ -270,7 +319,15 @@ fn report_html_skips_plots_of_missing_columns_with_a_note() {
         columns: &names,
         rows: &data,
     };
-    write_report_html(&path, "partial", "", &series, &verification()).expect("written");
+    write_report_html(
+        &path,
+        "partial",
+        "",
+        &series,
+        &verification(),
+        &provenance(),
+    )
+    .expect("written");
     let html = std::fs::read_to_string(&path).expect("read");
     assert_eq!(svg_count(&html), (2, 2));
     assert!(html.contains("column plant.w_tip is not in the results"));
@@ -323,4 +380,111 @@ fn atomic_write_leaves_only_the_target_or_nothing() {
     assert!(err.to_string().contains("blocked"), "{err}");
     assert!(blocked.is_dir());
     assert_eq!(std::fs::read_dir(dir.path()).expect("dir").count(), 2);
+}
+
+#[test]
+fn verification_json_gains_only_the_provenance_with_every_key() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("verification.json");
+    write_verification_json(&path, "synthetic", &verification(), &provenance()).expect("written");
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).expect("read")).expect("json");
+    let keys: Vec<&String> = doc.as_object().expect("object").keys().collect();
+    assert_eq!(
+        keys,
+        [
+            "checks",
+            "figures",
+            "provenance",
+            "scenario",
+            "schema",
+            "settings",
+            "summary"
+        ]
+    );
+    let p = &doc["provenance"];
+    for key in [
+        "command_line",
+        "version",
+        "git_revision",
+        "date",
+        "plant",
+        "controller",
+        "coupling",
+        "step",
+        "start",
+        "stop",
+        "output_interval",
+        "changed_parameters",
+    ] {
+        assert!(p.get(key).is_some(), "provenance.{key}");
+    }
+    for fmu in ["plant", "controller"] {
+        for key in ["path", "model_name", "guid"] {
+            assert!(p[fmu].get(key).is_some(), "provenance.{fmu}.{key}");
+        }
+    }
+    assert_eq!(p["coupling"], "jacobi");
+    assert_eq!(p["step"], 5e-4);
+    assert_eq!(p["version"], env!("CARGO_PKG_VERSION"));
+}
+
+#[test]
+fn provenance_of_a_run_names_both_guids_and_only_changed_parameters() {
+    let mut scenario = builtin::find(builtin::DEFAULT_SCENARIO).expect("default");
+    scenario.plant.fmu = Some(common::dist("FlexibleLink.fmu"));
+    scenario.controller.fmu = Some(common::dist("FuzzyTSMC.fmu"));
+    scenario.coupling = Coupling::Jacobi;
+    let p = Provenance::of_run(&scenario).expect("provenance");
+    let xml = |file: &str| {
+        std::fs::read_to_string(
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("../modelDescription")
+                .join(file),
+        )
+        .expect("model description")
+    };
+    assert!(p.plant.guid.starts_with('{') && xml("FlexibleLink.xml").contains(&p.plant.guid));
+    assert!(xml("FuzzyTSMC.xml").contains(&p.controller.guid));
+    assert_ne!(p.plant.guid, p.controller.guid);
+    assert_eq!(p.coupling, "jacobi");
+    assert!(p.date.ends_with('Z') && p.date.len() == 20, "{}", p.date);
+    // The default scenario sets theta_start, n_modes, disturbance, law, fuzzy, trajectory;
+    // only the disturbance differs from the FMUs' start values.
+    let changed: Vec<(&str, &str)> = p
+        .changed_parameters
+        .iter()
+        .map(|c| (c.fmu, c.name.as_str()))
+        .collect();
+    assert_eq!(changed, [("plant", "disturbance")]);
+    scenario.controller.parameters.insert(
+        "lambda".to_string(),
+        cosim_runner::scenario::ParameterValue::Number(3.5),
+    );
+    let p = Provenance::of_run(&scenario).expect("provenance");
+    assert!(p
+        .changed_parameters
+        .iter()
+        .any(|c| c.fmu == "controller" && c.name == "lambda"));
+}
+
+#[test]
+fn the_run_description_states_the_step_and_coupling_run() {
+    let mut scenario = builtin::find(builtin::DEFAULT_SCENARIO).expect("default");
+    assert!(scenario.description.contains("h = 1e-4 s"));
+    scenario.step = 5e-4;
+    scenario.coupling = Coupling::Jacobi;
+    let run = RunOutput {
+        columns: Vec::new(),
+        rows: Vec::new(),
+        verification: verification(),
+        steps: 0,
+        rejected_steps: 0,
+        divergence: None,
+        elapsed: std::time::Duration::ZERO,
+    };
+    let text = output::description(&scenario, &run);
+    assert!(!text.contains("1e-4"), "{text}");
+    assert!(text.contains("h = 5e-4 s"), "{text}");
+    assert!(text.contains("Jacobi coupling"), "{text}");
 }

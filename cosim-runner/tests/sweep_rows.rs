@@ -71,4 +71,25 @@ fn sweep_rows_match_single_runs() {
     .expect("valid JSON");
     assert_eq!(json.as_array().map(Vec::len), Some(8));
     assert_eq!(json[3]["d0"], 5e-3);
+    let html = std::fs::read_to_string(dir.path().join("sweep.html")).expect("sweep.html");
+    let map = html
+        .split("data-plot=\"pass-fail-map\"")
+        .nth(1)
+        .and_then(|rest| rest.split("</svg>").next())
+        .expect("the pass/fail map");
+    assert_eq!(
+        map.matches("<circle").count(),
+        8 + 2,
+        "a dot per run, two legend dots"
+    );
+    // The runs end before the settle time, so their error is not finite and the error plots
+    // say why they are left out.
+    for parameter in ["payload", "length", "d0"] {
+        assert!(
+            html.contains(&format!("data-plot=\"error-vs-{parameter}\""))
+                || html.contains("no finite values to plot"),
+            "the error against {parameter}"
+        );
+    }
+    assert!(html.contains("href=\"sweep.csv\""));
 }
