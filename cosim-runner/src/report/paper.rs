@@ -571,6 +571,31 @@ fn fuzzy_smaller(fixed: f64, fuzzy: f64) -> String {
     }
 }
 
+/// The verdict on "small for both, the disturbance raises it only a little" from the
+/// errors `[without, with]` × `[fixed, fuzzy]`.
+fn small_but_raised(e: [[f64; 2]; 2]) -> String {
+    let tolerance = crate::verify::VerifierSettings::default().tracking_tolerance;
+    let all = e.iter().flatten();
+    if all.clone().any(|x| !x.is_finite()) {
+        return "not measured".to_string();
+    }
+    let small = all.clone().all(|x| *x <= tolerance);
+    let raise = (e[1][0] / e[0][0]).max(e[1][1] / e[0][1]);
+    format!(
+        "small: {} (every error {} the {} rad tolerance); the disturbance raises it up to {} \
+         times: {}",
+        if small { "confirmed" } else { "contradicted" },
+        if small { "within" } else { "not all within" },
+        number(tolerance),
+        number(raise),
+        if raise <= 3.0 {
+            "a little, as stated"
+        } else {
+            "more than \"a little\" relatively, though it stays small in absolute terms"
+        }
+    )
+}
+
 /// One row of the claims table.
 struct Row {
     claim: String,
@@ -636,10 +661,7 @@ fn law_rows(rows: &mut Vec<Row>, law: &str, bump: &Quad, sine: &Quad) {
         &format!("{law}: tracking error on the sine (Fig. 13)"),
         "Small for both; the disturbance raises it only a little.",
         format!("max |e| after the settle time: {}", four(e_sine, "rad")),
-        format!(
-            "with/without the disturbance, fuzzy: {} (a ratio; the tolerance is 1 mrad)",
-            cell(e_sine[1][1] / e_sine[0][1])
-        ),
+        small_but_raised(e_sine),
     );
     let rate = |r: &Run| r.curves.max_abs_after("plant.theta_dot", r.settle());
     for (quad, stated, fig, trajectory) in [

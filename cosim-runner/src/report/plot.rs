@@ -288,6 +288,55 @@ fn dash(style: Style) -> &'static str {
     }
 }
 
+/// One legend entry placed in its row.
+struct LegendEntry {
+    label: String,
+    color: RGBColor,
+    style: Style,
+    x: f64,
+    /// Row index from the top (0 = first row).
+    y_row: f64,
+}
+
+/// The labelled traces, levels and marks of `chart` laid out in rows of width `width`.
+fn legend_layout(chart: &Chart, width: f64) -> Vec<LegendEntry> {
+    let entries = chart
+        .traces
+        .iter()
+        .map(|t| (&t.label, t.color, t.style))
+        .chain(
+            chart
+                .levels
+                .iter()
+                .map(|l| (&l.label, l.color, Style::Dashed)),
+        )
+        .chain(
+            chart
+                .marks
+                .iter()
+                .map(|m| (&m.label, m.color, Style::Dashed)),
+        )
+        .filter(|(label, _, _)| !label.is_empty());
+    let (mut x, mut row) = (LEFT, 0.0);
+    let mut out = Vec::new();
+    for (label, color, style) in entries {
+        let size = 23.0 + 6.2 * label.chars().count() as f64 + 16.0;
+        if x > LEFT && x + size > width - RIGHT {
+            x = LEFT;
+            row += 1.0;
+        }
+        out.push(LegendEntry {
+            label: label.clone(),
+            color,
+            style,
+            x,
+            y_row: row,
+        });
+        x += size;
+    }
+    out
+}
+
 /// Renders `chart` to an `<svg>` element (its `viewBox` scales to the page width).
 pub fn render(chart: &Chart) -> Result<String, String> {
     if chart.traces.iter().all(|t| t.points.is_empty()) {
@@ -304,9 +353,11 @@ pub fn render(chart: &Chart) -> Result<String, String> {
         .flat_map(|t| t.points.iter().map(|p| p.1));
     let y_axis = axis(chart.y_scale, ys.chain(chart.levels.iter().map(|l| l.at)));
     let (w, h) = (chart.width, chart.height);
-    let (pw, ph) = (w - LEFT - RIGHT, h - TOP - BOTTOM);
+    let legend = legend_layout(chart, w);
+    let top = TOP + 16.0 * legend.last().map_or(0.0, |e| e.y_row);
+    let (pw, ph) = (w - LEFT - RIGHT, h - top - BOTTOM);
     let px = |f: f64| LEFT + f * pw;
-    let py = |f: f64| TOP + (1.0 - f) * ph;
+    let py = |f: f64| top + (1.0 - f) * ph;
     let scale_name = |s: Scale| match s {
         Scale::Linear => "linear",
         Scale::Log => "log",
@@ -327,10 +378,10 @@ pub fn render(chart: &Chart) -> Result<String, String> {
         let x = px((u - x_axis.lo) / (x_axis.hi - x_axis.lo));
         let _ = write!(
             out,
-            "<line x1=\"{x:.1}\" y1=\"{TOP}\" x2=\"{x:.1}\" y2=\"{:.1}\" stroke=\"#ebebeb\"/>\
+            "<line x1=\"{x:.1}\" y1=\"{top}\" x2=\"{x:.1}\" y2=\"{:.1}\" stroke=\"#ebebeb\"/>\
              <text x=\"{x:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{}</text>",
-            TOP + ph,
-            TOP + ph + 15.0,
+            top + ph,
+            top + ph + 15.0,
             escape(label)
         );
     }
@@ -348,13 +399,13 @@ pub fn render(chart: &Chart) -> Result<String, String> {
     }
     let _ = write!(
         out,
-        "<rect x=\"{LEFT}\" y=\"{TOP}\" width=\"{pw:.1}\" height=\"{ph:.1}\" fill=\"none\" \
+        "<rect x=\"{LEFT}\" y=\"{top}\" width=\"{pw:.1}\" height=\"{ph:.1}\" fill=\"none\" \
          stroke=\"#999\"/><text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{}</text>\
          <text transform=\"translate(14 {:.1}) rotate(-90)\" text-anchor=\"middle\">{}</text>",
         LEFT + pw / 2.0,
         h - 8.0,
         escape(&chart.x_label),
-        TOP + ph / 2.0,
+        top + ph / 2.0,
         escape(&chart.y_label)
     );
     // Reference lines.
@@ -375,9 +426,9 @@ pub fn render(chart: &Chart) -> Result<String, String> {
             let x = px(f);
             let _ = write!(
                 out,
-                "<line x1=\"{x:.1}\" y1=\"{TOP}\" x2=\"{x:.1}\" y2=\"{:.1}\" stroke=\"{}\" \
+                "<line x1=\"{x:.1}\" y1=\"{top}\" x2=\"{x:.1}\" y2=\"{:.1}\" stroke=\"{}\" \
                  stroke-dasharray=\"2 3\"/>",
-                TOP + ph,
+                top + ph,
                 rgb(mark.color)
             );
         }
@@ -415,47 +466,30 @@ pub fn render(chart: &Chart) -> Result<String, String> {
             }
         }
     }
-    // Legend: one row above the plot, only labelled entries.
-    let mut x = LEFT;
-    let entries = chart
-        .traces
-        .iter()
-        .map(|t| (t.label.as_str(), t.color, t.style))
-        .chain(
-            chart
-                .levels
-                .iter()
-                .map(|l| (l.label.as_str(), l.color, Style::Dashed)),
-        )
-        .chain(
-            chart
-                .marks
-                .iter()
-                .map(|m| (m.label.as_str(), m.color, Style::Dashed)),
-        )
-        .filter(|(label, _, _)| !label.is_empty());
-    for (label, color, style) in entries {
-        let sample = match style {
+    // Legend: rows above the plot, only labelled entries.
+    for entry in &legend {
+        let (x, y) = (entry.x, 14.0 + 16.0 * entry.y_row);
+        let sample = match entry.style {
             Style::Dots => format!(
-                "<circle cx=\"{:.1}\" cy=\"14\" r=\"3.5\" fill=\"{}\"/>",
+                "<circle cx=\"{:.1}\" cy=\"{y:.1}\" r=\"3.5\" fill=\"{}\"/>",
                 x + 9.0,
-                rgb(color)
+                rgb(entry.color)
             ),
             Style::Line | Style::Dashed => format!(
-                "<line x1=\"{x:.1}\" y1=\"14\" x2=\"{:.1}\" y2=\"14\" stroke=\"{}\" \
+                "<line x1=\"{x:.1}\" y1=\"{y:.1}\" x2=\"{:.1}\" y2=\"{y:.1}\" stroke=\"{}\" \
                  stroke-width=\"2\"{}/>",
                 x + 18.0,
-                rgb(color),
-                dash(style)
+                rgb(entry.color),
+                dash(entry.style)
             ),
         };
         let _ = write!(
             out,
-            "{sample}<text x=\"{:.1}\" y=\"18\">{}</text>",
+            "{sample}<text x=\"{:.1}\" y=\"{:.1}\" class=\"legend\">{}</text>",
             x + 23.0,
-            escape(label)
+            y + 4.0,
+            escape(&entry.label)
         );
-        x += 23.0 + 6.2 * label.chars().count() as f64 + 16.0;
     }
     out.push_str("</svg>");
     Ok(out)
