@@ -344,9 +344,34 @@ fn matrix_links_the_reports_and_shows_claims() {
         verification: verification(),
         report_file: "bump/report.html".to_string(),
     };
+    let names = columns(&PLOT_COLUMNS);
+    let data = rows(2_000);
+    let series = Series {
+        columns: &names,
+        rows: &data,
+    };
+    std::fs::create_dir(dir.path().join("bump")).expect("run folder");
+    let report = dir.path().join("bump/report.html");
+    write_report_html(&report, "bump", "", &series, &verification(), &provenance())
+        .expect("written");
+    assert!(!std::fs::read_to_string(&report)
+        .expect("read")
+        .contains("index.html"));
     write_matrix_report(&path, &[entry]).expect("written");
     let html = std::fs::read_to_string(&path).expect("read");
     assert!(html.contains("href=\"bump/report.html\""));
+    assert!(
+        html.contains("href=\"paper.html\""),
+        "the index links the paper page"
+    );
+    let paper = std::fs::read_to_string(dir.path().join("paper.html")).expect("paper.html");
+    assert!(paper.contains("the paper says") && paper.contains("href=\"index.html\""));
+    let linked = std::fs::read_to_string(&report).expect("read");
+    assert!(linked.contains("href=\"../index.html\"") && linked.contains("href=\"../paper.html\""));
+    assert!(
+        linked.contains("href=\"results.csv\""),
+        "the run's own links stay"
+    );
     assert!(html.contains("finite-time convergence"));
     let unexpected = entry_unexpected();
     assert!(html.contains(&format!("{unexpected} check(s) not as expected")));

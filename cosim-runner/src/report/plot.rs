@@ -651,7 +651,7 @@ mod tests {
         let svg = render(&chart).unwrap();
         assert!(svg.contains("data-y-scale=\"log\""));
         assert_eq!(
-            svg.matches("y=\"18\"").count(),
+            svg.matches("class=\"legend\"").count(),
             1,
             "one legend entry: {svg}"
         );
