@@ -102,22 +102,6 @@ pub fn write_run(
     Ok(report)
 }
 
-#[cfg(test)]
-mod tests {
-    use super::with_step;
-
-    #[test]
-    fn a_stated_step_becomes_the_step_run() {
-        assert_eq!(
-            with_step("N = 1, h = 1e-4 s. Sampling h = 1e-4 s.", 5e-4),
-            "N = 1, h = 5e-4 s. Sampling h = 5e-4 s."
-        );
-        assert_eq!(with_step("h = 0.001 s", 1e-3), "h = 0.001 s");
-        assert_eq!(with_step("with h = k s", 1e-3), "with h = k s");
-        assert_eq!(with_step("ends with h = ", 1e-3), "ends with h = ");
-    }
-}
-
 /// Moves every entry of `staging` into `out` (created if needed), replacing entries of the same
 /// name.
 pub fn publish(staging: &Path, out: &Path) -> Result<(), OutputError> {
@@ -147,4 +131,20 @@ pub fn publish(staging: &Path, out: &Path) -> Result<(), OutputError> {
         })?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::with_step;
+
+    #[test]
+    fn a_stated_step_becomes_the_step_run() {
+        assert_eq!(
+            with_step("N = 1, h = 1e-4 s. Sampling h = 1e-4 s.", 5e-4),
+            "N = 1, h = 5e-4 s. Sampling h = 5e-4 s."
+        );
+        assert_eq!(with_step("h = 0.001 s", 1e-3), "h = 0.001 s");
+        assert_eq!(with_step("with h = k s", 1e-3), "with h = k s");
+        assert_eq!(with_step("ends with h = ", 1e-3), "ends with h = ");
+    }
 }

@@ -19,7 +19,7 @@ use super::matrix::MatrixEntry;
 use super::plot::{render, Chart, Reference, Scale, Style, Trace, BAND, LIMIT};
 
 /// Buckets per curve on the paper page (two panels side by side).
-const PAPER_BUCKETS: usize = 420;
+pub const PAPER_BUCKETS: usize = 420;
 /// Width of one panel (two side by side fill the page at about 100 % scale).
 const PANEL_WIDTH: f64 = 640.0;
 /// Height of one panel.
