@@ -257,6 +257,8 @@ pub fn default_record() -> Vec<String> {
         "controller.r",
         "plant.tau_d_total",
         "plant.energy",
+        "controller.theta_d_dot",
+        "controller.band",
     ]
     .iter()
     .map(ToString::to_string)
