@@ -4,8 +4,10 @@
 //! matrix), [`verify`] checks the controller's claims live from the plant's true state
 //! (docs/verification.md), [`report`] writes `results.csv`, `verification.json` and
 //! `report.html`, and [`sweep`] runs scenario variations on all cores (with the native closed
-//! loop `sweep::native`).
+//! loop `sweep::native`). [`api`] holds the entry points the CLI shares with other front ends
+//! (the Python package).
 
+pub mod api;
 pub mod import;
 pub mod master;
 pub mod report;

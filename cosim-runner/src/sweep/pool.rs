@@ -5,7 +5,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
-use crate::master::{run_on, FmuPair, MasterError, RunOptions};
+use crate::api::sweep_row;
+use crate::master::{FmuPair, MasterError};
 use crate::scenario::Scenario;
 
 use super::grid::Variation;
@@ -35,19 +36,13 @@ fn work(
     done: &(dyn Fn() + Sync),
 ) -> Result<Vec<SummaryRow>, MasterError> {
     let pair = FmuPair::open(base)?;
-    let options = RunOptions { record_rows: false };
     let mut rows = Vec::new();
     loop {
         let index = next.fetch_add(1, Ordering::Relaxed);
         let Some(variation) = variations.get(index) else {
             return Ok(rows);
         };
-        let scenario = variation.apply(base, index);
-        let row = match run_on(&pair, &scenario, options, &mut |_, _| {}) {
-            Ok(output) => SummaryRow::of_run(index, variation, &output),
-            Err(error) => SummaryRow::of_failure(index, variation, error.to_string()),
-        };
-        rows.push(row);
+        rows.push(sweep_row(&pair, base, index, variation));
         done();
     }
 }
