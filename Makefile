@@ -12,7 +12,7 @@ OUT          := out
 PLANT_SO      := $(RELEASE_DIR)/libflexible_link.so
 CONTROLLER_SO := $(RELEASE_DIR)/libfuzzy_tsmc.so
 
-.PHONY: lint system-packages all fmus runner model-descriptions run test test-rust test-python test-c venv bench crosscheck clean monte-carlo
+.PHONY: lint system-packages all fmus runner model-descriptions run test test-rust test-python python-pkg test-python-pkg test-c venv bench bench-dask crosscheck clean monte-carlo
 
 all: fmus
 
@@ -55,7 +55,7 @@ lint:
 	$(CARGO) clippy --workspace --all-targets --release -- -D warnings
 	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --workspace --no-deps --quiet
 
-test: system-packages lint test-rust test-python test-c
+test: system-packages lint test-rust test-python test-python-pkg test-c
 
 test-rust: fmus
 	$(CARGO) test --workspace --release
@@ -76,6 +76,20 @@ monte-carlo: fmus runner
 	$(MC_RUN) tip-rate-bump-disturbance-fuzzy --step 1e-3 --out $(OUT)/monte-carlo/tip-rate-h1e-3
 	-$(MC_RUN) bump-disturbance-fuzzy --step 1e-4 --out $(OUT)/monte-carlo/collocated-h1e-4
 	-$(MC_RUN) bump-disturbance-fuzzy --step 1e-3 --out $(OUT)/monte-carlo/collocated-h1e-3
+
+## The Python package flexlink_cosim (python/): its test requirements, then the wheel built by
+## `pip install ./python` (maturin through pip's build isolation, into the workspace's target/).
+python-pkg: $(VENV_PY)
+	$(VENV_PY) -m pip install --quiet -r python/requirements.txt
+	$(VENV_PY) -m pip install --quiet --force-reinstall --no-deps ./python
+
+## flexlink_cosim against the CLI: run, errors, Dask sweeps (a killed worker), the notebook.
+test-python-pkg: fmus runner python-pkg
+	$(VENV_PY) -m pytest -q python/tests
+
+## Throughput of a Dask sweep on 2 worker processes against 1 (figure in python/README.md).
+bench-dask: fmus python-pkg
+	$(VENV_PY) python/bench_dask.py
 
 clean:
 	$(CARGO) clean

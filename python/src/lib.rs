@@ -1,0 +1,397 @@
+//! `flexlink_cosim._native`: the cosim-runner library seen from Python. The Python package
+//! (`flexlink_cosim/__init__.py`) builds its API over these functions.
+//!
+//! - Every error of the runner becomes one [`CosimError`] carrying the runner's one-line
+//!   message, the one the CLI prints after `cosim-runner: `; a panic inside the runner becomes
+//!   a `CosimError` as well, never a Python-visible panic.
+//! - Runs release the GIL (`Python::detach`) while they open FMUs and step.
+//! - A scenario's source is passed as `(kind, value)`: `("builtin", name)`, `("file", path)`
+//!   or `("json", text)`, so that a sweep's workers resolve it exactly as the client did.
+
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::{Path, PathBuf};
+
+use cosim_runner::api::{self, Overrides, ScenarioSource};
+use cosim_runner::import::{Fmu, VariableKind};
+use cosim_runner::master::{self, output, FmuPair, RunOptions, RunOutput};
+use cosim_runner::report::json::verification_json;
+use cosim_runner::scenario::{builtin, Scenario, DEFAULT_CONTROLLER_FMU, DEFAULT_PLANT_FMU};
+use cosim_runner::sweep::{SummaryRow, Variation, VariationSet};
+use pyo3::create_exception;
+use pyo3::exceptions::PyException;
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyDict, PyList};
+
+create_exception!(
+    flexlink_cosim._native,
+    CosimError,
+    PyException,
+    "An error of the co-simulation runner; its message is the runner's one-line message."
+);
+
+/// The runner's one-line form of `error` as a [`CosimError`].
+fn cosim_error(error: impl std::fmt::Display) -> PyErr {
+    CosimError::new_err(error.to_string().replace('\n', " "))
+}
+
+/// Runs `work` with the GIL released; a panic inside becomes an error instead of unwinding
+/// into Python.
+fn detached<T: Send>(
+    py: Python<'_>,
+    work: impl FnOnce() -> Result<T, String> + Send,
+) -> PyResult<T> {
+    py.detach(|| catch_unwind(AssertUnwindSafe(work)))
+        .unwrap_or_else(|panic| {
+            let what = panic
+                .downcast_ref::<&str>()
+                .map(|s| (*s).to_string())
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic".into());
+            Err(format!("internal error (a bug of the runner): {what}"))
+        })
+        .map_err(cosim_error)
+}
+
+/// The scenario of `(kind, value)`.
+fn load(kind: &str, value: &str) -> Result<Scenario, String> {
+    let source = match kind {
+        "builtin" => ScenarioSource::Builtin(Some(value)),
+        "file" => ScenarioSource::File(Path::new(value)),
+        "json" => ScenarioSource::Json {
+            text: value,
+            origin: Path::new("<dict>"),
+        },
+        other => return Err(format!("scenario source \"{other}\": unknown kind")),
+    };
+    api::load_scenario(source).map_err(|e| e.to_string())
+}
+
+/// The scenario of `(kind, value)` with the FMU and stop overrides applied; `fmu_dir` supplies
+/// each archive that neither an override nor the scenario names.
+fn prepared(
+    kind: &str,
+    value: &str,
+    plant: Option<PathBuf>,
+    controller: Option<PathBuf>,
+    stop: Option<f64>,
+    fmu_dir: Option<PathBuf>,
+) -> Result<Scenario, String> {
+    let mut scenario = load(kind, value)?;
+    let mut overrides = Overrides {
+        plant,
+        controller,
+        stop,
+    };
+    if let Some(dir) = fmu_dir {
+        let in_dir = |default: &str| {
+            Path::new(default)
+                .file_name()
+                .map(|name| dir.join(name))
+        };
+        if overrides.plant.is_none() && scenario.plant.fmu.is_none() {
+            overrides.plant = in_dir(DEFAULT_PLANT_FMU);
+        }
+        if overrides.controller.is_none() && scenario.controller.fmu.is_none() {
+            overrides.controller = in_dir(DEFAULT_CONTROLLER_FMU);
+        }
+    }
+    api::apply_overrides(&mut scenario, &overrides).map_err(|e| e.to_string())?;
+    Ok(scenario)
+}
+
+/// The scenario of `(kind, value)` as JSON text (the format of a scenario file).
+#[pyfunction]
+fn scenario_json(py: Python<'_>, kind: &str, value: &str) -> PyResult<String> {
+    detached(py, || {
+        let scenario = load(kind, value)?;
+        serde_json::to_string_pretty(&scenario).map_err(|e| e.to_string())
+    })
+}
+
+/// The summary of one run as a dict.
+fn summary<'py>(py: Python<'py>, output: &RunOutput) -> PyResult<Bound<'py, PyDict>> {
+    let v = &output.verification;
+    let d = PyDict::new(py);
+    d.set_item("steps", output.steps)?;
+    d.set_item("rejected_steps", output.rejected_steps)?;
+    d.set_item("elapsed_s", output.elapsed.as_secs_f64())?;
+    d.set_item("checks_held", v.checks.iter().filter(|c| c.held).count())?;
+    d.set_item("checks_total", v.checks.len())?;
+    let names = |checks: Vec<&cosim_runner::verify::Check>| -> Vec<String> {
+        checks.into_iter().map(|c| c.name.clone()).collect()
+    };
+    d.set_item("unexpected_failures", names(v.unexpected_failures()))?;
+    d.set_item("unexpected_passes", names(v.unexpected_passes()))?;
+    for figure in [
+        "max_abs_e_after_settle",
+        "reaching_time",
+        "reaching_time_bound",
+    ] {
+        d.set_item(figure, v.figures.get(figure).copied().unwrap_or(f64::NAN))?;
+    }
+    d.set_item("divergence", output.divergence.clone())?;
+    d.set_item("line", api::summary_line(output))?;
+    Ok(d)
+}
+
+/// Runs one scenario with its rows recorded and, when `out` is given, writes results.csv,
+/// verification.json and report.html there as `cosim-runner run --out` does. Returns
+/// `(columns, rows as native-endian f64 bytes, verification.json text, summary dict)`.
+#[pyfunction]
+#[pyo3(signature = (kind, value, plant=None, controller=None, stop=None, fmu_dir=None, out=None))]
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+fn run<'py>(
+    py: Python<'py>,
+    kind: &str,
+    value: &str,
+    plant: Option<PathBuf>,
+    controller: Option<PathBuf>,
+    stop: Option<f64>,
+    fmu_dir: Option<PathBuf>,
+    out: Option<PathBuf>,
+) -> PyResult<(
+    Vec<String>,
+    Bound<'py, PyBytes>,
+    String,
+    Bound<'py, PyDict>,
+)> {
+    let (scenario, output, json, bytes) = detached(py, || {
+        let scenario = prepared(kind, value, plant, controller, stop, fmu_dir)?;
+        let output = master::run_with(&scenario, RunOptions { record_rows: true }, &mut |_, _| {})
+            .map_err(|e| e.to_string())?;
+        if let Some(dir) = &out {
+            output::write_run(dir, &scenario, &output).map_err(|e| e.to_string())?;
+        }
+        let json = verification_json(&scenario.name, &output.verification)
+            .map_err(|e| e.to_string())
+            .and_then(|b| String::from_utf8(b).map_err(|e| e.to_string()))?;
+        let mut bytes = Vec::with_capacity(8 * output.columns.len() * output.rows.len());
+        for row in &output.rows {
+            for x in row {
+                bytes.extend_from_slice(&x.to_ne_bytes());
+            }
+        }
+        Ok((scenario, output, json, bytes))
+    })?;
+    let summary = summary(py, &output)?;
+    summary.set_item("scenario", scenario.name)?;
+    Ok((output.columns, PyBytes::new(py, &bytes), json, summary))
+}
+
+/// The built-in scenarios as `(name, description, is_default)`.
+#[pyfunction]
+fn list_scenarios() -> Vec<(String, String, bool)> {
+    builtin::matrix()
+        .into_iter()
+        .map(|s| {
+            let default = s.name == builtin::DEFAULT_SCENARIO;
+            (s.name, s.description, default)
+        })
+        .collect()
+}
+
+/// What `cosim-runner inspect` prints, as a dict: model name, FMI version, GUID, description,
+/// the Co-Simulation capabilities and the variables.
+#[pyfunction]
+fn inspect<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
+    let fmu = detached(py, || Fmu::open(&path).map_err(|e| e.to_string()))?;
+    let md = fmu.model_description();
+    let d = PyDict::new(py);
+    d.set_item("model_name", &md.model_name)?;
+    d.set_item("fmi_version", &md.fmi_version)?;
+    d.set_item("guid", &md.guid)?;
+    d.set_item("description", &md.description)?;
+    if let Some(cs) = &md.co_simulation {
+        let c = PyDict::new(py);
+        c.set_item("modelIdentifier", &cs.model_identifier)?;
+        for (name, value) in [
+            (
+                "canHandleVariableCommunicationStepSize",
+                cs.can_handle_variable_communication_step_size,
+            ),
+            ("canInterpolateInputs", cs.can_interpolate_inputs),
+            ("canGetAndSetFMUstate", cs.can_get_and_set_fmu_state),
+            ("canSerializeFMUstate", cs.can_serialize_fmu_state),
+            (
+                "canBeInstantiatedOnlyOncePerProcess",
+                cs.can_be_instantiated_only_once_per_process,
+            ),
+            ("canRunAsynchronuously", cs.can_run_asynchronuously),
+            ("needsExecutionTool", cs.needs_execution_tool),
+            (
+                "providesDirectionalDerivative",
+                cs.provides_directional_derivative,
+            ),
+        ] {
+            c.set_item(name, value)?;
+        }
+        c.set_item("maxOutputDerivativeOrder", cs.max_output_derivative_order)?;
+        d.set_item("co_simulation", c)?;
+    } else {
+        d.set_item("co_simulation", py.None())?;
+    }
+    let variables = PyList::empty(py);
+    for v in &md.model_variables {
+        let e = PyDict::new(py);
+        e.set_item("name", &v.name)?;
+        e.set_item("value_reference", v.value_reference)?;
+        e.set_item("causality", v.causality.to_string())?;
+        e.set_item("variability", format!("{:?}", v.variability).to_lowercase())?;
+        e.set_item("type", v.kind.base_type().to_string())?;
+        e.set_item("description", &v.description)?;
+        match &v.kind {
+            VariableKind::Real { unit, start, .. } => {
+                e.set_item("unit", unit)?;
+                e.set_item("start", start)?;
+            }
+            VariableKind::Integer { start, .. } | VariableKind::Enumeration { start, .. } => {
+                e.set_item("unit", py.None())?;
+                e.set_item("start", start)?;
+            }
+            VariableKind::Boolean { start, .. } => {
+                e.set_item("unit", py.None())?;
+                e.set_item("start", start)?;
+            }
+            VariableKind::String { start, .. } => {
+                e.set_item("unit", py.None())?;
+                e.set_item("start", start)?;
+            }
+        }
+        variables.append(e)?;
+    }
+    d.set_item("variables", variables)?;
+    Ok(d)
+}
+
+/// `(payload, length, d0)` of each run, in run order.
+fn triples(set: &VariationSet) -> Vec<(f64, f64, f64)> {
+    set.variations()
+        .into_iter()
+        .map(|v| (v.payload, v.length, v.d0))
+        .collect()
+}
+
+/// The variations of a grid, as `cosim-runner sweep --payload .. --length .. --d0 ..` draws
+/// them: every combination, payload slowest, d0 fastest.
+#[pyfunction]
+fn grid_variations(payload: Vec<f64>, length: Vec<f64>, d0: Vec<f64>) -> Vec<(f64, f64, f64)> {
+    triples(&VariationSet::Grid {
+        payload,
+        length,
+        d0,
+    })
+}
+
+/// `[min, max]` of a Monte Carlo range, or the CLI's error for it.
+fn range(name: &str, (min, max): (f64, f64)) -> PyResult<[f64; 2]> {
+    if min <= max {
+        Ok([min, max])
+    } else {
+        Err(cosim_error(format!(
+            "sweep: {name}: expected `min,max` with min <= max for a Monte Carlo sweep"
+        )))
+    }
+}
+
+/// The variations of a Monte Carlo sweep, as `cosim-runner sweep --monte-carlo RUNS --seed
+/// SEED` draws them from the `(min, max)` ranges.
+#[pyfunction]
+fn monte_carlo_variations(
+    runs: usize,
+    seed: u64,
+    payload: (f64, f64),
+    length: (f64, f64),
+    d0: (f64, f64),
+) -> PyResult<Vec<(f64, f64, f64)>> {
+    Ok(triples(&VariationSet::MonteCarlo {
+        runs,
+        seed,
+        payload: range("payload", payload)?,
+        length: range("length", length)?,
+        d0: range("d0", d0)?,
+    }))
+}
+
+/// A sweep row as a dict with the columns of `sweep.csv`, in its order.
+fn row_dict<'py>(py: Python<'py>, r: &SummaryRow) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("index", r.index)?;
+    d.set_item("payload", r.payload)?;
+    d.set_item("length", r.length)?;
+    d.set_item("d0", r.d0)?;
+    d.set_item("steps", r.steps)?;
+    d.set_item("max_abs_e_after_settle", r.max_abs_e_after_settle)?;
+    d.set_item("reaching_time", r.reaching_time)?;
+    d.set_item("reaching_time_bound", r.reaching_time_bound)?;
+    d.set_item("reached_within_bound", r.reached_within_bound)?;
+    d.set_item("checks_held", r.checks_held)?;
+    d.set_item("checks_total", r.checks_total)?;
+    d.set_item("unexpected_failures", r.unexpected_failures)?;
+    d.set_item("error", &r.error)?;
+    Ok(d)
+}
+
+/// A sweep worker: the base scenario and its FMU pair, opened once and reused by every run
+/// given to it (one per Dask worker process).
+#[pyclass(frozen)]
+struct SweepWorker {
+    base: Scenario,
+    pair: FmuPair,
+}
+
+#[pymethods]
+impl SweepWorker {
+    /// Resolves the base scenario as `run` does and opens its plant and controller archives.
+    #[new]
+    #[pyo3(signature = (kind, value, plant=None, controller=None, stop=None, fmu_dir=None))]
+    fn new(
+        py: Python<'_>,
+        kind: &str,
+        value: &str,
+        plant: Option<PathBuf>,
+        controller: Option<PathBuf>,
+        stop: Option<f64>,
+        fmu_dir: Option<PathBuf>,
+    ) -> PyResult<Self> {
+        detached(py, || {
+            let base = prepared(kind, value, plant, controller, stop, fmu_dir)?;
+            let pair = FmuPair::open(&base).map_err(|e| e.to_string())?;
+            Ok(Self { base, pair })
+        })
+    }
+
+    /// The summary row of run `index` with these plant parameters, as `cosim-runner sweep`
+    /// computes it (a failed run is a row with its error).
+    fn run<'py>(
+        &self,
+        py: Python<'py>,
+        index: usize,
+        payload: f64,
+        length: f64,
+        d0: f64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let variation = Variation {
+            payload,
+            length,
+            d0,
+        };
+        let row = detached(py, || {
+            Ok(api::sweep_row(&self.pair, &self.base, index, &variation))
+        })?;
+        row_dict(py, &row)
+    }
+}
+
+/// The extension module.
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("CosimError", m.py().get_type::<CosimError>())?;
+    m.add_function(wrap_pyfunction!(scenario_json, m)?)?;
+    m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(list_scenarios, m)?)?;
+    m.add_function(wrap_pyfunction!(inspect, m)?)?;
+    m.add_function(wrap_pyfunction!(grid_variations, m)?)?;
+    m.add_function(wrap_pyfunction!(monte_carlo_variations, m)?)?;
+    m.add_class::<SweepWorker>()?;
+    Ok(())
+}

@@ -1,0 +1,110 @@
+"""flexlink_cosim.dask.sweep on a LocalCluster against `cosim-runner sweep`."""
+
+import json
+import os
+import signal
+
+import pytest
+from distributed import Client, LocalCluster
+
+import flexlink_cosim
+from flexlink_cosim import CosimError, Grid, MonteCarlo
+from flexlink_cosim.dask import sweep
+
+from conftest import ROOT, BOX, SEED, assert_rows_equal, cli, cli_error, read_sweep_csv
+
+DEFAULT = "bump-disturbance-fuzzy"
+
+
+def pairs_per_worker(client):
+    from flexlink_cosim import dask as module
+
+    return client.run(lambda: len(module._PAIRS))
+
+
+def test_a_200_run_monte_carlo_gives_the_clis_rows(client, cli_monte_carlo):
+    frame = sweep(client, DEFAULT, MonteCarlo(200, seed=SEED, **BOX), stop=1.0)
+    assert_rows_equal(frame, cli_monte_carlo)
+    assert frame["error"].isna().all()
+    assert frame["steps"].eq(10_000).all()
+    # Each worker process opened one FMU pair and reused it for all its runs.
+    assert sorted(pairs_per_worker(client).values()) == [1, 1]
+
+
+def test_a_grid_gives_the_clis_rows(client, tmp_path):
+    grid = Grid(payload=[0.0, 0.0167], length=[0.22, 0.242], d0=[0.001])
+    cli(
+        "sweep", DEFAULT, "--stop", 0.5, "--payload", "0,0.0167", "--length", "0.22,0.242",
+        "--d0", "0.001", "--out", tmp_path,
+    )
+    frame = sweep(client, DEFAULT, grid, stop=0.5, batch_size=3, progress=False)
+    assert_rows_equal(frame, read_sweep_csv(tmp_path / "sweep.csv"))
+
+
+def test_the_variations_are_the_clis(cli_monte_carlo):
+    drawn = MonteCarlo(200, seed=SEED, **BOX).variations()
+    assert drawn == [(r["payload"], r["length"], r["d0"]) for r in cli_monte_carlo]
+    assert MonteCarlo(5, seed=SEED + 1, **BOX).variations() != drawn[:5]
+
+
+def test_a_run_that_fails_is_a_row_with_the_clis_error(client, tmp_path):
+    scenario = flexlink_cosim.scenario(DEFAULT)
+    scenario["stop"] = 0.01
+    scenario["plant"]["parameters"]["no_such_parameter"] = 1.0
+    file = tmp_path / "bad.json"
+    file.write_text(json.dumps(scenario))
+    # The workers get absolute FMU paths, which the error names.
+    fmus = {"plant": ROOT / "dist" / "FlexibleLink.fmu", "controller": ROOT / "dist" / "FuzzyTSMC.fmu"}
+    cli("sweep", "--config", file, "--out", tmp_path, "--plant", fmus["plant"], "--controller", fmus["controller"])
+    frame = sweep(client, scenario, Grid(), progress=False, **fmus)
+    expected = read_sweep_csv(tmp_path / "sweep.csv")
+    assert "no_such_parameter" in expected[0]["error"]
+    assert_rows_equal(frame, expected)
+
+
+def test_a_missing_fmu_raises_the_runners_message(client, tmp_path):
+    missing = tmp_path / "FlexibleLink.fmu"
+    expected = cli_error("sweep", DEFAULT, "--stop", 0.01, "--plant", missing, "--out", tmp_path)
+    with pytest.raises(CosimError) as raised:
+        sweep(client, DEFAULT, Grid(), plant=missing, stop=0.01, progress=False)
+    assert str(raised.value) == expected
+
+
+def test_bad_variations_raise_the_runners_message(client):
+    with pytest.raises(CosimError, match="^sweep: payload: expected `min,max` with min <= max"):
+        sweep(client, DEFAULT, MonteCarlo(3, payload=(1.0, 0.0)), progress=False)
+    with pytest.raises(CosimError, match="^sweep: no runs"):
+        sweep(client, DEFAULT, Grid(payload=[]), progress=False)
+    with pytest.raises(CosimError) as raised:
+        sweep(client, DEFAULT, Grid(), stop=-1.0, progress=False)
+    assert str(raised.value) == cli_error("sweep", DEFAULT, "--stop=-1")
+
+
+def test_a_worker_killed_mid_sweep_is_retried(cli_monte_carlo):
+    runs = 60
+    with LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0"
+    ) as cluster, Client(cluster) as client:
+        before = client.run(os.getpid)
+        address, victim = sorted(before.items())[0]
+        seen = []
+        in_flight = []
+
+        def kill_after_five(row):
+            seen.append(row["index"])
+            if len(seen) == 5:
+                # The runs the scheduler has given the victim: lost with it, so Dask reruns them.
+                in_flight.extend(client.processing(workers=[address])[address])
+                os.kill(victim, signal.SIGKILL)
+
+        frame = sweep(
+            client, DEFAULT, MonteCarlo(runs, seed=SEED, **BOX), stop=1.0,
+            progress=False, on_row=kill_after_five,
+        )
+        client.wait_for_workers(2, timeout=60)
+        after = client.run(os.getpid)
+    assert victim not in after.values()
+    assert in_flight, "the killed worker had no run in flight"
+    assert len(seen) == runs  # the sweep went on after the kill
+    # Complete and correct: the first 60 draws of the same seed are the CLI's first 60 rows.
+    assert_rows_equal(frame, cli_monte_carlo[:runs])
