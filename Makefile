@@ -89,7 +89,7 @@ test-python-pkg: fmus runner python-pkg
 
 ## Throughput of a Dask sweep on 2 worker processes against 1 (figure in python/README.md).
 bench-dask: fmus python-pkg
-	$(VENV_PY) python/bench_dask.py
+	$(VENV_PY) python/bench/dask_throughput.py
 
 clean:
 	$(CARGO) clean
