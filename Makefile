@@ -88,7 +88,7 @@ test-python-pkg: fmus runner python-pkg
 	$(VENV_PY) -m pytest -q python/tests
 
 ## Throughput of a Dask sweep on 2 worker processes against 1 (figure in python/README.md).
-bench-dask: fmus python-pkg
+bench-dask: fmus runner python-pkg
 	$(VENV_PY) python/bench/dask_throughput.py
 
 clean:

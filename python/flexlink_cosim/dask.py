@@ -5,7 +5,8 @@
 summary row per run, the rows of ``cosim-runner sweep`` (``sweep.csv``), into a DataFrame. The
 variations are drawn by the runner's own Rust code, and each row is computed by the same
 library function as the CLI's, so a study gives the same rows on one machine and on a
-cluster. Each worker process opens the FMU pair once and reuses it for every run it is given.
+cluster. Each worker process opens the FMU pair once and reuses it for every run it is given
+(one pair per thread of a multi-threaded worker).
 
 Only the client changes between a laptop and a cluster; see ``python/README.md``.
 """
@@ -27,23 +28,26 @@ Spec = Tuple[str, str, Optional[str], Optional[str], Optional[float], Optional[s
 
 Variations = Union[Grid, MonteCarlo, Sequence[Tuple[float, float, float]]]
 
-# The worker process's FMU pairs, by spec: opened by the first run that needs one and reused
-# by every later run in this process. A few specs are kept, for a client running several
-# studies on the same cluster.
-_PAIRS: Dict[Spec, "_native.SweepWorker"] = {}
+# The worker process's FMU pairs, by executor thread and spec: opened by the first run that
+# needs one and reused by every later run of that thread, so a single-threaded worker process
+# opens one pair (and a worker with several threads one per thread, as the CLI's sweep does).
+# A few pairs are kept, for a client running several studies on the same cluster.
+_PAIRS: Dict[Tuple[int, Spec], "_native.SweepWorker"] = {}
 _PAIRS_LOCK = threading.Lock()
-_PAIRS_KEPT = 4
+_PAIRS_KEPT = 8
 
 
 def _worker(spec: Spec) -> "_native.SweepWorker":
+    key = (threading.get_ident(), spec)
     with _PAIRS_LOCK:
-        worker = _PAIRS.get(spec)
-        if worker is None:
-            worker = _native.SweepWorker(*spec)
+        worker = _PAIRS.get(key)
+    if worker is None:
+        worker = _native.SweepWorker(*spec)
+        with _PAIRS_LOCK:
             if len(_PAIRS) >= _PAIRS_KEPT:
                 _PAIRS.pop(next(iter(_PAIRS)))
-            _PAIRS[spec] = worker
-        return worker
+            _PAIRS[key] = worker
+    return worker
 
 
 def _run_batch(spec: Spec, batch: List[Tuple[int, float, float, float]]) -> List[Dict[str, Any]]:
