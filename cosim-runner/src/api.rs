@@ -152,7 +152,10 @@ mod tests {
             ..Overrides::default()
         };
         let error = apply_overrides(&mut s, &bad).unwrap_err().to_string();
-        assert!(error.starts_with("scenario \"bump-disturbance-fuzzy\": stop: "), "{error}");
+        assert!(
+            error.starts_with("scenario \"bump-disturbance-fuzzy\": stop: "),
+            "{error}"
+        );
     }
 
     #[test]

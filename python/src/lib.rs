@@ -83,11 +83,7 @@ fn prepared(
         stop,
     };
     if let Some(dir) = fmu_dir {
-        let in_dir = |default: &str| {
-            Path::new(default)
-                .file_name()
-                .map(|name| dir.join(name))
-        };
+        let in_dir = |default: &str| Path::new(default).file_name().map(|name| dir.join(name));
         if overrides.plant.is_none() && scenario.plant.fmu.is_none() {
             overrides.plant = in_dir(DEFAULT_PLANT_FMU);
         }
@@ -149,12 +145,7 @@ fn run<'py>(
     stop: Option<f64>,
     fmu_dir: Option<PathBuf>,
     out: Option<PathBuf>,
-) -> PyResult<(
-    Vec<String>,
-    Bound<'py, PyBytes>,
-    String,
-    Bound<'py, PyDict>,
-)> {
+) -> PyResult<(Vec<String>, Bound<'py, PyBytes>, String, Bound<'py, PyDict>)> {
     let (scenario, output, json, bytes) = detached(py, || {
         let scenario = prepared(kind, value, plant, controller, stop, fmu_dir)?;
         let output = master::run_with(&scenario, RunOptions { record_rows: true }, &mut |_, _| {})

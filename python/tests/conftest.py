@@ -2,7 +2,6 @@
 outputs to compare with, and local Dask clusters."""
 
 import csv
-import json
 import math
 import os
 import pathlib

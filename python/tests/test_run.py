@@ -1,7 +1,6 @@
 """flexlink_cosim.run, list_scenarios, scenario and inspect against the CLI."""
 
 import json
-import os
 import threading
 
 import numpy as np
