@@ -1,12 +1,14 @@
 //! Entry points shared by the CLI and other front ends (the Python package `flexlink_cosim`):
-//! where a scenario comes from, the overrides applied to it, a sweep's runs one at a time, and
-//! the one-line summary of a run. The CLI calls these, so a front end that does too gets the
+//! where a scenario comes from, the overrides applied to it, a sweep's runs one at a time, the
+//! one-line summary of a run, and the setup of a stability analysis. The CLI calls these, so a front end that does too gets the
 //! same scenarios, the same rows and the same one-line messages.
 
 use std::path::{Path, PathBuf};
 
 use crate::master::{run_on, FmuPair, RunOptions, RunOutput};
 use crate::scenario::{builtin, Scenario, ScenarioError};
+use crate::stability::setup::native_setup;
+use crate::sweep::native::NativeSetup;
 use crate::sweep::{SummaryRow, Variation};
 
 /// Where a scenario comes from.
@@ -34,6 +36,9 @@ pub enum ApiError {
         field: &'static str,
         reason: String,
     },
+    /// The scenario's parameters do not make a native loop for the stability analysis.
+    #[error("scenario \"{scenario}\": {reason}")]
+    Setup { scenario: String, reason: String },
 }
 
 /// The scenario of `source`.
@@ -80,6 +85,22 @@ pub fn apply_overrides(scenario: &mut Scenario, overrides: &Overrides) -> Result
             field,
             reason,
         })
+}
+
+/// The native loop that `cosim-runner stability` linearises for `scenario`, its time grid
+/// checked first.
+pub fn stability_setup(scenario: &Scenario) -> Result<NativeSetup, ApiError> {
+    scenario
+        .validate()
+        .map_err(|(field, reason)| ApiError::Invalid {
+            scenario: scenario.name.clone(),
+            field,
+            reason,
+        })?;
+    native_setup(scenario).map_err(|e| ApiError::Setup {
+        scenario: scenario.name.clone(),
+        reason: e.to_string(),
+    })
 }
 
 /// One run of a sweep on archives opened before: `variation` applied to `base` as run `index`,
