@@ -5,8 +5,8 @@ The package wraps the ``cosim-runner`` library (not its CLI) through a PyO3 exte
 - :func:`run` runs one scenario and returns its verification (the content of
   ``verification.json``), its results (a numpy structured array, or a pandas DataFrame when
   pandas is installed) and a summary;
-- :func:`list_scenarios`, :func:`scenario` and :func:`inspect` mirror ``cosim-runner list`` and
-  ``cosim-runner inspect``;
+- :func:`list_scenarios`, :func:`scenario`, :func:`inspect` and :func:`stability` mirror
+  ``cosim-runner list``, ``inspect`` and ``stability``;
 - :class:`Grid` and :class:`MonteCarlo` are the variations of ``cosim-runner sweep``, drawn by
   the same Rust code; :mod:`flexlink_cosim.dask` runs them on a Dask cluster.
 
@@ -35,6 +35,7 @@ __all__ = [
     "list_scenarios",
     "run",
     "scenario",
+    "stability",
 ]
 
 #: The environment variable naming the folder that holds FlexibleLink.fmu and FuzzyTSMC.fmu.
@@ -146,6 +147,14 @@ def run(
     dtype = np.dtype([(name, np.float64) for name in columns])
     rows = np.frombuffer(data, dtype=dtype)
     return RunResult(json.loads(verification), _table(columns, rows), summary)
+
+
+def stability(scenario: ScenarioLike, *, step: Optional[float] = None) -> Dict[str, Any]:
+    """The linearised sampled-data closed loop of a scenario at its communication step (or
+    ``step``): spectral radius, growth rate of the least stable mode, ``stable``, ``margin`` and
+    every eigenvalue, the dict ``cosim-runner stability --json`` prints. An unstable loop is a
+    result (``stable`` is false), not an error."""
+    return json.loads(_native.stability(*_source(scenario), step))
 
 
 def list_scenarios() -> List[Dict[str, Any]]:

@@ -169,6 +169,23 @@ fn run<'py>(
     Ok((output.columns, PyBytes::new(py, &bytes), json, summary))
 }
 
+/// The stability of the scenario's linearised sampled-data loop at its step (or at `step`), as
+/// `cosim-runner stability --json` prints it, as JSON text.
+#[pyfunction]
+#[pyo3(signature = (kind, value, step=None))]
+fn stability(py: Python<'_>, kind: &str, value: &str, step: Option<f64>) -> PyResult<String> {
+    detached(py, || {
+        let mut scenario = load(kind, value)?;
+        if let Some(step) = step {
+            scenario.step = step;
+        }
+        let setup = api::stability_setup(&scenario).map_err(|e| e.to_string())?;
+        let result =
+            cosim_runner::stability::analyse(&setup, scenario.step).map_err(|e| e.to_string())?;
+        serde_json::to_string(&result).map_err(|e| e.to_string())
+    })
+}
+
 /// The built-in scenarios as `(name, description, is_default)`.
 #[pyfunction]
 fn list_scenarios() -> Vec<(String, String, bool)> {
@@ -379,6 +396,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("CosimError", m.py().get_type::<CosimError>())?;
     m.add_function(wrap_pyfunction!(scenario_json, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(stability, m)?)?;
     m.add_function(wrap_pyfunction!(list_scenarios, m)?)?;
     m.add_function(wrap_pyfunction!(inspect, m)?)?;
     m.add_function(wrap_pyfunction!(grid_variations, m)?)?;

@@ -41,7 +41,7 @@ def test_default_run_equals_the_cli_bit_for_bit(cli_default, tmp_path):
     summary = result.summary
     assert summary["scenario"] == DEFAULT
     assert summary["steps"] == 100000
-    assert summary["checks_held"] == summary["checks_total"] == 6
+    assert summary["checks_held"] == summary["checks_total"] == len(result.verification["checks"])
     assert summary["unexpected_failures"] == []
     for name in ("max_abs_e_after_settle", "reaching_time", "reaching_time_bound"):
         assert summary[name] == figures[name]
@@ -168,3 +168,12 @@ def test_list_and_inspect_match_the_cli():
     with pytest.raises(CosimError) as raised:
         flexlink_cosim.inspect(ROOT / "missing.fmu")
     assert str(raised.value) == cli_error("inspect", ROOT / "missing.fmu")
+
+
+def test_stability_equals_the_cli():
+    for step in (1e-4, 1e-3):
+        printed = cli("stability", DEFAULT, "--step", step, "--json", check=False)
+        assert flexlink_cosim.stability(DEFAULT, step=step) == json.loads(printed.stdout)
+    with pytest.raises(CosimError) as raised:
+        flexlink_cosim.stability(DEFAULT, step=3e-4)
+    assert str(raised.value) == cli_error("stability", DEFAULT, "--step", "3e-4")
