@@ -92,10 +92,13 @@ def test_a_worker_killed_mid_sweep_is_retried(cli_monte_carlo):
 
         def kill_after_five(row):
             seen.append(row["index"])
-            if len(seen) == 5:
-                # The runs the scheduler has given the victim: lost with it, so Dask reruns them.
-                in_flight.extend(client.processing(workers=[address])[address])
-                os.kill(victim, signal.SIGKILL)
+            if len(seen) >= 5 and not in_flight:
+                # Kill the victim while the scheduler has given it runs: they are lost with it,
+                # so Dask must run them again.
+                held = client.processing(workers=[address])[address]
+                if held:
+                    in_flight.extend(held)
+                    os.kill(victim, signal.SIGKILL)
 
         frame = sweep(
             client, DEFAULT, MonteCarlo(runs, seed=SEED, **BOX), stop=1.0,
@@ -104,7 +107,7 @@ def test_a_worker_killed_mid_sweep_is_retried(cli_monte_carlo):
         client.wait_for_workers(2, timeout=60)
         after = client.run(os.getpid)
     assert victim not in after.values()
-    assert in_flight, "the killed worker had no run in flight"
-    assert len(seen) == runs  # the sweep went on after the kill
+    assert in_flight, "the victim never held a run, so it was not killed"
+    assert len(seen) == runs
     # Complete and correct: the first 60 draws of the same seed are the CLI's first 60 rows.
     assert_rows_equal(frame, cli_monte_carlo[:runs])

@@ -2,6 +2,7 @@
 
 import json
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -130,25 +131,30 @@ def test_the_fmus_are_found_from_a_subfolder(monkeypatch):
 
 
 def test_the_gil_is_released_while_stepping():
-    ticks = 0
+    """A Python thread that ticks every millisecond keeps ticking during a run: with the GIL
+    held while stepping, it would stop for the whole native part of the call."""
+    stamps = []
     done = threading.Event()
 
-    def count():
-        nonlocal ticks
+    def tick():
         while not done.is_set():
-            ticks += 1
+            stamps.append(time.perf_counter())
+            time.sleep(0.001)
 
-    counter = threading.Thread(target=count)
-    counter.start()
+    ticker = threading.Thread(target=tick)
+    ticker.start()
     try:
-        # Long enough that a held GIL would starve the counter for the whole run.
-        ticks_before = ticks
-        flexlink_cosim.run(DEFAULT, stop=2.0)
-        ticks_during = ticks - ticks_before
+        time.sleep(0.05)
+        started = time.perf_counter()
+        flexlink_cosim.run(DEFAULT)
+        ended = time.perf_counter()
     finally:
         done.set()
-        counter.join()
-    assert ticks_during > 10_000, ticks_during
+        ticker.join()
+    during = [started] + [t for t in stamps if started < t < ended] + [ended]
+    longest_pause = max(b - a for a, b in zip(during, during[1:]))
+    assert ended - started > 0.1
+    assert longest_pause < (ended - started) / 3, (longest_pause, ended - started)
 
 
 def test_list_and_inspect_match_the_cli():
