@@ -29,6 +29,7 @@ __all__ = [
     "CosimError",
     "Grid",
     "MonteCarlo",
+    "Parameters",
     "RunResult",
     "fmu_dir",
     "inspect",
@@ -129,20 +130,23 @@ def run(
     plant: Optional[PathLike] = None,
     controller: Optional[PathLike] = None,
     stop: Optional[float] = None,
+    step: Optional[float] = None,
     out: Optional[PathLike] = None,
 ) -> RunResult:
     """Runs one scenario, as ``cosim-runner run`` does.
 
     ``scenario`` is a dict (the JSON of a scenario file), a path to a JSON file or a built-in
     name (see :func:`list_scenarios`). ``plant`` and ``controller`` override the FMUs (as
-    ``--plant``/``--controller``), ``stop`` the stop time (``--stop``). With ``out``, the
-    folder gets ``results.csv``, ``verification.json`` and ``report.html``.
+    ``--plant``/``--controller``), ``stop`` the stop time (``--stop``) and ``step`` the
+    communication step (``--step``). With ``out``, the folder gets ``results.csv``,
+    ``verification.json`` and ``report.html``.
 
-    Raises :class:`CosimError` with the runner's one-line message.
+    Raises :class:`CosimError` with the runner's one-line message. A check that fails is a
+    result (in ``verification`` and ``summary``), not an error.
     """
     kind, value = _source(scenario)
     columns, data, verification, summary = _native.run(
-        kind, value, _path(plant), _path(controller), stop, _dir(), _path(out)
+        kind, value, _path(plant), _path(controller), stop, step, _dir(), _path(out)
     )
     dtype = np.dtype([(name, np.float64) for name in columns])
     rows = np.frombuffer(data, dtype=dtype)
@@ -177,21 +181,29 @@ def inspect(path: PathLike) -> Dict[str, Any]:
     return _native.inspect(os.fspath(path))
 
 
+#: One run's plant parameters: tip payload ``m_p`` (kg), link length ``L`` (m), disturbance
+#: amplitude ``d0`` (N m), bending stiffness ``EI`` (N m^2), stiffness-proportional damping
+#: ``beta_s`` (s).
+Parameters = Tuple[float, float, float, float, float]
+
+
 @dataclass(frozen=True)
 class Grid:
-    """Every combination of the listed values, payload slowest, ``d0`` fastest
-    (``cosim-runner sweep --payload .. --length .. --d0 ..``)."""
+    """Every combination of the listed values, payload slowest, then length, ``d0``,
+    stiffness, damping fastest (``cosim-runner sweep --payload .. --length .. --d0 ..
+    --stiffness .. --damping ..``, with the same defaults)."""
 
     payload: Sequence[float] = (0.0,)
     length: Sequence[float] = (0.22,)
     d0: Sequence[float] = (0.001,)
+    stiffness: Sequence[float] = (2.69,)
+    damping: Sequence[float] = (0.0,)
 
-    def variations(self) -> List[Tuple[float, float, float]]:
-        """``(payload, length, d0)`` of each run, in run order."""
+    def variations(self) -> List[Parameters]:
+        """``(payload, length, d0, stiffness, damping)`` of each run, in run order."""
         return _native.grid_variations(
-            [float(x) for x in self.payload],
-            [float(x) for x in self.length],
-            [float(x) for x in self.d0],
+            *([float(x) for x in values] for values in
+              (self.payload, self.length, self.d0, self.stiffness, self.damping))
         )
 
 
@@ -211,21 +223,25 @@ def _pair(name: str, values: Union[float, Sequence[float]]) -> Tuple[float, floa
 @dataclass(frozen=True)
 class MonteCarlo:
     """``runs`` draws, uniform in each ``(min, max)``, from a generator seeded with ``seed``
-    (``cosim-runner sweep --monte-carlo RUNS --seed SEED --payload min,max ...``). A single
-    value fixes that parameter."""
+    (``cosim-runner sweep --monte-carlo RUNS --seed SEED --payload min,max ...``, with the same
+    defaults). A single value fixes that parameter."""
 
     runs: int
     seed: int = 1
     payload: Union[float, Sequence[float]] = 0.0
     length: Union[float, Sequence[float]] = 0.22
     d0: Union[float, Sequence[float]] = 0.001
+    stiffness: Union[float, Sequence[float]] = 2.69
+    damping: Union[float, Sequence[float]] = 0.0
 
-    def variations(self) -> List[Tuple[float, float, float]]:
-        """``(payload, length, d0)`` of each run, in run order."""
+    def variations(self) -> List[Parameters]:
+        """``(payload, length, d0, stiffness, damping)`` of each run, in run order."""
         return _native.monte_carlo_variations(
             int(self.runs),
             int(self.seed),
             _pair("payload", self.payload),
             _pair("length", self.length),
             _pair("d0", self.d0),
+            _pair("stiffness", self.stiffness),
+            _pair("damping", self.damping),
         )

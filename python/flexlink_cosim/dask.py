@@ -18,15 +18,25 @@ from typing import Any, Callable, Dict, Iterator, List, Optional, Sequence, Tupl
 
 from distributed import as_completed
 
-from . import CosimError, Grid, MonteCarlo, PathLike, ScenarioLike, _native, _source, fmu_dir
+from . import (
+    CosimError,
+    Grid,
+    MonteCarlo,
+    Parameters,
+    PathLike,
+    ScenarioLike,
+    _native,
+    _source,
+    fmu_dir,
+)
 
 __all__ = ["iter_sweep", "sweep"]
 
 #: What a worker needs to build its FMU pair: the base scenario's ``(kind, value)``, the plant
-#: and controller overrides, the stop time and the FMU folder.
-Spec = Tuple[str, str, Optional[str], Optional[str], Optional[float], Optional[str]]
+#: and controller overrides, the stop time, the step and the FMU folder.
+Spec = Tuple[str, str, Optional[str], Optional[str], Optional[float], Optional[float], Optional[str]]
 
-Variations = Union[Grid, MonteCarlo, Sequence[Tuple[float, float, float]]]
+Variations = Union[Grid, MonteCarlo, Sequence[Parameters]]
 
 # The worker process's FMU pairs, by executor thread and spec: opened by the first run that
 # needs one and reused by every later run of that thread, so a single-threaded worker process
@@ -50,20 +60,20 @@ def _worker(spec: Spec) -> "_native.SweepWorker":
     return worker
 
 
-def _run_batch(spec: Spec, batch: List[Tuple[int, float, float, float]]) -> List[Dict[str, Any]]:
-    """Runs ``(index, payload, length, d0)`` of a batch on this process's FMU pair."""
+def _run_batch(spec: Spec, batch: List[Tuple[int, Parameters]]) -> List[Dict[str, Any]]:
+    """Runs the ``(index, parameters)`` of a batch on this process's FMU pair."""
     worker = _worker(spec)
-    return [worker.run(index, payload, length, d0) for index, payload, length, d0 in batch]
+    return [worker.run(index, parameters) for index, parameters in batch]
 
 
 def _absolute(p: Optional[PathLike]) -> Optional[str]:
     return None if p is None else os.path.abspath(os.fspath(p))
 
 
-def _runs(variations: Variations) -> List[Tuple[float, float, float]]:
+def _runs(variations: Variations) -> List[Parameters]:
     if isinstance(variations, (Grid, MonteCarlo)):
         return variations.variations()
-    return [(float(p), float(l), float(d)) for p, l, d in variations]
+    return [tuple(float(x) for x in run) for run in variations]
 
 
 def iter_sweep(
@@ -74,6 +84,7 @@ def iter_sweep(
     plant: Optional[PathLike] = None,
     controller: Optional[PathLike] = None,
     stop: Optional[float] = None,
+    step: Optional[float] = None,
     batch_size: int = 1,
 ) -> Iterator[Dict[str, Any]]:
     """Yields the summary row of each run as soon as it finishes (in completion order).
@@ -81,6 +92,8 @@ def iter_sweep(
     ``base`` is a scenario as :func:`flexlink_cosim.run` takes it (a file path is read by
     the workers, so it must exist there); ``plant``, ``controller`` and the FMU folder of
     :func:`flexlink_cosim.fmu_dir` must exist on the workers too (a shared file system).
+    ``stop`` and ``step`` override the base's stop time and communication step (``--stop``,
+    ``--step``).
     ``batch_size`` runs go into one Dask task: 1 streams each run; larger batches cut the
     scheduler's overhead for 10^5 runs and more. Runs of a worker that dies are run again
     elsewhere by Dask. An error that is not a run's own (a missing FMU, a bad scenario) is
@@ -98,9 +111,10 @@ def iter_sweep(
         _absolute(plant),
         _absolute(controller),
         stop,
+        step,
         None if folder is None else str(folder),
     )
-    runs = [(i, p, l, d) for i, (p, l, d) in enumerate(_runs(variations))]
+    runs = list(enumerate(_runs(variations)))
     if not runs:
         raise CosimError("sweep: no runs (an empty set of variations)")
     token = uuid.uuid4().hex[:12]
@@ -131,6 +145,7 @@ def sweep(
     plant: Optional[PathLike] = None,
     controller: Optional[PathLike] = None,
     stop: Optional[float] = None,
+    step: Optional[float] = None,
     batch_size: int = 1,
     progress: bool = True,
     on_row: Optional[Callable[[Dict[str, Any]], None]] = None,
@@ -158,6 +173,7 @@ def sweep(
             plant=plant,
             controller=controller,
             stop=stop,
+            step=step,
             batch_size=batch_size,
         ):
             rows.append(row)

@@ -66,17 +66,21 @@ fn load(kind: &str, value: &str) -> Result<Scenario, String> {
     api::load_scenario(source).map_err(|e| e.to_string())
 }
 
-/// The scenario of `(kind, value)` with the FMU and stop overrides applied; `fmu_dir` supplies
-/// each archive that neither an override nor the scenario names.
+/// The scenario of `(kind, value)` with the step, FMU and stop overrides applied (in the CLI's
+/// order); `fmu_dir` supplies each archive that neither an override nor the scenario names.
 fn prepared(
     kind: &str,
     value: &str,
     plant: Option<PathBuf>,
     controller: Option<PathBuf>,
     stop: Option<f64>,
+    step: Option<f64>,
     fmu_dir: Option<PathBuf>,
 ) -> Result<Scenario, String> {
     let mut scenario = load(kind, value)?;
+    if let Some(step) = step {
+        scenario.step = step;
+    }
     let mut overrides = Overrides {
         plant,
         controller,
@@ -134,7 +138,7 @@ fn summary<'py>(py: Python<'py>, output: &RunOutput) -> PyResult<Bound<'py, PyDi
 /// verification.json and report.html there as `cosim-runner run --out` does. Returns
 /// `(columns, rows as native-endian f64 bytes, verification.json text, summary dict)`.
 #[pyfunction]
-#[pyo3(signature = (kind, value, plant=None, controller=None, stop=None, fmu_dir=None, out=None))]
+#[pyo3(signature = (kind, value, plant=None, controller=None, stop=None, step=None, fmu_dir=None, out=None))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 fn run<'py>(
     py: Python<'py>,
@@ -143,11 +147,12 @@ fn run<'py>(
     plant: Option<PathBuf>,
     controller: Option<PathBuf>,
     stop: Option<f64>,
+    step: Option<f64>,
     fmu_dir: Option<PathBuf>,
     out: Option<PathBuf>,
 ) -> PyResult<(Vec<String>, Bound<'py, PyBytes>, String, Bound<'py, PyDict>)> {
     let (scenario, output, json, bytes) = detached(py, || {
-        let scenario = prepared(kind, value, plant, controller, stop, fmu_dir)?;
+        let scenario = prepared(kind, value, plant, controller, stop, step, fmu_dir)?;
         let output = master::run_with(&scenario, RunOptions { record_rows: true }, &mut |_, _| {})
             .map_err(|e| e.to_string())?;
         if let Some(dir) = &out {
@@ -271,26 +276,38 @@ fn inspect<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> 
     Ok(d)
 }
 
-/// `(payload, length, d0)` of each run, in run order.
-fn triples(set: &VariationSet) -> Vec<(f64, f64, f64)> {
+/// One run's `(payload, length, d0, stiffness, damping)`.
+type Parameters = (f64, f64, f64, f64, f64);
+
+/// The parameters of each run, in run order.
+fn parameters(set: &VariationSet) -> Vec<Parameters> {
     set.variations()
         .into_iter()
-        .map(|v| (v.payload, v.length, v.d0))
+        .map(|v| (v.payload, v.length, v.d0, v.stiffness, v.damping))
         .collect()
 }
 
-/// The variations of a grid, as `cosim-runner sweep --payload .. --length .. --d0 ..` draws
-/// them: every combination, payload slowest, d0 fastest.
+/// The variations of a grid, as `cosim-runner sweep --payload .. --length .. --d0 ..
+/// --stiffness .. --damping ..` draws them: every combination, payload slowest, damping
+/// fastest.
 #[pyfunction]
-fn grid_variations(payload: Vec<f64>, length: Vec<f64>, d0: Vec<f64>) -> Vec<(f64, f64, f64)> {
-    triples(&VariationSet::Grid {
+fn grid_variations(
+    payload: Vec<f64>,
+    length: Vec<f64>,
+    d0: Vec<f64>,
+    stiffness: Vec<f64>,
+    damping: Vec<f64>,
+) -> Vec<Parameters> {
+    parameters(&VariationSet::Grid {
         payload,
         length,
         d0,
+        stiffness,
+        damping,
     })
 }
 
-/// `[min, max]` of a Monte Carlo range, or the CLI's error for it.
+/// `[min, max]` of a Monte Carlo range, or the error for it.
 fn range(name: &str, (min, max): (f64, f64)) -> PyResult<[f64; 2]> {
     if min <= max {
         Ok([min, max])
@@ -310,13 +327,17 @@ fn monte_carlo_variations(
     payload: (f64, f64),
     length: (f64, f64),
     d0: (f64, f64),
-) -> PyResult<Vec<(f64, f64, f64)>> {
-    Ok(triples(&VariationSet::MonteCarlo {
+    stiffness: (f64, f64),
+    damping: (f64, f64),
+) -> PyResult<Vec<Parameters>> {
+    Ok(parameters(&VariationSet::MonteCarlo {
         runs,
         seed,
         payload: range("payload", payload)?,
         length: range("length", length)?,
         d0: range("d0", d0)?,
+        stiffness: range("stiffness", stiffness)?,
+        damping: range("damping", damping)?,
     }))
 }
 
@@ -327,6 +348,8 @@ fn row_dict<'py>(py: Python<'py>, r: &SummaryRow) -> PyResult<Bound<'py, PyDict>
     d.set_item("payload", r.payload)?;
     d.set_item("length", r.length)?;
     d.set_item("d0", r.d0)?;
+    d.set_item("stiffness", r.stiffness)?;
+    d.set_item("damping", r.damping)?;
     d.set_item("steps", r.steps)?;
     d.set_item("max_abs_e_after_settle", r.max_abs_e_after_settle)?;
     d.set_item("reaching_time", r.reaching_time)?;
@@ -351,7 +374,8 @@ struct SweepWorker {
 impl SweepWorker {
     /// Resolves the base scenario as `run` does and opens its plant and controller archives.
     #[new]
-    #[pyo3(signature = (kind, value, plant=None, controller=None, stop=None, fmu_dir=None))]
+    #[pyo3(signature = (kind, value, plant=None, controller=None, stop=None, step=None, fmu_dir=None))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
         kind: &str,
@@ -359,29 +383,32 @@ impl SweepWorker {
         plant: Option<PathBuf>,
         controller: Option<PathBuf>,
         stop: Option<f64>,
+        step: Option<f64>,
         fmu_dir: Option<PathBuf>,
     ) -> PyResult<Self> {
         detached(py, || {
-            let base = prepared(kind, value, plant, controller, stop, fmu_dir)?;
+            let base = prepared(kind, value, plant, controller, stop, step, fmu_dir)?;
             let pair = FmuPair::open(&base).map_err(|e| e.to_string())?;
             Ok(Self { base, pair })
         })
     }
 
-    /// The summary row of run `index` with these plant parameters, as `cosim-runner sweep`
-    /// computes it (a failed run is a row with its error).
+    /// The summary row of run `index` with these plant parameters `(payload, length, d0,
+    /// stiffness, damping)`, as `cosim-runner sweep` computes it (a failed run is a row with
+    /// its error).
     fn run<'py>(
         &self,
         py: Python<'py>,
         index: usize,
-        payload: f64,
-        length: f64,
-        d0: f64,
+        parameters: Parameters,
     ) -> PyResult<Bound<'py, PyDict>> {
+        let (payload, length, d0, stiffness, damping) = parameters;
         let variation = Variation {
             payload,
             length,
             d0,
+            stiffness,
+            damping,
         };
         let row = detached(py, || {
             Ok(api::sweep_row(&self.pair, &self.base, index, &variation))

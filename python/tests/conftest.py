@@ -45,6 +45,14 @@ def cli_error(*args):
     return line[len("cosim-runner: "):]
 
 
+def cli_sweep(out, *args):
+    """The rows `cosim-runner sweep ... --out OUT` writes. It exits 1 when a run fails or a
+    check expected to hold fails, after writing them."""
+    done = cli("sweep", *args, "--out", out, check=False)
+    assert done.returncode in (0, 1) and "summary: " in done.stdout, done
+    return read_sweep_csv(out / "sweep.csv")
+
+
 def read_sweep_csv(path):
     """The rows of a sweep.csv, typed as flexlink_cosim.dask.sweep returns them."""
     ints = {"index", "steps", "checks_held", "checks_total", "unexpected_failures"}
@@ -87,15 +95,14 @@ def assert_rows_equal(frame, expected):
 @pytest.fixture(scope="session")
 def cli_monte_carlo(tmp_path_factory):
     """The rows of `cosim-runner sweep` over the 200-run Monte Carlo of BOX, 1 s each."""
-    out = tmp_path_factory.mktemp("cli-sweep")
-    cli(
-        "sweep", "bump-disturbance-fuzzy", "--stop", 1, "--monte-carlo", 200, "--seed", SEED,
+    return cli_sweep(
+        tmp_path_factory.mktemp("cli-sweep"),
+        "bump-disturbance-fuzzy", "--stop", 1, "--monte-carlo", 200, "--seed", SEED,
         "--payload", "{},{}".format(*BOX["payload"]),
         "--length", "{},{}".format(*BOX["length"]),
         "--d0", "{},{}".format(*BOX["d0"]),
-        "--threads", 2, "--out", out,
+        "--threads", 2,
     )
-    return read_sweep_csv(out / "sweep.csv")
 
 
 @pytest.fixture(scope="module")

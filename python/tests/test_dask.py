@@ -11,7 +11,7 @@ import flexlink_cosim
 from flexlink_cosim import CosimError, Grid, MonteCarlo
 from flexlink_cosim.dask import sweep
 
-from conftest import ROOT, BOX, SEED, assert_rows_equal, cli, cli_error, read_sweep_csv
+from conftest import BOX, ROOT, SEED, assert_rows_equal, cli_error, cli_sweep
 
 DEFAULT = "bump-disturbance-fuzzy"
 
@@ -32,18 +32,29 @@ def test_a_200_run_monte_carlo_gives_the_clis_rows(client, cli_monte_carlo):
 
 
 def test_a_grid_gives_the_clis_rows(client, tmp_path):
-    grid = Grid(payload=[0.0, 0.0167], length=[0.22, 0.242], d0=[0.001])
-    cli(
-        "sweep", DEFAULT, "--stop", 0.5, "--payload", "0,0.0167", "--length", "0.22,0.242",
-        "--d0", "0.001", "--out", tmp_path,
+    grid = Grid(payload=[0.0, 0.0167], length=[0.22, 0.242], stiffness=[2.69, 3.0], damping=[0, 1e-4])
+    expected = cli_sweep(
+        tmp_path, DEFAULT, "--stop", 0.5, "--step", 2e-4, "--payload", "0,0.0167",
+        "--length", "0.22,0.242", "--stiffness", "2.69,3", "--damping", "0,1e-4",
     )
-    frame = sweep(client, DEFAULT, grid, stop=0.5, batch_size=3, progress=False)
-    assert_rows_equal(frame, read_sweep_csv(tmp_path / "sweep.csv"))
+    frame = sweep(client, DEFAULT, grid, stop=0.5, step=2e-4, batch_size=3, progress=False)
+    assert len(frame) == 16 and frame["steps"].eq(2500).all()
+    assert_rows_equal(frame, expected)
+
+
+def test_a_monte_carlo_over_stiffness_and_damping_gives_the_clis_rows(client, tmp_path):
+    study = MonteCarlo(20, seed=3, length=(0.22, 0.242), stiffness=(2.4, 3.0), damping=(0, 2e-4))
+    expected = cli_sweep(
+        tmp_path, DEFAULT, "--stop", 0.5, "--monte-carlo", 20, "--seed", 3,
+        "--length", "0.22,0.242", "--stiffness", "2.4,3", "--damping", "0,2e-4",
+    )
+    assert_rows_equal(sweep(client, DEFAULT, study, stop=0.5, progress=False), expected)
 
 
 def test_the_variations_are_the_clis(cli_monte_carlo):
     drawn = MonteCarlo(200, seed=SEED, **BOX).variations()
-    assert drawn == [(r["payload"], r["length"], r["d0"]) for r in cli_monte_carlo]
+    names = ("payload", "length", "d0", "stiffness", "damping")
+    assert drawn == [tuple(r[n] for n in names) for r in cli_monte_carlo]
     assert MonteCarlo(5, seed=SEED + 1, **BOX).variations() != drawn[:5]
 
 
@@ -55,9 +66,10 @@ def test_a_run_that_fails_is_a_row_with_the_clis_error(client, tmp_path):
     file.write_text(json.dumps(scenario))
     # The workers get absolute FMU paths, which the error names.
     fmus = {"plant": ROOT / "dist" / "FlexibleLink.fmu", "controller": ROOT / "dist" / "FuzzyTSMC.fmu"}
-    cli("sweep", "--config", file, "--out", tmp_path, "--plant", fmus["plant"], "--controller", fmus["controller"])
+    expected = cli_sweep(
+        tmp_path, "--config", file, "--plant", fmus["plant"], "--controller", fmus["controller"]
+    )
     frame = sweep(client, scenario, Grid(), progress=False, **fmus)
-    expected = read_sweep_csv(tmp_path / "sweep.csv")
     assert "no_such_parameter" in expected[0]["error"]
     assert_rows_equal(frame, expected)
 

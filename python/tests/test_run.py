@@ -183,3 +183,11 @@ def test_stability_equals_the_cli():
     with pytest.raises(CosimError) as raised:
         flexlink_cosim.stability(DEFAULT, step=3e-4)
     assert str(raised.value) == cli_error("stability", DEFAULT, "--step", "3e-4")
+
+
+def test_the_step_and_stop_overrides_equal_the_clis(tmp_path):
+    cli("run", DEFAULT, "--stop", 0.5, "--step", 5e-4, "--out", tmp_path / "cli", check=False)
+    flexlink_cosim.run(DEFAULT, stop=0.5, step=5e-4, out=tmp_path / "py")
+    for name in ("results.csv", "verification.json"):
+        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes()
+    assert b"\n0.5," in (tmp_path / "py" / "results.csv").read_bytes()
