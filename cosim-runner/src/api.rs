@@ -1,12 +1,15 @@
 //! Entry points shared by the CLI and other front ends (the Python package `flexlink_cosim`):
-//! where a scenario comes from, the overrides applied to it, a sweep's runs one at a time, the
+//! where a scenario comes from, the overrides applied to it (`--plant`, `--controller`,
+//! `--stop`, `--set`), the checks of a sweep's variations and its runs one at a time, the
 //! one-line summary of a run, and the setup of a stability analysis. The CLI calls these, so a front end that does too gets the
 //! same scenarios, the same rows and the same one-line messages.
 
 use std::path::{Path, PathBuf};
 
 use crate::master::{run_on, FmuPair, RunOptions, RunOutput};
-use crate::scenario::{builtin, Scenario, ScenarioError};
+use crate::scenario::{
+    builtin, ParameterValue, Scenario, ScenarioError, DEFAULT_CONTROLLER_FMU, DEFAULT_PLANT_FMU,
+};
 use crate::stability::setup::native_setup;
 use crate::sweep::native::NativeSetup;
 use crate::sweep::{SummaryRow, Variation};
@@ -39,6 +42,27 @@ pub enum ApiError {
     /// The scenario's parameters do not make a native loop for the stability analysis.
     #[error("scenario \"{scenario}\": {reason}")]
     Setup { scenario: String, reason: String },
+    #[error("--set {assignment}: {reason}")]
+    Set {
+        assignment: String,
+        reason: &'static str,
+    },
+    #[error(
+        "{}: no such file: build the FMUs with `make fmus` in the repository, or pass --plant \
+         and --controller",
+        .0.display()
+    )]
+    MissingDefaultFmu(PathBuf),
+    /// A variation of a sweep that cannot run, refused before any run.
+    #[error("sweep: run {index}: {reason}")]
+    Variation { index: usize, reason: String },
+    /// A variation of a sweep whose plant is not a valid arm, refused before any run.
+    #[error("sweep: run {index} ({variation:?}): plant {reason}")]
+    Plant {
+        index: usize,
+        variation: Variation,
+        reason: String,
+    },
 }
 
 /// The scenario of `source`.
@@ -63,11 +87,53 @@ pub struct Overrides {
     #[arg(long, value_name = "F")]
     pub controller: Option<PathBuf>,
     /// Stop time in seconds instead of the scenario's.
-    #[arg(long, value_name = "T")]
+    #[arg(long, value_name = "T", allow_hyphen_values = true)]
     pub stop: Option<f64>,
+    /// Set a parameter's start value, `plant.NAME=VALUE` or `controller.NAME=VALUE` (a number,
+    /// true or false); repeatable, applied after the scenario's own parameters.
+    #[arg(
+        long = "set",
+        value_name = "SIDE.NAME=VALUE",
+        allow_hyphen_values = true
+    )]
+    pub set: Vec<String>,
 }
 
-/// Applies `overrides` to `scenario` and checks the result's time grid.
+/// `plant.NAME=VALUE` or `controller.NAME=VALUE` into the scenario's parameters.
+pub fn set_parameter(scenario: &mut Scenario, assignment: &str) -> Result<(), ApiError> {
+    let bad = |reason| ApiError::Set {
+        assignment: assignment.to_string(),
+        reason,
+    };
+    let (target, value) = assignment
+        .split_once('=')
+        .ok_or_else(|| bad("expected SIDE.NAME=VALUE"))?;
+    let (side, name) = target
+        .split_once('.')
+        .ok_or_else(|| bad("the name must start with plant. or controller."))?;
+    let parameters = match side {
+        "plant" => &mut scenario.plant.parameters,
+        "controller" => &mut scenario.controller.parameters,
+        _ => return Err(bad("the name must start with plant. or controller.")),
+    };
+    if name.is_empty() {
+        return Err(bad("no variable name"));
+    }
+    let value = match value.trim() {
+        "true" => ParameterValue::Bool(true),
+        "false" => ParameterValue::Bool(false),
+        number => ParameterValue::Number(
+            number
+                .parse()
+                .map_err(|_| bad("the value is not a number, true or false"))?,
+        ),
+    };
+    parameters.insert(name.to_string(), value);
+    Ok(())
+}
+
+/// Applies `overrides` to `scenario`, checks the result's time grid, and that the default
+/// FMUs exist where the scenario relies on them (with how to build them).
 pub fn apply_overrides(scenario: &mut Scenario, overrides: &Overrides) -> Result<(), ApiError> {
     if let Some(plant) = &overrides.plant {
         scenario.plant.fmu = Some(plant.clone());
@@ -78,6 +144,23 @@ pub fn apply_overrides(scenario: &mut Scenario, overrides: &Overrides) -> Result
     if let Some(stop) = overrides.stop {
         scenario.stop = stop;
     }
+    for assignment in &overrides.set {
+        set_parameter(scenario, assignment)?;
+    }
+    validate(scenario)?;
+    for file in [scenario.plant_fmu(), scenario.controller_fmu()] {
+        let default = [DEFAULT_PLANT_FMU, DEFAULT_CONTROLLER_FMU]
+            .iter()
+            .any(|d| file == Path::new(d));
+        if default && !file.exists() {
+            return Err(ApiError::MissingDefaultFmu(file));
+        }
+    }
+    Ok(())
+}
+
+/// The scenario's time grid, or the field at fault.
+fn validate(scenario: &Scenario) -> Result<(), ApiError> {
     scenario
         .validate()
         .map_err(|(field, reason)| ApiError::Invalid {
@@ -87,16 +170,29 @@ pub fn apply_overrides(scenario: &mut Scenario, overrides: &Overrides) -> Result
         })
 }
 
+/// Refuses, before anything runs, a variation whose plant is not a valid arm (the plant FMU
+/// would refuse it only at initialization, one run at a time).
+pub fn check_variations(base: &Scenario, variations: &[Variation]) -> Result<(), ApiError> {
+    for (index, variation) in variations.iter().enumerate() {
+        let scenario = variation.apply(base, index);
+        let refuse = |reason: String| ApiError::Variation { index, reason };
+        let setup = native_setup(&scenario).map_err(|e| refuse(e.to_string()))?;
+        setup.arm.validate().map_err(|e| ApiError::Plant {
+            index,
+            variation: *variation,
+            reason: e.to_string(),
+        })?;
+        if !variation.d0.is_finite() {
+            return Err(refuse(format!("d0 = {} is not finite", variation.d0)));
+        }
+    }
+    Ok(())
+}
+
 /// The native loop that `cosim-runner stability` linearises for `scenario`, its time grid
 /// checked first.
 pub fn stability_setup(scenario: &Scenario) -> Result<NativeSetup, ApiError> {
-    scenario
-        .validate()
-        .map_err(|(field, reason)| ApiError::Invalid {
-            scenario: scenario.name.clone(),
-            field,
-            reason,
-        })?;
+    validate(scenario)?;
     native_setup(scenario).map_err(|e| ApiError::Setup {
         scenario: scenario.name.clone(),
         reason: e.to_string(),
@@ -120,7 +216,7 @@ pub fn sweep_row(
 }
 
 /// The line the CLI prints after a run: steps and time, checks held, unexpected failures, and
-/// the tracking and reaching figures.
+/// the tracking (n/a for a run that ends before the settle time) and reaching figures.
 pub fn summary_line(output: &RunOutput) -> String {
     let checks = &output.verification.checks;
     let held = checks.iter().filter(|c| c.held).count();
@@ -131,14 +227,24 @@ pub fn summary_line(output: &RunOutput) -> String {
             .get(name)
             .map_or_else(|| "-".to_string(), |x| format!("{x:.4e}"))
     };
+    let settings = &output.verification.settings;
+    let duration = output.verification.figures.get("duration").copied();
+    let after_settle = if duration.is_some_and(|d| d >= settings.settle_time) {
+        format!("{} rad", figure("max_abs_e_after_settle"))
+    } else {
+        format!(
+            "n/a (the run ends before the settle time {} s)",
+            settings.settle_time
+        )
+    };
     format!(
-        "{} steps in {:.4} s, {held}/{} checks held, {} unexpected; max |e| after settle {} rad, \
+        "{} steps in {:.4} s, {held}/{} checks held, {} unexpected; max |e| after settle {}, \
          reaching time {} s (bound {} s)",
         output.steps,
         output.elapsed.as_secs_f64(),
         checks.len(),
         output.verification.unexpected_failures().len(),
-        figure("max_abs_e_after_settle"),
+        after_settle,
         figure("reaching_time"),
         figure("reaching_time_bound")
     )
@@ -162,12 +268,14 @@ mod tests {
         let mut s = load_scenario(ScenarioSource::Builtin(None)).unwrap();
         let overrides = Overrides {
             plant: Some("p.fmu".into()),
-            controller: None,
+            controller: Some("c.fmu".into()),
             stop: Some(1.0),
+            set: vec!["plant.m_p=0.01".into()],
         };
         apply_overrides(&mut s, &overrides).unwrap();
         assert_eq!(s.stop, 1.0);
         assert_eq!(s.plant_fmu(), PathBuf::from("p.fmu"));
+        assert_eq!(s.plant.parameters["m_p"], ParameterValue::Number(0.01));
         let bad = Overrides {
             stop: Some(-1.0),
             ..Overrides::default()
@@ -187,5 +295,15 @@ mod tests {
         };
         let error = load_scenario(source).unwrap_err().to_string();
         assert_eq!(error, "<dict>: step: -1 must be finite and > 0");
+    }
+
+    #[test]
+    fn a_bad_assignment_is_named() {
+        let mut s = load_scenario(ScenarioSource::Builtin(None)).unwrap();
+        let error = set_parameter(&mut s, "motor.x=1").unwrap_err().to_string();
+        assert_eq!(
+            error,
+            "--set motor.x=1: the name must start with plant. or controller."
+        );
     }
 }

@@ -9,16 +9,14 @@ use std::process::ExitCode;
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+use cosim_runner::api::{self, summary_line, Overrides, ScenarioSource};
 use cosim_runner::import::{Fmu, VariableKind};
 use cosim_runner::master::{self, output, RunOptions, RunOutput};
 use cosim_runner::report::{self, MatrixEntry};
-use cosim_runner::scenario::{
-    builtin, Coupling, ParameterValue, Scenario, DEFAULT_CONTROLLER_FMU, DEFAULT_PLANT_FMU,
-};
+use cosim_runner::scenario::{builtin, Coupling, Scenario};
 use cosim_runner::stability::plot::{stability_map_svg, MapLine};
-use cosim_runner::stability::setup::native_setup;
 use cosim_runner::stability::{self, Stability};
-use cosim_runner::sweep::{run_sweep, write_summary, Variation, VariationSet};
+use cosim_runner::sweep::{run_sweep, write_summary, VariationSet};
 
 #[derive(Parser)]
 #[command(
@@ -54,57 +52,6 @@ enum Command {
         /// The .fmu archive.
         fmu: PathBuf,
     },
-}
-
-#[derive(Args)]
-struct Overrides {
-    /// Plant FMU (default: the scenario's, else dist/FlexibleLink.fmu).
-    #[arg(long, value_name = "F")]
-    plant: Option<PathBuf>,
-    /// Controller FMU (default: the scenario's, else dist/FuzzyTSMC.fmu).
-    #[arg(long, value_name = "F")]
-    controller: Option<PathBuf>,
-    /// Stop time in seconds instead of the scenario's.
-    #[arg(long, value_name = "T", allow_hyphen_values = true)]
-    stop: Option<f64>,
-    /// Set a parameter's start value, `plant.NAME=VALUE` or `controller.NAME=VALUE` (a number,
-    /// true or false); repeatable, applied after the scenario's own parameters.
-    #[arg(
-        long = "set",
-        value_name = "SIDE.NAME=VALUE",
-        allow_hyphen_values = true
-    )]
-    set: Vec<String>,
-}
-
-/// `plant.NAME=VALUE` or `controller.NAME=VALUE` into the scenario's parameters.
-fn set_parameter(scenario: &mut Scenario, assignment: &str) -> Result<(), Failure> {
-    let bad = |why: &str| Failure::new(format!("--set {assignment}: {why}"));
-    let (target, value) = assignment
-        .split_once('=')
-        .ok_or_else(|| bad("expected SIDE.NAME=VALUE"))?;
-    let (side, name) = target
-        .split_once('.')
-        .ok_or_else(|| bad("the name must start with plant. or controller."))?;
-    let parameters = match side {
-        "plant" => &mut scenario.plant.parameters,
-        "controller" => &mut scenario.controller.parameters,
-        _ => return Err(bad("the name must start with plant. or controller.")),
-    };
-    if name.is_empty() {
-        return Err(bad("no variable name"));
-    }
-    let value = match value.trim() {
-        "true" => ParameterValue::Bool(true),
-        "false" => ParameterValue::Bool(false),
-        number => ParameterValue::Number(
-            number
-                .parse()
-                .map_err(|_| bad("the value is not a number, true or false"))?,
-        ),
-    };
-    parameters.insert(name.to_string(), value);
-    Ok(())
 }
 
 #[derive(Args)]
@@ -320,34 +267,7 @@ fn main() -> ExitCode {
 }
 
 fn apply(scenario: &mut Scenario, overrides: &Overrides) -> Result<(), Failure> {
-    if let Some(plant) = &overrides.plant {
-        scenario.plant.fmu = Some(plant.clone());
-    }
-    if let Some(controller) = &overrides.controller {
-        scenario.controller.fmu = Some(controller.clone());
-    }
-    if let Some(stop) = overrides.stop {
-        scenario.stop = stop;
-    }
-    for assignment in &overrides.set {
-        set_parameter(scenario, assignment)?;
-    }
-    scenario.validate().map_err(|(field, reason)| {
-        Failure::new(format!("scenario \"{}\": {field}: {reason}", scenario.name))
-    })?;
-    for file in [scenario.plant_fmu(), scenario.controller_fmu()] {
-        let default = [DEFAULT_PLANT_FMU, DEFAULT_CONTROLLER_FMU]
-            .iter()
-            .any(|d| file == Path::new(d));
-        if default && !file.exists() {
-            return Err(Failure::new(format!(
-                "{}: no such file: build the FMUs with `make fmus` in the repository, or pass \
-                 --plant and --controller",
-                file.display()
-            )));
-        }
-    }
-    Ok(())
+    Ok(api::apply_overrides(scenario, overrides)?)
 }
 
 fn progress_bar(label: &str) -> ProgressBar {
@@ -377,52 +297,13 @@ fn run_with_progress(scenario: &Scenario, options: RunOptions) -> Result<RunOutp
     Ok(result?)
 }
 
-fn summary(output: &RunOutput) -> String {
-    let checks = &output.verification.checks;
-    let held = checks.iter().filter(|c| c.held).count();
-    let figure = |name: &str| {
-        output
-            .verification
-            .figures
-            .get(name)
-            .map_or_else(|| "-".to_string(), |x| format!("{x:.4e}"))
-    };
-    let settings = &output.verification.settings;
-    let duration = output.verification.figures.get("duration").copied();
-    let after_settle = if duration.is_some_and(|d| d >= settings.settle_time) {
-        format!("{} rad", figure("max_abs_e_after_settle"))
-    } else {
-        format!(
-            "n/a (the run ends before the settle time {} s)",
-            settings.settle_time
-        )
-    };
-    format!(
-        "{} steps in {:.4} s, {held}/{} checks held, {} unexpected; max |e| after settle {}, \
-         reaching time {} s (bound {} s)",
-        output.steps,
-        output.elapsed.as_secs_f64(),
-        checks.len(),
-        output.verification.unexpected_failures().len(),
-        after_settle,
-        figure("reaching_time"),
-        figure("reaching_time_bound")
-    )
-}
-
 /// The scenario of a JSON file, else the built-in one called `name`, else the default one.
 fn base_scenario(config: Option<&Path>, name: Option<&str>) -> Result<Scenario, Failure> {
-    match (config, name) {
-        (Some(file), _) => Ok(Scenario::from_file(file)?),
-        (None, name) => {
-            let name = name.unwrap_or(builtin::DEFAULT_SCENARIO);
-            builtin::find(name).ok_or_else(|| {
-                Failure::new(format!(
-                    "scenario \"{name}\": no such built-in scenario (see `cosim-runner list`)"
-                ))
-            })
-        }
-    }
+    let source = match config {
+        Some(file) => ScenarioSource::File(file),
+        None => ScenarioSource::Builtin(name),
+    };
+    Ok(api::load_scenario(source)?)
 }
 
 fn run(args: RunArgs) -> Result<(), Failure> {
@@ -466,7 +347,7 @@ fn run(args: RunArgs) -> Result<(), Failure> {
         bar.finish_and_clear();
         Some(written?)
     };
-    println!("{}: {}", scenario.name, summary(&output));
+    println!("{}: {}", scenario.name, summary_line(&output));
     if output.rejected_steps > 0 {
         println!(
             "{} steps were rejected and retried with halved steps",
@@ -549,13 +430,9 @@ fn stability(args: StabilityArgs) -> Result<(), Failure> {
         scenario.step = step;
     }
     for assignment in &args.set {
-        set_parameter(&mut scenario, assignment)?;
+        api::set_parameter(&mut scenario, assignment)?;
     }
-    scenario.validate().map_err(|(field, reason)| {
-        Failure::new(format!("scenario \"{}\": {field}: {reason}", scenario.name))
-    })?;
-    let setup = native_setup(&scenario)
-        .map_err(|e| Failure::new(format!("scenario \"{}\": {e}", scenario.name)))?;
+    let setup = api::stability_setup(&scenario)?;
     let Some(sweep) = args.sweep_steps else {
         let result = stability::analyse(&setup, scenario.step)?;
         if args.json {
@@ -659,7 +536,7 @@ fn verify(args: VerifyArgs) -> Result<(), Failure> {
         apply(&mut scenario, &args.overrides)?;
         let output = run_with_progress(&scenario, RunOptions::default())?;
         output::write_run(&staging.path().join(&scenario.name), &scenario, &output)?;
-        println!("{}: {}", scenario.name, summary(&output));
+        println!("{}: {}", scenario.name, summary_line(&output));
         for check in output.verification.unexpected_failures() {
             unexpected.push(format!("{}/{}", scenario.name, check.name));
         }
@@ -717,26 +594,6 @@ fn variation_set(args: &SweepArgs) -> Result<VariationSet, Failure> {
     })
 }
 
-/// Refuses, before anything runs, a variation whose plant is not a valid arm (the plant FMU
-/// would refuse it only at initialization, one run at a time).
-fn check_variations(base: &Scenario, variations: &[Variation]) -> Result<(), Failure> {
-    for (index, variation) in variations.iter().enumerate() {
-        let scenario = variation.apply(base, index);
-        let setup = native_setup(&scenario)
-            .map_err(|e| Failure::input(format!("sweep: run {index}: {e}")))?;
-        setup.arm.validate().map_err(|e| {
-            Failure::input(format!("sweep: run {index} ({variation:?}): plant {e}"))
-        })?;
-        if !variation.d0.is_finite() {
-            return Err(Failure::input(format!(
-                "sweep: run {index}: d0 = {} is not finite",
-                variation.d0
-            )));
-        }
-    }
-    Ok(())
-}
-
 fn sweep(args: SweepArgs) -> Result<(), Failure> {
     let input = |f: Failure| Failure::input(f.message);
     let mut base =
@@ -752,7 +609,7 @@ fn sweep(args: SweepArgs) -> Result<(), Failure> {
             "sweep: no runs (an empty list or --repeat 0)".into(),
         ));
     }
-    check_variations(&base, &variations)?;
+    api::check_variations(&base, &variations).map_err(|e| Failure::input(e.to_string()))?;
     let threads = args
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
