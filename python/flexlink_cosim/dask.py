@@ -117,6 +117,8 @@ def iter_sweep(
     runs = list(enumerate(_runs(variations)))
     if not runs:
         raise CosimError("sweep: no runs (an empty set of variations)")
+    # Refused before anything runs, as by the CLI: the base and every variation's plant.
+    _native.check_sweep(kind, value, [p for _, p in runs], *spec[2:])
     token = uuid.uuid4().hex[:12]
     futures = [
         client.submit(

@@ -85,6 +85,7 @@ fn prepared(
         plant,
         controller,
         stop,
+        set: Vec::new(),
     };
     if let Some(dir) = fmu_dir {
         let in_dir = |default: &str| Path::new(default).file_name().map(|name| dir.join(name));
@@ -341,6 +342,38 @@ fn monte_carlo_variations(
     }))
 }
 
+/// Checks a sweep before anything runs, as `cosim-runner sweep` does: the base scenario with
+/// its overrides, then every variation's plant.
+#[pyfunction]
+#[pyo3(signature = (kind, value, variations, plant=None, controller=None, stop=None, step=None, fmu_dir=None))]
+#[allow(clippy::too_many_arguments)]
+fn check_sweep(
+    py: Python<'_>,
+    kind: &str,
+    value: &str,
+    variations: Vec<Parameters>,
+    plant: Option<PathBuf>,
+    controller: Option<PathBuf>,
+    stop: Option<f64>,
+    step: Option<f64>,
+    fmu_dir: Option<PathBuf>,
+) -> PyResult<()> {
+    detached(py, || {
+        let base = prepared(kind, value, plant, controller, stop, step, fmu_dir)?;
+        let variations: Vec<Variation> = variations
+            .into_iter()
+            .map(|(payload, length, d0, stiffness, damping)| Variation {
+                payload,
+                length,
+                d0,
+                stiffness,
+                damping,
+            })
+            .collect();
+        api::check_variations(&base, &variations).map_err(|e| e.to_string())
+    })
+}
+
 /// A sweep row as a dict with the columns of `sweep.csv`, in its order.
 fn row_dict<'py>(py: Python<'py>, r: &SummaryRow) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
@@ -428,6 +461,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(inspect, m)?)?;
     m.add_function(wrap_pyfunction!(grid_variations, m)?)?;
     m.add_function(wrap_pyfunction!(monte_carlo_variations, m)?)?;
+    m.add_function(wrap_pyfunction!(check_sweep, m)?)?;
     m.add_class::<SweepWorker>()?;
     Ok(())
 }

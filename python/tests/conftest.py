@@ -24,22 +24,23 @@ def in_repository(monkeypatch):
     monkeypatch.chdir(ROOT)
 
 
-def cli(*args, check=True):
-    """Runs the CLI in the repository; returns the completed process."""
+def cli(*args, check=True, cwd=ROOT):
+    """Runs the CLI (in the repository unless told); returns the completed process."""
     if not RUNNER.exists():
         pytest.fail(f"{RUNNER} is missing: run `make runner` first")
     done = subprocess.run(
-        [str(RUNNER), *map(str, args)], cwd=ROOT, capture_output=True, text=True
+        [str(RUNNER), *map(str, args)], cwd=cwd, capture_output=True, text=True
     )
     if check and done.returncode != 0:
         pytest.fail(f"cosim-runner {' '.join(map(str, args))}: {done.stderr}")
     return done
 
 
-def cli_error(*args):
-    """The one-line message the CLI fails with (without its `cosim-runner: ` prefix)."""
-    done = cli(*args, check=False)
-    assert done.returncode == 1, done
+def cli_error(*args, code=1, cwd=ROOT):
+    """The one-line message the CLI fails with, exit status `code` (without its
+    `cosim-runner: ` prefix)."""
+    done = cli(*args, check=False, cwd=cwd)
+    assert done.returncode == code, done
     line = done.stderr.strip()
     assert "\n" not in line and line.startswith("cosim-runner: "), line
     return line[len("cosim-runner: "):]

@@ -59,19 +59,34 @@ def test_the_variations_are_the_clis(cli_monte_carlo):
 
 
 def test_a_run_that_fails_is_a_row_with_the_clis_error(client, tmp_path):
-    scenario = flexlink_cosim.scenario(DEFAULT)
+    # The paper's law with its robust gain diverges at once; without the expectation the
+    # divergence is the run's error.
+    scenario = flexlink_cosim.scenario("paper-bump-rho-xi-25963")
+    scenario["expect_divergence"] = False
     scenario["stop"] = 0.01
-    scenario["plant"]["parameters"]["no_such_parameter"] = 1.0
-    file = tmp_path / "bad.json"
+    file = tmp_path / "diverges.json"
     file.write_text(json.dumps(scenario))
     # The workers get absolute FMU paths, which the error names.
     fmus = {"plant": ROOT / "dist" / "FlexibleLink.fmu", "controller": ROOT / "dist" / "FuzzyTSMC.fmu"}
     expected = cli_sweep(
         tmp_path, "--config", file, "--plant", fmus["plant"], "--controller", fmus["controller"]
     )
+    assert expected[0]["error"], expected
     frame = sweep(client, scenario, Grid(), progress=False, **fmus)
-    assert "no_such_parameter" in expected[0]["error"]
     assert_rows_equal(frame, expected)
+
+
+def test_an_unknown_variable_raises_the_runners_message(client, tmp_path):
+    scenario = flexlink_cosim.scenario(DEFAULT)
+    scenario["stop"] = 0.01
+    scenario["plant"]["parameters"]["no_such_parameter"] = 1.0
+    file = tmp_path / "bad.json"
+    file.write_text(json.dumps(scenario))
+    expected = cli_error("sweep", "--config", file, "--out", tmp_path, code=2)
+    assert "no_such_parameter" in expected
+    with pytest.raises(CosimError) as raised:
+        sweep(client, file, Grid(), progress=False)
+    assert str(raised.value) == expected
 
 
 def test_a_missing_fmu_raises_the_runners_message(client, tmp_path):
@@ -89,7 +104,12 @@ def test_bad_variations_raise_the_runners_message(client):
         sweep(client, DEFAULT, Grid(payload=[]), progress=False)
     with pytest.raises(CosimError) as raised:
         sweep(client, DEFAULT, Grid(), stop=-1.0, progress=False)
-    assert str(raised.value) == cli_error("sweep", DEFAULT, "--stop=-1")
+    assert str(raised.value) == cli_error("sweep", DEFAULT, "--stop=-1", code=2)
+    # A plant that is not an arm is refused before any run, with the CLI's message.
+    with pytest.raises(CosimError) as raised:
+        sweep(client, DEFAULT, Grid(stiffness=[2.69, 0.0]), stop=0.01, progress=False)
+    expected = cli_error("sweep", DEFAULT, "--stop", 0.01, "--stiffness", "2.69,0", code=2)
+    assert str(raised.value) == expected and expected.startswith("sweep: run 1 (")
 
 
 def test_a_worker_killed_mid_sweep_is_retried(cli_monte_carlo):

@@ -123,6 +123,17 @@ def test_the_fmu_folder_comes_from_the_environment(monkeypatch, tmp_path):
     assert flexlink_cosim.run(DEFAULT, stop=0.01).summary["steps"] == 100
 
 
+def test_without_fmus_the_runner_says_how_to_build_them(monkeypatch, tmp_path):
+    monkeypatch.delenv("FLEXLINK_FMU_DIR", raising=False)
+    monkeypatch.chdir(tmp_path)
+    assert flexlink_cosim.fmu_dir() is None
+    expected = cli_error("run", DEFAULT, cwd=tmp_path)
+    assert "make fmus" in expected
+    with pytest.raises(CosimError) as raised:
+        flexlink_cosim.run(DEFAULT)
+    assert str(raised.value) == expected
+
+
 def test_the_fmus_are_found_from_a_subfolder(monkeypatch):
     monkeypatch.delenv("FLEXLINK_FMU_DIR", raising=False)
     monkeypatch.chdir(ROOT / "python" / "tests")
