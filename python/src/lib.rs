@@ -15,6 +15,7 @@ use cosim_runner::api::{self, Overrides, ScenarioSource};
 use cosim_runner::import::{Fmu, VariableKind};
 use cosim_runner::master::{self, output, FmuPair, RunOptions, RunOutput};
 use cosim_runner::report::json::verification_json;
+use cosim_runner::report::Provenance;
 use cosim_runner::scenario::{builtin, Scenario, DEFAULT_CONTROLLER_FMU, DEFAULT_PLANT_FMU};
 use cosim_runner::sweep::{SummaryRow, Variation, VariationSet};
 use pyo3::create_exception;
@@ -159,7 +160,8 @@ fn run<'py>(
         if let Some(dir) = &out {
             output::write_run(dir, &scenario, &output).map_err(|e| e.to_string())?;
         }
-        let json = verification_json(&scenario.name, &output.verification)
+        let provenance = Provenance::of_run(&scenario).map_err(|e| e.to_string())?;
+        let json = verification_json(&scenario.name, &output.verification, &provenance)
             .map_err(|e| e.to_string())
             .and_then(|b| String::from_utf8(b).map_err(|e| e.to_string()))?;
         let mut bytes = Vec::with_capacity(8 * output.columns.len() * output.rows.len());

@@ -22,13 +22,30 @@ def cli_default(tmp_path_factory):
     return out
 
 
+def without_provenance(verification):
+    """A verification dict without its provenance (the date differs between runs)."""
+    return {k: v for k, v in verification.items() if k != "provenance"}
+
+
+def verdict(path):
+    """verification.json without its provenance, which names the command line and the date
+    and so differs between any two runs."""
+    document = json.loads(path.read_text())
+    provenance = document.pop("provenance")
+    assert provenance["plant"]["guid"] and provenance["controller"]["guid"], provenance
+    return document
+
+
 def test_default_run_equals_the_cli_bit_for_bit(cli_default, tmp_path):
     result = flexlink_cosim.run(DEFAULT, out=tmp_path)
-    # The files it writes are the CLI's, byte for byte ...
-    for name in ("results.csv", "verification.json"):
-        assert (tmp_path / name).read_bytes() == (cli_default / name).read_bytes(), name
+    # The files it writes are the CLI's, byte for byte (the provenance names the command) ...
+    assert (tmp_path / "results.csv").read_bytes() == (cli_default / "results.csv").read_bytes()
+    assert verdict(tmp_path / "verification.json") == verdict(cli_default / "verification.json")
     # ... and so are the objects it returns.
-    assert result.verification == json.loads((cli_default / "verification.json").read_text())
+    returned = dict(result.verification)
+    assert "provenance" in returned
+    returned.pop("provenance")
+    assert returned == verdict(cli_default / "verification.json")
     with open(cli_default / "results.csv") as f:
         header = f.readline().strip().split(",")
         expected = np.array([[float(x) for x in line.split(",")] for line in f])
@@ -66,7 +83,7 @@ def test_a_dict_a_file_and_a_name_are_the_same_scenario(tmp_path):
     file.write_text(json.dumps(scenario))
     by_name = flexlink_cosim.run(DEFAULT, stop=0.05)
     for other in (flexlink_cosim.run(scenario), flexlink_cosim.run(file), flexlink_cosim.run(str(file))):
-        assert other.verification == by_name.verification
+        assert without_provenance(other.verification) == without_provenance(by_name.verification)
         assert np.array_equal(other.results.to_numpy(), by_name.results.to_numpy())
 
 
@@ -199,6 +216,6 @@ def test_stability_equals_the_cli():
 def test_the_step_and_stop_overrides_equal_the_clis(tmp_path):
     cli("run", DEFAULT, "--stop", 0.5, "--step", 5e-4, "--out", tmp_path / "cli", check=False)
     flexlink_cosim.run(DEFAULT, stop=0.5, step=5e-4, out=tmp_path / "py")
-    for name in ("results.csv", "verification.json"):
-        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes()
+    assert (tmp_path / "py" / "results.csv").read_bytes() == (tmp_path / "cli" / "results.csv").read_bytes()
+    assert verdict(tmp_path / "py" / "verification.json") == verdict(tmp_path / "cli" / "verification.json")
     assert b"\n0.5," in (tmp_path / "py" / "results.csv").read_bytes()
