@@ -646,6 +646,13 @@ fn status_kind_name(kind: fmi2StatusKind) -> Option<&'static str> {
     }
 }
 
+/// `[min, max]` as a reader expects it: a missing bound is `-inf` or `+inf`.
+fn range_text<T: std::fmt::Display>(min: Option<T>, max: Option<T>) -> String {
+    let bound =
+        |b: Option<T>, missing: &str| b.map_or_else(|| missing.to_string(), |b| b.to_string());
+    format!("[{}, {}]", bound(min, "-inf"), bound(max, "+inf"))
+}
+
 /// A Real to be set must be finite and within the declared range.
 pub(crate) fn check_real(variable: &Variable, value: f64) -> Result<(), String> {
     if !value.is_finite() {
@@ -653,7 +660,7 @@ pub(crate) fn check_real(variable: &Variable, value: f64) -> Result<(), String> 
     }
     if let VariableType::Real { min, max, .. } = variable.kind {
         if min.is_some_and(|m| value < m) || max.is_some_and(|m| value > m) {
-            return Err(format!("{value:?} is outside [{min:?}, {max:?}]"));
+            return Err(format!("{value:?} is outside {}", range_text(min, max)));
         }
     }
     Ok(())
@@ -663,8 +670,20 @@ pub(crate) fn check_real(variable: &Variable, value: f64) -> Result<(), String> 
 pub(crate) fn check_integer(variable: &Variable, value: i32) -> Result<(), String> {
     if let VariableType::Integer { min, max, .. } = variable.kind {
         if min.is_some_and(|m| value < m) || max.is_some_and(|m| value > m) {
-            return Err(format!("{value} is outside [{min:?}, {max:?}]"));
+            return Err(format!("{value} is outside {}", range_text(min, max)));
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod range_tests {
+    use super::range_text;
+
+    #[test]
+    fn a_range_reads_as_numbers_with_infinite_missing_bounds() {
+        assert_eq!(range_text(Some(1), Some(4)), "[1, 4]");
+        assert_eq!(range_text(None, Some(0.5)), "[-inf, 0.5]");
+        assert_eq!(range_text::<i32>(Some(0), None), "[0, +inf]");
+    }
 }
