@@ -677,26 +677,7 @@ fn inspect(file: &Path) -> Result<(), Failure> {
     }
     if let Some(cs) = &md.co_simulation {
         println!("Co-Simulation: modelIdentifier {}", cs.model_identifier);
-        let capabilities = [
-            (
-                "canHandleVariableCommunicationStepSize",
-                cs.can_handle_variable_communication_step_size,
-            ),
-            ("canInterpolateInputs", cs.can_interpolate_inputs),
-            ("canGetAndSetFMUstate", cs.can_get_and_set_fmu_state),
-            ("canSerializeFMUstate", cs.can_serialize_fmu_state),
-            (
-                "canBeInstantiatedOnlyOncePerProcess",
-                cs.can_be_instantiated_only_once_per_process,
-            ),
-            ("canRunAsynchronuously", cs.can_run_asynchronuously),
-            ("needsExecutionTool", cs.needs_execution_tool),
-            (
-                "providesDirectionalDerivative",
-                cs.provides_directional_derivative,
-            ),
-        ];
-        for (name, value) in capabilities {
+        for (name, value) in cs.capabilities() {
             println!("  {name} = {value}");
         }
         println!(

@@ -220,25 +220,7 @@ fn inspect<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> 
     if let Some(cs) = &md.co_simulation {
         let c = PyDict::new(py);
         c.set_item("modelIdentifier", &cs.model_identifier)?;
-        for (name, value) in [
-            (
-                "canHandleVariableCommunicationStepSize",
-                cs.can_handle_variable_communication_step_size,
-            ),
-            ("canInterpolateInputs", cs.can_interpolate_inputs),
-            ("canGetAndSetFMUstate", cs.can_get_and_set_fmu_state),
-            ("canSerializeFMUstate", cs.can_serialize_fmu_state),
-            (
-                "canBeInstantiatedOnlyOncePerProcess",
-                cs.can_be_instantiated_only_once_per_process,
-            ),
-            ("canRunAsynchronuously", cs.can_run_asynchronuously),
-            ("needsExecutionTool", cs.needs_execution_tool),
-            (
-                "providesDirectionalDerivative",
-                cs.provides_directional_derivative,
-            ),
-        ] {
+        for (name, value) in cs.capabilities() {
             c.set_item(name, value)?;
         }
         c.set_item("maxOutputDerivativeOrder", cs.max_output_derivative_order)?;

@@ -44,6 +44,31 @@ pub struct CoSimulation {
     pub provides_directional_derivative: bool,
 }
 
+impl CoSimulation {
+    /// The Boolean capability flags, by their attribute names, in the standard's order.
+    pub fn capabilities(&self) -> [(&'static str, bool); 8] {
+        [
+            (
+                "canHandleVariableCommunicationStepSize",
+                self.can_handle_variable_communication_step_size,
+            ),
+            ("canInterpolateInputs", self.can_interpolate_inputs),
+            ("canGetAndSetFMUstate", self.can_get_and_set_fmu_state),
+            ("canSerializeFMUstate", self.can_serialize_fmu_state),
+            (
+                "canBeInstantiatedOnlyOncePerProcess",
+                self.can_be_instantiated_only_once_per_process,
+            ),
+            ("canRunAsynchronuously", self.can_run_asynchronuously),
+            ("needsExecutionTool", self.needs_execution_tool),
+            (
+                "providesDirectionalDerivative",
+                self.provides_directional_derivative,
+            ),
+        ]
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct DefaultExperiment {
     pub start_time: Option<f64>,
