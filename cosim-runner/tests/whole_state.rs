@@ -195,11 +195,14 @@ fn vibration_rate(out: &std::path::Path) -> (bool, f64) {
     )
 }
 
-#[test]
-fn cli_600_s_default_run_fails_and_its_rate_matches_the_stability_analysis() {
-    let dir = tempfile::tempdir().unwrap();
-    let file = default_scenario_file(dir.path(), 600.0, 0.0);
-    let out = dir.path().join("out");
+/// `cosim-runner run --config F` of the default scenario for 600 s with `beta_s`, rows every
+/// 0.1 s: `(F, the output folder, stderr, exit code)`.
+fn run_default_from_a_file(
+    dir: &std::path::Path,
+    beta_s: f64,
+) -> (std::path::PathBuf, std::path::PathBuf, String, Option<i32>) {
+    let file = default_scenario_file(dir, 600.0, beta_s);
+    let out = dir.join("out");
     let (_, stderr, code) = cosim_runner(&[
         "run",
         "--config",
@@ -207,6 +210,13 @@ fn cli_600_s_default_run_fails_and_its_rate_matches_the_stability_analysis() {
         "--out",
         out.to_str().unwrap(),
     ]);
+    (file, out, stderr, code)
+}
+
+#[test]
+fn cli_600_s_default_run_fails_and_its_rate_matches_the_stability_analysis() {
+    let dir = tempfile::tempdir().unwrap();
+    let (file, out, stderr, code) = run_default_from_a_file(dir.path(), 0.0);
     assert_eq!(code, Some(1), "{stderr}");
     assert!(stderr.contains("vibration_decay"), "{stderr}");
     let (held, measured) = vibration_rate(&out);
@@ -226,15 +236,7 @@ fn cli_600_s_default_run_fails_and_its_rate_matches_the_stability_analysis() {
 #[test]
 fn cli_600_s_default_run_with_damping_holds_and_is_stable() {
     let dir = tempfile::tempdir().unwrap();
-    let file = default_scenario_file(dir.path(), 600.0, 1e-3);
-    let out = dir.path().join("out");
-    let (_, stderr, code) = cosim_runner(&[
-        "run",
-        "--config",
-        file.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let (file, out, stderr, code) = run_default_from_a_file(dir.path(), 1e-3);
     assert_eq!(code, Some(0), "{stderr}");
     assert!(vibration_rate(&out).0);
     assert_eq!(stability_json(&file)["stable"], true);
