@@ -8,6 +8,7 @@ use fmi2_export::sys::fmi2Status::{fmi2Error, fmi2OK};
 use fmi2_export::sys::*;
 use fmi2_export::{Causality, ValueReference, VariableType};
 
+use crate::harness::{FmuState, TestInstance};
 use crate::suite::Conformance;
 
 impl Conformance<'_> {
@@ -31,8 +32,30 @@ impl Conformance<'_> {
         }
     }
 
+    /// After a refused call: the instance is in the error state (a DoStep is refused, naming
+    /// the earlier error, docs/fmi.md), and `saved` (or, for `None`, fmi2Reset) makes it usable.
+    fn in_error_state(
+        &self,
+        instance: &TestInstance,
+        what: &str,
+        saved: Option<&FmuState<'_>>,
+    ) -> Result<(), String> {
+        let status = instance.do_step(self.start(), self.step_size);
+        let needles = ["fmi2DoStep: ", "earlier error"];
+        let after = format!("fmi2DoStep after {what}");
+        Self::refused(instance, status, &after, &needles)?;
+        match saved {
+            Some(state) => instance.expect_ok(
+                instance.set_state(state),
+                &format!("fmi2SetFMUstate after {what}"),
+            ),
+            None => instance.expect_ok(instance.reset(), &format!("fmi2Reset after {what}")),
+        }
+    }
+
     /// Every bad argument refused with one error line naming the function and the culprit,
-    /// and nothing changed by it.
+    /// putting the instance into the error state (left by a restored state or a reset), and
+    /// nothing changed by it.
     pub(crate) fn bad_arguments(&self) -> Result<(), String> {
         let instance = self.instance("bad-arguments")?;
         // Non-finite parameters are refused at Set, naming the parameter.
@@ -42,17 +65,20 @@ impl Conformance<'_> {
                     let status = instance.set_real_vr(v.value_reference, bad);
                     let what = format!("fmi2SetReal({} = {bad:?}) when instantiated", v.name);
                     Self::refused(&instance, status, &what, &["fmi2SetReal", v.name])?;
+                    self.in_error_state(&instance, &what, None)?;
                 }
             }
         }
         instance.initialize(self.start())?;
+        let saved = instance.get_state()?;
         let unknown = self.unknown_vr();
         let unknown_text = format!("unknown value reference {unknown}");
         let c = instance.component();
         let (mut real, mut int) = (0.0, 0);
         let u = &unknown_text;
         let check = |what: &str, status: fmi2Status, needles: &[&str]| {
-            Self::refused(&instance, status, what, needles)
+            Self::refused(&instance, status, what, needles)?;
+            self.in_error_state(&instance, what, Some(&saved))
         };
         // SAFETY (all calls below): NULL only where the layer must check it; valid single
         // elements otherwise.
@@ -85,13 +111,15 @@ impl Conformance<'_> {
                 let status = instance.set_real_vr(v.value_reference, bad);
                 let what = format!("fmi2SetReal({} = {bad:?})", v.name);
                 Self::refused(&instance, status, &what, &["fmi2SetReal: ", &named])?;
-            }
-            let after = instance.get_real(v.name)?;
-            if after.to_bits() != before.to_bits() {
-                return Err(format!(
-                    "{} changed from {before:?} to {after:?} by refused Sets",
-                    v.name
-                ));
+                // Read in the error state, where the Get functions are allowed for debugging.
+                let after = instance.get_real(v.name)?;
+                if after.to_bits() != before.to_bits() {
+                    return Err(format!(
+                        "{} changed from {before:?} to {after:?} by a refused Set",
+                        v.name
+                    ));
+                }
+                self.in_error_state(&instance, &what, Some(&saved))?;
             }
         }
         // Bad step sizes and communication points are refused, naming the value, and change
@@ -113,16 +141,17 @@ impl Conformance<'_> {
             } else {
                 format!("communicationStepSize = {step:?}")
             };
-            Self::refused(&instance, status, &what, &["fmi2DoStep: ", &named])?;
+            check(&what, status, &["fmi2DoStep: ", &named])?;
         }
         instance.expect_ok(
             instance.do_step(t0, h),
-            "fmi2DoStep at the right point after refusals",
+            "fmi2DoStep at the right point after refusals and restored states",
         )?;
         let status = instance.do_step(t0, h);
         let expected = format!("expected communication point is {:?}", t0 + h);
         let what = "fmi2DoStep repeated at the point just left";
         Self::refused(&instance, status, what, &["fmi2DoStep: ", &expected])?;
+        // The outputs below are read in the error state this refusal entered.
         // After the refused Sets and the step, every Real output is finite.
         for v in self.definition.variables {
             if v.causality == Causality::Output && matches!(v.kind, VariableType::Real { .. }) {

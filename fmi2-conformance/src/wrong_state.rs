@@ -18,7 +18,10 @@ enum Reach {
     Initialization,
     StepComplete,
     Terminated,
+    /// The error state, entered by a refused negative step.
     Error,
+    /// The error state, entered by a failure of the model (`break_initialization`).
+    ModelError,
 }
 
 /// One state-dependent call with valid arguments: the states where FMI 2.0 allows it, and the
@@ -45,6 +48,16 @@ impl Conformance<'_> {
                 instance.expect_ok(instance.terminate(), "fmi2Terminate")?;
             }
             Reach::Error => {
+                // A refused negative step puts the instance into the error state (docs/fmi.md).
+                instance.initialize(self.start())?;
+                let status = instance.do_step(self.start(), -self.step_size);
+                if status != fmi2Error {
+                    return Err(format!(
+                        "fmi2DoStep with a negative step returned {status:?}, not fmi2Error"
+                    ));
+                }
+            }
+            Reach::ModelError => {
                 let Some(breaker) = self.break_initialization else {
                     return Ok(None);
                 };
@@ -69,7 +82,7 @@ impl Conformance<'_> {
             Reach::Instantiated => (instance.setup(self.start(), None), "fmi2SetupExperiment"),
             Reach::Initialization => (instance.exit(), "fmi2ExitInitializationMode"),
             Reach::StepComplete => (instance.do_step(self.start(), self.step_size), "fmi2DoStep"),
-            Reach::Terminated | Reach::Error => (instance.reset(), "fmi2Reset"),
+            Reach::Terminated | Reach::Error | Reach::ModelError => (instance.reset(), "fmi2Reset"),
         };
         instance.expect_ok(status, what)
     }
@@ -83,8 +96,10 @@ impl Conformance<'_> {
             StepComplete,
             Terminated,
             Error,
+            ModelError,
         ];
-        const READABLE: &[Reach] = &[Initialization, StepComplete, Terminated];
+        // The Get functions are allowed in the error state, for debugging (docs/fmi.md).
+        const READABLE: &[Reach] = &[Initialization, StepComplete, Terminated, Error, ModelError];
         const SETTABLE: &[Reach] = &[Instantiated, Initialization, StepComplete];
         let (t0, h) = (self.start(), self.step_size);
         let first = |causality: Causality| {
@@ -138,7 +153,7 @@ impl Conformance<'_> {
                     fmi2GetInteger(i.component(), ptr::null(), 0, ptr::null_mut())
                 }),
                 allowed: READABLE,
-                unchecked: &[Error],
+                unchecked: &[],
             },
             Probe {
                 name: "fmi2GetBoolean",
@@ -147,7 +162,7 @@ impl Conformance<'_> {
                     fmi2GetBoolean(i.component(), ptr::null(), 0, ptr::null_mut())
                 }),
                 allowed: READABLE,
-                unchecked: &[Error],
+                unchecked: &[],
             },
             Probe {
                 name: "fmi2GetString",
@@ -156,7 +171,7 @@ impl Conformance<'_> {
                     fmi2GetString(i.component(), ptr::null(), 0, ptr::null_mut())
                 }),
                 allowed: READABLE,
-                unchecked: &[Error],
+                unchecked: &[],
             },
             Probe {
                 name: "fmi2SetInteger",
@@ -187,12 +202,17 @@ impl Conformance<'_> {
             },
             Probe {
                 name: "fmi2GetFMUstate",
-                call: Box::new(|i| match i.get_state() {
-                    Ok(_) => fmi2OK,
-                    Err(_) => fmi2Error,
+                // SAFETY: a live component and a slot holding NULL; a state it returns is freed.
+                call: Box::new(|i| unsafe {
+                    let mut state = ptr::null_mut();
+                    let status = fmi2GetFMUstate(i.component(), &mut state);
+                    if !state.is_null() && fmi2FreeFMUstate(i.component(), &mut state) != fmi2OK {
+                        return fmi2Error;
+                    }
+                    status
                 }),
                 allowed: &[Instantiated, Initialization, StepComplete, Terminated],
-                unchecked: &[Error],
+                unchecked: &[],
             },
             Probe {
                 name: "fmi2GetRealStatus",
@@ -201,7 +221,7 @@ impl Conformance<'_> {
                     fmi2GetRealStatus(i.component(), fmi2LastSuccessfulTime, &mut 0.0)
                 }),
                 allowed: &[StepComplete],
-                unchecked: &[Terminated, Error],
+                unchecked: &[Terminated, Error, ModelError],
             },
             Probe {
                 name: "fmi2GetBooleanStatus",
@@ -210,7 +230,7 @@ impl Conformance<'_> {
                     fmi2GetBooleanStatus(i.component(), fmi2Terminated, &mut 0)
                 }),
                 allowed: &[StepComplete],
-                unchecked: &[Terminated, Error],
+                unchecked: &[Terminated, Error, ModelError],
             },
             Probe {
                 name: "fmi2SetDebugLogging",
@@ -234,7 +254,7 @@ impl Conformance<'_> {
                 name: "fmi2GetReal",
                 call: Box::new(move |i| i.get_real_vr(vr).0),
                 allowed: READABLE,
-                unchecked: &[Error],
+                unchecked: &[],
             });
         }
         if let Some(input) = first(Causality::Input) {
@@ -254,8 +274,8 @@ impl Conformance<'_> {
     }
 
     /// Every probe in every reachable state: allowed calls succeed without an error message;
-    /// refused calls return fmi2Error, log one error line that starts with the function's name,
-    /// and leave the instance in its state.
+    /// refused calls return fmi2Error, log one error line that starts with the function's name
+    /// (and in the error state names the earlier error), and leave the instance in its state.
     pub(crate) fn wrong_states(&self) -> Vec<String> {
         use Reach::*;
         let mut problems = Vec::new();
@@ -265,6 +285,7 @@ impl Conformance<'_> {
             StepComplete,
             Terminated,
             Error,
+            ModelError,
         ] {
             for probe in self.probes() {
                 if probe.unchecked.contains(&state) {
@@ -292,12 +313,30 @@ impl Conformance<'_> {
                 if status != fmi2Error {
                     problems.push(format!("{at} returned {status:?}, expected fmi2Error"));
                 }
+                let in_error = matches!(state, Error | ModelError);
                 match errors.as_slice() {
-                    [line] if line.message.starts_with(probe.name) => {}
+                    [line]
+                        if line.message.starts_with(probe.name)
+                            && (!in_error || line.message.contains("earlier error")) => {}
                     _ => problems.push(format!(
-                        "{at}: expected one error line starting with {}, got {errors:?}",
-                        probe.name
+                        "{at}: expected one error line starting with {}{}, got {errors:?}",
+                        probe.name,
+                        if in_error {
+                            " naming the earlier error"
+                        } else {
+                            ""
+                        }
                     )),
+                }
+                if in_error && probe.name != "fmi2DoStep" {
+                    // Still in the error state: a step is refused.
+                    let status = instance.do_step(self.start(), self.step_size);
+                    let errors = instance.take_errors();
+                    if status != fmi2Error {
+                        problems.push(format!(
+                            "{at}: fmi2DoStep afterwards returned {status:?}, not fmi2Error: {errors:?}"
+                        ));
+                    }
                 }
                 if let Err(problem) = self.still_usable(&instance, state) {
                     problems.push(format!("{at}: not usable afterwards: {problem}"));

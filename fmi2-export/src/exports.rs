@@ -67,6 +67,9 @@ unsafe fn guard(
         Ok(Ok(())) => fmi2Status::fmi2OK,
         Ok(Err(refusal)) => {
             let message = format!("{function}: {}", refusal.message);
+            if refusal.status == fmi2Status::fmi2Error && refusal.enters_error_state {
+                instance.enter_error_state(&message);
+            }
             instance
                 .logger
                 .log(refusal.status, category_of(refusal.status), &message);
@@ -160,19 +163,20 @@ unsafe fn saved_state<'a>(
     Ok(saved)
 }
 
-/// Stores `new` at `*slot`: in a fresh allocation when `*slot` is NULL, in place otherwise.
+/// Stores `new` at `*slot`: in a fresh allocation that `instance` owns when `*slot` is NULL, in
+/// place otherwise.
 ///
 /// # Safety
 /// As for [`saved_state`], for `*slot`.
 unsafe fn store_state(
     slot: &mut fmi2FMUstate,
     new: SavedState,
-    definition: &FmuDefinition,
+    instance: &mut Instance,
 ) -> Outcome {
     if slot.is_null() {
-        *slot = Box::into_raw(Box::new(new)).cast();
+        *slot = instance.states.adopt(new).as_ptr().cast();
     } else {
-        *unsafe { saved_state(*slot, definition, "*FMUstate")? } = new;
+        *unsafe { saved_state(*slot, instance.definition, "*FMUstate")? } = new;
     }
     Ok(())
 }
@@ -351,7 +355,8 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     }
 }
 
-/// `fmi2FreeInstance`: NULL or a foreign pointer does nothing.
+/// `fmi2FreeInstance`: NULL or a foreign pointer does nothing. Frees, with the instance, every
+/// FMU state it handed out that was not freed with `fmi2FreeFMUstate` (the instance owns them).
 ///
 /// # Safety
 /// `c` must be NULL or an instance not yet freed.
@@ -360,6 +365,13 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
     let Some(instance) = (unsafe { instance(c) }) else {
         return;
     };
+    let held = instance.states.len();
+    if held > 0 {
+        let message = format!("fmi2FreeInstance: frees the {held} FMU state(s) still held");
+        instance
+            .logger
+            .log(fmi2Status::fmi2OK, logging::LOG_EVENTS, &message);
+    }
     instance.clear_tag();
     let boxed = unsafe { Box::from_raw(c.cast::<Instance>()) };
     // A model whose destructor panics must not unwind into C; the memory is released either way.
@@ -597,7 +609,7 @@ pub unsafe extern "C" fn fmi2GetFMUstate(
         guard(c, "fmi2GetFMUstate", |i| {
             let slot = single(FMUstate, "FMUstate")?;
             let saved = i.capture_state()?;
-            store_state(slot, saved, i.definition)
+            store_state(slot, saved, i)
         })
     }
 }
@@ -632,8 +644,11 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
         guard(c, "fmi2FreeFMUstate", |i| {
             i.require(Call::FreeFmuState)?;
             let saved = saved_state(*FMUstate, i.definition, "*FMUstate")?;
-            saved.clear_tag();
-            drop(Box::from_raw(ptr::from_mut(saved)));
+            if !i.states.free(ptr::from_mut(saved)) {
+                return Err(Refusal::error(
+                    "*FMUstate is no live state of this instance (a state is freed by the instance that made it)",
+                ));
+            }
             *FMUstate = ptr::null_mut();
             Ok(())
         })
@@ -707,7 +722,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
             let bytes = input(serializedState.cast::<u8>(), size, "serializedState")?;
             let slot = single(FMUstate, "FMUstate")?;
             let saved = SavedState::deserialize(i.definition, bytes).map_err(Refusal::error)?;
-            store_state(slot, saved, i.definition)
+            store_state(slot, saved, i)
         })
     }
 }

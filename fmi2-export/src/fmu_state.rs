@@ -7,6 +7,8 @@
 //! [`Progress`] followed by [`crate::Model::serialize_state`]. Reading checks every one of these
 //! exactly; a truncated or oversized buffer is an error.
 
+use std::ptr::NonNull;
+
 use crate::definition::{FmuDefinition, Model, ModelError};
 use crate::fsm::FsmState;
 use crate::instance::{fresh_model, Progress};
@@ -119,6 +121,55 @@ impl SavedState {
     }
 }
 
+/// The FMU states an instance has handed out and not yet seen freed. FMI 2.0 makes the instance
+/// own its states: `fmi2FreeFMUstate` frees one, and `fmi2FreeInstance` frees every one still
+/// held (dropping the registry frees them).
+#[derive(Default)]
+pub(crate) struct OwnedStates {
+    live: Vec<NonNull<SavedState>>,
+}
+
+impl OwnedStates {
+    /// Moves `state` to the heap, records it and returns the pointer handed to the importer.
+    pub(crate) fn adopt(&mut self, state: SavedState) -> NonNull<SavedState> {
+        let raw = NonNull::from(Box::leak(Box::new(state)));
+        self.live.push(raw);
+        raw
+    }
+
+    /// Frees `state` if this instance owns it; false (and nothing freed) otherwise.
+    pub(crate) fn free(&mut self, state: *const SavedState) -> bool {
+        let Some(at) = self
+            .live
+            .iter()
+            .position(|p| std::ptr::eq(p.as_ptr(), state))
+        else {
+            return false;
+        };
+        let raw = self.live.swap_remove(at);
+        // SAFETY: `raw` came from `Box::leak` in `adopt` and was removed from the registry, so it
+        // is freed exactly once.
+        let mut boxed = unsafe { Box::from_raw(raw.as_ptr()) };
+        boxed.clear_tag();
+        true
+    }
+
+    /// How many states are live.
+    pub(crate) fn len(&self) -> usize {
+        self.live.len()
+    }
+}
+
+impl Drop for OwnedStates {
+    fn drop(&mut self) {
+        for raw in self.live.drain(..) {
+            // SAFETY: as in `free`: every pointer of the registry is a leaked box freed only here.
+            let mut boxed = unsafe { Box::from_raw(raw.as_ptr()) };
+            boxed.clear_tag();
+        }
+    }
+}
+
 fn message(error: ModelError) -> String {
     match error {
         ModelError::Discard(m) | ModelError::Error(m) => m,
@@ -192,6 +243,9 @@ impl crate::instance::Instance {
         self.require(crate::fsm::Call::SetFmuState)?;
         self.model = saved.model.clone_box();
         self.progress = saved.progress;
+        // A state is never captured in the error state (`Call::GetFmuState`), so restoring one
+        // leaves it.
+        self.clear_error();
         Ok(())
     }
 }

@@ -89,8 +89,11 @@ pub enum Call {
 }
 
 impl Call {
-    /// The states in which the call is allowed, as a bit set. After an error only reset,
-    /// restoring a state, freeing, status queries and logging remain; after a fatal error nothing.
+    /// The states in which the call is allowed, as a bit set: the table of FMI 2.0, section
+    /// 4.2.4. In the error state only reset, restoring a state saved before, freeing states,
+    /// the Get functions (for debugging: the values are those the error left), status queries
+    /// and logging remain; a state is not saved there (FMI 2.0, section 2.1.3: a restart is
+    /// from a state "called before in non-erroneous state"). After a fatal error nothing.
     const fn allowed(self) -> u8 {
         match self {
             Call::SetDebugLogging => I | INIT | SC | SF | T | E,
@@ -100,7 +103,8 @@ impl Call {
             Call::Reset | Call::SetFmuState | Call::FreeFmuState | Call::DeSerializeFmuState => {
                 I | INIT | SC | SF | T | E
             }
-            Call::GetValues | Call::GetDirectionalDerivative => INIT | SC | SF | T,
+            Call::GetValues => INIT | SC | SF | T | E,
+            Call::GetDirectionalDerivative => INIT | SC | SF | T,
             Call::SetValues | Call::SetRealInputDerivatives => I | INIT | SC,
             Call::GetFmuState | Call::SerializeFmuState => I | INIT | SC | SF | T,
             Call::GetRealOutputDerivatives => SC | SF | T,

@@ -2,9 +2,13 @@
 //! Co-Simulation interface on safe Rust types. The `extern "C"` functions in [`crate::exports`]
 //! only translate pointers and call into here.
 //!
-//! A call that the layer's checks reject (wrong state, unknown value reference, bad argument)
-//! changes nothing and returns `fmi2Error`, so the instance stays usable where the standard says
-//! so. A failure reported by the model puts the instance into the error state.
+//! Which refusals put the instance into the FMI 2.0 error state (docs/fmi.md, "The error
+//! state"): a call that is not allowed in the current state, or a Get/Set of a variable that
+//! may not be read/written in it, is refused with `fmi2Error` and changes nothing
+//! ([`Refusal::wrong_state`]); every other `fmi2Error` (a bad argument of an
+//! allowed call, a failure of the model) puts the instance into the error state
+//! ([`Refusal::error`]), where only the calls of [`Call::is_allowed_in`] for
+//! [`FsmState::Error`] are accepted until `fmi2Reset` or `fmi2SetFMUstate`.
 
 use std::path::PathBuf;
 
@@ -12,6 +16,7 @@ use crate::definition::{
     BaseType, Causality, FmuDefinition, Initial, Model, ModelError, ValueReference, Variability,
     Variable, VariableType,
 };
+use crate::fmu_state::OwnedStates;
 use crate::fsm::{check_get, check_set, Call, FsmState};
 use crate::logging::{Logger, LOG_EVENTS};
 use crate::sys::{fmi2DoStepStatus, fmi2LastSuccessfulTime, fmi2PendingStatus, fmi2Terminated};
@@ -29,20 +34,36 @@ const TIME_TOLERANCE: f64 = 1e-9;
 pub struct Refusal {
     pub status: fmi2Status,
     pub message: String,
+    /// Whether the refusal puts the instance into the error state (see the module docs).
+    pub enters_error_state: bool,
 }
 
 impl Refusal {
+    /// `fmi2Error` that puts the instance into the error state: a bad argument of an allowed
+    /// call or a failure of the model.
     pub fn error(message: impl Into<String>) -> Self {
         Refusal {
             status: fmi2Status::fmi2Error,
             message: message.into(),
+            enters_error_state: true,
         }
     }
 
+    /// `fmi2Error` for a call that is not allowed in the current state: nothing happened, the
+    /// state stays as it was.
+    pub fn wrong_state(message: impl Into<String>) -> Self {
+        Refusal {
+            enters_error_state: false,
+            ..Refusal::error(message)
+        }
+    }
+
+    /// `fmi2Discard`: the state is the one the operation leaves (step failed after a step).
     pub fn discard(message: impl Into<String>) -> Self {
         Refusal {
             status: fmi2Status::fmi2Discard,
             message: message.into(),
+            enters_error_state: false,
         }
     }
 }
@@ -95,6 +116,10 @@ pub struct Instance {
     independent: Option<ValueReference>,
     pub(crate) model: Box<dyn Model>,
     pub(crate) progress: Progress,
+    /// The FMU states handed out by this instance and not yet freed; freed with the instance.
+    pub(crate) states: OwnedStates,
+    /// In the error state: the logged message of the call that put the instance there.
+    error_cause: Option<String>,
 }
 
 /// Creates the model and applies the start values the table declares (all but constants, the
@@ -150,6 +175,8 @@ impl Instance {
             independent,
             model,
             progress: Progress::new(definition),
+            states: OwnedStates::default(),
+            error_cause: None,
         })
     }
 
@@ -178,22 +205,42 @@ impl Instance {
         self.progress.state
     }
 
-    /// Refuses `call` unless the current state allows it.
+    /// Refuses `call` unless the current state allows it; the refusal changes nothing. In the
+    /// error state the message names the error that put the instance there.
     pub fn require(&self, call: Call) -> Outcome {
         let state = self.progress.state;
         if call.is_allowed_in(state) {
             return Ok(());
         }
+        let why = match (&self.error_cause, state) {
+            (Some(cause), FsmState::Error) => format!(
+                "state error, entered by the earlier error \"{cause}\"; only fmi2Reset, \
+                 fmi2SetFMUstate with a state saved before, fmi2FreeInstance, the Get functions \
+                 and fmi2SetDebugLogging are allowed there"
+            ),
+            _ => format!("state {}", state.name()),
+        };
         if call == Call::CancelStep {
-            return Err(Refusal::error(format!(
-                "no asynchronous step is ever in progress (state: {})",
-                state.name()
+            return Err(Refusal::wrong_state(format!(
+                "no asynchronous step is ever in progress ({why})"
             )));
         }
-        Err(Refusal::error(format!(
-            "not allowed in state {}",
-            state.name()
-        )))
+        Err(Refusal::wrong_state(format!("not allowed in {why}")))
+    }
+
+    /// Puts the instance into the error state after a refusal that calls for it, keeping the
+    /// message of the first error as the cause named by later refusals.
+    pub(crate) fn enter_error_state(&mut self, cause: &str) {
+        if self.progress.state == FsmState::Error && self.error_cause.is_some() {
+            return;
+        }
+        self.progress.state = FsmState::Error;
+        self.error_cause = Some(cause.to_string());
+    }
+
+    /// Leaves the error state (by `fmi2Reset` or `fmi2SetFMUstate`).
+    pub(crate) fn clear_error(&mut self) {
+        self.error_cause = None;
     }
 
     /// Turns a model failure into a refusal and puts the instance into the error state (or, for
@@ -313,6 +360,7 @@ impl Instance {
         })?;
         self.model = model;
         self.progress = Progress::new(self.definition);
+        self.clear_error();
         self.log_event("reset to the instantiated state");
         Ok(())
     }
@@ -337,8 +385,10 @@ impl Instance {
                 variable.base_type()
             )));
         }
+        // The Get/Set rules say in which states a variable may be read or written (FMI 2.0,
+        // sections 2.2.7 and 4.2.4): a refusal by them is a wrong-state refusal.
         rule(self.progress.state, variable).map_err(|why| {
-            Refusal::error(format!(
+            Refusal::wrong_state(format!(
                 "value reference {vr} ({}) in state {}: {why}",
                 variable.name,
                 self.progress.state.name()

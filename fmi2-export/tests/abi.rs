@@ -180,7 +180,8 @@ fn probes() -> Vec<(&'static str, Probe, &'static [Reach])> {
         Terminated,
         Error,
     ];
-    let readable: &'static [Reach] = &[Initialization, StepComplete, StepFailed, Terminated];
+    // The Get functions stay allowed in the error state, for debugging (docs/fmi.md).
+    let readable: &'static [Reach] = &[Initialization, StepComplete, StepFailed, Terminated, Error];
     let settable: &'static [Reach] = &[Instantiated, Initialization, StepComplete];
     let savable: &'static [Reach] = &[
         Instantiated,
@@ -309,6 +310,13 @@ fn every_function_in_every_wrong_state_is_an_error_with_a_log_line() {
                 assert_eq!(errors.len(), 1, "{name} in {state:?}: {errors:?}");
                 assert!(errors[0].message.starts_with(name), "{errors:?}");
                 assert_eq!(errors[0].category, "logStatusError");
+                if state == Error {
+                    assert!(
+                        errors[0].message.contains("earlier error")
+                            && errors[0].message.contains("k must be > 0"),
+                        "{name} in the error state names the error: {errors:?}"
+                    );
+                }
                 // The refused call changed nothing: Reset still works from here.
                 assert_eq!(
                     unsafe { fmi2Reset(fmu.component()) },
@@ -323,12 +331,16 @@ fn every_function_in_every_wrong_state_is_an_error_with_a_log_line() {
 #[test]
 fn functions_never_supported_are_errors() {
     let fmu = reach(Reach::StepComplete);
+    let saved = fmu.get_state().unwrap();
     let vr = [X];
     let orders = [0];
     let mut value = [0.0];
-    unsafe {
-        assert_eq!(fmi2CancelStep(fmu.component()), fmi2Error);
-        assert_eq!(
+    let statuses = unsafe {
+        [
+            // Never allowed, so it changes nothing.
+            fmi2CancelStep(fmu.component()),
+            // Each of these puts the instance into the error state (a state saved before
+            // leaves it).
             fmi2GetDirectionalDerivative(
                 fmu.component(),
                 vr.as_ptr(),
@@ -336,31 +348,31 @@ fn functions_never_supported_are_errors() {
                 [F].as_ptr(),
                 1,
                 [1.0].as_ptr(),
-                value.as_mut_ptr()
+                value.as_mut_ptr(),
             ),
-            fmi2Error
-        );
-        assert_eq!(
+            fmu.set_state(&saved),
             fmi2SetRealInputDerivatives(
                 fmu.component(),
                 [F].as_ptr(),
                 1,
                 [1].as_ptr(),
-                [1.0].as_ptr()
+                [1.0].as_ptr(),
             ),
-            fmi2Error
-        );
-        assert_eq!(
+            fmu.set_state(&saved),
             fmi2GetRealOutputDerivatives(
                 fmu.component(),
                 vr.as_ptr(),
                 1,
                 orders.as_ptr(),
-                value.as_mut_ptr()
+                value.as_mut_ptr(),
             ),
-            fmi2Error
-        );
-    }
+        ]
+    };
+    use fmi2Status::fmi2OK as OK;
+    assert_eq!(
+        statuses,
+        [fmi2Error, fmi2Error, OK, fmi2Error, OK, fmi2Error]
+    );
     let errors = fmu.take_errors();
     let names = [
         "fmi2CancelStep",
@@ -378,13 +390,27 @@ fn functions_never_supported_are_errors() {
 #[test]
 fn bad_pointers_references_types_and_values_are_errors_naming_them() {
     let fmu = reach(Reach::StepComplete);
+    let saved = fmu.get_state().unwrap();
     let mut value = 0.0;
     let mut int = 0;
+    // Each bad argument puts the instance into the error state: a step is refused, naming the
+    // error, until the saved state is restored.
     let expect_error = |status: fmi2Status, needle: &str| {
         assert_eq!(status, fmi2Error, "{needle}");
         let errors = fmu.take_errors();
         assert_eq!(errors.len(), 1, "{needle}: {errors:?}");
         assert!(errors[0].message.contains(needle), "{needle}: {errors:?}");
+        assert_eq!(
+            fmu.do_step(0.0, 0.1),
+            fmi2Error,
+            "{needle}: step after the error"
+        );
+        let errors = fmu.take_errors();
+        assert!(
+            errors.len() == 1 && errors[0].message.contains("earlier error"),
+            "{needle}: {errors:?}"
+        );
+        assert_eq!(fmu.set_state(&saved), fmi2OK, "{needle}: restore");
     };
     unsafe {
         expect_error(
@@ -537,7 +563,13 @@ fn exit_initialization_reports_the_models_error_and_reset_recovers() {
             && errors[0].message.contains("k must be > 0, got -2.0"),
         "{errors:?}"
     );
-    assert_eq!(fmu.get_real_vr(X).0, fmi2Error, "no reads after an error");
+    assert_eq!(fmu.get_real_vr(X).0, fmi2OK, "debug reads after an error");
+    assert_eq!(fmu.do_step(0.0, 0.1), fmi2Error, "no step after an error");
+    let errors = fmu.take_errors();
+    assert!(
+        errors[0].message.contains("earlier error") && errors[0].message.contains("k must be > 0"),
+        "{errors:?}"
+    );
     assert_eq!(unsafe { fmi2Reset(fmu.component()) }, fmi2OK);
     assert_eq!(fmu.get_real_vr(K).0, fmi2Error, "instantiated again");
     fmu.initialize(0.0).unwrap();
@@ -548,6 +580,7 @@ fn exit_initialization_reports_the_models_error_and_reset_recovers() {
 fn do_step_checks_step_size_communication_point_and_stop_time() {
     let fmu = oscillator("steps");
     fmu.initialize_until(1.0, Some(2.0)).unwrap();
+    let saved = fmu.get_state().unwrap();
     for (t, h, needle) in [
         (1.0, 0.0, "communicationStepSize = 0.0"),
         (1.0, -0.1, "communicationStepSize = -0.1"),
@@ -565,6 +598,17 @@ fn do_step_checks_step_size_communication_point_and_stop_time() {
                 && errors[0].message.contains(needle),
             "{needle}: {errors:?}"
         );
+        // The refused step put the instance into the error state: even a valid step is refused
+        // until the state saved before is restored.
+        assert_eq!(fmu.do_step(1.0, 0.1), fmi2Error, "{needle}: next step");
+        let errors = fmu.take_errors();
+        assert!(
+            errors.len() == 1
+                && errors[0].message.contains("earlier error")
+                && errors[0].message.contains(needle),
+            "{needle}: {errors:?}"
+        );
+        assert_eq!(fmu.set_state(&saved), fmi2OK, "{needle}: restore");
     }
     // h = 1/60: t_k = t0 + k h is accepted although it differs from the running sum in the last bits.
     let h = 1.0 / 60.0;
@@ -592,10 +636,13 @@ fn do_step_checks_step_size_communication_point_and_stop_time() {
     let free = oscillator("free");
     free.initialize(0.0).unwrap();
     assert_eq!(free.do_step(0.0, 0.5), fmi2OK);
+    let after_first = free.get_state().unwrap();
     assert_eq!(free.do_step(0.4, 0.5), fmi2Error);
     assert!(free.take_errors()[0]
         .message
         .contains("expected communication point is 0.5"));
+    assert_eq!(free.do_step(0.5, 0.5), fmi2Error, "in the error state");
+    assert_eq!(free.set_state(&after_first), fmi2OK);
     assert_eq!(
         free.do_step(0.5 + 1e-13, 0.5),
         fmi2OK,
@@ -712,6 +759,8 @@ fn debug_logging_selects_categories_and_errors_always_pass() {
             fmi2SetDebugLogging(fmu.component(), fmi2True, 1, [ptr::null()].as_ptr()),
             fmi2Error
         );
+        // The bad arguments put the instance into the error state; Reset leaves it.
+        assert_eq!(fmi2Reset(fmu.component()), fmi2OK);
         fmu.take_lines();
         fmu.initialize(0.0).unwrap();
         assert!(fmu.take_lines().is_empty(), "logEvents is off");
@@ -725,8 +774,11 @@ fn debug_logging_selects_categories_and_errors_always_pass() {
             fmi2SetDebugLogging(fmu.component(), fmi2True, 1, discard.as_ptr()),
             fmi2OK
         );
-        assert_eq!(fmi2Terminate(fmu.component()), fmi2OK);
+        // SetDebugLogging is allowed in the error state the bad step entered.
+        assert_eq!(fmi2Reset(fmu.component()), fmi2OK);
         assert!(fmu.take_lines().is_empty(), "logEvents is still off");
+        fmu.initialize(0.0).unwrap();
+        assert_eq!(fmi2Terminate(fmu.component()), fmi2OK);
         assert_eq!(
             fmi2SetDebugLogging(fmu.component(), fmi2True, 1, [c"logAll".as_ptr()].as_ptr()),
             fmi2OK

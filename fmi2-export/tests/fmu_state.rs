@@ -55,6 +55,9 @@ fn restore_and_rerun_is_bit_identical() {
     // The restored layer state includes the next communication point.
     assert_eq!(unsafe { fmi2SetFMUstate(fmu.component(), state) }, fmi2OK);
     assert_eq!(fmu.do_step(1.5, 0.01), fmi2Error);
+    // The refused step put the instance into the error state; the state leaves it again.
+    assert_eq!(fmu.do_step(0.5, 0.01), fmi2Error);
+    assert_eq!(unsafe { fmi2SetFMUstate(fmu.component(), state) }, fmi2OK);
     // Reuse: GetFMUstate into the existing state overwrites it in place.
     assert_eq!(fmu.do_step(0.5, 0.01), fmi2OK);
     let before = state;

@@ -92,10 +92,15 @@ fn out_of_range_codes_are_refused_at_set_naming_them() {
             "{case}"
         );
         assert_one_error_naming(&controller, "fmi2SetInteger: ", name, &case);
-        assert!(
-            controller.get_integer(name).is_err(),
-            "no reads while instantiated"
+        // The refused Set put the instance into the error state (docs/fmi.md), where reads are
+        // allowed for debugging and steps are not; Reset leaves it.
+        assert_ne!(
+            controller.get_integer(name),
+            Ok(value),
+            "{case}: not applied"
         );
+        assert_eq!(controller.do_step(0.0, 1e-4), fmi2Error, "{case}: no steps");
+        assert_eq!(controller.reset(), fmi2OK, "{case}: reset recovers");
         controller
             .initialize(0.0)
             .expect("the refused Set changed nothing");

@@ -79,7 +79,7 @@ fn steps_of_one_sixtieth_integrate_exactly_to_tc_plus_h() {
 #[test]
 fn the_conformance_checks_report_what_they_cannot_confirm() {
     // d0 only acts with disturbance = 1, so varying it changes no output; L = 0.5 is valid, so
-    // initialization does not fail and the error state is not reached.
+    // initialization does not fail and the error state is not reached through a model error.
     let harmless = |i: &TestInstance| i.set_real("L", 0.5);
     let problems = Conformance {
         varied_parameter: Some("d0"),
@@ -96,7 +96,7 @@ fn the_conformance_checks_report_what_they_cannot_confirm() {
     assert!(
         problems
             .iter()
-            .any(|p| p.starts_with("wrong states: reaching Error")),
+            .any(|p| p.starts_with("wrong states: reaching ModelError")),
         "{problems:#?}"
     );
 }

@@ -6,7 +6,8 @@
 # copied into the repository), then runs:
 #   1. headers_agree.o  compile-only: fmi2_export.h agrees with fmi2Functions.h
 #   2. cosim_check      all 34 symbols in official types, 1 s closed loop
-#   3. lifecycle        1000 lifecycles per FMU under valgrind memcheck
+#   3. lifecycle        1000 lifecycles per FMU under valgrind memcheck, and
+#                       1000 instances freed while they hold FMU states
 #   4. threads          8 concurrent closed loops == sequential, bitwise
 
 C_SRC      := tests/c

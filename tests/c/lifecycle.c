@@ -4,7 +4,10 @@
  * instantiate (and a refused instantiation with a wrong GUID), set
  * parameters, initialize, step, get/set/serialize/deserialize FMU states,
  * provoke an fmi2Error with a truncated serialized state, reset,
- * initialize and step again, terminate and free. Valgrind proves the
+ * initialize and step again, terminate and free; then a second instance
+ * that is freed while it still holds three FMU states (two from
+ * fmi2GetFMUstate, one from fmi2DeSerializeFMUstate): the instance owns
+ * its states and must free them with itself. Valgrind proves the
  * absence of invalid accesses and definite leaks on all of these paths,
  * including the error paths; the status and value checks below prove the
  * calls did what they should (exit status 1 otherwise).
@@ -164,6 +167,38 @@ static int states(const Fmi2Api *api, fmi2Component c, const FmuCase *fmu, int l
     return good;
 }
 
+/* An instance freed while it holds FMU states: fmi2FreeInstance frees
+ * them (valgrind: no definite leak). */
+static void kept_states(const Fmi2Api *api, const FmuCase *fmu, int lifecycle,
+                        const fmi2CallbackFunctions *callbacks)
+{
+    fmi2FMUstate first = NULL, second = NULL, deserialized = NULL;
+    fmi2Byte *bytes = NULL;
+    size_t size = 0;
+    fmi2Real output = 0.0;
+    fmi2Component c = api->Instantiate("kept-states", fmi2CoSimulation, fmu->guid, NULL,
+                                       callbacks, fmi2False, fmi2False);
+    if (!expect(c != NULL, fmu, lifecycle, "fmi2Instantiate (kept states) returned NULL")) {
+        return;
+    }
+    if (initialize(api, c, fmu, lifecycle)
+        && EXPECT_OK(api->GetFMUstate(c, &first), "fmi2GetFMUstate(kept, first)")
+        && steps(api, c, fmu, lifecycle, 0, 2, &output)
+        && EXPECT_OK(api->GetFMUstate(c, &second), "fmi2GetFMUstate(kept, second)")
+        && expect(first != second, fmu, lifecycle, "two fmi2GetFMUstate(NULL) gave one state")
+        && EXPECT_OK(api->SerializedFMUstateSize(c, second, &size),
+                     "fmi2SerializedFMUstateSize(kept)")
+        && expect(size > 0 && (bytes = malloc(size)) != NULL, fmu, lifecycle, "kept state size")
+        && EXPECT_OK(api->SerializeFMUstate(c, second, bytes, size), "fmi2SerializeFMUstate(kept)")
+        && EXPECT_OK(api->DeSerializeFMUstate(c, bytes, size, &deserialized),
+                     "fmi2DeSerializeFMUstate(kept)")) {
+        expect(deserialized != NULL, fmu, lifecycle, "fmi2DeSerializeFMUstate gave no state");
+    }
+    free(bytes);
+    /* No fmi2FreeFMUstate: the three states go with the instance. */
+    api->FreeInstance(c);
+}
+
 static void lifecycle_once(const Fmi2Api *api, const FmuCase *fmu, int lifecycle,
                            const fmi2CallbackFunctions *callbacks)
 {
@@ -199,6 +234,7 @@ static void lifecycle_once(const Fmi2Api *api, const FmuCase *fmu, int lifecycle
         EXPECT_OK(api->Terminate(c), "fmi2Terminate");
     }
     api->FreeInstance(c);
+    kept_states(api, fmu, lifecycle, callbacks);
 }
 
 static void run(const char *library, const FmuCase *fmu)
