@@ -371,3 +371,42 @@ fn duplicate_entries_are_rejected() {
     let err = w.extract(&archive, &ExtractLimits::default()).unwrap_err();
     assert_rejected(err, &archive, "resources/./a", RejectReason::Duplicate);
 }
+
+#[test]
+fn two_entries_of_the_same_name_are_rejected() {
+    let w = work();
+    // The zip writer refuses a repeated name, so the second name is patched in afterwards (in
+    // the local header and the central directory; a name is not part of the CRC).
+    let archive = build(
+        w.dir.path(),
+        "same-name.fmu",
+        &[
+            Entry::File("modelDescription.xml", MD),
+            Entry::File("resources/a", b"first"),
+            Entry::File("resources/b", b"second"),
+        ],
+    );
+    let mut bytes = fs::read(&archive).unwrap();
+    let mut patched = 0;
+    for at in 0..bytes.len() - 11 {
+        if &bytes[at..at + 11] == b"resources/b" {
+            bytes[at + 10] = b'a';
+            patched += 1;
+        }
+    }
+    assert_eq!(
+        patched, 2,
+        "the name is in the local header and the central directory"
+    );
+    fs::write(&archive, &bytes).unwrap();
+    let zip = zip::ZipArchive::new(fs::File::open(&archive).unwrap()).unwrap();
+    assert_eq!(zip.len(), 2, "the zip index lists the repeated name once");
+    let err = w.extract(&archive, &ExtractLimits::default()).unwrap_err();
+    assert!(matches!(err, ArchiveError::DuplicateNames { .. }), "{err}");
+    let message = err.to_string();
+    assert!(
+        message.contains("same-name.fmu") && message.contains("same name"),
+        "{message}"
+    );
+    assert!(w.written().is_empty(), "{:?}", w.written());
+}

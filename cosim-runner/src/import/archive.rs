@@ -1,7 +1,9 @@
 //! Safe extraction of an `.fmu` (a zip archive) into a private temporary folder.
 //!
 //! The archive is untrusted input. Every entry is validated before anything is
-//! written: its name must stay inside the target folder (no `..`, no absolute
+//! written: no two entries may have the same name (the zip index keeps only
+//! the last of them, so the central directory is checked for repeats), its
+//! name must stay inside the target folder (no `..`, no absolute
 //! path, no drive prefix, no backslash), it must be a plain file or a folder
 //! (no symlink or other special file), not encrypted, and within the size
 //! limits. Only then are the entries written, each to a freshly created file.
@@ -80,6 +82,11 @@ pub enum ArchiveError {
     Open { archive: PathBuf, source: io::Error },
     #[error("{} is not a zip archive: {source}", archive.display())]
     NotZip { archive: PathBuf, source: ZipError },
+    #[error(
+        "{} has two or more entries of the same name: which one would be extracted is ambiguous",
+        archive.display()
+    )]
+    DuplicateNames { archive: PathBuf },
     #[error("{} is not an FMU: it has no {MODEL_DESCRIPTION} at its root", archive.display())]
     NotAnFmu { archive: PathBuf },
     #[error("{} has {count} entries, more than the limit of {limit}", archive.display())]
@@ -195,6 +202,13 @@ fn validate(
             archive: archive.to_path_buf(),
             count: zip.len(),
             limit: limits.max_entries,
+        });
+    }
+    // The index of `zip` is keyed by name: of two entries with one name only the last is
+    // listed, so the loop below cannot see the repeat.
+    if zip.has_duplicate_names() {
+        return Err(ArchiveError::DuplicateNames {
+            archive: archive.to_path_buf(),
         });
     }
     let mut plan = Vec::with_capacity(zip.len());
