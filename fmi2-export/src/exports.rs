@@ -704,7 +704,8 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     }
 }
 
-/// `fmi2DeSerializeFMUstate`: checks magic, format version, model, GUID and size exactly.
+/// `fmi2DeSerializeFMUstate`: checks magic, format version, model, GUID, size and the payload
+/// checksum exactly.
 ///
 /// # Safety
 /// `serializedState` must hold `size` bytes; `FMUstate` must be NULL or point to NULL or to a

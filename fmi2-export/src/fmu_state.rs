@@ -3,9 +3,11 @@
 //!
 //! Serialized layout (all integers little-endian):
 //! `magic "FLXFMI2S"`, `format version: u32`, `model identifier: u32 length + UTF-8`,
-//! `guid: u32 length + UTF-8`, `payload length: u64`, then the payload: the layer's
-//! [`Progress`] followed by [`crate::Model::serialize_state`]. Reading checks every one of these
-//! exactly; a truncated or oversized buffer is an error.
+//! `guid: u32 length + UTF-8`, `payload length: u64`, `payload checksum: u32` (32-bit FNV-1a
+//! of the payload), then the payload: the layer's [`Progress`] followed by
+//! [`crate::Model::serialize_state`]. Reading checks every one of these exactly; a truncated or
+//! oversized buffer is an error, and so is any change of the payload (the checksum changes with
+//! every single changed byte, see [`fnv1a`]). Version 1 had no checksum.
 
 use std::ptr::NonNull;
 
@@ -18,8 +20,20 @@ use crate::state::{StateReader, StateWriter};
 const SAVED_STATE_TAG: u64 = u64::from_le_bytes(*b"FLXFMI2F");
 /// First bytes of a serialized state.
 pub const MAGIC: &[u8; 8] = b"FLXFMI2S";
-/// Version of the serialized layout.
-pub const FORMAT_VERSION: u32 = 1;
+/// Version of the serialized layout (2: with the payload checksum).
+pub const FORMAT_VERSION: u32 = 2;
+
+/// The 32-bit FNV-1a hash of `bytes`. Every step, `h -> (h ^ byte) * prime`, is a bijection of
+/// `h` for a fixed byte and gives different results for different bytes at the same `h`, so two
+/// inputs of the same length that differ in exactly one byte always hash differently: one
+/// corrupted byte (or bit) of a payload is always detected.
+pub fn fnv1a(bytes: &[u8]) -> u32 {
+    const OFFSET: u32 = 0x811c_9dc5;
+    const PRIME: u32 = 0x0100_0193;
+    bytes
+        .iter()
+        .fold(OFFSET, |h, &b| (h ^ u32::from(b)).wrapping_mul(PRIME))
+}
 
 /// A snapshot of an instance. `repr(C)` keeps the tag at offset 0.
 #[repr(C)]
@@ -65,6 +79,7 @@ impl SavedState {
         write_text(&mut out, definition.model_identifier);
         write_text(&mut out, definition.guid);
         out.u64(payload.len() as u64);
+        out.u32(fnv1a(&payload));
         out.bytes(&payload);
         out.into_bytes()
     }
@@ -97,10 +112,17 @@ impl SavedState {
             ));
         }
         let declared = input.u64().map_err(message)?;
+        let checksum = input.u32().map_err(message)?;
         let remaining = input.remaining() as u64;
         if declared != remaining {
             return Err(format!(
                 "serialized FMU state declares a payload of {declared} bytes, the buffer holds {remaining}"
+            ));
+        }
+        let actual = fnv1a(&bytes[bytes.len() - input.remaining()..]);
+        if actual != checksum {
+            return Err(format!(
+                "serialized FMU state is corrupt: its payload checksum is {actual:#010x}, the header says {checksum:#010x}"
             ));
         }
         let progress = read_progress(&mut input)?;

@@ -206,7 +206,7 @@ fn wrong_sizes_garbage_and_foreign_states_are_rejected() {
         ("truncated", &bytes[..n - 3], "declares a payload"),
         ("header only", &bytes[..10], "truncated"),
         ("oversized", &longer, "declares a payload"),
-        ("bad Boolean", &bad_bool, "Boolean"),
+        ("changed last byte", &bad_bool, "checksum"),
         ("empty", &[], "truncated"),
         ("other FMU", &foreign, "oscillator2"),
     ];
@@ -231,6 +231,25 @@ fn wrong_sizes_garbage_and_foreign_states_are_rejected() {
     assert!(other.take_errors()[0]
         .message
         .contains("no FMU state of oscillator2"));
+    // One flipped bit anywhere, or one changed byte, is refused with a message.
+    for at in 0..n {
+        for flip in [0x01u8, 0x80, 0xff] {
+            let mut corrupt = bytes.clone();
+            corrupt[at] ^= flip;
+            let mut target = ptr::null_mut();
+            assert_eq!(
+                deserialize(&fmu, &corrupt, &mut target),
+                fmi2Error,
+                "byte {at} of {n} xor {flip:#04x}"
+            );
+            assert!(target.is_null());
+            let errors = fmu.take_errors();
+            assert!(
+                errors.len() == 1 && errors[0].message.starts_with("fmi2DeSerializeFMUstate: "),
+                "byte {at} xor {flip:#04x}: {errors:?}"
+            );
+        }
+    }
     let mut garbage = [0u64; 8];
     assert_eq!(
         unsafe { fmi2SetFMUstate(fmu.component(), garbage.as_mut_ptr().cast()) },
