@@ -412,3 +412,45 @@ fn inspect_into_a_closed_pipe_ends_quietly() {
     assert!(!stderr.contains("panicked"), "{stderr}");
     assert_ne!(output.status.code(), Some(101), "{stderr}");
 }
+
+#[test]
+fn a_400000_level_model_description_is_refused_by_inspect_at_once() {
+    const LEVELS: usize = 400_000;
+    let dir = tempfile::tempdir().unwrap();
+    let deep = dir.path().join("Deep.fmu");
+    // The line of <ModelVariables>, where the nesting starts.
+    let first_line = std::cell::Cell::new(0);
+    edited_plant(&deep, |xml| {
+        let at = xml
+            .find("<ModelVariables>")
+            .expect("the plant has variables");
+        first_line.set(xml[..at].lines().count());
+        let mut nested = String::with_capacity(10 * LEVELS + 100);
+        nested.push_str("<VendorAnnotations><Tool name=\"deep\">\n");
+        nested.push_str(&"<a>\n".repeat(LEVELS));
+        nested.push_str(&"</a>\n".repeat(LEVELS));
+        nested.push_str("</Tool></VendorAnnotations>\n<ModelVariables>");
+        xml.replacen("<ModelVariables>", &nested, 1)
+    });
+    let name = deep.to_string_lossy().into_owned();
+    let started = std::time::Instant::now();
+    let (stdout, stderr, code) = common::cosim_runner(&["inspect", &name]);
+    let elapsed = started.elapsed();
+    println!("inspect of {LEVELS} nested levels: refused in {elapsed:?}: {stderr}");
+    assert_eq!(code, Some(1), "stdout: {stdout}; stderr: {stderr}");
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 1, "one line: {stderr}");
+    // <fmiModelDescription>, <VendorAnnotations> and <Tool> are 3 levels: the 254th <a>, on
+    // its own line, is the first beyond the limit of 256.
+    let located = format!("modelDescription.xml:{}:", first_line.get() + 254);
+    assert!(stderr.contains(&located), "{located} missing: {stderr}");
+    for fragment in [name.as_str(), "<a>", "deeper than 256"] {
+        assert!(
+            lines[0].contains(fragment),
+            "{fragment:?} missing: {stderr}"
+        );
+    }
+    // A sanity bound, far above the fraction of a second this takes, to stay clear of a
+    // loaded machine; before the depth limit it took more than 200 s.
+    assert!(elapsed.as_secs() < 10, "took {elapsed:?}");
+}

@@ -453,3 +453,31 @@ fn only_outputs_declaring_no_dependencies_are_without_feedthrough() {
         "no attribute: depends on every input"
     );
 }
+
+/// VALID with vendor annotations nested `levels` deep in all (root included).
+fn nested(levels: usize) -> String {
+    let inner = levels - 3; // fmiModelDescription, VendorAnnotations, Tool
+    let annotations = format!(
+        "<VendorAnnotations><Tool name=\"deep\">{}{}</Tool></VendorAnnotations>\n  <ModelVariables>",
+        "<a>".repeat(inner),
+        "</a>".repeat(inner)
+    );
+    VALID.replacen("<ModelVariables>", &annotations, 1)
+}
+
+#[test]
+fn nesting_up_to_the_depth_limit_parses_and_one_level_more_is_refused() {
+    use cosim_runner::import::model_description::MAX_DEPTH;
+    let md = ModelDescription::parse(&nested(MAX_DEPTH), "deep.xml").expect("at the limit");
+    assert_eq!(md.model_name, "FlexArm");
+    let err = ModelDescription::parse(&nested(MAX_DEPTH + 1), "deep.xml").unwrap_err();
+    assert_eq!(
+        err.kind,
+        ErrorKind::TooDeep {
+            element: "a".into(),
+            limit: MAX_DEPTH
+        },
+        "{err}"
+    );
+    assert!(err.to_string().starts_with("deep.xml:"), "{err}");
+}

@@ -211,7 +211,16 @@ pub enum ErrorKind {
         dependencies: usize,
         kinds: usize,
     },
+    #[error(
+        "<{element}> is nested deeper than {limit} elements, the limit (a model description needs 4)"
+    )]
+    TooDeep { element: String, limit: usize },
 }
+
+/// The deepest nesting of elements accepted: FMI 2.0 needs 4 levels
+/// (`fmiModelDescription/ModelVariables/ScalarVariable/Real`); the rest is room for vendor
+/// annotations. Deeper input is refused before it costs time or memory.
+pub const MAX_DEPTH: usize = 256;
 
 /// A model description error with its location.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -544,10 +553,28 @@ impl<'a> Parser<'a> {
                 Event::Eof => break,
                 _ => continue,
             };
-            let mut element = self.element(tag, start, end)?;
             let name = tag.local_name().as_ref().to_owned();
-            let parents: Vec<&str> = path.iter().map(String::as_str).collect();
-            match (parents.as_slice(), name.as_str()) {
+            if path.len() >= MAX_DEPTH {
+                return Err(self.error_at_line(
+                    self.line(start),
+                    ErrorKind::TooDeep {
+                        element: name,
+                        limit: MAX_DEPTH,
+                    },
+                ));
+            }
+            let mut element = self.element(tag, start, end)?;
+            // Only the first levels are interpreted: deeper elements (vendor annotations) match
+            // no pattern below, so the parents are looked at without copying the path, and each
+            // element costs the same whatever its depth.
+            let deep = path.len() > 3;
+            let mut top = [""; 3];
+            for (slot, parent) in top.iter_mut().zip(&path) {
+                *slot = parent.as_str();
+            }
+            let parents = &top[..path.len().min(3)];
+            match (parents, name.as_str()) {
+                _ if deep => {}
                 ([], "fmiModelDescription") => description = Some(self.root(&element)?),
                 ([], other) => {
                     return Err(self
