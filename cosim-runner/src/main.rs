@@ -245,6 +245,11 @@ fn main() -> ExitCode {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
+    // SIGINT and SIGTERM remove the temporary extraction folders (import::cleanup).
+    if let Err(e) = cosim_runner::import::cleanup::install_signal_cleanup() {
+        eprintln!("cosim-runner: {e}");
+        return ExitCode::from(1);
+    }
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run(args) => run(args),

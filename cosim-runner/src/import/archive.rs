@@ -13,6 +13,8 @@ use std::io::{self, Read, Write};
 use std::path::{Path, PathBuf};
 
 use tempfile::TempDir;
+
+use crate::import::cleanup;
 use zip::result::ZipError;
 use zip::ZipArchive;
 
@@ -119,11 +121,18 @@ pub enum ArchiveError {
 }
 
 /// An archive's contents, extracted into a temporary folder that is removed
-/// when this value is dropped.
+/// when this value is dropped (and by the signal cleanup, [`cleanup`], while it
+/// exists).
 #[derive(Debug)]
 pub struct ExtractedArchive {
     archive: PathBuf,
     dir: TempDir,
+}
+
+impl Drop for ExtractedArchive {
+    fn drop(&mut self) {
+        cleanup::unregister(self.dir.path());
+    }
 }
 
 impl ExtractedArchive {
@@ -164,32 +173,33 @@ pub fn extract(
     })?;
     let plan = validate(archive, &mut zip, limits)?;
 
-    let prefix = format!(
-        "fmu-{}-",
-        archive
+    let prefix = cleanup::folder_prefix(
+        &archive
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_default()
+            .unwrap_or_default(),
     );
-    let mut builder = tempfile::Builder::new();
-    builder.prefix(&prefix);
-    let dir = match parent {
-        Some(parent) => builder.tempdir_in(parent),
-        None => builder.tempdir(),
-    }
-    .map_err(|source| ArchiveError::TempDir {
-        archive: archive.to_path_buf(),
-        source,
-    })?;
+    let parent = parent.map_or_else(std::env::temp_dir, Path::to_path_buf);
+    // Folders left by a process that was killed (SIGKILL) or crashed.
+    cleanup::remove_stale(&parent);
+    let dir = tempfile::Builder::new()
+        .prefix(&prefix)
+        .tempdir_in(&parent)
+        .map_err(|source| ArchiveError::TempDir {
+            archive: archive.to_path_buf(),
+            source,
+        })?;
+    cleanup::register(dir.path());
 
-    // On any error below `dir` is dropped, which removes what was written.
-    for entry in &plan {
-        write_entry(archive, &mut zip, dir.path(), entry, limits)?;
-    }
-    Ok(ExtractedArchive {
+    let extracted = ExtractedArchive {
         archive: archive.to_path_buf(),
         dir,
-    })
+    };
+    // On any error below `extracted` is dropped, which removes what was written.
+    for entry in &plan {
+        write_entry(archive, &mut zip, extracted.dir(), entry, limits)?;
+    }
+    Ok(extracted)
 }
 
 fn validate(

@@ -2,6 +2,7 @@
 //! (not only this project's), loads its library and wraps its instances.
 //!
 //! - [`archive`]: safe extraction of the zip into a temporary folder.
+//! - [`cleanup`]: removal of the temporary folders on signals and after a killed run.
 //! - [`model_description`]: typed `modelDescription.xml` with located errors.
 //! - [`binding`]: the C ABI and the dlopen'ed function table (unsafe core).
 //! - [`logger`]: per-instance sink for the FMU's log messages.
@@ -12,6 +13,7 @@
 
 pub mod archive;
 pub mod binding;
+pub mod cleanup;
 pub mod error;
 pub mod fmu;
 pub mod instance;

@@ -1,0 +1,134 @@
+//! Removal of the temporary extraction folders on every exit.
+//!
+//! - Normal exit and errors: [`crate::import::archive::ExtractedArchive`] removes its folder when
+//!   dropped.
+//! - SIGINT and SIGTERM: [`install_signal_cleanup`] blocks both signals in every thread and
+//!   waits for them in a thread of its own, which removes every registered folder and exits with
+//!   128 + the signal number (130, 143).
+//! - SIGKILL and crashes: every folder's name carries the owning process id
+//!   (`fmu-<stem>-pid<PID>-<random>`); [`remove_stale`] removes, at the next extraction, the
+//!   folders of processes that no longer exist.
+//!
+//! The registry of live folders is the one piece of global mutable state of the runner: a
+//! signal arrives from outside any call chain, and the thread that handles it must find the
+//! folders that the rest of the program created. It is a `Mutex`, written only by
+//! [`register`] and [`unregister`].
+
+use std::ffi::OsStr;
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// The extraction folders that exist now (see the module documentation).
+static LIVE_FOLDERS: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// The marker of the owning process id in a folder name.
+const PID_MARKER: &str = "-pid";
+
+/// Why the signal cleanup could not be installed.
+#[derive(Debug, thiserror::Error)]
+pub enum CleanupError {
+    #[error("cannot block SIGINT and SIGTERM (error {0})")]
+    Mask(i32),
+    #[error("cannot start the signal thread: {0}")]
+    Thread(std::io::Error),
+}
+
+/// The name prefix of an extraction folder for the archive stem `stem`.
+pub fn folder_prefix(stem: &str) -> String {
+    format!("fmu-{stem}{PID_MARKER}{}-", std::process::id())
+}
+
+/// Records a folder that the signal thread must remove.
+pub fn register(folder: &Path) {
+    let mut live = LIVE_FOLDERS.lock().unwrap_or_else(|e| e.into_inner());
+    live.push(folder.to_path_buf());
+}
+
+/// Forgets a folder that was removed.
+pub fn unregister(folder: &Path) {
+    let mut live = LIVE_FOLDERS.lock().unwrap_or_else(|e| e.into_inner());
+    live.retain(|f| f != folder);
+}
+
+/// Removes every registered folder; returns how many were removed.
+fn remove_registered() -> usize {
+    let live = std::mem::take(&mut *LIVE_FOLDERS.lock().unwrap_or_else(|e| e.into_inner()));
+    live.iter()
+        .filter(|f| fs::remove_dir_all(f).is_ok())
+        .count()
+}
+
+/// The owning process id in the name of an extraction folder, if it is one.
+fn owner(name: &OsStr) -> Option<i32> {
+    let name = name.to_str()?;
+    if !name.starts_with("fmu-") {
+        return None;
+    }
+    let after = &name[name.rfind(PID_MARKER)? + PID_MARKER.len()..];
+    let (pid, _) = after.split_once('-')?;
+    pid.parse().ok().filter(|&p: &i32| p > 0)
+}
+
+/// Whether process `pid` exists (a process of another user counts as existing).
+fn alive(pid: i32) -> bool {
+    // SAFETY: signal 0 only checks whether the process exists and may be signalled.
+    let result = unsafe { libc::kill(pid, 0) };
+    result == 0 || std::io::Error::last_os_error().raw_os_error() != Some(libc::ESRCH)
+}
+
+/// Removes the extraction folders in `parent` whose owning process no longer exists (left by a
+/// process killed with SIGKILL or crashed); returns how many were removed. Folders of other
+/// users that cannot be removed are left alone.
+pub fn remove_stale(parent: &Path) -> usize {
+    let Ok(entries) = fs::read_dir(parent) else {
+        return 0;
+    };
+    let own = i32::try_from(std::process::id()).unwrap_or(0);
+    entries
+        .flatten()
+        .filter(|entry| entry.file_type().is_ok_and(|t| t.is_dir()))
+        .filter(|entry| owner(&entry.file_name()).is_some_and(|pid| pid != own && !alive(pid)))
+        .filter(|entry| fs::remove_dir_all(entry.path()).is_ok())
+        .count()
+}
+
+/// Blocks SIGINT and SIGTERM in the calling thread (and so in every thread started after it)
+/// and starts the thread that waits for them, removes the registered folders and exits with
+/// 130 or 143. Call it at the start of `main`, before any other thread exists.
+pub fn install_signal_cleanup() -> Result<(), CleanupError> {
+    // SAFETY: the set is initialised by sigemptyset before use; pthread_sigmask only changes the
+    // calling thread's mask.
+    let set = unsafe {
+        let mut set: libc::sigset_t = std::mem::zeroed();
+        libc::sigemptyset(&mut set);
+        libc::sigaddset(&mut set, libc::SIGINT);
+        libc::sigaddset(&mut set, libc::SIGTERM);
+        let code = libc::pthread_sigmask(libc::SIG_BLOCK, &set, std::ptr::null_mut());
+        if code != 0 {
+            return Err(CleanupError::Mask(code));
+        }
+        set
+    };
+    std::thread::Builder::new()
+        .name("signal-cleanup".into())
+        .spawn(move || loop {
+            let mut signal: libc::c_int = 0;
+            // SAFETY: `set` is a valid signal set and `signal` a writable int.
+            if unsafe { libc::sigwait(&set, &mut signal) } != 0 {
+                continue;
+            }
+            let removed = remove_registered();
+            let name = if signal == libc::SIGINT {
+                "SIGINT"
+            } else {
+                "SIGTERM"
+            };
+            eprintln!(
+                "cosim-runner: stopped by {name}; removed {removed} temporary extraction folder(s)"
+            );
+            std::process::exit(128 + signal);
+        })
+        .map(drop)
+        .map_err(CleanupError::Thread)
+}

@@ -1,0 +1,126 @@
+//! Temporary extraction folders do not outlive a run: removed after SIGTERM and SIGINT (exit
+//! 143 and 130), and folders of a killed process are removed by the next extraction.
+
+mod common;
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use cosim_runner::import::archive::extract;
+use cosim_runner::import::ExtractLimits;
+
+use common::dist;
+
+/// The extraction folders in `dir`.
+fn folders(dir: &Path) -> Vec<PathBuf> {
+    fs::read_dir(dir)
+        .map(|entries| {
+            entries
+                .flatten()
+                .map(|e| e.path())
+                .filter(|p| {
+                    p.file_name()
+                        .is_some_and(|n| n.to_string_lossy().starts_with("fmu-"))
+                })
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+/// Starts a long run with its own temporary folder, waits until both FMUs are extracted, sends
+/// `signal`, and checks the exit code and that no extracted folder remains.
+fn stopped_by(signal: i32, expected_code: i32, name: &str) {
+    let work = tempfile::tempdir().unwrap();
+    let tmp = work.path().join("tmp");
+    fs::create_dir(&tmp).unwrap();
+    let child = Command::new(env!("CARGO_BIN_EXE_cosim-runner"))
+        .args(["run", "--stop", "100000", "--out"])
+        .arg(work.path().join("out"))
+        .arg("--plant")
+        .arg(dist("FlexibleLink.fmu"))
+        .arg("--controller")
+        .arg(dist("FuzzyTSMC.fmu"))
+        .env("TMPDIR", &tmp)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the binary runs");
+    let started = Instant::now();
+    while folders(&tmp).len() < 2 {
+        assert!(
+            started.elapsed() < Duration::from_secs(20),
+            "the FMUs were not extracted into {}",
+            tmp.display()
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    // Let the run get under way.
+    std::thread::sleep(Duration::from_millis(300));
+    let pid = i32::try_from(child.id()).unwrap();
+    // SAFETY: signalling the child started above.
+    assert_eq!(unsafe { libc::kill(pid, signal) }, 0);
+    let output = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(expected_code), "{stderr}");
+    assert!(
+        stderr.contains(&format!("stopped by {name}")) && stderr.contains("removed 2"),
+        "{stderr}"
+    );
+    assert!(folders(&tmp).is_empty(), "left: {:?}", folders(&tmp));
+}
+
+#[test]
+fn sigterm_mid_run_leaves_no_extracted_folder() {
+    stopped_by(libc::SIGTERM, 143, "SIGTERM");
+}
+
+#[test]
+fn sigint_mid_run_leaves_no_extracted_folder() {
+    stopped_by(libc::SIGINT, 130, "SIGINT");
+}
+
+#[test]
+fn folders_of_a_dead_process_are_removed_and_others_kept() {
+    let parent = tempfile::tempdir().unwrap();
+    // A process id that is certainly dead: a child that has exited and been reaped.
+    let mut dead = Command::new("true").spawn().unwrap();
+    let dead_pid = dead.id();
+    dead.wait().unwrap();
+    let stale = parent.path().join(format!("fmu-Old-pid{dead_pid}-abc123"));
+    fs::create_dir_all(stale.join("binaries")).unwrap();
+    fs::write(stale.join("binaries/lib.so"), b"x").unwrap();
+    // Process 1 exists, and this process is running: their folders stay.
+    let init = parent.path().join("fmu-Init-pid1-abc123");
+    let own = parent
+        .path()
+        .join(format!("fmu-Own-pid{}-abc123", std::process::id()));
+    let unrelated = parent.path().join("fmu-no-pid-marker");
+    for kept in [&init, &own, &unrelated] {
+        fs::create_dir(kept).unwrap();
+    }
+    let extracted = extract(
+        &dist("FlexibleLink.fmu"),
+        Some(parent.path()),
+        &ExtractLimits::default(),
+    )
+    .unwrap();
+    assert!(!stale.exists(), "the dead process's folder is removed");
+    for kept in [&init, &own, &unrelated] {
+        assert!(kept.exists(), "{} is kept", kept.display());
+    }
+    let name = extracted
+        .dir()
+        .file_name()
+        .unwrap()
+        .to_string_lossy()
+        .into_owned();
+    assert!(
+        name.starts_with(&format!("fmu-FlexibleLink-pid{}-", std::process::id())),
+        "{name}"
+    );
+    let dir = extracted.dir().to_path_buf();
+    drop(extracted);
+    assert!(!dir.exists(), "removed when dropped");
+}
