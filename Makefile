@@ -90,6 +90,7 @@ test-python-pkg: fmus runner python-pkg
 ## Throughput of a Dask sweep on 2 worker processes against 1 (figure in python/README.md).
 bench-dask: fmus runner python-pkg
 	$(VENV_PY) python/bench/dask_throughput.py
+	$(VENV_PY) python/bench/dask_throughput.py --batch-size 5
 
 clean:
 	$(CARGO) clean
