@@ -42,8 +42,13 @@ def runner_once(runner, h, stop, results):
     with tempfile.TemporaryDirectory() as out:
         args += ["--out", out] if results else ["--no-results"]
         started = time.perf_counter()
-        text = sh(args)
+        # At 1e-3 s the default scenario's decrease and rate checks fail, as the sampling study
+        # expects, so the runner exits 1 after a complete run: that is a timing, not an error.
+        done = subprocess.run(args, capture_output=True, text=True, cwd=ROOT)
         wall = time.perf_counter() - started
+        if done.returncode != 0 and "checks expected to hold failed" not in done.stderr:
+            raise RuntimeError(f"{' '.join(map(str, args))}: {done.stderr}")
+        text = done.stdout
     m = re.search(r"(\d+) steps in ([\d.]+) s", text)
     return {"steps": int(m[1]), "stepping": float(m[2]), "wall": wall}
 
