@@ -427,3 +427,42 @@ fn stability_json_has_its_keys_and_the_sweep_writes_a_stability_map() {
         &text[..200.min(text.len())]
     );
 }
+
+/// The native setup knows every parameter both FMUs declare, and each one's start value leaves
+/// the setup at the libraries' defaults: the map in `stability::setup` and the FMUs' variable
+/// tables cannot drift apart unnoticed.
+#[test]
+fn the_native_setup_takes_every_fmu_parameter_at_its_start_value() {
+    use cosim_runner::import::{Causality, Fmu, VariableKind};
+    let defaults = native_setup(&Scenario::new("defaults")).unwrap();
+    for (side, file) in [
+        ("plant", "FlexibleLink.fmu"),
+        ("controller", "FuzzyTSMC.fmu"),
+    ] {
+        let fmu = Fmu::open(dist(file)).unwrap();
+        let mut count = 0;
+        for v in &fmu.model_description().model_variables {
+            if v.causality != Causality::Parameter {
+                continue;
+            }
+            let value = match &v.kind {
+                VariableKind::Real { start: Some(x), .. } => ParameterValue::Number(*x),
+                VariableKind::Integer { start: Some(i), .. } => {
+                    ParameterValue::Number(f64::from(*i))
+                }
+                VariableKind::Boolean { start: Some(b), .. } => ParameterValue::Bool(*b),
+                other => panic!("{side}.{}: no start value to test: {other:?}", v.name),
+            };
+            let mut s = Scenario::new("one parameter");
+            let parameters = match side {
+                "plant" => &mut s.plant.parameters,
+                _ => &mut s.controller.parameters,
+            };
+            parameters.insert(v.name.clone(), value);
+            let setup = native_setup(&s).unwrap_or_else(|e| panic!("{e}"));
+            assert_eq!(setup, defaults, "{side}.{} at its start value", v.name);
+            count += 1;
+        }
+        assert!(count > 10, "{side}: {count} parameters");
+    }
+}

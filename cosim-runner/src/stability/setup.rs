@@ -177,9 +177,10 @@ fn controller(
 /// The native setup of `scenario`: the FMUs' start values (the same defaults as
 /// `flexlink-model` and `tsmc-control`), then the scenario's parameters in order.
 pub fn native_setup(scenario: &Scenario) -> Result<NativeSetup, SetupError> {
+    // The plant FMU starts with the built-in disturbance off and theta(0) = 0.01 rad, as the
+    // native default does.
     let mut setup = NativeSetup {
         disturbance: None,
-        theta_start: 0.0,
         ..NativeSetup::default()
     };
     let mut choices = PlantChoices {
