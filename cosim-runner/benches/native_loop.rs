@@ -1,5 +1,5 @@
 //! The floors of the runner benchmark: the default scenario's closed loop over `flexlink-model`
-//! and `tsmc-control` directly ([`cosim_runner::sweep::native`]), no FMI boundary, no master;
+//! and `tsmc-control` directly ([`cosim_runner::native`]), no FMI boundary, no master;
 //! bare (`VERIFY` 0) or feeding the runner's live verifier (`VERIFY` 1).
 //!
 //! Run: `cargo bench -p cosim-runner --bench native_loop -- H STOP REPEATS VERIFY`; prints one
@@ -9,7 +9,7 @@ use std::hint::black_box;
 use std::process::ExitCode;
 use std::time::Instant;
 
-use cosim_runner::sweep::native::{run_native, run_native_verified, NativeSetup};
+use cosim_runner::native::{run_native, run_native_verified, NativeSetup};
 
 fn main() -> ExitCode {
     // `cargo bench` appends `--bench`; only the numbers count.

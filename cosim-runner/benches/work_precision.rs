@@ -12,7 +12,7 @@
 
 use std::process::ExitCode;
 
-use cosim_runner::sweep::native::{run_native, NativeSetup};
+use cosim_runner::native::{run_native, NativeSetup};
 use flexlink_model::disturbance::DisturbanceProfile;
 use flexlink_model::integrator::{advance, IntegratorSettings, Method};
 use flexlink_model::{ArmModel, ArmParameters, ArmState};

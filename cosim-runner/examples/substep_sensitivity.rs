@@ -8,7 +8,7 @@
 //!
 //! Run: `cargo run --release -p cosim-runner --example substep_sensitivity`.
 
-use cosim_runner::sweep::native::{run_native, NativeSetup};
+use cosim_runner::native::{run_native, NativeSetup};
 use flexlink_model::integrator::{advance, IntegratorSettings, Method};
 use flexlink_model::{ArmModel, ArmState};
 

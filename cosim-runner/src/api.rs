@@ -7,11 +7,11 @@
 use std::path::{Path, PathBuf};
 
 use crate::master::{run_on, FmuPair, RunOptions, RunOutput};
+use crate::native::NativeSetup;
 use crate::scenario::{
     builtin, ParameterValue, Scenario, ScenarioError, DEFAULT_CONTROLLER_FMU, DEFAULT_PLANT_FMU,
 };
 use crate::stability::setup::native_setup;
-use crate::sweep::native::NativeSetup;
 use crate::sweep::{SummaryRow, Variation};
 
 /// Where a scenario comes from.

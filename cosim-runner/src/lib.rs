@@ -3,13 +3,15 @@
 //! (Gauss-Seidel or Jacobi, step rejection), [`scenario`] describes runs (JSON and the built-in
 //! matrix), [`verify`] checks the controller's claims live from the plant's true state
 //! (docs/verification.md), [`report`] writes `results.csv`, `verification.json` and
-//! `report.html`, and [`sweep`] runs scenario variations on all cores (with the native closed
-//! loop `sweep::native`). [`api`] holds the entry points the CLI shares with other front ends
-//! (the Python package).
+//! `report.html`, [`sweep`] runs scenario variations on all cores, and [`native`] is the same
+//! closed loop over `flexlink-model` and `tsmc-control` without FMUs (the benchmark's floor,
+//! the stability analysis, the tests that hold the runner to it). [`api`] holds the entry
+//! points the CLI shares with other front ends (the Python package).
 
 pub mod api;
 pub mod import;
 pub mod master;
+pub mod native;
 pub mod report;
 pub mod scenario;
 pub mod stability;

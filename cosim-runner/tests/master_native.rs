@@ -1,13 +1,13 @@
 //! The runner over the FMUs equals a direct native closed loop over the same code
-//! (`flexlink-model` + `tsmc-control`, Gauss-Seidel sampling, `cosim_runner::sweep::native`)
+//! (`flexlink-model` + `tsmc-control`, Gauss-Seidel sampling, `cosim_runner::native`)
 //! to 1e-12 relative.
 
 mod common;
 
 use cosim_runner::master::RunOptions;
 use cosim_runner::master::{self, RunOutput};
+use cosim_runner::native::{run_native, run_native_verified, NativeSetup};
 use cosim_runner::scenario::{builtin, Scenario};
-use cosim_runner::sweep::native::{run_native, run_native_verified, NativeSetup};
 
 use common::dist;
 

@@ -2,7 +2,7 @@
 //! FMI), Gauss-Seidel: plant advanced over `[tc, tc + h]` with `u` held, then
 //! the controller steps on the plant's state at `tc + h` (docs/verification.md).
 
-use cosim_runner::sweep::native;
+use cosim_runner::native;
 use cosim_runner::verify::{Observation, Verification, Verifier, VerifierSettings};
 use flexlink_model::integrator::{advance, IntegratorSettings};
 use flexlink_model::{ArmModel, ArmParameters, ArmState};

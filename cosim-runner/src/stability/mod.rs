@@ -26,7 +26,7 @@ use flexlink_model::integrator::advance;
 use flexlink_model::{ArmModel, ArmState, MAX_MODES};
 use tsmc_control::{Controller, ExternalReference, Outputs, TrajectoryKind, STATE_WORDS};
 
-use crate::sweep::native::{measurement, NativeError, NativeSetup};
+use crate::native::{measurement, NativeError, NativeSetup};
 
 /// One eigenvalue of the linearised one-step map.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

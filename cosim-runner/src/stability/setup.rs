@@ -7,8 +7,8 @@ use flexlink_model::disturbance::DisturbanceProfile;
 use flexlink_model::integrator::{IntegratorSettings, Method};
 use tsmc_control::{Law, TrajectoryKind};
 
+use crate::native::NativeSetup;
 use crate::scenario::{ParameterValue, Scenario};
-use crate::sweep::native::NativeSetup;
 
 /// A scenario parameter the native loop cannot take.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

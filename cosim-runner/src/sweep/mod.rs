@@ -5,11 +5,8 @@
 //! - [`grid`]: the variations (a grid or a seeded Monte Carlo set) and how each is applied.
 //! - [`pool`]: the worker threads and the atomic work index.
 //! - [`summary`]: one row per run and the CSV/JSON files.
-//! - [`native`]: the closed loop over `flexlink-model` and `tsmc-control` without the FMI
-//!   boundary (the benchmark's floor).
 
 pub mod grid;
-pub mod native;
 pub mod pool;
 pub mod summary;
 
