@@ -12,7 +12,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use cosim_runner::api::{self, summary_line, Overrides, ScenarioSource};
 use cosim_runner::import::{Fmu, VariableKind};
 use cosim_runner::master::{self, output, RunOptions, RunOutput};
-use cosim_runner::report::{self, MatrixEntry};
+use cosim_runner::report;
 use cosim_runner::scenario::{builtin, Coupling, Scenario};
 use cosim_runner::stability::plot::{stability_map_svg, MapLine};
 use cosim_runner::stability::{self, Stability};
@@ -516,53 +516,24 @@ fn stability(args: StabilityArgs) -> Result<(), Failure> {
 }
 
 fn verify(args: VerifyArgs) -> Result<(), Failure> {
-    let parent = match args.out.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    std::fs::create_dir_all(&parent).map_err(|e| {
-        Failure::new(format!(
-            "{}: cannot create the folder: {e}",
-            parent.display()
-        ))
-    })?;
-    let staging = tempfile::Builder::new()
-        .prefix(".cosim-runner-verify-")
-        .tempdir_in(&parent)
-        .map_err(|e| {
-            Failure::new(format!(
-                "{}: cannot create a staging folder: {e}",
-                parent.display()
-            ))
-        })?;
-    let mut entries = Vec::new();
-    let mut unexpected = Vec::new();
-    for mut scenario in builtin::matrix() {
-        apply(&mut scenario, &args.overrides)?;
-        let output = run_with_progress(&scenario, RunOptions::default())?;
-        output::write_run(&staging.path().join(&scenario.name), &scenario, &output)?;
-        println!("{}: {}", scenario.name, summary_line(&output));
-        for check in output.verification.unexpected_failures() {
-            unexpected.push(format!("{}/{}", scenario.name, check.name));
-        }
-        entries.push(MatrixEntry {
-            scenario_name: scenario.name.clone(),
-            description: output::description(&scenario, &output),
-            paper_claim: scenario.paper_claim.clone(),
-            verification: output.verification,
-            report_file: format!("{}/{}", scenario.name, output::REPORT_HTML),
-        });
+    let mut scenarios = builtin::matrix();
+    for scenario in &mut scenarios {
+        apply(scenario, &args.overrides)?;
     }
-    report::write_matrix_report(&staging.path().join("index.html"), &entries)?;
-    output::publish(staging.path(), &args.out)?;
-    println!("report: {}", args.out.join("index.html").display());
-    if unexpected.is_empty() {
+    let outcome = master::matrix::run_matrix(
+        &scenarios,
+        &args.out,
+        |scenario| run_with_progress(scenario, RunOptions::default()),
+        |scenario, output| println!("{}: {}", scenario.name, summary_line(output)),
+    )?;
+    println!("report: {}", outcome.index.display());
+    if outcome.unexpected.is_empty() {
         Ok(())
     } else {
         Err(Failure::new(format!(
             "verify: {} checks expected to hold failed: {}",
-            unexpected.len(),
-            unexpected.join(", ")
+            outcome.unexpected.len(),
+            outcome.unexpected.join(", ")
         )))
     }
 }
@@ -717,3 +688,4 @@ fn inspect(file: &Path) -> Result<(), Failure> {
     }
     Ok(())
 }
+

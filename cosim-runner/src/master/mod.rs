@@ -4,10 +4,12 @@
 //! - [`wiring`]: connections, parameters and recorded variables checked before anything runs.
 //! - [`mod@run`]: the stepping algorithm (Gauss-Seidel or Jacobi, Discard/Error, step rejection).
 //! - [`output`]: the result files of a run, written only once it completed.
+//! - [`matrix`]: the matrix run of `cosim-runner verify` and its report, published at once.
 //! - [`error`]: one-line errors naming the file, variable or function at fault.
 
 pub mod error;
 mod exchange;
+pub mod matrix;
 mod member;
 pub mod observe;
 pub mod output;

@@ -1,0 +1,95 @@
+//! The matrix run of `cosim-runner verify`: every scenario run in turn, its result files
+//! written into a staging folder beside the output folder, the matrix report (`index.html`,
+//! `paper.html`) written over all of them, and the whole staging folder published into the
+//! output folder only once every run completed (an interrupted matrix leaves the previous one
+//! in place).
+
+use std::path::{Path, PathBuf};
+
+use crate::report::{self, MatrixEntry, ReportError};
+use crate::scenario::Scenario;
+
+use super::output::{self, OutputError};
+use super::run::RunOutput;
+
+/// The name of the matrix report in the output folder.
+pub const INDEX_HTML: &str = "index.html";
+
+/// Why the matrix's files could not be written (a failed run is the caller's error type).
+#[derive(Debug, thiserror::Error)]
+pub enum MatrixError {
+    #[error("{}: cannot create the folder: {source}", path.display())]
+    CreateDir {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{}: cannot create a staging folder: {source}", path.display())]
+    Staging {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    #[error(transparent)]
+    Report(#[from] ReportError),
+}
+
+/// What a completed matrix run leaves.
+#[derive(Debug)]
+pub struct MatrixOutcome {
+    /// The matrix report, `out/index.html`.
+    pub index: PathBuf,
+    /// Every check expected to hold that failed, as `scenario/check`, in the matrix's order.
+    pub unexpected: Vec<String>,
+}
+
+/// Runs every scenario of `scenarios` with `run`, calls `done` after each, writes each one's
+/// result files into `out/<scenario name>/` and the matrix report into `out/index.html`.
+/// Nothing in `out` changes unless every run completed.
+pub fn run_matrix<E: From<MatrixError>>(
+    scenarios: &[Scenario],
+    out: &Path,
+    mut run: impl FnMut(&Scenario) -> Result<RunOutput, E>,
+    mut done: impl FnMut(&Scenario, &RunOutput),
+) -> Result<MatrixOutcome, E> {
+    let parent = match out.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    std::fs::create_dir_all(&parent).map_err(|source| MatrixError::CreateDir {
+        path: parent.clone(),
+        source,
+    })?;
+    let staging = tempfile::Builder::new()
+        .prefix(".cosim-runner-verify-")
+        .tempdir_in(&parent)
+        .map_err(|source| MatrixError::Staging {
+            path: parent.clone(),
+            source,
+        })?;
+    let mut entries = Vec::with_capacity(scenarios.len());
+    let mut unexpected = Vec::new();
+    for scenario in scenarios {
+        let result = run(scenario)?;
+        output::write_run(&staging.path().join(&scenario.name), scenario, &result)
+            .map_err(MatrixError::from)?;
+        done(scenario, &result);
+        for check in result.verification.unexpected_failures() {
+            unexpected.push(format!("{}/{}", scenario.name, check.name));
+        }
+        entries.push(MatrixEntry {
+            scenario_name: scenario.name.clone(),
+            description: output::description(scenario, &result),
+            paper_claim: scenario.paper_claim.clone(),
+            verification: result.verification,
+            report_file: format!("{}/{}", scenario.name, output::REPORT_HTML),
+        });
+    }
+    report::write_matrix_report(&staging.path().join(INDEX_HTML), &entries)
+        .map_err(MatrixError::from)?;
+    output::publish(staging.path(), out).map_err(MatrixError::from)?;
+    Ok(MatrixOutcome {
+        index: out.join(INDEX_HTML),
+        unexpected,
+    })
+}
