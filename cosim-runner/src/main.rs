@@ -6,7 +6,7 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use clap::{Args, Parser, Subcommand};
+use clap::{Args, Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use cosim_runner::api::{self, summary_line, Overrides, ScenarioSource};
@@ -69,7 +69,7 @@ struct RunArgs {
     overrides: Overrides,
     /// Coupling instead of the scenario's.
     #[arg(long, value_enum)]
-    coupling: Option<Coupling>,
+    coupling: Option<CouplingArg>,
     /// Communication step in seconds instead of the scenario's.
     #[arg(long, value_name = "H", allow_hyphen_values = true)]
     step: Option<f64>,
@@ -81,6 +81,25 @@ struct RunArgs {
     /// communication point; every check still runs at every point.
     #[arg(long, value_name = "T", allow_hyphen_values = true)]
     output_interval: Option<f64>,
+}
+
+/// The values of `--coupling`, the scenario's [`Coupling`] by its JSON names.
+#[derive(Clone, Copy, ValueEnum)]
+enum CouplingArg {
+    /// Step the plant, pass its outputs to the controller, step the controller, pass `u` back:
+    /// no delay.
+    GaussSeidel,
+    /// Step both with the inputs of the previous communication point: one step of delay.
+    Jacobi,
+}
+
+impl From<CouplingArg> for Coupling {
+    fn from(arg: CouplingArg) -> Self {
+        match arg {
+            CouplingArg::GaussSeidel => Coupling::GaussSeidel,
+            CouplingArg::Jacobi => Coupling::Jacobi,
+        }
+    }
 }
 
 #[derive(Args)]
@@ -313,7 +332,7 @@ fn base_scenario(config: Option<&Path>, name: Option<&str>) -> Result<Scenario, 
 
 fn run(args: RunArgs) -> Result<(), Failure> {
     let mut scenario = base_scenario(args.config.as_deref(), args.scenario.as_deref())?;
-    if let Some(coupling) = args.coupling {
+    if let Some(coupling) = args.coupling.map(Coupling::from) {
         scenario.coupling = coupling;
         if coupling == Coupling::Jacobi {
             // The controller's s is computed from the plant one step earlier by design, so it
@@ -689,3 +708,35 @@ fn inspect(file: &Path) -> Result<(), Failure> {
     Ok(())
 }
 
+#[cfg(test)]
+mod tests {
+    use super::{Coupling, CouplingArg};
+    use clap::ValueEnum;
+
+    #[test]
+    fn every_coupling_value_of_the_cli_is_the_scenario_files_name_of_its_coupling() {
+        let names: Vec<(String, String)> = CouplingArg::value_variants()
+            .iter()
+            .map(|arg| {
+                let cli = arg
+                    .to_possible_value()
+                    .map(|v| v.get_name().to_string())
+                    .unwrap_or_default();
+                let coupling = Coupling::from(*arg);
+                let json = serde_json::to_value(coupling)
+                    .ok()
+                    .and_then(|v| v.as_str().map(str::to_string))
+                    .unwrap_or_default();
+                assert_eq!(coupling.to_string(), json);
+                (cli, json)
+            })
+            .collect();
+        assert_eq!(
+            names,
+            [
+                ("gauss-seidel".to_string(), "gauss-seidel".to_string()),
+                ("jacobi".to_string(), "jacobi".to_string())
+            ]
+        );
+    }
+}

@@ -49,7 +49,7 @@ fn at_path(path: &Option<String>) -> String {
 }
 
 /// How the two FMUs are coupled at each communication point.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Coupling {
     /// Step the plant, pass its outputs to the controller, step the controller, pass `u` back:
