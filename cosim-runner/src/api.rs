@@ -220,6 +220,7 @@ pub fn sweep_row(
 pub fn summary_line(output: &RunOutput) -> String {
     let checks = &output.verification.checks;
     let held = checks.iter().filter(|c| c.held).count();
+    let not_applicable = output.verification.not_applicable().len();
     let figure = |name: &str| {
         output
             .verification
@@ -238,11 +239,16 @@ pub fn summary_line(output: &RunOutput) -> String {
         )
     };
     format!(
-        "{} steps in {:.4} s, {held}/{} checks held, {} unexpected; max |e| after settle {}, \
+        "{} steps in {:.4} s, {held}/{} checks held{}, {} unexpected; max |e| after settle {}, \
          reaching time {} s (bound {} s)",
         output.steps,
         output.elapsed.as_secs_f64(),
-        checks.len(),
+        checks.len() - not_applicable,
+        if not_applicable > 0 {
+            format!(" ({not_applicable} not applicable)")
+        } else {
+            String::new()
+        },
         output.verification.unexpected_failures().len(),
         after_settle,
         figure("reaching_time"),

@@ -29,7 +29,7 @@ nav.files{margin:.4rem 0;font-size:.9rem}dl.prov{display:grid;grid-template-colu
 minmax(0,1fr);gap:.15rem .8rem;margin:0;font-size:.9rem}dl.prov dt{color:#555}dl.prov dd{margin:0;\
 overflow-wrap:anywhere}\
 .ok{color:#0a7d32;font-weight:600}.bad{color:#b00020;font-weight:600}\
-.warn{color:#8a5a00;font-weight:600}.badge{display:inline-block;padding:.25rem .6rem;\
+.warn{color:#8a5a00;font-weight:600}.na{color:#666;font-style:italic}.badge{display:inline-block;padding:.25rem .6rem;\
 border-radius:4px;font-weight:600}.badge.ok{background:#e3f4e8}.badge.bad{background:#fbe4e7}\
 figure{margin:1.2rem 0;border:1px solid #e3e3e3;padding:.5rem;border-radius:4px}\
 figcaption{font-size:.85rem;color:#444;margin-top:.3rem}figure svg{width:100%;height:auto}\
@@ -81,6 +81,9 @@ pub fn number(x: f64) -> String {
 
 /// "held", "FAILED" with a class saying whether that was expected.
 pub fn verdict_cell(check: &Check) -> String {
+    if !check.applicable {
+        return "<span class=\"na\">not applicable</span>".to_string();
+    }
     let (text, class) = match (check.held, check.as_expected()) {
         (true, true) => ("held", "ok"),
         (false, true) => ("failed (expected)", "warn"),

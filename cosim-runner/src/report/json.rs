@@ -7,8 +7,8 @@
 //!   "schema": "cosim-runner/verification/1",
 //!   "scenario": string,
 //!   "summary": {
-//!     "checks": int, "held": int, "failed": int,
-//!     "as_expected": bool,                 // every check's held == expected_to_hold
+//!     "checks": int, "held": int, "failed": int, "not_applicable": int,
+//!     "as_expected": bool,                 // every applicable check's held == expected_to_hold
 //!     "unexpected_failures": [string],     // expected to hold, did not
 //!     "unexpected_passes": [string]        // expected to fail, held
 //!   },
@@ -23,6 +23,7 @@
 //!                                          // reaching_time, sliding_time, s_consistency,
 //!                                          // tracking_bounded
 //!     "description": string,               // the inequality and its tolerance
+//!     "applicable": bool,                  // false: a variable it reads is absent
 //!     "expected_to_hold": bool, "held": bool,
 //!     "figures": { string: number|null },
 //!     "violations": [ { "t": number, "values": { string: number|null },
@@ -62,6 +63,7 @@ struct Summary<'a> {
     checks: usize,
     held: usize,
     failed: usize,
+    not_applicable: usize,
     as_expected: bool,
     unexpected_failures: Vec<&'a str>,
     unexpected_passes: Vec<&'a str>,
@@ -89,13 +91,15 @@ pub fn verification_json(
     provenance: &Provenance,
 ) -> Result<Vec<u8>, serde_json::Error> {
     let held = verification.checks.iter().filter(|c| c.held).count();
+    let not_applicable = verification.not_applicable().len();
     let document = Document {
         schema: SCHEMA,
         scenario: scenario_name,
         summary: Summary {
             checks: verification.checks.len(),
             held,
-            failed: verification.checks.len() - held,
+            failed: verification.checks.len() - held - not_applicable,
+            not_applicable,
             as_expected: verification.checks.iter().all(Check::as_expected),
             unexpected_failures: names(verification.unexpected_failures()),
             unexpected_passes: names(verification.unexpected_passes()),

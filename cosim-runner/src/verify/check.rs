@@ -27,6 +27,10 @@ pub struct Check {
     pub name: String,
     /// What was checked, with the tolerance.
     pub description: String,
+    /// Whether every variable the check reads ([`crate::verify::needs`]) exists in the run;
+    /// a check that is not applicable is reported but neither held nor failed, and does not
+    /// decide the exit code.
+    pub applicable: bool,
     /// From the settings' expectations (missing = `true`).
     pub expected_to_hold: bool,
     /// Whether the check held over the run.
@@ -40,9 +44,25 @@ pub struct Check {
 }
 
 impl Check {
-    /// Whether the outcome is the expected one.
+    /// Whether the outcome is the expected one (always, for a check that is not applicable).
     pub fn as_expected(&self) -> bool {
-        self.held == self.expected_to_hold
+        !self.applicable || self.held == self.expected_to_hold
+    }
+
+    /// Marks the check as not applicable because `missing` (the variables it reads that the
+    /// run does not have) are absent: it neither held nor failed, its figures and violations
+    /// computed from absent values are dropped.
+    pub fn not_applicable(&mut self, missing: &[String]) {
+        self.applicable = false;
+        self.held = false;
+        self.figures.clear();
+        self.violations.clear();
+        self.violation_count = 0;
+        self.description = format!(
+            "not applicable: the run has no {} ({})",
+            missing.join(", "),
+            self.description
+        );
     }
 }
 

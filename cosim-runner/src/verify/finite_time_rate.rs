@@ -118,6 +118,7 @@ impl FiniteTimeRate {
                     Law::Paper => "min(k, k2) (2/m_bar)^n, m_bar = sup eig(M) so far",
                 }
             ),
+            applicable: true,
             expected_to_hold: settings.expected_to_hold(NAME),
             held: violation_count == 0,
             figures: figures([

@@ -89,6 +89,7 @@ impl LyapunovDecrease {
                     Law::Collocated | Law::Paper => format!("eps_s = {:e}", settings.eps_s),
                 }
             ),
+            applicable: true,
             expected_to_hold: settings.expected_to_hold(NAME),
             held: violation_count == 0,
             figures: figures([

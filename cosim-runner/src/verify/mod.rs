@@ -17,7 +17,12 @@
 //! - [`tracking`]: `tracking_bounded`, `max |e|` after the settle time within
 //!   `tracking_tolerance` (a run-level check);
 //! - [`vibration`]: `vibration_decay`, the fitted growth rate of the plant's elastic energy
-//!   after the settle time (a run-level check of the whole state).
+//!   after the settle time (a run-level check of the whole state);
+//! - [`bounds`]: `torque_bounded` and `deflection_bounded`, `max |u|` and `max |w_tip|` within
+//!   bounds a general system declares (not applicable when it declares none).
+//!
+//! Each check declares the variables it reads ([`needs`]); in a general system
+//! ([`crate::system`]) a check whose variables are absent is reported as not applicable.
 //!
 //! The exact inequalities and tolerances are in each module. Summary figures
 //! ([`Verification::figures`]): `samples`, `duration`,
@@ -30,9 +35,11 @@
 //! `max_abs_s2`, `max_abs_tau2_unapplied`. Non-finite figures (a bound that
 //! is infinite, a phase never reached) serialise as JSON `null`.
 
+pub mod bounds;
 pub mod check;
 pub mod finite_time_rate;
 pub mod lyapunov_decrease;
+pub mod needs;
 pub mod observation;
 pub mod reaching;
 pub mod run_figures;
@@ -45,6 +52,7 @@ pub mod verifier;
 pub mod vibration;
 
 pub use check::{Check, Violation, MAX_RECORDED_VIOLATIONS};
+pub use needs::needs;
 pub use observation::Observation;
 pub use settings::{Law, VerifierSettings};
 pub use verifier::{Verification, Verifier};

@@ -222,6 +222,7 @@ impl Phases {
                         Law::Paper => "V(0)^(1-n) / (alpha (1-n)), alpha = min(k,k2) (2/m_bar)^n",
                     }
                 ),
+                applicable: true,
                 expected_to_hold: settings.expected_to_hold(REACHING),
                 held: violation_count == 0,
                 figures: figures([
@@ -279,6 +280,7 @@ impl Phases {
                  (assumes s = 0 after reaching; docs/verification.md)",
                 settings.eps_e
             ),
+            applicable: true,
             expected_to_hold: settings.expected_to_hold(SLIDING),
             held: violation_count == 0,
             figures: figures([

@@ -68,6 +68,7 @@ impl SConsistency {
                     ""
                 }
             ),
+            applicable: true,
             expected_to_hold: settings.expected_to_hold(NAME),
             held: violation_count == 0,
             figures: figures([("max_relative_deviation", self.max_relative_deviation)]),

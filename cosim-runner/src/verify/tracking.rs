@@ -28,6 +28,7 @@ pub fn tracking_check(settings: &VerifierSettings, figures: &BTreeMap<String, f6
              <= {tolerance:e} rad (a NaN fails)",
             settings.settle_time
         ),
+        applicable: true,
         expected_to_hold: settings.expected_to_hold(TRACKING_BOUNDED),
         held,
         figures: BTreeMap::from([

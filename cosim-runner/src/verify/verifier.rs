@@ -48,20 +48,25 @@ pub struct Verification {
 }
 
 impl Verification {
-    /// Checks expected to hold that did not.
+    /// Applicable checks expected to hold that did not.
     pub fn unexpected_failures(&self) -> Vec<&Check> {
         self.checks
             .iter()
-            .filter(|c| c.expected_to_hold && !c.held)
+            .filter(|c| c.applicable && c.expected_to_hold && !c.held)
             .collect()
     }
 
-    /// Checks expected to fail that held (a claimed failure not reproduced).
+    /// Applicable checks expected to fail that held (a claimed failure not reproduced).
     pub fn unexpected_passes(&self) -> Vec<&Check> {
         self.checks
             .iter()
-            .filter(|c| !c.expected_to_hold && c.held)
+            .filter(|c| c.applicable && !c.expected_to_hold && c.held)
             .collect()
+    }
+
+    /// The checks that are not applicable to the run.
+    pub fn not_applicable(&self) -> Vec<&Check> {
+        self.checks.iter().filter(|c| !c.applicable).collect()
     }
 
     /// The check called `name`.

@@ -253,6 +253,7 @@ impl VibrationDecay {
         Check {
             name: NAME.to_string(),
             description,
+            applicable: true,
             expected_to_hold: settings.expected_to_hold(NAME),
             held,
             figures: figures([
