@@ -5,8 +5,9 @@
 //! (docs/verification.md), [`report`] writes `results.csv`, `verification.json` and
 //! `report.html`, [`sweep`] runs scenario variations on all cores, and [`native`] is the same
 //! closed loop over `flexlink-model` and `tsmc-control` without FMUs (the benchmark's floor,
-//! the stability analysis, the tests that hold the runner to it). [`api`] holds the entry
-//! points the CLI shares with other front ends (the Python package).
+//! the stability analysis, the tests that hold the runner to it). [`system`] runs general
+//! systems of any FMUs and wiring, [`ssp`] reads and writes them as SSP 1.0 archives. [`api`]
+//! holds the entry points the CLI shares with other front ends (the Python package).
 
 pub mod api;
 pub mod import;
@@ -14,6 +15,8 @@ pub mod master;
 pub mod native;
 pub mod report;
 pub mod scenario;
+pub mod ssp;
 pub mod stability;
 pub mod sweep;
+pub mod system;
 pub mod verify;

@@ -91,6 +91,11 @@ pub enum ArchiveError {
     DuplicateNames { archive: PathBuf },
     #[error("{} is not an FMU: it has no {MODEL_DESCRIPTION} at its root", archive.display())]
     NotAnFmu { archive: PathBuf },
+    #[error("{} has no {entry} at its root", archive.display())]
+    MissingRoot {
+        archive: PathBuf,
+        entry: &'static str,
+    },
     #[error("{} has {count} entries, more than the limit of {limit}", archive.display())]
     TooManyEntries {
         archive: PathBuf,
@@ -163,6 +168,17 @@ pub fn extract(
     parent: Option<&Path>,
     limits: &ExtractLimits,
 ) -> Result<ExtractedArchive, ArchiveError> {
+    extract_requiring(archive, parent, limits, MODEL_DESCRIPTION)
+}
+
+/// [`extract`] of an archive that must hold `root_entry` at its root (`modelDescription.xml`
+/// for an FMU, `SystemStructure.ssd` for an SSP), with the same validation of every entry.
+pub fn extract_requiring(
+    archive: &Path,
+    parent: Option<&Path>,
+    limits: &ExtractLimits,
+    root_entry: &'static str,
+) -> Result<ExtractedArchive, ArchiveError> {
     let file = File::open(archive).map_err(|source| ArchiveError::Open {
         archive: archive.to_path_buf(),
         source,
@@ -171,7 +187,7 @@ pub fn extract(
         archive: archive.to_path_buf(),
         source,
     })?;
-    let plan = validate(archive, &mut zip, limits)?;
+    let plan = validate(archive, &mut zip, limits, root_entry)?;
 
     let prefix = cleanup::folder_prefix(
         &archive
@@ -206,6 +222,7 @@ fn validate(
     archive: &Path,
     zip: &mut ZipArchive<File>,
     limits: &ExtractLimits,
+    root_entry: &'static str,
 ) -> Result<Vec<PlannedEntry>, ArchiveError> {
     if zip.len() > limits.max_entries {
         return Err(ArchiveError::TooManyEntries {
@@ -272,9 +289,16 @@ fn validate(
             relative,
         });
     }
-    if !seen.contains(Path::new(MODEL_DESCRIPTION)) {
-        return Err(ArchiveError::NotAnFmu {
-            archive: archive.to_path_buf(),
+    if !seen.contains(Path::new(root_entry)) {
+        return Err(if root_entry == MODEL_DESCRIPTION {
+            ArchiveError::NotAnFmu {
+                archive: archive.to_path_buf(),
+            }
+        } else {
+            ArchiveError::MissingRoot {
+                archive: archive.to_path_buf(),
+                entry: root_entry,
+            }
         });
     }
     Ok(plan)

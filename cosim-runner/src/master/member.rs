@@ -9,33 +9,33 @@ use super::error::MasterError;
 use super::wiring::Setting;
 
 /// One FMU instance of a run.
-pub(super) struct Member {
-    pub(super) instance: Instance,
+pub(crate) struct Member {
+    pub(crate) instance: Instance,
     /// The archive it came from, named in every error.
-    pub(super) file: PathBuf,
+    pub(crate) file: PathBuf,
     /// The state before the current (sub)step, for Discard retries.
-    pub(super) saved: Option<FmuState>,
+    pub(crate) saved: Option<FmuState>,
     /// The state at the start of the current grid step, for retries after a failed check.
-    pub(super) checkpoint: Option<FmuState>,
+    pub(crate) checkpoint: Option<FmuState>,
 }
 
 /// Which saved FMU state an operation uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(super) enum Slot {
+pub(crate) enum Slot {
     Step,
     Checkpoint,
 }
 
 impl Member {
     /// Turns an FMI error of this FMU into the master's error naming its file.
-    pub(super) fn fail(&self) -> impl Fn(FmiError) -> MasterError + '_ {
+    pub(crate) fn fail(&self) -> impl Fn(FmiError) -> MasterError + '_ {
         move |source| MasterError::Fmi {
             fmu: self.file.clone(),
             source,
         }
     }
 
-    pub(super) fn apply(&mut self, settings: &[Setting]) -> Result<(), MasterError> {
+    pub(crate) fn apply(&mut self, settings: &[Setting]) -> Result<(), MasterError> {
         for setting in settings {
             let result = match *setting {
                 Setting::Real(vr, x) => self.instance.set_real(&[vr], &[x]),
@@ -47,24 +47,24 @@ impl Member {
         Ok(())
     }
 
-    pub(super) fn get(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), MasterError> {
+    pub(crate) fn get(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), MasterError> {
         let result = self.instance.get_real(vrs, values);
         result.map_err(self.fail())
     }
 
-    pub(super) fn set(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), MasterError> {
+    pub(crate) fn set(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), MasterError> {
         let result = self.instance.set_real(vrs, values);
         result.map_err(self.fail())
     }
 
-    pub(super) fn slot(&mut self, slot: Slot) -> (&mut Instance, &mut Option<FmuState>) {
+    pub(crate) fn slot(&mut self, slot: Slot) -> (&mut Instance, &mut Option<FmuState>) {
         match slot {
             Slot::Step => (&mut self.instance, &mut self.saved),
             Slot::Checkpoint => (&mut self.instance, &mut self.checkpoint),
         }
     }
 
-    pub(super) fn save(&mut self, slot: Slot) -> Result<(), MasterError> {
+    pub(crate) fn save(&mut self, slot: Slot) -> Result<(), MasterError> {
         let (instance, saved) = self.slot(slot);
         let result = match saved.as_mut() {
             Some(state) => instance.update_fmu_state(state),
@@ -73,7 +73,7 @@ impl Member {
         result.map_err(self.fail())
     }
 
-    pub(super) fn restore(&mut self, slot: Slot) -> Result<(), MasterError> {
+    pub(crate) fn restore(&mut self, slot: Slot) -> Result<(), MasterError> {
         let (instance, saved) = self.slot(slot);
         let result = match saved.as_ref() {
             Some(state) => instance.set_fmu_state(state),
@@ -83,7 +83,7 @@ impl Member {
     }
 
     /// `fmi2DoStep`; a Discard becomes [`MasterError::Discarded`] with the FMU's last message.
-    pub(super) fn step(&mut self, tc: f64, h: f64) -> Result<(), MasterError> {
+    pub(crate) fn step(&mut self, tc: f64, h: f64) -> Result<(), MasterError> {
         let result = self.instance.do_step(tc, h, false);
         match result.map_err(self.fail())? {
             StepResult::Ok | StepResult::Warning => Ok(()),
@@ -107,11 +107,11 @@ impl Member {
     }
 }
 
-pub(super) fn open(file: &Path) -> Result<Fmu, MasterError> {
+pub(crate) fn open(file: &Path) -> Result<Fmu, MasterError> {
     Ok(Fmu::open(file)?)
 }
 
-pub(super) fn instantiate(fmu: &Fmu, file: &Path, name: &str) -> Result<Member, MasterError> {
+pub(crate) fn instantiate(fmu: &Fmu, file: &Path, name: &str) -> Result<Member, MasterError> {
     let options = InstanceOptions {
         logging_on: true,
         echo: LogEcho::Off,

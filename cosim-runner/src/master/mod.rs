@@ -10,7 +10,7 @@
 pub mod error;
 mod exchange;
 pub mod matrix;
-mod member;
+pub(crate) mod member;
 pub mod observe;
 pub mod output;
 pub mod run;

@@ -155,33 +155,31 @@ impl Models<'_> {
                 ),
             ));
         }
-        let vr = info.value_reference;
-        let mismatch = |expected: &str| {
-            self.error(
-                side,
-                name,
-                &usage,
-                format!("is {}, {value} is not {expected}", info.base_type),
-            )
-        };
-        match (info.base_type, value) {
-            (BaseType::Real, ParameterValue::Number(x)) => Ok(Setting::Real(vr, x)),
-            (BaseType::Integer | BaseType::Enumeration, ParameterValue::Number(x)) => {
-                if x.fract() == 0.0 && x >= f64::from(i32::MIN) && x <= f64::from(i32::MAX) {
-                    // A whole number within the i32 range: the conversion is exact.
-                    Ok(Setting::Integer(vr, x as i32))
-                } else {
-                    Err(mismatch("a 32-bit integer"))
-                }
+        setting(&info, value).map_err(|reason| self.error(side, name, &usage, reason))
+    }
+}
+
+/// The setting of `value` on a variable of this type, or why the value does not fit it.
+pub(crate) fn setting(info: &VariableInfo, value: ParameterValue) -> Result<Setting, String> {
+    let vr = info.value_reference;
+    let mismatch = |expected: &str| format!("is {}, {value} is not {expected}", info.base_type);
+    match (info.base_type, value) {
+        (BaseType::Real, ParameterValue::Number(x)) => Ok(Setting::Real(vr, x)),
+        (BaseType::Integer | BaseType::Enumeration, ParameterValue::Number(x)) => {
+            if x.fract() == 0.0 && x >= f64::from(i32::MIN) && x <= f64::from(i32::MAX) {
+                // A whole number within the i32 range: the conversion is exact.
+                Ok(Setting::Integer(vr, x as i32))
+            } else {
+                Err(mismatch("a 32-bit integer"))
             }
-            (BaseType::Boolean, ParameterValue::Bool(b)) => Ok(Setting::Boolean(vr, b)),
-            (BaseType::Boolean, ParameterValue::Number(_)) => Err(mismatch("true or false")),
-            (BaseType::Real, ParameterValue::Bool(_)) => Err(mismatch("a number")),
-            (BaseType::Integer | BaseType::Enumeration, ParameterValue::Bool(_)) => {
-                Err(mismatch("an integer"))
-            }
-            (BaseType::String, _) => Err(mismatch("settable from a scenario (String)")),
         }
+        (BaseType::Boolean, ParameterValue::Bool(b)) => Ok(Setting::Boolean(vr, b)),
+        (BaseType::Boolean, ParameterValue::Number(_)) => Err(mismatch("true or false")),
+        (BaseType::Real, ParameterValue::Bool(_)) => Err(mismatch("a number")),
+        (BaseType::Integer | BaseType::Enumeration, ParameterValue::Bool(_)) => {
+            Err(mismatch("an integer"))
+        }
+        (BaseType::String, _) => Err(mismatch("settable from a scenario (String)")),
     }
 }
 

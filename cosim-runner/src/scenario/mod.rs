@@ -3,7 +3,7 @@
 //! from the built-in matrix of [`builtin`].
 
 pub mod builtin;
-mod locate;
+pub(crate) mod locate;
 
 use std::collections::BTreeMap;
 use std::fmt;
@@ -211,11 +211,52 @@ pub struct Scenario {
     pub output_interval: Option<f64>,
 }
 
-fn default_stop() -> f64 {
+/// Checks a time grid: `start`, `stop` finite, `step > 0`, `(stop - start) / step` a whole
+/// number of steps. Returns the number of steps, or the field at fault and why.
+pub fn check_time_grid(start: f64, stop: f64, step: f64) -> Result<u64, (&'static str, String)> {
+    if !start.is_finite() {
+        return Err(("start", format!("{start} is not finite")));
+    }
+    if !(stop.is_finite() && stop > start) {
+        return Err((
+            "stop",
+            format!("{stop} must be finite and after start = {start}"),
+        ));
+    }
+    if !(step.is_finite() && step > 0.0) {
+        return Err(("step", format!("{step} must be finite and > 0")));
+    }
+    step_count(start, stop, step)
+}
+
+/// The number of communication steps of `step` from `start` to `stop`.
+pub fn step_count(start: f64, stop: f64, step: f64) -> Result<u64, (&'static str, String)> {
+    let steps = (stop - start) / step;
+    let rounded = steps.round();
+    if (steps - rounded).abs() > 1e-6 * rounded.max(1.0) || rounded < 1.0 {
+        return Err((
+            "step",
+            format!(
+                "stop - start = {} is not a whole number of steps of {}",
+                stop - start,
+                step
+            ),
+        ));
+    }
+    if rounded > 1e9 {
+        return Err(("step", format!("{rounded} steps are too many")));
+    }
+    // A whole number in 1..=1e9: the conversion is exact.
+    Ok(rounded as u64)
+}
+
+/// The default stop time \[s\].
+pub fn default_stop() -> f64 {
     10.0
 }
 
-fn default_step() -> f64 {
+/// The default communication step \[s\].
+pub fn default_step() -> f64 {
     1e-4
 }
 
@@ -325,22 +366,7 @@ impl Scenario {
         if self.name.trim().is_empty() {
             return Err(("name", "must not be empty".into()));
         }
-        if !self.start.is_finite() {
-            return Err(("start", format!("{} is not finite", self.start)));
-        }
-        if !(self.stop.is_finite() && self.stop > self.start) {
-            return Err((
-                "stop",
-                format!(
-                    "{} must be finite and after start = {}",
-                    self.stop, self.start
-                ),
-            ));
-        }
-        if !(self.step.is_finite() && self.step > 0.0) {
-            return Err(("step", format!("{} must be finite and > 0", self.step)));
-        }
-        self.step_count()?;
+        check_time_grid(self.start, self.stop, self.step)?;
         self.record_every()?;
         if let Some(rejection) = self.step_rejection {
             if rejection.max_halvings > 30 {
@@ -355,23 +381,7 @@ impl Scenario {
 
     /// The number of communication steps from `start` to `stop`.
     pub fn step_count(&self) -> Result<u64, (&'static str, String)> {
-        let steps = (self.stop - self.start) / self.step;
-        let rounded = steps.round();
-        if (steps - rounded).abs() > 1e-6 * rounded.max(1.0) || rounded < 1.0 {
-            return Err((
-                "step",
-                format!(
-                    "stop - start = {} is not a whole number of steps of {}",
-                    self.stop - self.start,
-                    self.step
-                ),
-            ));
-        }
-        if rounded > 1e9 {
-            return Err(("step", format!("{rounded} steps are too many")));
-        }
-        // A whole number in 1..=1e9: the conversion is exact.
-        Ok(rounded as u64)
+        step_count(self.start, self.stop, self.step)
     }
 
     /// Every how many communication steps a row is recorded ([`Scenario::output_interval`]):

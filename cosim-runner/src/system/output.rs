@@ -1,0 +1,99 @@
+//! The result files of a general system run: `results.csv` always, and with plant-side checks
+//! `verification.json` and `report.html`, each atomically, in one folder.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use crate::master::output::{OutputError, REPORT_HTML, RESULTS_CSV, VERIFICATION_JSON};
+use crate::report::provenance::{now, FmuProvenance, GIT_REVISION, VERSION};
+use crate::report::{self, Provenance, Series};
+
+use super::checks::PLANT_MODEL;
+use super::run::SystemOutput;
+use super::System;
+
+/// The provenance of a system run with checks: the `FlexibleLink` instance as the plant and
+/// the instance driving it (or none) as the controller.
+fn provenance(
+    system: &System,
+    output: &SystemOutput,
+    plant: usize,
+    controller: Option<usize>,
+) -> Provenance {
+    let fmu = |i: Option<usize>| match i {
+        Some(i) => FmuProvenance {
+            path: system.instances[i].fmu.display().to_string(),
+            model_name: output.model_names[i].clone(),
+            guid: output.guids[i].clone(),
+        },
+        None => FmuProvenance {
+            path: String::new(),
+            model_name: String::new(),
+            guid: String::new(),
+        },
+    };
+    Provenance {
+        command_line: std::env::args().collect(),
+        version: VERSION.to_string(),
+        git_revision: GIT_REVISION.to_string(),
+        date: now(),
+        plant: fmu(Some(plant)),
+        controller: fmu(controller),
+        coupling: system.coupling.to_string(),
+        step: system.step,
+        start: system.start,
+        stop: system.stop,
+        output_interval: system.step,
+        changed_parameters: Vec::new(),
+    }
+}
+
+/// Writes the result files of `output` into `dir` (created if needed); returns the files
+/// written.
+pub fn write_system_run(
+    dir: &Path,
+    system: &System,
+    output: &SystemOutput,
+) -> Result<Vec<PathBuf>, OutputError> {
+    fs::create_dir_all(dir).map_err(|source| OutputError::CreateDir {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let series = Series {
+        columns: &output.columns,
+        rows: &output.rows,
+    };
+    let mut written = vec![dir.join(RESULTS_CSV)];
+    report::write_results_csv(&written[0], &series)?;
+    if let (Some(verification), Some((plant, controller))) =
+        (&output.verification, output.plant_side)
+    {
+        let provenance = provenance(system, output, plant, controller);
+        let json = dir.join(VERIFICATION_JSON);
+        report::write_verification_json(&json, &system.name, verification, &provenance)?;
+        let html = dir.join(REPORT_HTML);
+        let description = format!(
+            "{} General system of {} FMUs ({PLANT_MODEL} instance \"{}\"), {} coupling, h = {} s, \
+             from {} s to {} s, step order {}.",
+            system.description,
+            system.instances.len(),
+            system.instances[plant].name,
+            system.coupling,
+            system.step,
+            system.start,
+            system.stop,
+            output.order.join(", ")
+        );
+        report::write_report_html(
+            &html,
+            &system.name,
+            description.trim_start(),
+            &series,
+            verification,
+            &provenance,
+        )?;
+        written.push(json);
+        written.push(html);
+    }
+    Ok(written)
+}
