@@ -14,9 +14,11 @@ use cosim_runner::import::{Fmu, VariableKind};
 use cosim_runner::master::{self, output, RunOptions, RunOutput};
 use cosim_runner::report;
 use cosim_runner::scenario::{builtin, Coupling, Scenario};
+use cosim_runner::ssp;
 use cosim_runner::stability::plot::{stability_map_svg, MapLine};
 use cosim_runner::stability::{self, Stability};
 use cosim_runner::sweep::{run_sweep, write_summary, VariationSet};
+use cosim_runner::system::{self, System};
 
 #[derive(Parser)]
 #[command(
@@ -45,6 +47,9 @@ enum Command {
     /// ln|lambda|/h and frequency, the spectral radius and a verdict; with --sweep-steps,
     /// write an SVG stability map over the communication step.
     Stability(StabilityArgs),
+    /// Write a scenario (built-in by name, a JSON scenario or system file) as an SSP 1.0
+    /// archive: the FMUs, SystemStructure.ssd, the parameters in a .ssv file.
+    ExportSsp(ExportSspArgs),
     /// List the built-in scenarios.
     List,
     /// Print an FMU's variables (causality, type, unit) and capabilities.
@@ -55,11 +60,21 @@ enum Command {
 }
 
 #[derive(Args)]
+struct ExportSspArgs {
+    /// A built-in scenario (see `list`) or a JSON scenario or system file.
+    scenario: String,
+    /// The SSP archive to write.
+    #[arg(long, value_name = "FILE")]
+    out: PathBuf,
+}
+
+#[derive(Args)]
 struct RunArgs {
-    /// A built-in scenario (see `list`); the default scenario when neither this nor --config.
+    /// A built-in scenario (see `list`) or an SSP archive (`.ssp`); the default scenario when
+    /// neither this nor --config.
     #[arg(conflicts_with = "config")]
     scenario: Option<String>,
-    /// A JSON scenario file (format: SCENARIOS.md).
+    /// A JSON scenario or general system file (format: SCENARIOS.md).
     #[arg(long, value_name = "FILE")]
     config: Option<PathBuf>,
     /// Output folder.
@@ -275,6 +290,7 @@ fn main() -> ExitCode {
         Command::Verify(args) => verify(args),
         Command::Sweep(args) => sweep(args),
         Command::Stability(args) => stability(args),
+        Command::ExportSsp(args) => export_ssp(&args),
         Command::List => {
             list();
             Ok(())
@@ -330,8 +346,117 @@ fn base_scenario(config: Option<&Path>, name: Option<&str>) -> Result<Scenario, 
     Ok(api::load_scenario(source)?)
 }
 
+/// What `run` was given besides a two-FMU scenario: a general system from JSON or SSP.
+enum General {
+    Json(System),
+    Ssp(ssp::SspSystem),
+}
+
+/// The general system `run` was given, if it was one (an `.ssp`, or a JSON file with
+/// `"instances"`).
+fn general_source(args: &RunArgs) -> Result<Option<General>, Failure> {
+    if let Some(name) = args.scenario.as_deref().filter(|n| n.ends_with(".ssp")) {
+        return Ok(Some(General::Ssp(ssp::read_ssp(Path::new(name))?)));
+    }
+    if let Some(file) = &args.config {
+        let text = std::fs::read_to_string(file)
+            .map_err(|e| Failure::new(format!("{}: cannot read: {e}", file.display())))?;
+        if system::is_system_json(&text) {
+            return Ok(Some(General::Json(System::from_json(&text, file)?)));
+        }
+    }
+    Ok(None)
+}
+
+/// Runs a general system and writes its result files; the exit code follows the applicable
+/// checks expected to hold.
+fn run_general(system: &System, fmus: Option<&[Fmu]>, args: &RunArgs) -> Result<(), Failure> {
+    let mut system = system.clone();
+    let overrides = &args.overrides;
+    if overrides.plant.is_some() || overrides.controller.is_some() || !overrides.set.is_empty() {
+        return Err(Failure::input(format!(
+            "system \"{}\": --plant, --controller and --set apply to the two-FMU form only; \
+             set a general system's archives and parameters in its file",
+            system.name
+        )));
+    }
+    if let Some(stop) = overrides.stop {
+        system.stop = stop;
+    }
+    if args.output_interval.is_some() {
+        return Err(Failure::input(format!(
+            "system \"{}\": --output-interval applies to the two-FMU form only",
+            system.name
+        )));
+    }
+    if let Some(coupling) = args.coupling {
+        system.coupling = Coupling::from(coupling);
+    }
+    if let Some(step) = args.step {
+        system.step = step;
+    }
+    let output = match fmus {
+        Some(fmus) => system::run_system_on(&system, fmus)?,
+        None => system::run_system(&system)?,
+    };
+    if !args.no_results {
+        for file in system::write_system_run(&args.out, &system, &output)? {
+            println!("wrote {}", file.display());
+        }
+    }
+    println!(
+        "{}: {} steps in {:.4} s, {} instances, step order {}",
+        system.name,
+        output.steps,
+        output.elapsed.as_secs_f64(),
+        system.instances.len(),
+        output.order.join(", ")
+    );
+    let Some(verification) = &output.verification else {
+        return Ok(());
+    };
+    for check in &verification.checks {
+        let verdict = if !check.applicable {
+            "not applicable"
+        } else if check.held {
+            "held"
+        } else {
+            "failed"
+        };
+        println!("  {}: {verdict}", check.name);
+    }
+    let unexpected: Vec<&str> = verification
+        .unexpected_failures()
+        .iter()
+        .map(|c| c.name.as_str())
+        .collect();
+    if unexpected.is_empty() {
+        Ok(())
+    } else {
+        Err(Failure::new(format!(
+            "system \"{}\": {} applicable checks expected to hold failed: {}",
+            system.name,
+            unexpected.len(),
+            unexpected.join(", ")
+        )))
+    }
+}
+
 fn run(args: RunArgs) -> Result<(), Failure> {
-    let mut scenario = base_scenario(args.config.as_deref(), args.scenario.as_deref())?;
+    // An SSP archive in the two-FMU form is run as that scenario (every check applies); its
+    // extracted FMUs live until the run is over.
+    let mut _archive = None;
+    let mut scenario = match general_source(&args)? {
+        Some(General::Json(system)) => return run_general(&system, None, &args),
+        Some(General::Ssp(read)) => match read.system.as_scenario() {
+            Some(scenario) => {
+                _archive = Some(read);
+                scenario
+            }
+            None => return run_general(&read.system, Some(&read.fmus), &args),
+        },
+        None => base_scenario(args.config.as_deref(), args.scenario.as_deref())?,
+    };
     if let Some(coupling) = args.coupling.map(Coupling::from) {
         scenario.coupling = coupling;
         if coupling == Coupling::Jacobi {
@@ -646,6 +771,26 @@ fn sweep(args: SweepArgs) -> Result<(), Failure> {
             args.out.join("sweep.csv").display()
         )));
     }
+    Ok(())
+}
+
+fn export_ssp(args: &ExportSspArgs) -> Result<(), Failure> {
+    let path = Path::new(&args.scenario);
+    let system = if path.is_file() {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| Failure::new(format!("{}: cannot read: {e}", path.display())))?;
+        if system::is_system_json(&text) {
+            System::from_json(&text, path)?
+        } else {
+            System::try_from_scenario(&cosim_runner::scenario::Scenario::from_json(&text, path)?)?
+        }
+    } else {
+        System::try_from_scenario(&api::load_scenario(ScenarioSource::Builtin(Some(
+            &args.scenario,
+        )))?)?
+    };
+    ssp::write_ssp(&system, &args.out)?;
+    println!("wrote {}", args.out.display());
     Ok(())
 }
 

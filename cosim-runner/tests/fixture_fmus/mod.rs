@@ -1,0 +1,60 @@
+//! The small C FMUs of the general-system tests (`tests/fixtures/dahlquist_fmu.c`,
+//! `tests/fixtures/pd_fmu.c` over `fmu_skeleton.h`), compiled with the system C compiler and
+//! packed with their model descriptions (`tests/fixtures/*.xml`) as `.fmu` archives (each test
+//! file uses a part of them).
+#![allow(dead_code)]
+
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use zip::write::SimpleFileOptions;
+
+fn fixtures() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures")
+}
+
+/// Compiles `tests/fixtures/<source>` and packs it with `tests/fixtures/<xml>` as
+/// `<dir>/<name>.fmu` (model identifier `identifier`).
+fn build(dir: &Path, source: &str, xml: &str, identifier: &str, name: &str) -> PathBuf {
+    let library = dir.join(format!("{identifier}.so"));
+    let compiler = std::env::var("CC").unwrap_or_else(|_| "gcc".into());
+    let status = Command::new(compiler)
+        .args([
+            "-std=c99", "-Wall", "-Wextra", "-Werror", "-shared", "-fPIC",
+        ])
+        .args(["-fvisibility=hidden", "-O2", "-o"])
+        .arg(&library)
+        .arg(fixtures().join(source))
+        .status()
+        .expect("run the C compiler");
+    assert!(status.success(), "compiling {source} failed");
+    let path = dir.join(format!("{name}.fmu"));
+    let mut zip = zip::ZipWriter::new(fs::File::create(&path).expect("create the fmu"));
+    let options = SimpleFileOptions::default();
+    zip.start_file("modelDescription.xml", options).unwrap();
+    zip.write_all(&fs::read(fixtures().join(xml)).unwrap())
+        .unwrap();
+    zip.start_file(format!("binaries/linux64/{identifier}.so"), options)
+        .unwrap();
+    zip.write_all(&fs::read(&library).unwrap()).unwrap();
+    zip.finish().unwrap();
+    path
+}
+
+/// `<dir>/Dahlquist.fmu`.
+pub fn dahlquist(dir: &Path) -> PathBuf {
+    build(
+        dir,
+        "dahlquist_fmu.c",
+        "dahlquist.xml",
+        "dahlquist",
+        "Dahlquist",
+    )
+}
+
+/// `<dir>/PD.fmu`.
+pub fn pd(dir: &Path) -> PathBuf {
+    build(dir, "pd_fmu.c", "pd.xml", "pd", "PD")
+}
