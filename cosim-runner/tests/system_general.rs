@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 use cosim_runner::scenario::Coupling;
 use cosim_runner::scenario::ParameterValue;
-use cosim_runner::system::{run_system, InstanceSpec, System, SystemError};
+use cosim_runner::system::{run_system, InstanceSpec, System};
 
 fn instance(name: &str, fmu: &Path, parameters: &[(&str, f64)]) -> InstanceSpec {
     InstanceSpec {
@@ -216,8 +216,8 @@ fn feedthrough_sets_the_order_and_a_cycle_without_an_order_is_named() {
     assert_eq!(run_system(&cycle).unwrap().order, ["p2", "p1"]);
     cycle.order = None;
     cycle.coupling = Coupling::Jacobi;
-    // Jacobi needs no order, but the derived one is still refused for the cycle.
-    assert!(matches!(run_system(&cycle), Err(SystemError::Cycle { .. })));
+    // Jacobi needs no order: the initial exchange follows the instances.
+    assert_eq!(run_system(&cycle).unwrap().order, ["p1", "p2"]);
 }
 
 /// A system file of the PD controller against `FlexibleLink.fmu`.

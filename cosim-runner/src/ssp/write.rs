@@ -8,6 +8,7 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::fs;
 use std::io::Write as _;
+use std::os::unix::fs::PermissionsExt as _;
 use std::path::Path;
 
 use zip::write::SimpleFileOptions;
@@ -241,6 +242,8 @@ pub fn write_ssp(system: &System, out: &Path) -> Result<(), SspError> {
         zip.write_all(&bytes).map_err(io)?;
     }
     zip.finish().map_err(zip_error)?.sync_all().map_err(io)?;
+    // Readable like any file written by the user (a temporary file is created 0600).
+    fs::set_permissions(staging.path(), fs::Permissions::from_mode(0o644)).map_err(io)?;
     staging.persist(out).map_err(|e| io(e.error))?;
     Ok(())
 }

@@ -1,6 +1,6 @@
 //! General systems: any number of FMI 2.0 Co-Simulation FMUs, any wiring between their Real,
 //! Integer and Boolean variables, stepped Gauss-Seidel in a given or derived order or Jacobi
-//! (format in `SCENARIOS.md`, section 'General systems').
+//! (format and algorithm in docs/systems.md).
 //!
 //! - [`System`]: the description, read from JSON (a file with an `"instances"` key) or from an
 //!   SSP archive ([`crate::ssp`]); [`System::from_scenario`] and [`System::as_scenario`]

@@ -7,6 +7,7 @@ use std::collections::BTreeSet;
 
 use crate::import::{BaseType, Causality, Fmu, ModelDescription, VariableInfo};
 use crate::master::wiring::{setting, Setting};
+use crate::scenario::Coupling;
 
 use super::error::SystemError;
 use super::{split_endpoint, System};
@@ -167,7 +168,8 @@ pub fn has_feedthrough(description: &ModelDescription, input: &str) -> bool {
 /// The Gauss-Seidel step order: the given one, else a topological order of the graph with an
 /// edge `a -> b` for every connection `a.y -> b.u` into an input `u` that some output of `b`
 /// depends on directly ([`has_feedthrough`]), ties broken by the order of the instances. A
-/// cycle of such edges without a given order is an error naming it.
+/// cycle of such edges without a given order is an error naming it (for Gauss-Seidel; Jacobi
+/// then exchanges in the instances' order).
 pub fn step_order(system: &System, edges: &[(usize, usize)]) -> Result<Vec<usize>, SystemError> {
     let names: Vec<&str> = system.instances.iter().map(|i| i.name.as_str()).collect();
     if let Some(order) = &system.order {
@@ -365,7 +367,14 @@ impl SystemWiring {
                 });
             }
         }
-        let order = step_order(system, &edges)?;
+        let order = match step_order(system, &edges) {
+            // Jacobi steps every instance on the previous point's inputs: a cycle only sets the
+            // order of the initial exchange, which is then that of the instances.
+            Err(SystemError::Cycle { .. }) if system.coupling == Coupling::Jacobi => {
+                (0..fmus.len()).collect()
+            }
+            other => other?,
+        };
         Ok(Self {
             transfers,
             settings,
