@@ -50,11 +50,12 @@ fn the_default_scenario_round_trips_through_ssp_bit_for_bit() {
     };
     runner(&["export-ssp", "bump-disturbance-fuzzy", "--out", s(&ssp)]);
     let (direct, via_ssp) = (dir.path().join("direct"), dir.path().join("ssp"));
-    runner(&["run", "--stop", "1", "--out", s(&direct)]);
-    runner(&["run", s(&ssp), "--stop", "1", "--out", s(&via_ssp)]);
+    // The whole default scenario, 0..10 s at 1e-4 s.
+    runner(&["run", "--out", s(&direct)]);
+    runner(&["run", s(&ssp), "--out", s(&via_ssp)]);
     let a = fs::read(direct.join("results.csv")).unwrap();
     let b = fs::read(via_ssp.join("results.csv")).unwrap();
-    assert!(a.len() > 10_000);
+    assert_eq!(a.iter().filter(|&&c| c == b'\n').count(), 1 + 100_001);
     assert!(a == b, "results.csv differ");
     let checks = |dir: &Path| {
         let json: serde_json::Value =

@@ -3,7 +3,7 @@
 //! driving its `u` are found from the connections; the verifier reads the plant's true state,
 //! the torque the plant holds, and whatever of the controller's claims the controller exposes
 //! (`theta_d` from the system's reference when the controller has none). After the run every
-//! check that reads an absent variable ([`crate::verify::needs`]) is marked not applicable.
+//! check that reads an absent variable ([`crate::verify::needs()`]) is marked not applicable.
 
 use std::collections::BTreeSet;
 

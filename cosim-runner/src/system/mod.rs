@@ -3,7 +3,7 @@
 //! (format and algorithm in docs/systems.md).
 //!
 //! - [`System`]: the description, read from JSON (a file with an `"instances"` key) or from an
-//!   SSP archive ([`crate::ssp`]); [`System::from_scenario`] and [`System::as_scenario`]
+//!   SSP archive ([`crate::ssp`]); [`System::try_from_scenario`] and [`System::as_scenario`]
 //!   convert to and from the two-FMU plant/controller form of [`crate::scenario::Scenario`],
 //!   which stays the default and runs on [`crate::master`].
 //! - [`wiring`]: every connection, parameter and recorded variable checked against the model
@@ -238,9 +238,9 @@ impl System {
         Ok(())
     }
 
-    /// The two-FMU scenario as a system ([`System::from_scenario`]), refused with the field
-    /// at fault when the scenario uses what a system does not carry (step rejection, an
-    /// expected divergence, an output interval).
+    /// The two-FMU scenario as a system (instances `plant` and `controller`), refused with
+    /// the field at fault when the scenario uses what a system does not carry (step rejection,
+    /// an expected divergence, an output interval).
     pub fn try_from_scenario(scenario: &Scenario) -> Result<Self, SystemError> {
         let refuse = |field: &'static str| SystemError::Invalid {
             system: scenario.name.clone(),

@@ -27,7 +27,7 @@ pub struct Check {
     pub name: String,
     /// What was checked, with the tolerance.
     pub description: String,
-    /// Whether every variable the check reads ([`crate::verify::needs`]) exists in the run;
+    /// Whether every variable the check reads ([`crate::verify::needs()`]) exists in the run;
     /// a check that is not applicable is reported but neither held nor failed, and does not
     /// decide the exit code.
     pub applicable: bool,

@@ -21,7 +21,7 @@
 //! - [`bounds`]: `torque_bounded` and `deflection_bounded`, `max |u|` and `max |w_tip|` within
 //!   bounds a general system declares (not applicable when it declares none).
 //!
-//! Each check declares the variables it reads ([`needs`]); in a general system
+//! Each check declares the variables it reads ([`needs()`]); in a general system
 //! ([`crate::system`]) a check whose variables are absent is reported as not applicable.
 //!
 //! The exact inequalities and tolerances are in each module. Summary figures
