@@ -1,5 +1,5 @@
-//! SSP 1.0 archives (System Structure and Parameterization): [`read`] turns an `.ssp` into a
-//! [`crate::system::System`] and [`write`] writes one (format and limits in docs/systems.md,
+//! SSP 1.0 archives (System Structure and Parameterization): [`mod@read`] turns an `.ssp` into a
+//! [`crate::system::System`] and [`mod@write`] writes one (format and limits in docs/systems.md,
 //! section 'SSP').
 //!
 //! What is read: `SystemStructure.ssd` at the archive's root with one `ssd:System` of FMU

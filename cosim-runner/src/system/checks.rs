@@ -106,10 +106,7 @@ impl PlantSide {
             missing.insert("plant.u".to_string());
         }
         let controller_fmu = controller.map(|c| &fmus[c]);
-        let output = |name: &'static str| {
-            let vr = controller_fmu.and_then(|f| real_output(f, name));
-            vr
-        };
+        let output = |name: &'static str| controller_fmu.and_then(|f| real_output(f, name));
         let controller_signals =
             CONTROLLER_SIGNALS.try_map(|name| Ok::<_, SystemError>(output(name)))?;
         let gains = controller_fmu.and_then(|f| {

@@ -7,9 +7,10 @@ use crate::master::MasterError;
 
 #[derive(Debug, thiserror::Error)]
 pub enum SystemError {
-    /// Opening an archive or an FMI call failed (the master's errors name the FMU file).
+    /// Opening an archive or an FMI call failed (the master's errors name the FMU file);
+    /// boxed, as it is much larger than the other variants.
     #[error(transparent)]
-    Master(#[from] MasterError),
+    Master(Box<MasterError>),
     #[error("system \"{system}\": {field}: {reason}")]
     Invalid {
         system: String,
@@ -39,4 +40,10 @@ pub enum SystemError {
          give the step order (\"order\") or use Jacobi"
     )]
     Cycle { system: String, cycle: String },
+}
+
+impl From<MasterError> for SystemError {
+    fn from(error: MasterError) -> Self {
+        Self::Master(Box::new(error))
+    }
 }
