@@ -1,7 +1,7 @@
 //! Fixed-step explicit Runge–Kutta integration of the equations of motion
 //! (docs/model.md, section 'Equations of motion').
 
-use crate::{ArmModel, ArmState, ModeCount, Modes, MAX_MODES};
+use crate::{ArmModel, ArmState, Modes, MAX_MODES};
 
 /// Integration method (fixed step, explicit).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -122,9 +122,11 @@ pub fn substep_count(h: f64, max_substep: f64) -> u64 {
 /// 1e-150 are set to exactly 0 ([`ArmState::settle_at_rest`]).
 ///
 /// Accepts closures directly (`&|t| u + tau_d(t)`) as well as `&dyn Fn(f64) -> f64`. The
-/// substeps run with the model's mode count fixed at compile time ([`Modes`]), so only the
-/// `2 + 2 N` active components are combined; the result is the same to the last bit as with
-/// all `2 + 2 MAX_MODES`, whose inactive entries stay 0.
+/// substeps run on the `2 + 2 N` active components only, in fixed-size arrays of the model's
+/// mode count `N` ([`Modes`]), with every stage of the tableau written out; each component is
+/// combined with the same operations in the same order as a loop over the whole tableau (every
+/// coefficient, zeros included), so the result is the same to the last bit (a test compares
+/// it with that loop over all `2 + 2 MAX_MODES` components).
 pub fn advance<F: Fn(f64) -> f64 + ?Sized>(
     model: &ArmModel,
     state: &mut ArmState,
@@ -134,35 +136,36 @@ pub fn advance<F: Fn(f64) -> f64 + ?Sized>(
     settings: &IntegratorSettings,
 ) -> u64 {
     match model.n_modes() {
-        1 => advance_with(model, state, t0, h, torque, settings, Modes::<1>),
-        2 => advance_with(model, state, t0, h, torque, settings, Modes::<2>),
-        3 => advance_with(model, state, t0, h, torque, settings, Modes::<3>),
-        _ => advance_with(model, state, t0, h, torque, settings, Modes::<MAX_MODES>),
+        1 => advance_fixed::<F, 1>(model, state, t0, h, torque, settings),
+        2 => advance_fixed::<F, 2>(model, state, t0, h, torque, settings),
+        3 => advance_fixed::<F, 3>(model, state, t0, h, torque, settings),
+        _ => advance_fixed::<F, MAX_MODES>(model, state, t0, h, torque, settings),
     }
 }
 
-/// [`advance`] with the mode count `n`, which must equal the model's.
-fn advance_with<F: Fn(f64) -> f64 + ?Sized>(
+/// [`advance`] with the mode count `N`, which must equal the model's.
+fn advance_fixed<F: Fn(f64) -> f64 + ?Sized, const N: usize>(
     model: &ArmModel,
     state: &mut ArmState,
     t0: f64,
     h: f64,
     torque: &F,
     settings: &IntegratorSettings,
-    n: impl ModeCount,
 ) -> u64 {
     if h == 0.0 {
         return 0;
     }
     let substeps = substep_count(h, settings.max_substep);
     let dt = h / substeps as f64;
+    let mut x = Phase::<N>::of(state);
     for k in 0..substeps {
         let t = t0 + k as f64 * dt;
-        match settings.method {
-            Method::Rk4 => explicit_rk(model, state, t, dt, torque, &RK4, n),
-            Method::Rk6 => explicit_rk(model, state, t, dt, torque, &RK6, n),
-        }
+        x = match settings.method {
+            Method::Rk4 => rk4_step(model, &x, t, dt, torque),
+            Method::Rk6 => rk6_step(model, &x, t, dt, torque),
+        };
     }
+    x.store(state);
     state.settle_at_rest();
     substeps * settings.method.stages()
 }
@@ -172,45 +175,21 @@ struct Tableau<const S: usize> {
     a: [[f64; S]; S],
     b: [f64; S],
     c: [f64; S],
-    /// For each stage, the first stage at the same time `c` (itself if none is earlier): the
-    /// stages that share one torque evaluation, found once at compile time.
-    first_at_time: [usize; S],
 }
 
-impl<const S: usize> Tableau<S> {
-    const fn new(a: [[f64; S]; S], b: [f64; S], c: [f64; S]) -> Self {
-        let mut first_at_time = [0; S];
-        let mut stage = 0;
-        while stage < S {
-            let mut earlier = 0;
-            while c[earlier] != c[stage] {
-                earlier += 1;
-            }
-            first_at_time[stage] = earlier;
-            stage += 1;
-        }
-        Tableau {
-            a,
-            b,
-            c,
-            first_at_time,
-        }
-    }
-}
-
-const RK4: Tableau<4> = Tableau::new(
-    [
+const RK4: Tableau<4> = Tableau {
+    a: [
         [0.0, 0.0, 0.0, 0.0],
         [0.5, 0.0, 0.0, 0.0],
         [0.0, 0.5, 0.0, 0.0],
         [0.0, 0.0, 1.0, 0.0],
     ],
-    [1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0],
-    [0.0, 0.5, 0.5, 1.0],
-);
+    b: [1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0],
+    c: [0.0, 0.5, 0.5, 1.0],
+};
 
-const RK6: Tableau<7> = Tableau::new(
-    [
+const RK6: Tableau<7> = Tableau {
+    a: [
         [0.0; 7],
         [1.0 / 3.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
         [0.0, 2.0 / 3.0, 0.0, 0.0, 0.0, 0.0, 0.0],
@@ -235,7 +214,7 @@ const RK6: Tableau<7> = Tableau::new(
             0.0,
         ],
     ],
-    [
+    b: [
         11.0 / 120.0,
         0.0,
         27.0 / 40.0,
@@ -244,7 +223,7 @@ const RK6: Tableau<7> = Tableau::new(
         -4.0 / 15.0,
         11.0 / 120.0,
     ],
-    [
+    c: [
         0.0,
         1.0 / 3.0,
         2.0 / 3.0,
@@ -253,95 +232,166 @@ const RK6: Tableau<7> = Tableau::new(
         1.0 / 2.0,
         1.0,
     ],
-);
+};
 
-/// The state `(theta, theta_dot, q, q_dot)` as one flat array.
-type Flat = [f64; 2 + 2 * MAX_MODES];
-
-const Q: usize = 2;
-const Q_DOT: usize = 2 + MAX_MODES;
-
-#[inline(always)]
-fn flatten(s: &ArmState) -> Flat {
-    let mut x = [0.0; 2 + 2 * MAX_MODES];
-    x[0] = s.theta;
-    x[1] = s.theta_dot;
-    x[Q..Q_DOT].copy_from_slice(&s.q);
-    x[Q_DOT..].copy_from_slice(&s.q_dot);
-    x
+/// The active components `(theta, theta_dot, q[..N], q_dot[..N])` of a state, or of its time
+/// derivative `(thd, thdd, qd, qdd)`.
+#[derive(Clone, Copy)]
+struct Phase<const N: usize> {
+    theta: f64,
+    theta_dot: f64,
+    q: [f64; N],
+    q_dot: [f64; N],
 }
 
-#[inline(always)]
-fn unflatten(x: &Flat) -> ArmState {
-    let mut s = ArmState {
-        theta: x[0],
-        theta_dot: x[1],
-        ..ArmState::default()
-    };
-    s.q.copy_from_slice(&x[Q..Q_DOT]);
-    s.q_dot.copy_from_slice(&x[Q_DOT..]);
-    s
-}
+impl<const N: usize> Phase<N> {
+    #[inline(always)]
+    fn of(s: &ArmState) -> Self {
+        let mut x = Phase {
+            theta: s.theta,
+            theta_dot: s.theta_dot,
+            q: [0.0; N],
+            q_dot: [0.0; N],
+        };
+        x.q.copy_from_slice(&s.q[..N]);
+        x.q_dot.copy_from_slice(&s.q_dot[..N]);
+        x
+    }
 
-/// `x += w r` on the active components of `n` modes: `theta`, `theta_dot`, `q[..n]`,
-/// `q_dot[..n]`.
-#[inline(always)]
-fn add_scaled(x: &mut Flat, w: f64, r: &Flat, n: impl ModeCount) {
-    x[0] += w * r[0];
-    x[1] += w * r[1];
-    for i in 0..n.get() {
-        x[Q + i] += w * r[Q + i];
-        x[Q_DOT + i] += w * r[Q_DOT + i];
+    /// Writes the active components into `s`; the others are left as they are (0).
+    #[inline(always)]
+    fn store(&self, s: &mut ArmState) {
+        s.theta = self.theta;
+        s.theta_dot = self.theta_dot;
+        s.q[..N].copy_from_slice(&self.q);
+        s.q_dot[..N].copy_from_slice(&self.q_dot);
+    }
+
+    /// `x + sum_j (dt a_j) r_j` for the stage terms `(a_j, r_j)` in their order: each component
+    /// as `x += (dt a_j) r_j`, one term after the other.
+    #[inline(always)]
+    fn plus<const K: usize>(&self, dt: f64, terms: [(f64, &Phase<N>); K]) -> Self {
+        let mut x = *self;
+        for (a, r) in terms {
+            let w = dt * a;
+            x.theta += w * r.theta;
+            x.theta_dot += w * r.theta_dot;
+            for i in 0..N {
+                x.q[i] += w * r.q[i];
+                x.q_dot[i] += w * r.q_dot[i];
+            }
+        }
+        x
     }
 }
 
-/// Time derivative `(thd, thdd, qd, qdd)` of the flat state under the hub torque `torque`
+/// Time derivative `(thd, thdd, qd, qdd)` of `x` under the hub torque `torque`
 /// (docs/model.md, section 'Equations of motion').
 #[inline(always)]
-fn rate(model: &ArmModel, x: &Flat, torque: f64, n: impl ModeCount) -> Flat {
-    let s = unflatten(x);
-    let (theta_ddot, q_ddot) = model.accelerations_with(&s, torque, n);
-    let mut r = [0.0; 2 + 2 * MAX_MODES];
-    r[0] = s.theta_dot;
-    r[1] = theta_ddot;
-    r[Q..Q_DOT].copy_from_slice(&s.q_dot);
-    r[Q_DOT..].copy_from_slice(&q_ddot);
+fn rate<const N: usize>(model: &ArmModel, x: &Phase<N>, torque: f64) -> Phase<N> {
+    let mut s = ArmState {
+        theta: x.theta,
+        theta_dot: x.theta_dot,
+        ..ArmState::default()
+    };
+    x.store(&mut s);
+    let (theta_ddot, q_ddot) = model.accelerations_with(&s, torque, Modes::<N>);
+    let mut r = Phase {
+        theta: x.theta_dot,
+        theta_dot: theta_ddot,
+        q: x.q_dot,
+        q_dot: [0.0; N],
+    };
+    r.q_dot.copy_from_slice(&q_ddot[..N]);
     r
 }
 
-/// One explicit Runge–Kutta step of size `dt` from time `t`.
+/// One classical RK4 step of size `dt` from time `t`; stages 1 and 2 share the time
+/// `t + dt/2` and so one torque evaluation.
 #[inline(always)]
-fn explicit_rk<F: Fn(f64) -> f64 + ?Sized, const S: usize>(
+fn rk4_step<F: Fn(f64) -> f64 + ?Sized, const N: usize>(
     model: &ArmModel,
-    state: &mut ArmState,
+    x0: &Phase<N>,
     t: f64,
     dt: f64,
     torque: &F,
-    tableau: &Tableau<S>,
-    n: impl ModeCount,
-) {
-    let x0 = flatten(state);
-    let mut rates = [[0.0; 2 + 2 * MAX_MODES]; S];
-    let mut torques = [0.0; S];
-    for stage in 0..S {
-        let mut x = x0;
-        for (a, r) in tableau.a[stage].iter().zip(&rates).take(stage) {
-            add_scaled(&mut x, dt * a, r, n);
-        }
-        // Stages at the same time share one torque evaluation (RK6 has 7 stages at 5 times).
-        let first = tableau.first_at_time[stage];
-        torques[stage] = if first < stage {
-            torques[first]
-        } else {
-            torque(t + tableau.c[stage] * dt)
-        };
-        rates[stage] = rate(model, &x, torques[stage], n);
-    }
-    let mut x = x0;
-    for (b, r) in tableau.b.iter().zip(&rates) {
-        add_scaled(&mut x, dt * b, r, n);
-    }
-    *state = unflatten(&x);
+) -> Phase<N> {
+    let (a, b, c) = (&RK4.a, &RK4.b, &RK4.c);
+    let r0 = rate(model, x0, torque(t + c[0] * dt));
+    let tau1 = torque(t + c[1] * dt);
+    let r1 = rate(model, &x0.plus(dt, [(a[1][0], &r0)]), tau1);
+    let r2 = rate(model, &x0.plus(dt, [(a[2][0], &r0), (a[2][1], &r1)]), tau1);
+    let tau3 = torque(t + c[3] * dt);
+    let x3 = x0.plus(dt, [(a[3][0], &r0), (a[3][1], &r1), (a[3][2], &r2)]);
+    let r3 = rate(model, &x3, tau3);
+    x0.plus(dt, [(b[0], &r0), (b[1], &r1), (b[2], &r2), (b[3], &r3)])
+}
+
+/// One step of Butcher's RK6 of size `dt` from time `t`; its 7 stages lie at 5 times (stage
+/// 3 at the time of stage 1, stage 5 at that of stage 4), one torque evaluation each.
+#[inline(always)]
+fn rk6_step<F: Fn(f64) -> f64 + ?Sized, const N: usize>(
+    model: &ArmModel,
+    x0: &Phase<N>,
+    t: f64,
+    dt: f64,
+    torque: &F,
+) -> Phase<N> {
+    let (a, b, c) = (&RK6.a, &RK6.b, &RK6.c);
+    let r0 = rate(model, x0, torque(t + c[0] * dt));
+    let tau1 = torque(t + c[1] * dt);
+    let r1 = rate(model, &x0.plus(dt, [(a[1][0], &r0)]), tau1);
+    let tau2 = torque(t + c[2] * dt);
+    let r2 = rate(model, &x0.plus(dt, [(a[2][0], &r0), (a[2][1], &r1)]), tau2);
+    let x3 = x0.plus(dt, [(a[3][0], &r0), (a[3][1], &r1), (a[3][2], &r2)]);
+    let r3 = rate(model, &x3, tau1);
+    let tau4 = torque(t + c[4] * dt);
+    let x4 = x0.plus(
+        dt,
+        [
+            (a[4][0], &r0),
+            (a[4][1], &r1),
+            (a[4][2], &r2),
+            (a[4][3], &r3),
+        ],
+    );
+    let r4 = rate(model, &x4, tau4);
+    let x5 = x0.plus(
+        dt,
+        [
+            (a[5][0], &r0),
+            (a[5][1], &r1),
+            (a[5][2], &r2),
+            (a[5][3], &r3),
+            (a[5][4], &r4),
+        ],
+    );
+    let r5 = rate(model, &x5, tau4);
+    let tau6 = torque(t + c[6] * dt);
+    let x6 = x0.plus(
+        dt,
+        [
+            (a[6][0], &r0),
+            (a[6][1], &r1),
+            (a[6][2], &r2),
+            (a[6][3], &r3),
+            (a[6][4], &r4),
+            (a[6][5], &r5),
+        ],
+    );
+    let r6 = rate(model, &x6, tau6);
+    x0.plus(
+        dt,
+        [
+            (b[0], &r0),
+            (b[1], &r1),
+            (b[2], &r2),
+            (b[3], &r3),
+            (b[4], &r4),
+            (b[5], &r5),
+            (b[6], &r6),
+        ],
+    )
 }
 
 #[cfg(test)]
@@ -409,11 +459,81 @@ mod tests {
         assert_eq!((evaluations, state), (0, ArmState::default()));
     }
 
+    /// The straightforward form the written-out stages must equal to the bit: every component
+    /// of all `2 + 2 MAX_MODES`, every tableau entry (zeros included), in loops over the stages.
+    fn tableau_loop<const S: usize>(
+        model: &ArmModel,
+        state: &mut ArmState,
+        t0: f64,
+        h: f64,
+        torque: &dyn Fn(f64) -> f64,
+        settings: &IntegratorSettings,
+        tableau: &Tableau<S>,
+    ) {
+        const L: usize = 2 + 2 * MAX_MODES;
+        let flat = |s: &ArmState| {
+            let mut x = [0.0; L];
+            x[0] = s.theta;
+            x[1] = s.theta_dot;
+            x[2..2 + MAX_MODES].copy_from_slice(&s.q);
+            x[2 + MAX_MODES..].copy_from_slice(&s.q_dot);
+            x
+        };
+        let unflat = |x: &[f64; L]| {
+            let mut s = ArmState {
+                theta: x[0],
+                theta_dot: x[1],
+                ..ArmState::default()
+            };
+            s.q.copy_from_slice(&x[2..2 + MAX_MODES]);
+            s.q_dot.copy_from_slice(&x[2 + MAX_MODES..]);
+            s
+        };
+        let substeps = substep_count(h, settings.max_substep);
+        let dt = h / substeps as f64;
+        for k in 0..substeps {
+            let t = t0 + k as f64 * dt;
+            let x0 = flat(state);
+            let mut rates = [[0.0; L]; S];
+            for stage in 0..S {
+                let mut x = x0;
+                for (a, r) in tableau.a[stage].iter().zip(&rates).take(stage) {
+                    for (xi, ri) in x.iter_mut().zip(r) {
+                        *xi += dt * a * ri;
+                    }
+                }
+                let s = unflat(&x);
+                let (theta_ddot, q_ddot) =
+                    model.accelerations(&s, torque(t + tableau.c[stage] * dt));
+                let mut r = [0.0; L];
+                r[0] = s.theta_dot;
+                r[1] = theta_ddot;
+                r[2..2 + MAX_MODES].copy_from_slice(&s.q_dot);
+                r[2 + MAX_MODES..].copy_from_slice(&q_ddot);
+                rates[stage] = r;
+            }
+            let mut x = x0;
+            for (b, r) in tableau.b.iter().zip(&rates) {
+                for (xi, ri) in x.iter_mut().zip(r) {
+                    *xi += dt * b * ri;
+                }
+            }
+            *state = unflat(&x);
+        }
+        state.settle_at_rest();
+    }
+
     #[test]
-    fn the_compile_time_mode_count_changes_no_bit() {
+    fn the_written_out_stages_give_the_bits_of_the_tableau_loop() {
+        let bits = |s: &ArmState| {
+            let mut v = vec![s.theta.to_bits(), s.theta_dot.to_bits()];
+            v.extend(s.q.iter().chain(&s.q_dot).map(|x| x.to_bits()));
+            v
+        };
         for n_modes in 1..=MAX_MODES {
             let model = ArmModel::new(&ArmParameters {
                 n_modes,
+                beta_s: 1e-4,
                 ..ArmParameters::default()
             })
             .expect("valid");
@@ -435,13 +555,45 @@ mod tests {
                     method,
                     max_substep: 2e-5,
                 };
-                let (mut fixed, mut counted) = (start, start);
-                advance(&model, &mut fixed, 0.0, 1e-2, &torque, &settings);
-                advance_with(&model, &mut counted, 0.0, 1e-2, &torque, &settings, n_modes);
-                assert_ne!(fixed, start);
-                assert_eq!(fixed, counted, "N = {n_modes}, {method:?}");
+                let (mut written_out, mut looped) = (start, start);
+                for k in 0..20 {
+                    let t = k as f64 * 1e-3;
+                    advance(&model, &mut written_out, t, 1e-3, &torque, &settings);
+                    match method {
+                        Method::Rk4 => {
+                            tableau_loop(&model, &mut looped, t, 1e-3, &torque, &settings, &RK4)
+                        }
+                        Method::Rk6 => {
+                            tableau_loop(&model, &mut looped, t, 1e-3, &torque, &settings, &RK6)
+                        }
+                    }
+                }
+                assert_ne!(written_out, start);
+                assert_eq!(
+                    bits(&written_out),
+                    bits(&looped),
+                    "N = {n_modes}, {method:?}"
+                );
             }
         }
+    }
+
+    #[test]
+    fn the_shared_stage_times_are_those_of_the_tableaus() {
+        // rk4_step and rk6_step evaluate the torque once per distinct time and reuse it for
+        // the stages at the same time: stage 2 of RK4 at stage 1's, stages 3 and 5 of RK6 at
+        // stages 1 and 4.
+        let distinct = |c: &[f64]| {
+            let mut v = c.to_vec();
+            v.sort_by(f64::total_cmp);
+            v.dedup();
+            v.len()
+        };
+        assert_eq!((RK4.c[2], distinct(&RK4.c)), (RK4.c[1], 3));
+        assert_eq!(
+            (RK6.c[3], RK6.c[5], distinct(&RK6.c)),
+            (RK6.c[1], RK6.c[4], 5)
+        );
     }
 
     /// Global error of one 2-ms run against a fine reference, for a nonlinear motion
