@@ -12,7 +12,7 @@ OUT          := out
 PLANT_SO      := $(RELEASE_DIR)/libflexible_link.so
 CONTROLLER_SO := $(RELEASE_DIR)/libfuzzy_tsmc.so
 
-.PHONY: lint system-packages all fmus runner model-descriptions run test test-rust test-python python-pkg test-python-pkg test-c venv bench bench-dask crosscheck clean monte-carlo
+.PHONY: lint system-packages all fmus runner model-descriptions run test test-rust test-python python-pkg test-python-pkg test-c venv bench bench-dask crosscheck compare-results clean monte-carlo
 
 all: fmus
 
@@ -99,4 +99,5 @@ clean:
 # C programs against the official FMI 2.0 headers, valgrind, threads (tests/c/).
 include tests/c/c.mk
 include tests/crosscheck/crosscheck.mk
+include tests/compare/compare.mk
 include bench/bench.mk
