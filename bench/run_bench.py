@@ -1,8 +1,12 @@
 """`make bench`: times cosim-runner, fmpy's FMU2Slave Gauss-Seidel loop, fmpy's simulate_ssp and
 the native closed loop (bare, and with the runner's live verifier) on the default scenario at
 h = 1e-4 s and 1e-3 s, alternating, and writes the medians per communication step, the ratios,
-the sweep throughput (1 vs all threads, full 10 s runs) and the work-precision points into
-bench/results.json (method: bench/README.md).
+the callgrind instruction counts per communication step (runner, native with and without the
+verifier; issue 15 targets 1 and 3), the whole process of `cosim-runner run` with results
+against `--no-results` and against fmpy's FMU2Slave loop (best of several, side by side; targets
+2 and 4), the sweep throughput at both steps (runs per second per core on 1 and on all threads,
+full 10 s runs; target 5) and the work-precision points into bench/results.json (method:
+bench/README.md).
 
 Usage: python bench/run_bench.py RUNNER RESULTS_JSON
 """
@@ -11,6 +15,7 @@ import json
 import os
 import platform
 import re
+import shutil
 import statistics
 import subprocess
 import sys
@@ -31,6 +36,11 @@ HORIZONS = {
 # thread then 10 per core on every core for the speedup (short rounds, so that a burst of load
 # from elsewhere spoils one ratio, not the median).
 SWEEP_RUNS, SWEEP_ROUNDS, SWEEP_ROUND_RUNS, SWEEP_STOP = 1000, 9, 10, 10.0
+# callgrind: instructions per communication step at h = 1e-4 s from the difference of a 2 s and a
+# 1 s run (the start-up cancels), divided by the 10 000 steps between them.
+CALLGRIND_STEP, CALLGRIND_STOPS = 1e-4, (1.0, 2.0)
+# Whole processes, best of this many side by side (alternating) runs of the default scenario.
+WHOLE_RUNS = 5
 
 
 def sh(args, **kw):
@@ -38,7 +48,8 @@ def sh(args, **kw):
 
 
 def runner_once(runner, h, stop, results):
-    args = [runner, "run", "--step", repr(h), "--stop", repr(stop)]
+    args = [runner, "run", "--step", repr(h), "--stop", repr(stop), "--plant", PLANT,
+            "--controller", CONTROLLER]
     with tempfile.TemporaryDirectory() as out:
         args += ["--out", out] if results else ["--no-results"]
         started = time.perf_counter()
@@ -61,6 +72,86 @@ def native_once(h, stop, verify):
     text = sh(["cargo", "bench", "--quiet", "-p", "cosim-runner", "--bench", "native_loop",
                "--", repr(h), repr(stop), "1", "1" if verify else "0"])
     return json.loads(text.strip().splitlines()[-1])
+
+
+def native_executable():
+    """The path of the built native_loop benchmark (callgrind runs it directly)."""
+    text = sh(["cargo", "bench", "--no-run", "--quiet", "-p", "cosim-runner", "--bench",
+               "native_loop", "--message-format=json"])
+    for line in text.splitlines():
+        message = json.loads(line)
+        if message.get("reason") == "compiler-artifact" and message.get("executable") and \
+                message["target"]["name"] == "native_loop":
+            return message["executable"]
+    raise RuntimeError("cargo bench --no-run: no native_loop executable")
+
+
+def instructions(args):
+    """Instructions callgrind counts for the whole process `args` (exit code 0 required)."""
+    done = subprocess.run(["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null",
+                           *map(str, args)], capture_output=True, text=True, cwd=ROOT)
+    m = re.search(r"Collected : (\d+)", done.stderr)
+    if done.returncode != 0 or not m:
+        raise RuntimeError(f"callgrind {' '.join(map(str, args))}: exit {done.returncode}: "
+                           f"{done.stderr[-400:]}")
+    return int(m[1])
+
+
+def callgrind_figures(runner):
+    """Instructions per communication step at 1e-4 s (targets 1 and 3 of issue 15)."""
+    if shutil.which("valgrind") is None:
+        return {"skipped": "valgrind is not installed (make system-packages)"}
+    native = native_executable()
+    h, (short, long) = CALLGRIND_STEP, CALLGRIND_STOPS
+    steps = round((long - short) / h)
+    commands = {
+        "runner": lambda stop: [runner, "run", "--step", repr(h), "--stop", repr(stop),
+                                "--no-results", "--plant", PLANT, "--controller", CONTROLLER],
+        "native": lambda stop: [native, repr(h), repr(stop), "1", "0"],
+        "native_verified": lambda stop: [native, repr(h), repr(stop), "1", "1"],
+    }
+    per_step = {}
+    for name, command in commands.items():
+        counts = [instructions(command(stop)) for stop in (short, long)]
+        per_step[name] = (counts[1] - counts[0]) / steps
+    return {
+        "step_s": h,
+        "stops_s": [short, long],
+        "instructions_per_step": per_step,
+        # Target 1: at most 1.3. Target 3: the native loop at most 1800 instructions per step.
+        "runner_over_native_verified": per_step["runner"] / per_step["native_verified"],
+        "runner_over_native": per_step["runner"] / per_step["native"],
+        "native_verified_over_native": per_step["native_verified"] / per_step["native"],
+    }
+
+
+def whole_process_figures(runner):
+    """Whole processes of the default scenario's full run at both steps, best of WHOLE_RUNS,
+    alternating: `cosim-runner run` with results (results.csv, verification.json, report.html)
+    and with `--no-results` (target 2: at most 2), and fmpy's FMU2Slave Gauss-Seidel loop as a
+    whole Python process (interpreter, import, extraction, loop; it records nothing) against the
+    runner with results (target 4)."""
+    out = {}
+    for h in HORIZONS:
+        stop = HORIZONS[h]["runner"]
+        walls = {"runner_with_results": [], "runner_no_results": [], "fmpy_gs": []}
+        for _ in range(WHOLE_RUNS):
+            walls["runner_with_results"].append(runner_once(runner, h, stop, True)["wall"])
+            walls["runner_no_results"].append(runner_once(runner, h, stop, False)["wall"])
+            started = time.perf_counter()
+            python_once("gs", PLANT, CONTROLLER, repr(h), repr(stop))
+            walls["fmpy_gs"].append(time.perf_counter() - started)
+        best = {k: min(v) for k, v in walls.items()}
+        out[f"h={h:g}"] = {
+            "stop_s": stop,
+            "best_wall_s": best,
+            "samples_wall_s": walls,
+            "with_results_over_no_results":
+                best["runner_with_results"] / best["runner_no_results"],
+            "fmpy_gs_over_runner_with_results":
+                best["fmpy_gs"] / best["runner_with_results"],
+        }
+    return out
 
 
 def machine():
@@ -112,11 +203,20 @@ def loop_benchmarks(runner, ssp):
     return out
 
 
-def sweep_benchmark(runner):
+def sweep_benchmark(runner, h, full_runs):
+    """Sweeps of the default scenario's full 10 s at step h: the speedup of all cores over one
+    from alternating rounds, then `full_runs` runs on all cores (none for 0)."""
     def once(threads, runs):
         with tempfile.TemporaryDirectory() as out:
-            text = sh([runner, "sweep", "--repeat", str(runs), "--stop", repr(SWEEP_STOP),
-                       "--threads", str(threads), "--out", out])
+            args = [runner, "sweep", "--repeat", str(runs), "--stop", repr(SWEEP_STOP), "--step",
+                    repr(h), "--threads", str(threads), "--out", out, "--plant", PLANT,
+                    "--controller", CONTROLLER]
+            done = subprocess.run(args, capture_output=True, text=True, cwd=ROOT)
+            text = done.stdout
+        # At 1e-3 s every run completes with the checks the sampling study expects to fail
+        # failing, and the sweep exits 1: a timing, not an error.
+        if done.returncode != 0 and "had checks expected to hold failing" not in done.stderr:
+            raise RuntimeError(f"{' '.join(args)}: {done.stderr}")
         m = re.search(r"(\d+) runs on (\d+) threads in ([\d.]+) s \(([\d.]+) runs/s\)", text)
         return {"runs": int(m[1]), "threads": int(m[2]), "seconds": float(m[3]),
                 "runs_per_second": float(m[4])}
@@ -128,13 +228,15 @@ def sweep_benchmark(runner):
         parallel = once(cores, SWEEP_ROUND_RUNS * cores)
         rounds.append({"single_thread": single, "all_threads": parallel,
                        "speedup": parallel["runs_per_second"] / single["runs_per_second"]})
-    full = once(cores, SWEEP_RUNS)
-    return {"stop_s": SWEEP_STOP, "rounds": rounds,
+    full = once(cores, full_runs) if full_runs else None
+    single = statistics.median(r["single_thread"]["runs_per_second"] for r in rounds)
+    every = statistics.median(r["all_threads"]["runs_per_second"] for r in rounds)
+    return {"step_s": h, "stop_s": SWEEP_STOP, "cores": cores, "rounds": rounds,
             "speedup": statistics.median(r["speedup"] for r in rounds),
-            "single_thread_runs_per_second":
-                statistics.median(r["single_thread"]["runs_per_second"] for r in rounds),
-            "all_threads_runs_per_second":
-                statistics.median(r["all_threads"]["runs_per_second"] for r in rounds),
+            "single_thread_runs_per_second": single,
+            "all_threads_runs_per_second": every,
+            # Runs per second per core: one thread on one core, and all threads over all cores.
+            "runs_per_second_per_core": {"one_thread": single, "all_threads": every / cores},
             "full": full}
 
 
@@ -153,10 +255,14 @@ def main(argv):
         python_once("make-ssp", PLANT, CONTROLLER, ssp)
         native_once(1e-3, 0.01, False)  # build the bench binary before timing anything
         loops = loop_benchmarks(runner, ssp)
-    sweep = sweep_benchmark(runner)
+    whole = whole_process_figures(runner)
+    counts = callgrind_figures(runner)
+    sweep = sweep_benchmark(runner, 1e-4, SWEEP_RUNS)
+    sweep_coarse = sweep_benchmark(runner, 1e-3, 0)
     points = work_precision()
     report = {"machine_before": before, "machine_after": machine(), "loops": loops,
-              "sweep": sweep, "work_precision": points}
+              "whole_process": whole, "callgrind": counts, "sweep": sweep,
+              "sweep_h1e-3": sweep_coarse, "work_precision": points}
     with open(results, "w") as f:
         json.dump(report, f, indent=2)
     for key, r in loops.items():
@@ -166,6 +272,23 @@ def main(argv):
               f"{r['runner_over_fmpy_ssp']:.4f}, runner/native {r['runner_over_native']:.2f}, "
               f"runner/native_verified {r['runner_over_native_verified']:.2f} "
               f"(+{r['runner_minus_native_verified_us_per_step']:.3f} us/step)")
+    for key, r in whole.items():
+        b = r["best_wall_s"]
+        print(f"whole process {key}: run with results {b['runner_with_results']:.3f} s, "
+              f"--no-results {b['runner_no_results']:.3f} s (ratio "
+              f"{r['with_results_over_no_results']:.2f}), fmpy FMU2Slave {b['fmpy_gs']:.3f} s "
+              f"({r['fmpy_gs_over_runner_with_results']:.1f}x the runner with results)")
+    if "instructions_per_step" in counts:
+        i = counts["instructions_per_step"]
+        print(f"callgrind at 1e-4 s: runner {i['runner']:.0f}, native + verifier "
+              f"{i['native_verified']:.0f}, native {i['native']:.0f} instructions per step; "
+              f"runner/native+verifier {counts['runner_over_native_verified']:.2f}")
+    else:
+        print(f"callgrind: {counts['skipped']}")
+    for s in (sweep_coarse,):
+        print(f"sweep at h = {s['step_s']:g}: 1 thread {s['single_thread_runs_per_second']:.2f} "
+              f"runs/s, all threads {s['all_threads_runs_per_second']:.2f} runs/s, median "
+              f"speedup {s['speedup']:.2f}")
     full = sweep["full"]
     print(f"sweep: 1 thread {sweep['single_thread_runs_per_second']:.2f} runs/s, all threads "
           f"{sweep['all_threads_runs_per_second']:.2f} runs/s, median speedup "
