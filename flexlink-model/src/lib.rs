@@ -1,6 +1,7 @@
 //! Physics model of one flexible link rotating in the horizontal plane
 //! (docs/model.md, section 'Plant') and the disturbance profile (section 'Disturbance'),
-//! with a fixed-step integrator.
+//! with a fixed-step integrator and the exact Jacobian of the right-hand side
+//! ([`ArmModel::state_rate_derivative`]).
 //!
 //! The crate is used natively by tests, benchmarks, the plant FMU and the
 //! controller's nominal model, so the hot path (`ArmModel::accelerations`,
@@ -23,10 +24,12 @@
 mod basis;
 pub mod disturbance;
 pub mod integrator;
+mod jacobian;
 mod model;
 mod parameters;
 mod quadrature;
 
+pub use jacobian::StateRate;
 pub use model::{ArmModel, ArmState, ModeCount, Modes, Reduced, AT_REST};
 pub use parameters::{ArmParameters, ParameterError};
 

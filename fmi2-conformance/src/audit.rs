@@ -1,8 +1,11 @@
 //! An independent audit of a generated `modelDescription.xml` for the ModelStructure rules that
 //! fmpy's validation does not check: unique value references per base type,
-//! no `initial` on inputs, every output listed once in `<Outputs>` in index order,
-//! `<InitialUnknowns>` exactly the outputs with `initial` approx/calculated (plus calculated
-//! parameters), sorted, no duplicates, dependencies ascending and pointing at knowns.
+//! no `initial` on inputs, every output listed once in `<Outputs>` in index order, every state
+//! derivative (a Real with `derivative`) once in `<Derivatives>` in index order, its state a
+//! Real that is no derivative itself and has no other derivative, `<InitialUnknowns>` exactly
+//! the outputs, states and state derivatives with `initial` approx/calculated (plus calculated
+//! parameters), sorted, no duplicates, dependencies ascending and pointing at knowns (inputs,
+//! the independent variable and, for `<Outputs>` and `<Derivatives>`, the continuous states).
 //!
 //! It parses the XML text itself rather than trusting the table it was generated from, so a bug
 //! in the writer shows up here. [`committed_model_description_problems`] adds the comparison
@@ -21,6 +24,8 @@ struct ParsedVariable {
     causality: String,
     initial: Option<String>,
     base_type: String,
+    /// The `derivative` attribute of a Real: the index of its state.
+    derivative: Option<String>,
 }
 
 #[derive(Clone, Debug)]
@@ -70,6 +75,7 @@ pub fn audit_model_description_xml(xml: &str) -> Vec<String> {
     let mut problems = Vec::new();
     let mut variables: Vec<ParsedVariable> = Vec::new();
     let mut outputs: Vec<Unknown> = Vec::new();
+    let mut derivatives: Vec<Unknown> = Vec::new();
     let mut initial_unknowns: Vec<Unknown> = Vec::new();
     let mut section = "";
     let mut current: Option<ParsedVariable> = None;
@@ -96,6 +102,7 @@ pub fn audit_model_description_xml(xml: &str) -> Vec<String> {
                             causality: attribute(e, "causality").unwrap_or_else(|| "local".into()),
                             initial: attribute(e, "initial"),
                             base_type: String::new(),
+                            derivative: None,
                         };
                         if is_empty {
                             problems
@@ -108,6 +115,7 @@ pub fn audit_model_description_xml(xml: &str) -> Vec<String> {
                     "Real" | "Integer" | "Boolean" | "String" | "Enumeration" => {
                         if let Some(variable) = current.as_mut() {
                             variable.base_type = e.name().as_ref().to_string();
+                            variable.derivative = attribute(e, "derivative");
                         }
                     }
                     "Outputs" => section = "Outputs",
@@ -117,6 +125,7 @@ pub fn audit_model_description_xml(xml: &str) -> Vec<String> {
                         if let Some(u) = unknown(e, &mut problems) {
                             match section {
                                 "Outputs" => outputs.push(u),
+                                "Derivatives" => derivatives.push(u),
                                 "InitialUnknowns" => initial_unknowns.push(u),
                                 _ => {}
                             }
@@ -163,15 +172,43 @@ pub fn audit_model_description_xml(xml: &str) -> Vec<String> {
             "<Outputs> lists {listed_outputs:?}, the outputs in index order are {expected_outputs:?}"
         ));
     }
+    // State derivatives: every variable with a `derivative` attribute, listed once in
+    // <Derivatives> in index order, pointing at a Real that is no state derivative itself.
+    let mut states = BTreeSet::new();
+    let mut expected_derivatives = Vec::new();
+    for (i, v) in variables.iter().enumerate() {
+        let Some(text) = &v.derivative else { continue };
+        expected_derivatives.push(i + 1);
+        match text.parse::<usize>().ok().and_then(|s| Some((s, variable_at(s)?))) {
+            Some((s, state)) if state.base_type == "Real" && state.derivative.is_none() => {
+                if !states.insert(s) {
+                    problems.push(format!("state index {s} has more than one derivative"));
+                }
+            }
+            _ => problems.push(format!(
+                "{:?}: derivative=\"{text}\" is no index of a Real that is not itself a state derivative",
+                v.name
+            )),
+        }
+    }
+    let listed_derivatives: Vec<usize> = derivatives.iter().map(|u| u.index).collect();
+    if listed_derivatives != expected_derivatives {
+        problems.push(format!(
+            "<Derivatives> lists {listed_derivatives:?}, the state derivatives in index order are {expected_derivatives:?}"
+        ));
+    }
     let expected_initial: Vec<usize> = (1..=variables.len())
         .filter(|&i| {
             let v = &variables[i - 1];
-            (v.causality == "output"
-                && matches!(
-                    v.initial.as_deref(),
-                    Some("approx") | Some("calculated") | None
-                ))
+            let approx_or_calculated = matches!(
+                v.initial.as_deref(),
+                Some("approx") | Some("calculated") | None
+            );
+            (v.causality == "output" && approx_or_calculated)
                 || v.causality == "calculatedParameter"
+                || ((v.derivative.is_some() || states.contains(&i))
+                    && approx_or_calculated
+                    && v.causality != "parameter")
         })
         .collect();
     let listed_initial: Vec<usize> = initial_unknowns.iter().map(|u| u.index).collect();
@@ -181,8 +218,15 @@ pub fn audit_model_description_xml(xml: &str) -> Vec<String> {
         ));
     }
 
-    let is_output_known =
-        |v: &ParsedVariable| v.causality == "input" || v.causality == "independent";
+    let state_names: BTreeSet<&str> = states
+        .iter()
+        .filter_map(|&s| variable_at(s).map(|v| v.name.as_str()))
+        .collect();
+    let is_output_known = |v: &ParsedVariable| {
+        v.causality == "input"
+            || v.causality == "independent"
+            || state_names.contains(v.name.as_str())
+    };
     let is_initial_known = |v: &ParsedVariable| {
         is_output_known(v)
             || matches!(v.initial.as_deref(), Some("exact") | Some("approx"))
@@ -228,6 +272,7 @@ pub fn audit_model_description_xml(xml: &str) -> Vec<String> {
             }
         };
     check_dependencies("<Outputs>", &outputs, &is_output_known);
+    check_dependencies("<Derivatives>", &derivatives, &is_output_known);
     check_dependencies("<InitialUnknowns>", &initial_unknowns, &is_initial_known);
     problems
 }

@@ -39,11 +39,25 @@ impl TestInstance {
         Self::with_resource_location(definition, name, None)
     }
 
+    /// Instantiates `definition` as Model Exchange with its GUID and logging on.
+    pub fn model_exchange(definition: &'static FmuDefinition, name: &str) -> Result<Self, String> {
+        Self::instantiate(definition, name, None, fmi2ModelExchange)
+    }
+
     /// As [`TestInstance::new`], with `fmuResourceLocation` (NULL when `None`).
     pub fn with_resource_location(
         definition: &'static FmuDefinition,
         name: &str,
         resource_location: Option<&CStr>,
+    ) -> Result<Self, String> {
+        Self::instantiate(definition, name, resource_location, fmi2CoSimulation)
+    }
+
+    fn instantiate(
+        definition: &'static FmuDefinition,
+        name: &str,
+        resource_location: Option<&CStr>,
+        fmu_type: fmi2Type,
     ) -> Result<Self, String> {
         let capture = Box::<Capture>::default();
         let callbacks = callbacks_for(&capture);
@@ -56,7 +70,7 @@ impl TestInstance {
             fmi2_export::instantiate(
                 definition,
                 name.as_ptr(),
-                fmi2CoSimulation,
+                fmu_type,
                 guid.as_ptr(),
                 resource_location.map_or(ptr::null(), CStr::as_ptr),
                 &callbacks,
@@ -150,6 +164,116 @@ impl TestInstance {
         )?;
         self.expect_ok(self.enter(), "fmi2EnterInitializationMode")?;
         self.expect_ok(self.exit(), "fmi2ExitInitializationMode")
+    }
+
+    /// Model Exchange: setup, enter and exit initialization mode, the (empty) event iteration
+    /// and continuous-time mode.
+    pub fn initialize_model_exchange(&self, start: f64) -> Result<(), String> {
+        self.initialize(start)?;
+        let mut info = fmi2EventInfo::default();
+        // SAFETY: a live component and a writable event info.
+        let status = unsafe {
+            fmi2_export::model_exchange::fmi2NewDiscreteStates(self.component, &mut info)
+        };
+        self.expect_ok(status, "fmi2NewDiscreteStates")?;
+        if info != fmi2EventInfo::default() {
+            return Err(format!(
+                "fmi2NewDiscreteStates reported {info:?}, expected nothing to do"
+            ));
+        }
+        // SAFETY: a live component.
+        let status =
+            unsafe { fmi2_export::model_exchange::fmi2EnterContinuousTimeMode(self.component) };
+        self.expect_ok(status, "fmi2EnterContinuousTimeMode")
+    }
+
+    /// `fmi2SetTime`.
+    pub fn set_time(&self, time: f64) -> fmi2Status {
+        // SAFETY: a live component.
+        unsafe { fmi2_export::model_exchange::fmi2SetTime(self.component, time) }
+    }
+
+    /// `fmi2SetContinuousStates` of `x`.
+    pub fn set_states(&self, x: &[f64]) -> fmi2Status {
+        // SAFETY: `x` holds `x.len()` elements.
+        unsafe {
+            fmi2_export::model_exchange::fmi2SetContinuousStates(
+                self.component,
+                x.as_ptr(),
+                x.len(),
+            )
+        }
+    }
+
+    /// `fmi2GetContinuousStates` of `nx` states.
+    pub fn states(&self, nx: usize) -> Result<Vec<f64>, String> {
+        let mut x = vec![f64::NAN; nx];
+        // SAFETY: `x` holds `nx` elements.
+        let status = unsafe {
+            fmi2_export::model_exchange::fmi2GetContinuousStates(self.component, x.as_mut_ptr(), nx)
+        };
+        self.expect_ok(status, "fmi2GetContinuousStates")?;
+        Ok(x)
+    }
+
+    /// `fmi2GetDerivatives` of `nx` states.
+    pub fn derivatives(&self, nx: usize) -> Result<Vec<f64>, String> {
+        let mut dx = vec![f64::NAN; nx];
+        // SAFETY: `dx` holds `nx` elements.
+        let status = unsafe {
+            fmi2_export::model_exchange::fmi2GetDerivatives(self.component, dx.as_mut_ptr(), nx)
+        };
+        self.expect_ok(status, "fmi2GetDerivatives")?;
+        Ok(dx)
+    }
+
+    /// `fmi2GetNominalsOfContinuousStates` of `nx` states.
+    pub fn nominals(&self, nx: usize) -> Result<Vec<f64>, String> {
+        let mut nominals = vec![f64::NAN; nx];
+        // SAFETY: `nominals` holds `nx` elements.
+        let status = unsafe {
+            fmi2_export::model_exchange::fmi2GetNominalsOfContinuousStates(
+                self.component,
+                nominals.as_mut_ptr(),
+                nx,
+            )
+        };
+        self.expect_ok(status, "fmi2GetNominalsOfContinuousStates")?;
+        Ok(nominals)
+    }
+
+    /// `fmi2GetDirectionalDerivative` of `unknowns` along `dv_known` of `knowns`.
+    pub fn directional_derivative(
+        &self,
+        unknowns: &[ValueReference],
+        knowns: &[ValueReference],
+        dv_known: &[f64],
+    ) -> Result<Vec<f64>, String> {
+        if knowns.len() != dv_known.len() {
+            return Err(format!(
+                "{} knowns but {} values",
+                knowns.len(),
+                dv_known.len()
+            ));
+        }
+        let mut dv_unknown = vec![f64::NAN; unknowns.len()];
+        // SAFETY: each slice holds the number of elements passed with it.
+        let status = unsafe {
+            fmi2GetDirectionalDerivative(
+                self.component,
+                unknowns.as_ptr(),
+                unknowns.len(),
+                knowns.as_ptr(),
+                knowns.len(),
+                dv_known.as_ptr(),
+                dv_unknown.as_mut_ptr(),
+            )
+        };
+        self.expect_ok(
+            status,
+            &format!("fmi2GetDirectionalDerivative({unknowns:?}, {knowns:?})"),
+        )?;
+        Ok(dv_unknown)
     }
 
     /// `fmi2DoStep(tc, h)` without discarding earlier steps.

@@ -12,7 +12,9 @@
 //! - [`instantiate`]: the check of an FMU crate's own exported `fmi2Instantiate`.
 //! - [`suite`]: [`Conformance`], the generic checks and what they share; by job, the private
 //!   modules `wrong_state` (the wrong-state matrix), `bad_arguments`, and `bit_runs` (runs that
-//!   compare output bits: step ends, independent instances, save/restore, reset).
+//!   compare output bits: step ends, independent instances, save/restore, reset) and
+//!   `model_exchange` (the Model Exchange matrix and bad arguments, for a table with state
+//!   derivatives).
 //! - [`table_model`]: the variable table and the model's value-reference switches agree.
 //! - [`audit`]: the ModelStructure audit of a generated `modelDescription.xml`.
 
@@ -22,6 +24,7 @@ mod bit_runs;
 pub mod capture;
 pub mod harness;
 pub mod instantiate;
+mod model_exchange;
 pub mod suite;
 pub mod table_model;
 mod wrong_state;

@@ -84,7 +84,9 @@ impl<'a> Conformance<'a> {
     /// FMU passes: the wrong-state matrix, bad arguments (NULL, unknown value references,
     /// non-finite values, bad step sizes and communication points), exact step ends, two
     /// instances with different parameters interleaved and on two threads, save/restore and
-    /// serialize/deserialize, and reset.
+    /// serialize/deserialize, and reset; for a table with state derivatives also the Model
+    /// Exchange wrong-state matrix, its bad arguments and the state vector's agreement with the
+    /// variables.
     pub fn run(&self) -> Vec<String> {
         let mut problems = Vec::new();
         problems.extend(self.wrong_states());
@@ -97,6 +99,23 @@ impl<'a> Conformance<'a> {
         ] {
             if let Err(problem) = result {
                 problems.push(format!("{check}: {problem}"));
+            }
+        }
+        if !self.state_vector().0.is_empty() {
+            problems.extend(self.model_exchange_wrong_states());
+            for (check, result) in [
+                (
+                    "model exchange bad arguments",
+                    self.model_exchange_bad_arguments(),
+                ),
+                (
+                    "model exchange state vector",
+                    self.model_exchange_state_vector(),
+                ),
+            ] {
+                if let Err(problem) = result {
+                    problems.push(format!("{check}: {problem}"));
+                }
             }
         }
         problems

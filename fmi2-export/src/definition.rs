@@ -39,12 +39,23 @@ pub struct Variable {
     pub variability: Variability,
     pub initial: Option<Initial>,
     pub kind: VariableType,
-    /// For outputs: the value references of the inputs this output depends on directly at a
-    /// communication point (`<Outputs>` `dependencies`). Empty: no direct feedthrough.
+    /// For outputs: the value references of the knowns this output depends on directly at a
+    /// communication point or in continuous-time mode (`<Outputs>` `dependencies`): the inputs
+    /// (empty: no direct feedthrough) and, when the table declares state derivatives, the
+    /// continuous states. For state derivatives: the same for `<Derivatives>`.
     pub output_dependencies: &'static [ValueReference],
     /// For initial unknowns: the knowns (inputs, exact parameters) it depends on in
     /// initialization mode. `None` omits the attribute (depends on all knowns).
     pub initial_dependencies: Option<&'static [ValueReference]>,
+    /// For a state derivative: the value reference of the continuous state it is the time
+    /// derivative of (the `derivative` attribute, written as that state's index). The state
+    /// derivatives, in table order, define the continuous state vector of Model Exchange and
+    /// `<ModelStructure><Derivatives>`; a table with any of them offers Model Exchange.
+    pub derivative_of: Option<ValueReference>,
+    /// The `nominal` attribute of a Real (the typical magnitude, > 0), which
+    /// `fmi2GetNominalsOfContinuousStates` reports for a continuous state; `None` omits it
+    /// (nominal 1).
+    pub nominal: Option<f64>,
 }
 
 impl Variable {
@@ -67,6 +78,8 @@ impl Variable {
             kind,
             output_dependencies: &[],
             initial_dependencies: None,
+            derivative_of: None,
+            nominal: None,
         }
     }
 
@@ -181,6 +194,37 @@ impl Variable {
         )
     }
 
+    /// The time derivative of the continuous state `state` (a value reference of the same
+    /// table): a continuous Real local, calculated, with `derivative` pointing at the state
+    /// (FMI 2.0, section 2.2.7), and the derivative's `dependencies` on states and inputs in
+    /// `<Derivatives>`.
+    pub const fn state_derivative(
+        value_reference: ValueReference,
+        name: &'static str,
+        state: ValueReference,
+        dependencies: &'static [ValueReference],
+        unit: Option<&'static str>,
+        description: &'static str,
+    ) -> Self {
+        let mut v = Self::new(
+            value_reference,
+            name,
+            Causality::Local,
+            Variability::Continuous,
+            Some(Initial::Calculated),
+            VariableType::Real {
+                start: None,
+                unit,
+                min: None,
+                max: None,
+            },
+            description,
+        );
+        v.derivative_of = Some(state);
+        v.output_dependencies = dependencies;
+        v
+    }
+
     /// A discrete Integer output, calculated.
     pub const fn integer_output(
         value_reference: ValueReference,
@@ -230,6 +274,13 @@ impl Variable {
     /// Declares the direct dependencies of an output at communication points.
     pub const fn output_depends_on(mut self, inputs: &'static [ValueReference]) -> Self {
         self.output_dependencies = inputs;
+        self
+    }
+
+    /// Declares the `nominal` of a Real (for a continuous state: what
+    /// `fmi2GetNominalsOfContinuousStates` reports).
+    pub const fn with_nominal(mut self, nominal: f64) -> Self {
+        self.nominal = Some(nominal);
         self
     }
 
@@ -357,6 +408,52 @@ pub trait Model: Send {
         &mut self,
         input: &mut crate::state::StateReader<'_>,
     ) -> Result<(), ModelError>;
+
+    /// The model's continuous-time interface, if it offers one (a table with state
+    /// derivatives requires it): Model Exchange and directional derivatives. `None` by default,
+    /// for a Co-Simulation-only model.
+    fn continuous(&self) -> Option<&dyn ContinuousModel> {
+        None
+    }
+
+    /// [`Model::continuous`], mutable.
+    fn continuous_mut(&mut self) -> Option<&mut dyn ContinuousModel> {
+        None
+    }
+}
+
+/// The continuous-time side of a model whose table declares state derivatives
+/// ([`Variable::derivative_of`]): its state vector `x`, in the order of the table's state
+/// derivatives, the derivatives `x' = f(t, x, u)`, and the exact partial derivatives of its
+/// state derivatives and Real outputs with respect to its states and Real inputs. The layer
+/// checks states, lengths, value references and finiteness before it calls these.
+pub trait ContinuousModel {
+    /// Sets the independent variable `t` (s) that time-dependent terms are evaluated at
+    /// (`fmi2SetTime`, and the start time at initialization of a Model Exchange instance).
+    /// A Model Exchange instance calls it before anything reads the model; a Co-Simulation
+    /// instance never does.
+    fn set_time(&mut self, time: f64);
+
+    /// Writes the continuous states into `x` (as long as the state vector).
+    fn continuous_states(&self, x: &mut [f64]);
+
+    /// Sets the continuous states from `x` (as long as the state vector, finite).
+    fn set_continuous_states(&mut self, x: &[f64]);
+
+    /// Writes the state derivatives `f(t, x, u)` into `dx` (as long as the state vector).
+    fn derivatives(&self, dx: &mut [f64]);
+
+    /// `dv_unknown = (d unknowns / d knowns) dv_known`: the directional derivative of the
+    /// `unknowns` (state derivatives and Real outputs) along `dv_known` of the `knowns`
+    /// (continuous states and Real inputs), exact (FMI 2.0, section 2.1.9). The error names
+    /// the first value reference the model has no derivative for.
+    fn directional_derivative(
+        &self,
+        unknowns: &[ValueReference],
+        knowns: &[ValueReference],
+        dv_known: &[f64],
+        dv_unknown: &mut [f64],
+    ) -> Result<(), ValueReference>;
 }
 
 /// Whether FMI 2.0 (section 2.2.7) allows the (causality, variability) pair at all.

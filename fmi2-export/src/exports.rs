@@ -1,5 +1,6 @@
 //! The exported C functions of FMI 2.0 Co-Simulation (all but `fmi2Instantiate`, which each FMU
-//! crate defines in one line through [`instantiate`]).
+//! crate defines in one line through [`instantiate`]); the Model Exchange functions are in
+//! [`crate::model_exchange`].
 //!
 //! Every function checks its component pointer (NULL, then the instance tag), translates the C
 //! arguments into slices and values with NULL checks, and runs the operation of
@@ -17,7 +18,7 @@ use std::ptr;
 
 use crate::definition::FmuDefinition;
 use crate::fmu_state::SavedState;
-use crate::fsm::{Call, FsmState};
+use crate::fsm::{Call, FsmState, Interface};
 use crate::instance::{Instance, Outcome, Refusal};
 use crate::logging::{self, category_of, Logger, LOG_STATUS_ERROR, LOG_STATUS_FATAL};
 use crate::sys::*;
@@ -48,7 +49,7 @@ unsafe fn instance<'a>(c: fmi2Component) -> Option<&'a mut Instance> {
 ///
 /// # Safety
 /// As for [`instance`].
-unsafe fn guard(
+pub(crate) unsafe fn guard(
     c: fmi2Component,
     function: &str,
     body: impl FnOnce(&mut Instance) -> Outcome,
@@ -90,7 +91,7 @@ unsafe fn guard(
 ///
 /// # Safety
 /// A non-NULL `ptr` must point to `n` valid, aligned elements.
-unsafe fn input<'a, T>(ptr: *const T, n: usize, name: &str) -> Outcome<&'a [T]> {
+pub(crate) unsafe fn input<'a, T>(ptr: *const T, n: usize, name: &str) -> Outcome<&'a [T]> {
     if n == 0 {
         return Ok(&[]);
     }
@@ -107,7 +108,7 @@ unsafe fn input<'a, T>(ptr: *const T, n: usize, name: &str) -> Outcome<&'a [T]> 
 ///
 /// # Safety
 /// A non-NULL `ptr` must point to `n` valid, aligned, writable elements.
-unsafe fn output<'a, T>(ptr: *mut T, n: usize, name: &str) -> Outcome<&'a mut [T]> {
+pub(crate) unsafe fn output<'a, T>(ptr: *mut T, n: usize, name: &str) -> Outcome<&'a mut [T]> {
     if n == 0 {
         return Ok(&mut []);
     }
@@ -124,7 +125,7 @@ unsafe fn output<'a, T>(ptr: *mut T, n: usize, name: &str) -> Outcome<&'a mut [T
 ///
 /// # Safety
 /// A non-NULL `ptr` must be valid for writes.
-unsafe fn single<'a, T>(ptr: *mut T, name: &str) -> Outcome<&'a mut T> {
+pub(crate) unsafe fn single<'a, T>(ptr: *mut T, name: &str) -> Outcome<&'a mut T> {
     unsafe { ptr.as_mut() }.ok_or_else(|| Refusal::error(format!("{name} is NULL")))
 }
 
@@ -183,7 +184,8 @@ unsafe fn store_state(
 
 /// `fmi2Instantiate` for the FMU `definition`. Refuses (logs through the importer's logger when
 /// there is one, and returns NULL) a NULL or blank instance name, a GUID other than
-/// `definition.guid`, NULL callbacks or logger, and `fmi2ModelExchange`. `fmuResourceLocation`
+/// `definition.guid`, NULL callbacks or logger, and `fmi2ModelExchange` for a definition without
+/// state derivatives (Co-Simulation only). `fmuResourceLocation`
 /// may be NULL; otherwise it is decoded as a `file` URI and kept with the instance (an
 /// undecodable one is reported as a warning and ignored, since nothing here reads resources).
 ///
@@ -268,16 +270,11 @@ pub unsafe fn instantiate(
             Ok(_) => return Err("instanceName is NULL or blank".into()),
             Err(refusal) => return Err(refusal.message),
         };
-        match fmu_type {
-            fmi2CoSimulation => {}
-            fmi2ModelExchange => {
-                return Err(format!(
-                    "fmuType fmi2ModelExchange: {} supports Co-Simulation only",
-                    definition.model_identifier
-                ))
-            }
+        let interface = match fmu_type {
+            fmi2CoSimulation => Interface::CoSimulation,
+            fmi2ModelExchange => Interface::ModelExchange,
             other => return Err(format!("fmuType {other} is no fmi2Type")),
-        }
+        };
         let guid = unsafe { text(fmu_guid, "fmuGUID") }.map_err(|r| r.message)?;
         if guid != Some(definition.guid) {
             return Err(format!(
@@ -308,7 +305,13 @@ pub unsafe fn instantiate(
             },
             Err(refusal) => return Err(refusal.message),
         };
-        let instance = Instance::new(definition, logger, resources, visible != fmi2False)?;
+        let instance = Instance::new(
+            definition,
+            interface,
+            logger,
+            resources,
+            visible != fmi2False,
+        )?;
         Ok(Box::into_raw(Box::new(instance)).cast())
     }));
     match result {
@@ -728,10 +731,14 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     }
 }
 
-/// `fmi2GetDirectionalDerivative`: not provided (`providesDirectionalDerivative="false"`).
+/// `fmi2GetDirectionalDerivative`, of both interfaces: exact derivatives of the state
+/// derivatives and Real outputs with respect to the continuous states and Real inputs for a
+/// table with state derivatives, refused otherwise (`providesDirectionalDerivative="false"`);
+/// see [`crate::instance::Instance::get_directional_derivative`].
 ///
 /// # Safety
-/// `c` must be NULL or a live instance.
+/// `vUnknown_ref` and `dvUnknown` must hold `nUnknown` elements, `vKnown_ref` and `dvKnown`
+/// `nKnown` (or be NULL for 0).
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     c: fmi2Component,
@@ -742,21 +749,16 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     dvKnown: *const fmi2Real,
     dvUnknown: *mut fmi2Real,
 ) -> fmi2Status {
-    let _ = (
-        vUnknown_ref,
-        nUnknown,
-        vKnown_ref,
-        nKnown,
-        dvKnown,
-        dvUnknown,
-    );
     unsafe {
-        guard(c, "fmi2GetDirectionalDerivative", |i| {
-            i.require(Call::GetDirectionalDerivative)?;
-            Err(Refusal::error(
-                "directional derivatives are not provided (providesDirectionalDerivative=\"false\")",
-            ))
-        })
+        crate::model_exchange::fmi2GetDirectionalDerivative(
+            c,
+            vUnknown_ref,
+            nUnknown,
+            vKnown_ref,
+            nKnown,
+            dvKnown,
+            dvUnknown,
+        )
     }
 }
 

@@ -263,6 +263,13 @@ impl crate::instance::Instance {
     /// `fmi2SetFMUstate`: restores the model and the layer's bookkeeping.
     pub fn restore_state(&mut self, saved: &SavedState) -> crate::instance::Outcome {
         self.require(crate::fsm::Call::SetFmuState)?;
+        if !saved.progress.state.belongs_to(self.interface) {
+            return Err(crate::instance::Refusal::error(format!(
+                "FMUstate was taken in state {} of an instance of another interface; this is a {} instance",
+                saved.progress.state.name(),
+                self.interface.name()
+            )));
+        }
         self.model = saved.model.clone_box();
         self.progress = saved.progress;
         // A state is never captured in the error state (`Call::GetFmuState`), so restoring one

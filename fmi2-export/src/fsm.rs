@@ -1,10 +1,30 @@
-//! The Co-Simulation state machine of FMI 2.0 (section 4.2.4): the states of an instance, which
-//! function may be called in which state, and which variable may be set or read in which state.
+//! The state machines of FMI 2.0, Co-Simulation (section 4.2.4) and Model Exchange (section
+//! 3.2.3): the states of an instance, which function may be called in which state (and with
+//! which interface), and which variable may be set or read in which state.
 
-use crate::definition::{Causality, Initial, Variability, Variable};
+use crate::definition::{Causality, Initial, Variability, Variable, VariableType};
+
+/// The interface an instance was instantiated with (`fmuType` of `fmi2Instantiate`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Interface {
+    CoSimulation,
+    ModelExchange,
+}
+
+impl Interface {
+    /// The name in log messages.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Interface::CoSimulation => "Co-Simulation",
+            Interface::ModelExchange => "Model Exchange",
+        }
+    }
+}
 
 /// State of an instance. `StepInProgress` and `StepCanceled` do not exist here: steps are never
-/// asynchronous.
+/// asynchronous. `StepComplete` and `StepFailed` are states of Co-Simulation instances only,
+/// `EventMode` and `ContinuousTimeMode` of Model Exchange instances only; the others are
+/// common.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum FsmState {
     Instantiated,
@@ -14,11 +34,13 @@ pub enum FsmState {
     Terminated,
     Error,
     Fatal,
+    EventMode,
+    ContinuousTimeMode,
 }
 
 impl FsmState {
     /// Every state.
-    pub const ALL: [FsmState; 7] = [
+    pub const ALL: [FsmState; 9] = [
         FsmState::Instantiated,
         FsmState::InitializationMode,
         FsmState::StepComplete,
@@ -26,11 +48,26 @@ impl FsmState {
         FsmState::Terminated,
         FsmState::Error,
         FsmState::Fatal,
+        FsmState::EventMode,
+        FsmState::ContinuousTimeMode,
     ];
 
     /// The state's bit in the state sets of [`Call`] and [`crate::vr_index::Access`].
-    pub const fn bit(self) -> u8 {
-        1 << self as u8
+    pub const fn bit(self) -> u16 {
+        1 << self as u16
+    }
+
+    /// Whether an instance of `interface` can be in this state.
+    pub const fn belongs_to(self, interface: Interface) -> bool {
+        match self {
+            FsmState::StepComplete | FsmState::StepFailed => {
+                matches!(interface, Interface::CoSimulation)
+            }
+            FsmState::EventMode | FsmState::ContinuousTimeMode => {
+                matches!(interface, Interface::ModelExchange)
+            }
+            _ => true,
+        }
     }
 
     /// Stable code used in serialized FMU states.
@@ -53,16 +90,20 @@ impl FsmState {
             FsmState::Terminated => "terminated",
             FsmState::Error => "error",
             FsmState::Fatal => "fatal",
+            FsmState::EventMode => "event mode",
+            FsmState::ContinuousTimeMode => "continuous-time mode",
         }
     }
 }
 
-const I: u8 = FsmState::Instantiated.bit();
-const INIT: u8 = FsmState::InitializationMode.bit();
-const SC: u8 = FsmState::StepComplete.bit();
-const SF: u8 = FsmState::StepFailed.bit();
-const T: u8 = FsmState::Terminated.bit();
-const E: u8 = FsmState::Error.bit();
+const I: u16 = FsmState::Instantiated.bit();
+const INIT: u16 = FsmState::InitializationMode.bit();
+const SC: u16 = FsmState::StepComplete.bit();
+const SF: u16 = FsmState::StepFailed.bit();
+const T: u16 = FsmState::Terminated.bit();
+const E: u16 = FsmState::Error.bit();
+const EM: u16 = FsmState::EventMode.bit();
+const CT: u16 = FsmState::ContinuousTimeMode.bit();
 
 /// The functions whose admissibility depends on the state.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -74,7 +115,10 @@ pub enum Call {
     Terminate,
     Reset,
     GetValues,
+    /// `fmi2SetInteger`, `fmi2SetBoolean`, `fmi2SetString`.
     SetValues,
+    /// `fmi2SetReal`, which continuous-time mode allows too (for continuous inputs).
+    SetReal,
     GetFmuState,
     SetFmuState,
     FreeFmuState,
@@ -86,31 +130,73 @@ pub enum Call {
     DoStep,
     CancelStep,
     GetStatus,
+    EnterEventMode,
+    NewDiscreteStates,
+    EnterContinuousTimeMode,
+    CompletedIntegratorStep,
+    SetTime,
+    SetContinuousStates,
+    GetEventIndicators,
+    GetContinuousStates,
+    GetDerivatives,
+    GetNominalsOfContinuousStates,
 }
 
 impl Call {
-    /// The states in which the call is allowed, as a bit set: the table of FMI 2.0, section
-    /// 4.2.4. In the error state only reset, restoring a state saved before, freeing states,
-    /// the Get functions (for debugging: the values are those the error left), status queries
-    /// and logging remain; a state is not saved there (FMI 2.0, section 2.1.3: a restart is
-    /// from a state "called before in non-erroneous state"). After a fatal error nothing.
-    const fn allowed(self) -> u8 {
+    /// The states in which the call is allowed, as a bit set: the tables of FMI 2.0, sections
+    /// 4.2.4 (Co-Simulation) and 3.2.3 (Model Exchange). In the error state only reset,
+    /// restoring a state saved before, freeing states, the Get functions (for debugging: the
+    /// values are those the error left), status queries and logging remain; a state is not
+    /// saved there (FMI 2.0, section 2.1.3: a restart is from a state "called before in
+    /// non-erroneous state"). After a fatal error nothing.
+    const fn allowed(self) -> u16 {
         match self {
-            Call::SetDebugLogging => I | INIT | SC | SF | T | E,
+            Call::SetDebugLogging => I | INIT | SC | SF | T | E | EM | CT,
             Call::SetupExperiment | Call::EnterInitializationMode => I,
             Call::ExitInitializationMode => INIT,
-            Call::Terminate => SC | SF,
+            Call::Terminate => SC | SF | EM | CT,
             Call::Reset | Call::SetFmuState | Call::FreeFmuState | Call::DeSerializeFmuState => {
-                I | INIT | SC | SF | T | E
+                I | INIT | SC | SF | T | E | EM | CT
             }
-            Call::GetValues => INIT | SC | SF | T | E,
-            Call::GetDirectionalDerivative => INIT | SC | SF | T,
-            Call::SetValues | Call::SetRealInputDerivatives => I | INIT | SC,
-            Call::GetFmuState | Call::SerializeFmuState => I | INIT | SC | SF | T,
+            Call::GetValues => INIT | SC | SF | T | E | EM | CT,
+            Call::GetDirectionalDerivative => INIT | SC | SF | T | EM | CT,
+            Call::SetValues => I | INIT | SC | EM,
+            Call::SetReal => I | INIT | SC | EM | CT,
+            Call::SetRealInputDerivatives => I | INIT | SC,
+            Call::GetFmuState | Call::SerializeFmuState => I | INIT | SC | SF | T | EM | CT,
             Call::GetRealOutputDerivatives => SC | SF | T,
             Call::DoStep => SC,
             Call::CancelStep => 0,
             Call::GetStatus => SC | SF | T | E,
+            Call::EnterEventMode => EM | CT,
+            Call::NewDiscreteStates | Call::EnterContinuousTimeMode => EM,
+            Call::CompletedIntegratorStep | Call::SetContinuousStates => CT,
+            Call::SetTime => EM | CT,
+            Call::GetEventIndicators | Call::GetContinuousStates => INIT | EM | CT | T | E,
+            Call::GetDerivatives => EM | CT | T | E,
+            Call::GetNominalsOfContinuousStates => I | EM | CT | T | E,
+        }
+    }
+
+    /// The interface the call belongs to; `None` for the calls common to both.
+    pub const fn interface(self) -> Option<Interface> {
+        match self {
+            Call::SetRealInputDerivatives
+            | Call::GetRealOutputDerivatives
+            | Call::DoStep
+            | Call::CancelStep
+            | Call::GetStatus => Some(Interface::CoSimulation),
+            Call::EnterEventMode
+            | Call::NewDiscreteStates
+            | Call::EnterContinuousTimeMode
+            | Call::CompletedIntegratorStep
+            | Call::SetTime
+            | Call::SetContinuousStates
+            | Call::GetEventIndicators
+            | Call::GetContinuousStates
+            | Call::GetDerivatives
+            | Call::GetNominalsOfContinuousStates => Some(Interface::ModelExchange),
+            _ => None,
         }
     }
 
@@ -143,7 +229,7 @@ pub fn check_set(state: FsmState, variable: &Variable) -> Result<(), &'static st
                 Err("only inputs and variables with initial exact or approx can be set before initialization ends")
             }
         }
-        FsmState::StepComplete => {
+        FsmState::StepComplete | FsmState::EventMode => {
             let tunable_parameter = variable.causality == Causality::Parameter
                 && variable.variability == Variability::Tunable;
             if is_input || tunable_parameter {
@@ -152,13 +238,27 @@ pub fn check_set(state: FsmState, variable: &Variable) -> Result<(), &'static st
                 Err("after initialization only inputs and tunable parameters can be set")
             }
         }
+        FsmState::ContinuousTimeMode => {
+            let continuous_real = variable.variability == Variability::Continuous
+                && matches!(variable.kind, VariableType::Real { .. });
+            if is_input && continuous_real {
+                Ok(())
+            } else {
+                Err("in continuous-time mode only continuous Real inputs can be set")
+            }
+        }
         _ => Err("no variable can be set in this state"),
     }
 }
 
-/// Whether `variable` may be read in `state` (the call itself being allowed there).
+/// Whether `variable` may be read in `state` (the call itself being allowed there). In
+/// initialization mode a local can be read only if it is a state derivative (FMI 2.0, section
+/// 3.2.3: outputs, continuous states and state derivatives).
 pub fn check_get(state: FsmState, variable: &Variable) -> Result<(), &'static str> {
-    if state == FsmState::InitializationMode && variable.causality == Causality::Local {
+    if state == FsmState::InitializationMode
+        && variable.causality == Causality::Local
+        && variable.derivative_of.is_none()
+    {
         return Err("a local variable cannot be read in initialization mode");
     }
     Ok(())

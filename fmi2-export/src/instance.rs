@@ -17,7 +17,7 @@ use crate::definition::{
     Variable, VariableType,
 };
 use crate::fmu_state::OwnedStates;
-use crate::fsm::{check_get, check_set, Call, FsmState};
+use crate::fsm::{check_get, check_set, Call, FsmState, Interface};
 use crate::logging::{Logger, LOG_EVENTS};
 use crate::sys::{fmi2DoStepStatus, fmi2LastSuccessfulTime, fmi2PendingStatus, fmi2Terminated};
 use crate::sys::{fmi2Status, fmi2StatusKind};
@@ -108,10 +108,16 @@ impl Progress {
 pub struct Instance {
     tag: u64,
     pub(crate) definition: &'static FmuDefinition,
+    /// Co-Simulation or Model Exchange, as instantiated.
+    pub(crate) interface: Interface,
+    /// The continuous states, in the order of the table's state derivatives, and those
+    /// derivatives (empty for a Co-Simulation-only table).
+    pub(crate) states_vrs: Vec<ValueReference>,
+    pub(crate) derivative_vrs: Vec<ValueReference>,
     pub(crate) logger: Logger,
     resource_location: Option<PathBuf>,
     visible: bool,
-    index: VariableIndex,
+    pub(crate) index: VariableIndex,
     /// The value reference of the independent variable, which the layer answers itself.
     independent: Option<ValueReference>,
     pub(crate) model: Box<dyn Model>,
@@ -151,14 +157,35 @@ pub fn fresh_model(definition: &FmuDefinition) -> Result<Box<dyn Model>, String>
 }
 
 impl Instance {
-    /// A new instance in the instantiated state with the table's start values.
+    /// A new instance of `interface` in the instantiated state with the table's start values.
+    /// Model Exchange needs a table with state derivatives and a model with a
+    /// [`ContinuousModel`].
     pub fn new(
         definition: &'static FmuDefinition,
+        interface: Interface,
         logger: Logger,
         resource_location: Option<PathBuf>,
         visible: bool,
     ) -> Result<Self, String> {
         let model = fresh_model(definition)?;
+        let derivatives = || {
+            definition
+                .variables
+                .iter()
+                .filter(|v| v.derivative_of.is_some())
+        };
+        let derivative_vrs: Vec<ValueReference> =
+            derivatives().map(|v| v.value_reference).collect();
+        let states_vrs: Vec<ValueReference> =
+            derivatives().filter_map(|v| v.derivative_of).collect();
+        if interface == Interface::ModelExchange
+            && (states_vrs.is_empty() || model.continuous().is_none())
+        {
+            return Err(format!(
+                "fmuType fmi2ModelExchange: {} supports Co-Simulation only",
+                definition.model_identifier
+            ));
+        }
         let index = VariableIndex::new(definition.variables);
         let independent = definition
             .variables
@@ -168,6 +195,9 @@ impl Instance {
         Ok(Instance {
             tag: INSTANCE_TAG,
             definition,
+            interface,
+            states_vrs,
+            derivative_vrs,
             logger,
             resource_location,
             visible,
@@ -209,7 +239,8 @@ impl Instance {
     /// error state the message names the error that put the instance there.
     pub fn require(&self, call: Call) -> Outcome {
         let state = self.progress.state;
-        if call.is_allowed_in(state) {
+        let other_interface = call.interface().filter(|&i| i != self.interface);
+        if other_interface.is_none() && call.is_allowed_in(state) {
             return Ok(());
         }
         let why = match (&self.error_cause, state) {
@@ -220,6 +251,13 @@ impl Instance {
             ),
             _ => format!("state {}", state.name()),
         };
+        if let Some(interface) = other_interface {
+            return Err(Refusal::wrong_state(format!(
+                "a function of {} only, and this is a {} instance (in {why})",
+                interface.name(),
+                self.interface.name()
+            )));
+        }
         if call == Call::CancelStep {
             return Err(Refusal::wrong_state(format!(
                 "no asynchronous step is ever in progress ({why})"
@@ -245,7 +283,7 @@ impl Instance {
 
     /// Turns a model failure into a refusal and puts the instance into the error state (or, for
     /// a discarded step, the step-failed state).
-    fn model_failed(&mut self, what: &str, error: ModelError) -> Refusal {
+    pub(crate) fn model_failed(&mut self, what: &str, error: ModelError) -> Refusal {
         match error {
             ModelError::Discard(message) if self.progress.state == FsmState::StepComplete => {
                 self.progress.state = FsmState::StepFailed;
@@ -317,11 +355,14 @@ impl Instance {
     }
 
     /// Lets the model compute its initial values if a Set happened since it last did.
-    fn ensure_initialized(&mut self) -> Outcome {
+    pub(crate) fn ensure_initialized(&mut self) -> Outcome {
         if self.progress.state == FsmState::InitializationMode && self.progress.needs_initialize {
             let start = self.progress.start_time;
             if let Err(e) = self.model.initialize(start) {
                 return Err(self.model_failed("the model could not initialize", e));
+            }
+            if self.interface == Interface::ModelExchange {
+                self.continuous_mut()?.set_time(start);
             }
             self.progress.needs_initialize = false;
         }
@@ -334,12 +375,16 @@ impl Instance {
         self.progress.needs_initialize = true;
         self.ensure_initialized()?;
         let p = &mut self.progress;
-        p.state = FsmState::StepComplete;
+        p.state = match self.interface {
+            Interface::CoSimulation => FsmState::StepComplete,
+            Interface::ModelExchange => FsmState::EventMode,
+        };
         p.next_time = p.start_time;
         p.last_successful_time = p.start_time;
         p.terminated = false;
         let start = p.start_time;
-        self.log_event(&format!("initialized, step complete at t = {start:?}"));
+        let state = p.state.name();
+        self.log_event(&format!("initialized, {state} at t = {start:?}"));
         Ok(())
     }
 
@@ -452,7 +497,7 @@ impl Instance {
         as_f64: impl Fn(T) -> f64,
     ) -> bool {
         let state = self.progress.state;
-        if !Call::SetValues.is_allowed_in(state) {
+        if !set_call(base).is_allowed_in(state) {
             return false;
         }
         let bit = state.bit();
@@ -475,7 +520,7 @@ impl Instance {
         if self.settable_without_checks(vrs, values, base, as_f64) {
             return Ok(());
         }
-        self.require(Call::SetValues)?;
+        self.require(set_call(base))?;
         for (&vr, &value) in vrs.iter().zip(values) {
             let variable = self.resolve(vr, base, check_set)?;
             check_value(variable, value).map_err(|why| {
@@ -674,6 +719,15 @@ impl Instance {
     /// Records a panic: the instance becomes unusable.
     pub(crate) fn mark_fatal(&mut self) {
         self.progress.state = FsmState::Fatal;
+    }
+}
+
+/// The call that sets values of type `base`: `fmi2SetReal` is allowed in continuous-time mode
+/// too.
+fn set_call(base: BaseType) -> Call {
+    match base {
+        BaseType::Real => Call::SetReal,
+        _ => Call::SetValues,
     }
 }
 

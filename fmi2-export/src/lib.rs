@@ -1,4 +1,4 @@
-//! FMI 2.0 Co-Simulation export layer, shared by the FMUs of this workspace.
+//! FMI 2.0 Co-Simulation and Model Exchange export layer, shared by the FMUs of this workspace.
 //!
 //! An FMU crate declares one `static` [`FmuDefinition`] (identity, variable table, log
 //! categories, a constructor of its [`Model`]) and exports `fmi2Instantiate` in one line through
@@ -21,18 +21,20 @@ pub mod fsm;
 pub mod instance;
 pub mod logging;
 pub mod model_description;
+pub mod model_exchange;
 pub mod state;
 pub mod units;
 mod uri;
 pub mod vr_index;
 
 pub use definition::{
-    BaseType, Causality, DefaultExperiment, FmuDefinition, Initial, LogCategory, Model, ModelError,
-    ValueReference, Variability, Variable, VariableType,
+    BaseType, Causality, ContinuousModel, DefaultExperiment, FmuDefinition, Initial, LogCategory,
+    Model, ModelError, ValueReference, Variability, Variable, VariableType,
 };
 pub use exports::instantiate;
 /// The C types of the FMI 2.0 interface, from [`fmi2_sys`].
 pub use fmi2_sys as sys;
+pub use fsm::Interface;
 pub use logging::STANDARD_LOG_CATEGORIES;
 pub use model_description::{model_description_xml, validate_definition};
 pub use state::{StateReader, StateWriter};

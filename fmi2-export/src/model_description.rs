@@ -30,18 +30,30 @@ fn bool_text(value: bool) -> &'static str {
     }
 }
 
-/// Whether `v` belongs into `<InitialUnknowns>`: outputs with initial approx or calculated, and
-/// calculated parameters.
-pub fn is_initial_unknown(v: &Variable) -> bool {
+/// The value references of the continuous states of `def`: what its state derivatives are the
+/// derivatives of, in table order.
+pub fn continuous_states(def: &FmuDefinition) -> Vec<ValueReference> {
+    def.variables
+        .iter()
+        .filter_map(|v| v.derivative_of)
+        .collect()
+}
+
+/// Whether `v` belongs into `<InitialUnknowns>` (FMI 2.0, section 2.2.8): outputs, continuous
+/// states and state derivatives with initial approx or calculated, and calculated parameters;
+/// `states` is [`continuous_states`].
+pub fn is_initial_unknown(v: &Variable, states: &[ValueReference]) -> bool {
+    let approx_or_calculated = matches!(
+        v.effective_initial(),
+        Some(Initial::Approx | Initial::Calculated)
+    );
     match v.causality {
-        Causality::Output => {
-            matches!(
-                v.effective_initial(),
-                Some(Initial::Approx | Initial::Calculated)
-            )
-        }
         Causality::CalculatedParameter => true,
-        _ => false,
+        Causality::Output => approx_or_calculated,
+        _ => {
+            approx_or_calculated
+                && (v.derivative_of.is_some() || states.contains(&v.value_reference))
+        }
     }
 }
 
@@ -116,6 +128,23 @@ fn write_document(xml: &mut Xml, def: &FmuDefinition) -> io::Result<()> {
         ("numberOfEventIndicators", "0"),
     ]);
     xml.start("fmiModelDescription", &root)?;
+    let model_exchange = !continuous_states(def).is_empty();
+    let directional = bool_text(model_exchange);
+    if model_exchange {
+        xml.empty(
+            "ModelExchange",
+            &[
+                ("modelIdentifier", def.model_identifier),
+                ("needsExecutionTool", "false"),
+                ("completedIntegratorStepNotNeeded", "true"),
+                ("canBeInstantiatedOnlyOncePerProcess", "false"),
+                ("canNotUseMemoryManagementFunctions", "true"),
+                ("canGetAndSetFMUstate", "true"),
+                ("canSerializeFMUstate", "true"),
+                ("providesDirectionalDerivative", directional),
+            ],
+        )?;
+    }
     xml.empty(
         "CoSimulation",
         &[
@@ -128,7 +157,7 @@ fn write_document(xml: &mut Xml, def: &FmuDefinition) -> io::Result<()> {
             ("canNotUseMemoryManagementFunctions", "true"),
             ("canGetAndSetFMUstate", "true"),
             ("canSerializeFMUstate", "true"),
-            ("providesDirectionalDerivative", "false"),
+            ("providesDirectionalDerivative", directional),
         ],
     )?;
     write_units(xml, def)?;
@@ -159,8 +188,9 @@ fn write_document(xml: &mut Xml, def: &FmuDefinition) -> io::Result<()> {
         ],
     )?;
     xml.start("ModelVariables", &[])?;
+    let index = indices(def);
     for v in def.variables {
-        write_variable(xml, v)?;
+        write_variable(xml, v, &index)?;
     }
     xml.end("ModelVariables")?;
     write_structure(xml, def)?;
@@ -209,7 +239,11 @@ fn write_units(xml: &mut Xml, def: &FmuDefinition) -> io::Result<()> {
     xml.end("UnitDefinitions")
 }
 
-fn write_variable(xml: &mut Xml, v: &Variable) -> io::Result<()> {
+fn write_variable(
+    xml: &mut Xml,
+    v: &Variable,
+    index: &HashMap<ValueReference, usize>,
+) -> io::Result<()> {
     let vr = v.value_reference.to_string();
     let mut attributes = vec![("name", v.name), ("valueReference", vr.as_str())];
     if !v.description.is_empty() {
@@ -233,7 +267,11 @@ fn write_variable(xml: &mut Xml, v: &Variable) -> io::Result<()> {
                 unit.map(|u| ("unit", u.to_string())),
                 min.map(|m| ("min", real(m))),
                 max.map(|m| ("max", real(m))),
+                v.nominal.map(|n| ("nominal", real(n))),
                 start.map(|s| ("start", real(s))),
+                v.derivative_of
+                    .and_then(|state| index.get(&state))
+                    .map(|i| ("derivative", i.to_string())),
             ]
             .into_iter()
             .flatten()
@@ -290,7 +328,13 @@ fn write_structure(xml: &mut Xml, def: &FmuDefinition) -> io::Result<()> {
     let outputs: Vec<_> = numbered()
         .filter(|(_, v)| v.causality == Causality::Output)
         .collect();
-    let initial: Vec<_> = numbered().filter(|(_, v)| is_initial_unknown(v)).collect();
+    let states = continuous_states(def);
+    let derivatives: Vec<_> = numbered()
+        .filter(|(_, v)| v.derivative_of.is_some())
+        .collect();
+    let initial: Vec<_> = numbered()
+        .filter(|(_, v)| is_initial_unknown(v, &states))
+        .collect();
     if outputs.is_empty() && initial.is_empty() {
         return xml.empty("ModelStructure", &[]);
     }
@@ -305,6 +349,17 @@ fn write_structure(xml: &mut Xml, def: &FmuDefinition) -> io::Result<()> {
             )?;
         }
         xml.end("Outputs")?;
+    }
+    if !derivatives.is_empty() {
+        xml.start("Derivatives", &[])?;
+        for (i, v) in derivatives {
+            write_unknown(
+                xml,
+                i,
+                Some(&dependency_list(v.output_dependencies, &index)),
+            )?;
+        }
+        xml.end("Derivatives")?;
     }
     if !initial.is_empty() {
         xml.start("InitialUnknowns", &[])?;
@@ -449,6 +504,16 @@ fn check_variable(v: &Variable, problems: &mut Vec<String>) {
         )),
         _ => {}
     }
+    if let Some(nominal) = v.nominal {
+        if !(nominal.is_finite() && nominal > 0.0) {
+            problems.push(format!(
+                "{name}: nominal {nominal:?} must be finite and > 0"
+            ));
+        }
+        if !matches!(v.kind, VariableType::Real { .. }) {
+            problems.push(format!("{name}: only a Real has a nominal"));
+        }
+    }
     check_range(v, problems);
 }
 
@@ -507,15 +572,23 @@ fn check_dependencies(def: &FmuDefinition, problems: &mut Vec<String>) {
         .iter()
         .map(|v| (v.value_reference, v))
         .collect();
+    let states = continuous_states(def);
     for v in def.variables {
-        if !v.output_dependencies.is_empty() && v.causality != Causality::Output {
-            problems.push(format!("{}: only outputs have output dependencies", v.name));
+        let has_dependencies = v.causality == Causality::Output || v.derivative_of.is_some();
+        if !v.output_dependencies.is_empty() && !has_dependencies {
+            problems.push(format!(
+                "{}: only outputs and state derivatives have output dependencies",
+                v.name
+            ));
+        }
+        if let Some(state) = v.derivative_of {
+            check_state_derivative(v, state, &by_vr, problems);
         }
         for vr in v.output_dependencies {
             match by_vr.get(vr) {
-                Some(d) if d.causality == Causality::Input => {}
+                Some(d) if d.causality == Causality::Input || states.contains(vr) => {}
                 Some(d) => problems.push(format!(
-                    "{}: output dependency {} is not an input",
+                    "{}: output dependency {} is neither an input nor a continuous state",
                     v.name, d.name
                 )),
                 None => problems.push(format!(
@@ -527,7 +600,7 @@ fn check_dependencies(def: &FmuDefinition, problems: &mut Vec<String>) {
         let Some(initial) = v.initial_dependencies else {
             continue;
         };
-        if !is_initial_unknown(v) {
+        if !is_initial_unknown(v, &states) {
             problems.push(format!(
                 "{}: initial dependencies given, but it is no initial unknown",
                 v.name
@@ -546,6 +619,47 @@ fn check_dependencies(def: &FmuDefinition, problems: &mut Vec<String>) {
                 )),
             }
         }
+    }
+}
+
+/// A state derivative must be a continuous Real whose state is a continuous Real of the table
+/// (not itself a state derivative), each state differentiated once; a `nominal` must be finite
+/// and > 0.
+fn check_state_derivative(
+    v: &Variable,
+    state: ValueReference,
+    by_vr: &HashMap<ValueReference, &Variable>,
+    problems: &mut Vec<String>,
+) {
+    let continuous_real = |v: &Variable| {
+        v.variability == Variability::Continuous && matches!(v.kind, VariableType::Real { .. })
+    };
+    if !continuous_real(v) {
+        problems.push(format!(
+            "{}: a state derivative must be a continuous Real",
+            v.name
+        ));
+    }
+    match by_vr.get(&state) {
+        Some(s) if continuous_real(s) && s.derivative_of.is_none() => {}
+        Some(s) => problems.push(format!(
+            "{}: its state {} is no continuous Real or is itself a state derivative",
+            v.name, s.name
+        )),
+        None => problems.push(format!(
+            "{}: derivative of unknown value reference {state}",
+            v.name
+        )),
+    }
+    let twice = by_vr
+        .values()
+        .filter(|other| other.derivative_of == Some(state))
+        .count();
+    if twice > 1 {
+        problems.push(format!(
+            "{}: value reference {state} has {twice} state derivatives",
+            v.name
+        ));
     }
 }
 

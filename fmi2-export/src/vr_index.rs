@@ -8,6 +8,15 @@
 use crate::definition::{BaseType, ValueReference, Variable, VariableType};
 use crate::fsm::{check_get, check_set, Call, FsmState};
 
+/// The call that sets `variable`: `fmi2SetReal` for a Real, which continuous-time mode allows
+/// too, [`Call::SetValues`] otherwise.
+pub const fn set_call(variable: &Variable) -> Call {
+    match variable.kind {
+        VariableType::Real { .. } => Call::SetReal,
+        _ => Call::SetValues,
+    }
+}
+
 /// Value references below this are looked up in a dense array.
 const DENSE_LIMIT: ValueReference = 1 << 16;
 const ABSENT: u32 = u32::MAX;
@@ -17,9 +26,9 @@ const ABSENT: u32 = u32::MAX;
 pub struct Access {
     pub base: BaseType,
     /// The states (bits of [`FsmState::bit`]) in which a Get of it passes every check.
-    pub readable_in: u8,
+    pub readable_in: u16,
     /// The states in which a Set of it passes every check but the value's.
-    pub settable_in: u8,
+    pub settable_in: u16,
     /// The range a value to be set must lie in (infinite where the table declares none).
     pub min: f64,
     pub max: f64,
@@ -52,7 +61,7 @@ impl Access {
         Access {
             base: variable.base_type(),
             readable_in: states(Call::GetValues, check_get),
-            settable_in: states(Call::SetValues, check_set),
+            settable_in: states(set_call(variable), check_set),
             min: min.unwrap_or(f64::NEG_INFINITY),
             max: max.unwrap_or(f64::INFINITY),
         }
@@ -218,7 +227,7 @@ mod tests {
             for state in FsmState::ALL {
                 assert_eq!(Access::NONE.readable_in | Access::NONE.settable_in, 0);
                 let readable = Call::GetValues.is_allowed_in(state) && check_get(state, &v).is_ok();
-                let settable = Call::SetValues.is_allowed_in(state) && check_set(state, &v).is_ok();
+                let settable = set_call(&v).is_allowed_in(state) && check_set(state, &v).is_ok();
                 assert_eq!(
                     access.readable_in & state.bit() != 0,
                     readable,

@@ -276,6 +276,8 @@ const fn real(
         },
         output_dependencies: &[],
         initial_dependencies: None,
+        derivative_of: None,
+        nominal: None,
     }
 }
 
@@ -332,6 +334,8 @@ static BAD_VARIABLES: [Variable; 14] = [
         },
         output_dependencies: &[],
         initial_dependencies: None,
+        derivative_of: None,
+        nominal: None,
     },
     Variable::real_output(8, "depends_on_parameter", None, "").output_depends_on(&[1]),
     Variable::real_output(9, "depends_on_nothing_known", None, "").output_depends_on(&[99]),
@@ -392,7 +396,7 @@ fn validation_names_every_violation() {
         "calc_with_start: a calculated variable must not have a start value",
         "continuous_parameter: causality parameter with variability continuous is not allowed",
         "int_continuous: only Real variables can be continuous",
-        "depends_on_parameter: output dependency p is not an input",
+        "depends_on_parameter: output dependency p is neither an input nor a continuous state",
         "depends_on_nothing_known: output dependency on unknown value reference 99",
         "initial_deps_on_parameter: initial dependencies given, but it is no initial unknown",
         "initial_dep_on_output: initial dependency depends_on_parameter is no input",

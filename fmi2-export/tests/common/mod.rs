@@ -45,6 +45,8 @@ pub static VARIABLES: [Variable; 16] = [
         },
         output_dependencies: &[],
         initial_dependencies: None,
+        derivative_of: None,
+        nominal: None,
     },
     Variable::real_parameter(M, "m", 1.0, Some("kg"), "Mass").with_range(1e-3, 1e3),
     Variable::real_parameter(K, "k", 4.0, Some("N/m"), "Stiffness (must be > 0)"),
@@ -71,6 +73,8 @@ pub static VARIABLES: [Variable; 16] = [
         },
         output_dependencies: &[],
         initial_dependencies: Some(&[M, K]),
+        derivative_of: None,
+        nominal: None,
     },
     Variable::integer_output(STEPS, "steps", "Completed communication steps"),
     Variable::integer_parameter(
@@ -100,6 +104,8 @@ pub static VARIABLES: [Variable; 16] = [
         },
         output_dependencies: &[],
         initial_dependencies: None,
+        derivative_of: None,
+        nominal: None,
     },
     Variable {
         name: "energy",
@@ -116,6 +122,8 @@ pub static VARIABLES: [Variable; 16] = [
         },
         output_dependencies: &[],
         initial_dependencies: None,
+        derivative_of: None,
+        nominal: None,
     },
 ];
 
