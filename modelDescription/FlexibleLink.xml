@@ -1,6 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="2.0" modelName="FlexibleLink" guid="{ed7aa3bb-d2e3-48d2-8768-6428343110bb}" description="Flexible link rotating in the horizontal plane: hub inertia Iz, Euler-Bernoulli beam (rho, L, EI) with N = 1..4 clamped-free modes normalised to 1 at the tip, optional tip payload (m_p, J_p) and damping Cs = beta_s K. Equations of motion M(q) [theta_ddot; q_ddot] + C [theta_dot; q_dot] + [0; K q + Cs q_dot] = [1; 0] (u + tau_d): the plant of Ozguney &amp; Burkan with the paper&apos;s mass-matrix errors corrected. Inputs u and tau_d are held over each communication step." version="0.1.0" generationTool="flexlink-fmi 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
-  <CoSimulation modelIdentifier="FlexibleLink" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <ModelExchange modelIdentifier="FlexibleLink" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
+  <CoSimulation modelIdentifier="FlexibleLink" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="J">
       <BaseUnit kg="1" m="2" s="-2"/>
@@ -35,11 +36,17 @@
     <Unit name="m/s">
       <BaseUnit m="1" s="-1"/>
     </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+    </Unit>
     <Unit name="rad">
       <BaseUnit rad="1"/>
     </Unit>
     <Unit name="rad/s">
       <BaseUnit s="-1" rad="1"/>
+    </Unit>
+    <Unit name="rad/s2">
+      <BaseUnit s="-2" rad="1"/>
     </Unit>
     <Unit name="s">
       <BaseUnit s="1"/>
@@ -115,35 +122,35 @@
     <ScalarVariable name="tau_d" valueReference="101" description="External disturbance torque at the hub, held constant over each communication step" causality="input" variability="continuous">
       <Real unit="N.m" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="theta" valueReference="200" description="Hub angle" causality="output" variability="continuous" initial="calculated">
-      <Real unit="rad"/>
+    <ScalarVariable name="theta" valueReference="200" description="Hub angle (a continuous state)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad" nominal="0.1"/>
     </ScalarVariable>
-    <ScalarVariable name="theta_dot" valueReference="201" description="Hub angular velocity" causality="output" variability="continuous" initial="calculated">
-      <Real unit="rad/s"/>
+    <ScalarVariable name="theta_dot" valueReference="201" description="Hub angular velocity (a continuous state)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s" nominal="0.1"/>
     </ScalarVariable>
-    <ScalarVariable name="q[1]" valueReference="202" description="Modal coordinate of mode 1 (tip-normalised: the tip deflection for N = 1)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m"/>
+    <ScalarVariable name="q[1]" valueReference="202" description="Modal coordinate of mode 1 (tip-normalised: the tip deflection for N = 1); a continuous state" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m" nominal="1e-5"/>
     </ScalarVariable>
-    <ScalarVariable name="q[2]" valueReference="203" description="Modal coordinate of mode 2 (0 when n_modes &lt; 2)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m"/>
+    <ScalarVariable name="q[2]" valueReference="203" description="Modal coordinate of mode 2 (0 when n_modes &lt; 2); a continuous state" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m" nominal="1e-5"/>
     </ScalarVariable>
-    <ScalarVariable name="q[3]" valueReference="204" description="Modal coordinate of mode 3 (0 when n_modes &lt; 3)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m"/>
+    <ScalarVariable name="q[3]" valueReference="204" description="Modal coordinate of mode 3 (0 when n_modes &lt; 3); a continuous state" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m" nominal="1e-5"/>
     </ScalarVariable>
-    <ScalarVariable name="q[4]" valueReference="205" description="Modal coordinate of mode 4 (0 when n_modes &lt; 4)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m"/>
+    <ScalarVariable name="q[4]" valueReference="205" description="Modal coordinate of mode 4 (0 when n_modes &lt; 4); a continuous state" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m" nominal="1e-5"/>
     </ScalarVariable>
-    <ScalarVariable name="q_dot[1]" valueReference="206" description="Rate of the modal coordinate of mode 1" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m/s"/>
+    <ScalarVariable name="q_dot[1]" valueReference="206" description="Rate of the modal coordinate of mode 1; a continuous state" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s" nominal="0.001"/>
     </ScalarVariable>
-    <ScalarVariable name="q_dot[2]" valueReference="207" description="Rate of the modal coordinate of mode 2" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m/s"/>
+    <ScalarVariable name="q_dot[2]" valueReference="207" description="Rate of the modal coordinate of mode 2; a continuous state" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s" nominal="0.001"/>
     </ScalarVariable>
-    <ScalarVariable name="q_dot[3]" valueReference="208" description="Rate of the modal coordinate of mode 3" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m/s"/>
+    <ScalarVariable name="q_dot[3]" valueReference="208" description="Rate of the modal coordinate of mode 3; a continuous state" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s" nominal="0.001"/>
     </ScalarVariable>
-    <ScalarVariable name="q_dot[4]" valueReference="209" description="Rate of the modal coordinate of mode 4" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m/s"/>
+    <ScalarVariable name="q_dot[4]" valueReference="209" description="Rate of the modal coordinate of mode 4; a continuous state" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s" nominal="0.001"/>
     </ScalarVariable>
     <ScalarVariable name="w_tip" valueReference="210" description="Tip deflection phi(L)^T q" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
@@ -166,7 +173,7 @@
     <ScalarVariable name="m_eff" valueReference="216" description="Effective inertia of the reduced (collocated) dynamics" causality="output" variability="continuous" initial="calculated">
       <Real unit="kg.m2"/>
     </ScalarVariable>
-    <ScalarVariable name="tau_d_total" valueReference="217" description="Total disturbance torque applied at the end of the last step (input tau_d plus the built-in profile)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="tau_d_total" valueReference="217" description="Total disturbance torque applied at the end of the last step (input tau_d plus the built-in profile); in Model Exchange at the time of the last fmi2SetTime" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
     <ScalarVariable name="M_theta_theta" valueReference="218" description="Mass-matrix entry M[theta,theta] = I0 + q^T D q" causality="output" variability="continuous" initial="calculated">
@@ -187,34 +194,76 @@
     <ScalarVariable name="tip_coupling" valueReference="223" description="Tip coupling G = sum_i (Mee^-1 bv)_i: the tip acceleration the hub acceleration causes per rad/s2, with the sign removed (constant after initialization)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/rad"/>
     </ScalarVariable>
+    <ScalarVariable name="der(theta)" valueReference="230" description="Time derivative of the continuous state theta: theta_dot" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad/s" derivative="21"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(theta_dot)" valueReference="231" description="Hub angular acceleration theta_ddot = (u + tau_d - h) / m_eff (docs/model.md, section &apos;Reduced dynamics&apos;)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad/s2" derivative="22"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(q[1])" valueReference="232" description="Time derivative of the continuous state q[1]: q_dot[1] (exactly 0 while mode 1 is inactive, n_modes &lt; 1)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="23"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(q[2])" valueReference="233" description="Time derivative of the continuous state q[2]: q_dot[2] (exactly 0 while mode 2 is inactive, n_modes &lt; 2)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="24"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(q[3])" valueReference="234" description="Time derivative of the continuous state q[3]: q_dot[3] (exactly 0 while mode 3 is inactive, n_modes &lt; 3)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="25"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(q[4])" valueReference="235" description="Time derivative of the continuous state q[4]: q_dot[4] (exactly 0 while mode 4 is inactive, n_modes &lt; 4)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="26"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(q_dot[1])" valueReference="236" description="Modal acceleration q_ddot[1] = (Mee^-1 (theta_dot^2 D q - K q - Cs q_dot) - Mee^-1 bv theta_ddot)[1]; exactly 0 while mode 1 is inactive" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="27"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(q_dot[2])" valueReference="237" description="Modal acceleration q_ddot[2] = (Mee^-1 (theta_dot^2 D q - K q - Cs q_dot) - Mee^-1 bv theta_ddot)[2]; exactly 0 while mode 2 is inactive" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="28"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(q_dot[3])" valueReference="238" description="Modal acceleration q_ddot[3] = (Mee^-1 (theta_dot^2 D q - K q - Cs q_dot) - Mee^-1 bv theta_ddot)[3]; exactly 0 while mode 3 is inactive" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="29"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(q_dot[4])" valueReference="239" description="Modal acceleration q_ddot[4] = (Mee^-1 (theta_dot^2 D q - K q - Cs q_dot) - Mee^-1 bv theta_ddot)[4]; exactly 0 while mode 4 is inactive" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="30"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="21" dependencies=""/>
-      <Unknown index="22" dependencies=""/>
-      <Unknown index="23" dependencies=""/>
-      <Unknown index="24" dependencies=""/>
-      <Unknown index="25" dependencies=""/>
-      <Unknown index="26" dependencies=""/>
-      <Unknown index="27" dependencies=""/>
-      <Unknown index="28" dependencies=""/>
-      <Unknown index="29" dependencies=""/>
-      <Unknown index="30" dependencies=""/>
-      <Unknown index="31" dependencies=""/>
-      <Unknown index="32" dependencies=""/>
-      <Unknown index="33" dependencies=""/>
-      <Unknown index="34" dependencies=""/>
-      <Unknown index="35" dependencies=""/>
-      <Unknown index="36" dependencies=""/>
-      <Unknown index="37" dependencies=""/>
+      <Unknown index="21" dependencies="21" dependenciesKind="dependent"/>
+      <Unknown index="22" dependencies="22" dependenciesKind="dependent"/>
+      <Unknown index="23" dependencies="23" dependenciesKind="dependent"/>
+      <Unknown index="24" dependencies="24" dependenciesKind="dependent"/>
+      <Unknown index="25" dependencies="25" dependenciesKind="dependent"/>
+      <Unknown index="26" dependencies="26" dependenciesKind="dependent"/>
+      <Unknown index="27" dependencies="27" dependenciesKind="dependent"/>
+      <Unknown index="28" dependencies="28" dependenciesKind="dependent"/>
+      <Unknown index="29" dependencies="29" dependenciesKind="dependent"/>
+      <Unknown index="30" dependencies="30" dependenciesKind="dependent"/>
+      <Unknown index="31" dependencies="23 24 25 26" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="32" dependencies="27 28 29 30" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="33" dependencies="21 23 24 25 26" dependenciesKind="dependent dependent dependent dependent dependent"/>
+      <Unknown index="34" dependencies="21 23 24 25 26" dependenciesKind="dependent dependent dependent dependent dependent"/>
+      <Unknown index="35" dependencies="22 23 24 25 26 27 28 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="36" dependencies="22 23 24 25 26 27 28 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="37" dependencies="23 24 25 26" dependenciesKind="dependent dependent dependent dependent"/>
       <Unknown index="38" dependencies=""/>
-      <Unknown index="39" dependencies=""/>
+      <Unknown index="39" dependencies="23 24 25 26" dependenciesKind="dependent dependent dependent dependent"/>
       <Unknown index="40" dependencies=""/>
       <Unknown index="41" dependencies=""/>
-      <Unknown index="42" dependencies=""/>
+      <Unknown index="42" dependencies="23 24 25 26 27 28 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="43" dependencies=""/>
       <Unknown index="44" dependencies=""/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="45" dependencies="22" dependenciesKind="dependent"/>
+      <Unknown index="46" dependencies="19 20 22 23 24 25 26 27 28 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="47" dependencies="27" dependenciesKind="dependent"/>
+      <Unknown index="48" dependencies="28" dependenciesKind="dependent"/>
+      <Unknown index="49" dependencies="29" dependenciesKind="dependent"/>
+      <Unknown index="50" dependencies="30" dependenciesKind="dependent"/>
+      <Unknown index="51" dependencies="19 20 22 23 24 25 26 27 28 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="52" dependencies="19 20 22 23 24 25 26 27 28 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="53" dependencies="19 20 22 23 24 25 26 27 28 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="54" dependencies="19 20 22 23 24 25 26 27 28 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+    </Derivatives>
     <InitialUnknowns>
       <Unknown index="21"/>
       <Unknown index="22"/>
@@ -240,6 +289,16 @@
       <Unknown index="42"/>
       <Unknown index="43"/>
       <Unknown index="44"/>
+      <Unknown index="45"/>
+      <Unknown index="46"/>
+      <Unknown index="47"/>
+      <Unknown index="48"/>
+      <Unknown index="49"/>
+      <Unknown index="50"/>
+      <Unknown index="51"/>
+      <Unknown index="52"/>
+      <Unknown index="53"/>
+      <Unknown index="54"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -272,6 +272,11 @@ impl crate::instance::Instance {
         }
         self.model = saved.model.clone_box();
         self.progress = saved.progress;
+        if self.interface == crate::fsm::Interface::ModelExchange {
+            // The time of `fmi2SetTime` is the layer's; the model gets it back.
+            let time = self.progress.next_time;
+            self.continuous_mut()?.set_time(time);
+        }
         // A state is never captured in the error state (`Call::GetFmuState`), so restoring one
         // leaves it.
         self.clear_error();

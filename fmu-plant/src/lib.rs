@@ -1,5 +1,6 @@
 //! `FlexibleLink`: the flexible-link arm of docs/model.md, section 'Plant', as an FMI 2.0
-//! Co-Simulation FMU.
+//! Co-Simulation and Model Exchange FMU (one library, one `modelIdentifier`; the continuous
+//! states and exact directional derivatives are in [`plant::continuous`]).
 //!
 //! The generic FMI glue (state machine, argument checks, logging, FMU state) is in
 //! `fmi2-export`; this crate declares the variable table ([`variables`]), serves it
@@ -34,6 +35,8 @@ pub static DEFINITION: FmuDefinition = FmuDefinition {
     default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 10.0, tolerance: 1e-9, step_size: 1e-4 },
     new_model,
 };
+
+fmi2_export::export_model_exchange!();
 
 fn new_model() -> Box<dyn Model> {
     Box::new(plant::PlantFmu::new())

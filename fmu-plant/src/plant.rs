@@ -9,6 +9,8 @@ use fmi2_export::state::{StateReader, StateWriter};
 
 use crate::variables::{integrator_code, vr};
 
+pub mod continuous;
+
 /// The most internal substeps one `fmi2DoStep` may take (about a second of computation): a step
 /// that would need more (a huge `h`, or a tiny `max_substep`) is refused instead of running for
 /// hours.
@@ -46,6 +48,10 @@ pub struct PlantFmu {
     /// (at the start time before the first). The other outputs are functions of `state` alone
     /// and are computed when read.
     tau_d_total: f64,
+    /// Model Exchange: the time of the last `fmi2SetTime`, at which the derivatives evaluate
+    /// the built-in profile (unused in Co-Simulation; the layer sets it again after a restored
+    /// FMU state, so it is not serialized).
+    time: f64,
 }
 
 impl PlantFmu {
@@ -70,6 +76,7 @@ impl PlantFmu {
             profile: None,
             state: ArmState::default(),
             tau_d_total: 0.0,
+            time: 0.0,
         }
     }
 
@@ -230,6 +237,8 @@ impl Model for PlantFmu {
                     s.q_dot[i]
                 } else if let Some(i) = modal_index(other, vr::Q_START) {
                     p.q_start[i]
+                } else if let Some(value) = self.state_derivative_value(other) {
+                    value
                 } else {
                     return self.derived_output(other);
                 }
@@ -367,6 +376,14 @@ impl Model for PlantFmu {
 
     fn clone_box(&self) -> Box<dyn Model> {
         Box::new(self.clone())
+    }
+
+    fn continuous(&self) -> Option<&dyn fmi2_export::ContinuousModel> {
+        Some(self)
+    }
+
+    fn continuous_mut(&mut self) -> Option<&mut dyn fmi2_export::ContinuousModel> {
+        Some(self)
     }
 
     fn serialize_state(&self, out: &mut StateWriter) {

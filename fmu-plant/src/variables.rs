@@ -48,7 +48,65 @@ pub mod vr {
     pub const ELASTIC_ENERGY: ValueReference = 221;
     pub const OMEGA_1: ValueReference = 222;
     pub const TIP_COUPLING: ValueReference = 223;
+
+    /// `der(theta)`; the state derivatives follow in the order of the state vector
+    /// `theta, theta_dot, q[1..4], q_dot[1..4]`.
+    pub const DER_THETA: ValueReference = 230;
+    pub const DER_THETA_DOT: ValueReference = 231;
+    /// `der(q[1])`; `der(q[i])` is `DER_Q + i - 1`.
+    pub const DER_Q: ValueReference = 232;
+    /// `der(q_dot[1])`; `der(q_dot[i])` is `DER_Q_DOT + i - 1`.
+    pub const DER_Q_DOT: ValueReference = 236;
 }
+
+/// The continuous states on which the accelerations depend: `theta_dot`, `q[1..4]`,
+/// `q_dot[1..4]` (not `theta`: the arm rotates in the horizontal plane).
+const MOTION: &[ValueReference] = &[
+    vr::THETA_DOT,
+    vr::Q,
+    vr::Q + 1,
+    vr::Q + 2,
+    vr::Q + 3,
+    vr::Q_DOT,
+    vr::Q_DOT + 1,
+    vr::Q_DOT + 2,
+    vr::Q_DOT + 3,
+];
+/// The accelerations `thdd`, `qdd` depend on the motion and the hub torque `u + tau_d`.
+const ACCELERATION: &[ValueReference] = &[
+    vr::U,
+    vr::TAU_D,
+    vr::THETA_DOT,
+    vr::Q,
+    vr::Q + 1,
+    vr::Q + 2,
+    vr::Q + 3,
+    vr::Q_DOT,
+    vr::Q_DOT + 1,
+    vr::Q_DOT + 2,
+    vr::Q_DOT + 3,
+];
+const MODES: &[ValueReference] = &[vr::Q, vr::Q + 1, vr::Q + 2, vr::Q + 3];
+const MODE_RATES: &[ValueReference] = &[vr::Q_DOT, vr::Q_DOT + 1, vr::Q_DOT + 2, vr::Q_DOT + 3];
+const ANGLE_AND_MODES: &[ValueReference] = &[vr::THETA, vr::Q, vr::Q + 1, vr::Q + 2, vr::Q + 3];
+const ELASTIC: &[ValueReference] = &[
+    vr::Q,
+    vr::Q + 1,
+    vr::Q + 2,
+    vr::Q + 3,
+    vr::Q_DOT,
+    vr::Q_DOT + 1,
+    vr::Q_DOT + 2,
+    vr::Q_DOT + 3,
+];
+
+/// Nominal magnitudes of the continuous states (what `fmi2GetNominalsOfContinuousStates`
+/// reports, and what an importer scales its absolute tolerances with): hub angle and rate of
+/// the scenarios, tip deflections of 1e-5 m and their rates at the first natural frequency.
+const THETA_NOMINAL: f64 = 0.1;
+const THETA_DOT_NOMINAL: f64 = 0.1;
+const Q_NOMINAL: f64 = 1e-5;
+const Q_DOT_NOMINAL: f64 = 1e-3;
 
 /// Integrator codes of the `integrator` parameter.
 pub mod integrator_code {
@@ -90,28 +148,38 @@ pub static VARIABLES: &[Variable] = &[
     Variable::real_parameter(vr::MAX_SUBSTEP, "max_substep", 0.0, S, "Largest internal substep; each DoStep takes ceil(h / max_substep) equal substeps ending exactly at tc + h. 0 (default): the least work within 1e-9 for n_modes with RK6 (1e-4 s for N = 1, 5e-5 s for N = 2, 2e-5 s for N = 3, 4)"),
     Variable::real_input(vr::U, "u", 0.0, NM, "Hub torque, held constant over each communication step"),
     Variable::real_input(vr::TAU_D, "tau_d", 0.0, NM, "External disturbance torque at the hub, held constant over each communication step"),
-    Variable::real_output(vr::THETA, "theta", RAD, "Hub angle"),
-    Variable::real_output(vr::THETA_DOT, "theta_dot", RAD_S, "Hub angular velocity"),
-    Variable::real_output(vr::Q, "q[1]", M, "Modal coordinate of mode 1 (tip-normalised: the tip deflection for N = 1)"),
-    Variable::real_output(vr::Q + 1, "q[2]", M, "Modal coordinate of mode 2 (0 when n_modes < 2)"),
-    Variable::real_output(vr::Q + 2, "q[3]", M, "Modal coordinate of mode 3 (0 when n_modes < 3)"),
-    Variable::real_output(vr::Q + 3, "q[4]", M, "Modal coordinate of mode 4 (0 when n_modes < 4)"),
-    Variable::real_output(vr::Q_DOT, "q_dot[1]", M_S, "Rate of the modal coordinate of mode 1"),
-    Variable::real_output(vr::Q_DOT + 1, "q_dot[2]", M_S, "Rate of the modal coordinate of mode 2"),
-    Variable::real_output(vr::Q_DOT + 2, "q_dot[3]", M_S, "Rate of the modal coordinate of mode 3"),
-    Variable::real_output(vr::Q_DOT + 3, "q_dot[4]", M_S, "Rate of the modal coordinate of mode 4"),
-    Variable::real_output(vr::W_TIP, "w_tip", M, "Tip deflection phi(L)^T q"),
-    Variable::real_output(vr::W_TIP_DOT, "w_tip_dot", M_S, "Rate of the tip deflection"),
-    Variable::real_output(vr::X_TIP, "x_tip", M, "Tip position in the plane, x = L cos(theta) - w_tip sin(theta)"),
-    Variable::real_output(vr::Y_TIP, "y_tip", M, "Tip position in the plane, y = L sin(theta) + w_tip cos(theta)"),
-    Variable::real_output(vr::ENERGY, "energy", Some("J"), "Total mechanical energy T + U"),
-    Variable::real_output(vr::MOMENTUM, "momentum", Some("kg.m2/s"), "Hub angular momentum (I0 + q^T D q) theta_dot + bv^T q_dot"),
-    Variable::real_output(vr::M_EFF, "m_eff", KG_M2, "Effective inertia of the reduced (collocated) dynamics"),
-    Variable::real_output(vr::TAU_D_TOTAL, "tau_d_total", NM, "Total disturbance torque applied at the end of the last step (input tau_d plus the built-in profile)"),
-    Variable::real_output(vr::M_THETA_THETA, "M_theta_theta", KG_M2, "Mass-matrix entry M[theta,theta] = I0 + q^T D q"),
+    Variable::real_output(vr::THETA, "theta", RAD, "Hub angle (a continuous state)").output_depends_on(&[vr::THETA]).with_nominal(THETA_NOMINAL),
+    Variable::real_output(vr::THETA_DOT, "theta_dot", RAD_S, "Hub angular velocity (a continuous state)").output_depends_on(&[vr::THETA_DOT]).with_nominal(THETA_DOT_NOMINAL),
+    Variable::real_output(vr::Q, "q[1]", M, "Modal coordinate of mode 1 (tip-normalised: the tip deflection for N = 1); a continuous state").output_depends_on(&[vr::Q]).with_nominal(Q_NOMINAL),
+    Variable::real_output(vr::Q + 1, "q[2]", M, "Modal coordinate of mode 2 (0 when n_modes < 2); a continuous state").output_depends_on(&[vr::Q + 1]).with_nominal(Q_NOMINAL),
+    Variable::real_output(vr::Q + 2, "q[3]", M, "Modal coordinate of mode 3 (0 when n_modes < 3); a continuous state").output_depends_on(&[vr::Q + 2]).with_nominal(Q_NOMINAL),
+    Variable::real_output(vr::Q + 3, "q[4]", M, "Modal coordinate of mode 4 (0 when n_modes < 4); a continuous state").output_depends_on(&[vr::Q + 3]).with_nominal(Q_NOMINAL),
+    Variable::real_output(vr::Q_DOT, "q_dot[1]", M_S, "Rate of the modal coordinate of mode 1; a continuous state").output_depends_on(&[vr::Q_DOT]).with_nominal(Q_DOT_NOMINAL),
+    Variable::real_output(vr::Q_DOT + 1, "q_dot[2]", M_S, "Rate of the modal coordinate of mode 2; a continuous state").output_depends_on(&[vr::Q_DOT + 1]).with_nominal(Q_DOT_NOMINAL),
+    Variable::real_output(vr::Q_DOT + 2, "q_dot[3]", M_S, "Rate of the modal coordinate of mode 3; a continuous state").output_depends_on(&[vr::Q_DOT + 2]).with_nominal(Q_DOT_NOMINAL),
+    Variable::real_output(vr::Q_DOT + 3, "q_dot[4]", M_S, "Rate of the modal coordinate of mode 4; a continuous state").output_depends_on(&[vr::Q_DOT + 3]).with_nominal(Q_DOT_NOMINAL),
+    Variable::real_output(vr::W_TIP, "w_tip", M, "Tip deflection phi(L)^T q").output_depends_on(MODES),
+    Variable::real_output(vr::W_TIP_DOT, "w_tip_dot", M_S, "Rate of the tip deflection").output_depends_on(MODE_RATES),
+    Variable::real_output(vr::X_TIP, "x_tip", M, "Tip position in the plane, x = L cos(theta) - w_tip sin(theta)").output_depends_on(ANGLE_AND_MODES),
+    Variable::real_output(vr::Y_TIP, "y_tip", M, "Tip position in the plane, y = L sin(theta) + w_tip cos(theta)").output_depends_on(ANGLE_AND_MODES),
+    Variable::real_output(vr::ENERGY, "energy", Some("J"), "Total mechanical energy T + U").output_depends_on(MOTION),
+    Variable::real_output(vr::MOMENTUM, "momentum", Some("kg.m2/s"), "Hub angular momentum (I0 + q^T D q) theta_dot + bv^T q_dot").output_depends_on(MOTION),
+    Variable::real_output(vr::M_EFF, "m_eff", KG_M2, "Effective inertia of the reduced (collocated) dynamics").output_depends_on(MODES),
+    Variable::real_output(vr::TAU_D_TOTAL, "tau_d_total", NM, "Total disturbance torque applied at the end of the last step (input tau_d plus the built-in profile); in Model Exchange at the time of the last fmi2SetTime"),
+    Variable::real_output(vr::M_THETA_THETA, "M_theta_theta", KG_M2, "Mass-matrix entry M[theta,theta] = I0 + q^T D q").output_depends_on(MODES),
     Variable::real_output(vr::M_THETA_Q1, "M_theta_q1", Some("kg.m"), "Mass-matrix entry M[theta,q1] = bv[1]"),
     Variable::real_output(vr::M_Q1_Q1, "M_q1q1", KG, "Mass-matrix entry M[q1,q1] = Mee[1,1]"),
-    Variable::real_output(vr::ELASTIC_ENERGY, "elastic_energy", Some("J"), "Energy stored in the elastic coordinates, E_el = 1/2 q^T K q + 1/2 q_dot^T Mee q_dot (strain energy plus the kinetic energy of the modal motion in the rotating frame): 0 exactly when the link is straight and at rest relative to the hub"),
+    Variable::real_output(vr::ELASTIC_ENERGY, "elastic_energy", Some("J"), "Energy stored in the elastic coordinates, E_el = 1/2 q^T K q + 1/2 q_dot^T Mee q_dot (strain energy plus the kinetic energy of the modal motion in the rotating frame): 0 exactly when the link is straight and at rest relative to the hub").output_depends_on(ELASTIC),
     Variable::real_output(vr::OMEGA_1, "omega_1", Some("rad/s"), "Lowest natural frequency of the arm linearised at rest with a free hub (constant after initialization)"),
     Variable::real_output(vr::TIP_COUPLING, "tip_coupling", Some("m/rad"), "Tip coupling G = sum_i (Mee^-1 bv)_i: the tip acceleration the hub acceleration causes per rad/s2, with the sign removed (constant after initialization)"),
+    Variable::state_derivative(vr::DER_THETA, "der(theta)", vr::THETA, &[vr::THETA_DOT], RAD_S, "Time derivative of the continuous state theta: theta_dot"),
+    Variable::state_derivative(vr::DER_THETA_DOT, "der(theta_dot)", vr::THETA_DOT, ACCELERATION, Some("rad/s2"), "Hub angular acceleration theta_ddot = (u + tau_d - h) / m_eff (docs/model.md, section 'Reduced dynamics')"),
+    Variable::state_derivative(vr::DER_Q, "der(q[1])", vr::Q, &[vr::Q_DOT], M_S, "Time derivative of the continuous state q[1]: q_dot[1] (exactly 0 while mode 1 is inactive, n_modes < 1)"),
+    Variable::state_derivative(vr::DER_Q + 1, "der(q[2])", vr::Q + 1, &[vr::Q_DOT + 1], M_S, "Time derivative of the continuous state q[2]: q_dot[2] (exactly 0 while mode 2 is inactive, n_modes < 2)"),
+    Variable::state_derivative(vr::DER_Q + 2, "der(q[3])", vr::Q + 2, &[vr::Q_DOT + 2], M_S, "Time derivative of the continuous state q[3]: q_dot[3] (exactly 0 while mode 3 is inactive, n_modes < 3)"),
+    Variable::state_derivative(vr::DER_Q + 3, "der(q[4])", vr::Q + 3, &[vr::Q_DOT + 3], M_S, "Time derivative of the continuous state q[4]: q_dot[4] (exactly 0 while mode 4 is inactive, n_modes < 4)"),
+    Variable::state_derivative(vr::DER_Q_DOT, "der(q_dot[1])", vr::Q_DOT, ACCELERATION, Some("m/s2"), "Modal acceleration q_ddot[1] = (Mee^-1 (theta_dot^2 D q - K q - Cs q_dot) - Mee^-1 bv theta_ddot)[1]; exactly 0 while mode 1 is inactive"),
+    Variable::state_derivative(vr::DER_Q_DOT + 1, "der(q_dot[2])", vr::Q_DOT + 1, ACCELERATION, Some("m/s2"), "Modal acceleration q_ddot[2] = (Mee^-1 (theta_dot^2 D q - K q - Cs q_dot) - Mee^-1 bv theta_ddot)[2]; exactly 0 while mode 2 is inactive"),
+    Variable::state_derivative(vr::DER_Q_DOT + 2, "der(q_dot[3])", vr::Q_DOT + 2, ACCELERATION, Some("m/s2"), "Modal acceleration q_ddot[3] = (Mee^-1 (theta_dot^2 D q - K q - Cs q_dot) - Mee^-1 bv theta_ddot)[3]; exactly 0 while mode 3 is inactive"),
+    Variable::state_derivative(vr::DER_Q_DOT + 3, "der(q_dot[4])", vr::Q_DOT + 3, ACCELERATION, Some("m/s2"), "Modal acceleration q_ddot[4] = (Mee^-1 (theta_dot^2 D q - K q - Cs q_dot) - Mee^-1 bv theta_ddot)[4]; exactly 0 while mode 4 is inactive"),
 ];

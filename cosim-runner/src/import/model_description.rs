@@ -243,11 +243,21 @@ impl ModelDescription {
     }
 
     /// Whether value reference `vr` is served by an output that ModelStructure/Outputs lists
-    /// with `dependencies=""`: no input reaches it without a step, so setting inputs leaves
-    /// its value unchanged. An output without the attribute depends on every input.
+    /// with `dependencies` that name no input (none, or only continuous states): no input
+    /// reaches it without a step, so setting inputs leaves its value unchanged. An output
+    /// without the attribute depends on every input.
     pub fn output_without_feedthrough(&self, vr: u32) -> bool {
+        let is_input = |index: &usize| {
+            index
+                .checked_sub(1)
+                .and_then(|i| self.model_variables.get(i))
+                .is_none_or(|v| v.causality == Causality::Input)
+        };
         self.model_structure.outputs.iter().any(|unknown| {
-            unknown.dependencies.as_ref().is_some_and(Vec::is_empty)
+            unknown
+                .dependencies
+                .as_ref()
+                .is_some_and(|d| !d.iter().any(is_input))
                 && unknown
                     .index
                     .checked_sub(1)
