@@ -20,6 +20,15 @@ FMI2_FUNCTIONS = sorted(
     """.split()
 )
 
+#: The ten Model Exchange functions, which FlexibleLink exports beside the 34 above.
+FMI2_MODEL_EXCHANGE_FUNCTIONS = sorted(
+    """
+    fmi2EnterEventMode fmi2NewDiscreteStates fmi2EnterContinuousTimeMode
+    fmi2CompletedIntegratorStep fmi2SetTime fmi2SetContinuousStates fmi2GetDerivatives
+    fmi2GetEventIndicators fmi2GetContinuousStates fmi2GetNominalsOfContinuousStates
+    """.split()
+)
+
 
 def fmu_path(name: str) -> pathlib.Path:
     path = DIST / f"{name}.fmu"

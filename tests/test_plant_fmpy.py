@@ -7,7 +7,7 @@ import numpy as np
 from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
-from conftest import FMI2_FUNCTIONS
+from conftest import FMI2_FUNCTIONS, FMI2_MODEL_EXCHANGE_FUNCTIONS
 
 # Linearised first frequency for N = 1, default parameters (docs/model.md, section 'Invariants').
 OMEGA_1_N1 = 279.6910296
@@ -17,7 +17,7 @@ def test_fmpy_validate_finds_no_problem(plant_fmu):
     assert validate_fmu(str(plant_fmu)) == []
 
 
-def test_the_library_exports_exactly_the_34_fmi2_functions(plant_fmu, tmp_path):
+def test_the_library_exports_exactly_the_44_fmi2_functions_of_both_interfaces(plant_fmu, tmp_path):
     with zipfile.ZipFile(plant_fmu) as archive:
         archive.extract("binaries/linux64/FlexibleLink.so", tmp_path)
     library = tmp_path / "binaries/linux64/FlexibleLink.so"
@@ -25,7 +25,7 @@ def test_the_library_exports_exactly_the_34_fmi2_functions(plant_fmu, tmp_path):
         ["nm", "-D", "--defined-only", str(library)], check=True, capture_output=True, text=True
     ).stdout
     symbols = sorted(line.split()[-1] for line in listing.splitlines() if line.strip())
-    assert symbols == FMI2_FUNCTIONS
+    assert symbols == sorted(FMI2_FUNCTIONS + FMI2_MODEL_EXCHANGE_FUNCTIONS)
 
 
 def test_default_experiment_step_is_1e_4(plant_fmu):

@@ -224,3 +224,68 @@ fn co_simulation_gives_the_same_directional_derivatives_after_a_step() {
         me.directional_derivative(&unknowns, &knowns, &direction)
     );
 }
+
+#[test]
+fn the_derivatives_conserve_the_energy_of_the_free_plant_exactly() {
+    // dE/dt = (dE/dx) x' = (u + tau_d) theta_dot - q_dot^T Cs q_dot (docs/model.md, section
+    // 'Invariants'): through fmi2GetDirectionalDerivative of the energy along fmi2GetDerivatives.
+    let mut random = Random(7);
+    for n in 1..=MAX_MODES as i32 {
+        for (beta_s, u) in [(0.0, 0.0), (1e-3, 2e-3)] {
+            let instance =
+                TestInstance::model_exchange(&DEFINITION, "energy").expect("instantiate");
+            instance.set_integer("n_modes", n).expect("n_modes");
+            instance.set_real("beta_s", beta_s).expect("beta_s");
+            instance.initialize_model_exchange(0.0).expect("initialize");
+            instance.set_real("u", u).expect("u");
+            let x: Vec<f64> = states()
+                .iter()
+                .enumerate()
+                .map(|(k, &(_, size))| {
+                    let mode = if k < 2 { 0 } else { (k - 2) % MAX_MODES + 1 };
+                    if mode as i32 > n {
+                        0.0
+                    } else {
+                        random.symmetric(size)
+                    }
+                })
+                .collect();
+            assert_eq!(instance.set_states(&x), fmi2OK);
+            let dx = instance.derivatives(STATES).expect("derivatives");
+            let vrs: Vec<ValueReference> = states().iter().map(|s| s.0).collect();
+            let rate = instance
+                .directional_derivative(&[vr::ENERGY], &vrs, &dx)
+                .expect("energy rate")[0];
+            let arm = ArmModel::new(&ArmParameters {
+                n_modes: n as usize,
+                beta_s,
+                ..ArmParameters::default()
+            })
+            .expect("arm");
+            let q_dot: [f64; MAX_MODES] = x[2 + MAX_MODES..].try_into().expect("four rates");
+            let k_qd: Vec<f64> = (0..n as usize)
+                .map(|i| {
+                    (0..n as usize)
+                        .map(|j| arm.stiffness()[i][j] * q_dot[j])
+                        .sum()
+                })
+                .collect();
+            let dissipation: f64 =
+                beta_s * (0..n as usize).map(|i| q_dot[i] * k_qd[i]).sum::<f64>();
+            let expected = u * x[1] - dissipation;
+            // The size of the terms that cancel: sum_k |dE/dx_k dx_k|.
+            let scale: f64 = vrs
+                .iter()
+                .zip(&dx)
+                .map(|(&v, &d)| {
+                    let term = instance.directional_derivative(&[vr::ENERGY], &[v], &[d]);
+                    term.expect("term")[0].abs()
+                })
+                .sum();
+            assert!(
+                (rate - expected).abs() <= 1e-12 * scale,
+                "N = {n}, beta_s = {beta_s}: dE/dt = {rate:e}, expected {expected:e}"
+            );
+        }
+    }
+}
