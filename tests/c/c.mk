@@ -9,6 +9,8 @@
 #   3. lifecycle        1000 lifecycles per FMU under valgrind memcheck, and
 #                       1000 instances freed while they hold FMU states
 #   4. threads          8 concurrent closed loops == sequential, bitwise
+#   5. model_exchange   FlexibleLink as Model Exchange: 200 lifecycles under
+#                       valgrind memcheck, and 8 threads == sequential, bitwise
 
 C_SRC      := tests/c
 C_OUT      := target/c
@@ -58,12 +60,18 @@ $(C_OUT)/threads: $(C_SRC)/threads.c $(C_LOOP) $(C_COMMON) $(C_XML) | c-headers
 	$(CC) $(C_CFLAGS) -pthread -I$(FMI2_INCLUDE) $(C_GUIDS) -o $@ $(filter %.c,$^) \
 		$(C_LIBS)
 
+$(C_OUT)/model_exchange: $(C_SRC)/model_exchange.c $(C_COMMON) $(C_XML) | c-headers
+	@mkdir -p $(C_OUT)
+	$(CC) $(C_CFLAGS) -pthread -I$(FMI2_INCLUDE) $(C_GUIDS) -o $@ $(filter %.c,$^) $(C_LIBS)
+
 test-c: fmus $(VENV_PY) $(C_OUT)/headers_agree.o $(C_OUT)/cosim_check $(C_OUT)/lifecycle \
-		$(C_OUT)/threads
+		$(C_OUT)/threads $(C_OUT)/model_exchange
 	@command -v $(VALGRIND) >/dev/null 2>&1 || \
 		{ echo "test-c: FAIL: valgrind not found (install it, e.g. apt-get install valgrind)"; exit 1; }
 	@echo "== headers: fmi2_export.h agrees with the official fmi2Functions.h (compiled)"
 	$(call c_timed,cosim_check,$(C_OUT)/cosim_check $(PLANT_SO) $(CONTROLLER_SO))
 	$(call c_timed,lifecycle under valgrind memcheck,$(VALGRIND) $(VALGRIND_FLAGS) $(C_OUT)/lifecycle $(PLANT_SO) $(CONTROLLER_SO))
 	$(call c_timed,threads,$(C_OUT)/threads $(PLANT_SO) $(CONTROLLER_SO))
-	@echo "test-c: 4 passed, 0 failed"
+	$(call c_timed,model_exchange lifecycle under valgrind memcheck,$(VALGRIND) $(VALGRIND_FLAGS) $(C_OUT)/model_exchange lifecycle $(PLANT_SO))
+	$(call c_timed,model_exchange threads,$(C_OUT)/model_exchange threads $(PLANT_SO))
+	@echo "test-c: 6 passed, 0 failed"
