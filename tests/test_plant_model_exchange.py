@@ -49,6 +49,7 @@ def test_cvode_agrees_with_the_co_simulation_fmu_on_a_torque_profile(plant_fmu):
         signal_range = cs[name].max() - cs[name].min()
         assert signal_range > 0
         error = np.max(np.abs(me[name] - reference)) / signal_range
+        print(f"CVode vs Co-Simulation: {name} {error:.2g} of its range")
         assert error < 1e-7, f"{name}: {error:.3g} of its range {signal_range:.3g}"
 
 
@@ -82,5 +83,6 @@ def test_the_energy_drift_of_the_free_plant_under_cvode_is_the_solvers(plant_fmu
                           stop_time=10.0, output_interval=1e-3, start_values=start, output=["energy"])
         energy = me["energy"]
         drifts.append(np.max(np.abs(energy - energy[0])) / energy[0])
+        print(f"CVode rtol {rtol:g}: energy drift {drifts[-1]:.2g}")
     assert drifts[0] < 1e-5, drifts
     assert drifts[1] < drifts[0] / 10, drifts
