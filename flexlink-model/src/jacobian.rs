@@ -70,25 +70,31 @@ impl ArmModel {
         let (thd, dthd) = (s.theta_dot, ds.theta_dot);
         let mat_vec = |m: &[[f64; MAX_MODES]; MAX_MODES], x: &Modal| -> Modal {
             let mut out = [0.0; MAX_MODES];
-            for i in 0..n {
-                out[i] = (0..n).map(|j| m[i][j] * x[j]).sum();
+            for (out, row) in out.iter_mut().zip(m).take(n) {
+                *out = row.iter().zip(x).take(n).map(|(m, x)| m * x).sum();
             }
             out
         };
-        let dot = |x: &Modal, y: &Modal| -> f64 { (0..n).map(|i| x[i] * y[i]).sum() };
+        let dot =
+            |x: &Modal, y: &Modal| -> f64 { x.iter().zip(y).take(n).map(|(x, y)| x * y).sum() };
 
         let (theta_ddot, _) = self.accelerations(s, torque);
         let m_eff = self.m_eff(&s.q);
         let a_q = mat_vec(a, &s.q);
         let a_dq = mat_vec(a, &ds.q);
         let mut elastic_direction = [0.0; MAX_MODES];
-        for i in 0..n {
-            elastic_direction[i] = ds.q[i] + beta * ds.q_dot[i];
+        for ((e, dq), dqd) in elastic_direction
+            .iter_mut()
+            .zip(&ds.q)
+            .zip(&ds.q_dot)
+            .take(n)
+        {
+            *e = dq + beta * dqd;
         }
         let b_dq = mat_vec(b, &elastic_direction);
         let mut dy = [0.0; MAX_MODES];
-        for i in 0..n {
-            dy[i] = 2.0 * thd * dthd * a_q[i] + thd * thd * a_dq[i] - b_dq[i];
+        for (((dy, a_q), a_dq), b_dq) in dy.iter_mut().zip(&a_q).zip(&a_dq).zip(&b_dq).take(n) {
+            *dy = 2.0 * thd * dthd * a_q + thd * thd * a_dq - b_dq;
         }
         let d_q = mat_vec(d, &s.q);
         let d_qd = mat_vec(d, &s.q_dot);
@@ -99,9 +105,15 @@ impl ArmModel {
         let dthdd = (dtorque - dh - theta_ddot * dm_eff) / m_eff;
         let mut dqdd = [0.0; MAX_MODES];
         let mut dqd = [0.0; MAX_MODES];
-        for i in 0..n {
-            dqdd[i] = dy[i] - g[i] * dthdd;
-            dqd[i] = ds.q_dot[i];
+        for (((dqdd, dy), g), (dqd, rate)) in dqdd
+            .iter_mut()
+            .zip(&dy)
+            .zip(g)
+            .zip(dqd.iter_mut().zip(&ds.q_dot))
+            .take(n)
+        {
+            *dqdd = dy - g * dthdd;
+            *dqd = *rate;
         }
         ArmState {
             theta: dthd,

@@ -53,6 +53,13 @@ const ALL: [Reach; 6] = [
     Reach::Error,
 ];
 
+/// A bad-argument case: what it is, the call, the texts its one error line must contain.
+type Case = (
+    String,
+    Box<dyn Fn(&TestInstance) -> fmi2Status>,
+    Vec<String>,
+);
+
 type Probe = (
     &'static str,
     Box<dyn Fn(&TestInstance) -> fmi2Status>,
@@ -355,11 +362,7 @@ impl Conformance<'_> {
             .iter()
             .find(|v| v.value_reference == states[0])
             .map_or("?", |v| v.name);
-        let mut cases: Vec<(
-            String,
-            Box<dyn Fn(&TestInstance) -> fmi2Status>,
-            Vec<String>,
-        )> = vec![
+        let mut cases: Vec<Case> = vec![
             (
                 "fmi2SetContinuousStates with nx + 1".into(),
                 Box::new(move |i| i.set_states(&vec![0.0; nx + 1])),

@@ -159,7 +159,7 @@ pub fn fresh_model(definition: &FmuDefinition) -> Result<Box<dyn Model>, String>
 impl Instance {
     /// A new instance of `interface` in the instantiated state with the table's start values.
     /// Model Exchange needs a table with state derivatives and a model with a
-    /// [`ContinuousModel`].
+    /// [`crate::ContinuousModel`].
     pub fn new(
         definition: &'static FmuDefinition,
         interface: Interface,

@@ -110,7 +110,7 @@ impl Model for Oscillator {
         false
     }
     fn initialize(&mut self, start_time: f64) -> Result<(), ModelError> {
-        if !(self.k > 0.0) {
+        if self.k.is_nan() || self.k <= 0.0 {
             return Err(ModelError::Error(format!("k = {} must be > 0", self.k)));
         }
         (self.x, self.v, self.time) = (0.5, 0.0, start_time);

@@ -52,14 +52,15 @@ fn derivative_position(vr: ValueReference) -> Option<usize> {
 /// `m x` over the leading `n` modes.
 fn mat_vec(m: &[[f64; MAX_MODES]; MAX_MODES], x: &[f64; MAX_MODES], n: usize) -> [f64; MAX_MODES] {
     let mut out = [0.0; MAX_MODES];
-    for i in 0..n {
-        out[i] = (0..n).map(|j| m[i][j] * x[j]).sum();
+    for (out, row) in out.iter_mut().zip(m).take(n) {
+        *out = dot(row, x, n);
     }
     out
 }
 
+/// `x . y` over the leading `n` modes.
 fn dot(x: &[f64; MAX_MODES], y: &[f64; MAX_MODES], n: usize) -> f64 {
-    (0..n).map(|i| x[i] * y[i]).sum()
+    x.iter().zip(y).take(n).map(|(x, y)| x * y).sum()
 }
 
 impl PlantFmu {
@@ -104,8 +105,8 @@ impl PlantFmu {
                 let mee_qd = mat_vec(arm.mee(), &s.q_dot, n);
                 let mut d_energy = arm.momentum(s) * ds.theta_dot;
                 for i in 0..n {
-                    d_energy += (thd * thd * d_q[i] + k_q[i]) * ds.q[i]
-                        + (thd * arm.bv()[i] + mee_qd[i]) * ds.q_dot[i];
+                    d_energy += (thd * thd * d_q[i] + k_q[i]) * ds.q[i];
+                    d_energy += (thd * arm.bv()[i] + mee_qd[i]) * ds.q_dot[i];
                 }
                 d_energy
             }
