@@ -354,4 +354,37 @@ mod tests {
             );
         }
     }
+
+    #[test]
+    fn checks_the_state_derivatives_and_their_structure() {
+        let state = r#"<ScalarVariable name="x" valueReference="4" causality="output" initial="calculated"><Real/></ScalarVariable>"#;
+        let derivative = r#"<ScalarVariable name="der(x)" valueReference="5" causality="local" initial="calculated"><Real derivative="4"/></ScalarVariable>"#;
+        let variables = format!("{INPUT}{PARAMETER}{OUTPUT}{state}{derivative}");
+        let good = description(
+            &variables,
+            r#"<Outputs><Unknown index="3" dependencies=""/><Unknown index="4" dependencies="4"/></Outputs>
+               <Derivatives><Unknown index="5" dependencies="1 4"/></Derivatives>
+               <InitialUnknowns><Unknown index="3"/><Unknown index="4"/><Unknown index="5"/></InitialUnknowns>"#,
+        );
+        assert_eq!(audit_model_description_xml(&good), Vec::<String>::new());
+        // No <Derivatives>, the derivative missing among the initial unknowns, a dependency on
+        // a parameter, a derivative of a derivative.
+        let bad = description(
+            &variables.replace("derivative=\"4\"", "derivative=\"5\""),
+            r#"<Outputs><Unknown index="3" dependencies="2"/><Unknown index="4" dependencies="4"/></Outputs>
+               <InitialUnknowns><Unknown index="3"/><Unknown index="4"/></InitialUnknowns>"#,
+        );
+        let problems = audit_model_description_xml(&bad);
+        for expected in [
+            "<Derivatives> lists [], the state derivatives in index order are [5]",
+            "\"der(x)\": derivative=\"5\" is no index of a Real that is not itself a state derivative",
+            "<Outputs> index 3: dependency 2 (\"k\", causality parameter) is not a known",
+            "<InitialUnknowns> lists [3, 4]",
+        ] {
+            assert!(
+                problems.iter().any(|p| p.starts_with(expected)),
+                "missing {expected:?} in {problems:#?}"
+            );
+        }
+    }
 }

@@ -1,5 +1,5 @@
 //! The plant's continuous-time interface: Model Exchange and the exact directional
-//! derivatives (docs/fmi.md, section 'Model Exchange').
+//! derivatives (docs/fmi.md, "Model Exchange").
 //!
 //! The state vector is `x = (theta, theta_dot, q[1..4], q_dot[1..4])` (10 states whatever
 //! `n_modes` is: FMI 2.0 fixes the number of states in the model description). The modes
