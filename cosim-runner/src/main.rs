@@ -11,7 +11,8 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use cosim_runner::api::{self, summary_line, Overrides, ScenarioSource};
 use cosim_runner::import::{Fmu, VariableKind};
-use cosim_runner::master::{self, output, RunOptions, RunOutput};
+use cosim_runner::master::output::StreamedResults;
+use cosim_runner::master::{self, FmuPair, RowSink, RunOutput};
 use cosim_runner::report;
 use cosim_runner::scenario::{builtin, Coupling, Scenario};
 use cosim_runner::ssp;
@@ -326,13 +327,18 @@ fn progress_bar(label: &str) -> ProgressBar {
     bar
 }
 
-fn run_with_progress(scenario: &Scenario, options: RunOptions) -> Result<RunOutput, Failure> {
+/// Runs `scenario` with a progress bar, the rows handed to `sink` (none recorded without).
+fn run_with_progress(
+    scenario: &Scenario,
+    sink: Option<&mut dyn RowSink>,
+) -> Result<RunOutput, Failure> {
     let bar = progress_bar(&scenario.name);
     let mut report = |done: u64, total: u64| {
         bar.set_length(total);
         bar.set_position(done);
     };
-    let result = master::run_with(scenario, options, &mut report);
+    let result = FmuPair::open(scenario)
+        .and_then(|pair| master::run_into(&pair, scenario, sink, &mut report));
     bar.finish_and_clear();
     Ok(result?)
 }
@@ -476,25 +482,23 @@ fn run(args: RunArgs) -> Result<(), Failure> {
         scenario.output_interval = args.output_interval;
     }
     apply(&mut scenario, &args.overrides)?;
-    let options = RunOptions {
-        record_rows: !args.no_results,
-    };
-    let output = run_with_progress(&scenario, options)?;
-    let report = if args.no_results {
-        None
-    } else {
+    let mut results = (!args.no_results).then(|| StreamedResults::new(&args.out));
+    let output = run_with_progress(&scenario, results.as_mut().map(|r| r as &mut dyn RowSink))?;
+    let report = if let Some(results) = results {
         let bar = progress_bar(&scenario.name);
         if let Ok(style) = ProgressStyle::with_template("{msg} {spinner} {elapsed}") {
             bar.set_style(style);
         }
         bar.set_message(format!(
-            "{}: writing results.csv, verification.json and report.html",
+            "{}: writing verification.json and report.html",
             scenario.name
         ));
         bar.enable_steady_tick(std::time::Duration::from_millis(120));
-        let written = output::write_run(&args.out, &scenario, &output);
+        let written = results.finish(&scenario, &output);
         bar.finish_and_clear();
         Some(written?)
+    } else {
+        None
     };
     println!("{}: {}", scenario.name, summary_line(&output));
     if output.rejected_steps > 0 {
@@ -667,7 +671,7 @@ fn verify(args: VerifyArgs) -> Result<(), Failure> {
     let outcome = master::matrix::run_matrix(
         &scenarios,
         &args.out,
-        |scenario| run_with_progress(scenario, RunOptions::default()),
+        |scenario, sink| run_with_progress(scenario, Some(sink)),
         |scenario, output| println!("{}: {}", scenario.name, summary_line(output)),
     )?;
     println!("report: {}", outcome.index.display());

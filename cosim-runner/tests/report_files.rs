@@ -134,6 +134,7 @@ fn csv_round_trips_bit_exactly() {
         &Series {
             columns: &names,
             rows: &data,
+            recorded: data.len(),
         },
     )
     .expect("written");
@@ -161,6 +162,7 @@ fn csv_rejects_a_ragged_series_naming_the_file() {
         &Series {
             columns: &names,
             rows: &data,
+            recorded: data.len(),
         },
     )
     .expect_err("ragged");
@@ -272,6 +274,7 @@ fn report_html_is_self_contained_with_one_svg_per_plot() {
     let series = Series {
         columns: &names,
         rows: &data,
+        recorded: data.len(),
     };
     write_report_html(
         &path,
@@ -318,6 +321,7 @@ fn report_html_skips_plots_of_missing_columns_with_a_note() {
     let series = Series {
         columns: &names,
         rows: &data,
+        recorded: data.len(),
     };
     write_report_html(
         &path,
@@ -349,6 +353,7 @@ fn matrix_links_the_reports_and_shows_claims() {
     let series = Series {
         columns: &names,
         rows: &data,
+        recorded: data.len(),
     };
     std::fs::create_dir(dir.path().join("bump")).expect("run folder");
     let report = dir.path().join("bump/report.html");

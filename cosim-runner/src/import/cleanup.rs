@@ -1,10 +1,10 @@
-//! Removal of the temporary extraction folders on every exit.
+//! Removal of the temporary extraction folders, and of a partial `results.csv`, on every exit.
 //!
 //! - Normal exit and errors: [`crate::import::archive::ExtractedArchive`] removes its folder when
-//!   dropped.
+//!   dropped, [`crate::report::csv::ResultsWriter`] its partial file.
 //! - SIGINT and SIGTERM: [`install_signal_cleanup`] blocks both signals in every thread and
-//!   waits for them in a thread of its own, which removes every registered folder and exits with
-//!   128 + the signal number (130, 143).
+//!   waits for them in a thread of its own, which removes every registered folder and file and
+//!   exits with 128 + the signal number (130, 143).
 //! - SIGKILL and crashes: every folder's name carries the owning process id
 //!   (`fmu-<stem>-pid<PID>-<random>`); [`remove_stale`] removes, at the next extraction, the
 //!   folders of processes that no longer exist.
@@ -19,7 +19,8 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
-/// The extraction folders that exist now (see the module documentation).
+/// The extraction folders and partial result files that exist now (see the module
+/// documentation).
 static LIVE_FOLDERS: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
 
 /// The marker of the owning process id in a folder name.
@@ -39,24 +40,30 @@ pub fn folder_prefix(stem: &str) -> String {
     format!("fmu-{stem}{PID_MARKER}{}-", std::process::id())
 }
 
-/// Records a folder that the signal thread must remove.
+/// Records a folder (or file) that the signal thread must remove.
 pub fn register(folder: &Path) {
     let mut live = LIVE_FOLDERS.lock().unwrap_or_else(|e| e.into_inner());
     live.push(folder.to_path_buf());
 }
 
-/// Forgets a folder that was removed.
+/// Forgets a folder (or file) that was removed or moved into place.
 pub fn unregister(folder: &Path) {
     let mut live = LIVE_FOLDERS.lock().unwrap_or_else(|e| e.into_inner());
     live.retain(|f| f != folder);
 }
 
-/// Removes every registered folder; returns how many were removed.
-fn remove_registered() -> usize {
+/// Removes every registered folder and file; returns how many folders and how many files
+/// were removed.
+fn remove_registered() -> (usize, usize) {
     let live = std::mem::take(&mut *LIVE_FOLDERS.lock().unwrap_or_else(|e| e.into_inner()));
-    live.iter()
-        .filter(|f| fs::remove_dir_all(f).is_ok())
-        .count()
+    let (folders, files): (Vec<&PathBuf>, Vec<&PathBuf>) = live.iter().partition(|f| f.is_dir());
+    (
+        folders
+            .iter()
+            .filter(|f| fs::remove_dir_all(f).is_ok())
+            .count(),
+        files.iter().filter(|f| fs::remove_file(f).is_ok()).count(),
+    )
 }
 
 /// The owning process id in the name of an extraction folder, if it is one.
@@ -71,7 +78,7 @@ fn owner(name: &OsStr) -> Option<i32> {
 }
 
 /// Whether process `pid` exists (a process of another user counts as existing).
-fn alive(pid: i32) -> bool {
+pub fn alive(pid: i32) -> bool {
     // SAFETY: signal 0 only checks whether the process exists and may be signalled.
     let result = unsafe { libc::kill(pid, 0) };
     result == 0 || std::io::Error::last_os_error().raw_os_error() != Some(libc::ESRCH)
@@ -118,14 +125,15 @@ pub fn install_signal_cleanup() -> Result<(), CleanupError> {
             if unsafe { libc::sigwait(&set, &mut signal) } != 0 {
                 continue;
             }
-            let removed = remove_registered();
+            let (folders, files) = remove_registered();
             let name = if signal == libc::SIGINT {
                 "SIGINT"
             } else {
                 "SIGTERM"
             };
             eprintln!(
-                "cosim-runner: stopped by {name}; removed {removed} temporary extraction folder(s)"
+                "cosim-runner: stopped by {name}; removed {folders} temporary extraction \
+                 folder(s) and {files} partial result file(s)"
             );
             std::process::exit(128 + signal);
         })

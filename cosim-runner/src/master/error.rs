@@ -5,6 +5,7 @@ use std::fmt;
 use std::path::PathBuf;
 
 use crate::import::{FmiError, FmuError};
+use crate::report::ReportError;
 
 /// Where in the scenario a variable is used.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -34,6 +35,9 @@ impl fmt::Display for Usage {
 pub enum MasterError {
     #[error(transparent)]
     Open(#[from] FmuError),
+    /// Recording the rows failed (`results.csv` could not be written).
+    #[error(transparent)]
+    Recording(#[from] ReportError),
     #[error("scenario \"{scenario}\": {field}: {reason}")]
     Scenario {
         scenario: String,

@@ -9,8 +9,9 @@ use std::path::{Path, PathBuf};
 use crate::report::{self, MatrixEntry, ReportError};
 use crate::scenario::Scenario;
 
-use super::output::{self, OutputError};
+use super::output::{self, OutputError, StreamedResults};
 use super::run::RunOutput;
+use super::sink::RowSink;
 
 /// The name of the matrix report in the output folder.
 pub const INDEX_HTML: &str = "index.html";
@@ -43,13 +44,14 @@ pub struct MatrixOutcome {
     pub unexpected: Vec<String>,
 }
 
-/// Runs every scenario of `scenarios` with `run`, calls `done` after each, writes each one's
-/// result files into `out/<scenario name>/` and the matrix report into `out/index.html`.
+/// Runs every scenario of `scenarios` with `run`, which hands the rows to the sink it is given
+/// (`results.csv` streamed into the staging folder), calls `done` after each, writes each
+/// one's result files into `out/<scenario name>/` and the matrix report into `out/index.html`.
 /// Nothing in `out` changes unless every run completed.
 pub fn run_matrix<E: From<MatrixError>>(
     scenarios: &[Scenario],
     out: &Path,
-    mut run: impl FnMut(&Scenario) -> Result<RunOutput, E>,
+    mut run: impl FnMut(&Scenario, &mut dyn RowSink) -> Result<RunOutput, E>,
     mut done: impl FnMut(&Scenario, &RunOutput),
 ) -> Result<MatrixOutcome, E> {
     let parent = match out.parent() {
@@ -70,8 +72,10 @@ pub fn run_matrix<E: From<MatrixError>>(
     let mut entries = Vec::with_capacity(scenarios.len());
     let mut unexpected = Vec::new();
     for scenario in scenarios {
-        let result = run(scenario)?;
-        output::write_run(&staging.path().join(&scenario.name), scenario, &result)
+        let mut results = StreamedResults::new(&staging.path().join(&scenario.name));
+        let result = run(scenario, &mut results)?;
+        results
+            .finish(scenario, &result)
             .map_err(MatrixError::from)?;
         done(scenario, &result);
         for check in result.verification.unexpected_failures() {

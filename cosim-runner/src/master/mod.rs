@@ -3,7 +3,8 @@
 //!
 //! - [`wiring`]: connections, parameters and recorded variables checked before anything runs.
 //! - [`mod@run`]: the stepping algorithm (Gauss-Seidel or Jacobi, Discard/Error, step rejection).
-//! - [`output`]: the result files of a run, written only once it completed.
+//! - [`sink`]: where the rows go while the run goes (memory, or `results.csv` streamed).
+//! - [`output`]: the result files of a run, published only once it completed.
 //! - [`matrix`]: the matrix run of `cosim-runner verify` and its report, published at once.
 //! - [`error`]: one-line errors naming the file, variable or function at fault.
 
@@ -14,8 +15,10 @@ pub(crate) mod member;
 pub mod observe;
 pub mod output;
 pub mod run;
+pub mod sink;
 pub mod wiring;
 
 pub use error::{MasterError, Usage};
-pub use run::{run, run_on, run_with, FmuPair, Progress, RunOptions, RunOutput};
+pub use run::{run, run_into, run_on, run_with, FmuPair, Progress, RunOptions, RunOutput};
+pub use sink::RowSink;
 pub use wiring::{Side, Wiring};

@@ -1,14 +1,20 @@
 //! Writing a run's results: `results.csv`, `verification.json` and `report.html` into one
-//! folder, only once the run has completed, each file atomically.
+//! folder, each file atomically and only for a run that completed. `results.csv` is either
+//! streamed while the run goes ([`StreamedResults`], a [`RowSink`]: a partial file moved into
+//! place at the end, removed on failure, and the report drawn from the peak-keeping rows of
+//! [`PeakRows`]) or written from rows held in memory ([`write_run`]).
 
 use std::fs;
 use std::io;
 use std::path::{Path, PathBuf};
 
+use crate::report::csv::{remove_stale_partials, ResultsWriter};
+use crate::report::series::PeakRows;
 use crate::report::{self, Provenance, ReportError, Series};
 use crate::scenario::{Coupling, Scenario};
 
 use super::run::RunOutput;
+use super::sink::RowSink;
 
 pub const RESULTS_CSV: &str = "results.csv";
 pub const VERIFICATION_JSON: &str = "verification.json";
@@ -67,23 +73,39 @@ pub fn description(scenario: &Scenario, output: &RunOutput) -> String {
     text.trim_start().to_string()
 }
 
-/// Writes the three result files of one run into `dir` (created if needed); returns the path
-/// of the report.
+/// Writes the three result files of one run whose rows are in `output.rows` into `dir`
+/// (created if needed); returns the path of the report.
 pub fn write_run(
     dir: &Path,
     scenario: &Scenario,
     output: &RunOutput,
 ) -> Result<PathBuf, OutputError> {
-    fs::create_dir_all(dir).map_err(|source| OutputError::CreateDir {
-        path: dir.to_path_buf(),
-        source,
-    })?;
+    create_dir(dir)?;
     let series = Series {
         columns: &output.columns,
         rows: &output.rows,
+        recorded: output.rows.len(),
     };
-    let provenance = Provenance::of_run(scenario)?;
     report::write_results_csv(&dir.join(RESULTS_CSV), &series)?;
+    write_verification_and_report(dir, scenario, output, &series)
+}
+
+fn create_dir(dir: &Path) -> Result<(), OutputError> {
+    fs::create_dir_all(dir).map_err(|source| OutputError::CreateDir {
+        path: dir.to_path_buf(),
+        source,
+    })
+}
+
+/// Writes `verification.json` and `report.html` (plots from `series`) into `dir`; returns the
+/// path of the report.
+fn write_verification_and_report(
+    dir: &Path,
+    scenario: &Scenario,
+    output: &RunOutput,
+    series: &Series,
+) -> Result<PathBuf, OutputError> {
+    let provenance = Provenance::of_run(scenario)?;
     report::write_verification_json(
         &dir.join(VERIFICATION_JSON),
         &scenario.name,
@@ -95,11 +117,100 @@ pub fn write_run(
         &report,
         &scenario.name,
         &description(scenario, output),
-        &series,
+        series,
         &output.verification,
         &provenance,
     )?;
     Ok(report)
+}
+
+/// The result files of one run, with `results.csv` streamed into `dir` while the run goes:
+/// hand it to [`super::run_into`] as the sink, then call [`StreamedResults::finish`]. Dropped
+/// unfinished (the run failed), it leaves no partial `results.csv`, and no folder it created.
+pub struct StreamedResults {
+    dir: PathBuf,
+    /// The topmost folder this run created, if any (removed again if the run fails).
+    created: Option<PathBuf>,
+    writer: Option<ResultsWriter>,
+    peaks: Option<PeakRows>,
+}
+
+impl StreamedResults {
+    /// Results to be written into `dir` (created when the run begins).
+    pub fn new(dir: &Path) -> Self {
+        Self {
+            dir: dir.to_path_buf(),
+            created: None,
+            writer: None,
+            peaks: None,
+        }
+    }
+
+    /// Moves `results.csv` into place and writes `verification.json` and `report.html`, whose
+    /// plots come from the rows [`PeakRows`] kept; returns the path of the report.
+    pub fn finish(
+        mut self,
+        scenario: &Scenario,
+        output: &RunOutput,
+    ) -> Result<PathBuf, OutputError> {
+        let (Some(writer), Some(peaks)) = (self.writer.take(), self.peaks.take()) else {
+            return Err(OutputError::Report(ReportError::InvalidSeries {
+                path: self.dir.join(RESULTS_CSV),
+                reason: "the run recorded no rows".to_string(),
+            }));
+        };
+        let recorded = usize::try_from(writer.rows()).unwrap_or(usize::MAX);
+        writer.finish()?;
+        self.created = None;
+        let rows = peaks.finish();
+        let series = Series {
+            columns: &output.columns,
+            rows: &rows,
+            recorded,
+        };
+        write_verification_and_report(&self.dir, scenario, output, &series)
+    }
+}
+
+impl RowSink for StreamedResults {
+    fn begin(&mut self, columns: &[String], expected_rows: u64) -> Result<(), ReportError> {
+        let missing = self.dir.ancestors().take_while(|d| !d.exists()).last();
+        self.created = missing.map(Path::to_path_buf);
+        fs::create_dir_all(&self.dir).map_err(|source| ReportError::Io {
+            path: self.dir.clone(),
+            source,
+        })?;
+        remove_stale_partials(&self.dir);
+        self.writer = Some(ResultsWriter::create(&self.dir.join(RESULTS_CSV), columns)?);
+        self.peaks = Some(PeakRows::new(columns.len(), expected_rows));
+        Ok(())
+    }
+
+    fn push(&mut self, row: &[f64]) -> Result<(), ReportError> {
+        if let Some(peaks) = &mut self.peaks {
+            peaks.push(row);
+        }
+        match &mut self.writer {
+            Some(writer) => writer.push(row),
+            None => Ok(()),
+        }
+    }
+}
+
+impl Drop for StreamedResults {
+    fn drop(&mut self) {
+        // The writer removes its partial file; then the folders this run created, if empty.
+        drop(self.writer.take());
+        if let Some(top) = &self.created {
+            let mut dir = self.dir.as_path();
+            while fs::remove_dir(dir).is_ok() && dir != top {
+                match dir.parent() {
+                    Some(parent) => dir = parent,
+                    None => break,
+                }
+            }
+        }
+    }
 }
 
 /// Moves every entry of `staging` into `out` (created if needed), replacing entries of the same

@@ -16,6 +16,7 @@ use super::error::{MasterError, Usage};
 use super::exchange::{exchange, read_constants, sample, Exchange};
 use super::member::{instantiate, open, Member, Slot};
 use super::observe::PlantConstants;
+use super::sink::RowSink;
 use super::wiring::Wiring;
 
 /// What a completed (or, when expected, diverged) run produced.
@@ -23,7 +24,9 @@ use super::wiring::Wiring;
 pub struct RunOutput {
     /// `"time"` then the recorded variables (`"plant.theta"`, `"controller.u"`, ...).
     pub columns: Vec<String>,
-    /// One row per communication point, `t0` included.
+    /// One row per recorded communication point, `t0` included, when the rows were kept in
+    /// memory ([`run_on`] with [`RunOptions::record_rows`]); empty when they went to another
+    /// [`RowSink`] ([`run_into`]) or were not recorded.
     pub rows: Vec<Vec<f64>>,
     pub verification: Verification,
     /// Communication steps taken.
@@ -280,6 +283,27 @@ pub fn run_on(
     options: RunOptions,
     progress: Progress<'_>,
 ) -> Result<RunOutput, MasterError> {
+    let mut rows = Vec::new();
+    let sink = options.record_rows.then_some(&mut rows as &mut dyn RowSink);
+    let mut output = run_into(pair, scenario, sink, progress)?;
+    output.rows = rows;
+    Ok(output)
+}
+
+/// The number of rows a run of `steps` steps records, one every `record_every` steps: `t0`,
+/// every `record_every`-th point and the last one.
+fn recorded_rows(steps: u64, record_every: u64) -> u64 {
+    1 + steps / record_every + u64::from(!steps.is_multiple_of(record_every))
+}
+
+/// [`run_on`] with the rows handed to `sink` as they are sampled (none are recorded when it is
+/// `None`); [`RunOutput::rows`] stays empty.
+pub fn run_into(
+    pair: &FmuPair,
+    scenario: &Scenario,
+    mut sink: Option<&mut dyn RowSink>,
+    progress: Progress<'_>,
+) -> Result<RunOutput, MasterError> {
     let steps = step_count(scenario)?;
     let FmuPair {
         plant: plant_fmu,
@@ -308,7 +332,7 @@ pub fn run_on(
     let started = Instant::now();
     let exchange = exchange(
         &wiring,
-        options.record_rows,
+        sink.is_some(),
         scenario.coupling,
         plant_fmu,
         controller_fmu,
@@ -355,14 +379,11 @@ pub fn run_on(
                 reason,
             })?;
     let mut verifier = Verifier::new(settings);
-    let capacity = if options.record_rows {
-        usize::try_from(steps / record_every)
-            .unwrap_or(0)
-            .saturating_add(2)
-    } else {
-        0
-    };
-    let mut rows = Vec::with_capacity(capacity);
+    let mut columns = vec!["time".to_string()];
+    columns.extend(wiring.columns.iter().cloned());
+    if let Some(sink) = sink.as_deref_mut() {
+        sink.begin(&columns, recorded_rows(steps, record_every))?;
+    }
     let (first, row) = sample(
         t0,
         &mut session.exchange,
@@ -371,7 +392,9 @@ pub fn run_on(
         true,
     )?;
     verifier.observe(&first);
-    rows.extend(row);
+    if let (Some(sink), Some(row)) = (sink.as_deref_mut(), row) {
+        sink.push(&row)?;
+    }
     let mut divergence = None;
     let mut taken = 0;
     for k in 0..steps {
@@ -417,7 +440,9 @@ pub fn run_on(
             )?;
         }
         verifier.observe(&observed);
-        rows.extend(row);
+        if let (Some(sink), Some(row)) = (sink.as_deref_mut(), row) {
+            sink.push(&row)?;
+        }
         if taken % PROGRESS_EVERY == 0 || taken == steps {
             progress(taken, steps);
         }
@@ -428,11 +453,9 @@ pub fn run_on(
             result.map_err(member.fail())?;
         }
     }
-    let mut columns = vec!["time".to_string()];
-    columns.extend(wiring.columns.iter().cloned());
     Ok(RunOutput {
         columns,
-        rows,
+        rows: Vec::new(),
         verification: verifier.finish(),
         steps: taken,
         rejected_steps: session.rejected_steps,

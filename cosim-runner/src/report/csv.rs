@@ -1,34 +1,215 @@
-//! `results.csv`: every row, every value at full precision.
+//! `results.csv`: every row, every value at full precision, written from rows held in memory
+//! ([`write_results_csv`]) or streamed to disk while a run goes ([`ResultsWriter`]).
 
-use std::fmt::Write as _;
-use std::path::Path;
+use std::fs::{self, File};
+use std::io::{BufWriter, Write};
+use std::os::unix::fs::PermissionsExt;
+use std::path::{Path, PathBuf};
+use std::sync::mpsc::{self, Receiver, SyncSender};
+use std::thread::JoinHandle;
 
 use super::atomic::write_atomically;
 use super::error::ReportError;
 use super::series::Series;
+use crate::import::cleanup;
 
-/// Shortest representation that parses back to the same bits: Rust's `{}`
-/// for moderate magnitudes, `{:e}` outside `[1e-5, 1e16)` (both are
-/// shortest round-trip); `NaN`, `inf`, `-inf` for non-finite values.
-pub fn format_value(out: &mut String, x: f64) {
-    let a = x.abs();
-    // Writing to a String cannot fail.
-    let _ = if a == 0.0 || !a.is_finite() || (1e-5..1e16).contains(&a) {
-        write!(out, "{x}")
+/// Whether two shortest decimals of the positive finite `a` can be equally near it, where
+/// zmij and Rust may break the tie differently: only when the exact decimal expansion of `a`
+/// has at most 18 significant digits. With `a = m 2^e`, `m` odd, that expansion is the
+/// integer `a` for `e >= 0`, else `m 5^-e / 10^-e` with the digits of `m 5^-e`. A value a run
+/// computes has a full mantissa and some 50 digits: this is rare.
+fn may_tie(a: f64) -> bool {
+    const LIMIT: u128 = 1_000_000_000_000_000_000;
+    let bits = a.to_bits();
+    let biased = ((bits >> 52) & 0x7ff) as i32;
+    let fraction = bits & ((1 << 52) - 1);
+    let (m, e) = if biased == 0 {
+        (fraction, -1074)
     } else {
-        write!(out, "{x:e}")
+        (fraction | (1 << 52), biased - 1075)
     };
+    let zeros = m.trailing_zeros();
+    let (m, e) = (u128::from(m >> zeros), e + zeros as i32);
+    if e >= 0 {
+        return a < 1e18;
+    }
+    let mut digits = m;
+    for _ in 0..-e {
+        digits *= 5;
+        if digits >= LIMIT {
+            return false;
+        }
+    }
+    digits < LIMIT
+}
+
+/// The shortest decimal that parses back to the same bits (zmij, a Schubfach formatter), laid
+/// out as Rust's `{}` for magnitudes in `[1e-5, 1e16)` and zero (`0.001`, `12`, `-0`) and as
+/// `{:e}` outside (`1e-7`, `1.5e16`); `NaN`, `inf`, `-inf` for non-finite values. The text is
+/// the one Rust's formatting gives (which also formats the rare values of [`may_tie`]), at a
+/// fraction of its cost.
+pub fn format_value(out: &mut Vec<u8>, x: f64) {
+    if !x.is_finite() {
+        out.extend_from_slice(if x.is_nan() {
+            b"NaN"
+        } else if x > 0.0 {
+            b"inf"
+        } else {
+            b"-inf"
+        });
+        return;
+    }
+    if x.is_sign_negative() {
+        out.push(b'-');
+    }
+    let a = x.abs();
+    if a == 0.0 {
+        out.push(b'0');
+        return;
+    }
+    let plain = (1e-5..1e16).contains(&a);
+    if may_tie(a) {
+        // Writing to a Vec cannot fail.
+        let _ = if plain {
+            write!(out, "{a}")
+        } else {
+            write!(out, "{a:e}")
+        };
+        return;
+    }
+    let mut buffer = zmij::Buffer::new();
+    let (digits, exponent) = decimal(buffer.format_finite(a).as_bytes());
+    let digits = &digits.bytes[..digits.len];
+    if plain {
+        // Plain notation: the value is 0.d1d2... * 10^(exponent + 1).
+        let point = exponent + 1;
+        if point <= 0 {
+            out.extend_from_slice(b"0.");
+            out.extend(std::iter::repeat_n(b'0', point.unsigned_abs() as usize));
+            out.extend_from_slice(digits);
+        } else {
+            let point = point as usize;
+            if point >= digits.len() {
+                out.extend_from_slice(digits);
+                out.extend(std::iter::repeat_n(b'0', point - digits.len()));
+            } else {
+                out.extend_from_slice(&digits[..point]);
+                out.push(b'.');
+                out.extend_from_slice(&digits[point..]);
+            }
+        }
+    } else {
+        out.push(digits[0]);
+        if digits.len() > 1 {
+            out.push(b'.');
+            out.extend_from_slice(&digits[1..]);
+        }
+        // Writing to a Vec cannot fail.
+        let _ = write!(out, "e{exponent}");
+    }
+}
+
+/// Up to 17 significant decimal digits, no leading or trailing zeros.
+struct Digits {
+    bytes: [u8; 24],
+    len: usize,
+}
+
+/// The significant digits and the decimal exponent `e` of a positive number printed by zmij
+/// (`d1.d2d3... * 10^e`, whichever of zmij's plain or exponent layouts it used).
+fn decimal(text: &[u8]) -> (Digits, i32) {
+    let (mantissa, mut exponent) = match text.iter().position(|&b| b == b'e') {
+        Some(at) => (&text[..at], parse_exponent(&text[at + 1..])),
+        None => (text, 0),
+    };
+    let mut digits = Digits {
+        bytes: [0; 24],
+        len: 0,
+    };
+    // Digits before the point shift the exponent up by their count minus one; leading zeros
+    // (after the point too) shift it down.
+    let mut before_point = true;
+    let mut leading = true;
+    for &b in mantissa {
+        match b {
+            b'.' => before_point = false,
+            b'0' if leading => {
+                if !before_point {
+                    exponent -= 1;
+                }
+            }
+            _ => {
+                if leading {
+                    leading = false;
+                    if !before_point {
+                        exponent -= 1;
+                    }
+                } else if before_point {
+                    exponent += 1;
+                }
+                if digits.len < digits.bytes.len() {
+                    digits.bytes[digits.len] = b;
+                    digits.len += 1;
+                }
+            }
+        }
+    }
+    while digits.len > 1 && digits.bytes[digits.len - 1] == b'0' {
+        digits.len -= 1;
+    }
+    (digits, exponent)
+}
+
+/// The exponent after zmij's `e` (`-7`, `+16` or `16`).
+fn parse_exponent(text: &[u8]) -> i32 {
+    let (negative, text) = match text.first() {
+        Some(b'-') => (true, &text[1..]),
+        Some(b'+') => (false, &text[1..]),
+        _ => (false, text),
+    };
+    let magnitude = text
+        .iter()
+        .fold(0i32, |e, &b| e * 10 + i32::from(b.wrapping_sub(b'0')));
+    if negative {
+        -magnitude
+    } else {
+        magnitude
+    }
 }
 
 /// A header field, quoted (RFC 4180) when it holds `,`, `"` or a line break.
-fn push_field(out: &mut String, name: &str) {
+fn push_field(out: &mut Vec<u8>, name: &str) {
     if name.contains([',', '"', '\n', '\r']) {
-        out.push('"');
-        out.push_str(&name.replace('"', "\"\""));
-        out.push('"');
+        out.push(b'"');
+        out.extend_from_slice(name.replace('"', "\"\"").as_bytes());
+        out.push(b'"');
     } else {
-        out.push_str(name);
+        out.extend_from_slice(name.as_bytes());
     }
+}
+
+/// The header line of `columns`.
+fn header(columns: &[String]) -> Vec<u8> {
+    let mut out = Vec::new();
+    for (i, name) in columns.iter().enumerate() {
+        if i > 0 {
+            out.push(b',');
+        }
+        push_field(&mut out, name);
+    }
+    out.push(b'\n');
+    out
+}
+
+/// One line of values, `\n` ended.
+fn push_row(out: &mut Vec<u8>, row: &[f64]) {
+    for (i, &x) in row.iter().enumerate() {
+        if i > 0 {
+            out.push(b',');
+        }
+        format_value(out, x);
+    }
+    out.push(b'\n');
 }
 
 /// Writes `series` as CSV (header row, then one line per row, `\n` endings)
@@ -40,22 +221,375 @@ pub fn write_results_csv(path: &Path, series: &Series) -> Result<(), ReportError
             path: path.to_path_buf(),
             reason,
         })?;
-    let mut out = String::with_capacity(24 * series.columns.len() * (series.rows.len() + 1));
-    for (i, name) in series.columns.iter().enumerate() {
-        if i > 0 {
-            out.push(',');
-        }
-        push_field(&mut out, name);
-    }
-    out.push('\n');
+    let mut out = header(series.columns);
+    out.reserve(24 * series.columns.len() * series.rows.len());
     for row in series.rows {
-        for (i, &x) in row.iter().enumerate() {
-            if i > 0 {
-                out.push(',');
-            }
-            format_value(&mut out, x);
-        }
-        out.push('\n');
+        push_row(&mut out, row);
     }
-    write_atomically(path, out.as_bytes())
+    write_atomically(path, &out)
+}
+
+/// Rows handed to the formatting thread at a time.
+const BATCH_ROWS: usize = 4096;
+/// Batches in flight between the run and the formatting thread: the memory bound of the
+/// stream is `(BATCHES + 2) * BATCH_ROWS` rows.
+const BATCHES: usize = 2;
+/// Size of the file buffer of the formatting thread [bytes].
+const FILE_BUFFER: usize = 1 << 20;
+
+/// The name of the partial file of `target` while process `pid` writes it.
+fn partial_name(target: &Path, pid: u32) -> PathBuf {
+    let name = target.file_name().map_or_else(
+        || "results.csv".into(),
+        |n| n.to_string_lossy().into_owned(),
+    );
+    target.with_file_name(format!(".{name}.partial-pid{pid}"))
+}
+
+/// `results.csv` streamed to disk while a run goes: rows are collected in batches that a
+/// second thread formats and writes through a buffer, so stepping and formatting overlap and
+/// memory does not grow with the horizon. The file is written under a partial name in the
+/// target's folder (`.results.csv.partial-pid<PID>`), moved to the target by [`finish`]
+/// and removed when the writer is dropped unfinished (an error), on SIGINT/SIGTERM and on a
+/// crash (the name is registered with [`cleanup`]).
+///
+/// [`finish`]: ResultsWriter::finish
+pub struct ResultsWriter {
+    target: PathBuf,
+    partial: PathBuf,
+    columns: usize,
+    batch: Vec<f64>,
+    send: Option<SyncSender<Vec<f64>>>,
+    spare: Receiver<Vec<f64>>,
+    thread: Option<JoinHandle<Result<(), std::io::Error>>>,
+    rows: u64,
+}
+
+impl ResultsWriter {
+    /// Creates the partial file beside `target` and writes the header of `columns`.
+    pub fn create(target: &Path, columns: &[String]) -> Result<Self, ReportError> {
+        let partial = partial_name(target, std::process::id());
+        let file = File::create(&partial).map_err(|source| ReportError::Io {
+            path: target.to_path_buf(),
+            source,
+        })?;
+        cleanup::register(&partial);
+        match Self::start(target, &partial, file, columns) {
+            Ok(writer) => Ok(writer),
+            Err(source) => {
+                let _ = fs::remove_file(&partial);
+                cleanup::unregister(&partial);
+                Err(ReportError::Io {
+                    path: target.to_path_buf(),
+                    source,
+                })
+            }
+        }
+    }
+
+    /// Writes the header into `file` and starts the formatting thread.
+    fn start(
+        target: &Path,
+        partial: &Path,
+        file: File,
+        columns: &[String],
+    ) -> Result<Self, std::io::Error> {
+        file.set_permissions(fs::Permissions::from_mode(0o644))?;
+        let mut out = BufWriter::with_capacity(FILE_BUFFER, file);
+        out.write_all(&header(columns))?;
+        let (send, receive) = mpsc::sync_channel::<Vec<f64>>(BATCHES);
+        let (give_back, spare) = mpsc::sync_channel::<Vec<f64>>(BATCHES + 1);
+        let width = columns.len().max(1);
+        let thread = std::thread::Builder::new()
+            .name("results-csv".into())
+            .spawn(move || {
+                let mut text = Vec::with_capacity(24 * width * BATCH_ROWS);
+                for batch in receive {
+                    text.clear();
+                    for row in batch.chunks(width) {
+                        push_row(&mut text, row);
+                    }
+                    out.write_all(&text)?;
+                    // The run may have enough spare batches already.
+                    let _ = give_back.try_send(batch);
+                }
+                out.flush()?;
+                out.into_inner()
+                    .map_err(std::io::IntoInnerError::into_error)?
+                    .sync_all()
+            })?;
+        Ok(Self {
+            target: target.to_path_buf(),
+            partial: partial.to_path_buf(),
+            columns: columns.len(),
+            batch: Vec::with_capacity(BATCH_ROWS * width),
+            send: Some(send),
+            spare,
+            thread: Some(thread),
+            rows: 0,
+        })
+    }
+
+    /// Rows written so far.
+    pub fn rows(&self) -> u64 {
+        self.rows
+    }
+
+    /// Appends one row (one value per column).
+    pub fn push(&mut self, row: &[f64]) -> Result<(), ReportError> {
+        if row.len() != self.columns {
+            return Err(ReportError::InvalidSeries {
+                path: self.target.clone(),
+                reason: format!(
+                    "row {} has {} values for {} columns",
+                    self.rows,
+                    row.len(),
+                    self.columns
+                ),
+            });
+        }
+        self.batch.extend_from_slice(row);
+        self.rows += 1;
+        if self.batch.len() >= BATCH_ROWS * self.columns.max(1) {
+            self.hand_over()?;
+        }
+        Ok(())
+    }
+
+    /// Sends the current batch to the formatting thread.
+    fn hand_over(&mut self) -> Result<(), ReportError> {
+        let next = self
+            .spare
+            .try_recv()
+            .unwrap_or_else(|_| Vec::with_capacity(self.batch.capacity()));
+        let batch = std::mem::replace(&mut self.batch, next);
+        self.batch.clear();
+        let sent = self.send.as_ref().is_some_and(|s| s.send(batch).is_ok());
+        if sent {
+            Ok(())
+        } else {
+            // The thread stopped on an error: report it.
+            Err(self.join().err().unwrap_or_else(|| ReportError::Io {
+                path: self.target.clone(),
+                source: std::io::Error::other("the formatting thread stopped"),
+            }))
+        }
+    }
+
+    /// Waits for the formatting thread to write what it was given.
+    fn join(&mut self) -> Result<(), ReportError> {
+        self.send = None;
+        let io = |source| ReportError::Io {
+            path: self.target.clone(),
+            source,
+        };
+        match self.thread.take().map(JoinHandle::join) {
+            None | Some(Ok(Ok(()))) => Ok(()),
+            Some(Ok(Err(source))) => Err(io(source)),
+            Some(Err(_)) => Err(io(std::io::Error::other("the formatting thread panicked"))),
+        }
+    }
+
+    /// Writes the remaining rows, syncs the file and moves it to the target; returns the
+    /// number of rows.
+    pub fn finish(mut self) -> Result<u64, ReportError> {
+        if !self.batch.is_empty() {
+            self.hand_over()?;
+        }
+        self.join()?;
+        fs::rename(&self.partial, &self.target).map_err(|source| ReportError::Io {
+            path: self.target.clone(),
+            source,
+        })?;
+        cleanup::unregister(&self.partial);
+        let dir = match self.target.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => Path::new("."),
+        };
+        File::open(dir)
+            .and_then(|d| d.sync_all())
+            .map_err(|source| ReportError::Io {
+                path: dir.to_path_buf(),
+                source,
+            })?;
+        Ok(self.rows)
+    }
+}
+
+impl Drop for ResultsWriter {
+    /// An unfinished stream (the run failed) leaves no partial file.
+    fn drop(&mut self) {
+        let _ = self.join();
+        if self.partial.exists() {
+            let _ = fs::remove_file(&self.partial);
+        }
+        cleanup::unregister(&self.partial);
+    }
+}
+
+/// Removes the partial results files in `dir` left by processes that no longer exist (killed
+/// with SIGKILL); returns how many were removed.
+pub fn remove_stale_partials(dir: &Path) -> usize {
+    let Ok(entries) = fs::read_dir(dir) else {
+        return 0;
+    };
+    entries
+        .flatten()
+        .filter(|entry| {
+            let name = entry.file_name();
+            let name = name.to_string_lossy();
+            name.starts_with('.')
+                && name
+                    .rsplit_once(".partial-pid")
+                    .and_then(|(_, pid)| pid.parse::<i32>().ok())
+                    .is_some_and(|pid| !cleanup::alive(pid))
+        })
+        .filter(|entry| fs::remove_file(entry.path()).is_ok())
+        .count()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Rust's own shortest round-trip layout, which `format_value` must reproduce.
+    fn reference(x: f64) -> String {
+        let a = x.abs();
+        if a == 0.0 || !a.is_finite() || (1e-5..1e16).contains(&a) {
+            format!("{x}")
+        } else {
+            format!("{x:e}")
+        }
+    }
+
+    fn formatted(x: f64) -> String {
+        let mut out = Vec::new();
+        format_value(&mut out, x);
+        String::from_utf8(out).expect("ASCII")
+    }
+
+    #[test]
+    fn the_text_is_rusts_and_parses_back_to_the_same_bits() {
+        let mut special = vec![
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            0.1,
+            1e-5,
+            9.999_999_999_999_999e-6,
+            1e16,
+            9_999_999_999_999_998.0,
+            1e-7,
+            1.5e-7,
+            123_456.0,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            5e-324,
+            f64::EPSILON,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            std::f64::consts::PI,
+            1e21,
+            1e22,
+            1e23,
+            0.3,
+            2.0f64.powi(60),
+            -780.521_545_410_156_25,
+            0.5,
+            0.25,
+            1e-4 * 3.0,
+        ];
+        for e in -30..30 {
+            special.push(10f64.powi(e));
+            special.push(-3.25 * 10f64.powi(e));
+        }
+        // A xorshift stream of bit patterns: every exponent, sign and mantissa.
+        let mut state = 0x9E37_79B9_7F4A_7C15u64;
+        for _ in 0..500_000 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            special.push(f64::from_bits(state));
+            // Values of the size a run records.
+            special.push(f64::from_bits(state) % 1000.0);
+            // Short mantissas, where shortest decimals can tie.
+            special.push(f64::from_bits(state & !((1 << 30) - 1)) % 1e6);
+        }
+        for x in special {
+            let text = formatted(x);
+            assert_eq!(text, reference(x), "bits {:#x}", x.to_bits());
+            if x.is_finite() {
+                let back: f64 = text.parse().expect("parses");
+                assert_eq!(back.to_bits(), x.to_bits(), "{text}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_stream_writes_what_the_in_memory_writer_writes() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let columns = vec!["time".to_string(), "a,b".to_string()];
+        let rows: Vec<Vec<f64>> = (0..10_000)
+            .map(|k| vec![f64::from(k) * 1e-4, (f64::from(k) * 0.37).sin()])
+            .collect();
+        let whole = dir.path().join("whole.csv");
+        write_results_csv(
+            &whole,
+            &Series {
+                columns: &columns,
+                rows: &rows,
+                recorded: rows.len(),
+            },
+        )
+        .expect("written");
+        let streamed = dir.path().join("results.csv");
+        let mut writer = ResultsWriter::create(&streamed, &columns).expect("created");
+        assert!(partial_name(&streamed, std::process::id()).exists());
+        for row in &rows {
+            writer.push(row).expect("pushed");
+        }
+        assert_eq!(writer.finish().expect("finished"), 10_000);
+        assert_eq!(
+            fs::read(&whole).expect("read"),
+            fs::read(&streamed).expect("read")
+        );
+        let names: Vec<_> = fs::read_dir(dir.path())
+            .expect("list")
+            .map(|e| e.expect("entry").file_name())
+            .collect();
+        assert_eq!(names.len(), 2, "{names:?}");
+    }
+
+    #[test]
+    fn an_unfinished_stream_leaves_nothing() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let target = dir.path().join("results.csv");
+        let columns = vec!["time".to_string()];
+        let mut writer = ResultsWriter::create(&target, &columns).expect("created");
+        for k in 0..20_000 {
+            writer.push(&[f64::from(k)]).expect("pushed");
+        }
+        let error = writer.push(&[1.0, 2.0]).expect_err("a row of two values");
+        assert!(error
+            .to_string()
+            .contains("row 20000 has 2 values for 1 columns"));
+        drop(writer);
+        assert_eq!(fs::read_dir(dir.path()).expect("list").count(), 0);
+    }
+
+    #[test]
+    fn partials_of_dead_processes_are_removed() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let target = dir.path().join("results.csv");
+        // A process id above the kernel's limit (4194304) never exists.
+        let dead = partial_name(&target, 4_194_305);
+        let own = partial_name(&target, std::process::id());
+        fs::write(&dead, "time\n").expect("written");
+        fs::write(&own, "time\n").expect("written");
+        assert_eq!(remove_stale_partials(dir.path()), 1);
+        assert!(!dead.exists());
+        assert!(own.exists());
+    }
 }

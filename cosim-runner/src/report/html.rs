@@ -318,6 +318,7 @@ fn rates_chart(series: &Series) -> Result<String, String> {
     let reference_series = Series {
         columns: &columns,
         rows: &reference_points,
+        recorded: series.recorded,
     };
     let theta_dot = Trace::line(
         "plant.theta_dot",
@@ -555,7 +556,7 @@ pub fn report_html(
             "Gauss-Seidel"
         },
         h = step_text(verification.settings.step),
-        samples = series.rows.len(),
+        samples = series.recorded,
     );
     out.push_str("<h2>Verification (definitions: docs/verification.md)</h2>");
     verification_table(&mut out, verification);
