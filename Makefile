@@ -12,7 +12,7 @@ OUT          := out
 PLANT_SO      := $(RELEASE_DIR)/libflexible_link.so
 CONTROLLER_SO := $(RELEASE_DIR)/libfuzzy_tsmc.so
 
-.PHONY: lint system-packages all fmus runner model-descriptions run test test-rust test-python python-pkg test-python-pkg test-c venv bench bench-dask crosscheck compare-results clean monte-carlo
+.PHONY: lint system-packages all fmus runner model-descriptions run test test-rust test-python python-pkg test-python-pkg test-c venv bench bench-dask crosscheck compare-results clean monte-carlo long-run
 
 all: fmus
 
@@ -62,6 +62,11 @@ test-rust: fmus
 
 test-python: fmus runner $(VENV_PY)
 	$(VENV_PY) -m pytest -q tests
+
+## 3000 s at h = 1e-4 s with every row recorded (30 million rows, about 10 GB of results.csv
+## in out/long-run): peak resident memory (below 100 MB), wall time, file size, rows, last time.
+long-run: fmus runner
+	bash tests/long-run.sh $(OUT)/long-run 3000
 
 ## The robustness certificate: MC_RUNS plants drawn from the tip-rate law's uncertainty box (L
 ## within 10 %, a tip payload of 0 to 10 % of the link's mass, EI within 20 %, beta_s from 0 to

@@ -1,5 +1,6 @@
-//! Temporary extraction folders do not outlive a run: removed after SIGTERM and SIGINT (exit
-//! 143 and 130), and folders of a killed process are removed by the next extraction.
+//! Temporary extraction folders and partial results do not outlive a run: removed after
+//! SIGTERM and SIGINT (exit 143 and 130), and folders of a killed process are removed by the
+//! next extraction.
 
 mod common;
 
@@ -29,8 +30,16 @@ fn folders(dir: &Path) -> Vec<PathBuf> {
         .unwrap_or_default()
 }
 
-/// Starts a long run with its own temporary folder, waits until both FMUs are extracted, sends
-/// `signal`, and checks the exit code and that no extracted folder remains.
+/// The files in `dir` (none when it does not exist).
+fn files(dir: &Path) -> Vec<PathBuf> {
+    fs::read_dir(dir)
+        .map(|entries| entries.flatten().map(|e| e.path()).collect())
+        .unwrap_or_default()
+}
+
+/// Starts a long run with its own temporary folder, waits until both FMUs are extracted and
+/// the results are being streamed, sends `signal`, and checks the exit code and that no
+/// extracted folder and no (partial) result file remains.
 fn stopped_by(signal: i32, expected_code: i32, name: &str) {
     let work = tempfile::tempdir().unwrap();
     let tmp = work.path().join("tmp");
@@ -47,8 +56,10 @@ fn stopped_by(signal: i32, expected_code: i32, name: &str) {
         .stderr(Stdio::piped())
         .spawn()
         .expect("the binary runs");
+    let out = work.path().join("out");
+    let partial = out.join(format!(".results.csv.partial-pid{}", child.id()));
     let started = Instant::now();
-    while folders(&tmp).len() < 2 {
+    while folders(&tmp).len() < 2 || !partial.exists() {
         assert!(
             started.elapsed() < Duration::from_secs(20),
             "the FMUs were not extracted into {}",
@@ -65,10 +76,12 @@ fn stopped_by(signal: i32, expected_code: i32, name: &str) {
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert_eq!(output.status.code(), Some(expected_code), "{stderr}");
     assert!(
-        stderr.contains(&format!("stopped by {name}")) && stderr.contains("removed 2"),
+        stderr.contains(&format!("stopped by {name}"))
+            && stderr.contains("removed 2 temporary extraction folder(s) and 1 partial result"),
         "{stderr}"
     );
     assert!(folders(&tmp).is_empty(), "left: {:?}", folders(&tmp));
+    assert!(files(&out).is_empty(), "left: {:?}", files(&out));
 }
 
 #[test]
