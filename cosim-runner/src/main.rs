@@ -285,6 +285,11 @@ fn main() -> ExitCode {
         eprintln!("cosim-runner: {e}");
         return ExitCode::from(1);
     }
+    // A crashing FMU gets one line naming it and the function, and the same clean-up.
+    if let Err(e) = cosim_runner::import::crash::install_crash_guard() {
+        eprintln!("cosim-runner: {e}");
+        return ExitCode::from(1);
+    }
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run(args) => run(args),
@@ -337,8 +342,10 @@ fn run_with_progress(
         bar.set_length(total);
         bar.set_position(done);
     };
-    let result = FmuPair::open(scenario)
-        .and_then(|pair| master::run_into(&pair, scenario, sink, &mut report));
+    let result = match FmuPair::open(scenario) {
+        Ok(pair) => master::run_into(&pair, scenario, sink, &mut report),
+        Err(error) => Err(error),
+    };
     bar.finish_and_clear();
     Ok(result?)
 }

@@ -16,6 +16,8 @@ use common::dist;
 const LIMIT: i64 = 100 * 1024 * 1024;
 
 #[test]
+// The child is reaped by wait4, which also gives its resource usage.
+#[allow(clippy::zombie_processes)]
 fn a_long_run_with_results_has_bounded_memory_and_a_complete_csv() {
     let work = tempfile::tempdir().unwrap();
     let out = work.path().join("out");

@@ -140,3 +140,111 @@ pub fn install_signal_cleanup() -> Result<(), CleanupError> {
         .map(drop)
         .map_err(CleanupError::Thread)
 }
+
+/// [`remove_registered`] for a signal handler: async-signal-safe, it neither allocates nor
+/// frees nor waits for the registry's lock (when another thread holds it, nothing is
+/// removed). Returns how many folders and how many files were removed.
+pub(super) fn remove_registered_in_signal_handler() -> (usize, usize) {
+    let Ok(live) = LIVE_FOLDERS.try_lock() else {
+        return (0, 0);
+    };
+    let (mut folders, mut files) = (0, 0);
+    for path in live.iter() {
+        let bytes = path.as_os_str().as_encoded_bytes();
+        let mut name = [0u8; 4096];
+        if bytes.len() >= name.len() || bytes.contains(&0) {
+            continue;
+        }
+        name[..bytes.len()].copy_from_slice(bytes);
+        let name = name.as_ptr().cast::<libc::c_char>();
+        // SAFETY: `name` is NUL-terminated; unlinkat only removes a file.
+        if unsafe { libc::unlinkat(libc::AT_FDCWD, name, 0) } == 0 {
+            files += 1;
+        // SAFETY: as above; remove_tree only uses file descriptors it opened.
+        } else if unsafe { remove_tree(libc::AT_FDCWD, name, 0) } {
+            folders += 1;
+        }
+    }
+    (folders, files)
+}
+
+/// Removes the folder `name` in the folder `parent` (a descriptor, or `AT_FDCWD`) with what is
+/// in it, symbolic links not followed, with system calls only; true when it is gone.
+///
+/// # Safety
+/// `name` is NUL-terminated and `parent` a valid descriptor or `AT_FDCWD`.
+unsafe fn remove_tree(parent: libc::c_int, name: *const libc::c_char, depth: u32) -> bool {
+    // An extracted archive is shallow; a deeper tree is left to the next start.
+    if depth > 32 {
+        return false;
+    }
+    let flags = libc::O_RDONLY | libc::O_DIRECTORY | libc::O_NOFOLLOW | libc::O_CLOEXEC;
+    // SAFETY: per the function's contract.
+    let fd = unsafe { libc::openat(parent, name, flags) };
+    if fd < 0 {
+        return false;
+    }
+    // dirent64 records: inode (8 bytes), offset (8), record length (2), type (1), name.
+    let mut buffer = [0u64; 512];
+    // Entries removed while the folder is read may be skipped once: a second pass sees them.
+    for _ in 0..2 {
+        // SAFETY: fd is open; lseek rewinds the directory stream.
+        unsafe { libc::lseek(fd, 0, libc::SEEK_SET) };
+        loop {
+            // SAFETY: the buffer is writable for its size in bytes.
+            let n = unsafe {
+                libc::syscall(
+                    libc::SYS_getdents64,
+                    fd,
+                    buffer.as_mut_ptr(),
+                    std::mem::size_of_val(&buffer),
+                )
+            };
+            let Ok(n) = usize::try_from(n) else { break };
+            if n == 0 {
+                break;
+            }
+            let base = buffer.as_ptr().cast::<u8>();
+            let mut at = 0;
+            while at + 19 < n {
+                // SAFETY: the kernel wrote whole records within the first `n` bytes.
+                let (length, kind, entry) = unsafe {
+                    let record = base.add(at);
+                    (
+                        usize::from(record.add(16).cast::<u16>().read_unaligned()),
+                        *record.add(18),
+                        record.add(19).cast::<libc::c_char>(),
+                    )
+                };
+                // SAFETY: the record's name is NUL-terminated.
+                let dot = unsafe {
+                    *entry == b'.' as libc::c_char
+                        && (*entry.add(1) == 0
+                            || (*entry.add(1) == b'.' as libc::c_char && *entry.add(2) == 0))
+                };
+                if !dot {
+                    if kind == libc::DT_DIR {
+                        // SAFETY: fd is open and the name NUL-terminated.
+                        unsafe { remove_tree(fd, entry, depth + 1) };
+                    } else {
+                        // SAFETY: as above.
+                        unsafe { libc::unlinkat(fd, entry, 0) };
+                    }
+                }
+                if length == 0 {
+                    break;
+                }
+                at += length;
+            }
+        }
+        // SAFETY: per the function's contract.
+        if unsafe { libc::unlinkat(parent, name, libc::AT_REMOVEDIR) } == 0 {
+            // SAFETY: fd is open and closed once.
+            unsafe { libc::close(fd) };
+            return true;
+        }
+    }
+    // SAFETY: fd is open and closed once.
+    unsafe { libc::close(fd) };
+    false
+}

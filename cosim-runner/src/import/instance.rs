@@ -21,6 +21,7 @@ use fmi2_sys::{
 };
 
 use super::binding::{LogEnv, Status};
+use super::crash::{self, CallMark};
 use super::error::FmiError;
 use super::fmu::{Fmu, Shared};
 use super::logger::{LogEcho, LogLine, LogSink};
@@ -95,6 +96,8 @@ struct Core {
     _callbacks: Box<fmi2CallbackFunctions>,
     log: Box<LogEnv>,
     _name: CString,
+    /// The instance and model as the crash guard names them.
+    label: String,
 }
 
 // SAFETY: the component is only called through `Instance` methods taking
@@ -128,6 +131,7 @@ impl Drop for Core {
         if self.fatal.load(Ordering::Acquire) {
             return;
         }
+        let _call = CallMark::enter(&self.label, "fmi2FreeInstance");
         // SAFETY: sole owner; the states belong to this component and
         // FreeInstance is the last call; the callbacks outlive it.
         unsafe {
@@ -211,6 +215,8 @@ impl Instance {
         let mut log = LogEnv::new(LogSink::new(options.log_capacity, options.echo));
         let callbacks = log.callbacks();
         let functions = shared.binding.functions();
+        let label = crash::label(name, &shared.description.model_name);
+        let call = CallMark::enter(&label, "fmi2Instantiate");
         // SAFETY: all strings are NUL-terminated and, like `callbacks` and the
         // log environment it points to, outlive the component (they are
         // moved into `Core`, which frees the component before dropping them).
@@ -225,6 +231,7 @@ impl Instance {
                 to_fmi_bool(options.logging_on),
             )
         };
+        drop(call);
         if component.is_null() {
             return Err(FmiError::InstantiateFailed {
                 instance: name.to_owned(),
@@ -240,6 +247,7 @@ impl Instance {
                 _callbacks: callbacks,
                 log,
                 _name: c_name,
+                label,
             }),
             name: name.to_owned(),
             phase: Phase::Instantiated,
@@ -284,12 +292,14 @@ impl Instance {
     }
 
     /// Refuses calls after fmi2Fatal, and after fmi2Error all but those the standard allows.
+    /// The mark it returns names the call for the crash guard while it is alive.
     #[inline]
-    fn guard(&self, function: &'static str) -> Result<(), FmiError> {
+    fn guard(&self, function: &'static str) -> Result<CallMark, FmiError> {
         match self.phase {
-            Phase::Fatal | Phase::Errored => self.guard_after_failure(function),
-            _ => Ok(()),
+            Phase::Fatal | Phase::Errored => self.guard_after_failure(function)?,
+            _ => {}
         }
+        Ok(CallMark::enter(&self.core.label, function))
     }
 
     #[cold]
@@ -377,7 +387,7 @@ impl Instance {
         stop: Option<f64>,
     ) -> Result<(), FmiError> {
         const F: &str = "fmi2SetupExperiment";
-        self.guard(F)?;
+        let _call = self.guard(F)?;
         // SAFETY: live component, exclusive access through `&mut self`.
         let raw = unsafe {
             (self.functions().setup_experiment)(
@@ -395,7 +405,7 @@ impl Instance {
     /// `fmi2EnterInitializationMode`.
     pub fn enter_initialization_mode(&mut self) -> Result<(), FmiError> {
         const F: &str = "fmi2EnterInitializationMode";
-        self.guard(F)?;
+        let _call = self.guard(F)?;
         // SAFETY: live component, exclusive access.
         let raw = unsafe { (self.functions().enter_initialization_mode)(self.component()) };
         self.check(F, raw)?;
@@ -406,7 +416,7 @@ impl Instance {
     /// `fmi2ExitInitializationMode`.
     pub fn exit_initialization_mode(&mut self) -> Result<(), FmiError> {
         const F: &str = "fmi2ExitInitializationMode";
-        self.guard(F)?;
+        let _call = self.guard(F)?;
         // SAFETY: live component, exclusive access.
         let raw = unsafe { (self.functions().exit_initialization_mode)(self.component()) };
         self.check(F, raw)?;
@@ -417,7 +427,7 @@ impl Instance {
     /// `fmi2Terminate`.
     pub fn terminate(&mut self) -> Result<(), FmiError> {
         const F: &str = "fmi2Terminate";
-        self.guard(F)?;
+        let _call = self.guard(F)?;
         // SAFETY: live component, exclusive access.
         let raw = unsafe { (self.functions().terminate)(self.component()) };
         self.check(F, raw)?;
@@ -429,7 +439,7 @@ impl Instance {
     /// an earlier fmi2Error.
     pub fn reset(&mut self) -> Result<(), FmiError> {
         const F: &str = "fmi2Reset";
-        self.guard(F)?;
+        let _call = self.guard(F)?;
         // SAFETY: live component, exclusive access.
         let raw = unsafe { (self.functions().reset)(self.component()) };
         self.check(F, raw)?;
@@ -440,7 +450,7 @@ impl Instance {
     /// `fmi2GetReal`; `values` must be as long as `vrs`. Does not allocate.
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), FmiError> {
         const F: &str = "fmi2GetReal";
-        self.guard(F)?;
+        let _call = self.guard(F)?;
         self.same_len(F, vrs.len(), values.len())?;
         // SAFETY: both buffers hold `vrs.len()` elements; exclusive access.
         let raw = unsafe {
@@ -457,7 +467,7 @@ impl Instance {
     /// `fmi2SetReal`; `values` must be as long as `vrs`. Does not allocate.
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmiError> {
         const F: &str = "fmi2SetReal";
-        self.guard(F)?;
+        let _call = self.guard(F)?;
         self.same_len(F, vrs.len(), values.len())?;
         // SAFETY: both buffers hold `vrs.len()` elements; exclusive access.
         let raw = unsafe {
@@ -469,7 +479,7 @@ impl Instance {
     /// `fmi2GetInteger`.
     pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<(), FmiError> {
         const F: &str = "fmi2GetInteger";
-        self.guard(F)?;
+        let _call = self.guard(F)?;
         self.same_len(F, vrs.len(), values.len())?;
         // SAFETY: both buffers hold `vrs.len()` elements; exclusive access.
         let raw = unsafe {
@@ -486,7 +496,7 @@ impl Instance {
     /// `fmi2SetInteger`.
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), FmiError> {
         const F: &str = "fmi2SetInteger";
-        self.guard(F)?;
+        let _call = self.guard(F)?;
         self.same_len(F, vrs.len(), values.len())?;
         // SAFETY: both buffers hold `vrs.len()` elements; exclusive access.
         let raw = unsafe {
@@ -503,7 +513,7 @@ impl Instance {
     /// `fmi2GetBoolean`, converted through a stack buffer (no allocation).
     pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Result<(), FmiError> {
         const F: &str = "fmi2GetBoolean";
-        self.guard(F)?;
+        let _call = self.guard(F)?;
         self.same_len(F, vrs.len(), values.len())?;
         let mut buffer = [fmi2False; BOOL_CHUNK];
         for (vr_chunk, value_chunk) in vrs.chunks(BOOL_CHUNK).zip(values.chunks_mut(BOOL_CHUNK)) {
@@ -528,7 +538,7 @@ impl Instance {
     /// `fmi2SetBoolean`, converted through a stack buffer (no allocation).
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), FmiError> {
         const F: &str = "fmi2SetBoolean";
-        self.guard(F)?;
+        let _call = self.guard(F)?;
         self.same_len(F, vrs.len(), values.len())?;
         let mut buffer = [fmi2False; BOOL_CHUNK];
         for (vr_chunk, value_chunk) in vrs.chunks(BOOL_CHUNK).zip(values.chunks(BOOL_CHUNK)) {
@@ -553,7 +563,7 @@ impl Instance {
     /// `fmi2GetString`; the strings are copied before the next FMU call.
     pub fn get_string(&mut self, vrs: &[u32]) -> Result<Vec<String>, FmiError> {
         const F: &str = "fmi2GetString";
-        self.guard(F)?;
+        let _call = self.guard(F)?;
         let mut pointers: Vec<fmi2String> = vec![std::ptr::null(); vrs.len()];
         // SAFETY: `pointers` holds `vrs.len()` elements; exclusive access.
         let raw = unsafe {
@@ -582,7 +592,7 @@ impl Instance {
     /// `fmi2SetString` (the FMU copies the strings).
     pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Result<(), FmiError> {
         const F: &str = "fmi2SetString";
-        self.guard(F)?;
+        let _call = self.guard(F)?;
         self.same_len(F, vrs.len(), values.len())?;
         let owned = values
             .iter()
@@ -613,7 +623,7 @@ impl Instance {
         no_set_fmu_state_prior: bool,
     ) -> Result<StepResult, FmiError> {
         const F: &str = "fmi2DoStep";
-        self.guard(F)?;
+        let _call = self.guard(F)?;
         // SAFETY: live component, exclusive access.
         let raw = unsafe {
             (self.functions().do_step)(
@@ -667,7 +677,7 @@ impl Instance {
     /// `fmi2SetDebugLogging`.
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<(), FmiError> {
         const F: &str = "fmi2SetDebugLogging";
-        self.guard(F)?;
+        let _call = self.guard(F)?;
         let owned = categories
             .iter()
             .map(|c| CString::new(*c))
@@ -697,7 +707,7 @@ impl Instance {
     /// `fmi2GetFMUstate` into a new state.
     pub fn get_fmu_state(&mut self) -> Result<FmuState, FmiError> {
         const F: &str = "fmi2GetFMUstate";
-        self.guard(F)?;
+        let _call = self.guard(F)?;
         // SAFETY: exclusive access to the component.
         unsafe { self.core.free_orphans() };
         let mut state: fmi2FMUstate = std::ptr::null_mut();
@@ -716,7 +726,7 @@ impl Instance {
     /// reuses its memory).
     pub fn update_fmu_state(&mut self, state: &mut FmuState) -> Result<(), FmiError> {
         const F: &str = "fmi2GetFMUstate";
-        self.guard(F)?;
+        let _call = self.guard(F)?;
         self.own_state(F, state)?;
         // SAFETY: the state was created by this component; exclusive access.
         let raw = unsafe { (self.functions().get_fmu_state)(self.component(), &mut state.state) };
@@ -728,7 +738,7 @@ impl Instance {
     /// `fmi2SetFMUstate`. Clears an earlier fmi2Error.
     pub fn set_fmu_state(&mut self, state: &FmuState) -> Result<(), FmiError> {
         const F: &str = "fmi2SetFMUstate";
-        self.guard(F)?;
+        let _call = self.guard(F)?;
         self.own_state(F, state)?;
         // SAFETY: the state was created by this component; exclusive access.
         let raw = unsafe { (self.functions().set_fmu_state)(self.component(), state.state) };
@@ -740,7 +750,7 @@ impl Instance {
     /// `fmi2FreeFMUstate`, now rather than later.
     pub fn free_fmu_state(&mut self, mut state: FmuState) -> Result<(), FmiError> {
         const F: &str = "fmi2FreeFMUstate";
-        self.guard(F)?;
+        let _call = self.guard(F)?;
         self.own_state(F, &state)?;
         // SAFETY: the state was created by this component; after the call the
         // FMU has set it to NULL (or it is forgotten below either way).
@@ -752,7 +762,7 @@ impl Instance {
     /// `fmi2SerializedFMUstateSize` + `fmi2SerializeFMUstate`.
     pub fn serialize_fmu_state(&mut self, state: &FmuState) -> Result<Vec<u8>, FmiError> {
         const F: &str = "fmi2SerializeFMUstate";
-        self.guard(F)?;
+        let _call = self.guard(F)?;
         self.own_state(F, state)?;
         let mut size = 0usize;
         // SAFETY: out-pointer to a local; the state is this component's.
@@ -777,7 +787,7 @@ impl Instance {
     /// `fmi2DeSerializeFMUstate` into a new state of this instance.
     pub fn deserialize_fmu_state(&mut self, bytes: &[u8]) -> Result<FmuState, FmiError> {
         const F: &str = "fmi2DeSerializeFMUstate";
-        self.guard(F)?;
+        let _call = self.guard(F)?;
         // SAFETY: exclusive access to the component.
         unsafe { self.core.free_orphans() };
         let mut state: fmi2FMUstate = std::ptr::null_mut();

@@ -3,6 +3,7 @@
 //!
 //! - [`archive`]: safe extraction of the zip into a temporary folder.
 //! - [`cleanup`]: removal of the temporary folders on signals and after a killed run.
+//! - [`crash`]: one line naming the FMU and function, and the clean-up, when an FMU crashes.
 //! - [`model_description`]: typed `modelDescription.xml` with located errors.
 //! - [`binding`]: the C ABI and the dlopen'ed function table (unsafe core).
 //! - [`logger`]: per-instance sink for the FMU's log messages.
@@ -14,6 +15,7 @@
 pub mod archive;
 pub mod binding;
 pub mod cleanup;
+pub mod crash;
 pub mod error;
 pub mod fmu;
 pub mod instance;
