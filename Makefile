@@ -12,7 +12,7 @@ OUT          := out
 PLANT_SO      := $(RELEASE_DIR)/libflexible_link.so
 CONTROLLER_SO := $(RELEASE_DIR)/libfuzzy_tsmc.so
 
-.PHONY: lint system-packages all fmus runner model-descriptions run test test-rust test-python python-pkg test-python-pkg test-c venv bench bench-dask crosscheck compare-results clean monte-carlo long-run
+.PHONY: lint system-packages all fmus runner model-descriptions run test test-rust test-python python-pkg test-python-pkg test-c venv bench bench-dask crosscheck compare-results clean monte-carlo long-run bench-whole-run
 
 all: fmus
 

@@ -2,7 +2,7 @@
 //! ([`write_results_csv`]) or streamed to disk while a run goes ([`ResultsWriter`]).
 
 use std::fs::{self, File};
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::os::unix::fs::PermissionsExt;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{self, Receiver, SyncSender};
@@ -19,7 +19,7 @@ use crate::import::cleanup;
 /// integer `a` for `e >= 0`, else `m 5^-e / 10^-e` with the digits of `m 5^-e`. A value a run
 /// computes has a full mantissa and some 50 digits: this is rare.
 fn may_tie(a: f64) -> bool {
-    const LIMIT: u128 = 1_000_000_000_000_000_000;
+    const LIMIT: u64 = 1_000_000_000_000_000_000;
     let bits = a.to_bits();
     let biased = ((bits >> 52) & 0x7ff) as i32;
     let fraction = bits & ((1 << 52) - 1);
@@ -29,15 +29,15 @@ fn may_tie(a: f64) -> bool {
         (fraction | (1 << 52), biased - 1075)
     };
     let zeros = m.trailing_zeros();
-    let (m, e) = (u128::from(m >> zeros), e + zeros as i32);
+    let (m, e) = (m >> zeros, e + zeros as i32);
     if e >= 0 {
         return a < 1e18;
     }
     let mut digits = m;
     for _ in 0..-e {
-        digits *= 5;
-        if digits >= LIMIT {
-            return false;
+        match digits.checked_mul(5) {
+            Some(d) if d < LIMIT => digits = d,
+            _ => return false,
         }
     }
     digits < LIMIT
@@ -59,53 +59,84 @@ pub fn format_value(out: &mut Vec<u8>, x: f64) {
         });
         return;
     }
-    if x.is_sign_negative() {
-        out.push(b'-');
-    }
     let a = x.abs();
-    if a == 0.0 {
-        out.push(b'0');
-        return;
-    }
-    let plain = (1e-5..1e16).contains(&a);
-    if may_tie(a) {
+    let plain = a == 0.0 || (1e-5..1e16).contains(&a);
+    if a == 0.0 || may_tie(a) {
         // Writing to a Vec cannot fail.
         let _ = if plain {
-            write!(out, "{a}")
+            write!(out, "{x}")
         } else {
-            write!(out, "{a:e}")
+            write!(out, "{x:e}")
         };
         return;
     }
     let mut buffer = zmij::Buffer::new();
     let (digits, exponent) = decimal(buffer.format_finite(a).as_bytes());
     let digits = &digits.bytes[..digits.len];
+    // At most a sign, "0.", 4 zeros and 17 digits, or 17 digits, 15 zeros and a point, or
+    // 17 digits, a point, "e-" and 3 digits.
+    let mut text = Text {
+        bytes: [0; 48],
+        len: 0,
+    };
+    if x.is_sign_negative() {
+        text.push(b"-");
+    }
     if plain {
         // Plain notation: the value is 0.d1d2... * 10^(exponent + 1).
         let point = exponent + 1;
         if point <= 0 {
-            out.extend_from_slice(b"0.");
-            out.extend(std::iter::repeat_n(b'0', point.unsigned_abs() as usize));
-            out.extend_from_slice(digits);
+            text.push(b"0.");
+            text.push(&ZEROS[..point.unsigned_abs() as usize]);
+            text.push(digits);
         } else {
             let point = point as usize;
             if point >= digits.len() {
-                out.extend_from_slice(digits);
-                out.extend(std::iter::repeat_n(b'0', point - digits.len()));
+                text.push(digits);
+                text.push(&ZEROS[..point - digits.len()]);
             } else {
-                out.extend_from_slice(&digits[..point]);
-                out.push(b'.');
-                out.extend_from_slice(&digits[point..]);
+                text.push(&digits[..point]);
+                text.push(b".");
+                text.push(&digits[point..]);
             }
         }
     } else {
-        out.push(digits[0]);
+        text.push(&digits[..1]);
         if digits.len() > 1 {
-            out.push(b'.');
-            out.extend_from_slice(&digits[1..]);
+            text.push(b".");
+            text.push(&digits[1..]);
         }
-        // Writing to a Vec cannot fail.
-        let _ = write!(out, "e{exponent}");
+        text.push(if exponent < 0 { b"e-" } else { b"e" });
+        let mut magnitude = exponent.unsigned_abs();
+        let mut figures = [0u8; 4];
+        let mut at = figures.len();
+        loop {
+            at -= 1;
+            figures[at] = b'0' + (magnitude % 10) as u8;
+            magnitude /= 10;
+            if magnitude == 0 {
+                break;
+            }
+        }
+        text.push(&figures[at..]);
+    }
+    out.extend_from_slice(&text.bytes[..text.len]);
+}
+
+/// Zeros to pad plain notation with (at most 16).
+const ZEROS: &[u8; 16] = b"0000000000000000";
+
+/// One value's text, built on the stack.
+struct Text {
+    bytes: [u8; 48],
+    len: usize,
+}
+
+impl Text {
+    #[inline]
+    fn push(&mut self, part: &[u8]) {
+        self.bytes[self.len..self.len + part.len()].copy_from_slice(part);
+        self.len += part.len();
     }
 }
 
@@ -118,41 +149,32 @@ struct Digits {
 /// The significant digits and the decimal exponent `e` of a positive number printed by zmij
 /// (`d1.d2d3... * 10^e`, whichever of zmij's plain or exponent layouts it used).
 fn decimal(text: &[u8]) -> (Digits, i32) {
-    let (mantissa, mut exponent) = match text.iter().position(|&b| b == b'e') {
+    let (mantissa, mut exponent) = match text.iter().rposition(|&b| b == b'e') {
         Some(at) => (&text[..at], parse_exponent(&text[at + 1..])),
         None => (text, 0),
+    };
+    let (whole, fraction): (&[u8], &[u8]) = match mantissa.iter().position(|&b| b == b'.') {
+        Some(at) => (&mantissa[..at], &mantissa[at + 1..]),
+        None => (mantissa, &[]),
     };
     let mut digits = Digits {
         bytes: [0; 24],
         len: 0,
     };
-    // Digits before the point shift the exponent up by their count minus one; leading zeros
-    // (after the point too) shift it down.
-    let mut before_point = true;
-    let mut leading = true;
-    for &b in mantissa {
-        match b {
-            b'.' => before_point = false,
-            b'0' if leading => {
-                if !before_point {
-                    exponent -= 1;
-                }
-            }
-            _ => {
-                if leading {
-                    leading = false;
-                    if !before_point {
-                        exponent -= 1;
-                    }
-                } else if before_point {
-                    exponent += 1;
-                }
-                if digits.len < digits.bytes.len() {
-                    digits.bytes[digits.len] = b;
-                    digits.len += 1;
-                }
-            }
-        }
+    let mut take = |part: &[u8]| {
+        let n = part.len().min(digits.bytes.len() - digits.len);
+        digits.bytes[digits.len..digits.len + n].copy_from_slice(&part[..n]);
+        digits.len += n;
+    };
+    if whole.iter().any(|&b| b != b'0') {
+        // zmij writes no leading zeros before the point but a lone "0".
+        exponent += whole.len() as i32 - 1;
+        take(whole);
+        take(fraction);
+    } else {
+        let zeros = fraction.iter().take_while(|&&b| b == b'0').count();
+        exponent -= zeros as i32 + 1;
+        take(&fraction[zeros..]);
     }
     while digits.len > 1 && digits.bytes[digits.len - 1] == b'0' {
         digits.len -= 1;
@@ -234,8 +256,6 @@ const BATCH_ROWS: usize = 4096;
 /// Batches in flight between the run and the formatting thread: the memory bound of the
 /// stream is `(BATCHES + 2) * BATCH_ROWS` rows.
 const BATCHES: usize = 2;
-/// Size of the file buffer of the formatting thread [bytes].
-const FILE_BUFFER: usize = 1 << 20;
 
 /// The name of the partial file of `target` while process `pid` writes it.
 fn partial_name(target: &Path, pid: u32) -> PathBuf {
@@ -247,7 +267,7 @@ fn partial_name(target: &Path, pid: u32) -> PathBuf {
 }
 
 /// `results.csv` streamed to disk while a run goes: rows are collected in batches that a
-/// second thread formats and writes through a buffer, so stepping and formatting overlap and
+/// second thread formats into a buffer and writes with one call per batch, so stepping and formatting overlap and
 /// memory does not grow with the horizon. The file is written under a partial name in the
 /// target's folder (`.results.csv.partial-pid<PID>`), moved to the target by [`finish`]
 /// and removed when the writer is dropped unfinished (an error), on SIGINT/SIGTERM and on a
@@ -295,7 +315,7 @@ impl ResultsWriter {
         columns: &[String],
     ) -> Result<Self, std::io::Error> {
         file.set_permissions(fs::Permissions::from_mode(0o644))?;
-        let mut out = BufWriter::with_capacity(FILE_BUFFER, file);
+        let mut out = file;
         out.write_all(&header(columns))?;
         let (send, receive) = mpsc::sync_channel::<Vec<f64>>(BATCHES);
         let (give_back, spare) = mpsc::sync_channel::<Vec<f64>>(BATCHES + 1);
@@ -309,14 +329,12 @@ impl ResultsWriter {
                     for row in batch.chunks(width) {
                         push_row(&mut text, row);
                     }
+                    // A batch's text is its own buffer: one write per batch.
                     out.write_all(&text)?;
                     // The run may have enough spare batches already.
                     let _ = give_back.try_send(batch);
                 }
-                out.flush()?;
-                out.into_inner()
-                    .map_err(std::io::IntoInnerError::into_error)?
-                    .sync_all()
+                out.sync_all()
             })?;
         Ok(Self {
             target: target.to_path_buf(),

@@ -1,0 +1,65 @@
+#!/usr/bin/env python3
+"""Issue 15, target 2: the wall time of the whole `cosim-runner run` process on the default
+scenario with results.csv, verification.json and report.html written, against the same run with
+--no-results, best of N runs each (interleaved, so that a burst of load hits both). The target
+is a ratio of at most 2.
+
+    python3 bench/whole_run.py [RUNNER] [REPEATS]     (defaults: target/release/cosim-runner, 7)
+
+Prints one JSON object. `whole_run(runner, repeats)` is what `make bench` (bench/run_bench.py)
+can call to put the figures into bench/results.json.
+"""
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def once(runner, results):
+    """Wall seconds of one whole run of the default scenario, and results.csv's size."""
+    with tempfile.TemporaryDirectory() as out:
+        args = [runner, "run", "--out", out] + ([] if results else ["--no-results"])
+        started = time.perf_counter()
+        done = subprocess.run(args, capture_output=True, text=True, cwd=ROOT)
+        wall = time.perf_counter() - started
+        if done.returncode != 0:
+            raise RuntimeError(f"{' '.join(args)}: exit {done.returncode}: {done.stderr}")
+        csv = os.path.join(out, "results.csv")
+        size = os.path.getsize(csv) if results else 0
+    return wall, size
+
+
+def whole_run(runner, repeats=7):
+    with_results, without = [], []
+    size = 0
+    for _ in range(repeats):
+        wall, size = once(runner, True)
+        with_results.append(wall)
+        without.append(once(runner, False)[0])
+    best_with, best_without = min(with_results), min(without)
+    return {
+        "scenario": "bump-disturbance-fuzzy (default, 10 s at h = 1e-4 s)",
+        "repeats": repeats,
+        "best_wall_s_with_results": best_with,
+        "best_wall_s_no_results": best_without,
+        "ratio_best_with_over_no_results": best_with / best_without,
+        "results_csv_bytes": size,
+        "samples_wall_s_with_results": with_results,
+        "samples_wall_s_no_results": without,
+        "load_average": os.getloadavg(),
+        "target_ratio": 2.0,
+    }
+
+
+def main(argv):
+    runner = argv[1] if len(argv) > 1 else os.path.join(ROOT, "target/release/cosim-runner")
+    repeats = int(argv[2]) if len(argv) > 2 else 7
+    print(json.dumps(whole_run(runner, repeats), indent=2))
+
+
+if __name__ == "__main__":
+    main(sys.argv)
