@@ -47,7 +47,7 @@ fn ten_thousand_cycles_of_both_fmus_keep_memory_flat() {
     let fmus: Vec<(Fmu, Vec<u32>)> = ["FlexibleLink.fmu", "FuzzyTSMC.fmu"]
         .iter()
         .map(|file| {
-            let fmu = Fmu::open(&dist(file)).unwrap_or_else(|e| panic!("{e}"));
+            let fmu = Fmu::open(dist(file)).unwrap_or_else(|e| panic!("{e}"));
             let outputs = fmu
                 .model_description()
                 .model_variables
