@@ -11,6 +11,7 @@ can call to put the figures into bench/results.json.
 """
 import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -19,27 +20,38 @@ import time
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
+def cpu():
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
 def once(runner, results):
-    """Wall seconds of one whole run of the default scenario, and results.csv's size."""
+    """Wall and CPU seconds (user + system, both threads) of one whole run of the default
+    scenario, and results.csv's size."""
     with tempfile.TemporaryDirectory() as out:
         args = [runner, "run", "--out", out] + ([] if results else ["--no-results"])
+        cpu_before = cpu()
         started = time.perf_counter()
         done = subprocess.run(args, capture_output=True, text=True, cwd=ROOT)
         wall = time.perf_counter() - started
+        cpu_s = cpu() - cpu_before
         if done.returncode != 0:
             raise RuntimeError(f"{' '.join(args)}: exit {done.returncode}: {done.stderr}")
         csv = os.path.join(out, "results.csv")
         size = os.path.getsize(csv) if results else 0
-    return wall, size
+    return wall, cpu_s, size
 
 
 def whole_run(runner, repeats=7):
-    with_results, without = [], []
+    with_results, without, cpu_with, cpu_without = [], [], [], []
     size = 0
     for _ in range(repeats):
-        wall, size = once(runner, True)
+        wall, cpu_s, size = once(runner, True)
         with_results.append(wall)
-        without.append(once(runner, False)[0])
+        cpu_with.append(cpu_s)
+        wall, cpu_s, _ = once(runner, False)
+        without.append(wall)
+        cpu_without.append(cpu_s)
     best_with, best_without = min(with_results), min(without)
     return {
         "scenario": "bump-disturbance-fuzzy (default, 10 s at h = 1e-4 s)",
@@ -47,6 +59,8 @@ def whole_run(runner, repeats=7):
         "best_wall_s_with_results": best_with,
         "best_wall_s_no_results": best_without,
         "ratio_best_with_over_no_results": best_with / best_without,
+        "best_cpu_s_with_results": min(cpu_with),
+        "best_cpu_s_no_results": min(cpu_without),
         "results_csv_bytes": size,
         "samples_wall_s_with_results": with_results,
         "samples_wall_s_no_results": without,

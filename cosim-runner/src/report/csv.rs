@@ -3,6 +3,7 @@
 
 use std::fs::{self, File};
 use std::io::Write;
+use std::os::fd::AsRawFd;
 use std::os::unix::fs::PermissionsExt;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{self, Receiver, SyncSender};
@@ -316,7 +317,9 @@ impl ResultsWriter {
     ) -> Result<Self, std::io::Error> {
         file.set_permissions(fs::Permissions::from_mode(0o644))?;
         let mut out = file;
-        out.write_all(&header(columns))?;
+        let head = header(columns);
+        out.write_all(&head)?;
+        let mut written = head.len() as libc::off64_t;
         let (send, receive) = mpsc::sync_channel::<Vec<f64>>(BATCHES);
         let (give_back, spare) = mpsc::sync_channel::<Vec<f64>>(BATCHES + 1);
         let width = columns.len().max(1);
@@ -331,6 +334,18 @@ impl ResultsWriter {
                     }
                     // A batch's text is its own buffer: one write per batch.
                     out.write_all(&text)?;
+                    // Start writing the batch back now, so that the final fsync has little
+                    // left to wait for (Linux; a hint, its result does not matter).
+                    // SAFETY: the descriptor is open; the range is the batch just written.
+                    unsafe {
+                        libc::sync_file_range(
+                            out.as_raw_fd(),
+                            written,
+                            text.len() as libc::off64_t,
+                            libc::SYNC_FILE_RANGE_WRITE,
+                        )
+                    };
+                    written += text.len() as libc::off64_t;
                     // The run may have enough spare batches already.
                     let _ = give_back.try_send(batch);
                 }
