@@ -47,7 +47,7 @@ fn may_tie(a: f64) -> bool {
 /// The shortest decimal that parses back to the same bits (zmij, a Schubfach formatter), laid
 /// out as Rust's `{}` for magnitudes in `[1e-5, 1e16)` and zero (`0.001`, `12`, `-0`) and as
 /// `{:e}` outside (`1e-7`, `1.5e16`); `NaN`, `inf`, `-inf` for non-finite values. The text is
-/// the one Rust's formatting gives (which also formats the rare values of [`may_tie`]), at a
+/// the one Rust's formatting gives (which also formats the rare values of `may_tie`), at a
 /// fraction of its cost.
 pub fn format_value(out: &mut Vec<u8>, x: f64) {
     if !x.is_finite() {

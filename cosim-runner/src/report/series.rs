@@ -26,7 +26,7 @@ struct Kept {
 }
 
 /// The rows a report needs of a long run, without holding every row: the rows are cut into
-/// about [`PEAK_BUCKETS`] buckets of consecutive rows (one per pixel column), and of each
+/// about `PEAK_BUCKETS` (800) buckets of consecutive rows (one per pixel column), and of each
 /// bucket the first and the last row are kept and, for every column, the rows where it is
 /// smallest, largest and smallest above zero (for a log axis). Peaks, the ends of the run and
 /// every column's range survive; memory is at most `PEAK_BUCKETS * (2 + 3 * columns)` rows,
