@@ -62,6 +62,7 @@ pub fn write_system_run(
     let series = Series {
         columns: &output.columns,
         rows: &output.rows,
+        recorded: output.rows.len(),
     };
     let mut written = vec![dir.join(RESULTS_CSV)];
     report::write_results_csv(&written[0], &series)?;
