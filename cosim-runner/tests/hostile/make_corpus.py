@@ -112,7 +112,10 @@ write("wrong-guid", valid(md=md_with(b'guid="{', b'guid="{00000000-')), "fmi2Ins
 write("fmi-version-1", valid(md=md_with(b'fmiVersion="2.0"', b'fmiVersion="1.0"')), "fmiVersion")
 write("fmi-version-3", valid(md=md_with(b'fmiVersion="2.0"', b'fmiVersion="3.0"')), "fmiVersion")
 write("no-co-simulation", valid(md=MD.replace(b"<CoSimulation", b"<ModelExchange", 1)), "CoSimulation")
-write("wrong-model-identifier", valid(md=md_with(b'modelIdentifier="FlexibleLink"', b'modelIdentifier="Other"')), "Other.so")
+# The Co-Simulation element's identifier names the library the runner loads (the archive also
+# declares Model Exchange, whose identifier comes first and is not what a CS master reads).
+write("wrong-model-identifier", valid(md=md_with(b'<CoSimulation modelIdentifier="FlexibleLink"',
+                                                 b'<CoSimulation modelIdentifier="Other"')), "Other.so")
 write("truncated-xml", valid(md=MD[: len(MD) // 2]), "modelDescription.xml")
 write("not-xml", valid(md=b"this is not XML at all"), "modelDescription.xml")
 write("empty-xml", valid(md=b""), "modelDescription.xml")
