@@ -351,13 +351,13 @@ pub enum ModelError {
     Error(String),
 }
 
-/// The per-model behaviour behind an [`FmuDefinition`]. The layer calls these only for value
-/// references that the variable table declares with the matching base type, and only in states
-/// where the call is allowed; `false`/`None` from a getter or setter therefore means the model's
-/// switch and the table have drifted apart, which the layer reports as an error. The independent
-/// variable (`time`) is answered by the layer with the current communication point and never
-/// asked of the model.
-pub trait Model: Send {
+/// The value access of a model: one getter and one setter per base type, keyed by value
+/// reference. The layer calls these only for value references that the variable table declares
+/// with the matching base type, and only in states where the call is allowed; `false`/`None`
+/// therefore means the model's switch and the table have drifted apart, which the layer reports
+/// as an error. [`fmu_variables!`](crate::fmu_variables) generates this implementation from the
+/// table's declarations, so that the two cannot drift apart.
+pub trait VariableAccess {
     fn get_real(&self, vr: ValueReference) -> Option<f64>;
     fn set_real(&mut self, vr: ValueReference, value: f64) -> bool;
     fn get_integer(&self, vr: ValueReference) -> Option<i32>;
@@ -365,8 +365,8 @@ pub trait Model: Send {
     fn get_boolean(&self, vr: ValueReference) -> Option<bool>;
     fn set_boolean(&mut self, vr: ValueReference, value: bool) -> bool;
 
-    /// Reads `vrs` into `out` (as long as `vrs`) with [`Model::get_real`]; the error is the
-    /// first value reference it does not serve. The layer makes one such call per
+    /// Reads `vrs` into `out` (as long as `vrs`) with [`VariableAccess::get_real`]; the error
+    /// is the first value reference it does not serve. The layer makes one such call per
     /// `fmi2GetReal`, so the model's switch is inlined into this loop instead of being called
     /// through the vtable once per value.
     fn get_reals(&self, vrs: &[ValueReference], out: &mut [f64]) -> Result<(), ValueReference> {
@@ -376,8 +376,9 @@ pub trait Model: Send {
         Ok(())
     }
 
-    /// Writes `values` to `vrs` with [`Model::set_real`], in order; the error is the first
-    /// value reference it does not accept. One call per `fmi2SetReal`, as [`Model::get_reals`].
+    /// Writes `values` to `vrs` with [`VariableAccess::set_real`], in order; the error is the
+    /// first value reference it does not accept. One call per `fmi2SetReal`, as
+    /// [`VariableAccess::get_reals`].
     fn set_reals(&mut self, vrs: &[ValueReference], values: &[f64]) -> Result<(), ValueReference> {
         for (&vr, &value) in vrs.iter().zip(values) {
             if !self.set_real(vr, value) {
@@ -386,7 +387,12 @@ pub trait Model: Send {
         }
         Ok(())
     }
+}
 
+/// The per-model behaviour behind an [`FmuDefinition`]: its values ([`VariableAccess`]), its
+/// initialization, its step and its FMU state. The independent variable (`time`) is answered by
+/// the layer with the current communication point and never asked of the model.
+pub trait Model: VariableAccess + Send {
     /// Validates the parameters and computes the initial state and outputs from the parameters
     /// and inputs at `start_time`. Called by the layer at `fmi2ExitInitializationMode` and, in
     /// initialization mode, before a Get that follows a Set. An invalid parameter is reported as

@@ -189,43 +189,34 @@ unsafe fn store_state(
 /// may be NULL; otherwise it is decoded as a `file` URI and kept with the instance (an
 /// undecodable one is reported as a warning and ignored, since nothing here reads resources).
 ///
-/// Each FMU crate exports it in one line:
+/// Each FMU crate exports it with one macro call, [`export_fmi2_instantiate!`](crate::export_fmi2_instantiate):
 ///
 /// ```no_run
-/// # use fmi2_export::{FmuDefinition, Model, ModelError, ValueReference, DefaultExperiment, StateWriter, StateReader, STANDARD_LOG_CATEGORIES};
-/// use fmi2_export::sys::*;
+/// # use fmi2_export::{FmuDefinition, Model, ModelError, ValueReference, VariableAccess, DefaultExperiment, StateWriter, StateReader, STANDARD_LOG_CATEGORIES};
 /// # #[derive(Clone)] struct Empty;
-/// # impl Model for Empty {
+/// # impl VariableAccess for Empty {
 /// #     fn get_real(&self, _: ValueReference) -> Option<f64> { None }
 /// #     fn set_real(&mut self, _: ValueReference, _: f64) -> bool { false }
 /// #     fn get_integer(&self, _: ValueReference) -> Option<i32> { None }
 /// #     fn set_integer(&mut self, _: ValueReference, _: i32) -> bool { false }
 /// #     fn get_boolean(&self, _: ValueReference) -> Option<bool> { None }
 /// #     fn set_boolean(&mut self, _: ValueReference, _: bool) -> bool { false }
+/// # }
+/// # impl Model for Empty {
 /// #     fn initialize(&mut self, _: f64) -> Result<(), ModelError> { Ok(()) }
 /// #     fn do_step(&mut self, _: f64, _: f64) -> Result<(), ModelError> { Ok(()) }
 /// #     fn clone_box(&self) -> Box<dyn Model> { Box::new(self.clone()) }
 /// #     fn serialize_state(&self, _: &mut StateWriter) {}
 /// #     fn deserialize_state(&mut self, _: &mut StateReader<'_>) -> Result<(), ModelError> { Ok(()) }
 /// # }
-/// # static DEFINITION: FmuDefinition = FmuDefinition {
-/// #     model_identifier: "empty", model_name: "Empty", description: "", guid: "{0}",
-/// #     version: "0", variables: &[], log_categories: STANDARD_LOG_CATEGORIES,
-/// #     default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.0, tolerance: 1e-6, step_size: 1e-3 },
-/// #     new_model: || Box::new(Empty),
-/// # };
-/// #[no_mangle]
-/// pub unsafe extern "C" fn fmi2Instantiate(
-///     instance_name: fmi2String,
-///     fmu_type: fmi2Type,
-///     fmu_guid: fmi2String,
-///     fmu_resource_location: fmi2String,
-///     functions: *const fmi2CallbackFunctions,
-///     visible: fmi2Boolean,
-///     logging_on: fmi2Boolean,
-/// ) -> fmi2Component {
-///     fmi2_export::instantiate(&DEFINITION, instance_name, fmu_type, fmu_guid, fmu_resource_location, functions, visible, logging_on)
-/// }
+/// static DEFINITION: FmuDefinition = FmuDefinition {
+/// #   model_identifier: "empty", model_name: "Empty", description: "", guid: "{0}",
+/// #   version: "0", variables: &[], log_categories: STANDARD_LOG_CATEGORIES,
+/// #   default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.0, tolerance: 1e-6, step_size: 1e-3 },
+///     // ...
+///     new_model: || Box::new(Empty),
+/// };
+/// fmi2_export::export_fmi2_instantiate!(DEFINITION);
 /// ```
 ///
 /// # Safety

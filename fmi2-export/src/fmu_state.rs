@@ -7,7 +7,8 @@
 //! of the payload), then the payload: the layer's [`Progress`] followed by
 //! [`crate::Model::serialize_state`]. Reading checks every one of these exactly; a truncated or
 //! oversized buffer is an error, and so is any change of the payload (the checksum changes with
-//! every single changed byte, see [`fnv1a`]). Version 1 had no checksum.
+//! every single changed byte, see [`fnv1a`]). Version 1 had no checksum; version 2 wrote the
+//! model's variables in an order each FMU crate listed by hand.
 
 use std::ptr::NonNull;
 
@@ -20,8 +21,9 @@ use crate::state::{StateReader, StateWriter};
 const SAVED_STATE_TAG: u64 = u64::from_le_bytes(*b"FLXFMI2F");
 /// First bytes of a serialized state.
 pub const MAGIC: &[u8; 8] = b"FLXFMI2S";
-/// Version of the serialized layout (2: with the payload checksum).
-pub const FORMAT_VERSION: u32 = 2;
+/// Version of the serialized layout (2: with the payload checksum; 3: the FMU crates write
+/// their variables in the order of their variable tables, [`crate::fmu_variables!`]).
+pub const FORMAT_VERSION: u32 = 3;
 
 /// The 32-bit FNV-1a hash of `bytes`. Every step, `h -> (h ^ byte) * prime`, is a bijection of
 /// `h` for a fixed byte and gives different results for different bytes at the same `h`, so two

@@ -564,7 +564,7 @@ impl Instance {
         self.written(result)
     }
 
-    /// `fmi2GetReal`: one call of [`Model::get_reals`]; the independent variable reads as the
+    /// `fmi2GetReal`: one call of [`VariableAccess::get_reals`](crate::VariableAccess::get_reals); the independent variable reads as the
     /// current communication point.
     pub fn get_real(&mut self, vrs: &[ValueReference], out: &mut [f64]) -> Outcome {
         self.check_readable(vrs, BaseType::Real)?;
@@ -605,7 +605,7 @@ impl Instance {
     }
 
     /// `fmi2SetReal`: non-finite values and values outside `min`/`max` are refused; then one
-    /// call of [`Model::set_reals`].
+    /// call of [`VariableAccess::set_reals`](crate::VariableAccess::set_reals).
     pub fn set_real(&mut self, vrs: &[ValueReference], values: &[f64]) -> Outcome {
         self.check_settable(vrs, values, BaseType::Real, check_real, |v| v)?;
         let result = self.model.set_reals(vrs, values);

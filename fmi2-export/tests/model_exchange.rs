@@ -8,7 +8,8 @@
 use fmi2_conformance::{audit_model_description_xml, Conformance, TestInstance};
 use fmi2_export::{
     model_description_xml, validate_definition, ContinuousModel, DefaultExperiment, FmuDefinition,
-    Model, ModelError, StateReader, StateWriter, ValueReference, Variable, STANDARD_LOG_CATEGORIES,
+    Model, ModelError, StateReader, StateWriter, ValueReference, Variable, VariableAccess,
+    STANDARD_LOG_CATEGORIES,
 };
 
 const K: ValueReference = 0;
@@ -74,7 +75,7 @@ impl Oscillator {
     }
 }
 
-impl Model for Oscillator {
+impl VariableAccess for Oscillator {
     fn get_real(&self, vr: ValueReference) -> Option<f64> {
         Some(match vr {
             K => self.k,
@@ -109,6 +110,9 @@ impl Model for Oscillator {
     fn set_boolean(&mut self, _: ValueReference, _: bool) -> bool {
         false
     }
+}
+
+impl Model for Oscillator {
     fn initialize(&mut self, start_time: f64) -> Result<(), ModelError> {
         if self.k.is_nan() || self.k <= 0.0 {
             return Err(ModelError::Error(format!("k = {} must be > 0", self.k)));

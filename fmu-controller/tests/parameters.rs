@@ -53,7 +53,10 @@ fn invalid_parameters_fail_exit_initialization_naming_them() {
         ("eps_e", Value::Real(-1e-4)),
         ("eps_s", Value::Real(-1e-3)),
         ("E1", Value::Real(0.0)),
+        ("E2", Value::Real(0.0)),
         ("nominal.L", Value::Real(-1.0)),
+        ("bump.duration", Value::Real(0.0)),
+        ("sine.window", Value::Real(0.0)),
     ];
     for (name, value) in cases {
         let case = format!("{name} = {value:?}");

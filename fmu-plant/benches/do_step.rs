@@ -16,7 +16,7 @@ fn plant_do_step(c: &mut Criterion) {
         let mut plant =
             fresh_model(&flexible_link::DEFINITION).expect("the table's start values are accepted");
         assert!(plant.set_integer(vr::N_MODES, n_modes));
-        assert!(plant.set_real(vr::Q_START, 1e-4));
+        assert!(plant.set_real(vr::Q_START_1, 1e-4));
         assert!(plant.set_real(vr::U, 1e-3));
         plant.initialize(0.0).expect("default parameters are valid");
         let mut t = 0.0;

@@ -15,7 +15,6 @@ pub mod plant;
 pub mod variables;
 
 use fmi2_export::definition::{DefaultExperiment, FmuDefinition, Model};
-use fmi2_export::sys::{fmi2Boolean, fmi2CallbackFunctions, fmi2Component, fmi2String, fmi2Type};
 use fmi2_export::STANDARD_LOG_CATEGORIES;
 
 /// Everything the FlexibleLink FMU declares about itself.
@@ -42,31 +41,4 @@ fn new_model() -> Box<dyn Model> {
     Box::new(plant::PlantFmu::new())
 }
 
-/// `fmi2Instantiate` for the FlexibleLink model; everything else is exported by `fmi2-export`.
-///
-/// # Safety
-/// The arguments must be what the FMI 2.0 standard promises (see [`fmi2_export::instantiate`]).
-#[no_mangle]
-pub unsafe extern "C" fn fmi2Instantiate(
-    instance_name: fmi2String,
-    fmu_type: fmi2Type,
-    fmu_guid: fmi2String,
-    fmu_resource_location: fmi2String,
-    functions: *const fmi2CallbackFunctions,
-    visible: fmi2Boolean,
-    logging_on: fmi2Boolean,
-) -> fmi2Component {
-    // SAFETY: forwarded unchanged; the caller upholds fmi2Instantiate's contract.
-    unsafe {
-        fmi2_export::instantiate(
-            &DEFINITION,
-            instance_name,
-            fmu_type,
-            fmu_guid,
-            fmu_resource_location,
-            functions,
-            visible,
-            logging_on,
-        )
-    }
-}
+fmi2_export::export_fmi2_instantiate!(DEFINITION);

@@ -4,10 +4,10 @@
 use flexlink_model::disturbance::DisturbanceProfile;
 use flexlink_model::integrator::{self, IntegratorSettings, Method};
 use flexlink_model::{ArmModel, ArmParameters, ArmState, Modal, MAX_MODES};
-use fmi2_export::definition::{Model, ModelError, ValueReference};
+use fmi2_export::definition::{Model, ModelError};
 use fmi2_export::state::{StateReader, StateWriter};
 
-use crate::variables::{integrator_code, vr};
+use crate::variables::integrator_code;
 
 pub mod continuous;
 
@@ -17,7 +17,7 @@ pub mod continuous;
 pub const MAX_SUBSTEPS_PER_STEP: u64 = 10_000_000;
 
 /// Values of the parameters as set by the master (start values come from the variable table).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PlantParameters {
     pub arm: ArmParameters,
     /// `n_modes` as set; checked at initialization (an `usize` cannot hold a negative setting).
@@ -34,20 +34,20 @@ pub struct PlantParameters {
 /// One instance of the plant.
 #[derive(Clone, Debug)]
 pub struct PlantFmu {
-    parameters: PlantParameters,
+    pub(crate) parameters: PlantParameters,
     /// Hub torque `u`, held over the step.
-    u: f64,
+    pub(crate) u: f64,
     /// External disturbance input `tau_d`, held over the step.
-    tau_d: f64,
+    pub(crate) tau_d: f64,
     /// Built once at initialization from the parameters.
-    arm: Option<ArmModel>,
+    pub(crate) arm: Option<ArmModel>,
     settings: IntegratorSettings,
     profile: Option<DisturbanceProfile>,
-    state: ArmState,
+    pub(crate) state: ArmState,
     /// The `tau_d_total` output: `tau_d` plus the built-in profile at the end of the last step
     /// (at the start time before the first). The other outputs are functions of `state` alone
     /// and are computed when read.
-    tau_d_total: f64,
+    pub(crate) tau_d_total: f64,
     /// Model Exchange: the time of the last `fmi2SetTime`, at which the derivatives evaluate
     /// the built-in profile (unused in Co-Simulation; the layer sets it again after a restored
     /// FMU state, so it is not serialized).
@@ -55,20 +55,11 @@ pub struct PlantFmu {
 }
 
 impl PlantFmu {
-    /// A plant with placeholder values; the layer applies the table's start values next.
+    /// A plant with placeholder values: the layer applies the table's start values next, the
+    /// only defaults of the FMU (`crate::variables`).
     pub fn new() -> Self {
         PlantFmu {
-            parameters: PlantParameters {
-                arm: ArmParameters::default(),
-                n_modes: 1,
-                theta_start: 0.0,
-                theta_dot_start: 0.0,
-                q_start: [0.0; MAX_MODES],
-                disturbance: 0,
-                disturbance_amplitude: 0.0,
-                integrator: integrator_code::RK6,
-                max_substep: 0.0,
-            },
+            parameters: PlantParameters::default(),
             u: 0.0,
             tau_d: 0.0,
             arm: None,
@@ -101,37 +92,14 @@ impl PlantFmu {
         self.tau_d + Self::built_in_disturbance(self.profile, t)
     }
 
-    /// The outputs derived from the state (docs/model.md, section 'Outputs'), computed on each
-    /// read: a master
-    /// pays only for the outputs it reads. 0 before initialization, when no Get is allowed;
-    /// `None` for a value reference that is not a derived output.
-    fn derived_output(&self, vr: ValueReference) -> Option<f64> {
-        let output: fn(&ArmModel, &ArmState) -> f64 = match vr {
-            vr::W_TIP => |arm, s| arm.tip_deflection(&s.q),
-            vr::W_TIP_DOT => |arm, s| arm.tip_deflection_rate(&s.q_dot),
-            vr::X_TIP => |arm, s| arm.tip_position(s.theta, &s.q).0,
-            vr::Y_TIP => |arm, s| arm.tip_position(s.theta, &s.q).1,
-            vr::ENERGY => |arm, s| arm.energy(s),
-            vr::MOMENTUM => |arm, s| arm.momentum(s),
-            vr::M_EFF => |arm, s| arm.m_eff(&s.q),
-            vr::M_THETA_THETA => |arm, s| arm.m_theta_theta(&s.q),
-            vr::M_THETA_Q1 => |arm, _| arm.bv()[0],
-            vr::M_Q1_Q1 => |arm, _| arm.mee()[0][0],
-            vr::ELASTIC_ENERGY => |arm, s| arm.elastic_energy(s),
-            vr::OMEGA_1 => |arm, _| {
-                arm.linearised_frequencies()
-                    .first()
-                    .copied()
-                    .unwrap_or(f64::NAN)
-            },
-            vr::TIP_COUPLING => |arm, _| arm.mee_inv_bv().iter().sum(),
-            _ => return None,
-        };
-        Some(
-            self.arm
-                .as_ref()
-                .map_or(0.0, |arm| output(arm, &self.state)),
-        )
+    /// An output derived from the state (docs/model.md, section 'Outputs'), computed on each
+    /// read: a master pays only for the outputs it reads. 0 before initialization, when no Get
+    /// is allowed.
+    #[inline]
+    pub(crate) fn derived(&self, output: impl Fn(&ArmModel, &ArmState) -> f64) -> f64 {
+        self.arm
+            .as_ref()
+            .map_or(0.0, |arm| output(arm, &self.state))
     }
 
     fn validated_settings(
@@ -203,103 +171,7 @@ impl Default for PlantFmu {
     }
 }
 
-fn modal_index(vr: ValueReference, first: ValueReference) -> Option<usize> {
-    let index = vr.checked_sub(first)? as usize;
-    (index < MAX_MODES).then_some(index)
-}
-
 impl Model for PlantFmu {
-    #[inline]
-    fn get_real(&self, vr: ValueReference) -> Option<f64> {
-        let p = &self.parameters;
-        let s = &self.state;
-        Some(match vr {
-            vr::THETA => s.theta,
-            vr::THETA_DOT => s.theta_dot,
-            vr::RHO => p.arm.rho,
-            vr::LENGTH => p.arm.length,
-            vr::EI => p.arm.ei,
-            vr::IZ => p.arm.iz,
-            vr::M_P => p.arm.m_p,
-            vr::J_P => p.arm.j_p,
-            vr::BETA_S => p.arm.beta_s,
-            vr::THETA_START => p.theta_start,
-            vr::THETA_DOT_START => p.theta_dot_start,
-            vr::DISTURBANCE_AMPLITUDE => p.disturbance_amplitude,
-            vr::MAX_SUBSTEP => p.max_substep,
-            vr::U => self.u,
-            vr::TAU_D => self.tau_d,
-            vr::TAU_D_TOTAL => self.tau_d_total,
-            other => {
-                if let Some(i) = modal_index(other, vr::Q) {
-                    s.q[i]
-                } else if let Some(i) = modal_index(other, vr::Q_DOT) {
-                    s.q_dot[i]
-                } else if let Some(i) = modal_index(other, vr::Q_START) {
-                    p.q_start[i]
-                } else if let Some(value) = self.state_derivative_value(other) {
-                    value
-                } else {
-                    return self.derived_output(other);
-                }
-            }
-        })
-    }
-
-    #[inline]
-    fn set_real(&mut self, vr: ValueReference, value: f64) -> bool {
-        let p = &mut self.parameters;
-        match vr {
-            vr::RHO => p.arm.rho = value,
-            vr::LENGTH => p.arm.length = value,
-            vr::EI => p.arm.ei = value,
-            vr::IZ => p.arm.iz = value,
-            vr::M_P => p.arm.m_p = value,
-            vr::J_P => p.arm.j_p = value,
-            vr::BETA_S => p.arm.beta_s = value,
-            vr::THETA_START => p.theta_start = value,
-            vr::THETA_DOT_START => p.theta_dot_start = value,
-            vr::DISTURBANCE_AMPLITUDE => p.disturbance_amplitude = value,
-            vr::MAX_SUBSTEP => p.max_substep = value,
-            vr::U => self.u = value,
-            vr::TAU_D => self.tau_d = value,
-            other => match modal_index(other, vr::Q_START) {
-                Some(i) => p.q_start[i] = value,
-                None => return false,
-            },
-        }
-        true
-    }
-
-    fn get_integer(&self, vr: ValueReference) -> Option<i32> {
-        let p = &self.parameters;
-        match vr {
-            vr::N_MODES => Some(p.n_modes),
-            vr::DISTURBANCE => Some(p.disturbance),
-            vr::INTEGRATOR => Some(p.integrator),
-            _ => None,
-        }
-    }
-
-    fn set_integer(&mut self, vr: ValueReference, value: i32) -> bool {
-        let p = &mut self.parameters;
-        match vr {
-            vr::N_MODES => p.n_modes = value,
-            vr::DISTURBANCE => p.disturbance = value,
-            vr::INTEGRATOR => p.integrator = value,
-            _ => return false,
-        }
-        true
-    }
-
-    fn get_boolean(&self, _vr: ValueReference) -> Option<bool> {
-        None
-    }
-
-    fn set_boolean(&mut self, _vr: ValueReference, _value: bool) -> bool {
-        false
-    }
-
     /// Builds the arm model (which validates the physical parameters, naming the one at fault)
     /// and sets the state from the start parameters; modes beyond `n_modes` stay at rest.
     fn initialize(&mut self, start_time: f64) -> Result<(), ModelError> {
@@ -386,25 +258,10 @@ impl Model for PlantFmu {
         Some(self)
     }
 
+    /// The variables of the table, then whether the plant is initialized, its state and
+    /// `tau_d_total`.
     fn serialize_state(&self, out: &mut StateWriter) {
-        let p = &self.parameters;
-        out.i32(p.n_modes);
-        out.f64s(&[
-            p.arm.rho,
-            p.arm.length,
-            p.arm.ei,
-            p.arm.iz,
-            p.arm.m_p,
-            p.arm.j_p,
-            p.arm.beta_s,
-        ]);
-        out.f64s(&[p.theta_start, p.theta_dot_start]);
-        out.f64s(&p.q_start);
-        out.i32(p.disturbance);
-        out.f64(p.disturbance_amplitude);
-        out.i32(p.integrator);
-        out.f64(p.max_substep);
-        out.f64s(&[self.u, self.tau_d]);
+        self.write_variables(out);
         out.bool(self.arm.is_some());
         let s = &self.state;
         out.f64s(&[s.theta, s.theta_dot]);
@@ -413,33 +270,11 @@ impl Model for PlantFmu {
         out.f64(self.tau_d_total);
     }
 
-    /// Restores the parameters, inputs and state, then rebuilds the derived quantities
-    /// (arm model, integrator settings) exactly as initialization computed them.
+    /// Restores the variables and the state, then rebuilds the derived quantities (arm model,
+    /// integrator settings) exactly as initialization computed them.
     fn deserialize_state(&mut self, input: &mut StateReader<'_>) -> Result<(), ModelError> {
-        let mut p = self.parameters;
-        p.n_modes = input.i32()?;
-        let mut arm_values = [0.0; 7];
-        input.f64s(&mut arm_values)?;
-        let [rho, length, ei, iz, m_p, j_p, beta_s] = arm_values;
-        p.arm = ArmParameters {
-            rho,
-            length,
-            ei,
-            iz,
-            m_p,
-            j_p,
-            beta_s,
-            ..p.arm
-        };
-        p.theta_start = input.f64()?;
-        p.theta_dot_start = input.f64()?;
-        input.f64s(&mut p.q_start)?;
-        p.disturbance = input.i32()?;
-        p.disturbance_amplitude = input.f64()?;
-        p.integrator = input.i32()?;
-        p.max_substep = input.f64()?;
-        let u = input.f64()?;
-        let tau_d = input.f64()?;
+        let mut restored = PlantFmu::new();
+        restored.read_variables(input)?;
         let initialized = input.bool()?;
         let mut state = ArmState {
             theta: input.f64()?,
@@ -449,13 +284,6 @@ impl Model for PlantFmu {
         input.f64s(&mut state.q)?;
         input.f64s(&mut state.q_dot)?;
         let tau_d_total = input.f64()?;
-
-        let mut restored = PlantFmu {
-            parameters: p,
-            u,
-            tau_d,
-            ..PlantFmu::new()
-        };
         if initialized {
             restored.initialize(0.0)?;
             restored.state = state;
@@ -469,6 +297,7 @@ impl Model for PlantFmu {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::variables::vr;
     use crate::DEFINITION;
     use fmi2_export::instance::fresh_model;
 

@@ -30,8 +30,8 @@ impl Random {
 /// The state vector's value references, in order, and their typical sizes.
 fn states() -> Vec<(ValueReference, f64)> {
     let mut out = vec![(vr::THETA, 1.0), (vr::THETA_DOT, 1.0)];
-    out.extend((0..4).map(|i| (vr::Q + i, 1e-3)));
-    out.extend((0..4).map(|i| (vr::Q_DOT + i, 0.3)));
+    out.extend((0..4).map(|i| (vr::Q_1 + i, 1e-3)));
+    out.extend((0..4).map(|i| (vr::Q_DOT_1 + i, 0.3)));
     out
 }
 
@@ -121,7 +121,7 @@ fn directional_derivatives_equal_central_differences_for_n_1_to_4() {
         vr::MOMENTUM,
         vr::M_EFF,
         vr::ELASTIC_ENERGY,
-        vr::Q + 1,
+        vr::Q_2,
     ];
     let unknowns: Vec<ValueReference> = derivatives.iter().copied().chain(outputs).collect();
     for n in 1..=MAX_MODES as i32 {
@@ -216,8 +216,8 @@ fn co_simulation_gives_the_same_directional_derivatives_after_a_step() {
     me.initialize_model_exchange(0.0).expect("initialize");
     assert_eq!(me.set_time(1e-3), fmi2OK);
     assert_eq!(me.set_states(&x), fmi2OK);
-    let unknowns = [vr::DER_THETA_DOT, vr::DER_Q_DOT, vr::ENERGY];
-    let knowns = [vr::Q, vr::THETA_DOT, vr::U];
+    let unknowns = [vr::DER_THETA_DOT, vr::DER_Q_DOT_1, vr::ENERGY];
+    let knowns = [vr::Q_1, vr::THETA_DOT, vr::U];
     let direction = [1e-5, 0.01, 1e-3];
     assert_eq!(
         cs.directional_derivative(&unknowns, &knowns, &direction),

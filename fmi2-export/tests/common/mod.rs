@@ -7,7 +7,8 @@ use std::ffi::CStr;
 use fmi2_export::sys::*;
 use fmi2_export::{
     Causality, DefaultExperiment, FmuDefinition, Initial, Model, ModelError, StateReader,
-    StateWriter, ValueReference, Variability, Variable, VariableType, STANDARD_LOG_CATEGORIES,
+    StateWriter, ValueReference, Variability, Variable, VariableAccess, VariableType,
+    STANDARD_LOG_CATEGORIES,
 };
 
 pub const TIME: ValueReference = 0;
@@ -175,7 +176,7 @@ impl Oscillator {
     }
 }
 
-impl Model for Oscillator {
+impl VariableAccess for Oscillator {
     fn get_real(&self, vr: ValueReference) -> Option<f64> {
         Some(match vr {
             M => self.m,
@@ -233,7 +234,9 @@ impl Model for Oscillator {
         }
         vr == DAMPING_ON
     }
+}
 
+impl Model for Oscillator {
     fn initialize(&mut self, _start_time: f64) -> Result<(), ModelError> {
         if self.k.is_nan() || self.k <= 0.0 {
             return Err(ModelError::Error(format!(

@@ -34,9 +34,9 @@ fn state_position(vr: ValueReference) -> Option<usize> {
     match vr {
         vr::THETA => Some(0),
         vr::THETA_DOT => Some(1),
-        v if (vr::Q..vr::Q + 4).contains(&v) => Some(2 + (v - vr::Q) as usize),
-        v if (vr::Q_DOT..vr::Q_DOT + 4).contains(&v) => {
-            Some(2 + MAX_MODES + (v - vr::Q_DOT) as usize)
+        v if (vr::Q_1..=vr::Q_4).contains(&v) => Some(2 + (v - vr::Q_1) as usize),
+        v if (vr::Q_DOT_1..=vr::Q_DOT_4).contains(&v) => {
+            Some(2 + MAX_MODES + (v - vr::Q_DOT_1) as usize)
         }
         _ => None,
     }
@@ -77,9 +77,11 @@ impl PlantFmu {
         })
     }
 
-    /// The value of a state derivative `der(...)`, `None` for any other value reference.
-    pub(super) fn state_derivative_value(&self, vr: ValueReference) -> Option<f64> {
-        derivative_position(vr).map(|k| to_vector(&self.rate())[k])
+    /// Component `k` of `x' = f(t, x, u)` in state-vector order (the value of the table's
+    /// `k`-th state derivative `der(...)`, in the units of the state per second); 0 before
+    /// initialization.
+    pub(crate) fn state_derivative(&self, k: usize) -> f64 {
+        to_vector(&self.rate())[k]
     }
 
     /// The derivative of Real output `vr` along the state direction `ds` (the outputs of

@@ -1,0 +1,433 @@
+//! One declaration per FMU variable: [`fmu_variables!`](crate::fmu_variables) turns a list of
+//! declarations into everything an FMU crate needs per variable, and
+//! [`export_fmi2_instantiate!`](crate::export_fmi2_instantiate) into the one exported function
+//! that has to know the model.
+//!
+//! # The declaration
+//!
+//! ```text
+//! /// doc comment of the value-reference constant
+//! NAME = value_reference: constructor("name", args...) .builder(args...)... => access(...);
+//! ```
+//!
+//! - `NAME = value_reference` gives the constant `vr::NAME`.
+//! - `constructor("name", args...)` is one of the `const` constructors of
+//!   [`Variable`](crate::Variable) (`real_parameter`, `integer_parameter`, `boolean_parameter`,
+//!   `real_input`, `real_output`, `integer_output`, and for Model Exchange `state_derivative`,
+//!   whose arguments name the state it is the derivative of and its `<Derivatives>`
+//!   dependencies) without its first argument, which the macro fills in with `vr::NAME`; the
+//!   start value among its arguments is the only default of the variable (the layer applies it
+//!   at instantiation and reset). Any chain of `const` builder methods of
+//!   [`Variable`](crate::Variable) may follow (`.with_range(..)`, `.tunable()`,
+//!   `.initially_depends_on(..)`, and the Model Exchange information of a continuous state or
+//!   an output: `.with_nominal(..)`, `.output_depends_on(..)`); information a later interface
+//!   needs is added as another builder method, without touching the declarations that do not
+//!   use it. A table with `state_derivative` rows offers Model Exchange: the rows, in
+//!   declaration order, define the continuous state vector.
+//! - `access` says where the value lives in the model, as a field path relative to the model
+//!   (`parameters.nominal.length`, `state.q[0]`):
+//!   - `stored(path)`: read and written by Get and Set, and part of the serialized FMU state;
+//!   - `read(path)`: read by Get only (an output the model keeps in a field);
+//!   - `computed(|model| expression)`: read by Get only, the expression evaluated on each read.
+//!
+//! The field's type decides the base type it is read and written with ([`Slot`]): `f64` for
+//! Real, `i32` for Integer, `bool` for Boolean.
+//!
+//! # What it generates
+//!
+//! At the place of the invocation (an FMU crate's `variables.rs`):
+//! - `pub mod vr` with one `ValueReference` constant per declaration;
+//! - `pub const KNOWNS: &[ValueReference]`, the parameters and inputs in declaration order (the
+//!   knowns of initialization mode, for `.initially_depends_on(KNOWNS)`);
+//! - `pub static VARIABLES: &[Variable]`, the table, in declaration order (the model
+//!   description is generated from it);
+//! - `impl VariableAccess for Model`: one `match` per base type over the value references, each
+//!   arm reading or writing the declared field;
+//! - `Model::write_variables` / `Model::read_variables`: the stored variables in declaration
+//!   order, each with its base type's encoding (the variable part of the model's serialized
+//!   FMU state);
+//! - `Model::variable_of_field(path)`: the FMU name of the stored variable at a field path
+//!   (`"parameters.e1"` gives `"E1"`), so that a library's error naming a field is reported
+//!   with the FMU's name, with no alias list beside the table.
+
+use crate::definition::{Causality, ModelError, ValueReference};
+use crate::state::{StateReader, StateWriter};
+
+/// A model field that holds one FMU variable: how the generated glue reads, writes and
+/// serializes it. A getter or setter of another base type answers `None`/`false` (the layer
+/// never asks, as it checks the base type against the table first).
+pub trait Slot: Copy {
+    /// The value as an `fmi2Real`.
+    fn real(self) -> Option<f64> {
+        None
+    }
+    /// The value as an `fmi2Integer`.
+    fn integer(self) -> Option<i32> {
+        None
+    }
+    /// The value as an `fmi2Boolean`.
+    fn boolean(self) -> Option<bool> {
+        None
+    }
+    /// Writes an `fmi2Real`; `false` if the slot is of another base type.
+    fn set_real(&mut self, _value: f64) -> bool {
+        false
+    }
+    /// Writes an `fmi2Integer`; `false` if the slot is of another base type.
+    fn set_integer(&mut self, _value: i32) -> bool {
+        false
+    }
+    /// Writes an `fmi2Boolean`; `false` if the slot is of another base type.
+    fn set_boolean(&mut self, _value: bool) -> bool {
+        false
+    }
+    /// Appends the value to a serialized FMU state.
+    fn write(self, out: &mut StateWriter);
+    /// Reads back what [`Slot::write`] appended.
+    fn read(&mut self, input: &mut StateReader<'_>) -> Result<(), ModelError>;
+}
+
+impl Slot for f64 {
+    #[inline]
+    fn real(self) -> Option<f64> {
+        Some(self)
+    }
+    #[inline]
+    fn set_real(&mut self, value: f64) -> bool {
+        *self = value;
+        true
+    }
+    fn write(self, out: &mut StateWriter) {
+        out.f64(self);
+    }
+    fn read(&mut self, input: &mut StateReader<'_>) -> Result<(), ModelError> {
+        *self = input.f64()?;
+        Ok(())
+    }
+}
+
+impl Slot for i32 {
+    #[inline]
+    fn integer(self) -> Option<i32> {
+        Some(self)
+    }
+    #[inline]
+    fn set_integer(&mut self, value: i32) -> bool {
+        *self = value;
+        true
+    }
+    fn write(self, out: &mut StateWriter) {
+        out.i32(self);
+    }
+    fn read(&mut self, input: &mut StateReader<'_>) -> Result<(), ModelError> {
+        *self = input.i32()?;
+        Ok(())
+    }
+}
+
+impl Slot for bool {
+    #[inline]
+    fn boolean(self) -> Option<bool> {
+        Some(self)
+    }
+    #[inline]
+    fn set_boolean(&mut self, value: bool) -> bool {
+        *self = value;
+        true
+    }
+    fn write(self, out: &mut StateWriter) {
+        out.bool(self);
+    }
+    fn read(&mut self, input: &mut StateReader<'_>) -> Result<(), ModelError> {
+        *self = input.bool()?;
+        Ok(())
+    }
+}
+
+/// Whether a variable of causality `causality` is a known of initialization mode: a
+/// parameter or an input.
+pub const fn is_known(causality: Causality) -> bool {
+    matches!(causality, Causality::Parameter | Causality::Input)
+}
+
+/// How many of `declared` (value reference, causality) are knowns ([`is_known`]).
+pub const fn count_knowns(declared: &[(ValueReference, Causality)]) -> usize {
+    let mut count = 0;
+    let mut i = 0;
+    while i < declared.len() {
+        if is_known(declared[i].1) {
+            count += 1;
+        }
+        i += 1;
+    }
+    count
+}
+
+/// The value references of the knowns among `declared`, in order; `N` is
+/// [`count_knowns`]`(declared)` (a different `N` fails the constant evaluation).
+pub const fn knowns<const N: usize>(
+    declared: &[(ValueReference, Causality)],
+) -> [ValueReference; N] {
+    let mut out = [0; N];
+    let mut filled = 0;
+    let mut i = 0;
+    while i < declared.len() {
+        if is_known(declared[i].1) {
+            out[filled] = declared[i].0;
+            filled += 1;
+        }
+        i += 1;
+    }
+    assert!(filled == N, "N must be the number of knowns");
+    out
+}
+
+/// Whether two field paths are the same once the spaces `stringify!` may put between tokens
+/// are ignored (`"parameters . e1"` and `"parameters.e1"`).
+pub fn same_path(declared: &str, asked: &str) -> bool {
+    declared
+        .chars()
+        .filter(|c| !c.is_whitespace())
+        .eq(asked.chars().filter(|c| !c.is_whitespace()))
+}
+
+/// Generates the per-variable glue of an FMU from one declaration per variable; see the
+/// [module documentation](crate::table) for the grammar and what is generated.
+///
+/// ```
+/// use fmi2_export::state::{StateReader, StateWriter};
+/// use fmi2_export::{Slot, ValueReference, VariableAccess};
+///
+/// #[derive(Default)]
+/// struct Spring {
+///     stiffness: f64,
+///     modes: i32,
+///     position: [f64; 2],
+/// }
+///
+/// fmi2_export::fmu_variables! {
+///     model: Spring;
+///     /// The stiffness.
+///     STIFFNESS = 0: real_parameter("k", 2.0, Some("N/m"), "Stiffness") => stored(stiffness);
+///     MODES = 1: integer_parameter("modes", 1, "Modes").with_range(1.0, 2.0) => stored(modes);
+///     X_1 = 2: real_output("x[1]", Some("m"), "Position 1") => read(position[0]);
+///     X_SUM = 3: real_output("x_sum", Some("m"), "Sum") => computed(|m| m.position.iter().sum::<f64>());
+///     /// `der(x[1])` (m/s): the state derivative of `x[1]`, which depends on no known.
+///     DER_X_1 = 4: state_derivative("der(x[1])", vr::X_1, &[], Some("m/s"), "Velocity 1")
+///         => computed(|_m| 0.0);
+/// }
+///
+/// assert_eq!(VARIABLES[1].name, "modes");
+/// assert_eq!(vr::X_SUM, 3);
+/// let mut spring = Spring { position: [1.0, 2.0], ..Spring::default() };
+/// assert!(spring.set_real(vr::STIFFNESS, 5.0));
+/// assert!(!spring.set_real(vr::X_1, 1.0), "an output is not written");
+/// assert_eq!(spring.get_real(vr::X_SUM), Some(3.0));
+/// assert_eq!(spring.get_integer(vr::STIFFNESS), None, "k is a Real");
+/// assert_eq!(Spring::variable_of_field("stiffness"), Some("k"));
+/// assert_eq!(VARIABLES[4].derivative_of, Some(vr::X_1));
+/// assert_eq!(spring.get_real(vr::DER_X_1), Some(0.0));
+///
+/// let mut out = StateWriter::new();
+/// spring.write_variables(&mut out);
+/// let bytes = out.into_bytes();
+/// let mut restored = Spring::default();
+/// restored.read_variables(&mut StateReader::new(&bytes)).unwrap();
+/// assert_eq!((restored.stiffness, restored.modes), (5.0, 0));
+/// ```
+#[macro_export]
+macro_rules! fmu_variables {
+    (
+        model: $model:ty;
+        $(
+            $(#[$attribute:meta])*
+            $name:ident = $value_reference:literal :
+                $constructor:ident ( $variable_name:literal $(, $argument:expr)* $(,)? )
+                $( . $builder:ident ( $($builder_argument:expr),* $(,)? ) )*
+                => $access:ident ( $($place:tt)* );
+        )*
+    ) => {
+        /// Value references, one constant per variable (all base types share one numbering).
+        pub mod vr {
+            $(
+                $(#[$attribute])*
+                pub const $name: $crate::ValueReference = $value_reference;
+            )*
+        }
+
+        /// The value references of the parameters and inputs, in declaration order: the knowns
+        /// of initialization mode, for `.initially_depends_on(KNOWNS)`.
+        #[allow(dead_code)]
+        pub const KNOWNS: &[$crate::ValueReference] = {
+            const DECLARED: &[($crate::ValueReference, $crate::Causality)] = &[
+                $(
+                    (
+                        vr::$name,
+                        $crate::Variable::$constructor(vr::$name, $variable_name $(, $argument)*)
+                            .causality,
+                    ),
+                )*
+            ];
+            const COUNT: usize = $crate::table::count_knowns(DECLARED);
+            const ARRAY: [$crate::ValueReference; COUNT] = $crate::table::knowns(DECLARED);
+            &ARRAY
+        };
+
+        /// Every variable of the FMU, in declaration order: the source of the model
+        /// description and of every check the layer makes.
+        pub static VARIABLES: &[$crate::Variable] = &[
+            $(
+                $crate::Variable::$constructor(vr::$name, $variable_name $(, $argument)*)
+                    $( .$builder($($builder_argument),*) )*,
+            )*
+        ];
+
+        impl $crate::VariableAccess for $model {
+            #[inline]
+            fn get_real(&self, value_reference: $crate::ValueReference) -> Option<f64> {
+                match value_reference {
+                    $( vr::$name => $crate::fmu_variables!(@get self, real, $access($($place)*)), )*
+                    _ => None,
+                }
+            }
+            #[inline]
+            fn set_real(&mut self, value_reference: $crate::ValueReference, value: f64) -> bool {
+                match value_reference {
+                    $( vr::$name => $crate::fmu_variables!(@set self, set_real, value, $access($($place)*)), )*
+                    _ => false,
+                }
+            }
+            fn get_integer(&self, value_reference: $crate::ValueReference) -> Option<i32> {
+                match value_reference {
+                    $( vr::$name => $crate::fmu_variables!(@get self, integer, $access($($place)*)), )*
+                    _ => None,
+                }
+            }
+            fn set_integer(&mut self, value_reference: $crate::ValueReference, value: i32) -> bool {
+                match value_reference {
+                    $( vr::$name => $crate::fmu_variables!(@set self, set_integer, value, $access($($place)*)), )*
+                    _ => false,
+                }
+            }
+            fn get_boolean(&self, value_reference: $crate::ValueReference) -> Option<bool> {
+                match value_reference {
+                    $( vr::$name => $crate::fmu_variables!(@get self, boolean, $access($($place)*)), )*
+                    _ => None,
+                }
+            }
+            fn set_boolean(&mut self, value_reference: $crate::ValueReference, value: bool) -> bool {
+                match value_reference {
+                    $( vr::$name => $crate::fmu_variables!(@set self, set_boolean, value, $access($($place)*)), )*
+                    _ => false,
+                }
+            }
+        }
+
+        impl $model {
+            /// Appends every stored variable, in declaration order, to a serialized FMU state.
+            pub fn write_variables(&self, out: &mut $crate::state::StateWriter) {
+                $( $crate::fmu_variables!(@write self, out, $access($($place)*)); )*
+            }
+
+            /// Reads back what `write_variables` appended.
+            pub fn read_variables(
+                &mut self,
+                input: &mut $crate::state::StateReader<'_>,
+            ) -> Result<(), $crate::ModelError> {
+                $( $crate::fmu_variables!(@read self, input, $access($($place)*)); )*
+                Ok(())
+            }
+
+            /// The FMU name of the stored variable at the field path `path` (relative to the
+            /// model, as declared), if one is declared there.
+            pub fn variable_of_field(path: &str) -> Option<&'static str> {
+                $(
+                    if $crate::fmu_variables!(@declared_at path, $access($($place)*)) {
+                        return Some($variable_name);
+                    }
+                )*
+                None
+            }
+        }
+    };
+
+    (@get $this:ident, $as:ident, stored($($place:tt)+)) => {
+        $crate::Slot::$as($this.$($place)+)
+    };
+    (@get $this:ident, $as:ident, read($($place:tt)+)) => {
+        $crate::Slot::$as($this.$($place)+)
+    };
+    (@get $this:ident, $as:ident, computed(|$model:ident| $value:expr)) => {
+        $crate::Slot::$as({
+            let $model = $this;
+            $value
+        })
+    };
+    (@set $this:ident, $set:ident, $value:ident, stored($($place:tt)+)) => {
+        $crate::Slot::$set(&mut $this.$($place)+, $value)
+    };
+    (@set $this:ident, $set:ident, $value:ident, read($($place:tt)+)) => {
+        false
+    };
+    (@set $this:ident, $set:ident, $value:ident, computed($($place:tt)+)) => {
+        false
+    };
+    (@write $this:ident, $out:ident, stored($($place:tt)+)) => {
+        $crate::Slot::write($this.$($place)+, $out)
+    };
+    (@write $this:ident, $out:ident, $other:ident($($place:tt)+)) => {};
+    (@read $this:ident, $input:ident, stored($($place:tt)+)) => {
+        $crate::Slot::read(&mut $this.$($place)+, $input)?
+    };
+    (@read $this:ident, $input:ident, $other:ident($($place:tt)+)) => {};
+    (@declared_at $path:ident, stored($($place:tt)+)) => {
+        $crate::table::same_path(stringify!($($place)+), $path)
+    };
+    (@declared_at $path:ident, $other:ident($($place:tt)+)) => {
+        false
+    };
+}
+
+/// Defines the exported `fmi2Instantiate` of an FMU crate for its
+/// [`FmuDefinition`](crate::FmuDefinition) (a `static`), forwarding to
+/// [`instantiate`](crate::instantiate); every other function of the standard is exported by
+/// [`crate::exports`].
+///
+/// ```ignore
+/// fmi2_export::export_fmi2_instantiate!(DEFINITION);
+/// ```
+#[macro_export]
+macro_rules! export_fmi2_instantiate {
+    ($definition:path) => {
+        /// `fmi2Instantiate` for this crate's model; everything else is exported by
+        /// `fmi2-export`.
+        ///
+        /// # Safety
+        /// The arguments must be what the FMI 2.0 standard promises (see
+        /// `fmi2_export::instantiate`).
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi2Instantiate(
+            instance_name: $crate::sys::fmi2String,
+            fmu_type: $crate::sys::fmi2Type,
+            fmu_guid: $crate::sys::fmi2String,
+            fmu_resource_location: $crate::sys::fmi2String,
+            functions: *const $crate::sys::fmi2CallbackFunctions,
+            visible: $crate::sys::fmi2Boolean,
+            logging_on: $crate::sys::fmi2Boolean,
+        ) -> $crate::sys::fmi2Component {
+            // SAFETY: forwarded unchanged; the caller upholds fmi2Instantiate's contract.
+            unsafe {
+                $crate::instantiate(
+                    &$definition,
+                    instance_name,
+                    fmu_type,
+                    fmu_guid,
+                    fmu_resource_location,
+                    functions,
+                    visible,
+                    logging_on,
+                )
+            }
+        }
+    };
+}
