@@ -448,16 +448,13 @@ impl Instance {
     #[inline]
     fn readable_without_checks(&self, vrs: &[ValueReference], base: BaseType) -> bool {
         let p = &self.progress;
+        // The call itself must be allowed even when it names no value reference.
         if !Call::GetValues.is_allowed_in(p.state)
             || (p.state == FsmState::InitializationMode && p.needs_initialize)
         {
             return false;
         }
-        let bit = p.state.bit();
-        vrs.iter().all(|&vr| {
-            let a = self.index.access(vr);
-            a.base == base && a.readable_in & bit != 0
-        })
+        self.index.all_readable(vrs, base, p.state)
     }
 
     /// The checks of the Get functions (skipped when the fast path shows they pass), and the
@@ -497,14 +494,9 @@ impl Instance {
         as_f64: impl Fn(T) -> f64,
     ) -> bool {
         let state = self.progress.state;
-        if !set_call(base).is_allowed_in(state) {
-            return false;
-        }
-        let bit = state.bit();
-        vrs.iter().zip(values).all(|(&vr, &value)| {
-            let a = self.index.access(vr);
-            a.base == base && a.settable_in & bit != 0 && a.accepts(as_f64(value))
-        })
+        // The call itself must be allowed even when it names no value reference.
+        set_call(base).is_allowed_in(state)
+            && self.index.all_settable(vrs, values, base, state, as_f64)
     }
 
     /// The checks of the Set functions, all before any write (skipped when the fast path shows

@@ -283,14 +283,15 @@ macro_rules! fmu_variables {
         ];
 
         impl $crate::VariableAccess for $model {
-            #[inline]
+            // Inlined into `get_reals`/`set_reals`, the one loop per Get/Set call.
+            #[inline(always)]
             fn get_real(&self, value_reference: $crate::ValueReference) -> Option<f64> {
                 match value_reference {
                     $( vr::$name => $crate::fmu_variables!(@get self, real, $access($($place)*)), )*
                     _ => None,
                 }
             }
-            #[inline]
+            #[inline(always)]
             fn set_real(&mut self, value_reference: $crate::ValueReference, value: f64) -> bool {
                 match value_reference {
                     $( vr::$name => $crate::fmu_variables!(@set self, set_real, value, $access($($place)*)), )*

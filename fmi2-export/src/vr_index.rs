@@ -75,6 +75,53 @@ impl Access {
     }
 }
 
+/// Bits per base type in the masks of [`Fast`]: one per state (nine with Model Exchange), so
+/// that the five base types fit in 64 bits.
+const STATE_BITS: u32 = 12;
+const _: () = assert!(FsmState::ALL.len() <= STATE_BITS as usize && 5 * STATE_BITS <= 64);
+
+/// The bit of a (base type, state) pair in the masks of [`Fast`]: [`STATE_BITS`] bits per base
+/// type, one per state.
+#[inline]
+pub const fn key(base: BaseType, state: FsmState) -> u64 {
+    1 << (base as u32 * STATE_BITS + state as u32)
+}
+
+/// The spread of a state set (bits of [`FsmState::bit`]) over the bits of `base` in a mask.
+const fn spread(base: BaseType, states: u16) -> u64 {
+    (states as u64) << (base as u32 * STATE_BITS)
+}
+
+/// What the fast path of one Get or Set needs of one value reference, in one dense entry: a
+/// Get passes every check iff `get & key(base, state) != 0`, a Set iff
+/// `set & key(base, state) != 0` and the value is finite and within `[min, max]`. Built from
+/// [`Access`], so the two cannot disagree.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Fast {
+    get: u64,
+    set: u64,
+    min: f64,
+    max: f64,
+}
+
+const ABSENT_FAST: Fast = Fast {
+    get: 0,
+    set: 0,
+    min: f64::NAN,
+    max: f64::NAN,
+};
+
+impl Fast {
+    fn of(access: &Access) -> Self {
+        Fast {
+            get: spread(access.base, access.readable_in),
+            set: spread(access.base, access.settable_in),
+            min: access.min,
+            max: access.max,
+        }
+    }
+}
+
 /// A table position with the variable's [`Access`], side by side so that the fast path makes
 /// one lookup.
 #[derive(Clone, Copy, Debug)]
@@ -91,6 +138,8 @@ const ABSENT_ENTRY: Entry = Entry {
 #[derive(Clone, Debug)]
 pub struct VariableIndex {
     dense: Vec<Entry>,
+    /// Beside `dense`, what the fast path reads: one entry per value reference.
+    fast: Vec<Fast>,
     sparse: Vec<(ValueReference, Entry)>,
 }
 
@@ -109,6 +158,7 @@ impl VariableIndex {
         };
         let mut index = VariableIndex {
             dense: Vec::new(),
+            fast: Vec::new(),
             sparse: Vec::new(),
         };
         if max < DENSE_LIMIT {
@@ -116,6 +166,7 @@ impl VariableIndex {
             for (position, v) in variables.iter().enumerate().rev() {
                 index.dense[v.value_reference as usize] = entry(position, v);
             }
+            index.fast = index.dense.iter().map(|e| Fast::of(&e.access)).collect();
         } else {
             index.sparse = variables
                 .iter()
@@ -147,6 +198,51 @@ impl VariableIndex {
     pub fn get(&self, vr: ValueReference) -> Option<usize> {
         let position = self.entry(vr).position;
         (position != ABSENT).then_some(position as usize)
+    }
+
+    /// Whether a Get of every one of `vrs` as `base` in `state` passes every check: one dense
+    /// lookup and one mask test per value (the same answer as [`Access`] gives, by
+    /// construction).
+    #[inline]
+    pub fn all_readable(&self, vrs: &[ValueReference], base: BaseType, state: FsmState) -> bool {
+        let key = key(base, state);
+        if self.sparse.is_empty() {
+            vrs.iter().all(|&vr| {
+                let fast = self.fast.get(vr as usize).unwrap_or(&ABSENT_FAST);
+                fast.get & key != 0
+            })
+        } else {
+            vrs.iter().all(|&vr| {
+                let a = self.access(vr);
+                a.base == base && a.readable_in & state.bit() != 0
+            })
+        }
+    }
+
+    /// Whether a Set of every one of `vrs` as `base` in `state` to the value beside it passes
+    /// every check (the value's included: finite and within the declared range).
+    #[inline]
+    pub fn all_settable<T: Copy>(
+        &self,
+        vrs: &[ValueReference],
+        values: &[T],
+        base: BaseType,
+        state: FsmState,
+        as_f64: impl Fn(T) -> f64,
+    ) -> bool {
+        let key = key(base, state);
+        if self.sparse.is_empty() {
+            vrs.iter().zip(values).all(|(&vr, &value)| {
+                let fast = self.fast.get(vr as usize).unwrap_or(&ABSENT_FAST);
+                let x = as_f64(value);
+                fast.set & key != 0 && x.is_finite() && x >= fast.min && x <= fast.max
+            })
+        } else {
+            vrs.iter().zip(values).all(|(&vr, &value)| {
+                let a = self.access(vr);
+                a.base == base && a.settable_in & state.bit() != 0 && a.accepts(as_f64(value))
+            })
+        }
     }
 
     /// The [`Access`] of `vr`; [`Access::NONE`] if it is not declared.
@@ -221,10 +317,41 @@ mod tests {
             1e300,
         ];
         let integers = [i32::MIN, -4, -3, 0, 7, 8, i32::MAX];
+        let bases = [
+            BaseType::Real,
+            BaseType::Integer,
+            BaseType::Boolean,
+            BaseType::String,
+            BaseType::Enumeration,
+        ];
         for v in every_kind_of_variable() {
             let access = Access::of(&v);
             assert_eq!(access.base, v.base_type());
+            let index = VariableIndex::new(std::slice::from_ref(&v));
+            let vr = v.value_reference;
             for state in FsmState::ALL {
+                // The dense masks answer as `Access` does, for every base type asked.
+                for base in bases {
+                    let matches = base == v.base_type();
+                    let readable = matches && access.readable_in & state.bit() != 0;
+                    let settable = matches && access.settable_in & state.bit() != 0;
+                    assert_eq!(
+                        index.all_readable(&[vr], base, state),
+                        readable,
+                        "{v:?} {base:?} {state:?}"
+                    );
+                    assert!(
+                        !index.all_readable(&[vr, vr + 100], base, state),
+                        "undeclared"
+                    );
+                    for x in reals {
+                        assert_eq!(
+                            index.all_settable(&[vr], &[x], base, state, |x| x),
+                            settable && access.accepts(x),
+                            "{x} for {v:?} as {base:?} in {state:?}"
+                        );
+                    }
+                }
                 assert_eq!(Access::NONE.readable_in | Access::NONE.settable_in, 0);
                 let readable = Call::GetValues.is_allowed_in(state) && check_get(state, &v).is_ok();
                 let settable = set_call(&v).is_allowed_in(state) && check_set(state, &v).is_ok();
