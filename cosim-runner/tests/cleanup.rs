@@ -2,6 +2,10 @@
 //! SIGTERM and SIGINT (exit 143 and 130), and folders of a killed process are removed by the
 //! next extraction.
 
+// Test code: an unwrap that fails is the test failing (clippy.toml allows it in #[test]
+// functions; this covers the helpers).
+#![allow(clippy::unwrap_used)]
+
 mod common;
 
 use std::fs;

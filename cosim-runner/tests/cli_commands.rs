@@ -1,5 +1,9 @@
 //! `list`, `inspect` and a successful `run` of the command-line interface.
 
+// Test code: an unwrap that fails is the test failing (clippy.toml allows it in #[test]
+// functions; this covers the helpers).
+#![allow(clippy::unwrap_used)]
+
 mod common;
 
 use common::{cosim_runner, dist};

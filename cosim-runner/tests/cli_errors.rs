@@ -1,6 +1,10 @@
 //! Bad input to `cosim-runner run`: each case gives one clear line naming the culprit, exit code
 //! 1 (2 for usage errors) and no result files in --out.
 
+// Test code: an unwrap that fails is the test failing (clippy.toml allows it in #[test]
+// functions; this covers the helpers).
+#![allow(clippy::unwrap_used)]
+
 mod common;
 
 use std::fs;

@@ -3,6 +3,10 @@
 //! signal, no extracted folder and no partial results. The FMU is `fixtures/crashing_fmu.c`,
 //! forwarding to the real plant library, built with the C compiler and packed with fmu-pack.
 
+// Test code: an unwrap that fails is the test failing (clippy.toml allows it in #[test]
+// functions; this covers the helpers).
+#![allow(clippy::unwrap_used)]
+
 mod common;
 
 use std::fs;

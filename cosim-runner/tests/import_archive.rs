@@ -1,6 +1,10 @@
 //! Hostile and broken archives: each is refused with an error naming the
 //! archive and the culprit entry, and nothing is written anywhere.
 
+// Test code: an unwrap that fails is the test failing (clippy.toml allows it in #[test]
+// functions; this covers the helpers).
+#![allow(clippy::unwrap_used)]
+
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};

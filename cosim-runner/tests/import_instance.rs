@@ -4,6 +4,10 @@
 //! state save/restore, logging through the variadic shim, error handling and
 //! clean-up.
 
+// Test code: an unwrap that fails is the test failing (clippy.toml allows it in #[test]
+// functions; this covers the helpers).
+#![allow(clippy::unwrap_used)]
+
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};

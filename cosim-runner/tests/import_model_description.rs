@@ -1,6 +1,10 @@
 //! modelDescription.xml parsing: fields of a valid file, and located errors
 //! (file, line, attribute) for broken ones.
 
+// Test code: an unwrap that fails is the test failing (clippy.toml allows it in #[test]
+// functions; this covers the helpers).
+#![allow(clippy::unwrap_used)]
+
 use cosim_runner::import::model_description::{
     DependencyKind, ErrorKind, Initial, ModelDescription, ModelDescriptionError, Unknown,
 };

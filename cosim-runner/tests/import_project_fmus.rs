@@ -2,6 +2,10 @@
 //! the repository) and FMUs (`dist/*.fmu`, present after `make fmus`; the
 //! FMU runs are skipped with a note when they have not been built yet).
 
+// Test code: an unwrap that fails is the test failing (clippy.toml allows it in #[test]
+// functions; this covers the helpers).
+#![allow(clippy::unwrap_used)]
+
 use std::path::{Path, PathBuf};
 
 use cosim_runner::import::{

@@ -13,6 +13,10 @@
 //!
 //! The FMUs are skipped with a note when `make fmus` has not run.
 
+// Test code: an unwrap that fails is the test failing (clippy.toml allows it in #[test]
+// functions; this covers the helpers).
+#![allow(clippy::unwrap_used)]
+
 mod common;
 
 use std::path::{Path, PathBuf};

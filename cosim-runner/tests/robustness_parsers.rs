@@ -6,6 +6,10 @@
 //! nothing behind in the extraction folder. The PRNG is seeded: every failure
 //! is reproducible.
 
+// Test code: an unwrap that fails is the test failing (clippy.toml allows it in #[test]
+// functions; this covers the helpers).
+#![allow(clippy::unwrap_used)]
+
 mod common;
 
 use std::fs;

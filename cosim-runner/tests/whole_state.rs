@@ -3,6 +3,10 @@
 //! the tip-rate law's guarantees (docs/verification.md, sections 'vibration_decay' and
 //! 'Sampled-data stability'; docs/model.md, section 'Tip-rate law').
 
+// Test code: an unwrap that fails is the test failing (clippy.toml allows it in #[test]
+// functions; this covers the helpers).
+#![allow(clippy::unwrap_used)]
+
 mod common;
 
 use cosim_runner::master::{self, RunOptions, RunOutput};

@@ -1,6 +1,10 @@
 //! The export layer through its C functions, driven like an importer would (and like one should
 //! not).
 
+// Test code: an unwrap that fails is the test failing (clippy.toml allows it in #[test]
+// functions; this covers the helpers).
+#![allow(clippy::unwrap_used)]
+
 mod common;
 
 use std::ffi::{c_void, CStr, CString};

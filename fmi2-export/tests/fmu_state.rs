@@ -1,5 +1,9 @@
 //! Saving, restoring and serializing FMU states through the C functions.
 
+// Test code: an unwrap that fails is the test failing (clippy.toml allows it in #[test]
+// functions; this covers the helpers).
+#![allow(clippy::unwrap_used)]
+
 mod common;
 
 use std::ptr;

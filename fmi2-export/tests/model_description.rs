@@ -1,5 +1,9 @@
 //! The generated modelDescription.xml of the test model, and the definition checks.
 
+// Test code: an unwrap that fails is the test failing (clippy.toml allows it in #[test]
+// functions; this covers the helpers).
+#![allow(clippy::unwrap_used)]
+
 mod common;
 
 use std::collections::HashMap;

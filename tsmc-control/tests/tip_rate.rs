@@ -1,6 +1,10 @@
 //! The tip-rate law (law 2) and its model-error bound (docs/model.md, sections 'Tip-rate law',
 //! 'Tip-rate robustness' and 'Tip-rate sampling').
 
+// Test code: an unwrap that fails is the test failing (clippy.toml allows it in #[test]
+// functions; this covers the helpers).
+#![allow(clippy::unwrap_used)]
+
 use flexlink_model::{ArmModel, ArmParameters};
 use tsmc_control::law::{tip_rate, CollocatedGains, CollocatedInputs, TipRateGains, TipRateInputs};
 use tsmc_control::robust::{tip_coupling, ModelErrorBound, UncertaintyBox};
