@@ -1,6 +1,4 @@
-//! Compiles the C shim that turns the FMU's variadic logger call into a
-//! formatted message for Rust (stable Rust cannot define C-variadic functions),
-//! and captures the git revision for the reports' provenance
+//! Captures the git revision for the reports' provenance
 //! (`COSIM_RUNNER_GIT_REVISION`: `git rev-parse --short HEAD`, or `unknown` when git or the
 //! checkout is missing; never an error).
 
@@ -20,13 +18,7 @@ fn git(args: &[&str]) -> Option<String> {
 }
 
 fn main() {
-    println!("cargo:rerun-if-changed=csrc/logger_shim.c");
     println!("cargo:rerun-if-changed=build.rs");
-    cc::Build::new()
-        .file("csrc/logger_shim.c")
-        .warnings(true)
-        .extra_warnings(true)
-        .compile("cosim_logger_shim");
 
     let revision = git(&["rev-parse", "--short", "HEAD"]).unwrap_or_else(|| "unknown".into());
     println!("cargo:rustc-env=COSIM_RUNNER_GIT_REVISION={revision}");

@@ -2,8 +2,8 @@
 //! text.
 //!
 //! The FMU calls the C-variadic `fmi2CallbackLogger`. Stable Rust cannot define such a
-//! function, so the logger is `csrc/capture_logger.c`: it formats the message with `vsnprintf`
-//! and calls a non-variadic Rust function through the first field of the [`Capture`] that the
+//! function, so the logger is [`fmi2_sys::formatting_logger`], the C shim the importer uses too
+//! (`fmi2-sys/csrc/logger.c`): it formats the message with `vsnprintf` and calls a non-variadic Rust function through the first field of the [`Capture`] that the
 //! component environment points to.
 
 use std::ffi::{c_char, c_int, c_void, CStr};
@@ -11,7 +11,7 @@ use std::ptr;
 use std::sync::{Mutex, PoisonError};
 
 use fmi2_export::sys::{
-    fmi2CallbackFunctions, fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status, fmi2String,
+    fmi2CallbackFunctions, fmi2CallbackLogger, fmi2Status, formatting_logger, LogTarget,
 };
 
 /// One message the FMU passed to the logger.
@@ -29,29 +29,20 @@ pub struct LogLine {
     pub message: String,
 }
 
-/// The non-variadic function the C shim calls with a formatted message.
-type Deliver = unsafe extern "C" fn(
-    environment: *mut c_void,
-    instance_name: *const c_char,
-    status: c_int,
-    category: *const c_char,
-    format: *const c_char,
-    message: *const c_char,
-);
-
 /// Where the capturing logger records messages; its address is the component environment.
-/// The C shim reads only `deliver`, the first field (hence `repr(C)`).
+/// The logger of [`fmi2_sys::formatting_logger`] reads only `target`, the first field (hence
+/// `repr(C)`).
 #[repr(C)]
 #[derive(Debug)]
 pub struct Capture {
-    deliver: Deliver,
+    target: LogTarget,
     lines: Mutex<Vec<LogLine>>,
 }
 
 impl Default for Capture {
     fn default() -> Self {
         Capture {
-            deliver,
+            target: LogTarget { deliver },
             lines: Mutex::default(),
         }
     }
@@ -69,18 +60,6 @@ impl Capture {
             .unwrap_or_else(PoisonError::into_inner)
             .push(line);
     }
-}
-
-extern "C" {
-    /// The variadic logger of `csrc/capture_logger.c`.
-    fn fmi2_conformance_capture_logger(
-        environment: fmi2ComponentEnvironment,
-        instance_name: fmi2String,
-        status: fmi2Status,
-        category: fmi2String,
-        format: fmi2String,
-        ...
-    );
 }
 
 /// Records one formatted message into the [`Capture`] at `environment`.
@@ -120,7 +99,7 @@ unsafe extern "C" fn deliver(
 /// The capturing logger as the variadic pointer type of `fmi2CallbackFunctions`; its
 /// component environment must point to a [`Capture`].
 pub fn capturing_logger() -> fmi2CallbackLogger {
-    Some(fmi2_conformance_capture_logger)
+    formatting_logger()
 }
 
 /// Callbacks that log into `capture` (no memory callbacks, no step-finished callback).

@@ -85,6 +85,49 @@ pub type fmi2CallbackLogger = Option<
         ...
     ),
 >;
+/// The non-variadic function [`formatting_logger`] calls with each message: the environment,
+/// the instance name, the status as a C `int`, the category, the printf format the FMU passed
+/// and the message formatted by `vsnprintf` (format and message are both NULL when the FMU
+/// passed a NULL format).
+pub type FormattedLogFn = unsafe extern "C" fn(
+    environment: *mut c_void,
+    instance_name: *const c_char,
+    status: c_int,
+    category: *const c_char,
+    format: *const c_char,
+    message: *const c_char,
+);
+
+/// What the component environment handed to the FMU with [`formatting_logger`] must start
+/// with (put it first in a `repr(C)` struct): the function that receives the formatted
+/// messages.
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct LogTarget {
+    pub deliver: FormattedLogFn,
+}
+
+extern "C" {
+    /// The variadic logger of `csrc/logger.c`.
+    fn fmi2_sys_formatting_logger(
+        componentEnvironment: fmi2ComponentEnvironment,
+        instanceName: fmi2String,
+        status: fmi2Status,
+        category: fmi2String,
+        message: fmi2String,
+        ...
+    );
+}
+
+/// The logger callback of `fmi2CallbackFunctions` for an importer or a test harness: a C shim
+/// (built by `cc`) that formats the FMU's printf-style message and calls the [`LogTarget`] at
+/// the start of the component environment with the result. The component environment must be
+/// NULL (the message is dropped) or point to a live `repr(C)` struct whose first field is a
+/// [`LogTarget`].
+pub fn formatting_logger() -> fmi2CallbackLogger {
+    Some(fmi2_sys_formatting_logger)
+}
+
 /// `fmi2CallbackAllocateMemory`: `calloc`-like.
 pub type fmi2CallbackAllocateMemory =
     Option<unsafe extern "C" fn(nobj: usize, size: usize) -> *mut c_void>;

@@ -12,8 +12,9 @@ use std::os::unix::ffi::OsStrExt;
 use std::path::{Path, PathBuf};
 
 use fmi2_sys::{
-    fmi2Boolean, fmi2CallbackFunctions, fmi2Component, fmi2ComponentEnvironment, fmi2FMUstate,
-    fmi2Integer, fmi2Real, fmi2Status, fmi2StatusKind, fmi2String, fmi2Type, fmi2ValueReference,
+    fmi2Boolean, fmi2CallbackFunctions, fmi2Component, fmi2FMUstate, fmi2Integer, fmi2Real,
+    fmi2Status, fmi2StatusKind, fmi2String, fmi2Type, fmi2ValueReference, formatting_logger,
+    LogTarget,
 };
 use libloading::os::unix::{Library, RTLD_LOCAL, RTLD_NOW};
 
@@ -56,27 +57,12 @@ impl fmt::Display for Status {
     }
 }
 
-extern "C" {
-    /// The variadic logger of `csrc/logger_shim.c`.
-    fn cosim_fmi2_logger(
-        env: fmi2ComponentEnvironment,
-        instance_name: fmi2String,
-        status: fmi2Status,
-        category: fmi2String,
-        message: fmi2String,
-        ...
-    );
-}
-
-/// The non-variadic function the C shim calls with a formatted message.
-type LogDeliver = unsafe extern "C" fn(*mut c_void, fmi2String, c_int, fmi2String, fmi2String);
-
-/// The component environment handed to the FMU. The C shim reads only
-/// `deliver` (the first field, hence `repr(C)`) and calls it with the
-/// environment pointer and the formatted message.
+/// The component environment handed to the FMU. The logger of
+/// [`fmi2_sys::formatting_logger`] reads only `target` (the first field, hence `repr(C)`) and
+/// calls it with the environment pointer and the formatted message.
 #[repr(C)]
 pub struct LogEnv {
-    deliver: LogDeliver,
+    target: LogTarget,
     sink: LogSink,
 }
 
@@ -84,7 +70,9 @@ impl LogEnv {
     /// An environment that delivers every message into `sink`.
     pub fn new(sink: LogSink) -> Box<Self> {
         Box::new(Self {
-            deliver: deliver_log_line,
+            target: LogTarget {
+                deliver: deliver_log_line,
+            },
             sink,
         })
     }
@@ -99,7 +87,7 @@ impl LogEnv {
     pub fn callbacks(self: &mut Box<Self>) -> Box<fmi2CallbackFunctions> {
         let env: *mut LogEnv = &mut **self;
         Box::new(fmi2CallbackFunctions {
-            logger: Some(cosim_fmi2_logger),
+            logger: formatting_logger(),
             allocateMemory: Some(libc::calloc),
             freeMemory: Some(libc::free),
             stepFinished: None,
@@ -123,7 +111,7 @@ unsafe fn lossy(text: *const c_char) -> String {
     }
 }
 
-/// Called by the C shim with a formatted message.
+/// Called by the formatting logger with a formatted message (the format is not kept).
 ///
 /// # Safety
 /// `env` is the pointer given to the FMU as component environment, i.e. a
@@ -133,6 +121,7 @@ unsafe extern "C" fn deliver_log_line(
     instance: fmi2String,
     status: c_int,
     category: fmi2String,
+    _format: fmi2String,
     message: fmi2String,
 ) {
     if env.is_null() {
@@ -141,7 +130,7 @@ unsafe extern "C" fn deliver_log_line(
     // SAFETY: the environment is the boxed `LogEnv` owned by the instance,
     // which outlives every call into the FMU; only shared access is used.
     let env = unsafe { &*env.cast::<LogEnv>() };
-    // SAFETY: the FMU passes C strings (the shim replaces a NULL message).
+    // SAFETY: the FMU passes C strings; a NULL message (NULL format) reads as empty.
     let line = unsafe {
         LogLine {
             instance: lossy(instance),

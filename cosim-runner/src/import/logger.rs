@@ -1,6 +1,7 @@
 //! Per-instance sink for the FMU's log messages.
 //!
-//! The C shim (`csrc/logger_shim.c`) formats each variadic logger call; the
+//! The C shim of `fmi2_sys::formatting_logger` (`fmi2-sys/csrc/logger.c`) formats each
+//! variadic logger call; the
 //! binding layer turns the result into a [`LogLine`] and hands it to the
 //! instance's [`LogSink`], which keeps the most recent lines and optionally
 //! echoes them to stderr. There is one sink per instance and no global state.
