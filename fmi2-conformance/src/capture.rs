@@ -2,9 +2,10 @@
 //! text.
 //!
 //! The FMU calls the C-variadic `fmi2CallbackLogger`. Stable Rust cannot define such a
-//! function, so the logger is [`fmi2_sys::formatting_logger`], the C shim the importer uses too
-//! (`fmi2-sys/csrc/logger.c`): it formats the message with `vsnprintf` and calls a non-variadic Rust function through the first field of the [`Capture`] that the
-//! component environment points to.
+//! function, so the logger is [`fmi2_export::sys::formatting_logger`], the C shim the importer
+//! uses too (`fmi2-sys/csrc/logger.c`): it formats the message with `vsnprintf` and calls a
+//! non-variadic Rust function through the first field of the [`Capture`] that the component
+//! environment points to.
 
 use std::ffi::{c_char, c_int, c_void, CStr};
 use std::ptr;
@@ -30,8 +31,8 @@ pub struct LogLine {
 }
 
 /// Where the capturing logger records messages; its address is the component environment.
-/// The logger of [`fmi2_sys::formatting_logger`] reads only `target`, the first field (hence
-/// `repr(C)`).
+/// The logger of [`fmi2_export::sys::formatting_logger`] reads only `target`, the first field
+/// (hence `repr(C)`).
 #[repr(C)]
 #[derive(Debug)]
 pub struct Capture {
