@@ -80,8 +80,8 @@ impl Access {
 const STATE_BITS: u32 = 12;
 const _: () = assert!(FsmState::ALL.len() <= STATE_BITS as usize && 5 * STATE_BITS <= 64);
 
-/// The bit of a (base type, state) pair in the masks of [`Fast`]: [`STATE_BITS`] bits per base
-/// type, one per state.
+/// The bit of a (base type, state) pair in the fast-path masks of [`VariableIndex`]: twelve
+/// bits per base type, one per state.
 #[inline]
 pub const fn key(base: BaseType, state: FsmState) -> u64 {
     1 << (base as u32 * STATE_BITS + state as u32)
