@@ -3,6 +3,10 @@
 //! archives (a missing component, a dangling connection, a parameter binding to an unknown
 //! variable, path escapes) are refused with one line naming the culprit and a non-zero exit.
 
+// Test code: an unwrap that fails is the test failing (clippy.toml allows it in #[test]
+// functions; this covers the helpers).
+#![allow(clippy::unwrap_used)]
+
 mod common;
 mod fixture_fmus;
 

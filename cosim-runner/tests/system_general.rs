@@ -4,6 +4,10 @@
 //! anything runs, the derived step order and its cycles, and a PD controller FMU against
 //! `FlexibleLink.fmu` with the plant-side checks judged and the Lyapunov checks not applicable.
 
+// Test code: an unwrap that fails is the test failing (clippy.toml allows it in #[test]
+// functions; this covers the helpers).
+#![allow(clippy::unwrap_used)]
+
 mod common;
 mod fixture_fmus;
 

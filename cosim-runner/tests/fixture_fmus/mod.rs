@@ -2,6 +2,10 @@
 //! `tests/fixtures/pd_fmu.c` over `fmu_skeleton.h`), compiled with the system C compiler and
 //! packed with their model descriptions (`tests/fixtures/*.xml`) as `.fmu` archives (each test
 //! file uses a part of them).
+
+// Test code: an unwrap that fails is the test failing (clippy.toml allows it in #[test]
+// functions; this covers the helpers).
+#![allow(clippy::unwrap_used)]
 #![allow(dead_code)]
 
 use std::fs;
