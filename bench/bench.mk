@@ -4,18 +4,8 @@
 
 bench: fmus runner $(VENV_PY)
 	$(VENV_PY) bench/run_bench.py $(RELEASE_DIR)/cosim-runner bench/results.json
-	$(MAKE) bench-callgrind
 
 ## Issue 15, target 2: the whole `cosim-runner run` with its three result files against
 ## --no-results, best of 7 each (bench/whole_run.py; run_bench.py can call whole_run()).
 bench-whole-run: fmus runner
 	$(PYTHON) bench/whole_run.py $(RELEASE_DIR)/cosim-runner 7
-
-## Instructions per communication step (callgrind) of the runner and of the native loop with
-## the verifier at h = 1e-4 s, and their ratio, merged into bench/results.json.
-bench-callgrind: fmus runner
-	$(CARGO) bench --no-run --quiet -p cosim-runner --bench native_loop
-	$(PYTHON) bench/callgrind_ratio.py $(RELEASE_DIR)/cosim-runner \
-		$$(ls -t $(RELEASE_DIR)/deps/native_loop-* | grep -v '\.d$$' | head -1) bench/results.json
-
-.PHONY: bench-callgrind
