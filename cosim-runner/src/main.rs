@@ -443,16 +443,7 @@ fn run_general(system: &System, fmus: Option<&[Fmu]>, args: &RunArgs) -> Result<
         .iter()
         .map(|c| c.name.as_str())
         .collect();
-    if unexpected.is_empty() {
-        Ok(())
-    } else {
-        Err(Failure::new(format!(
-            "system \"{}\": {} applicable checks expected to hold failed: {}",
-            system.name,
-            unexpected.len(),
-            unexpected.join(", ")
-        )))
-    }
+    expected_checks_held(&format!("system \"{}\"", system.name), &unexpected)
 }
 
 fn run(args: RunArgs) -> Result<(), Failure> {
@@ -541,16 +532,7 @@ fn run(args: RunArgs) -> Result<(), Failure> {
         .iter()
         .map(|c| c.name.as_str())
         .collect();
-    if unexpected.is_empty() {
-        Ok(())
-    } else {
-        Err(Failure::new(format!(
-            "scenario \"{}\": {} checks expected to hold failed: {}",
-            scenario.name,
-            unexpected.len(),
-            unexpected.join(", ")
-        )))
-    }
+    expected_checks_held(&format!("scenario \"{}\"", scenario.name), &unexpected)
 }
 
 fn print_stability(name: &str, result: &Stability) {
@@ -682,15 +664,21 @@ fn verify(args: VerifyArgs) -> Result<(), Failure> {
         |scenario, output| println!("{}: {}", scenario.name, summary_line(output)),
     )?;
     println!("report: {}", outcome.index.display());
-    if outcome.unexpected.is_empty() {
-        Ok(())
-    } else {
-        Err(Failure::new(format!(
-            "verify: {} checks expected to hold failed: {}",
-            outcome.unexpected.len(),
-            outcome.unexpected.join(", ")
-        )))
+    expected_checks_held("verify", &outcome.unexpected)
+}
+
+/// `Ok` when no applicable check that was expected to hold failed; else the one-line failure
+/// (exit code 1) that names `what` ran and each such check.
+fn expected_checks_held(what: &str, unexpected: &[impl AsRef<str>]) -> Result<(), Failure> {
+    if unexpected.is_empty() {
+        return Ok(());
     }
+    let names: Vec<&str> = unexpected.iter().map(AsRef::as_ref).collect();
+    Err(Failure::new(format!(
+        "{what}: {} applicable checks expected to hold failed: {}",
+        names.len(),
+        names.join(", ")
+    )))
 }
 
 /// A `min,max` range given on the command line for a Monte Carlo sweep.
