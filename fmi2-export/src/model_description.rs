@@ -322,6 +322,24 @@ fn write_unknown(xml: &mut Xml, index: usize, dependencies: Option<&[usize]>) ->
     xml.empty("Unknown", &attributes)
 }
 
+/// `<Outputs>` or `<Derivatives>`: one `<Unknown>` per (1-based index, variable) with the
+/// variable's declared dependencies; nothing when `unknowns` is empty.
+fn write_unknowns_with_dependencies(
+    xml: &mut Xml,
+    element: &str,
+    unknowns: &[(usize, &Variable)],
+    index: &HashMap<ValueReference, usize>,
+) -> io::Result<()> {
+    if unknowns.is_empty() {
+        return Ok(());
+    }
+    xml.start(element, &[])?;
+    for &(i, v) in unknowns {
+        write_unknown(xml, i, Some(&dependency_list(v.output_dependencies, index)))?;
+    }
+    xml.end(element)
+}
+
 fn write_structure(xml: &mut Xml, def: &FmuDefinition) -> io::Result<()> {
     let index = indices(def);
     let numbered = || def.variables.iter().enumerate().map(|(i, v)| (i + 1, v));
@@ -339,28 +357,8 @@ fn write_structure(xml: &mut Xml, def: &FmuDefinition) -> io::Result<()> {
         return xml.empty("ModelStructure", &[]);
     }
     xml.start("ModelStructure", &[])?;
-    if !outputs.is_empty() {
-        xml.start("Outputs", &[])?;
-        for (i, v) in outputs {
-            write_unknown(
-                xml,
-                i,
-                Some(&dependency_list(v.output_dependencies, &index)),
-            )?;
-        }
-        xml.end("Outputs")?;
-    }
-    if !derivatives.is_empty() {
-        xml.start("Derivatives", &[])?;
-        for (i, v) in derivatives {
-            write_unknown(
-                xml,
-                i,
-                Some(&dependency_list(v.output_dependencies, &index)),
-            )?;
-        }
-        xml.end("Derivatives")?;
-    }
+    write_unknowns_with_dependencies(xml, "Outputs", &outputs, &index)?;
+    write_unknowns_with_dependencies(xml, "Derivatives", &derivatives, &index)?;
     if !initial.is_empty() {
         xml.start("InitialUnknowns", &[])?;
         for (i, v) in initial {
