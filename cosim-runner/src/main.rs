@@ -408,12 +408,20 @@ fn run_general(system: &System, fmus: Option<&[Fmu]>, args: &RunArgs) -> Result<
     if let Some(step) = args.step {
         system.step = step;
     }
-    let output = match fmus {
-        Some(fmus) => system::run_system_on(&system, fmus)?,
-        None => system::run_system(&system)?,
+    let opened;
+    let fmus = match fmus {
+        Some(fmus) => fmus,
+        None => {
+            opened = system::open_instances(&system)?;
+            &opened
+        }
     };
-    if !args.no_results {
-        for file in system::write_system_run(&args.out, &system, &output)? {
+    // results.csv streamed while the system runs, as for a scenario.
+    let mut results = (!args.no_results).then(|| StreamedResults::new(&args.out));
+    let sink = results.as_mut().map(|r| r as &mut dyn RowSink);
+    let output = system::run_system_into(&system, fmus, sink)?;
+    if let Some(results) = results {
+        for file in system::finish_system_run(results, &args.out, &system, &output)? {
             println!("wrote {}", file.display());
         }
     }

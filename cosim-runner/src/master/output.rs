@@ -153,6 +153,19 @@ impl StreamedResults {
         scenario: &Scenario,
         output: &RunOutput,
     ) -> Result<PathBuf, OutputError> {
+        let (rows, recorded) = self.finish_results()?;
+        let series = Series {
+            columns: &output.columns,
+            rows: &rows,
+            recorded,
+        };
+        write_verification_and_report(&self.dir, scenario, output, &series)
+    }
+
+    /// Moves `results.csv` into place; returns the rows [`PeakRows`] kept (for the plots of a
+    /// report) and how many rows the run recorded. [`Self::finish`] calls it for a scenario;
+    /// a general system's files are written by [`crate::system::output`].
+    pub fn finish_results(&mut self) -> Result<(Vec<Vec<f64>>, usize), OutputError> {
         let (Some(writer), Some(peaks)) = (self.writer.take(), self.peaks.take()) else {
             return Err(OutputError::Report(ReportError::InvalidSeries {
                 path: self.dir.join(RESULTS_CSV),
@@ -162,13 +175,7 @@ impl StreamedResults {
         let recorded = usize::try_from(writer.rows()).unwrap_or(usize::MAX);
         writer.finish()?;
         self.created = None;
-        let rows = peaks.finish();
-        let series = Series {
-            columns: &output.columns,
-            rows: &rows,
-            recorded,
-        };
-        write_verification_and_report(&self.dir, scenario, output, &series)
+        Ok((peaks.finish(), recorded))
     }
 }
 

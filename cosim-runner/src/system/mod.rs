@@ -29,8 +29,8 @@ use crate::scenario::{
 };
 
 pub use error::SystemError;
-pub use output::write_system_run;
-pub use run::{run_system, run_system_on, SystemOutput};
+pub use output::{finish_system_run, write_system_run};
+pub use run::{open_instances, run_system, run_system_into, run_system_on, SystemOutput};
 
 /// One FMU instance of a system.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

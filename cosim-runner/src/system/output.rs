@@ -1,10 +1,15 @@
 //! The result files of a general system run: `results.csv` always, and with plant-side checks
-//! `verification.json` and `report.html`, each atomically, in one folder.
+//! `verification.json` and `report.html`, each atomically, in one folder. `results.csv` is
+//! either streamed while the system runs (a [`StreamedResults`] as the sink of
+//! [`super::run_system_into`], then [`finish_system_run`]) or written from rows held in
+//! memory ([`write_system_run`]); the files are the same byte for byte.
 
 use std::fs;
 use std::path::{Path, PathBuf};
 
-use crate::master::output::{OutputError, REPORT_HTML, RESULTS_CSV, VERIFICATION_JSON};
+use crate::master::output::{
+    OutputError, StreamedResults, REPORT_HTML, RESULTS_CSV, VERIFICATION_JSON,
+};
 use crate::report::provenance::{now, FmuProvenance, GIT_REVISION, VERSION};
 use crate::report::{self, Provenance, Series};
 
@@ -14,7 +19,7 @@ use super::System;
 
 /// The provenance of a system run with checks: the `FlexibleLink` instance as the plant and
 /// the instance driving it (or none) as the controller.
-fn provenance(
+pub fn provenance(
     system: &System,
     output: &SystemOutput,
     plant: usize,
@@ -48,8 +53,8 @@ fn provenance(
     }
 }
 
-/// Writes the result files of `output` into `dir` (created if needed); returns the files
-/// written.
+/// Writes the result files of `output`, whose rows are in `output.rows`, into `dir` (created
+/// if needed); returns the files written.
 pub fn write_system_run(
     dir: &Path,
     system: &System,
@@ -64,37 +69,68 @@ pub fn write_system_run(
         rows: &output.rows,
         recorded: output.rows.len(),
     };
-    let mut written = vec![dir.join(RESULTS_CSV)];
-    report::write_results_csv(&written[0], &series)?;
-    if let (Some(verification), Some((plant, controller))) =
-        (&output.verification, output.plant_side)
-    {
-        let provenance = provenance(system, output, plant, controller);
-        let json = dir.join(VERIFICATION_JSON);
-        report::write_verification_json(&json, &system.name, verification, &provenance)?;
-        let html = dir.join(REPORT_HTML);
-        let description = format!(
-            "{} General system of {} FMUs ({PLANT_MODEL} instance \"{}\"), {} coupling, h = {} s, \
-             from {} s to {} s, step order {}.",
-            system.description,
-            system.instances.len(),
-            system.instances[plant].name,
-            system.coupling,
-            system.step,
-            system.start,
-            system.stop,
-            output.order.join(", ")
-        );
-        report::write_report_html(
-            &html,
-            &system.name,
-            description.trim_start(),
-            &series,
-            verification,
-            &provenance,
-        )?;
-        written.push(json);
-        written.push(html);
-    }
+    let csv = dir.join(RESULTS_CSV);
+    report::write_results_csv(&csv, &series)?;
+    let mut written = vec![csv];
+    written.extend(write_checks_and_report(dir, system, output, &series)?);
     Ok(written)
+}
+
+/// Moves the `results.csv` that `results` streamed into `dir` into place and writes the other
+/// result files of `output` (the report's plots from the rows `results` kept); returns the
+/// files written.
+pub fn finish_system_run(
+    mut results: StreamedResults,
+    dir: &Path,
+    system: &System,
+    output: &SystemOutput,
+) -> Result<Vec<PathBuf>, OutputError> {
+    let (rows, recorded) = results.finish_results()?;
+    let series = Series {
+        columns: &output.columns,
+        rows: &rows,
+        recorded,
+    };
+    let mut written = vec![dir.join(RESULTS_CSV)];
+    written.extend(write_checks_and_report(dir, system, output, &series)?);
+    Ok(written)
+}
+
+/// With plant-side checks, `verification.json` and `report.html` (plots from `series`) into
+/// `dir`; returns the files written.
+fn write_checks_and_report(
+    dir: &Path,
+    system: &System,
+    output: &SystemOutput,
+    series: &Series,
+) -> Result<Vec<PathBuf>, OutputError> {
+    let (Some(verification), Some((plant, controller))) = (&output.verification, output.plant_side)
+    else {
+        return Ok(Vec::new());
+    };
+    let provenance = provenance(system, output, plant, controller);
+    let json = dir.join(VERIFICATION_JSON);
+    report::write_verification_json(&json, &system.name, verification, &provenance)?;
+    let html = dir.join(REPORT_HTML);
+    let description = format!(
+        "{} General system of {} FMUs ({PLANT_MODEL} instance \"{}\"), {} coupling, h = {} s, \
+         from {} s to {} s, step order {}.",
+        system.description,
+        system.instances.len(),
+        system.instances[plant].name,
+        system.coupling,
+        system.step,
+        system.start,
+        system.stop,
+        output.order.join(", ")
+    );
+    report::write_report_html(
+        &html,
+        &system.name,
+        description.trim_start(),
+        series,
+        verification,
+        &provenance,
+    )?;
+    Ok(vec![json, html])
 }

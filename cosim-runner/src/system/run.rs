@@ -10,6 +10,7 @@ use std::time::{Duration, Instant};
 
 use crate::import::Fmu;
 use crate::master::member::{instantiate, open, Member};
+use crate::master::sink::RowSink;
 use crate::master::MasterError;
 use crate::scenario::{check_time_grid, Coupling};
 use crate::verify::{Verification, Verifier};
@@ -24,8 +25,9 @@ use super::System;
 pub struct SystemOutput {
     /// `"time"` then the recorded variables (`"instance.variable"`).
     pub columns: Vec<String>,
-    /// One row per communication point, `t0` included; Integer and Boolean values as numbers
-    /// (`true` = 1).
+    /// One row per communication point, `t0` included, Integer and Boolean values as numbers
+    /// (`true` = 1), when the rows were kept in memory ([`run_system_on`]); empty when they
+    /// went to another [`RowSink`] ([`run_system_into`]).
     pub rows: Vec<Vec<f64>>,
     /// The plant-side checks, when an instance is a `FlexibleLink`.
     pub verification: Option<Verification>,
@@ -106,9 +108,14 @@ fn push(
     Ok(())
 }
 
-/// The recorded values of one row, read column by column.
-fn row(t: f64, columns: &[Column], members: &mut [Member]) -> Result<Vec<f64>, MasterError> {
-    let mut out = Vec::with_capacity(columns.len() + 1);
+/// The recorded values of one row into `out` (cleared first): `t`, then column by column.
+fn row(
+    t: f64,
+    columns: &[Column],
+    members: &mut [Member],
+    out: &mut Vec<f64>,
+) -> Result<(), MasterError> {
+    out.clear();
     out.push(t);
     for column in columns {
         let member = &mut members[column.instance];
@@ -133,18 +140,25 @@ fn row(t: f64, columns: &[Column], members: &mut [Member]) -> Result<Vec<f64>, M
         };
         out.push(value);
     }
-    Ok(out)
+    Ok(())
 }
 
 /// Opens every archive of `system` and runs it ([`run_system_on`]).
 pub fn run_system(system: &System) -> Result<SystemOutput, SystemError> {
+    let fmus = open_instances(system)?;
+    run_system_on(system, &fmus)
+}
+
+/// The archive of every instance of `system`, opened (extracted and loaded), in instance
+/// order, after its time grid is checked.
+pub fn open_instances(system: &System) -> Result<Vec<Fmu>, SystemError> {
     grid(system)?;
     let fmus = system
         .instances
         .iter()
         .map(|i| open(&i.fmu))
         .collect::<Result<Vec<Fmu>, MasterError>>()?;
-    run_system_on(system, &fmus)
+    Ok(fmus)
 }
 
 fn grid(system: &System) -> Result<u64, SystemError> {
@@ -157,11 +171,26 @@ fn grid(system: &System) -> Result<u64, SystemError> {
     })
 }
 
+/// Runs `system` on archives opened before (one per instance, in order) with every row kept
+/// in [`SystemOutput::rows`] ([`run_system_into`] with a `Vec` as the sink).
+pub fn run_system_on(system: &System, fmus: &[Fmu]) -> Result<SystemOutput, SystemError> {
+    let mut rows = Vec::new();
+    let mut output = run_system_into(system, fmus, Some(&mut rows as &mut dyn RowSink))?;
+    output.rows = rows;
+    Ok(output)
+}
+
 /// Runs `system` on archives opened before (one per instance, in order): checks the wiring
 /// before anything runs, instantiates, sets the parameters, initializes, steps to `stop`,
-/// records a row at every communication point and, with a `FlexibleLink` instance, judges the
-/// plant-side checks. Instances are terminated after a completed run and freed in every case.
-pub fn run_system_on(system: &System, fmus: &[Fmu]) -> Result<SystemOutput, SystemError> {
+/// hands a row to `sink` at every communication point as soon as it is read (none when `sink`
+/// is `None`; [`SystemOutput::rows`] stays empty) and, with a `FlexibleLink` instance, judges
+/// the plant-side checks. Instances are terminated after a completed run and freed in every
+/// case.
+pub fn run_system_into(
+    system: &System,
+    fmus: &[Fmu],
+    mut sink: Option<&mut dyn RowSink>,
+) -> Result<SystemOutput, SystemError> {
     let steps = grid(system)?;
     system
         .validate()
@@ -204,8 +233,18 @@ pub fn run_system_on(system: &System, fmus: &[Fmu]) -> Result<SystemOutput, Syst
         }
         None => None,
     };
-    let mut rows = Vec::with_capacity(usize::try_from(steps).unwrap_or(0).saturating_add(1));
-    rows.push(row(t0, &wiring.recorded, &mut members)?);
+    let mut columns = vec!["time".to_string()];
+    columns.extend(wiring.columns.iter().cloned());
+    if let Some(sink) = sink.as_deref_mut() {
+        sink.begin(&columns, steps.saturating_add(1))
+            .map_err(MasterError::from)?;
+    }
+    // One buffer for every row: the sink copies or formats what it keeps.
+    let mut recorded_row = Vec::with_capacity(columns.len());
+    if let Some(sink) = sink.as_deref_mut() {
+        row(t0, &wiring.recorded, &mut members, &mut recorded_row)?;
+        sink.push(&recorded_row).map_err(MasterError::from)?;
+    }
     if let Some((side, constants, verifier)) = &mut checks {
         verifier.observe(&side.observe(t0, &mut members, constants)?);
     }
@@ -229,7 +268,10 @@ pub fn run_system_on(system: &System, fmus: &[Fmu]) -> Result<SystemOutput, Syst
             }
         }
         let t = t0 + (k + 1) as f64 * h;
-        rows.push(row(t, &wiring.recorded, &mut members)?);
+        if let Some(sink) = sink.as_deref_mut() {
+            row(t, &wiring.recorded, &mut members, &mut recorded_row)?;
+            sink.push(&recorded_row).map_err(MasterError::from)?;
+        }
         if let Some((side, constants, verifier)) = &mut checks {
             verifier.observe(&side.observe(t, &mut members, constants)?);
         }
@@ -238,11 +280,9 @@ pub fn run_system_on(system: &System, fmus: &[Fmu]) -> Result<SystemOutput, Syst
         let result = member.instance.terminate();
         result.map_err(member.fail())?;
     }
-    let mut columns = vec!["time".to_string()];
-    columns.extend(wiring.columns.iter().cloned());
     Ok(SystemOutput {
         columns,
-        rows,
+        rows: Vec::new(),
         verification: checks.map(|(side, _, verifier)| side.finish(system, verifier)),
         plant_side: plant_side
             .as_ref()
