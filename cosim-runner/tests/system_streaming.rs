@@ -1,7 +1,8 @@
 //! A general system's rows are streamed to `results.csv` as for a scenario: the file a run
 //! streams is the one written from the rows held in memory, byte for byte; memory does not grow
 //! with the horizon (two Dahlquist FMUs over 1.5 million communication points, whose rows held
-//! in memory would take about 90 bytes each, 135 MB); and a run that fails after thousands of
+//! in memory, a `Vec<f64>` of 7 values each, would take at least 7 x 8 + 24 = 80 bytes each,
+//! 120 MB); and a run that fails after thousands of
 //! rows leaves no partial file, no `results.csv` and no folder it created.
 
 // Test code: an unwrap that fails is the test failing (clippy.toml allows it in #[test]
@@ -123,7 +124,9 @@ fn a_long_general_system_run_has_bounded_memory_and_a_complete_csv() {
     let values: Vec<&str> = last.split(',').collect();
     assert_eq!(values[0].parse::<f64>().unwrap(), 150.0);
     assert_eq!(values[2], "1500000");
-    assert_eq!(names(&out), ["results.csv"]);
+    let mut files = names(&out);
+    files.sort();
+    assert_eq!(files, ["report.html", "results.csv"]);
 }
 
 /// A Dahlquist instance with `k = -500` driving the plant's torque: `x` grows by 1.05 a step

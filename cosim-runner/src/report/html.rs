@@ -93,7 +93,7 @@ pub fn verdict_cell(check: &Check) -> String {
     format!("<span class=\"{class}\">{text}</span>")
 }
 
-fn figures_list(out: &mut String, figures: &std::collections::BTreeMap<String, f64>) {
+pub(crate) fn figures_list(out: &mut String, figures: &std::collections::BTreeMap<String, f64>) {
     out.push_str("<dl class=\"figs\">");
     for (name, value) in figures {
         let _ = write!(out, "<dt>{}</dt><dd>{}</dd>", escape(name), number(*value));
@@ -104,7 +104,7 @@ fn figures_list(out: &mut String, figures: &std::collections::BTreeMap<String, f
 /// How many violations of a check the report lists.
 pub const LISTED_VIOLATIONS: usize = 10;
 
-fn verification_table(out: &mut String, verification: &Verification) {
+pub(crate) fn verification_table(out: &mut String, verification: &Verification) {
     out.push_str(
         "<table><thead><tr><th>check</th><th>expected</th><th>result</th><th>figures</th>\
          <th>first violations (t: margin; values)</th></tr></thead><tbody>",

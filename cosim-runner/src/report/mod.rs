@@ -15,6 +15,7 @@ pub mod plot;
 pub mod provenance;
 pub mod series;
 pub mod sweep;
+pub mod system;
 
 pub use atomic::write_atomically;
 pub use csv::write_results_csv;

@@ -1,5 +1,6 @@
-//! The result files of a general system run: `results.csv` always, and with plant-side checks
-//! `verification.json` and `report.html`, each atomically, in one folder. `results.csv` is
+//! The result files of a general system run: `results.csv` and `report.html` always
+//! ([`crate::report::system`]: a plot per recorded variable, per instance), and with
+//! plant-side checks `verification.json`, each atomically, in one folder. `results.csv` is
 //! either streamed while the system runs (a [`StreamedResults`] as the sink of
 //! [`super::run_system_into`], then [`finish_system_run`]) or written from rows held in
 //! memory ([`write_system_run`]); the files are the same byte for byte.
@@ -11,6 +12,9 @@ use crate::master::output::{
     OutputError, StreamedResults, REPORT_HTML, RESULTS_CSV, VERIFICATION_JSON,
 };
 use crate::report::provenance::{now, FmuProvenance, GIT_REVISION, VERSION};
+use crate::report::system::{
+    write_system_report_html, PlantSideReport, ReportedInstance, SystemReport,
+};
 use crate::report::{self, Provenance, Series};
 
 use super::checks::PLANT_MODEL;
@@ -96,7 +100,7 @@ pub fn finish_system_run(
     Ok(written)
 }
 
-/// With plant-side checks, `verification.json` and `report.html` (plots from `series`) into
+/// `report.html` (plots from `series`) and, with plant-side checks, `verification.json` into
 /// `dir`; returns the files written.
 fn write_checks_and_report(
     dir: &Path,
@@ -104,33 +108,83 @@ fn write_checks_and_report(
     output: &SystemOutput,
     series: &Series,
 ) -> Result<Vec<PathBuf>, OutputError> {
-    let (Some(verification), Some((plant, controller))) = (&output.verification, output.plant_side)
-    else {
-        return Ok(Vec::new());
+    let mut written = Vec::new();
+    let checks = match (&output.verification, output.plant_side) {
+        (Some(verification), Some((plant, controller))) => {
+            let provenance = provenance(system, output, plant, controller);
+            let json = dir.join(VERIFICATION_JSON);
+            report::write_verification_json(&json, &system.name, verification, &provenance)?;
+            written.push(json);
+            Some((verification, plant, controller))
+        }
+        _ => None,
     };
-    let provenance = provenance(system, output, plant, controller);
-    let json = dir.join(VERIFICATION_JSON);
-    report::write_verification_json(&json, &system.name, verification, &provenance)?;
+    let description = match checks {
+        Some((_, plant, _)) => format!(
+            "{} General system of {} FMUs ({PLANT_MODEL} instance \"{}\"), {} coupling, h = {} \
+             s, from {} s to {} s, step order {}.",
+            system.description,
+            system.instances.len(),
+            system.instances[plant].name,
+            system.coupling,
+            system.step,
+            system.start,
+            system.stop,
+            output.order.join(", ")
+        ),
+        None => format!(
+            "{} General system of {} FMUs, {} coupling, h = {} s, from {} s to {} s, step order \
+             {}.",
+            system.description,
+            system.instances.len(),
+            system.coupling,
+            system.step,
+            system.start,
+            system.stop,
+            output.order.join(", ")
+        ),
+    };
+    let instances: Vec<ReportedInstance> = system
+        .instances
+        .iter()
+        .enumerate()
+        .map(|(i, spec)| ReportedInstance {
+            name: spec.name.clone(),
+            model_name: output.model_names[i].clone(),
+            fmu: spec.fmu.display().to_string(),
+            guid: output.guids[i].clone(),
+        })
+        .collect();
+    let torque_input = checks.map(|(_, plant, _)| format!("{}.u", system.instances[plant].name));
+    let torque = system
+        .connections
+        .iter()
+        .find(|[_, to]| Some(to) == torque_input.as_ref())
+        .map(|[from, _]| from.as_str());
+    let reference = checks
+        .and_then(|(_, _, controller)| controller)
+        .map(|c| format!("{}.theta_d", system.instances[c].name))
+        .filter(|name| series.column_index(name).is_some());
+    let coupling = system.coupling.to_string();
     let html = dir.join(REPORT_HTML);
-    let description = format!(
-        "{} General system of {} FMUs ({PLANT_MODEL} instance \"{}\"), {} coupling, h = {} s, \
-         from {} s to {} s, step order {}.",
-        system.description,
-        system.instances.len(),
-        system.instances[plant].name,
-        system.coupling,
-        system.step,
-        system.start,
-        system.stop,
-        output.order.join(", ")
-    );
-    report::write_report_html(
-        &html,
-        &system.name,
-        description.trim_start(),
-        series,
-        verification,
-        &provenance,
-    )?;
-    Ok(vec![json, html])
+    let report = SystemReport {
+        name: &system.name,
+        description: description.trim_start(),
+        instances: &instances,
+        order: &output.order,
+        coupling: &coupling,
+        step: system.step,
+        start: system.start,
+        stop: system.stop,
+        plant_side: checks.map(|(verification, plant, _)| PlantSideReport {
+            verification,
+            plant: &system.instances[plant].name,
+            torque,
+            reference: reference.as_deref(),
+            declared_reference: system.reference.as_ref(),
+        }),
+    };
+    write_system_report_html(&html, &report, series)?;
+    written.push(html);
+    Ok(written)
 }
