@@ -425,14 +425,7 @@ fn run_general(system: &System, fmus: Option<&[Fmu]>, args: &RunArgs) -> Result<
             println!("wrote {}", file.display());
         }
     }
-    println!(
-        "{}: {} steps in {:.4} s, {} instances, step order {}",
-        system.name,
-        output.steps,
-        output.elapsed.as_secs_f64(),
-        system.instances.len(),
-        output.order.join(", ")
-    );
+    println!("{}: {}", system.name, output.summary_line());
     let Some(verification) = &output.verification else {
         return Ok(());
     };

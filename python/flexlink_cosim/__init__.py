@@ -5,6 +5,8 @@ The package wraps the ``cosim-runner`` library (not its CLI) through a PyO3 exte
 - :func:`run` runs one scenario and returns its verification (the content of
   ``verification.json``), its results (a numpy structured array, or a pandas DataFrame when
   pandas is installed) and a summary;
+- :func:`run_system` runs a general system (any FMUs, any wiring: a system JSON file or an SSP
+  archive) and returns the same;
 - :func:`list_scenarios`, :func:`scenario`, :func:`inspect` and :func:`stability` mirror
   ``cosim-runner list``, ``inspect`` and ``stability``;
 - :class:`Grid` and :class:`MonteCarlo` are the variations of ``cosim-runner sweep``, drawn by
@@ -35,6 +37,7 @@ __all__ = [
     "inspect",
     "list_scenarios",
     "run",
+    "run_system",
     "scenario",
     "stability",
 ]
@@ -111,8 +114,9 @@ def _table(columns: Sequence[str], data: "np.ndarray") -> Any:
 class RunResult:
     """What :func:`run` returns."""
 
-    #: The content of ``verification.json`` (schema ``cosim-runner/verification/1``).
-    verification: Dict[str, Any]
+    #: The content of ``verification.json`` (schema ``cosim-runner/verification/1``); ``None``
+    #: for a general system without checks (no instance is a ``FlexibleLink``).
+    verification: Optional[Dict[str, Any]]
     #: One row per communication point: ``time`` then the recorded variables, as a numpy
     #: structured array, or a pandas DataFrame when pandas is installed.
     results: Any
@@ -151,6 +155,40 @@ def run(
     dtype = np.dtype([(name, np.float64) for name in columns])
     rows = np.frombuffer(data, dtype=dtype)
     return RunResult(json.loads(verification), _table(columns, rows), summary)
+
+
+def run_system(
+    system: PathLike,
+    *,
+    stop: Optional[float] = None,
+    step: Optional[float] = None,
+    out: Optional[PathLike] = None,
+) -> RunResult:
+    """Runs a general system, as ``cosim-runner run --config SYSTEM.json`` or ``cosim-runner
+    run SYSTEM.ssp`` does (format: docs/systems.md).
+
+    ``system`` is the path of a system JSON file (one with ``"instances"``; its FMU paths are
+    relative to the current directory) or of an SSP archive (``.ssp``); an archive in the
+    two-FMU form runs as that scenario, with every check. ``stop`` and ``step`` override the
+    stop time and the communication step. With ``out``, the folder gets ``results.csv``,
+    ``report.html`` and, with plant-side checks, ``verification.json``, the files the CLI
+    writes.
+
+    The result's ``verification`` is ``None`` when no instance is a ``FlexibleLink`` (no check
+    applies); its ``summary`` has ``steps``, ``instances``, ``order`` (the step order),
+    ``checks_held`` and ``checks_total`` (of the applicable checks), ``not_applicable``,
+    ``unexpected_failures`` and ``line``, the line the CLI prints after the name.
+
+    Raises :class:`CosimError` with the runner's one-line message. A check that fails is a
+    result, not an error.
+    """
+    columns, data, verification, summary = _native.run_system(
+        os.fspath(system), stop, step, _path(out)
+    )
+    dtype = np.dtype([(name, np.float64) for name in columns])
+    rows = np.frombuffer(data, dtype=dtype)
+    document = None if verification is None else json.loads(verification)
+    return RunResult(document, _table(columns, rows), summary)
 
 
 def stability(scenario: ScenarioLike, *, step: Optional[float] = None) -> Dict[str, Any]:

@@ -17,7 +17,9 @@ use cosim_runner::master::{self, output, FmuPair, RunOptions, RunOutput};
 use cosim_runner::report::json::verification_json;
 use cosim_runner::report::Provenance;
 use cosim_runner::scenario::{builtin, Scenario, DEFAULT_CONTROLLER_FMU, DEFAULT_PLANT_FMU};
+use cosim_runner::ssp;
 use cosim_runner::sweep::{SummaryRow, Variation, VariationSet};
+use cosim_runner::system::{self, System, SystemOutput};
 use pyo3::create_exception;
 use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
@@ -164,17 +166,171 @@ fn run<'py>(
         let json = verification_json(&scenario.name, &output.verification, &provenance)
             .map_err(|e| e.to_string())
             .and_then(|b| String::from_utf8(b).map_err(|e| e.to_string()))?;
-        let mut bytes = Vec::with_capacity(8 * output.columns.len() * output.rows.len());
-        for row in &output.rows {
-            for x in row {
-                bytes.extend_from_slice(&x.to_ne_bytes());
-            }
-        }
+        let bytes = row_bytes(output.columns.len(), &output.rows);
         Ok((scenario, output, json, bytes))
     })?;
     let summary = summary(py, &output)?;
     summary.set_item("scenario", scenario.name)?;
     Ok((output.columns, PyBytes::new(py, &bytes), json, summary))
+}
+
+/// The rows as native-endian f64 bytes, row after row.
+fn row_bytes(columns: usize, rows: &[Vec<f64>]) -> Vec<u8> {
+    let mut bytes = Vec::with_capacity(8 * columns * rows.len());
+    for row in rows {
+        for x in row {
+            bytes.extend_from_slice(&x.to_ne_bytes());
+        }
+    }
+    bytes
+}
+
+/// The summary of a general system's run as a dict: steps, time, instances and step order,
+/// the plant-side checks' counts when there are any, and the line `cosim-runner run` prints.
+fn system_summary<'py>(
+    py: Python<'py>,
+    system: &System,
+    output: &SystemOutput,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("scenario", &system.name)?;
+    d.set_item("steps", output.steps)?;
+    d.set_item("elapsed_s", output.elapsed.as_secs_f64())?;
+    let names: Vec<&str> = system.instances.iter().map(|i| i.name.as_str()).collect();
+    d.set_item("instances", names)?;
+    d.set_item("order", &output.order)?;
+    let names = |checks: Vec<&cosim_runner::verify::Check>| -> Vec<String> {
+        checks.into_iter().map(|c| c.name.clone()).collect()
+    };
+    match &output.verification {
+        Some(v) => {
+            let applicable = v.checks.iter().filter(|c| c.applicable);
+            d.set_item("checks_held", applicable.clone().filter(|c| c.held).count())?;
+            d.set_item("checks_total", applicable.count())?;
+            d.set_item("not_applicable", names(v.not_applicable()))?;
+            d.set_item("unexpected_failures", names(v.unexpected_failures()))?;
+            d.set_item("unexpected_passes", names(v.unexpected_passes()))?;
+        }
+        None => {
+            d.set_item("checks_held", 0)?;
+            d.set_item("checks_total", 0)?;
+            d.set_item("not_applicable", Vec::<String>::new())?;
+            d.set_item("unexpected_failures", Vec::<String>::new())?;
+            d.set_item("unexpected_passes", Vec::<String>::new())?;
+        }
+    }
+    d.set_item("line", output.summary_line())?;
+    Ok(d)
+}
+
+/// What a general system run returns to Python before the summary is built.
+enum SystemRun {
+    /// An SSP archive in the two-FMU form, run as that scenario (every check applies).
+    Scenario(Scenario, RunOutput),
+    System(System, SystemOutput),
+}
+
+/// Runs a general system, a JSON system file (with `"instances"`) or an SSP archive (`.ssp`),
+/// as `cosim-runner run --config SYSTEM.json` and `cosim-runner run x.ssp` do (an archive in
+/// the two-FMU form runs as that scenario), with every row recorded; with `out` the result
+/// files are written there as the CLI writes them. Returns `(columns, rows as native-endian
+/// f64 bytes, verification.json text or None without checks, summary dict)`.
+#[pyfunction]
+#[pyo3(signature = (path, stop=None, step=None, out=None))]
+#[allow(clippy::type_complexity)]
+fn run_system<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    stop: Option<f64>,
+    step: Option<f64>,
+    out: Option<PathBuf>,
+) -> PyResult<(
+    Vec<String>,
+    Bound<'py, PyBytes>,
+    Option<String>,
+    Bound<'py, PyDict>,
+)> {
+    let (run, json, bytes) = detached(py, || {
+        let is_ssp = path.extension().is_some_and(|e| e == "ssp");
+        let (mut system, archive) = if is_ssp {
+            let read = ssp::read_ssp(&path).map_err(|e| e.to_string())?;
+            (read.system.clone(), Some(read))
+        } else {
+            let text = std::fs::read_to_string(&path)
+                .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+            if !system::is_system_json(&text) {
+                return Err(format!(
+                    "{}: not a general system (it has no \"instances\"); run a scenario file \
+                     with run()",
+                    path.display()
+                ));
+            }
+            (
+                System::from_json(&text, &path).map_err(|e| e.to_string())?,
+                None,
+            )
+        };
+        if let Some(stop) = stop {
+            system.stop = stop;
+        }
+        if let Some(step) = step {
+            system.step = step;
+        }
+        // The archive's extracted FMUs live until the run is over.
+        if let Some(mut scenario) = archive.as_ref().and_then(|_| system.as_scenario()) {
+            let overrides = Overrides {
+                stop,
+                ..Overrides::default()
+            };
+            api::apply_overrides(&mut scenario, &overrides).map_err(|e| e.to_string())?;
+            let options = RunOptions { record_rows: true };
+            let output =
+                master::run_with(&scenario, options, &mut |_, _| {}).map_err(|e| e.to_string())?;
+            if let Some(dir) = &out {
+                output::write_run(dir, &scenario, &output).map_err(|e| e.to_string())?;
+            }
+            let provenance = Provenance::of_run(&scenario).map_err(|e| e.to_string())?;
+            let json = verification_json(&scenario.name, &output.verification, &provenance)
+                .map_err(|e| e.to_string())
+                .and_then(|b| String::from_utf8(b).map_err(|e| e.to_string()))?;
+            let bytes = row_bytes(output.columns.len(), &output.rows);
+            drop(archive);
+            return Ok((SystemRun::Scenario(scenario, output), Some(json), bytes));
+        }
+        let output = match &archive {
+            Some(read) => system::run_system_on(&system, &read.fmus),
+            None => system::run_system(&system),
+        }
+        .map_err(|e| e.to_string())?;
+        drop(archive);
+        if let Some(dir) = &out {
+            system::write_system_run(dir, &system, &output).map_err(|e| e.to_string())?;
+        }
+        let json = match (&output.verification, output.plant_side) {
+            (Some(verification), Some((plant, controller))) => {
+                let provenance = system::output::provenance(&system, &output, plant, controller);
+                let text = verification_json(&system.name, verification, &provenance)
+                    .map_err(|e| e.to_string())
+                    .and_then(|b| String::from_utf8(b).map_err(|e| e.to_string()))?;
+                Some(text)
+            }
+            _ => None,
+        };
+        let bytes = row_bytes(output.columns.len(), &output.rows);
+        Ok((SystemRun::System(system, output), json, bytes))
+    })?;
+    let bytes = PyBytes::new(py, &bytes);
+    match run {
+        SystemRun::Scenario(scenario, output) => {
+            let summary = summary(py, &output)?;
+            summary.set_item("scenario", scenario.name)?;
+            Ok((output.columns, bytes, json, summary))
+        }
+        SystemRun::System(system, output) => {
+            let summary = system_summary(py, &system, &output)?;
+            Ok((output.columns, bytes, json, summary))
+        }
+    }
 }
 
 /// The stability of the scenario's linearised sampled-data loop at its step (or at `step`), as
@@ -440,6 +596,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("CosimError", m.py().get_type::<CosimError>())?;
     m.add_function(wrap_pyfunction!(scenario_json, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(run_system, m)?)?;
     m.add_function(wrap_pyfunction!(stability, m)?)?;
     m.add_function(wrap_pyfunction!(list_scenarios, m)?)?;
     m.add_function(wrap_pyfunction!(inspect, m)?)?;

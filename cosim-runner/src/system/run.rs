@@ -44,6 +44,20 @@ pub struct SystemOutput {
     pub elapsed: Duration,
 }
 
+impl SystemOutput {
+    /// The line `cosim-runner run` prints after a system run (after the system's name): steps
+    /// and time, how many instances, the step order.
+    pub fn summary_line(&self) -> String {
+        format!(
+            "{} steps in {:.4} s, {} instances, step order {}",
+            self.steps,
+            self.elapsed.as_secs_f64(),
+            self.order.len(),
+            self.order.join(", ")
+        )
+    }
+}
+
 /// Values read from one instance for one transfer, one list per type.
 #[derive(Default)]
 struct Values {
