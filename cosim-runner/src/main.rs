@@ -396,17 +396,14 @@ fn run_general(system: &System, fmus: Option<&[Fmu]>, args: &RunArgs) -> Result<
     if let Some(stop) = overrides.stop {
         system.stop = stop;
     }
-    if args.output_interval.is_some() {
-        return Err(Failure::input(format!(
-            "system \"{}\": --output-interval applies to the two-FMU form only",
-            system.name
-        )));
-    }
     if let Some(coupling) = args.coupling {
         system.coupling = Coupling::from(coupling);
     }
     if let Some(step) = args.step {
         system.step = step;
+    }
+    if args.output_interval.is_some() {
+        system.output_interval = args.output_interval;
     }
     let opened;
     let fmus = match fmus {

@@ -315,3 +315,138 @@ fn the_worked_example_runs_and_exports() {
         fs::read(again.join("results.csv")).unwrap()
     );
 }
+
+/// Runs the CLI in the repository (where the scenarios' default FMUs are, `dist/`).
+fn in_repository(args: &[&str]) -> (String, String, Option<i32>) {
+    let output = std::process::Command::new(env!("CARGO_BIN_EXE_cosim-runner"))
+        .current_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join(".."))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        String::from_utf8_lossy(&output.stdout).into_owned(),
+        String::from_utf8_lossy(&output.stderr).into_owned(),
+        output.status.code(),
+    )
+}
+
+/// The `SystemStructure.ssd` of an archive.
+fn ssd_of(ssp: &Path) -> String {
+    let mut zip = zip::ZipArchive::new(fs::File::open(ssp).unwrap()).unwrap();
+    let mut ssd = String::new();
+    std::io::Read::read_to_string(&mut zip.by_name("SystemStructure.ssd").unwrap(), &mut ssd)
+        .unwrap();
+    ssd
+}
+
+#[test]
+fn an_output_interval_is_carried_by_the_archive_and_the_rest_is_refused_by_name() {
+    common::dist("FlexibleLink.fmu");
+    let dir = tempfile::tempdir().unwrap();
+    // A scenario with a row every 10 steps: its archive runs to the same results.csv.
+    let scenario = dir.path().join("sparse.json");
+    fs::write(
+        &scenario,
+        r#"{"name": "sparse", "stop": 1, "output_interval": 1e-3}"#,
+    )
+    .unwrap();
+    let ssp = dir.path().join("sparse.ssp");
+    let (direct, via_ssp) = (dir.path().join("direct"), dir.path().join("via-ssp"));
+    for args in [
+        vec!["export-ssp", s(&scenario), "--out", s(&ssp)],
+        vec!["run", "--config", s(&scenario), "--out", s(&direct)],
+        vec!["run", s(&ssp), "--out", s(&via_ssp)],
+    ] {
+        let (stdout, stderr, code) = in_repository(&args);
+        assert_eq!(code, Some(0), "{args:?}\n{stdout}\n{stderr}");
+    }
+    assert!(
+        ssd_of(&ssp).contains("&quot;output_interval&quot;:0.001"),
+        "{}",
+        ssd_of(&ssp)
+    );
+    let a = fs::read(direct.join("results.csv")).unwrap();
+    assert_eq!(a.iter().filter(|&&c| c == b'\n').count(), 1 + 1001);
+    assert!(a == fs::read(via_ssp.join("results.csv")).unwrap());
+
+    // What SSP cannot express is refused in one line naming the field, and nothing is written.
+    for (field, value) in [
+        ("step_rejection", r#"{"max_halvings": 2}"#),
+        ("expect_divergence", "true"),
+    ] {
+        let file = dir.path().join(format!("{field}.json"));
+        fs::write(
+            &file,
+            format!(r#"{{"name": "refused", "stop": 1, "{field}": {value}}}"#),
+        )
+        .unwrap();
+        let out = dir.path().join(format!("{field}.ssp"));
+        let (stdout, stderr, code) = in_repository(&["export-ssp", s(&file), "--out", s(&out)]);
+        assert_eq!(code, Some(1), "{stdout}\n{stderr}");
+        assert_eq!(
+            stderr,
+            format!(
+                "cosim-runner: system \"refused\": {field}: a general system (and SSP export) \
+                 does not carry it\n"
+            )
+        );
+        assert!(!out.exists());
+    }
+}
+
+#[test]
+fn a_general_system_records_every_output_interval_and_the_last_point() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = fixture_fmus::dahlquist(dir.path());
+    let system = |extra: &str| {
+        format!(
+            r#"{{"name": "loop", "instances": [
+                {{"name": "a", "fmu": "{f}", "parameters": {{"k": 0.5}}}},
+                {{"name": "b", "fmu": "{f}", "parameters": {{"x0": -1}}}}],
+              "connections": [["a.x", "b.u"], ["b.x", "a.u"]],
+              "stop": 3.02, "step": 0.01{extra}}}"#,
+            f = fmu.display()
+        )
+    };
+    let (every, sparse) = (
+        dir.path().join("every.json"),
+        dir.path().join("sparse.json"),
+    );
+    fs::write(&every, system("")).unwrap();
+    fs::write(&sparse, system(r#", "output_interval": 0.05"#)).unwrap();
+    let ssp = dir.path().join("sparse.ssp");
+    let out = |name: &str| dir.path().join(name);
+    run_ok(&["run", "--config", s(&every), "--out", s(&out("every"))]);
+    run_ok(&["run", "--config", s(&sparse), "--out", s(&out("sparse"))]);
+    run_ok(&[
+        "run",
+        "--config",
+        s(&every),
+        "--output-interval",
+        "0.05",
+        "--out",
+        s(&out("option")),
+    ]);
+    run_ok(&["export-ssp", s(&sparse), "--out", s(&ssp)]);
+    run_ok(&["run", s(&ssp), "--out", s(&out("ssp"))]);
+    let csv = |name: &str| fs::read_to_string(out(name).join("results.csv")).unwrap();
+    let all: Vec<String> = csv("every").lines().map(String::from).collect();
+    // 302 steps: the header, t = 0, every 5th point up to 300, and the last point 302.
+    assert_eq!(all.len(), 1 + 303);
+    let mut expected: Vec<&str> = vec![&all[0]];
+    expected.extend(
+        (0..=302)
+            .filter(|k| k % 5 == 0 || *k == 302)
+            .map(|k| all[1 + k].as_str()),
+    );
+    let sparse_rows = csv("sparse");
+    assert_eq!(sparse_rows.lines().collect::<Vec<_>>(), expected);
+    assert_eq!(expected.len(), 1 + 1 + 60 + 1);
+    assert_eq!(csv("option"), sparse_rows);
+    assert_eq!(csv("ssp"), sparse_rows);
+    let html = fs::read_to_string(out("sparse").join("report.html")).unwrap();
+    assert!(
+        html.contains("a row every 0.05 s"),
+        "the report states the interval"
+    );
+}

@@ -54,10 +54,11 @@ pub struct SystemReport<'a> {
     pub order: &'a [String],
     /// `gauss-seidel` or `jacobi`.
     pub coupling: &'a str,
-    /// Communication step, start and stop time \[s\].
+    /// Communication step, start and stop time, the interval of the rows \[s\].
     pub step: f64,
     pub start: f64,
     pub stop: f64,
+    pub output_interval: f64,
     pub plant_side: Option<PlantSideReport<'a>>,
 }
 
@@ -256,7 +257,7 @@ fn provenance(out: &mut String, report: &SystemReport) {
          <dt>version</dt><dd>cosim-runner {}, git revision <code>{}</code></dd>\
          <dt>date (UTC)</dt><dd><time>{}</time></dd><dt>coupling</dt><dd>{}</dd>\
          <dt>step order</dt><dd>{}</dd><dt>time grid</dt><dd>communication step h = {} s, from \
-         {} s to {} s, a row every step</dd></dl></section>",
+         {} s to {} s, a row every {} s</dd></dl></section>",
         escape(&command.join(" ")),
         escape(VERSION),
         escape(GIT_REVISION),
@@ -266,6 +267,7 @@ fn provenance(out: &mut String, report: &SystemReport) {
         step_text(report.step),
         number(report.start),
         number(report.stop),
+        step_text(report.output_interval),
     );
 }
 

@@ -211,6 +211,28 @@ pub struct Scenario {
     pub output_interval: Option<f64>,
 }
 
+/// Every how many communication steps of `step` a row is recorded for `output_interval`
+/// (seconds; every step when absent): the interval must be finite, at least one step and a
+/// whole number of steps, else the field `output_interval` and why.
+pub fn record_every(
+    step: f64,
+    output_interval: Option<f64>,
+) -> Result<u64, (&'static str, String)> {
+    let Some(interval) = output_interval else {
+        return Ok(1);
+    };
+    let steps = interval / step;
+    let rounded = steps.round();
+    if !(interval.is_finite() && rounded >= 1.0 && (steps - rounded).abs() <= 1e-6 * rounded) {
+        return Err((
+            "output_interval",
+            format!("{interval} must be finite and a whole number (>= 1) of steps of {step}"),
+        ));
+    }
+    // A finite whole number >= 1 below the step count's bound of 1e9 is exact.
+    Ok(rounded.min(1e9) as u64)
+}
+
 /// Checks a time grid: `start`, `stop` finite, `step > 0`, `(stop - start) / step` a whole
 /// number of steps. Returns the number of steps, or the field at fault and why.
 pub fn check_time_grid(start: f64, stop: f64, step: f64) -> Result<u64, (&'static str, String)> {
@@ -388,22 +410,7 @@ impl Scenario {
     /// 1 when absent; the interval must be finite, at least one step and a whole number of
     /// steps.
     pub fn record_every(&self) -> Result<u64, (&'static str, String)> {
-        let Some(interval) = self.output_interval else {
-            return Ok(1);
-        };
-        let steps = interval / self.step;
-        let rounded = steps.round();
-        if !(interval.is_finite() && rounded >= 1.0 && (steps - rounded).abs() <= 1e-6 * rounded) {
-            return Err((
-                "output_interval",
-                format!(
-                    "{interval} must be finite and a whole number (>= 1) of steps of {}",
-                    self.step
-                ),
-            ));
-        }
-        // A finite whole number >= 1 below the step count's bound of 1e9 is exact.
-        Ok(rounded.min(1e9) as u64)
+        record_every(self.step, self.output_interval)
     }
 
     /// The plant archive: the scenario's, else the default.

@@ -9,7 +9,8 @@
 //! names `component.variable` or on a component with its variable names, an optional
 //! `prefix`) with Real, Integer and Boolean values, the `DefaultExperiment`'s start and stop
 //! time, and the annotation [`ANNOTATION_TYPE`] with the runner's settings (communication
-//! step, coupling, step order, recorded variables, checks), which SSP 1.0 has no element for.
+//! step, coupling, output interval, step order, recorded variables, checks), which SSP 1.0
+//! has no element for.
 //! What is refused, with the file and line: nested systems, signal dictionaries, parameter
 //! mappings, connection transformations, connections to the system's own connectors, sources
 //! outside the archive, and every name that does not resolve.
@@ -70,6 +71,9 @@ pub struct RunnerSettings {
     pub step: f64,
     #[serde(default)]
     pub coupling: crate::scenario::Coupling,
+    /// A row every this many seconds \[s\] ([`crate::system::System::output_interval`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub output_interval: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub order: Option<Vec<String>>,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]

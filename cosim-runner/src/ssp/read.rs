@@ -439,6 +439,7 @@ pub fn read_ssp(archive: &Path) -> Result<SspSystem, SspError> {
     let settings = settings.unwrap_or(RunnerSettings {
         step,
         coupling: Default::default(),
+        output_interval: None,
         order: None,
         record: Vec::new(),
         reference: None,
@@ -467,6 +468,7 @@ pub fn read_ssp(archive: &Path) -> Result<SspSystem, SspError> {
         stop,
         step,
         coupling: settings.coupling,
+        output_interval: settings.output_interval,
         record: settings.record,
         reference: settings.reference,
         bounds: settings.bounds,

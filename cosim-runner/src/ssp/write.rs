@@ -111,6 +111,7 @@ fn documents(
     let settings = RunnerSettings {
         step: system.step,
         coupling: system.coupling,
+        output_interval: system.output_interval,
         order: system.order.clone(),
         record: system.record.clone(),
         reference: system.reference,

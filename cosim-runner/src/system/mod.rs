@@ -24,8 +24,8 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::scenario::{
-    self, check_time_grid, default_step, default_stop, Checks, Component, Coupling, ParameterValue,
-    Scenario, ScenarioError,
+    self, check_time_grid, default_step, default_stop, record_every, Checks, Component, Coupling,
+    ParameterValue, Scenario, ScenarioError,
 };
 
 pub use error::SystemError;
@@ -122,6 +122,10 @@ pub struct System {
     pub step: f64,
     #[serde(default)]
     pub coupling: Coupling,
+    /// Record one row every `output_interval` seconds (a whole number of steps) and at the last
+    /// point instead of at every communication point; the checks still see every point.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub output_interval: Option<f64>,
     /// Variables recorded (`"instance.variable"`) after every instance's outputs.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub record: Vec<String>,
@@ -221,6 +225,7 @@ impl System {
             }
         }
         check_time_grid(self.start, self.stop, self.step)?;
+        self.record_every()?;
         if let Some(order) = &self.order {
             let mut seen = std::collections::BTreeSet::new();
             for name in order {
@@ -238,9 +243,14 @@ impl System {
         Ok(())
     }
 
+    /// Every how many communication steps a row is recorded ([`System::output_interval`]).
+    pub fn record_every(&self) -> Result<u64, (&'static str, String)> {
+        record_every(self.step, self.output_interval)
+    }
+
     /// The two-FMU scenario as a system (instances `plant` and `controller`), refused with
     /// the field at fault when the scenario uses what a system does not carry (step rejection,
-    /// an expected divergence, an output interval).
+    /// an expected divergence).
     pub fn try_from_scenario(scenario: &Scenario) -> Result<Self, SystemError> {
         let refuse = |field: &'static str| SystemError::Invalid {
             system: scenario.name.clone(),
@@ -253,14 +263,12 @@ impl System {
         if scenario.expect_divergence {
             return Err(refuse("expect_divergence"));
         }
-        if scenario.output_interval.is_some() {
-            return Err(refuse("output_interval"));
-        }
         Ok(Self::from_scenario(scenario))
     }
 
     /// The two-FMU scenario as a system: instances `plant` and `controller` (default archives
-    /// filled in), its connections, time grid, coupling and checks (`paper_claim` is dropped).
+    /// filled in), its connections, time grid, output interval, coupling and checks
+    /// (`paper_claim` is dropped).
     fn from_scenario(scenario: &Scenario) -> Self {
         Self {
             name: scenario.name.clone(),
@@ -283,6 +291,7 @@ impl System {
             stop: scenario.stop,
             step: scenario.step,
             coupling: scenario.coupling,
+            output_interval: scenario.output_interval,
             record: scenario.record.clone(),
             reference: None,
             bounds: Bounds::default(),
@@ -325,6 +334,7 @@ impl System {
         scenario.stop = self.stop;
         scenario.step = self.step;
         scenario.coupling = self.coupling;
+        scenario.output_interval = self.output_interval;
         scenario.record = self.record.clone();
         scenario.checks = self.checks.clone();
         scenario.settle_time = self.settle_time;
@@ -379,8 +389,41 @@ mod tests {
         back.paper_claim = scenario.paper_claim.clone();
         back.step_rejection = scenario.step_rejection;
         back.expect_divergence = scenario.expect_divergence;
-        back.output_interval = scenario.output_interval;
         assert_eq!(back, scenario);
+    }
+
+    #[test]
+    fn an_output_interval_is_carried_and_what_a_system_cannot_carry_is_named() {
+        let mut scenario = Scenario::new("x");
+        scenario.output_interval = Some(1e-3);
+        let system = System::try_from_scenario(&scenario).expect("carried");
+        assert_eq!(system.output_interval, Some(1e-3));
+        assert_eq!(system.record_every(), Ok(10));
+        assert_eq!(
+            system.as_scenario().map(|s| s.output_interval),
+            Some(Some(1e-3))
+        );
+        scenario.expect_divergence = true;
+        let e = System::try_from_scenario(&scenario)
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "system \"x\": expect_divergence: a general system (and SSP export) does not carry it"
+        );
+        scenario.expect_divergence = false;
+        scenario.step_rejection = Some(crate::scenario::StepRejection { max_halvings: 2 });
+        let e = System::try_from_scenario(&scenario)
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("system \"x\": step_rejection: "), "{e}");
+        let text = r#"{"name": "x", "instances": [{"name": "a", "fmu": "a.fmu"}],
+            "step": 0.01, "output_interval": 0.015}"#;
+        let e = parse(text).unwrap_err().to_string();
+        assert!(
+            e.contains("output_interval: 0.015 must be finite and a whole number"),
+            "{e}"
+        );
     }
 
     #[test]

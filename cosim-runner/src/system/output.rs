@@ -52,7 +52,7 @@ pub fn provenance(
         step: system.step,
         start: system.start,
         stop: system.stop,
-        output_interval: system.step,
+        output_interval: system.output_interval.unwrap_or(system.step),
         changed_parameters: Vec::new(),
     }
 }
@@ -176,6 +176,7 @@ fn write_checks_and_report(
         step: system.step,
         start: system.start,
         stop: system.stop,
+        output_interval: system.output_interval.unwrap_or(system.step),
         plant_side: checks.map(|(verification, plant, _)| PlantSideReport {
             verification,
             plant: &system.instances[plant].name,

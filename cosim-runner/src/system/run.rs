@@ -196,8 +196,9 @@ pub fn run_system_on(system: &System, fmus: &[Fmu]) -> Result<SystemOutput, Syst
 
 /// Runs `system` on archives opened before (one per instance, in order): checks the wiring
 /// before anything runs, instantiates, sets the parameters, initializes, steps to `stop`,
-/// hands a row to `sink` at every communication point as soon as it is read (none when `sink`
-/// is `None`; [`SystemOutput::rows`] stays empty) and, with a `FlexibleLink` instance, judges
+/// hands a row to `sink` at every communication point (every [`System::output_interval`] and
+/// at the last point, when the system has one) as soon as it is read (none when `sink` is
+/// `None`; [`SystemOutput::rows`] stays empty) and, with a `FlexibleLink` instance, judges
 /// the plant-side checks. Instances are terminated after a completed run and freed in every
 /// case.
 pub fn run_system_into(
@@ -247,11 +248,19 @@ pub fn run_system_into(
         }
         None => None,
     };
+    let record_every = system
+        .record_every()
+        .map_err(|(field, reason)| SystemError::Invalid {
+            system: system.name.clone(),
+            field,
+            reason,
+        })?;
     let mut columns = vec!["time".to_string()];
     columns.extend(wiring.columns.iter().cloned());
     if let Some(sink) = sink.as_deref_mut() {
-        sink.begin(&columns, steps.saturating_add(1))
-            .map_err(MasterError::from)?;
+        // t0, every `record_every`-th point and the last one.
+        let rows = 1 + steps / record_every + u64::from(!steps.is_multiple_of(record_every));
+        sink.begin(&columns, rows).map_err(MasterError::from)?;
     }
     // One buffer for every row: the sink copies or formats what it keeps.
     let mut recorded_row = Vec::with_capacity(columns.len());
@@ -282,7 +291,8 @@ pub fn run_system_into(
             }
         }
         let t = t0 + (k + 1) as f64 * h;
-        if let Some(sink) = sink.as_deref_mut() {
+        let record = (k + 1) % record_every == 0 || k + 1 == steps;
+        if let Some(sink) = sink.as_deref_mut().filter(|_| record) {
             row(t, &wiring.recorded, &mut members, &mut recorded_row)?;
             sink.push(&recorded_row).map_err(MasterError::from)?;
         }

@@ -408,6 +408,7 @@ mod tests {
             stop: 1.0,
             step: 0.1,
             coupling: Default::default(),
+            output_interval: None,
             record: Vec::new(),
             reference: None,
             bounds: Default::default(),
