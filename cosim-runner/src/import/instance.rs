@@ -809,6 +809,50 @@ impl Instance {
         };
         result.map(|_| restored)
     }
+
+    /// `fmi2GetDirectionalDerivative` (FMI 2.0, section 2.1.9): `sensitivity = J seed` with
+    /// `J = d unknowns / d knowns`, the partial derivatives of the Real variables `unknowns`
+    /// (state derivatives or outputs) with respect to the Real variables `knowns` (states or
+    /// inputs), in the units of unknown per unit of known. `seed` must be as long as `knowns`
+    /// and `sensitivity` as long as `unknowns`; refused without calling the FMU when the model
+    /// description does not declare `providesDirectionalDerivative="true"`.
+    pub fn get_directional_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        sensitivity: &mut [f64],
+    ) -> Result<(), FmiError> {
+        const F: &str = "fmi2GetDirectionalDerivative";
+        let _call = self.guard(F)?;
+        let provided = self
+            .model_description()
+            .co_simulation
+            .as_ref()
+            .is_some_and(|cs| cs.provides_directional_derivative);
+        if !provided {
+            return Err(self.refused(
+                F,
+                "the model description does not declare providesDirectionalDerivative",
+            ));
+        }
+        self.same_len(F, knowns.len(), seed.len())?;
+        self.same_len(F, unknowns.len(), sensitivity.len())?;
+        // SAFETY: `unknowns` and `sensitivity` hold `unknowns.len()` elements, `knowns` and
+        // `seed` `knowns.len()`; exclusive access.
+        let raw = unsafe {
+            (self.functions().get_directional_derivative)(
+                self.component(),
+                unknowns.as_ptr(),
+                unknowns.len(),
+                knowns.as_ptr(),
+                knowns.len(),
+                seed.as_ptr(),
+                sensitivity.as_mut_ptr(),
+            )
+        };
+        self.check(F, raw).map(drop)
+    }
 }
 
 /// Booleans converted per call without allocating.
