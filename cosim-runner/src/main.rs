@@ -14,8 +14,9 @@ use cosim_runner::import::{Fmu, VariableKind};
 use cosim_runner::master::output::StreamedResults;
 use cosim_runner::master::{self, FmuPair, RowSink, RunOutput};
 use cosim_runner::report;
-use cosim_runner::scenario::{builtin, Coupling, Scenario};
+use cosim_runner::scenario::{builtin, Coupling, ParameterValue, Scenario};
 use cosim_runner::ssp;
+use cosim_runner::stability::plant_jacobian::{checked_from_fmu, CheckedPlantJacobian};
 use cosim_runner::stability::plot::{stability_map_svg, MapLine};
 use cosim_runner::stability::{self, Stability};
 use cosim_runner::sweep::{run_sweep, write_summary, VariationSet};
@@ -159,6 +160,18 @@ struct StabilityArgs {
     /// With --sweep-steps: the SVG file.
     #[arg(long, value_name = "FILE", default_value = "out/stability.svg")]
     svg: PathBuf,
+    /// The plant's linearisation: `native`, central differences of the integrated native
+    /// plant; `fmu`, the plant FMU's fmi2GetDirectionalDerivative at the rest point,
+    /// discretised exactly over the step and cross-checked against the runner's central
+    /// differences (exit 1 when they differ by more than 1e-9 of a row's scale).
+    #[arg(long, value_enum, default_value_t = JacobianArg::Native)]
+    jacobian: JacobianArg,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum JacobianArg {
+    Native,
+    Fmu,
 }
 
 #[derive(Args)]
@@ -564,6 +577,26 @@ fn print_stability(name: &str, result: &Stability) {
     }
 }
 
+/// The line after `stability --jacobian fmu`'s table: where the plant's Jacobian came from and
+/// how far it is from the runner's central differences.
+fn plant_jacobian_line(fmu: &Fmu, checked: &CheckedPlantJacobian) -> String {
+    format!(
+        "  plant Jacobian: fmi2GetDirectionalDerivative of {}, within {:.1e} of the runner's \
+         central differences (relative to each row's scale)",
+        fmu.archive().display(),
+        checked.relative_difference
+    )
+}
+
+/// The `plant_jacobian` object of `stability --jacobian fmu --json`.
+fn plant_jacobian_json(fmu: &Fmu, checked: &CheckedPlantJacobian) -> serde_json::Value {
+    serde_json::json!({
+        "source": "fmi2GetDirectionalDerivative",
+        "fmu": fmu.archive().display().to_string(),
+        "relative_difference": checked.relative_difference,
+    })
+}
+
 fn stability(args: StabilityArgs) -> Result<(), Failure> {
     let mut scenario = base_scenario(args.config.as_deref(), args.scenario.as_deref())?;
     if let Some(step) = args.step {
@@ -573,12 +606,37 @@ fn stability(args: StabilityArgs) -> Result<(), Failure> {
         api::set_parameter(&mut scenario, assignment)?;
     }
     let setup = api::stability_setup(&scenario)?;
+    let plant_fmu = match args.jacobian {
+        JacobianArg::Native => None,
+        JacobianArg::Fmu => Some(Fmu::open(scenario.plant_fmu())?),
+    };
     let Some(sweep) = args.sweep_steps else {
-        let result = stability::analyse(&setup, scenario.step)?;
+        let (result, checked) = match &plant_fmu {
+            None => (stability::analyse(&setup, scenario.step)?, None),
+            Some(fmu) => {
+                let checked = checked_from_fmu(fmu, &scenario.plant.parameters, &setup)?;
+                let result =
+                    stability::analyse_with_plant(&setup, scenario.step, &checked.jacobian)?;
+                (result, Some(checked))
+            }
+        };
         if args.json {
-            println!("{}", serde_json::to_string_pretty(&result)?);
+            match (&checked, &plant_fmu) {
+                (Some(checked), Some(fmu)) => {
+                    // The analysis' keys, then where the plant's Jacobian came from.
+                    let mut value = serde_json::to_value(&result)?;
+                    if let Some(object) = value.as_object_mut() {
+                        object.insert("plant_jacobian".into(), plant_jacobian_json(fmu, checked));
+                    }
+                    println!("{}", serde_json::to_string_pretty(&value)?);
+                }
+                _ => println!("{}", serde_json::to_string_pretty(&result)?),
+            }
         } else {
             print_stability(&scenario.name, &result);
+            if let (Some(checked), Some(fmu)) = (&checked, &plant_fmu) {
+                println!("{}", plant_jacobian_line(fmu, checked));
+            }
         }
         return if result.stable {
             Ok(())
@@ -615,25 +673,47 @@ fn stability(args: StabilityArgs) -> Result<(), Failure> {
         .collect();
     let mut lines = Vec::new();
     let mut results = Vec::new();
+    let mut checks = Vec::new();
     for &payload in &args.payloads {
         let mut variant = setup;
         variant.arm.m_p = payload;
+        let checked = match &plant_fmu {
+            None => None,
+            Some(fmu) => {
+                let mut parameters = scenario.plant.parameters.clone();
+                parameters.insert("m_p".into(), ParameterValue::Number(payload));
+                Some(checked_from_fmu(fmu, &parameters, &variant)?)
+            }
+        };
         let mut points = Vec::new();
         for &h in &steps {
-            let result = stability::analyse(&variant, h)?;
+            let result = match &checked {
+                None => stability::analyse(&variant, h)?,
+                Some(checked) => stability::analyse_with_plant(&variant, h, &checked.jacobian)?,
+            };
             points.push((h, result.growth_rate_per_s));
-            results.push(serde_json::json!({
+            let mut row = serde_json::json!({
                 "payload": payload,
                 "step": h,
                 "spectral_radius": result.spectral_radius,
                 "growth_rate_per_s": result.growth_rate_per_s,
                 "stable": result.stable,
-            }));
+            });
+            if let (Some(checked), Some(fmu), Some(object)) =
+                (&checked, &plant_fmu, row.as_object_mut())
+            {
+                object.insert("plant_jacobian".into(), plant_jacobian_json(fmu, checked));
+            }
+            results.push(row);
         }
-        lines.push(MapLine {
-            label: format!("m_p = {payload} kg"),
-            points,
-        });
+        let label = format!("m_p = {payload} kg");
+        if let (Some(checked), Some(fmu)) = (&checked, &plant_fmu) {
+            checks.push(format!(
+                "{label}: {}",
+                plant_jacobian_line(fmu, checked).trim_start()
+            ));
+        }
+        lines.push(MapLine { label, points });
     }
     let svg = stability_map_svg(&lines).map_err(|e| Failure::new(format!("stability map: {e}")))?;
     report::atomic::write_atomically(&args.svg, svg.as_bytes())?;
@@ -644,6 +724,9 @@ fn stability(args: StabilityArgs) -> Result<(), Failure> {
             for (h, rate) in &line.points {
                 println!("{}: h = {h:.4e} s: growth rate {rate:+.6e} /s", line.label);
             }
+        }
+        for check in &checks {
+            println!("{check}");
         }
     }
     println!("stability map: {}", args.svg.display());

@@ -15,11 +15,17 @@
 //! the Jacobian: the loop is asymptotically stable when the spectral radius is below 1, and
 //! `ln|lambda| / h` is the continuous-time growth rate of each mode (`arg(lambda) / (2 pi h)`
 //! its frequency).
+//!
+//! [`analyse_with_plant`] builds the same map on the plant's continuous Jacobian instead, taken
+//! from the plant FMU's `fmi2GetDirectionalDerivative` ([`plant_jacobian`], which also
+//! cross-checks it against central differences of the native right-hand side), discretised
+//! exactly over the step ([`jacobian_with_plant`]).
 
+pub mod plant_jacobian;
 pub mod plot;
 pub mod setup;
 
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use flexlink_model::integrator::advance;
@@ -27,6 +33,7 @@ use flexlink_model::{ArmModel, ArmState, MAX_MODES};
 use tsmc_control::{Controller, ExternalReference, Outputs, TrajectoryKind, STATE_WORDS};
 
 use crate::native::{measurement, NativeError, NativeSetup};
+pub use plant_jacobian::{PlantJacobian, PlantJacobianError};
 
 /// One eigenvalue of the linearised one-step map.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -113,20 +120,32 @@ impl Loop {
     /// setup's disturbance), then the controller on the plant at `t + h`, as the
     /// Gauss-Seidel master steps the two FMUs.
     pub fn one_step(&mut self, t: f64, h: f64, x: &LoopState) -> Result<LoopState, NativeError> {
-        let mut words = [0.0; STATE_WORDS];
-        self.controller.write_words(&mut words);
-        words[1] = 1.0;
-        words[2..].copy_from_slice(&x.outputs.to_words());
-        self.controller.set_from_words(&words)?;
         let mut arm = x.arm;
         let held = x.outputs.u;
         let profile = self.setup.disturbance;
         let torque = |time: f64| held + profile.map_or(0.0, |p| p.torque(time));
         advance(&self.arm, &mut arm, t, h, &torque, &self.setup.integrator);
-        let outputs = self
-            .controller
-            .step(t, h, &measurement(&self.arm, &arm), &self.external);
+        let outputs = self.control(t, h, &x.outputs, &arm)?;
         Ok(LoopState { arm, outputs })
+    }
+
+    /// The controller's half of [`Loop::one_step`]: its step `[t, t + h]` from the state that
+    /// gave `previous`, sampling the plant at `arm` (the plant's state at `t + h`).
+    pub fn control(
+        &mut self,
+        t: f64,
+        h: f64,
+        previous: &Outputs,
+        arm: &ArmState,
+    ) -> Result<Outputs, NativeError> {
+        let mut words = [0.0; STATE_WORDS];
+        self.controller.write_words(&mut words);
+        words[1] = 1.0;
+        words[2..].copy_from_slice(&previous.to_words());
+        self.controller.set_from_words(&words)?;
+        Ok(self
+            .controller
+            .step(t, h, &measurement(&self.arm, arm), &self.external))
     }
 }
 
@@ -193,10 +212,87 @@ pub fn jacobian(setup: &NativeSetup, h: f64, t: f64) -> Result<DMatrix<f64>, Nat
     Ok(jacobian)
 }
 
+/// The Jacobian of the one-step map at the rest point built on the plant's continuous Jacobian
+/// `x' = A x + b u` at the rest point (from the FMU's `fmi2GetDirectionalDerivative`, say)
+/// instead of the integrated nonlinear plant: the plant's step is its exact discretisation
+/// with `u` held over the step,
+///
+/// `x_{k+1} = Phi x_k + Gamma (u_k - u_0)`, `Phi = exp(A h)`, `Gamma = int_0^h exp(A s) ds b`
+///
+/// (both from one matrix exponential, `exp([[A, b], [0, 0]] h) = [[Phi, Gamma], [0, 1]]`;
+/// `u_0` is the rest point's torque, at which the plant is at rest), followed by the
+/// controller's step ([`Loop::control`]); the Jacobian of that map is taken by the same
+/// central differences as [`jacobian`], so that the two differ by the plant alone.
+pub fn jacobian_with_plant(
+    setup: &NativeSetup,
+    h: f64,
+    t: f64,
+    plant: &PlantJacobian,
+) -> Result<DMatrix<f64>, PlantJacobianError> {
+    let mut closed_loop = Loop::new(setup, true)?;
+    let n = closed_loop.arm().n_modes();
+    let nx = 2 + 2 * n;
+    if plant.a.shape() != (nx, nx) || plant.b.len() != nx {
+        return Err(PlantJacobianError::Shape {
+            states: nx,
+            rows: plant.a.nrows(),
+            columns: plant.a.ncols(),
+            inputs: plant.b.len(),
+        });
+    }
+    let rest = closed_loop.start(t, ArmState::default());
+    let z0 = to_vector(&rest, n);
+    let dim = z0.len();
+    let mut augmented = DMatrix::zeros(nx + 1, nx + 1);
+    augmented
+        .view_mut((0, 0), (nx, nx))
+        .copy_from(&(&plant.a * h));
+    augmented
+        .view_mut((0, nx), (nx, 1))
+        .copy_from(&(&plant.b * h));
+    // [Phi, Gamma]: the plant's rows of the one-step map over (x_k, u_k).
+    let discrete = augmented.exp().rows(0, nx).into_owned();
+    let mut jacobian = DMatrix::zeros(dim, dim);
+    for j in 0..dim {
+        let delta = perturbation(j, n);
+        let mut image = |sign: f64| -> Result<Vec<f64>, NativeError> {
+            let mut z = z0.clone();
+            z[j] += sign * delta;
+            let previous = from_vector(&rest, &z, n).outputs;
+            let mut plant_input = DVector::from_column_slice(&z[..=nx]);
+            plant_input[nx] -= rest.outputs.u;
+            z[..nx].copy_from_slice((&discrete * plant_input).as_slice());
+            let arm = from_vector(&rest, &z, n).arm;
+            let outputs = closed_loop.control(t, h, &previous, &arm)?;
+            Ok(to_vector(&LoopState { arm, outputs }, n))
+        };
+        let plus = image(1.0)?;
+        let minus = image(-1.0)?;
+        for i in 0..dim {
+            jacobian[(i, j)] = (plus[i] - minus[i]) / (2.0 * delta);
+        }
+    }
+    Ok(jacobian)
+}
+
 /// The eigenvalues of the linearised loop of `setup` at step `h` (module documentation).
 pub fn analyse(setup: &NativeSetup, h: f64) -> Result<Stability, NativeError> {
     // A time long after any trajectory's start: the reference is held constant anyway.
-    let jacobian = jacobian(setup, h, 0.0)?;
+    Ok(stability_of(&jacobian(setup, h, 0.0)?, h))
+}
+
+/// [`analyse`] with the one-step map built on the plant's continuous Jacobian `plant`
+/// ([`jacobian_with_plant`]).
+pub fn analyse_with_plant(
+    setup: &NativeSetup,
+    h: f64,
+    plant: &PlantJacobian,
+) -> Result<Stability, PlantJacobianError> {
+    Ok(stability_of(&jacobian_with_plant(setup, h, 0.0, plant)?, h))
+}
+
+/// The eigenvalues of the one-step map's Jacobian `jacobian` at step `h`.
+fn stability_of(jacobian: &DMatrix<f64>, h: f64) -> Stability {
     let mut modes: Vec<Mode> = jacobian
         .complex_eigenvalues()
         .iter()
@@ -220,7 +316,7 @@ pub fn analyse(setup: &NativeSetup, h: f64) -> Result<Stability, NativeError> {
         frequency_hz: 0.0,
     });
     let spectral_radius = least.modulus;
-    Ok(Stability {
+    Stability {
         step: h,
         spectral_radius,
         growth_rate_per_s: least.rate_per_s.unwrap_or(f64::NEG_INFINITY),
@@ -228,5 +324,5 @@ pub fn analyse(setup: &NativeSetup, h: f64) -> Result<Stability, NativeError> {
         stable: spectral_radius < 1.0,
         margin: 1.0 - spectral_radius,
         modes,
-    })
+    }
 }
