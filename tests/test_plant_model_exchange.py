@@ -151,6 +151,19 @@ def undamped_reference():
     return {"theta": np.array([r[0] for r in rows]), "w_tip": np.array([r[1] for r in rows])}
 
 
+def undamped_co_simulation(fmu, max_substep):
+    """theta and w_tip of the Co-Simulation FMU (RK6, h = 1e-4 s) on the undamped profile."""
+    return simulate_fmu(str(fmu), fmi_type="CoSimulation", stop_time=10.0, output_interval=1e-4,
+                        input=torque_profile(), start_values={**UNDAMPED, "max_substep": max_substep},
+                        output=["theta", "w_tip"])
+
+
+@pytest.fixture(scope="module")
+def undamped_default_substep():
+    """undamped_co_simulation with the default substep (max_substep = 0: 1e-4 s for N = 1)."""
+    return undamped_co_simulation(fmu_path("FlexibleLink"), 0.0)
+
+
 def error_of_range(result, reference, name):
     """max over GRID of |signal - reference| / (max - min of the reference signal)."""
     signal = np.interp(GRID, result["time"], result[name])
@@ -253,31 +266,28 @@ def test_the_energy_drift_of_the_free_plant_under_cvode_is_the_solvers(plant_fmu
     assert drifts[1] < drifts[0] / 10, drifts
 
 
-def test_the_co_simulation_fmu_is_accurate_undamped(plant_fmu, undamped_reference):
+def test_the_co_simulation_fmu_is_accurate_undamped(plant_fmu, undamped_reference, undamped_default_substep):
     """The Co-Simulation FMU (RK6, default substep 1e-4 s, h = 1e-4 s) on the undamped torque
     profile against the DOP853 reference: theta to 1e-12 and w_tip to 1e-9 of their ranges
     (1.7e-14 and 2.3e-10 measured). With ten times smaller substeps (max_substep = 1e-5 s) the
     two independent integrators agree to 1e-10 (1.4e-11 measured): the reference is accurate,
     and the default substep's error is the 2.3e-10."""
-    output = ["theta", "w_tip"]
+    runs = {0.0: undamped_default_substep, 1e-5: undamped_co_simulation(plant_fmu, 1e-5)}
     bounds = {0.0: {"theta": 1e-12, "w_tip": 1e-9}, 1e-5: {"theta": 1e-12, "w_tip": 1e-10}}
     for max_substep, bound in bounds.items():
-        cs = simulate_fmu(str(plant_fmu), fmi_type="CoSimulation", stop_time=10.0, output_interval=1e-4,
-                          input=torque_profile(), start_values={**UNDAMPED, "max_substep": max_substep},
-                          output=output)
-        for name in output:
-            error = error_of_range(cs, undamped_reference, name)
+        for name in ["theta", "w_tip"]:
+            error = error_of_range(runs[max_substep], undamped_reference, name)
             print(f"Co-Simulation max_substep {max_substep:g} vs DOP853: {name} {error:.2g} of its range")
             assert error < bound[name], (max_substep, name, error)
 
 
-def test_cvode_undamped_error_is_cvodes_phase_error(plant_fmu, undamped_reference):
+def test_cvode_undamped_error_is_cvodes_phase_error(plant_fmu, undamped_reference, undamped_default_substep):
     """fmpy's CVode on the undamped torque profile against the DOP853 reference. w_tip's error
     is CVode's phase error of the 44 Hz mode (the Co-Simulation FMU's is 2.3e-10, the test
     above): below 1e-5 of the range at rtol 1e-10 (3.2e-6 measured), then falling with rtol,
-    below 1e-7 at rtol 1e-12 (8.3e-8) and 3e-8 at rtol 1e-13 (1.1e-8): from rtol 1e-12 on,
-    CVode and the Co-Simulation FMU agree undamped to the issue's 1e-7 (with the bounds of both
-    tests). theta is within 1e-9 at every rtol."""
+    below 1e-7 at rtol 1e-12 (8.3e-8) and 3e-8 at rtol 1e-13 (1.1e-8). From rtol 1e-12 on,
+    CVode and the Co-Simulation FMU (default substep) agree undamped to the issue's 1e-7
+    (8.3e-8 and 1.1e-8 measured). theta is within 1e-9 at every rtol."""
     output = ["theta", "w_tip"]
     bounds = {1e-10: 1e-5, 1e-12: 1e-7, 1e-13: 3e-8}
     errors = {}
@@ -291,4 +301,12 @@ def test_cvode_undamped_error_is_cvodes_phase_error(plant_fmu, undamped_referenc
         print(f"CVode rtol {rtol:g} vs DOP853: theta {theta_error:.2g}, w_tip {errors[rtol]:.2g} of its range")
         assert theta_error < 1e-9, (rtol, theta_error)
         assert errors[rtol] < bound, (rtol, errors[rtol])
+        if rtol <= 1e-12:
+            # The issue's comparison itself: CVode against the Co-Simulation FMU, undamped.
+            cs = {name: np.interp(GRID, undamped_default_substep["time"], undamped_default_substep[name])
+                  for name in output}
+            for name in output:
+                error = error_of_range(me, cs, name)
+                print(f"CVode rtol {rtol:g} vs Co-Simulation: {name} {error:.2g} of its range")
+                assert error < 1e-7, (rtol, name, error)
     assert errors[1e-12] < errors[1e-10] / 10, errors
