@@ -5,8 +5,8 @@
 //!   folder that sat beside the repository, the files that lived there);
 //! - cites the old external model file instead of `docs/model.md`, for example by a
 //!   numbered "section N";
-//! - cites a section of `docs/model.md`, `docs/verification.md` or `docs/systems.md` by a name
-//!   that is not a heading of that file;
+//! - cites a section of `docs/model.md`, `docs/verification.md`, `docs/systems.md` or
+//!   `docs/fmi.md` by a name that is not a heading of that file;
 //! - has a relative Markdown link that leaves the repository, points at a file that is not
 //!   tracked, or at an anchor that the target's headings do not define.
 //!
@@ -36,7 +36,12 @@ const OUTSIDE: [&str; 9] = [
 const MODEL_FILE: &str = concat!("model", ".md");
 
 /// The documents whose sections other files cite by name.
-const CITED: [&str; 3] = ["docs/model.md", "docs/verification.md", "docs/systems.md"];
+const CITED: [&str; 4] = [
+    "docs/model.md",
+    "docs/verification.md",
+    "docs/systems.md",
+    "docs/fmi.md",
+];
 
 fn repository_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
