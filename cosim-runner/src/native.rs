@@ -50,6 +50,7 @@ pub enum NativeError {
 }
 
 /// What the controller measures on the arm in state `x`: the plant FMU's outputs.
+#[inline]
 pub fn measurement(arm: &ArmModel, x: &ArmState) -> Measurement {
     Measurement {
         theta: x.theta,
@@ -157,16 +158,17 @@ fn run_native_with_arm(
         theta: setup.theta_start,
         ..ArmState::default()
     };
-    let mut out = controller.initialize(0.0, &measurement(&arm, &x), &external);
-    observe(0, &arm, &x, &out);
+    controller.initialize(0.0, &measurement(&arm, &x), &external);
+    observe(0, &arm, &x, controller.outputs());
     for k in 0..steps {
         let tc = k as f64 * h;
         // As the plant FMU holds it: `u + tau_d` with the external `tau_d = 0`.
-        let held = out.u + 0.0;
+        let held = controller.outputs().u + 0.0;
         let torque = |t: f64| held + profile.map_or(0.0, |p| p.torque(t));
         advance(&arm, &mut x, tc, h, &torque, &setup.integrator);
-        out = controller.step(tc, h, &measurement(&arm, &x), &external);
-        observe(k + 1, &arm, &x, &out);
+        // The outputs are read where the controller keeps them (`outputs`), not copied.
+        controller.step(tc, h, &measurement(&arm, &x), &external);
+        observe(k + 1, &arm, &x, controller.outputs());
     }
     Ok(())
 }

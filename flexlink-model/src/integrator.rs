@@ -107,12 +107,13 @@ pub fn substep_count(h: f64, max_substep: f64) -> u64 {
     if !ratio.is_finite() {
         return 1;
     }
-    let n = (ratio * (1.0 - 1e-9)).ceil();
-    if n < 1.0 {
-        1
-    } else {
-        n as u64
+    let guarded = ratio * (1.0 - 1e-9);
+    if guarded <= 1.0 {
+        // One substep (the communication step at most the largest substep), without the
+        // library call of `ceil`: `ceil(guarded) <= 1` here.
+        return 1;
     }
+    guarded.ceil() as u64
 }
 
 /// Advances `state` from `t0` to exactly `t0 + h` with `ceil(h / max_substep)` equal
@@ -409,6 +410,9 @@ mod tests {
         assert_eq!(substep_count(1e-3, 1e-4 / 3.0), 30);
         assert_eq!(substep_count(2.5e-4, 1e-4), 3);
         assert_eq!(substep_count(1.0001e-4, 1e-4), 2);
+        // Either side of the guard, next to one substep.
+        assert_eq!(substep_count(1e-4 * (1.0 + 2e-9), 1e-4), 2);
+        assert_eq!(substep_count(1e-4 * (1.0 + 5e-10), 1e-4), 1);
         assert_eq!(substep_count(1e-6, 1e-4), 1);
         assert_eq!(substep_count(0.0, 1e-4), 1);
         assert_eq!(substep_count(-2e-4, 1e-4), 2);

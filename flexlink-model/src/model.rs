@@ -380,7 +380,7 @@ impl ArmModel {
     /// `h = 2 thd q^T D qd + bv^T Mee^-1 (thd^2 D q - K q - Cs qd)`.
     #[inline]
     pub fn reduced(&self, q: &Modal, theta_dot: f64, q_dot: &Modal) -> Reduced {
-        self.reduced_with_flexible_force(q, theta_dot, q_dot, self.n_modes())
+        self.reduced_and_free_modal_acceleration(q, theta_dot, q_dot)
             .0
     }
 
@@ -394,7 +394,14 @@ impl ArmModel {
         theta_dot: f64,
         q_dot: &Modal,
     ) -> (Reduced, Modal) {
-        self.reduced_with_flexible_force(q, theta_dot, q_dot, self.n_modes())
+        // The mode count as a compile-time constant ([`Modes`]): the loops are unrolled, the
+        // sums are those of the run-time count, in the same order.
+        match self.n_modes() {
+            1 => self.reduced_with_flexible_force(q, theta_dot, q_dot, Modes::<1>),
+            2 => self.reduced_with_flexible_force(q, theta_dot, q_dot, Modes::<2>),
+            3 => self.reduced_with_flexible_force(q, theta_dot, q_dot, Modes::<3>),
+            _ => self.reduced_with_flexible_force(q, theta_dot, q_dot, Modes::<MAX_MODES>),
+        }
     }
 
     /// `g = Mee^-1 bv` (m/rad): the modal accelerations per unit hub acceleration,
@@ -488,6 +495,7 @@ impl ArmModel {
     }
 
     /// Tip deflection `w_tip = phi(L)^T q` (m) (docs/model.md, section 'Outputs').
+    #[inline]
     pub fn tip_deflection(&self, q: &Modal) -> f64 {
         dot(&self.phi_tip, q, self.n_modes())
     }
@@ -534,5 +542,46 @@ impl ArmModel {
             .collect();
         omegas.sort_by(f64::total_cmp);
         omegas
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_unrolled_reduced_dynamics_give_the_bits_of_the_run_time_mode_count() {
+        for n_modes in 1..=MAX_MODES {
+            let model = ArmModel::new(&ArmParameters {
+                n_modes,
+                beta_s: 1e-4,
+                ..ArmParameters::default()
+            })
+            .expect("valid");
+            for k in 0..200 {
+                let phase = k as f64 * 0.37;
+                let (mut q, mut q_dot) = ([0.0; MAX_MODES], [0.0; MAX_MODES]);
+                for i in 0..n_modes {
+                    q[i] = 1e-3 * (phase + i as f64).sin() / (i + 1) as f64;
+                    q_dot[i] = 0.2 * (1.3 * phase - i as f64).cos();
+                }
+                let theta_dot = 3.0 * (0.7 * phase).sin();
+                let (reduced, free) =
+                    model.reduced_and_free_modal_acceleration(&q, theta_dot, &q_dot);
+                let (looped, looped_free) =
+                    model.reduced_with_flexible_force(&q, theta_dot, &q_dot, n_modes);
+                let bits = |r: &Reduced, y: &Modal| {
+                    let mut v = vec![r.m_eff.to_bits(), r.h.to_bits()];
+                    v.extend(y.iter().map(|x| x.to_bits()));
+                    v
+                };
+                assert_eq!(
+                    bits(&reduced, &free),
+                    bits(&looped, &looped_free),
+                    "N = {n_modes}"
+                );
+                assert_ne!(reduced.h, 0.0);
+            }
+        }
     }
 }

@@ -444,6 +444,9 @@ pub struct Controller {
     tip_rate_gains: TipRateGains,
     /// Tip-rate law: the model-error bound over the uncertainty box, and `G_hat`.
     tip_rate_bound: Option<(ModelErrorBound, f64)>,
+    /// The `p` filter's decay over the last step: `(h, exp(-h / tau_p))`, so that a constant
+    /// step computes the exponential once (not part of the state: a function of `h` alone).
+    filter_decay: (f64, f64),
     initialized: bool,
     last: Outputs,
 }
@@ -494,6 +497,7 @@ impl Controller {
             paper_nominal,
             params,
             nominal,
+            filter_decay: (f64::NAN, f64::NAN),
             initialized: false,
             last: Outputs::default(),
         })
@@ -573,13 +577,26 @@ impl Controller {
             return self.initialize(t, measurement, external);
         }
         let held = self.last.p_scheduled;
-        let decay = (-h / self.params.tau_p).exp();
+        let decay = self.filter_decay(h);
         let p = held + (self.last.p - held) * decay;
         let reference = self.reference(t, external);
         let e = measurement.theta - reference.theta_d;
         let (p_scheduled, r) = self.schedule(e, measurement.w_tip);
         self.last = self.evaluate(t, h, measurement, &reference, p, p_scheduled, r);
         self.last
+    }
+
+    /// The `p` filter's decay `exp(-h / tau_p)` over a step `h >= 0`, recomputed only when `h`
+    /// differs from the last step's.
+    #[inline]
+    fn filter_decay(&mut self, h: f64) -> f64 {
+        let (last_h, last_decay) = self.filter_decay;
+        if h == last_h {
+            return last_decay;
+        }
+        let decay = (-h / self.params.tau_p).exp();
+        self.filter_decay = (h, decay);
+        decay
     }
 
     /// `(p_fuzzy, r)` for error `e` and tip deflection `w_tip`, or the fixed

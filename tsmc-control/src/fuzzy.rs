@@ -110,47 +110,128 @@ pub fn schedule_literal(x1: f64, x2: f64) -> Schedule {
 fn memberships(x: f64) -> (usize, f64, f64) {
     let y = 2.0 * (x + 1.0);
     // y is in [0, 4]; the truncating cast is floor here.
-    let lower = (y as usize).min(3);
+    let lower = (y as i64).clamp(0, 3) as usize;
     let frac = y - lower as f64;
     (lower, 1.0 - frac, frac)
 }
 
-/// `ceil(x)` for `x` in `[0, 25]` without the library call.
+/// `ceil(x)` for `x` in `[0, 25]` without the library call, as a table index (at most
+/// [`QUARTER_POINTS`]).
 #[inline]
-fn ceil_small(x: f64) -> i64 {
+fn ceil_small(x: f64) -> usize {
     let i = x as i64;
-    if (i as f64) < x {
-        i + 1
-    } else {
-        i
-    }
+    let ceil = if (i as f64) < x { i + 1 } else { i };
+    (ceil as usize).min(QUARTER_POINTS)
 }
 
 /// Points per quarter of the output universe.
 const QUARTER: f64 = 25.0;
 
-/// Adds `sum_j (alpha + beta j/25)` and `sum_j (alpha + beta j/25) u_j`, with
-/// `u_j = (25 quarter + j)/100`, over the grid points `j` with
-/// `t_start <= j/25 < t_end` (boundaries given already as `ceil(25 t)`).
-#[inline]
-fn add_piece(sums: &mut (f64, f64), quarter: f64, j_start: i64, j_end: i64, alpha: f64, beta: f64) {
+/// [`QUARTER`] as an index: the grid points `j = 0..25` of a quarter, `j / 25` its `t`.
+const QUARTER_POINTS: usize = 25;
+
+/// `sum_j (alpha + beta j/25)` and `sum_j (alpha + beta j/25) j` over the grid points
+/// `j_start <= j < j_end` of a quarter, `(0, 0)` for an empty range: the count, `sum j` and
+/// `sum j^2` are exact integers (at most 29 400) and the two sums are
+/// `alpha count + beta (sum j)/25` and `alpha (sum j) + beta (sum j^2)/25`, rounded in that
+/// order. Evaluated at compile time for the falling and rising pieces ([`FALLING`],
+/// [`RISING`]), whose `alpha`, `beta` are constants.
+const fn piece_sums(j_start: usize, j_end: usize, alpha: f64, beta: f64) -> (f64, f64) {
     if j_end <= j_start {
-        return;
+        return (0.0, 0.0);
     }
     let (lo, hi) = (j_start as f64, (j_end - 1) as f64);
     let count = hi - lo + 1.0;
     let sum_j = 0.5 * (lo + hi) * count;
-    let cumulative_sq = |m: f64| m * (m + 1.0) * (2.0 * m + 1.0) / 6.0;
-    let sum_j2 = cumulative_sq(hi) - cumulative_sq(lo - 1.0);
-    let sum_a = alpha * count + beta * sum_j / QUARTER;
-    let sum_ja = alpha * sum_j + beta * sum_j2 / QUARTER;
+    let sum_j2 = cumulative_squares(hi) - cumulative_squares(lo - 1.0);
+    (
+        alpha * count + beta * sum_j / QUARTER,
+        alpha * sum_j + beta * sum_j2 / QUARTER,
+    )
+}
+
+/// `sum_{j <= m} j^2 = m (m + 1) (2 m + 1) / 6` for an integer `m >= -1` (exact here).
+const fn cumulative_squares(m: f64) -> f64 {
+    m * (m + 1.0) * (2.0 * m + 1.0) / 6.0
+}
+
+/// A table of [`piece_sums`] over all `0 <= j_start, j_end <= 25`.
+type PieceTable = [[(f64, f64); QUARTER_POINTS + 1]; QUARTER_POINTS + 1];
+
+const fn piece_table(alpha: f64, beta: f64) -> PieceTable {
+    let mut table = [[(0.0, 0.0); QUARTER_POINTS + 1]; QUARTER_POINTS + 1];
+    let mut j_start = 0;
+    while j_start <= QUARTER_POINTS {
+        let mut j_end = 0;
+        while j_end <= QUARTER_POINTS {
+            table[j_start][j_end] = piece_sums(j_start, j_end, alpha, beta);
+            j_end += 1;
+        }
+        j_start += 1;
+    }
+    table
+}
+
+/// The falling piece `A = 1 - t` of a quarter: `alpha = 1`, `beta = -1`.
+static FALLING: PieceTable = piece_table(1.0, -1.0);
+/// The rising piece `A = t` of a quarter: `alpha = 0`, `beta = 1`.
+static RISING: PieceTable = piece_table(0.0, 1.0);
+
+/// Adds a piece's `sum A` and its `sum u A = (25 quarter sum A + sum j A) / 100` (with
+/// `u_j = (25 quarter + j) / 100`) to the centroid's sums; `offset` is `25 quarter`.
+#[inline(always)]
+fn add_piece(sums: &mut (f64, f64), offset: f64, (sum_a, sum_ja): (f64, f64)) {
     sums.0 += sum_a;
-    sums.1 += (QUARTER * quarter * sum_a + sum_ja) / 100.0;
+    sums.1 += (offset * sum_a + sum_ja) / 100.0;
+}
+
+/// A constant piece `A = level` over `0 <= j < j_end` (`from_start`) or `j_end <= j < 25`:
+/// [`piece_sums`] with `alpha = level`, `beta = 0`, i.e. `(level count, level sum j)`
+/// (the `beta` terms are `+0` and `level count >= 0`, so adding them changes no bit).
+#[inline(always)]
+fn flat_piece(level: f64, j_end: usize, from_start: bool) -> (f64, f64) {
+    let (count, sum_j) = if from_start {
+        (j_end, j_end * j_end.saturating_sub(1) / 2)
+    } else {
+        let count = QUARTER_POINTS - j_end;
+        (count, (j_end + QUARTER_POINTS - 1) * count / 2)
+    };
+    (level * count as f64, level * sum_j as f64)
+}
+
+/// The larger of two numbers that are not NaN (both orders give the same bits: no operand is
+/// `-0` here).
+#[inline(always)]
+fn larger(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
+/// The smaller of two numbers that are not NaN.
+#[inline(always)]
+fn smaller(a: f64, b: f64) -> f64 {
+    if a < b {
+        a
+    } else {
+        b
+    }
 }
 
 /// Fast exact scheduler (see the module documentation); agrees with
 /// [`schedule_literal`] to rounding (about 1e-15). Inputs are saturated to
 /// `[-1, 1]` first; a NaN input gives NaN outputs.
+///
+/// On quarter `k` (`t in [0, 1)`) the aggregate is `max(min(a, 1 - t), min(b, t))` with
+/// `a = clip[k]`, `b = clip[k + 1]`: constant `a` up to `t_fall = 1 - a`, falling to the
+/// crossing `t*`, rising to `t_rise = b`, constant `b` after. Three cases: both `a, b >= 1/2`
+/// (`t* = 1/2`, all four pieces); `a <= b` otherwise (`a < 1/2`, `t* = t_fall = a`: no
+/// falling piece); `a > b` otherwise (`b < 1/2`, `t* = t_rise = 1 - b`: no rising piece).
+/// Each nonempty piece adds its sums in the order constant, falling, rising, constant, quarter
+/// after quarter; the falling and rising pieces' sums come from tables computed with the same
+/// arithmetic at compile time.
 #[inline]
 pub fn schedule(x1: f64, x2: f64) -> Schedule {
     let (x1, x2) = (sat(x1), sat(x2));
@@ -167,12 +248,9 @@ pub fn schedule(x1: f64, x2: f64) -> Schedule {
     for (i, mu_i) in [(i0, a0), (i0 + 1, a1)] {
         for (j, mu_j) in [(j0, b0), (j0 + 1, b1)] {
             let k = RULES[i][j];
-            clip[k] = clip[k].max(mu_i.min(mu_j));
+            clip[k] = larger(clip[k], smaller(mu_i, mu_j));
         }
     }
-    // On quarter k (t in [0, 1)), the aggregate is
-    // max(min(a, 1 - t), min(b, t)) with a = clip[k], b = clip[k + 1]:
-    // the falling part up to the crossing t*, the rising part after it.
     let mut sums = (0.0, 0.0);
     for k in 0..4 {
         let (a, b) = (clip[k], clip[k + 1]);
@@ -180,24 +258,28 @@ pub fn schedule(x1: f64, x2: f64) -> Schedule {
             // At most three adjacent sets fire: this quarter is all zero.
             continue;
         }
-        let t_cross = if a >= 0.5 && b >= 0.5 {
-            0.5
+        let offset = QUARTER * k as f64;
+        if a >= 0.5 && b >= 0.5 {
+            let j_fall = ceil_small(QUARTER * (1.0 - a));
+            let j_cross = ceil_small(QUARTER * 0.5);
+            let j_rise = ceil_small(QUARTER * b);
+            add_piece(&mut sums, offset, flat_piece(a, j_fall, true));
+            add_piece(&mut sums, offset, FALLING[j_fall][j_cross]);
+            add_piece(&mut sums, offset, RISING[j_cross][j_rise]);
+            add_piece(&mut sums, offset, flat_piece(b, j_rise, false));
         } else if a <= b {
-            a
+            let j_cross = ceil_small(QUARTER * a);
+            let j_rise = ceil_small(QUARTER * b);
+            add_piece(&mut sums, offset, flat_piece(a, j_cross, true));
+            add_piece(&mut sums, offset, RISING[j_cross][j_rise]);
+            add_piece(&mut sums, offset, flat_piece(b, j_rise, false));
         } else {
-            1.0 - b
-        };
-        let t_fall = (1.0 - a).min(t_cross);
-        let t_rise_end = b.max(t_cross);
-        let j_fall = ceil_small(QUARTER * t_fall);
-        let j_cross = ceil_small(QUARTER * t_cross);
-        let j_rise_end = ceil_small(QUARTER * t_rise_end);
-        let j_last = QUARTER as i64;
-        let quarter = k as f64;
-        add_piece(&mut sums, quarter, 0, j_fall, a, 0.0);
-        add_piece(&mut sums, quarter, j_fall, j_cross, 1.0, -1.0);
-        add_piece(&mut sums, quarter, j_cross, j_rise_end, 0.0, 1.0);
-        add_piece(&mut sums, quarter, j_rise_end, j_last, b, 0.0);
+            let j_fall = ceil_small(QUARTER * (1.0 - a));
+            let j_cross = ceil_small(QUARTER * (1.0 - b));
+            add_piece(&mut sums, offset, flat_piece(a, j_fall, true));
+            add_piece(&mut sums, offset, FALLING[j_fall][j_cross]);
+            add_piece(&mut sums, offset, flat_piece(b, j_cross, false));
+        }
     }
     // The end point u = 1 (t = 1 on the last quarter), where A = clip[4].
     sums.0 += clip[4];
@@ -206,5 +288,164 @@ pub fn schedule(x1: f64, x2: f64) -> Schedule {
     Schedule {
         p: P_UNIVERSE.0 + (P_UNIVERSE.1 - P_UNIVERSE.0) * centroid,
         r: R_UNIVERSE.0 + (R_UNIVERSE.1 - R_UNIVERSE.0) * centroid,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The previous form of [`schedule`]: every quarter through the crossing `t*` and four
+    /// `add_piece` calls with the sums evaluated at run time. [`schedule`] must give its bits.
+    fn schedule_by_pieces(x1: f64, x2: f64) -> Schedule {
+        fn ceil_small(x: f64) -> i64 {
+            let i = x as i64;
+            if (i as f64) < x {
+                i + 1
+            } else {
+                i
+            }
+        }
+        fn add_piece(
+            sums: &mut (f64, f64),
+            quarter: f64,
+            j_start: i64,
+            j_end: i64,
+            alpha: f64,
+            beta: f64,
+        ) {
+            if j_end <= j_start {
+                return;
+            }
+            let (lo, hi) = (j_start as f64, (j_end - 1) as f64);
+            let count = hi - lo + 1.0;
+            let sum_j = 0.5 * (lo + hi) * count;
+            let cumulative_sq = |m: f64| m * (m + 1.0) * (2.0 * m + 1.0) / 6.0;
+            let sum_j2 = cumulative_sq(hi) - cumulative_sq(lo - 1.0);
+            let sum_a = alpha * count + beta * sum_j / QUARTER;
+            let sum_ja = alpha * sum_j + beta * sum_j2 / QUARTER;
+            sums.0 += sum_a;
+            sums.1 += (QUARTER * quarter * sum_a + sum_ja) / 100.0;
+        }
+        let (x1, x2) = (sat(x1), sat(x2));
+        if x1.is_nan() || x2.is_nan() {
+            return Schedule {
+                p: f64::NAN,
+                r: f64::NAN,
+            };
+        }
+        let memberships = |x: f64| {
+            let y = 2.0 * (x + 1.0);
+            let lower = (y as usize).min(3);
+            let frac = y - lower as f64;
+            (lower, 1.0 - frac, frac)
+        };
+        let (i0, a0, a1) = memberships(x1);
+        let (j0, b0, b1) = memberships(x2);
+        let mut clip = [0.0f64; 5];
+        for (i, mu_i) in [(i0, a0), (i0 + 1, a1)] {
+            for (j, mu_j) in [(j0, b0), (j0 + 1, b1)] {
+                let k = RULES[i][j];
+                clip[k] = clip[k].max(mu_i.min(mu_j));
+            }
+        }
+        let mut sums = (0.0, 0.0);
+        for k in 0..4 {
+            let (a, b) = (clip[k], clip[k + 1]);
+            if a == 0.0 && b == 0.0 {
+                continue;
+            }
+            let t_cross = if a >= 0.5 && b >= 0.5 {
+                0.5
+            } else if a <= b {
+                a
+            } else {
+                1.0 - b
+            };
+            let t_fall = (1.0 - a).min(t_cross);
+            let t_rise_end = b.max(t_cross);
+            let j_fall = ceil_small(QUARTER * t_fall);
+            let j_cross = ceil_small(QUARTER * t_cross);
+            let j_rise_end = ceil_small(QUARTER * t_rise_end);
+            let j_last = QUARTER as i64;
+            let quarter = k as f64;
+            add_piece(&mut sums, quarter, 0, j_fall, a, 0.0);
+            add_piece(&mut sums, quarter, j_fall, j_cross, 1.0, -1.0);
+            add_piece(&mut sums, quarter, j_cross, j_rise_end, 0.0, 1.0);
+            add_piece(&mut sums, quarter, j_rise_end, j_last, b, 0.0);
+        }
+        sums.0 += clip[4];
+        sums.1 += clip[4];
+        let centroid = sums.1 / sums.0;
+        Schedule {
+            p: P_UNIVERSE.0 + (P_UNIVERSE.1 - P_UNIVERSE.0) * centroid,
+            r: R_UNIVERSE.0 + (R_UNIVERSE.1 - R_UNIVERSE.0) * centroid,
+        }
+    }
+
+    fn assert_same_bits(x1: f64, x2: f64) {
+        let (new, old) = (schedule(x1, x2), schedule_by_pieces(x1, x2));
+        assert_eq!(
+            (new.p.to_bits(), new.r.to_bits()),
+            (old.p.to_bits(), old.r.to_bits()),
+            "({x1:e}, {x2:e}): ({}, {}) against ({}, {})",
+            new.p,
+            new.r,
+            old.p,
+            old.r
+        );
+    }
+
+    /// Inputs whose memberships and clip levels fall on the grid points of the centroid sum
+    /// (multiples of `1/100` and `1/200`) and on the case boundaries (`1/2`), and one unit in
+    /// the last place either side of them.
+    #[test]
+    fn the_tables_give_the_bits_of_the_pieces_on_every_breakpoint() {
+        let mut inputs = Vec::new();
+        for m in -220..=220 {
+            let x = m as f64 / 200.0;
+            inputs.extend([
+                x,
+                f64::from_bits(x.to_bits() + 1),
+                f64::from_bits(x.to_bits() - 1),
+            ]);
+        }
+        inputs.extend([0.0, -0.0, 1.0, -1.0, 2.0, -2.0]);
+        let mut distinct = std::collections::HashSet::new();
+        for &x1 in &inputs {
+            for &x2 in &inputs {
+                assert_same_bits(x1, x2);
+                distinct.insert(schedule(x1, x2).p.to_bits());
+            }
+        }
+        // The inputs reach many different schedules, not a few saturated ones.
+        assert!(distinct.len() > 10_000, "{} distinct p", distinct.len());
+    }
+
+    #[test]
+    fn the_tables_give_the_bits_of_the_pieces_on_random_inputs() {
+        // xorshift64*: 1 000 000 uniform pairs on [-1.1, 1.1]^2.
+        let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
+        let mut uniform = || {
+            state ^= state >> 12;
+            state ^= state << 25;
+            state ^= state >> 27;
+            let bits = state.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11;
+            -1.1 + 2.2 * (bits as f64 / (1u64 << 53) as f64)
+        };
+        for _ in 0..1_000_000 {
+            let (x1, x2) = (uniform(), uniform());
+            assert_same_bits(x1, x2);
+        }
+    }
+
+    #[test]
+    fn the_falling_and_rising_tables_hold_the_sums_of_their_ranges() {
+        // Spot values: A = 1 - j/25 over j = 3..5 sums to (22 + 21 + 20)/25, A = j/25 over
+        // j = 0..25 to 300/25; sum j A for the latter is sum j^2 / 25 = 4900/25.
+        assert_eq!(FALLING[3][6].0, 3.0 - 12.0 / 25.0);
+        assert_eq!(RISING[0][25], (300.0 / 25.0, 4900.0 / 25.0));
+        assert_eq!(RISING[7][7], (0.0, 0.0));
+        assert_eq!(FALLING[9][2], (0.0, 0.0));
     }
 }

@@ -125,6 +125,30 @@ fn p_filter_is_advanced_exactly_with_the_held_schedule() {
 }
 
 #[test]
+fn the_filter_decay_of_each_step_is_that_of_its_own_step_size() {
+    // The decay exp(-h / tau_p) is kept from the previous step while h repeats; a changed h
+    // (and back) must use its own decay, to the bit.
+    let params = ControllerParameters::default();
+    let mut c = Controller::new(params).expect("valid");
+    let none = ExternalReference::default();
+    c.initialize(0.0, &at_rest(0.0, 0.0), &none);
+    let mut t = 0.0;
+    for (k, h) in [1e-4, 1e-4, 3e-3, 3e-3, 1e-4, 0.0, 1e-4, 2.5e-4]
+        .into_iter()
+        .enumerate()
+    {
+        let before = *c.outputs();
+        let theta = 0.004 * (k as f64 + 1.0).sin();
+        let out = c.step(t, h, &at_rest(theta, 1e-5 * k as f64), &none);
+        let held = before.p_scheduled;
+        let expected = held + (before.p - held) * (-h / params.tau_p).exp();
+        assert_eq!(out.p.to_bits(), expected.to_bits(), "step {k}, h = {h}");
+        assert_ne!(out.p_scheduled, held, "step {k}: the schedule moves");
+        t += h;
+    }
+}
+
+#[test]
 fn collocated_u_follows_section_3() {
     let params = ControllerParameters::default();
     let nominal = ArmModel::new(&params.nominal).expect("nominal");
