@@ -115,13 +115,17 @@ fn memberships(x: f64) -> (usize, f64, f64) {
     (lower, 1.0 - frac, frac)
 }
 
-/// `ceil(x)` for `x` in `[0, 25]` without the library call, as a table index (at most
-/// [`QUARTER_POINTS`]).
+/// `ceil(x)` for `x` in `[0, 25]` without the library call, as a table index (below
+/// [`INDICES`] for any `x`).
 #[inline]
 fn ceil_small(x: f64) -> usize {
-    let i = x as i64;
-    let ceil = if (i as f64) < x { i + 1 } else { i };
-    (ceil as usize).min(QUARTER_POINTS)
+    // Adding 2^52 rounds x to the nearest integer, which the low bits of the sum then hold
+    // (no float-to-integer conversion).
+    const SHIFT: f64 = 4_503_599_627_370_496.0;
+    let shifted = x + SHIFT;
+    let nearest = shifted - SHIFT;
+    let index = (shifted.to_bits() & 0x1f) as usize;
+    index + usize::from(nearest < x)
 }
 
 /// Points per quarter of the output universe.
@@ -129,6 +133,13 @@ const QUARTER: f64 = 25.0;
 
 /// [`QUARTER`] as an index: the grid points `j = 0..25` of a quarter, `j / 25` its `t`.
 const QUARTER_POINTS: usize = 25;
+
+/// `25 k`, the first grid point of quarter `k` of the output universe (exact).
+const QUARTER_OFFSETS: [f64; 4] = [0.0, QUARTER, 2.0 * QUARTER, 3.0 * QUARTER];
+
+/// Entries of the tables indexed by [`ceil_small`]: every index its 5 low bits and one more can
+/// give (only `0..=25` occur), so that the look-ups need no bounds check.
+const INDICES: usize = 33;
 
 /// `sum_j (alpha + beta j/25)` and `sum_j (alpha + beta j/25) j` over the grid points
 /// `j_start <= j < j_end` of a quarter, `(0, 0)` for an empty range: the count, `sum j` and
@@ -155,15 +166,15 @@ const fn cumulative_squares(m: f64) -> f64 {
     m * (m + 1.0) * (2.0 * m + 1.0) / 6.0
 }
 
-/// A table of [`piece_sums`] over all `0 <= j_start, j_end <= 25`.
-type PieceTable = [[(f64, f64); QUARTER_POINTS + 1]; QUARTER_POINTS + 1];
+/// A table of [`piece_sums`] over all `j_start, j_end` below [`INDICES`].
+type PieceTable = [[(f64, f64); INDICES]; INDICES];
 
 const fn piece_table(alpha: f64, beta: f64) -> PieceTable {
-    let mut table = [[(0.0, 0.0); QUARTER_POINTS + 1]; QUARTER_POINTS + 1];
+    let mut table = [[(0.0, 0.0); INDICES]; INDICES];
     let mut j_start = 0;
-    while j_start <= QUARTER_POINTS {
+    while j_start < INDICES {
         let mut j_end = 0;
-        while j_end <= QUARTER_POINTS {
+        while j_end < INDICES {
             table[j_start][j_end] = piece_sums(j_start, j_end, alpha, beta);
             j_end += 1;
         }
@@ -185,18 +196,32 @@ fn add_piece(sums: &mut (f64, f64), offset: f64, (sum_a, sum_ja): (f64, f64)) {
     sums.1 += (offset * sum_a + sum_ja) / 100.0;
 }
 
-/// A constant piece `A = level` over `0 <= j < j_end` (`from_start`) or `j_end <= j < 25`:
-/// [`piece_sums`] with `alpha = level`, `beta = 0`, i.e. `(level count, level sum j)`
-/// (the `beta` terms are `+0` and `level count >= 0`, so adding them changes no bit).
+/// `(count, sum j)` of the grid points `0 <= j < j_end` ([`piece_sums`] with `alpha = 1`,
+/// `beta = 0`: exact integers), for each `j_end`.
+static FROM_START: [(f64, f64); INDICES] = counts_and_sums(true);
+/// `(count, sum j)` of the grid points `j_start <= j < 25`, for each `j_start`.
+static TO_END: [(f64, f64); INDICES] = counts_and_sums(false);
+
+const fn counts_and_sums(from_start: bool) -> [(f64, f64); INDICES] {
+    let mut table = [(0.0, 0.0); INDICES];
+    let mut j = 0;
+    while j < INDICES {
+        table[j] = if from_start {
+            piece_sums(0, j, 1.0, 0.0)
+        } else {
+            piece_sums(j, QUARTER_POINTS, 1.0, 0.0)
+        };
+        j += 1;
+    }
+    table
+}
+
+/// A constant piece `A = level` with `(count, sum j)` from [`FROM_START`] or [`TO_END`]:
+/// [`piece_sums`] with `alpha = level`, `beta = 0`, i.e. `(level count, level sum j)` (the
+/// `beta` terms are `+0` and `level count >= 0`, so adding them changes no bit).
 #[inline(always)]
-fn flat_piece(level: f64, j_end: usize, from_start: bool) -> (f64, f64) {
-    let (count, sum_j) = if from_start {
-        (j_end, j_end * j_end.saturating_sub(1) / 2)
-    } else {
-        let count = QUARTER_POINTS - j_end;
-        (count, (j_end + QUARTER_POINTS - 1) * count / 2)
-    };
-    (level * count as f64, level * sum_j as f64)
+fn flat_piece(level: f64, (count, sum_j): (f64, f64)) -> (f64, f64) {
+    (level * count, level * sum_j)
 }
 
 /// The larger of two numbers that are not NaN (both orders give the same bits: no operand is
@@ -253,32 +278,32 @@ pub fn schedule(x1: f64, x2: f64) -> Schedule {
     }
     let mut sums = (0.0, 0.0);
     for k in 0..4 {
+        let offset = QUARTER_OFFSETS[k];
         let (a, b) = (clip[k], clip[k + 1]);
         if a == 0.0 && b == 0.0 {
             // At most three adjacent sets fire: this quarter is all zero.
             continue;
         }
-        let offset = QUARTER * k as f64;
         if a >= 0.5 && b >= 0.5 {
             let j_fall = ceil_small(QUARTER * (1.0 - a));
             let j_cross = ceil_small(QUARTER * 0.5);
             let j_rise = ceil_small(QUARTER * b);
-            add_piece(&mut sums, offset, flat_piece(a, j_fall, true));
+            add_piece(&mut sums, offset, flat_piece(a, FROM_START[j_fall]));
             add_piece(&mut sums, offset, FALLING[j_fall][j_cross]);
             add_piece(&mut sums, offset, RISING[j_cross][j_rise]);
-            add_piece(&mut sums, offset, flat_piece(b, j_rise, false));
+            add_piece(&mut sums, offset, flat_piece(b, TO_END[j_rise]));
         } else if a <= b {
             let j_cross = ceil_small(QUARTER * a);
             let j_rise = ceil_small(QUARTER * b);
-            add_piece(&mut sums, offset, flat_piece(a, j_cross, true));
+            add_piece(&mut sums, offset, flat_piece(a, FROM_START[j_cross]));
             add_piece(&mut sums, offset, RISING[j_cross][j_rise]);
-            add_piece(&mut sums, offset, flat_piece(b, j_rise, false));
+            add_piece(&mut sums, offset, flat_piece(b, TO_END[j_rise]));
         } else {
             let j_fall = ceil_small(QUARTER * (1.0 - a));
             let j_cross = ceil_small(QUARTER * (1.0 - b));
-            add_piece(&mut sums, offset, flat_piece(a, j_fall, true));
+            add_piece(&mut sums, offset, flat_piece(a, FROM_START[j_fall]));
             add_piece(&mut sums, offset, FALLING[j_fall][j_cross]);
-            add_piece(&mut sums, offset, flat_piece(b, j_cross, false));
+            add_piece(&mut sums, offset, flat_piece(b, TO_END[j_cross]));
         }
     }
     // The end point u = 1 (t = 1 on the last quarter), where A = clip[4].
@@ -447,5 +472,8 @@ mod tests {
         assert_eq!(RISING[0][25], (300.0 / 25.0, 4900.0 / 25.0));
         assert_eq!(RISING[7][7], (0.0, 0.0));
         assert_eq!(FALLING[9][2], (0.0, 0.0));
+        assert_eq!(FROM_START[4], (4.0, 6.0));
+        assert_eq!(TO_END[22], (3.0, 69.0));
+        assert_eq!((FROM_START[0], TO_END[25]), ((0.0, 0.0), (0.0, 0.0)));
     }
 }
