@@ -457,14 +457,14 @@ impl Controller {
         params.validate()?;
         let nominal = ArmModel::new(&params.nominal)?;
         let paper_nominal = PaperNominal::from_model(&nominal);
-        let collocated_gains = CollocatedGains {
-            lambda: params.lambda,
-            k: params.k,
-            k_b: params.k_b,
-            phi_b: params.phi_b,
-            eps_e: params.eps_e,
-            eps_s: params.eps_s,
-        };
+        let collocated_gains = CollocatedGains::new(
+            params.lambda,
+            params.k,
+            params.k_b,
+            params.phi_b,
+            params.eps_e,
+            params.eps_s,
+        );
         let tip_rate_bound = match params.law {
             Law::TipRate => {
                 let bound = ModelErrorBound::new(&nominal, params.gamma, &params.uncertainty)

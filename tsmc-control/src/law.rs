@@ -4,7 +4,9 @@
 
 use flexlink_model::ArmModel;
 
-use crate::power::{sat, signed_power, signed_power_with_derivatives};
+use crate::power::{
+    sat, signed_power, signed_power_with_derivatives, signed_power_with_derivatives_ln,
+};
 
 /// Gains of the collocated law (docs/model.md, section 'Collocated law').
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -21,6 +23,25 @@ pub struct CollocatedGains {
     pub eps_e: f64,
     /// Regularisation half-width of `S_r(s)` \[rad/s\].
     pub eps_s: f64,
+    /// `ln(eps_e)`, which `S_p(e)`'s derivative in `p` needs inside the band: computed once by
+    /// [`CollocatedGains::new`] (it must equal `eps_e.ln()`).
+    pub ln_eps_e: f64,
+}
+
+impl CollocatedGains {
+    /// The gains `lambda` \[1/s\], `k`, `k_b` \[rad/s^2\], `phi_b` \[rad/s\], `eps_e` \[rad\] and
+    /// `eps_s` \[rad/s\], with `ln_eps_e = ln(eps_e)`.
+    pub fn new(lambda: f64, k: f64, k_b: f64, phi_b: f64, eps_e: f64, eps_s: f64) -> Self {
+        Self {
+            lambda,
+            k,
+            k_b,
+            phi_b,
+            eps_e,
+            eps_s,
+            ln_eps_e: eps_e.ln(),
+        }
+    }
 }
 
 /// What the collocated law is evaluated on.
@@ -59,7 +80,7 @@ pub struct CollocatedLaw {
 /// The collocated TSMC law of docs/model.md, section 'Sliding variable and torque'.
 #[inline]
 pub fn collocated(gains: &CollocatedGains, x: &CollocatedInputs) -> CollocatedLaw {
-    let sp = signed_power_with_derivatives(x.e, x.p, gains.eps_e);
+    let sp = signed_power_with_derivatives_ln(x.e, x.p, gains.eps_e, || gains.ln_eps_e);
     let s = x.e_dot + gains.lambda * sp.value;
     let a_r = x.theta_d_ddot - gains.lambda * (sp.d_dx * x.e_dot + sp.d_da * x.p_rate);
     let reaching = gains.k * signed_power(s, x.r, gains.eps_s) + gains.k_b * sat(s / gains.phi_b);
@@ -275,7 +296,7 @@ pub fn tip_rate(
 ) -> TipRateLaw {
     let g = &gains.collocated;
     let c = &x.collocated;
-    let sp = signed_power_with_derivatives(c.e, c.p, g.eps_e);
+    let sp = signed_power_with_derivatives_ln(c.e, c.p, g.eps_e, || g.ln_eps_e);
     let s = c.e_dot + g.lambda * sp.value + gains.gamma * x.tip_rate;
     let a_r = c.theta_d_ddot - g.lambda * (sp.d_dx * c.e_dot + sp.d_da * c.p_rate);
     let a = a_r - gains.gamma * x.free_tip_acceleration;

@@ -48,6 +48,19 @@ pub fn signed_power(x: f64, a: f64, eps: f64) -> f64 {
 /// expressions at `|x| = eps`.
 #[inline]
 pub fn signed_power_with_derivatives(x: f64, a: f64, eps: f64) -> SignedPower {
+    signed_power_with_derivatives_ln(x, a, eps, || eps.ln())
+}
+
+/// [`signed_power_with_derivatives`] with `ln eps` given by `ln_eps` (called only inside the
+/// band), so that a caller with a constant `eps` computes the logarithm once; `ln_eps()` must
+/// be `eps.ln()`.
+#[inline]
+pub fn signed_power_with_derivatives_ln(
+    x: f64,
+    a: f64,
+    eps: f64,
+    ln_eps: impl FnOnce() -> f64,
+) -> SignedPower {
     let ax = x.abs();
     if ax >= eps {
         let pow = ax.powf(a);
@@ -62,7 +75,7 @@ pub fn signed_power_with_derivatives(x: f64, a: f64, eps: f64) -> SignedPower {
         let eps_a2 = eps_a1 / eps;
         let l1 = (2.0 - a) * eps_a1;
         let l2 = (a - 1.0) * eps_a2;
-        let ln_eps = eps.ln();
+        let ln_eps = ln_eps();
         let dl1_da = eps_a1 * ((2.0 - a) * ln_eps - 1.0);
         let dl2_da = eps_a2 * ((a - 1.0) * ln_eps + 1.0);
         SignedPower {

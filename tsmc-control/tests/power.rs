@@ -78,3 +78,33 @@ fn band_coefficients_of_section_3() {
     let slope0 = signed_power_with_derivatives(0.0, a, eps).d_dx;
     assert!((slope0 - (2.0 - a) * eps.powf(a - 1.0)).abs() < 1e-12 * slope0);
 }
+
+#[test]
+fn a_logarithm_of_eps_given_once_gives_the_bits_of_the_computed_one() {
+    use std::cell::Cell;
+    use tsmc_control::power::signed_power_with_derivatives_ln;
+    let bits = |s: tsmc_control::power::SignedPower| {
+        [s.value.to_bits(), s.d_dx.to_bits(), s.d_da.to_bits()]
+    };
+    for eps in [1e-4f64, 1e-3, 0.3] {
+        let ln_eps = eps.ln();
+        for a in [0.55, 0.75, 0.96] {
+            let asked = Cell::new(0);
+            for k in -300..=300 {
+                // |x| up to 3 eps: inside and outside the band, and its edges.
+                let x = eps * (k as f64 / 100.0);
+                let given = signed_power_with_derivatives_ln(x, a, eps, || {
+                    asked.set(asked.get() + 1);
+                    ln_eps
+                });
+                assert_eq!(
+                    bits(given),
+                    bits(signed_power_with_derivatives(x, a, eps)),
+                    "x = {x:e}, a = {a}, eps = {eps:e}"
+                );
+            }
+            // Only the points inside the band (|k| < 100) need the logarithm.
+            assert_eq!(asked.get(), 199, "a = {a}, eps = {eps:e}");
+        }
+    }
+}

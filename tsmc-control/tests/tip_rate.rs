@@ -14,14 +14,7 @@ use tsmc_control::{
 
 fn gains() -> TipRateGains {
     TipRateGains {
-        collocated: CollocatedGains {
-            lambda: 10.0,
-            k: 10.0,
-            k_b: 3.0,
-            phi_b: 1e-3,
-            eps_e: 1e-4,
-            eps_s: 1e-3,
-        },
+        collocated: CollocatedGains::new(10.0, 10.0, 3.0, 1e-3, 1e-4, 1e-3),
         gamma: 2.0,
         reaching_fraction: 0.5,
     }
