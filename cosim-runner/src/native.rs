@@ -160,12 +160,25 @@ fn run_native_with_arm(
     };
     controller.initialize(0.0, &measurement(&arm, &x), &external);
     observe(0, &arm, &x, controller.outputs());
+    // `k as f64` for the step k, counted in floating point (exact below 2^53).
+    let mut k_float = 0.0;
     for k in 0..steps {
-        let tc = k as f64 * h;
+        let tc = k_float * h;
+        k_float += 1.0;
         // As the plant FMU holds it: `u + tau_d` with the external `tau_d = 0`.
         let held = controller.outputs().u + 0.0;
-        let torque = |t: f64| held + profile.map_or(0.0, |p| p.torque(t));
-        advance(&arm, &mut x, tc, h, &torque, &setup.integrator);
+        // One closure per case, so that no stage asks whether there is a disturbance.
+        match &profile {
+            Some(p) => advance(
+                &arm,
+                &mut x,
+                tc,
+                h,
+                &|t| held + p.torque(t),
+                &setup.integrator,
+            ),
+            None => advance(&arm, &mut x, tc, h, &|_| held + 0.0, &setup.integrator),
+        };
         // The outputs are read where the controller keeps them (`outputs`), not copied.
         controller.step(tc, h, &measurement(&arm, &x), &external);
         observe(k + 1, &arm, &x, controller.outputs());

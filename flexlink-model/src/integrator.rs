@@ -1,6 +1,7 @@
 //! Fixed-step explicit Runge–Kutta integration of the equations of motion
 //! (docs/model.md, section 'Equations of motion').
 
+use crate::model::settle_at_rest;
 use crate::{ArmModel, ArmState, Modes, MAX_MODES};
 
 /// Integration method (fixed step, explicit).
@@ -159,15 +160,19 @@ fn advance_fixed<F: Fn(f64) -> f64 + ?Sized, const N: usize>(
     let substeps = substep_count(h, settings.max_substep);
     let dt = h / substeps as f64;
     let mut x = Phase::<N>::of(state);
-    for k in 0..substeps {
-        let t = t0 + k as f64 * dt;
+    // `k as f64` for the substep k, counted in floating point (exact below 2^53).
+    let mut k = 0.0;
+    for _ in 0..substeps {
+        let t = t0 + k * dt;
         x = match settings.method {
             Method::Rk4 => rk4_step(model, &x, t, dt, torque),
             Method::Rk6 => rk6_step(model, &x, t, dt, torque),
         };
+        k += 1.0;
     }
+    // `ArmState::settle_at_rest` on the active components (the others are 0).
+    x.settle_at_rest();
     x.store(state);
-    state.settle_at_rest();
     substeps * settings.method.stages()
 }
 
@@ -257,6 +262,17 @@ impl<const N: usize> Phase<N> {
         x.q.copy_from_slice(&s.q[..N]);
         x.q_dot.copy_from_slice(&s.q_dot[..N]);
         x
+    }
+
+    /// [`ArmState::settle_at_rest`] on these components.
+    #[inline(always)]
+    fn settle_at_rest(&mut self) {
+        settle_at_rest(&mut self.theta);
+        settle_at_rest(&mut self.theta_dot);
+        self.q
+            .iter_mut()
+            .chain(self.q_dot.iter_mut())
+            .for_each(settle_at_rest);
     }
 
     /// Writes the active components into `s`; the others are left as they are (0).

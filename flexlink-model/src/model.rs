@@ -39,17 +39,20 @@ impl ArmState {
     /// modes are 0 already.
     #[inline]
     pub fn settle_at_rest(&mut self) {
-        let snap = |x: &mut f64| {
-            if x.abs() < AT_REST {
-                *x = 0.0;
-            }
-        };
-        snap(&mut self.theta);
-        snap(&mut self.theta_dot);
+        settle_at_rest(&mut self.theta);
+        settle_at_rest(&mut self.theta_dot);
         self.q
             .iter_mut()
             .chain(self.q_dot.iter_mut())
-            .for_each(snap);
+            .for_each(settle_at_rest);
+    }
+}
+
+/// Sets `x` to exactly 0 if its magnitude is below [`AT_REST`] ([`ArmState::settle_at_rest`]).
+#[inline(always)]
+pub(crate) fn settle_at_rest(x: &mut f64) {
+    if x.abs() < AT_REST {
+        *x = 0.0;
     }
 }
 
