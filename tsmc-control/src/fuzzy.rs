@@ -143,7 +143,7 @@ const INDICES: usize = 33;
 
 /// `sum_j (alpha + beta j/25)` and `sum_j (alpha + beta j/25) j` over the grid points
 /// `j_start <= j < j_end` of a quarter, `(0, 0)` for an empty range: the count, `sum j` and
-/// `sum j^2` are exact integers (at most 29 400) and the two sums are
+/// `sum j^2` are exact integers (below 2^16) and the two sums are
 /// `alpha count + beta (sum j)/25` and `alpha (sum j) + beta (sum j^2)/25`, rounded in that
 /// order. Evaluated at compile time for the falling and rising pieces ([`FALLING`],
 /// [`RISING`]), whose `alpha`, `beta` are constants.
