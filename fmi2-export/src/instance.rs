@@ -21,7 +21,7 @@ use crate::fsm::{check_get, check_set, Call, FsmState, Interface};
 use crate::logging::{Logger, LOG_EVENTS};
 use crate::sys::{fmi2DoStepStatus, fmi2LastSuccessfulTime, fmi2PendingStatus, fmi2Terminated};
 use crate::sys::{fmi2Status, fmi2StatusKind};
-use crate::vr_index::VariableIndex;
+use crate::vr_index::{key, Remembered, VariableIndex};
 
 /// Tag at the start of every live [`Instance`], to reject pointers that are obviously no instance.
 pub(crate) const INSTANCE_TAG: u64 = u64::from_le_bytes(*b"FLXFMI2I");
@@ -118,6 +118,10 @@ pub struct Instance {
     resource_location: Option<PathBuf>,
     visible: bool,
     pub(crate) index: VariableIndex,
+    /// The value-reference arrays of the latest `fmi2GetReal` and `fmi2SetReal`, with their
+    /// masks: a master that calls with the same arrays on every step has them looked up once.
+    real_reads: Remembered,
+    real_writes: Remembered,
     /// The value reference of the independent variable, which the layer answers itself.
     independent: Option<ValueReference>,
     pub(crate) model: Box<dyn Model>,
@@ -202,6 +206,8 @@ impl Instance {
             resource_location,
             visible,
             index,
+            real_reads: Remembered::default(),
+            real_writes: Remembered::default(),
             independent,
             model,
             progress: Progress::new(definition),
@@ -444,15 +450,19 @@ impl Instance {
 
     /// Whether every one of `vrs` names a variable of type `base` whose Get passes all checks
     /// in the current state, and no initialization is pending: the fast path of the Get
-    /// functions, which then skip the checks that would report a culprit.
+    /// functions, which then skip the checks that would report a culprit. A Real array is
+    /// tested with the mask remembered for its contents ([`Remembered`]).
     #[inline]
-    fn readable_without_checks(&self, vrs: &[ValueReference], base: BaseType) -> bool {
+    fn readable_without_checks(&mut self, vrs: &[ValueReference], base: BaseType) -> bool {
         let p = &self.progress;
         // The call itself must be allowed even when it names no value reference.
         if !Call::GetValues.is_allowed_in(p.state)
             || (p.state == FsmState::InitializationMode && p.needs_initialize)
         {
             return false;
+        }
+        if base == BaseType::Real {
+            return self.real_reads.read_mask(&self.index, vrs) & key(base, p.state) != 0;
         }
         self.index.all_readable(vrs, base, p.state)
     }
@@ -487,7 +497,7 @@ impl Instance {
     /// current state to the value beside it: the fast path of the Set functions.
     #[inline]
     fn settable_without_checks<T: Copy>(
-        &self,
+        &mut self,
         vrs: &[ValueReference],
         values: &[T],
         base: BaseType,
@@ -495,14 +505,25 @@ impl Instance {
     ) -> bool {
         let state = self.progress.state;
         // The call itself must be allowed even when it names no value reference.
-        set_call(base).is_allowed_in(state)
-            && self.index.all_settable(vrs, values, base, state, as_f64)
+        if !set_call(base).is_allowed_in(state) {
+            return false;
+        }
+        if base == BaseType::Real {
+            let (mask, bounds) = self.real_writes.write_mask(&self.index, vrs);
+            // Every value tested, without branching per value.
+            let accepted = values
+                .iter()
+                .zip(bounds)
+                .fold(true, |all, (&value, b)| all & b.accepts(as_f64(value)));
+            return mask & key(base, state) != 0 && accepted;
+        }
+        self.index.all_settable(vrs, values, base, state, as_f64)
     }
 
     /// The checks of the Set functions, all before any write (skipped when the fast path shows
     /// they pass).
     fn check_settable<T: Copy>(
-        &self,
+        &mut self,
         vrs: &[ValueReference],
         values: &[T],
         base: BaseType,

@@ -122,6 +122,84 @@ impl Fast {
     }
 }
 
+/// The interval `[low, high]` a value of a Set must lie in: the declared range narrowed to the
+/// finite numbers, so that one pair of comparisons tests both "finite" and "within `[min, max]`"
+/// (a NaN fails both comparisons, an infinity one of them).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bounds {
+    pub low: f64,
+    pub high: f64,
+}
+
+impl Bounds {
+    /// `[max(min, -f64::MAX), min(max, f64::MAX)]`; a NaN bound (an undeclared value
+    /// reference) gives an interval no value lies in.
+    fn of(min: f64, max: f64) -> Self {
+        if min.is_nan() || max.is_nan() {
+            return Bounds {
+                low: f64::NAN,
+                high: f64::NAN,
+            };
+        }
+        Bounds {
+            low: min.max(-f64::MAX),
+            high: max.min(f64::MAX),
+        }
+    }
+
+    /// Whether `value` is finite and within the declared range ([`Access::accepts`]).
+    #[inline]
+    pub fn accepts(&self, value: f64) -> bool {
+        (value >= self.low) & (value <= self.high)
+    }
+}
+
+/// A value-reference array that a Get or Set was made with, remembered with what the fast path
+/// tests of it: its mask ([`VariableIndex::readable_mask`] or
+/// [`VariableIndex::settable_mask`]) and, for a Set, the [`Bounds`] of each position. A call
+/// whose array has the same contents (compared on each call: the comparison stands in for the
+/// per-value lookups) tests the state against the mask, and each value against its bounds.
+#[derive(Clone, Debug, Default)]
+pub struct Remembered {
+    vrs: Vec<ValueReference>,
+    mask: u64,
+    bounds: Vec<Bounds>,
+}
+
+impl Remembered {
+    /// The mask of a Get of `vrs`, from the remembered array when `vrs` has its contents, else
+    /// computed and remembered.
+    #[inline]
+    pub fn read_mask(&mut self, index: &VariableIndex, vrs: &[ValueReference]) -> u64 {
+        if self.vrs.as_slice() != vrs {
+            self.forget_and_take(vrs);
+            self.mask = index.readable_mask(vrs);
+        }
+        self.mask
+    }
+
+    /// The mask of a Set of `vrs` and the bounds of its positions, remembered as for
+    /// [`Self::read_mask`].
+    #[inline]
+    pub fn write_mask(
+        &mut self,
+        index: &VariableIndex,
+        vrs: &[ValueReference],
+    ) -> (u64, &[Bounds]) {
+        if self.vrs.as_slice() != vrs {
+            self.forget_and_take(vrs);
+            self.mask = index.settable_mask(vrs, &mut self.bounds);
+        }
+        (self.mask, &self.bounds)
+    }
+
+    #[cold]
+    fn forget_and_take(&mut self, vrs: &[ValueReference]) {
+        self.vrs.clear();
+        self.vrs.extend_from_slice(vrs);
+    }
+}
+
 /// A table position with the variable's [`Access`], side by side so that the fast path makes
 /// one lookup.
 #[derive(Clone, Copy, Debug)]
@@ -245,6 +323,34 @@ impl VariableIndex {
         }
     }
 
+    /// The mask a Get of the whole of `vrs` is tested with: the AND of each value's Get mask
+    /// (0 for an undeclared one), so that `mask & key(base, state) != 0` iff every one of
+    /// `vrs` is of type `base` and readable in `state` (the answer of [`Self::all_readable`]).
+    pub fn readable_mask(&self, vrs: &[ValueReference]) -> u64 {
+        vrs.iter().fold(!0, |mask, &vr| mask & self.fast_of(vr).get)
+    }
+
+    /// The Set counterpart of [`Self::readable_mask`], with the interval each value of a Set
+    /// must lie in, per position (see [`Bounds`]).
+    pub fn settable_mask(&self, vrs: &[ValueReference], bounds: &mut Vec<Bounds>) -> u64 {
+        bounds.clear();
+        vrs.iter().fold(!0, |mask, &vr| {
+            let fast = self.fast_of(vr);
+            bounds.push(Bounds::of(fast.min, fast.max));
+            mask & fast.set
+        })
+    }
+
+    /// The dense fast-path entry of `vr`, built from its [`Access`] when the index is sparse.
+    #[inline]
+    fn fast_of(&self, vr: ValueReference) -> Fast {
+        if self.sparse.is_empty() {
+            *self.fast.get(vr as usize).unwrap_or(&ABSENT_FAST)
+        } else {
+            Fast::of(self.access(vr))
+        }
+    }
+
     /// The [`Access`] of `vr`; [`Access::NONE`] if it is not declared.
     #[inline]
     pub fn access(&self, vr: ValueReference) -> &Access {
@@ -329,6 +435,7 @@ mod tests {
             assert_eq!(access.base, v.base_type());
             let index = VariableIndex::new(std::slice::from_ref(&v));
             let vr = v.value_reference;
+            let (mut reads, mut writes) = (Remembered::default(), Remembered::default());
             for state in FsmState::ALL {
                 // The dense masks answer as `Access` does, for every base type asked.
                 for base in bases {
@@ -350,7 +457,28 @@ mod tests {
                             settable && access.accepts(x),
                             "{x} for {v:?} as {base:?} in {state:?}"
                         );
+                        // The remembered mask and bounds answer the same, remembered fresh or
+                        // from an earlier call with the same array.
+                        for remembered in [&mut Remembered::default(), &mut writes] {
+                            let (mask, bounds) = remembered.write_mask(&index, &[vr]);
+                            assert_eq!(
+                                mask & key(base, state) != 0 && bounds[0].accepts(x),
+                                settable && access.accepts(x),
+                                "remembered: {x} for {v:?} as {base:?} in {state:?}"
+                            );
+                        }
                     }
+                    for remembered in [&mut Remembered::default(), &mut reads] {
+                        assert_eq!(
+                            remembered.read_mask(&index, &[vr]) & key(base, state) != 0,
+                            readable,
+                            "remembered: {v:?} {base:?} {state:?}"
+                        );
+                    }
+                    let undeclared = Remembered::default().read_mask(&index, &[vr, vr + 100]);
+                    assert_eq!(undeclared & key(base, state), 0, "undeclared");
+                    let (mask, _) = Remembered::default().write_mask(&index, &[vr + 100, vr]);
+                    assert_eq!(mask & key(base, state), 0, "undeclared");
                 }
                 assert_eq!(Access::NONE.readable_in | Access::NONE.settable_in, 0);
                 let readable = Call::GetValues.is_allowed_in(state) && check_get(state, &v).is_ok();
