@@ -387,6 +387,29 @@ pub trait VariableAccess {
         }
         Ok(())
     }
+
+    /// Where the Real accessor of `vr` is in the model's list of accessors (one per variable,
+    /// [`fmu_variables!`](crate::fmu_variables) lists them in declaration order; `hint`, the
+    /// variable's position in the table, is looked at first), for the plans of
+    /// [`VariableAccess::read_reals`] and [`VariableAccess::write_reals`]. `None` (the default,
+    /// a model without such a list) makes the layer use `get_reals`/`set_reals`.
+    fn real_accessor(&self, _vr: ValueReference, _hint: usize) -> Option<u32> {
+        None
+    }
+
+    /// Reads into `out` through the accessors at the positions `plan` lists (from
+    /// [`VariableAccess::real_accessor`], made once for a value-reference array the master
+    /// calls with again and again): no switch over the value references. The error is the
+    /// index of the first position not served.
+    fn read_reals(&self, _plan: &[u32], _out: &mut [f64]) -> Result<(), usize> {
+        Err(0)
+    }
+
+    /// Writes `values` through the accessors at the positions `plan` lists, in order; the
+    /// error is the index of the first one not accepted.
+    fn write_reals(&mut self, _plan: &[u32], _values: &[f64]) -> Result<(), usize> {
+        Err(0)
+    }
 }
 
 /// The per-model behaviour behind an [`FmuDefinition`]: its values ([`VariableAccess`]), its

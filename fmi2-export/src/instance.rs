@@ -243,12 +243,22 @@ impl Instance {
 
     /// Refuses `call` unless the current state allows it; the refusal changes nothing. In the
     /// error state the message names the error that put the instance there.
+    #[inline]
     pub fn require(&self, call: Call) -> Outcome {
         let state = self.progress.state;
-        let other_interface = call.interface().filter(|&i| i != self.interface);
-        if other_interface.is_none() && call.is_allowed_in(state) {
+        let same_interface = call.interface().is_none_or(|i| i == self.interface);
+        if same_interface && call.is_allowed_in(state) {
             return Ok(());
         }
+        Err(self.refusal_of(call))
+    }
+
+    /// The refusal of `call`, which the current state does not allow ([`Self::require`]).
+    #[cold]
+    #[inline(never)]
+    fn refusal_of(&self, call: Call) -> Refusal {
+        let state = self.progress.state;
+        let other_interface = call.interface().filter(|&i| i != self.interface);
         let why = match (&self.error_cause, state) {
             (Some(cause), FsmState::Error) => format!(
                 "state error, entered by the earlier error \"{cause}\"; only fmi2Reset, \
@@ -258,18 +268,18 @@ impl Instance {
             _ => format!("state {}", state.name()),
         };
         if let Some(interface) = other_interface {
-            return Err(Refusal::wrong_state(format!(
+            return Refusal::wrong_state(format!(
                 "a function of {} only, and this is a {} instance (in {why})",
                 interface.name(),
                 self.interface.name()
-            )));
+            ));
         }
         if call == Call::CancelStep {
-            return Err(Refusal::wrong_state(format!(
+            return Refusal::wrong_state(format!(
                 "no asynchronous step is ever in progress ({why})"
-            )));
+            ));
         }
-        Err(Refusal::wrong_state(format!("not allowed in {why}")))
+        Refusal::wrong_state(format!("not allowed in {why}"))
     }
 
     /// Puts the instance into the error state after a refusal that calls for it, keeping the
@@ -454,6 +464,12 @@ impl Instance {
     /// tested with the mask remembered for its contents ([`Remembered`]).
     #[inline]
     fn readable_without_checks(&mut self, vrs: &[ValueReference], base: BaseType) -> bool {
+        // Remembered first, whatever the state: the read that follows the checks uses the plan
+        // of the array it was called with.
+        let remembered = (base == BaseType::Real).then(|| {
+            self.real_reads
+                .read_mask(&self.index, self.model.as_ref(), vrs)
+        });
         let p = &self.progress;
         // The call itself must be allowed even when it names no value reference.
         if !Call::GetValues.is_allowed_in(p.state)
@@ -461,10 +477,10 @@ impl Instance {
         {
             return false;
         }
-        if base == BaseType::Real {
-            return self.real_reads.read_mask(&self.index, vrs) & key(base, p.state) != 0;
+        match remembered {
+            Some(mask) => mask & key(base, p.state) != 0,
+            None => self.index.all_readable(vrs, base, p.state),
         }
-        self.index.all_readable(vrs, base, p.state)
     }
 
     /// The checks of the Get functions (skipped when the fast path shows they pass), and the
@@ -504,12 +520,15 @@ impl Instance {
         as_f64: impl Fn(T) -> f64,
     ) -> bool {
         let state = self.progress.state;
-        // The call itself must be allowed even when it names no value reference.
-        if !set_call(base).is_allowed_in(state) {
-            return false;
-        }
         if base == BaseType::Real {
-            let (mask, bounds) = self.real_writes.write_mask(&self.index, vrs);
+            // Remembered whatever the state, as for a Get.
+            let (mask, bounds) = self
+                .real_writes
+                .write_mask(&self.index, self.model.as_ref(), vrs);
+            // The call itself must be allowed even when it names no value reference.
+            if !set_call(base).is_allowed_in(state) {
+                return false;
+            }
             // Every value tested, without branching per value.
             let accepted = values
                 .iter()
@@ -517,7 +536,8 @@ impl Instance {
                 .fold(true, |all, (&value, b)| all & b.accepts(as_f64(value)));
             return mask & key(base, state) != 0 && accepted;
         }
-        self.index.all_settable(vrs, values, base, state, as_f64)
+        set_call(base).is_allowed_in(state)
+            && self.index.all_settable(vrs, values, base, state, as_f64)
     }
 
     /// The checks of the Set functions, all before any write (skipped when the fast path shows
@@ -592,7 +612,13 @@ impl Instance {
                     }
                 })
             }
-            _ => self.model.get_reals(vrs, out).map_err(not_served),
+            _ => match self.real_reads.plan() {
+                Some(plan) => self
+                    .model
+                    .read_reals(plan, out)
+                    .map_err(|k| not_served(vrs.get(k).copied().unwrap_or_default())),
+                None => self.model.get_reals(vrs, out).map_err(not_served),
+            },
         }
     }
 
@@ -621,7 +647,13 @@ impl Instance {
     /// call of [`VariableAccess::set_reals`](crate::VariableAccess::set_reals).
     pub fn set_real(&mut self, vrs: &[ValueReference], values: &[f64]) -> Outcome {
         self.check_settable(vrs, values, BaseType::Real, check_real, |v| v)?;
-        let result = self.model.set_reals(vrs, values);
+        let result = match self.real_writes.plan() {
+            Some(plan) => self
+                .model
+                .write_reals(plan, values)
+                .map_err(|k| vrs.get(k).copied().unwrap_or_default()),
+            None => self.model.set_reals(vrs, values),
+        };
         self.written(result)
     }
 
@@ -649,34 +681,58 @@ impl Instance {
     /// `fmi2DoStep`.
     pub fn do_step(&mut self, current_time: f64, step: f64) -> Outcome {
         self.require(Call::DoStep)?;
-        if !(step.is_finite() && step > 0.0) {
-            return Err(Refusal::error(format!(
-                "communicationStepSize = {step:?} must be finite and > 0"
-            )));
-        }
         let expected = self.progress.next_time;
-        let tolerance = TIME_TOLERANCE * expected.abs().max(step);
-        if !current_time.is_finite() || (current_time - expected).abs() > tolerance {
-            return Err(Refusal::error(format!(
-                "currentCommunicationPoint = {current_time:?}, but the expected communication point is {expected:?}"
-            )));
-        }
         let end = current_time + step;
-        if let Some(stop) = self.progress.stop_time {
-            if end > stop + TIME_TOLERANCE * stop.abs().max(step) {
-                return Err(Refusal::error(format!(
-                    "a step from {current_time:?} by {step:?} ends at {end:?}, past stopTime = {stop:?}"
-                )));
-            }
+        // One test on the passing path; the refusal says which check failed.
+        let step_valid = step.is_finite() && step > 0.0;
+        let at_expected = current_time.is_finite()
+            && (current_time - expected).abs() <= TIME_TOLERANCE * expected.abs().max(step);
+        let before_stop = self
+            .progress
+            .stop_time
+            .is_none_or(|stop| end <= stop + TIME_TOLERANCE * stop.abs().max(step));
+        if !(step_valid && at_expected && before_stop) {
+            return Err(self.step_refusal(current_time, step));
         }
         if let Err(e) = self.model.do_step(current_time, step) {
-            self.progress.last_successful_time = current_time;
-            let what = format!("the step from t = {current_time:?} by {step:?} failed");
-            return Err(self.model_failed(&what, e));
+            return Err(self.step_failed(current_time, step, e));
         }
         self.progress.next_time = end;
         self.progress.last_successful_time = end;
         Ok(())
+    }
+
+    /// Why `fmi2DoStep(current_time, step)` is refused: the first of its checks that fails
+    /// (the step size, the communication point, the stop time).
+    #[cold]
+    #[inline(never)]
+    fn step_refusal(&self, current_time: f64, step: f64) -> Refusal {
+        if !(step.is_finite() && step > 0.0) {
+            return Refusal::error(format!(
+                "communicationStepSize = {step:?} must be finite and > 0"
+            ));
+        }
+        let expected = self.progress.next_time;
+        let tolerance = TIME_TOLERANCE * expected.abs().max(step);
+        if !current_time.is_finite() || (current_time - expected).abs() > tolerance {
+            return Refusal::error(format!(
+                "currentCommunicationPoint = {current_time:?}, but the expected communication point is {expected:?}"
+            ));
+        }
+        let end = current_time + step;
+        let stop = self.progress.stop_time.unwrap_or(f64::NAN);
+        Refusal::error(format!(
+            "a step from {current_time:?} by {step:?} ends at {end:?}, past stopTime = {stop:?}"
+        ))
+    }
+
+    /// The refusal of a step the model failed, with the state it leaves.
+    #[cold]
+    #[inline(never)]
+    fn step_failed(&mut self, current_time: f64, step: f64, error: ModelError) -> Refusal {
+        self.progress.last_successful_time = current_time;
+        let what = format!("the step from t = {current_time:?} by {step:?} failed");
+        self.model_failed(&what, error)
     }
 
     /// `fmi2CancelStep`: steps are never asynchronous, so this is always refused.

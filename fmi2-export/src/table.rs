@@ -182,6 +182,64 @@ pub const fn knowns<const N: usize>(
     out
 }
 
+/// One variable's Real reader in the list [`fmu_variables!`](crate::fmu_variables) generates:
+/// its value reference and the function reading it (`None` for another base type).
+pub type RealReader<M> = (ValueReference, fn(&M) -> Option<f64>);
+
+/// One variable's Real writer: its value reference and the function writing it (`false` when
+/// it is not stored or of another base type).
+pub type RealWriter<M> = (ValueReference, fn(&mut M, f64) -> bool);
+
+/// The position of `vr` in `accessors`: `hint` when it is there (the table position, where
+/// the generated list has it), else the first match.
+pub fn accessor_position<F>(
+    accessors: &[(ValueReference, F)],
+    vr: ValueReference,
+    hint: usize,
+) -> Option<u32> {
+    let position = match accessors.get(hint) {
+        Some((at, _)) if *at == vr => Some(hint),
+        _ => accessors.iter().position(|(at, _)| *at == vr),
+    };
+    position.and_then(|p| u32::try_from(p).ok())
+}
+
+/// `out[k]` = the reader at `plan[k]` applied to `model`; the error is the first `k` not
+/// served.
+#[inline(always)]
+pub fn read_planned<M>(
+    model: &M,
+    readers: &[RealReader<M>],
+    plan: &[u32],
+    out: &mut [f64],
+) -> Result<(), usize> {
+    for (k, (slot, &at)) in out.iter_mut().zip(plan).enumerate() {
+        match readers.get(at as usize).and_then(|(_, read)| read(model)) {
+            Some(value) => *slot = value,
+            None => return Err(k),
+        }
+    }
+    Ok(())
+}
+
+/// The writer at `plan[k]` applied to `values[k]`, in order; the error is the first `k` not
+/// accepted.
+#[inline(always)]
+pub fn write_planned<M>(
+    model: &mut M,
+    writers: &[RealWriter<M>],
+    plan: &[u32],
+    values: &[f64],
+) -> Result<(), usize> {
+    for (k, (&at, &value)) in plan.iter().zip(values).enumerate() {
+        match writers.get(at as usize) {
+            Some((_, write)) if write(model, value) => {}
+            _ => return Err(k),
+        }
+    }
+    Ok(())
+}
+
 /// Whether two field paths are the same once the spaces `stringify!` may put between tokens
 /// are ignored (`"parameters . e1"` and `"parameters.e1"`).
 pub fn same_path(declared: &str, asked: &str) -> bool {
@@ -227,6 +285,23 @@ pub fn same_path(declared: &str, asked: &str) -> bool {
 /// assert_eq!(Spring::variable_of_field("stiffness"), Some("k"));
 /// assert_eq!(VARIABLES[4].derivative_of, Some(vr::X_1));
 /// assert_eq!(spring.get_real(vr::DER_X_1), Some(0.0));
+///
+/// // A plan: the positions of the accessors of an array, found once (the hint is the table
+/// // position; a wrong one costs a search), then used without a switch.
+/// let plan: Vec<u32> = [(vr::X_SUM, 3), (vr::STIFFNESS, 7)]
+///     .iter()
+///     .map(|&(v, hint)| spring.real_accessor(v, hint).unwrap())
+///     .collect();
+/// assert_eq!(spring.real_accessor(99, 0), None, "undeclared");
+/// let mut both = [0.0; 2];
+/// spring.read_reals(&plan, &mut both).unwrap();
+/// assert_eq!(both, [3.0, 5.0]);
+/// assert_eq!(spring.write_reals(&plan, &[1.0, 2.0]), Err(0), "x_sum is not written");
+/// assert_eq!(spring.write_reals(&plan[1..], &[7.0]), Ok(()));
+/// assert_eq!(spring.stiffness, 7.0);
+/// let modes = [spring.real_accessor(vr::MODES, 1).unwrap()];
+/// assert_eq!(spring.read_reals(&modes, &mut both[..1]), Err(0), "modes is no Real");
+/// spring.set_real(vr::STIFFNESS, 5.0);
 ///
 /// let mut out = StateWriter::new();
 /// spring.write_variables(&mut out);
@@ -282,7 +357,40 @@ macro_rules! fmu_variables {
             )*
         ];
 
+        impl $model {
+            /// The Real reader of each variable, in declaration order (`None` for one of
+            /// another base type): what a Get with a plan calls, one indirect call per value.
+            #[allow(unused_variables)]
+            const REAL_READERS: &'static [$crate::table::RealReader<$model>] = &[
+                $(
+                    (vr::$name, |model: &$model| {
+                        $crate::fmu_variables!(@get model, real, $access($($place)*))
+                    }),
+                )*
+            ];
+
+            /// The Real writer of each variable, in declaration order (`false` for one that is
+            /// not stored or of another base type).
+            #[allow(unused_variables)]
+            const REAL_WRITERS: &'static [$crate::table::RealWriter<$model>] = &[
+                $(
+                    (vr::$name, |model: &mut $model, value: f64| {
+                        $crate::fmu_variables!(@set model, set_real, value, $access($($place)*))
+                    }),
+                )*
+            ];
+        }
+
         impl $crate::VariableAccess for $model {
+            fn real_accessor(&self, value_reference: $crate::ValueReference, hint: usize) -> Option<u32> {
+                $crate::table::accessor_position(Self::REAL_READERS, value_reference, hint)
+            }
+            fn read_reals(&self, plan: &[u32], out: &mut [f64]) -> Result<(), usize> {
+                $crate::table::read_planned(self, Self::REAL_READERS, plan, out)
+            }
+            fn write_reals(&mut self, plan: &[u32], values: &[f64]) -> Result<(), usize> {
+                $crate::table::write_planned(self, Self::REAL_WRITERS, plan, values)
+            }
             // Inlined into `get_reals`/`set_reals`, the one loop per Get/Set call.
             #[inline(always)]
             fn get_real(&self, value_reference: $crate::ValueReference) -> Option<f64> {

@@ -5,7 +5,7 @@
 //! Beside each position it keeps the variable's [`Access`]: what the fast path of Get and Set
 //! checks, precomputed from the rules of [`crate::fsm`] so that the two cannot disagree.
 
-use crate::definition::{BaseType, ValueReference, Variable, VariableType};
+use crate::definition::{BaseType, ValueReference, Variable, VariableAccess, VariableType};
 use crate::fsm::{check_get, check_set, Call, FsmState};
 
 /// The call that sets `variable`: `fmi2SetReal` for a Real, which continuous-time mode allows
@@ -159,20 +159,32 @@ impl Bounds {
 /// [`VariableIndex::settable_mask`]) and, for a Set, the [`Bounds`] of each position. A call
 /// whose array has the same contents (compared on each call: the comparison stands in for the
 /// per-value lookups) tests the state against the mask, and each value against its bounds.
+///
+/// With them it keeps the model's plan for the array: the position of each value's Real
+/// accessor ([`crate::VariableAccess::real_accessor`]), so that the values are read or written
+/// without a switch over the value references.
 #[derive(Clone, Debug, Default)]
 pub struct Remembered {
     vrs: Vec<ValueReference>,
     mask: u64,
     bounds: Vec<Bounds>,
+    plan: Vec<u32>,
+    /// Whether every one of `vrs` has an accessor in `plan`.
+    planned: bool,
 }
 
 impl Remembered {
     /// The mask of a Get of `vrs`, from the remembered array when `vrs` has its contents, else
     /// computed and remembered.
     #[inline]
-    pub fn read_mask(&mut self, index: &VariableIndex, vrs: &[ValueReference]) -> u64 {
+    pub fn read_mask(
+        &mut self,
+        index: &VariableIndex,
+        model: &dyn VariableAccess,
+        vrs: &[ValueReference],
+    ) -> u64 {
         if self.vrs.as_slice() != vrs {
-            self.forget_and_take(vrs);
+            self.forget_and_take(index, model, vrs);
             self.mask = index.readable_mask(vrs);
         }
         self.mask
@@ -184,19 +196,48 @@ impl Remembered {
     pub fn write_mask(
         &mut self,
         index: &VariableIndex,
+        model: &dyn VariableAccess,
         vrs: &[ValueReference],
     ) -> (u64, &[Bounds]) {
         if self.vrs.as_slice() != vrs {
-            self.forget_and_take(vrs);
+            self.forget_and_take(index, model, vrs);
             self.mask = index.settable_mask(vrs, &mut self.bounds);
         }
         (self.mask, &self.bounds)
     }
 
+    /// The plan of the remembered array, if every one of its values has an accessor. Only
+    /// meaningful right after [`Self::read_mask`] or [`Self::write_mask`] with the array of
+    /// the call.
+    #[inline]
+    pub fn plan(&self) -> Option<&[u32]> {
+        self.planned.then_some(self.plan.as_slice())
+    }
+
     #[cold]
-    fn forget_and_take(&mut self, vrs: &[ValueReference]) {
+    fn forget_and_take(
+        &mut self,
+        index: &VariableIndex,
+        model: &dyn VariableAccess,
+        vrs: &[ValueReference],
+    ) {
         self.vrs.clear();
         self.vrs.extend_from_slice(vrs);
+        self.plan.clear();
+        // An empty array needs no plan (and a model without accessors makes none).
+        self.planned = !vrs.is_empty();
+        for &vr in vrs {
+            let accessor = index
+                .get(vr)
+                .and_then(|position| model.real_accessor(vr, position));
+            match accessor {
+                Some(at) => self.plan.push(at),
+                None => {
+                    self.planned = false;
+                    break;
+                }
+            }
+        }
     }
 }
 
@@ -409,6 +450,30 @@ mod tests {
         all
     }
 
+    /// A model without accessors: the remembered arrays have no plan.
+    struct NoAccessors;
+
+    impl VariableAccess for NoAccessors {
+        fn get_real(&self, _: ValueReference) -> Option<f64> {
+            None
+        }
+        fn set_real(&mut self, _: ValueReference, _: f64) -> bool {
+            false
+        }
+        fn get_integer(&self, _: ValueReference) -> Option<i32> {
+            None
+        }
+        fn set_integer(&mut self, _: ValueReference, _: i32) -> bool {
+            false
+        }
+        fn get_boolean(&self, _: ValueReference) -> Option<bool> {
+            None
+        }
+        fn set_boolean(&mut self, _: ValueReference, _: bool) -> bool {
+            false
+        }
+    }
+
     #[test]
     fn the_fast_path_passes_exactly_what_the_checks_pass() {
         let reals = [
@@ -460,7 +525,7 @@ mod tests {
                         // The remembered mask and bounds answer the same, remembered fresh or
                         // from an earlier call with the same array.
                         for remembered in [&mut Remembered::default(), &mut writes] {
-                            let (mask, bounds) = remembered.write_mask(&index, &[vr]);
+                            let (mask, bounds) = remembered.write_mask(&index, &NoAccessors, &[vr]);
                             assert_eq!(
                                 mask & key(base, state) != 0 && bounds[0].accepts(x),
                                 settable && access.accepts(x),
@@ -470,14 +535,17 @@ mod tests {
                     }
                     for remembered in [&mut Remembered::default(), &mut reads] {
                         assert_eq!(
-                            remembered.read_mask(&index, &[vr]) & key(base, state) != 0,
+                            remembered.read_mask(&index, &NoAccessors, &[vr]) & key(base, state)
+                                != 0,
                             readable,
                             "remembered: {v:?} {base:?} {state:?}"
                         );
                     }
-                    let undeclared = Remembered::default().read_mask(&index, &[vr, vr + 100]);
+                    let undeclared =
+                        Remembered::default().read_mask(&index, &NoAccessors, &[vr, vr + 100]);
                     assert_eq!(undeclared & key(base, state), 0, "undeclared");
-                    let (mask, _) = Remembered::default().write_mask(&index, &[vr + 100, vr]);
+                    let (mask, _) =
+                        Remembered::default().write_mask(&index, &NoAccessors, &[vr + 100, vr]);
                     assert_eq!(mask & key(base, state), 0, "undeclared");
                 }
                 assert_eq!(Access::NONE.readable_in | Access::NONE.settable_in, 0);
@@ -512,6 +580,20 @@ mod tests {
                 }
                 VariableType::Boolean { .. } => assert!(access.accepts(0.0)),
             }
+        }
+    }
+
+    #[test]
+    fn no_plan_for_an_empty_array_or_a_model_without_accessors() {
+        let variables = table(&[3, 4]);
+        let index = VariableIndex::new(&variables);
+        for vrs in [&[][..], &[3, 4][..]] {
+            let mut reads = Remembered::default();
+            reads.read_mask(&index, &NoAccessors, vrs);
+            assert_eq!(reads.plan(), None, "{vrs:?}");
+            let mut writes = Remembered::default();
+            writes.write_mask(&index, &NoAccessors, vrs);
+            assert_eq!(writes.plan(), None, "{vrs:?}");
         }
     }
 
