@@ -22,6 +22,9 @@ pub(super) struct Reads {
     pub(super) outputs: Vec<u32>,
     /// The position of each of `outputs` in `vrs`.
     pub(super) outputs_at: Vec<usize>,
+    /// Where the exchanged outputs start in `vrs` when they lie there side by side in
+    /// connection order (then the exchange copies them as one block).
+    pub(super) outputs_from: Option<usize>,
     /// Whether the exchange reads all of `vrs` in one Get and the sample reuses the values:
     /// possible when nothing is set into this FMU between the two, or when every one of `vrs`
     /// is an output that depends on no input.
@@ -32,12 +35,18 @@ pub(super) struct Reads {
 
 impl Reads {
     pub(super) fn new(mut vrs: Vec<u32>, outputs: Vec<u32>) -> Self {
-        let outputs_at = outputs.iter().map(|&vr| index_of(&mut vrs, vr)).collect();
+        let outputs_at: Vec<usize> = outputs.iter().map(|&vr| index_of(&mut vrs, vr)).collect();
+        let outputs_from = outputs_at.first().copied().filter(|&first| {
+            (first..)
+                .zip(&outputs_at)
+                .all(|(expected, &at)| at == expected)
+        });
         Self {
             values: vec![0.0; vrs.len()],
             vrs,
             outputs,
             outputs_at,
+            outputs_from,
             shared: false,
             fresh: false,
         }
@@ -53,21 +62,39 @@ impl Reads {
     ) -> Result<(), MasterError> {
         if self.shared {
             member.get(&self.vrs, &mut self.values)?;
-            for (slot, &i) in out.iter_mut().zip(&self.outputs_at) {
-                *slot = self.values[i];
+            let block = self
+                .outputs_from
+                .and_then(|from| self.values.get(from..from + out.len()));
+            match block {
+                Some(block) => out.copy_from_slice(block),
+                None => {
+                    for (slot, &i) in out.iter_mut().zip(&self.outputs_at) {
+                        *slot = self.values[i];
+                    }
+                }
             }
             self.fresh = true;
         } else {
             member.get(&self.outputs, out)?;
         }
-        match out.iter().position(|x| !x.is_finite()) {
-            None => Ok(()),
-            Some(i) => Err(MasterError::Diverged {
-                fmu: member.file.clone(),
-                value_reference: self.outputs[i],
-                value: out[i],
-                time,
-            }),
+        // Every value tested without a branch per value; the culprit is looked for after.
+        if out.iter().fold(true, |all, x| all & x.is_finite()) {
+            Ok(())
+        } else {
+            Err(self.diverged(member, out, time))
+        }
+    }
+
+    /// The divergence the first non-finite one of the exchanged outputs `out` shows.
+    #[cold]
+    #[inline(never)]
+    fn diverged(&self, member: &Member, out: &[f64], time: f64) -> MasterError {
+        let i = out.iter().position(|x| !x.is_finite()).unwrap_or(0);
+        MasterError::Diverged {
+            fmu: member.file.clone(),
+            value_reference: self.outputs[i],
+            value: out[i],
+            time,
         }
     }
 
@@ -184,16 +211,17 @@ pub(super) fn exchange(
     }
 }
 
-/// Reads the observation and the recorded row at communication point `t` (the row only when
-/// `record` and rows are kept): at most one Get per FMU, none where the exchange after the
-/// latest step already read the values.
+/// Reads the observation at communication point `t` into `observed` and returns the recorded
+/// row (only when `record` and rows are kept): at most one Get per FMU, none where the
+/// exchange after the latest step already read the values.
 pub(super) fn sample(
     t: f64,
     x: &mut Exchange,
     plant_fmu: &mut Member,
     controller_fmu: &mut Member,
     record: bool,
-) -> Result<(Observation, Option<Vec<f64>>), MasterError> {
+    observed: &mut Observation,
+) -> Result<Option<Vec<f64>>, MasterError> {
     let plant = x.plant.sample(plant_fmu)?;
     let controller = x.controller.sample(controller_fmu)?;
     let row = x.row_layout.as_ref().filter(|_| record).map(|layout| {
@@ -205,7 +233,7 @@ pub(super) fn sample(
         }));
         row
     });
-    let observed = observation(
+    *observed = observation(
         t,
         &x.plant_at,
         plant,
@@ -213,7 +241,7 @@ pub(super) fn sample(
         controller,
         &x.constants,
     );
-    Ok((observed, row))
+    Ok(row)
 }
 
 /// Reads the plant's constants once, after initialization.

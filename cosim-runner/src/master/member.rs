@@ -47,11 +47,13 @@ impl Member {
         Ok(())
     }
 
+    #[inline]
     pub(crate) fn get(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), MasterError> {
         let result = self.instance.get_real(vrs, values);
         result.map_err(self.fail())
     }
 
+    #[inline]
     pub(crate) fn set(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), MasterError> {
         let result = self.instance.set_real(vrs, values);
         result.map_err(self.fail())

@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 use crate::import::Fmu;
 use crate::scenario::{Coupling, Scenario};
 use crate::verify::settings::vibration_window;
-use crate::verify::{Law, Verification, Verifier, VerifierSettings};
+use crate::verify::{Law, Observation, Verification, Verifier, VerifierSettings};
 
 use super::error::{MasterError, Usage};
 use super::exchange::{exchange, read_constants, sample, Exchange};
@@ -384,14 +384,17 @@ pub fn run_into(
     if let Some(sink) = sink.as_deref_mut() {
         sink.begin(&columns, recorded_rows(steps, record_every))?;
     }
-    let (first, row) = sample(
+    // One observation, filled in place at every communication point.
+    let mut observed = Observation::default();
+    let row = sample(
         t0,
         &mut session.exchange,
         &mut session.plant,
         &mut session.controller,
         true,
+        &mut observed,
     )?;
-    verifier.observe(&first);
+    verifier.observe(&observed);
     if let (Some(sink), Some(row)) = (sink.as_deref_mut(), row) {
         sink.push(&row)?;
     }
@@ -415,12 +418,13 @@ pub fn run_into(
         let t = t0 + taken as f64 * h;
         // Rows at every `record_every`-th point and at the last one.
         let record = taken % record_every == 0 || taken == steps;
-        let (mut observed, mut row) = sample(
+        let mut row = sample(
             t,
             &mut session.exchange,
             &mut session.plant,
             &mut session.controller,
             record,
+            &mut observed,
         )?;
         // Step rejection after a failed check: a step that would raise V while |s| > eps_s is
         // redone from its checkpoint in 2, 4, ... pieces (the controller samples more often)
@@ -431,12 +435,13 @@ pub fn run_into(
         {
             halvings += 1;
             session.redo_in_pieces(tc, h, halvings)?;
-            (observed, row) = sample(
+            row = sample(
                 t,
                 &mut session.exchange,
                 &mut session.plant,
                 &mut session.controller,
                 record,
+                &mut observed,
             )?;
         }
         verifier.observe(&observed);
