@@ -25,7 +25,9 @@
 //!   use it. A table with `state_derivative` rows offers Model Exchange: the rows, in
 //!   declaration order, define the continuous state vector.
 //! - `access` says where the value lives in the model, as a field path relative to the model
-//!   (`parameters.nominal.length`, `state.q[0]`):
+//!   (`parameters.nominal.length`, `state.q[0]`; an index is into a fixed-size array, and a
+//!   Get or Set with a plan reads and writes such `f64` fields in place, by their
+//!   `offset_of!`):
 //!   - `stored(path)`: read and written by Get and Set, and part of the serialized FMU state;
 //!   - `read(path)`: read by Get only (an output the model keeps in a field);
 //!   - `computed(|model| expression)`: read by Get only, the expression evaluated on each read.
@@ -57,6 +59,9 @@ use crate::state::{StateReader, StateWriter};
 /// serializes it. A getter or setter of another base type answers `None`/`false` (the layer
 /// never asks, as it checks the base type against the table first).
 pub trait Slot: Copy {
+    /// Whether the slot is an `f64`, which a plan reads and writes in place
+    /// ([`real_field`]).
+    const IS_F64: bool = false;
     /// The value as an `fmi2Real`.
     fn real(self) -> Option<f64> {
         None
@@ -88,6 +93,7 @@ pub trait Slot: Copy {
 }
 
 impl Slot for f64 {
+    const IS_F64: bool = true;
     #[inline]
     fn real(self) -> Option<f64> {
         Some(self)
@@ -204,37 +210,99 @@ pub fn accessor_position<F>(
     position.and_then(|p| u32::try_from(p).ok())
 }
 
-/// `out[k]` = the reader at `plan[k]` applied to `model`; the error is the first `k` not
-/// served.
+/// The entry of an offset table ([`real_field`]) for a variable that is not an `f64` field
+/// (computed, or of another base type): it is read or written through its accessor.
+pub const NO_OFFSET: u32 = u32::MAX;
+
+const fn real_at(is_f64: bool, offset: usize) -> u32 {
+    if is_f64 && offset < NO_OFFSET as usize {
+        offset as u32
+    } else {
+        NO_OFFSET
+    }
+}
+
+/// The entry of an offset table for the field of `M` at byte `offset` (from `offset_of!`) that
+/// `field` names: `offset` if the field is an `f64`, else [`NO_OFFSET`]. Evaluated at compile
+/// time by [`fmu_variables!`](crate::fmu_variables); `field` only carries the field's type.
+pub const fn real_field<M, T: Slot>(offset: usize, _field: fn(&M) -> &T) -> u32 {
+    real_at(T::IS_F64, offset)
+}
+
+/// The entry for element `index` of the fixed-size array field of `M` at byte `offset`: its
+/// offset if the elements are `f64` and `index` is within the array, else [`NO_OFFSET`].
+pub const fn real_element<M, T: Slot, const N: usize>(
+    offset: usize,
+    index: usize,
+    _field: fn(&M) -> &[T; N],
+) -> u32 {
+    if index < N {
+        real_at(T::IS_F64, offset + index * size_of::<T>())
+    } else {
+        NO_OFFSET
+    }
+}
+
+/// `out[k]` = the value at plan position `plan[k]`: the `f64` field at `offsets[plan[k]]` read
+/// in place, or the reader at that position applied to `model`; the error is the first `k`
+/// not served. A position outside the lists is not served, so any plan is safe to pass.
+///
+/// # Safety
+/// Every entry of `offsets` other than [`NO_OFFSET`] must be the byte offset of an `f64`
+/// field of `M` ([`real_field`], [`real_element`]).
 #[inline(always)]
-pub fn read_planned<M>(
+pub unsafe fn read_planned<M>(
     model: &M,
     readers: &[RealReader<M>],
+    offsets: &[u32],
     plan: &[u32],
     out: &mut [f64],
 ) -> Result<(), usize> {
+    let base = std::ptr::from_ref(model).cast::<u8>();
     for (k, (slot, &at)) in out.iter_mut().zip(plan).enumerate() {
-        match readers.get(at as usize).and_then(|(_, read)| read(model)) {
-            Some(value) => *slot = value,
-            None => return Err(k),
+        let at = at as usize;
+        match offsets.get(at) {
+            Some(&offset) if offset != NO_OFFSET => {
+                // SAFETY: by the contract, an f64 field of the `M` that `model` refers to.
+                *slot = unsafe { base.add(offset as usize).cast::<f64>().read() };
+            }
+            _ => match readers.get(at).and_then(|(_, read)| read(model)) {
+                Some(value) => *slot = value,
+                None => return Err(k),
+            },
         }
     }
     Ok(())
 }
 
-/// The writer at `plan[k]` applied to `values[k]`, in order; the error is the first `k` not
+/// `values[k]` written to plan position `plan[k]`, in order: into the `f64` field at
+/// `offsets[plan[k]]`, or by the writer at that position; the error is the first `k` not
 /// accepted.
+///
+/// # Safety
+/// As for [`read_planned`].
 #[inline(always)]
-pub fn write_planned<M>(
+pub unsafe fn write_planned<M>(
     model: &mut M,
     writers: &[RealWriter<M>],
+    offsets: &[u32],
     plan: &[u32],
     values: &[f64],
 ) -> Result<(), usize> {
     for (k, (&at, &value)) in plan.iter().zip(values).enumerate() {
-        match writers.get(at as usize) {
-            Some((_, write)) if write(model, value) => {}
-            _ => return Err(k),
+        let at = at as usize;
+        match offsets.get(at) {
+            Some(&offset) if offset != NO_OFFSET => {
+                // Derived afresh from the unique reference for each write.
+                let base = std::ptr::from_mut(model).cast::<u8>();
+                // SAFETY: by the contract, an f64 field of the `M` that `model` uniquely
+                // refers to.
+                unsafe { base.add(offset as usize).cast::<f64>().write(value) };
+            }
+            _ => match writers.get(at) {
+                Some((_, write)) if write(model, value) => {}
+                _ => return Err(k),
+            },
         }
     }
     Ok(())
@@ -299,6 +367,10 @@ pub fn same_path(declared: &str, asked: &str) -> bool {
 /// assert_eq!(spring.write_reals(&plan, &[1.0, 2.0]), Err(0), "x_sum is not written");
 /// assert_eq!(spring.write_reals(&plan[1..], &[7.0]), Ok(()));
 /// assert_eq!(spring.stiffness, 7.0);
+/// let x_1 = [spring.real_accessor(vr::X_1, 2).unwrap()];
+/// spring.read_reals(&x_1, &mut both[..1]).unwrap();
+/// assert_eq!(both[0], 1.0, "an array element, read in place");
+/// assert_eq!(spring.write_reals(&x_1, &[4.0]), Err(0), "an output is not written");
 /// let modes = [spring.real_accessor(vr::MODES, 1).unwrap()];
 /// assert_eq!(spring.read_reals(&modes, &mut both[..1]), Err(0), "modes is no Real");
 /// spring.set_real(vr::STIFFNESS, 5.0);
@@ -369,6 +441,18 @@ macro_rules! fmu_variables {
                 )*
             ];
 
+            /// Where each variable is when it is an `f64` field, in declaration order
+            /// ([`NO_OFFSET`]($crate::table::NO_OFFSET) for a computed one or another base
+            /// type): what a Get with a plan reads in place. Evaluated at compile time.
+            const REAL_OFFSETS: &'static [u32] = &[
+                $( $crate::fmu_variables!(@offset $model, $access($($place)*)), )*
+            ];
+
+            /// The same for a Set: the `stored` `f64` fields only.
+            const REAL_WRITE_OFFSETS: &'static [u32] = &[
+                $( $crate::fmu_variables!(@write_offset $model, $access($($place)*)), )*
+            ];
+
             /// The Real writer of each variable, in declaration order (`false` for one that is
             /// not stored or of another base type).
             #[allow(unused_variables)]
@@ -386,10 +470,28 @@ macro_rules! fmu_variables {
                 $crate::table::accessor_position(Self::REAL_READERS, value_reference, hint)
             }
             fn read_reals(&self, plan: &[u32], out: &mut [f64]) -> Result<(), usize> {
-                $crate::table::read_planned(self, Self::REAL_READERS, plan, out)
+                // SAFETY: the offsets are those of f64 fields of this type, from `offset_of!`.
+                unsafe {
+                    $crate::table::read_planned(
+                        self,
+                        Self::REAL_READERS,
+                        Self::REAL_OFFSETS,
+                        plan,
+                        out,
+                    )
+                }
             }
             fn write_reals(&mut self, plan: &[u32], values: &[f64]) -> Result<(), usize> {
-                $crate::table::write_planned(self, Self::REAL_WRITERS, plan, values)
+                // SAFETY: as for `read_reals`.
+                unsafe {
+                    $crate::table::write_planned(
+                        self,
+                        Self::REAL_WRITERS,
+                        Self::REAL_WRITE_OFFSETS,
+                        plan,
+                        values,
+                    )
+                }
             }
             // Inlined into `get_reals`/`set_reals`, the one loop per Get/Set call.
             #[inline(always)]
@@ -480,6 +582,32 @@ macro_rules! fmu_variables {
     };
     (@set $this:ident, $set:ident, $value:ident, computed($($place:tt)+)) => {
         false
+    };
+    (@offset $model:ty, computed($($place:tt)*)) => {
+        $crate::table::NO_OFFSET
+    };
+    (@offset $model:ty, $kind:ident($head:ident $(. $field:ident)* [$index:literal])) => {
+        $crate::table::real_element(
+            ::core::mem::offset_of!($model, $head $(. $field)*),
+            $index,
+            |model: &$model| &model.$head $(. $field)*,
+        )
+    };
+    (@offset $model:ty, $kind:ident($head:ident $(. $field:ident)*)) => {
+        $crate::table::real_field(
+            ::core::mem::offset_of!($model, $head $(. $field)*),
+            |model: &$model| &model.$head $(. $field)*,
+        )
+    };
+    // Any other path is read through its accessor.
+    (@offset $model:ty, $kind:ident($($place:tt)*)) => {
+        $crate::table::NO_OFFSET
+    };
+    (@write_offset $model:ty, stored($($place:tt)*)) => {
+        $crate::fmu_variables!(@offset $model, stored($($place)*))
+    };
+    (@write_offset $model:ty, $kind:ident($($place:tt)*)) => {
+        $crate::table::NO_OFFSET
     };
     (@write $this:ident, $out:ident, stored($($place:tt)+)) => {
         $crate::Slot::write($this.$($place)+, $out)
