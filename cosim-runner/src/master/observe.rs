@@ -160,9 +160,78 @@ pub const CONTROLLER_GAINS: ControllerGains<&str, &str> = ControllerGains {
     gamma: "gamma",
 };
 
+/// The positions of the plant signals when they are the first values read, in declaration
+/// order (as the exchange lays them out unless two signals share a variable).
+const PLANT_FIRST: PlantSignals<usize> = PlantSignals {
+    theta: 0,
+    theta_dot: 1,
+    q: [2, 3, 4, 5],
+    q_dot: [6, 7, 8, 9],
+    w_tip: 10,
+    m_eff: 11,
+    m_theta_theta: 12,
+    m_theta_q1: 13,
+    m_q1q1: 14,
+    elastic_energy: 15,
+};
+
+/// The same for the controller signals.
+const CONTROLLER_FIRST: ControllerSignals<usize> = ControllerSignals {
+    theta_d: 0,
+    theta_d_dot: 1,
+    u: 2,
+    p: 3,
+    r: 4,
+    m_hat: 5,
+    s: 6,
+    v: 7,
+    s2: 8,
+    tau2_unapplied: 9,
+    band: 10,
+};
+
 /// The observation at time `t` from the values one Get of each FMU returned, with `plant` and
-/// `controller` the positions of each signal in those values.
+/// `controller` the positions of each signal in those values. When the signals are the first
+/// values in declaration order, the positions are constants and the values are taken without
+/// a bounds check each.
+#[inline]
 pub fn observation(
+    t: f64,
+    plant: &PlantSignals<usize>,
+    plant_values: &[f64],
+    controller: &ControllerSignals<usize>,
+    controller_values: &[f64],
+    constants: &PlantConstants<f64>,
+) -> Observation {
+    let first_plant = plant_values
+        .first_chunk::<16>()
+        .filter(|_| *plant == PLANT_FIRST);
+    let first_controller = controller_values
+        .first_chunk::<11>()
+        .filter(|_| *controller == CONTROLLER_FIRST);
+    if let (Some(plant_values), Some(controller_values)) = (first_plant, first_controller) {
+        return gather(
+            t,
+            &PLANT_FIRST,
+            plant_values,
+            &CONTROLLER_FIRST,
+            controller_values,
+            constants,
+        );
+    }
+    gather(
+        t,
+        plant,
+        plant_values,
+        controller,
+        controller_values,
+        constants,
+    )
+}
+
+/// [`observation`] with the positions given.
+#[inline(always)]
+fn gather(
     t: f64,
     plant: &PlantSignals<usize>,
     plant_values: &[f64],
@@ -196,5 +265,48 @@ pub fn observation(
         s2_reported: c(controller.s2),
         tau2_unapplied: c(controller.tau2_unapplied),
         band: c(controller.band),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn signals_first_in_order_and_elsewhere_give_the_same_observation() {
+        let plant_values: Vec<f64> = (0..20).map(|i| f64::from(i) * 1.5).collect();
+        let controller_values: Vec<f64> = (0..12).map(|i| 100.0 + f64::from(i)).collect();
+        let constants = PlantConstants {
+            omega_1: 3.0,
+            tip_coupling: 0.25,
+        };
+        let first = observation(
+            0.5,
+            &PLANT_FIRST,
+            &plant_values,
+            &CONTROLLER_FIRST,
+            &controller_values,
+            &constants,
+        );
+        assert_eq!(
+            (first.theta, first.q[3], first.elastic_energy),
+            (0.0, 7.5, 22.5)
+        );
+        assert_eq!(
+            (first.theta_d, first.band, first.tip_coupling),
+            (100.0, 110.0, 0.25)
+        );
+        // The same values one place further on: the positions are not the constant ones.
+        let later = |i: usize| Ok::<_, ()>(i + 1);
+        let shifted = |values: &[f64]| [&[f64::NAN][..], values].concat();
+        let elsewhere = observation(
+            0.5,
+            &PLANT_FIRST.try_map(later).expect("infallible"),
+            &shifted(&plant_values),
+            &CONTROLLER_FIRST.try_map(later).expect("infallible"),
+            &shifted(&controller_values),
+            &constants,
+        );
+        assert_eq!(first, elsewhere);
     }
 }
