@@ -485,10 +485,18 @@ impl Instance {
 
     /// The checks of the Get functions (skipped when the fast path shows they pass), and the
     /// initialization a Get in initialization mode may need first.
+    #[inline]
     fn check_readable(&mut self, vrs: &[ValueReference], base: BaseType) -> Outcome {
         if self.readable_without_checks(vrs, base) {
             return Ok(());
         }
+        self.check_readable_one_by_one(vrs, base)
+    }
+
+    /// The checks of the Get functions value by value, naming the first culprit.
+    #[cold]
+    #[inline(never)]
+    fn check_readable_one_by_one(&mut self, vrs: &[ValueReference], base: BaseType) -> Outcome {
         self.require(Call::GetValues)?;
         for &vr in vrs {
             self.resolve(vr, base, check_get)?;
@@ -542,6 +550,7 @@ impl Instance {
 
     /// The checks of the Set functions, all before any write (skipped when the fast path shows
     /// they pass).
+    #[inline]
     fn check_settable<T: Copy>(
         &mut self,
         vrs: &[ValueReference],
@@ -553,6 +562,19 @@ impl Instance {
         if self.settable_without_checks(vrs, values, base, as_f64) {
             return Ok(());
         }
+        self.check_settable_one_by_one(vrs, values, base, check_value)
+    }
+
+    /// The checks of the Set functions value by value, naming the first culprit.
+    #[cold]
+    #[inline(never)]
+    fn check_settable_one_by_one<T: Copy>(
+        &self,
+        vrs: &[ValueReference],
+        values: &[T],
+        base: BaseType,
+        check_value: impl Fn(&Variable, T) -> Result<(), String>,
+    ) -> Outcome {
         self.require(set_call(base))?;
         for (&vr, &value) in vrs.iter().zip(values) {
             let variable = self.resolve(vr, base, check_set)?;
@@ -568,15 +590,23 @@ impl Instance {
 
     /// After the writes of a Set: a write the model refused (its switch and the table
     /// disagree) is an error; any write asks for a new initialization in initialization mode.
+    #[inline]
     fn written(&mut self, result: Result<(), ValueReference>) -> Outcome {
         if let Err(vr) = result {
-            self.progress.state = FsmState::Error;
-            return Err(Refusal::error(format!(
-                "the model does not accept value reference {vr} that the table declares"
-            )));
+            return Err(self.not_accepted(vr));
         }
         self.progress.needs_initialize = true;
         Ok(())
+    }
+
+    /// A write the model refused: the instance is in the error state.
+    #[cold]
+    #[inline(never)]
+    fn not_accepted(&mut self, vr: ValueReference) -> Refusal {
+        self.progress.state = FsmState::Error;
+        Refusal::error(format!(
+            "the model does not accept value reference {vr} that the table declares"
+        ))
     }
 
     /// Writes checked values one at a time.
@@ -599,6 +629,7 @@ impl Instance {
 
     /// `fmi2GetReal`: one call of [`VariableAccess::get_reals`](crate::VariableAccess::get_reals); the independent variable reads as the
     /// current communication point.
+    #[inline]
     pub fn get_real(&mut self, vrs: &[ValueReference], out: &mut [f64]) -> Outcome {
         self.check_readable(vrs, BaseType::Real)?;
         match self.independent {
@@ -645,6 +676,7 @@ impl Instance {
 
     /// `fmi2SetReal`: non-finite values and values outside `min`/`max` are refused; then one
     /// call of [`VariableAccess::set_reals`](crate::VariableAccess::set_reals).
+    #[inline]
     pub fn set_real(&mut self, vrs: &[ValueReference], values: &[f64]) -> Outcome {
         self.check_settable(vrs, values, BaseType::Real, check_real, |v| v)?;
         let result = match self.real_writes.plan() {
@@ -679,6 +711,7 @@ impl Instance {
     }
 
     /// `fmi2DoStep`.
+    #[inline]
     pub fn do_step(&mut self, current_time: f64, step: f64) -> Outcome {
         self.require(Call::DoStep)?;
         let expected = self.progress.next_time;
