@@ -322,11 +322,17 @@ impl Instance {
         if vrs == values {
             Ok(())
         } else {
-            Err(self.refused(
-                function,
-                format!("{vrs} value references but {values} values"),
-            ))
+            Err(self.lengths_differ(function, vrs, values))
         }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn lengths_differ(&self, function: &'static str, vrs: usize, values: usize) -> FmiError {
+        self.refused(
+            function,
+            format!("{vrs} value references but {values} values"),
+        )
     }
 
     fn status_error(&self, function: &'static str, status: Status) -> FmiError {
@@ -448,6 +454,7 @@ impl Instance {
     }
 
     /// `fmi2GetReal`; `values` must be as long as `vrs`. Does not allocate.
+    #[inline]
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), FmiError> {
         const F: &str = "fmi2GetReal";
         let _call = self.guard(F)?;
@@ -465,6 +472,7 @@ impl Instance {
     }
 
     /// `fmi2SetReal`; `values` must be as long as `vrs`. Does not allocate.
+    #[inline]
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmiError> {
         const F: &str = "fmi2SetReal";
         let _call = self.guard(F)?;
@@ -616,6 +624,7 @@ impl Instance {
     /// terminated flag and last successful time are queried. fmi2Pending is
     /// not supported (no asynchronous steps): the step is cancelled and an
     /// error returned. Does not allocate unless it fails.
+    #[inline]
     pub fn do_step(
         &mut self,
         current_time: f64,
@@ -647,6 +656,7 @@ impl Instance {
         }
     }
 
+    #[cold]
     fn discarded(&mut self, current_time: f64) -> StepResult {
         let mut terminated = fmi2True;
         let mut last = current_time;

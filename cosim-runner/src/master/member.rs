@@ -85,6 +85,7 @@ impl Member {
     }
 
     /// `fmi2DoStep`; a Discard becomes [`MasterError::Discarded`] with the FMU's last message.
+    #[inline]
     pub(crate) fn step(&mut self, tc: f64, h: f64) -> Result<(), MasterError> {
         let result = self.instance.do_step(tc, h, false);
         match result.map_err(self.fail())? {
