@@ -454,7 +454,7 @@ impl Instance {
     }
 
     /// `fmi2GetReal`; `values` must be as long as `vrs`. Does not allocate.
-    #[inline]
+    #[inline(always)]
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), FmiError> {
         const F: &str = "fmi2GetReal";
         let _call = self.guard(F)?;
@@ -472,7 +472,7 @@ impl Instance {
     }
 
     /// `fmi2SetReal`; `values` must be as long as `vrs`. Does not allocate.
-    #[inline]
+    #[inline(always)]
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmiError> {
         const F: &str = "fmi2SetReal";
         let _call = self.guard(F)?;
