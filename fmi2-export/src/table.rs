@@ -442,7 +442,7 @@ macro_rules! fmu_variables {
             ];
 
             /// Where each variable is when it is an `f64` field, in declaration order
-            /// ([`NO_OFFSET`]($crate::table::NO_OFFSET) for a computed one or another base
+            /// (`fmi2_export::table::NO_OFFSET` for a computed one or another base
             /// type): what a Get with a plan reads in place. Evaluated at compile time.
             const REAL_OFFSETS: &'static [u32] = &[
                 $( $crate::fmu_variables!(@offset $model, $access($($place)*)), )*
