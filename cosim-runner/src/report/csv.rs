@@ -61,8 +61,12 @@ pub fn format_value(out: &mut Vec<u8>, x: f64) {
         return;
     }
     let a = x.abs();
-    let plain = a == 0.0 || (1e-5..1e16).contains(&a);
-    if a == 0.0 || may_tie(a) {
+    if a == 0.0 {
+        out.extend_from_slice(if x.is_sign_negative() { b"-0" } else { b"0" });
+        return;
+    }
+    let plain = (1e-5..1e16).contains(&a);
+    if may_tie(a) {
         // Writing to a Vec cannot fail.
         let _ = if plain {
             write!(out, "{x}")
@@ -72,6 +76,16 @@ pub fn format_value(out: &mut Vec<u8>, x: f64) {
         return;
     }
     let mut buffer = zmij::Buffer::new();
+    if plain {
+        // In this range zmij lays the digits out as Rust's `{}` does, except that it writes
+        // an integral value with ".0" (`12.0` for `12`); integral values below 1e16 have
+        // exact expansions of at most 16 digits and took the `may_tie` path above.
+        let text = buffer.format_finite(x).as_bytes();
+        if !text.contains(&b'e') {
+            out.extend_from_slice(text);
+            return;
+        }
+    }
     let (digits, exponent) = decimal(buffer.format_finite(a).as_bytes());
     let digits = &digits.bytes[..digits.len];
     // At most a sign, "0.", 4 zeros and 17 digits, or 17 digits, 15 zeros and a point, or
@@ -224,15 +238,68 @@ fn header(columns: &[String]) -> Vec<u8> {
     out
 }
 
-/// One line of values, `\n` ended.
-fn push_row(out: &mut Vec<u8>, row: &[f64]) {
-    for (i, &x) in row.iter().enumerate() {
-        if i > 0 {
-            out.push(b',');
+/// The text of the value a column held in the previous row: a column that holds its value
+/// (a parameter, an inactive mode's zero, a held torque) gets the same text again without
+/// formatting it, since equal bits have equal text.
+#[derive(Clone, Copy)]
+struct ColumnText {
+    bits: u64,
+    /// 0 while the column has no remembered text (every text has at least one byte).
+    len: u8,
+    bytes: [u8; COLUMN_TEXT_BYTES],
+}
+
+/// Longer than any text of [`format_value`] (at most 24 bytes: `-0.0000` and 17 digits, or 17
+/// digits with a sign, a point and `e-308`).
+const COLUMN_TEXT_BYTES: usize = 31;
+
+impl ColumnText {
+    const EMPTY: ColumnText = ColumnText {
+        bits: 0,
+        len: 0,
+        bytes: [0; COLUMN_TEXT_BYTES],
+    };
+}
+
+/// Formats rows of a fixed width, remembering each column's latest text.
+struct RowFormatter {
+    columns: Vec<ColumnText>,
+}
+
+impl RowFormatter {
+    fn new(width: usize) -> Self {
+        RowFormatter {
+            columns: vec![ColumnText::EMPTY; width],
         }
-        format_value(out, x);
     }
-    out.push(b'\n');
+
+    /// One line of values, `\n` ended: the text of [`format_value`] for every value.
+    fn push_row(&mut self, out: &mut Vec<u8>, row: &[f64]) {
+        if self.columns.len() < row.len() {
+            self.columns.resize(row.len(), ColumnText::EMPTY);
+        }
+        for (i, (&x, column)) in row.iter().zip(self.columns.iter_mut()).enumerate() {
+            if i > 0 {
+                out.push(b',');
+            }
+            let bits = x.to_bits();
+            if column.len > 0 && column.bits == bits {
+                out.extend_from_slice(&column.bytes[..usize::from(column.len)]);
+                continue;
+            }
+            let start = out.len();
+            format_value(out, x);
+            let text = &out[start..];
+            column.bits = bits;
+            if text.len() <= COLUMN_TEXT_BYTES {
+                column.bytes[..text.len()].copy_from_slice(text);
+                column.len = text.len() as u8;
+            } else {
+                column.len = 0;
+            }
+        }
+        out.push(b'\n');
+    }
 }
 
 /// Writes `series` as CSV (header row, then one line per row, `\n` endings)
@@ -246,8 +313,9 @@ pub fn write_results_csv(path: &Path, series: &Series) -> Result<(), ReportError
         })?;
     let mut out = header(series.columns);
     out.reserve(24 * series.columns.len() * series.rows.len());
+    let mut formatter = RowFormatter::new(series.columns.len());
     for row in series.rows {
-        push_row(&mut out, row);
+        formatter.push_row(&mut out, row);
     }
     write_atomically(path, &out)
 }
@@ -327,10 +395,11 @@ impl ResultsWriter {
             .name("results-csv".into())
             .spawn(move || {
                 let mut text = Vec::with_capacity(24 * width * BATCH_ROWS);
+                let mut formatter = RowFormatter::new(width);
                 for batch in receive {
                     text.clear();
                     for row in batch.chunks(width) {
-                        push_row(&mut text, row);
+                        formatter.push_row(&mut text, row);
                     }
                     // A batch's text is its own buffer: one write per batch.
                     out.write_all(&text)?;
@@ -557,6 +626,41 @@ mod tests {
                 let back: f64 = text.parse().expect("parses");
                 assert_eq!(back.to_bits(), x.to_bits(), "{text}");
             }
+        }
+    }
+
+    #[test]
+    fn remembered_column_texts_are_the_texts_of_their_values() {
+        // Columns that hold, change, flip the sign of zero, repeat after a change, and hold
+        // non-finite values with other payloads: every line must be the values' own texts.
+        let nan_payload = f64::from_bits(f64::NAN.to_bits() | 1);
+        let rows: Vec<Vec<f64>> = (0..200)
+            .map(|k| {
+                let t = f64::from(k) * 1e-4;
+                vec![
+                    t,
+                    0.875,
+                    if k % 3 == 0 { 0.0 } else { -0.0 },
+                    if k < 100 { 1.0 / 3.0 } else { 2.0 / 3.0 },
+                    if k % 2 == 0 { f64::NAN } else { nan_payload },
+                    if k % 7 == 0 {
+                        f64::INFINITY
+                    } else {
+                        -1e-300 * f64::from(k % 5)
+                    },
+                    (t * 40.0).sin() * 1e-7,
+                ]
+            })
+            .collect();
+        let mut formatter = RowFormatter::new(rows[0].len());
+        for row in &rows {
+            let mut line = Vec::new();
+            formatter.push_row(&mut line, row);
+            let expected: Vec<String> = row.iter().map(|&x| formatted(x)).collect();
+            assert_eq!(
+                String::from_utf8(line).expect("ASCII"),
+                expected.join(",") + "\n"
+            );
         }
     }
 
