@@ -18,11 +18,30 @@ pub struct Series<'a> {
 /// ([`super::plot::BUCKETS`]).
 const PEAK_BUCKETS: u64 = super::plot::BUCKETS as u64;
 
-/// One kept row and its index in the run.
-#[derive(Debug, Clone)]
-struct Kept {
-    index: u64,
+/// A row the current bucket holds for a reason (first, last, a column's extreme) and its
+/// index in the run; `index` is `None` while it holds none. The buffer outlives the bucket,
+/// so that holding a row allocates nothing after the first bucket.
+#[derive(Debug, Clone, Default)]
+struct Slot {
+    index: Option<u64>,
     row: Vec<f64>,
+}
+
+impl Slot {
+    /// The held row's value in `column`, or `empty` when the slot holds no row.
+    fn value_or(&self, column: usize, empty: f64) -> f64 {
+        match self.index {
+            Some(_) => self.row[column],
+            None => empty,
+        }
+    }
+
+    /// Holds `row` (number `index`) from now on.
+    fn put(&mut self, index: u64, row: &[f64]) {
+        self.index = Some(index);
+        self.row.clear();
+        self.row.extend_from_slice(row);
+    }
 }
 
 /// The rows a report needs of a long run, without holding every row: the rows are cut into
@@ -37,29 +56,22 @@ pub struct PeakRows {
     /// The rows kept of the buckets closed so far, in time order.
     kept: Vec<Vec<f64>>,
     /// The current bucket's first and last rows.
-    first: Option<Kept>,
-    last: Option<Kept>,
+    first: Slot,
+    last: Slot,
     /// Per column, the current bucket's rows of the minimum, maximum and smallest positive
     /// value.
-    extremes: Vec<[Option<Kept>; 3]>,
+    extremes: Vec<[Slot; 3]>,
     recorded: u64,
+    /// Values per row.
+    width: usize,
+    /// The rows pushed since the last fold, side by side (at most `CHUNK_ROWS`, all in the
+    /// current bucket): a row is copied once when it comes in, and only the rows that win a
+    /// slot are copied again.
+    chunk: Vec<f64>,
 }
 
-/// `slot` holds `row` (number `index`) from now on; its buffer is reused.
-fn put(slot: &mut Option<Kept>, index: u64, row: &[f64]) {
-    match slot {
-        Some(kept) if kept.row.len() == row.len() => {
-            kept.index = index;
-            kept.row.copy_from_slice(row);
-        }
-        _ => {
-            *slot = Some(Kept {
-                index,
-                row: row.to_vec(),
-            });
-        }
-    }
-}
+/// Rows taken in before they are folded into the slots.
+const CHUNK_ROWS: usize = 256;
 
 impl PeakRows {
     /// A reducer for `columns` values per row and about `expected` rows (fewer or more only
@@ -68,52 +80,95 @@ impl PeakRows {
         Self {
             per_bucket: expected.div_ceil(PEAK_BUCKETS).max(1),
             kept: Vec::new(),
-            first: None,
-            last: None,
-            extremes: (0..columns).map(|_| [None, None, None]).collect(),
+            first: Slot::default(),
+            last: Slot::default(),
+            extremes: vec![Default::default(); columns],
             recorded: 0,
+            width: columns,
+            chunk: Vec::with_capacity(columns * CHUNK_ROWS),
         }
     }
 
-    /// Takes in the next row.
+    /// Takes in the next row (of the `columns` values given to [`Self::new`]).
     pub fn push(&mut self, row: &[f64]) {
+        debug_assert_eq!(row.len(), self.width, "a row of another width");
         let index = self.recorded;
         if index.is_multiple_of(self.per_bucket) {
+            self.fold();
             self.close_bucket();
-            put(&mut self.first, index, row);
+            self.first.put(index, row);
         }
         self.recorded += 1;
-        for (column, (slots, &y)) in self.extremes.iter_mut().zip(row).enumerate() {
-            if !y.is_finite() {
-                continue;
-            }
+        self.chunk.extend_from_slice(row);
+        if self.chunk.len() >= self.width * CHUNK_ROWS {
+            self.fold();
+        }
+    }
+
+    /// Brings the slots up to date with the rows of the chunk, as if each had been compared
+    /// when it came in: per column, in row order, the first row below the held minimum, above
+    /// the held maximum, and above zero below the held smallest positive value wins its slot
+    /// (non-finite values never do); the chunk's last row becomes the bucket's last.
+    fn fold(&mut self) {
+        let width = self.width.max(1);
+        let rows = self.chunk.len() / width;
+        if rows == 0 {
+            return;
+        }
+        let start = self.recorded - rows as u64;
+        let chunk = &self.chunk;
+        let row_at = |r: usize| &chunk[r * width..(r + 1) * width];
+        // Only finite values are ever held, so an empty slot acts as +inf (minimum, smallest
+        // positive) or -inf (maximum): every finite value beats it, as it beats no slot.
+        for (column, slots) in self.extremes.iter_mut().enumerate() {
             let [lo, hi, positive] = slots;
-            let held = |slot: &Option<Kept>| slot.as_ref().map(|k| k.row[column]);
-            if held(lo).is_none_or(|v| y < v) {
-                put(lo, index, row);
+            let mut lo_value = lo.value_or(column, f64::INFINITY);
+            let mut hi_value = hi.value_or(column, f64::NEG_INFINITY);
+            let mut positive_value = positive.value_or(column, f64::INFINITY);
+            let (mut lo_row, mut hi_row, mut positive_row) = (usize::MAX, usize::MAX, usize::MAX);
+            for r in 0..rows {
+                let y = chunk[r * width + column];
+                if !y.is_finite() {
+                    continue;
+                }
+                if y < lo_value {
+                    (lo_value, lo_row) = (y, r);
+                }
+                if y > hi_value {
+                    (hi_value, hi_row) = (y, r);
+                }
+                if y > 0.0 && y < positive_value {
+                    (positive_value, positive_row) = (y, r);
+                }
             }
-            if held(hi).is_none_or(|v| y > v) {
-                put(hi, index, row);
-            }
-            if y > 0.0 && held(positive).is_none_or(|v| y < v) {
-                put(positive, index, row);
+            for (slot, won) in [(lo, lo_row), (hi, hi_row), (positive, positive_row)] {
+                if won != usize::MAX {
+                    slot.put(start + won as u64, row_at(won));
+                }
             }
         }
-        put(&mut self.last, index, row);
+        self.last.put(self.recorded - 1, row_at(rows - 1));
+        self.chunk.clear();
     }
 
     /// Moves the current bucket's distinct rows, in time order, to the kept rows.
     fn close_bucket(&mut self) {
-        let mut rows: Vec<Kept> = self
+        let mut held: Vec<&mut Slot> = self
             .extremes
             .iter_mut()
-            .flat_map(|slots| slots.iter_mut().filter_map(Option::take))
-            .chain(self.first.take())
-            .chain(self.last.take())
+            .flat_map(|slots| slots.iter_mut())
+            .chain([&mut self.first, &mut self.last])
+            .filter(|slot| slot.index.is_some())
             .collect();
-        rows.sort_by_key(|k| k.index);
-        rows.dedup_by_key(|k| k.index);
-        self.kept.extend(rows.into_iter().map(|k| k.row));
+        held.sort_by_key(|slot| slot.index);
+        let mut previous = None;
+        for slot in held {
+            if slot.index != previous {
+                self.kept.push(slot.row.clone());
+                previous = slot.index;
+            }
+            slot.index = None;
+        }
     }
 
     /// How many rows were pushed.
@@ -123,6 +178,7 @@ impl PeakRows {
 
     /// The kept rows, in time order.
     pub fn finish(mut self) -> Vec<Vec<f64>> {
+        self.fold();
         self.close_bucket();
         self.kept
     }
@@ -186,6 +242,114 @@ mod tests {
             (smallest_positive - 1e-3).abs() < 1e-9,
             "{smallest_positive}"
         );
+    }
+
+    /// A held row and its index, in the oracle below.
+    type Held = Option<(u64, Vec<f64>)>;
+
+    /// The reducer as it was before rows were taken in by chunks: every row compared with
+    /// the slots when it comes in.
+    fn kept_row_by_row(columns: usize, expected: u64, rows: &[Vec<f64>]) -> Vec<Vec<f64>> {
+        let per_bucket = expected.div_ceil(PEAK_BUCKETS).max(1);
+        let mut kept = Vec::new();
+        let mut bucket: Vec<(u64, Vec<f64>)> = Vec::new();
+        let mut extremes: Vec<[Held; 3]> = (0..columns).map(|_| [None, None, None]).collect();
+        let mut first = None;
+        let mut last = None;
+        let close = |bucket: &mut Vec<(u64, Vec<f64>)>, kept: &mut Vec<Vec<f64>>| {
+            bucket.sort_by_key(|k| k.0);
+            bucket.dedup_by_key(|k| k.0);
+            kept.extend(bucket.drain(..).map(|k| k.1));
+        };
+        for (index, row) in rows.iter().enumerate() {
+            let index = index as u64;
+            if index.is_multiple_of(per_bucket) {
+                for slots in &mut extremes {
+                    bucket.extend(slots.iter_mut().filter_map(Option::take));
+                }
+                bucket.extend(first.take());
+                bucket.extend(last.take());
+                close(&mut bucket, &mut kept);
+                first = Some((index, row.clone()));
+            }
+            for (column, slots) in extremes.iter_mut().enumerate() {
+                let y = row[column];
+                if !y.is_finite() {
+                    continue;
+                }
+                let [lo, hi, positive] = slots;
+                let held = |slot: &Held| slot.as_ref().map(|k| k.1[column]);
+                if held(lo).is_none_or(|v| y < v) {
+                    *lo = Some((index, row.clone()));
+                }
+                if held(hi).is_none_or(|v| y > v) {
+                    *hi = Some((index, row.clone()));
+                }
+                if y > 0.0 && held(positive).is_none_or(|v| y < v) {
+                    *positive = Some((index, row.clone()));
+                }
+            }
+            last = Some((index, row.clone()));
+        }
+        for slots in &mut extremes {
+            bucket.extend(slots.iter_mut().filter_map(Option::take));
+        }
+        bucket.extend(first.take());
+        bucket.extend(last.take());
+        close(&mut bucket, &mut kept);
+        kept
+    }
+
+    #[test]
+    fn chunks_keep_the_rows_a_row_by_row_comparison_keeps() {
+        // Noise with ties (few distinct values), NaN and infinities, sign changes; buckets
+        // whose size is not a multiple of the chunk, runs shorter and longer than announced.
+        let mut state = 0x2545_F491_4F6C_DD1Du64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for (n, expected) in [
+            (5_000u64, 5_000u64),
+            (300_001, 300_001),
+            (7_000, 1_000),
+            (999, 90_000),
+        ] {
+            let rows: Vec<Vec<f64>> = (0..n)
+                .map(|k| {
+                    let r = next();
+                    let special = match r % 97 {
+                        0 => f64::NAN,
+                        1 => f64::INFINITY,
+                        2 => f64::NEG_INFINITY,
+                        _ => ((r >> 8) % 9) as f64 - 4.0,
+                    };
+                    vec![
+                        k as f64 * 1e-4,
+                        special,
+                        ((r >> 20) % 1000) as f64 * 1e-3 - 0.5,
+                    ]
+                })
+                .collect();
+            let mut peaks = PeakRows::new(3, expected);
+            for row in &rows {
+                peaks.push(row);
+            }
+            let by_chunks = peaks.finish();
+            let by_rows = kept_row_by_row(3, expected, &rows);
+            let bits = |kept: &[Vec<f64>]| -> Vec<Vec<u64>> {
+                kept.iter()
+                    .map(|r| r.iter().map(|y| y.to_bits()).collect())
+                    .collect()
+            };
+            assert_eq!(
+                bits(&by_chunks),
+                bits(&by_rows),
+                "{n} rows, {expected} expected"
+            );
+        }
     }
 
     #[test]
