@@ -256,13 +256,7 @@ fn a_pd_controller_against_the_plant_is_judged_by_the_checks_that_apply() {
         r#"{ "torque": 1, "deflection": 0.01, "tracking": 0.01 }"#,
     );
     let out = dir.path().join("out");
-    let (stdout, stderr, code) = common::cosim_runner(&[
-        "run",
-        "--config",
-        file.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let (stdout, stderr, code) = common::run_config(&file, &out);
     assert_eq!(code, Some(0), "{stdout}\n{stderr}");
     assert!(stdout.contains("step order arm, pd"), "{stdout}");
     let json: serde_json::Value =
@@ -324,13 +318,7 @@ fn a_pd_controller_against_the_plant_is_judged_by_the_checks_that_apply() {
     // A torque bound the PD breaks: the applicable check fails, the exit code says so, and the
     // not-applicable Lyapunov checks are not counted.
     let file = pd_against_plant(dir.path(), r#"{ "torque": 0.1, "tracking": 0.01 }"#);
-    let (stdout, stderr, code) = common::cosim_runner(&[
-        "run",
-        "--config",
-        file.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let (stdout, stderr, code) = common::run_config(&file, &out);
     assert_eq!(code, Some(1), "{stdout}\n{stderr}");
     assert_eq!(stderr.lines().count(), 1, "{stderr}");
     assert!(

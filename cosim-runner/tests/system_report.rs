@@ -19,13 +19,7 @@ fn run(dir: &Path, text: &str) -> (String, Vec<String>) {
     let file = dir.join("system.json");
     fs::write(&file, text).unwrap();
     let out = dir.join("out");
-    let (stdout, stderr, code) = common::cosim_runner(&[
-        "run",
-        "--config",
-        file.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let (stdout, stderr, code) = common::run_config(&file, &out);
     assert_eq!(code, Some(0), "{stdout}\n{stderr}");
     assert!(stdout.contains("report.html"), "{stdout}");
     let csv = fs::read_to_string(out.join("results.csv")).unwrap();

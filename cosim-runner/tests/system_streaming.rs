@@ -58,13 +58,7 @@ fn the_streamed_results_are_those_written_from_memory_byte_for_byte() {
     let dir = tempfile::tempdir().unwrap();
     let file = dahlquist_pair(dir.path(), 2.0, 1e-3);
     let streamed = dir.path().join("streamed");
-    let (stdout, stderr, code) = common::cosim_runner(&[
-        "run",
-        "--config",
-        file.to_str().unwrap(),
-        "--out",
-        streamed.to_str().unwrap(),
-    ]);
+    let (stdout, stderr, code) = common::run_config(&file, &streamed);
     assert_eq!(code, Some(0), "{stdout}\n{stderr}");
     let system = System::from_file(&file).unwrap();
     let output = run_system(&system).unwrap();
@@ -159,13 +153,7 @@ fn a_failing_general_system_run_leaves_no_partial_file_and_no_folder() {
     // (4096 each) went to the partial file.
     let complete = dir.path().join("complete");
     let file = runaway(dir.path(), 1.0);
-    let (stdout, stderr, code) = common::cosim_runner(&[
-        "run",
-        "--config",
-        file.to_str().unwrap(),
-        "--out",
-        complete.to_str().unwrap(),
-    ]);
+    let (stdout, stderr, code) = common::run_config(&file, &complete);
     assert_eq!(code, Some(0), "{stdout}\n{stderr}");
     let csv = fs::read_to_string(complete.join("results.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 10_001);
@@ -175,13 +163,7 @@ fn a_failing_general_system_run_leaves_no_partial_file_and_no_folder() {
     fs::create_dir(&kept).unwrap();
     fs::write(kept.join("notes.txt"), "earlier").unwrap();
     for out in [dir.path().join("new/out"), kept.clone()] {
-        let (stdout, stderr, code) = common::cosim_runner(&[
-            "run",
-            "--config",
-            file.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ]);
+        let (stdout, stderr, code) = common::run_config(&file, &out);
         assert_eq!(code, Some(1), "{stdout}\n{stderr}");
         let line = stderr.trim();
         assert!(!line.contains('\n'), "{stderr}");

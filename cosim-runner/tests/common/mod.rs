@@ -1,7 +1,7 @@
 //! Helpers shared by the runner's integration tests (each test file uses a part of them).
 #![allow(dead_code)]
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Runs the `cosim-runner` binary with `args`: `(stdout, stderr, exit code)`.
 pub fn cosim_runner(args: &[&str]) -> (String, String, Option<i32>) {
@@ -14,6 +14,17 @@ pub fn cosim_runner(args: &[&str]) -> (String, String, Option<i32>) {
         String::from_utf8_lossy(&output.stderr).into_owned(),
         output.status.code(),
     )
+}
+
+/// `cosim-runner run --config <system> --out <out>`: `(stdout, stderr, exit code)`.
+pub fn run_config(system: &Path, out: &Path) -> (String, String, Option<i32>) {
+    cosim_runner(&[
+        "run",
+        "--config",
+        system.to_str().expect("a UTF-8 path"),
+        "--out",
+        out.to_str().expect("a UTF-8 path"),
+    ])
 }
 
 /// `dist/<file>`, built by `make fmus` before `cargo test` in `make test`.
