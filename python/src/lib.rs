@@ -157,21 +157,32 @@ fn run<'py>(
 ) -> PyResult<(Vec<String>, Bound<'py, PyBytes>, String, Bound<'py, PyDict>)> {
     let (scenario, output, json, bytes) = detached(py, || {
         let scenario = prepared(kind, value, plant, controller, stop, step, fmu_dir)?;
-        let output = master::run_with(&scenario, RunOptions { record_rows: true }, &mut |_, _| {})
-            .map_err(|e| e.to_string())?;
-        if let Some(dir) = &out {
-            output::write_run(dir, &scenario, &output).map_err(|e| e.to_string())?;
-        }
-        let provenance = Provenance::of_run(&scenario).map_err(|e| e.to_string())?;
-        let json = verification_json(&scenario.name, &output.verification, &provenance)
-            .map_err(|e| e.to_string())
-            .and_then(|b| String::from_utf8(b).map_err(|e| e.to_string()))?;
-        let bytes = row_bytes(output.columns.len(), &output.rows);
+        let (output, json, bytes) = run_recorded(&scenario, out.as_deref())?;
         Ok((scenario, output, json, bytes))
     })?;
     let summary = summary(py, &output)?;
     summary.set_item("scenario", scenario.name)?;
     Ok((output.columns, PyBytes::new(py, &bytes), json, summary))
+}
+
+/// Runs `scenario` with its rows recorded, writes its files into `out` when given (as
+/// `cosim-runner run --out` does); returns the output, the verification.json text and the rows
+/// as bytes ([`row_bytes`]).
+fn run_recorded(
+    scenario: &Scenario,
+    out: Option<&Path>,
+) -> Result<(RunOutput, String, Vec<u8>), String> {
+    let output = master::run_with(scenario, RunOptions { record_rows: true }, &mut |_, _| {})
+        .map_err(|e| e.to_string())?;
+    if let Some(dir) = out {
+        output::write_run(dir, scenario, &output).map_err(|e| e.to_string())?;
+    }
+    let provenance = Provenance::of_run(scenario).map_err(|e| e.to_string())?;
+    let json = verification_json(&scenario.name, &output.verification, &provenance)
+        .map_err(|e| e.to_string())
+        .and_then(|b| String::from_utf8(b).map_err(|e| e.to_string()))?;
+    let bytes = row_bytes(output.columns.len(), &output.rows);
+    Ok((output, json, bytes))
 }
 
 /// The rows as native-endian f64 bytes, row after row.
@@ -283,17 +294,7 @@ fn run_system<'py>(
                 ..Overrides::default()
             };
             api::apply_overrides(&mut scenario, &overrides).map_err(|e| e.to_string())?;
-            let options = RunOptions { record_rows: true };
-            let output =
-                master::run_with(&scenario, options, &mut |_, _| {}).map_err(|e| e.to_string())?;
-            if let Some(dir) = &out {
-                output::write_run(dir, &scenario, &output).map_err(|e| e.to_string())?;
-            }
-            let provenance = Provenance::of_run(&scenario).map_err(|e| e.to_string())?;
-            let json = verification_json(&scenario.name, &output.verification, &provenance)
-                .map_err(|e| e.to_string())
-                .and_then(|b| String::from_utf8(b).map_err(|e| e.to_string()))?;
-            let bytes = row_bytes(output.columns.len(), &output.rows);
+            let (output, json, bytes) = run_recorded(&scenario, out.as_deref())?;
             drop(archive);
             return Ok((SystemRun::Scenario(scenario, output), Some(json), bytes));
         }

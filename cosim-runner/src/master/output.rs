@@ -105,23 +105,56 @@ fn write_verification_and_report(
     output: &RunOutput,
     series: &Series,
 ) -> Result<PathBuf, OutputError> {
-    let provenance = Provenance::of_run(scenario)?;
-    report::write_verification_json(
-        &dir.join(VERIFICATION_JSON),
-        &scenario.name,
-        &output.verification,
-        &provenance,
-    )?;
-    let report = dir.join(REPORT_HTML);
-    report::write_report_html(
-        &report,
-        &scenario.name,
-        &description(scenario, output),
-        series,
-        &output.verification,
-        &provenance,
-    )?;
-    Ok(report)
+    RenderedFiles::of_run(dir, scenario, output, series)?.write()
+}
+
+/// `verification.json` and `report.html` of a run, rendered and not yet written.
+struct RenderedFiles {
+    json_path: PathBuf,
+    json: Vec<u8>,
+    report_path: PathBuf,
+    html: String,
+}
+
+impl RenderedFiles {
+    /// Renders the two files of `dir` (plots from `series`).
+    fn of_run(
+        dir: &Path,
+        scenario: &Scenario,
+        output: &RunOutput,
+        series: &Series,
+    ) -> Result<Self, OutputError> {
+        let provenance = Provenance::of_run(scenario)?;
+        let json_path = dir.join(VERIFICATION_JSON);
+        let json =
+            report::json::verification_json(&scenario.name, &output.verification, &provenance)
+                .map_err(|source| ReportError::Json {
+                    path: json_path.clone(),
+                    source,
+                })?;
+        let report_path = dir.join(REPORT_HTML);
+        series.validate(&report_path)?;
+        let html = report::html::report_html(
+            &scenario.name,
+            &description(scenario, output),
+            series,
+            &output.verification,
+            &provenance,
+        );
+        Ok(Self {
+            json_path,
+            json,
+            report_path,
+            html,
+        })
+    }
+
+    /// Writes both files atomically; returns the path of the report.
+    fn write(self) -> Result<PathBuf, OutputError> {
+        report::write_atomically(&self.json_path, &self.json)?;
+        report::write_atomically(&self.report_path, self.html.as_bytes())?;
+        Ok(self.report_path)
+    }
 }
 
 /// The result files of one run, with `results.csv` streamed into `dir` while the run goes:
@@ -147,35 +180,55 @@ impl StreamedResults {
     }
 
     /// Moves `results.csv` into place and writes `verification.json` and `report.html`, whose
-    /// plots come from the rows [`PeakRows`] kept; returns the path of the report.
+    /// plots come from the rows [`PeakRows`] kept; returns the path of the report. The two
+    /// files are rendered while the formatting thread writes and syncs the last rows, and
+    /// written after `results.csv` is in place, as before.
     pub fn finish(
         mut self,
         scenario: &Scenario,
         output: &RunOutput,
     ) -> Result<PathBuf, OutputError> {
-        let (rows, recorded) = self.finish_results()?;
+        let (rows, recorded) = self.kept_rows()?;
         let series = Series {
             columns: &output.columns,
             rows: &rows,
             recorded,
         };
-        write_verification_and_report(&self.dir, scenario, output, &series)
+        let files = RenderedFiles::of_run(&self.dir, scenario, output, &series)?;
+        self.publish_results()?;
+        files.write()
     }
 
     /// Moves `results.csv` into place; returns the rows [`PeakRows`] kept (for the plots of a
-    /// report) and how many rows the run recorded. [`Self::finish`] calls it for a scenario;
-    /// a general system's files are written by [`crate::system::output`].
+    /// report) and how many rows the run recorded. [`Self::finish`] does the same for a
+    /// scenario; a general system's files are written by [`crate::system::output`].
     pub fn finish_results(&mut self) -> Result<(Vec<Vec<f64>>, usize), OutputError> {
-        let (Some(writer), Some(peaks)) = (self.writer.take(), self.peaks.take()) else {
+        let kept = self.kept_rows()?;
+        self.publish_results()?;
+        Ok(kept)
+    }
+
+    /// Ends the stream (the formatting thread goes on with the last rows) and takes the rows
+    /// [`PeakRows`] kept and the number of rows recorded.
+    fn kept_rows(&mut self) -> Result<(Vec<Vec<f64>>, usize), OutputError> {
+        let (Some(writer), Some(peaks)) = (self.writer.as_mut(), self.peaks.take()) else {
             return Err(OutputError::Report(ReportError::InvalidSeries {
                 path: self.dir.join(RESULTS_CSV),
                 reason: "the run recorded no rows".to_string(),
             }));
         };
+        writer.close()?;
         let recorded = usize::try_from(writer.rows()).unwrap_or(usize::MAX);
-        writer.finish()?;
-        self.created = None;
         Ok((peaks.finish(), recorded))
+    }
+
+    /// Waits for the formatting thread and moves the synced `results.csv` into place.
+    fn publish_results(&mut self) -> Result<(), OutputError> {
+        if let Some(writer) = self.writer.take() {
+            writer.finish()?;
+        }
+        self.created = None;
+        Ok(())
     }
 }
 

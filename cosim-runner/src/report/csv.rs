@@ -305,12 +305,7 @@ impl RowFormatter {
 /// Writes `series` as CSV (header row, then one line per row, `\n` endings)
 /// atomically to `path`.
 pub fn write_results_csv(path: &Path, series: &Series) -> Result<(), ReportError> {
-    series
-        .validate()
-        .map_err(|reason| ReportError::InvalidSeries {
-            path: path.to_path_buf(),
-            reason,
-        })?;
+    series.validate(path)?;
     let mut out = header(series.columns);
     out.reserve(24 * series.columns.len() * series.rows.len());
     let mut formatter = RowFormatter::new(series.columns.len());
@@ -490,6 +485,16 @@ impl ResultsWriter {
             Some(Ok(Err(source))) => Err(io(source)),
             Some(Err(_)) => Err(io(std::io::Error::other("the formatting thread panicked"))),
         }
+    }
+
+    /// Hands the remaining rows to the formatting thread and tells it that no more come: it
+    /// formats, writes and syncs them while the caller goes on; [`Self::finish`] waits for it.
+    pub fn close(&mut self) -> Result<(), ReportError> {
+        if !self.batch.is_empty() {
+            self.hand_over()?;
+        }
+        self.send = None;
+        Ok(())
     }
 
     /// Writes the remaining rows, syncs the file and moves it to the target; returns the

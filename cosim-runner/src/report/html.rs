@@ -658,12 +658,7 @@ pub fn write_report_html(
     verification: &Verification,
     provenance: &Provenance,
 ) -> Result<(), ReportError> {
-    series
-        .validate()
-        .map_err(|reason| ReportError::InvalidSeries {
-            path: path.to_path_buf(),
-            reason,
-        })?;
+    series.validate(path)?;
     let html = report_html(
         scenario_name,
         scenario_description,

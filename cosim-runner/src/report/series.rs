@@ -1,6 +1,10 @@
 //! The tabular result of a run, borrowed from the master: every row, or the rows that
 //! [`PeakRows`] kept of a run whose rows were streamed to disk.
 
+use std::path::Path;
+
+use super::error::ReportError;
+
 /// Result columns and rows; `columns[0] == "time"`, every row has one value
 /// per column. Plots look columns up by name (`"plant.theta"`, ...).
 #[derive(Clone, Copy, Debug)]
@@ -190,18 +194,24 @@ impl Series<'_> {
         self.columns.iter().position(|c| c == name)
     }
 
-    /// `Err(reason)` unless the first column is `time` and every row has
-    /// one value per column.
-    pub fn validate(&self) -> Result<(), String> {
+    /// `Err(InvalidSeries)` for the file at `path` unless the first column is `time` and
+    /// every row has one value per column.
+    pub fn validate(&self, path: &Path) -> Result<(), ReportError> {
+        let invalid = |reason: String| {
+            Err(ReportError::InvalidSeries {
+                path: path.to_path_buf(),
+                reason,
+            })
+        };
         if self.columns.first().map(String::as_str) != Some("time") {
-            return Err("the first column must be \"time\"".to_string());
+            return invalid("the first column must be \"time\"".to_string());
         }
         match self
             .rows
             .iter()
             .position(|row| row.len() != self.columns.len())
         {
-            Some(i) => Err(format!(
+            Some(i) => invalid(format!(
                 "row {i} has {} values for {} columns",
                 self.rows[i].len(),
                 self.columns.len()

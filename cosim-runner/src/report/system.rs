@@ -325,11 +325,6 @@ pub fn write_system_report_html(
     report: &SystemReport,
     series: &Series,
 ) -> Result<(), ReportError> {
-    series
-        .validate()
-        .map_err(|reason| ReportError::InvalidSeries {
-            path: path.to_path_buf(),
-            reason,
-        })?;
+    series.validate(path)?;
     write_atomically(path, system_report_html(report, series).as_bytes())
 }
