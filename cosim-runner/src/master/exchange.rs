@@ -211,9 +211,10 @@ pub(super) fn exchange(
     }
 }
 
-/// Reads the observation at communication point `t` into `observed` and returns the recorded
-/// row (only when `record` and rows are kept): at most one Get per FMU, none where the
-/// exchange after the latest step already read the values.
+/// Reads the observation at communication point `t` into `observed` and, when `record` and
+/// rows are kept, the recorded row into `row` (its buffer reused from row to row); returns
+/// whether it did: at most one Get per FMU, none where the exchange after the latest step
+/// already read the values.
 pub(super) fn sample(
     t: f64,
     x: &mut Exchange,
@@ -221,18 +222,19 @@ pub(super) fn sample(
     controller_fmu: &mut Member,
     record: bool,
     observed: &mut Observation,
-) -> Result<Option<Vec<f64>>, MasterError> {
+    row: &mut Vec<f64>,
+) -> Result<bool, MasterError> {
     let plant = x.plant.sample(plant_fmu)?;
     let controller = x.controller.sample(controller_fmu)?;
-    let row = x.row_layout.as_ref().filter(|_| record).map(|layout| {
-        let mut row = Vec::with_capacity(layout.len() + 1);
+    let layout = x.row_layout.as_ref().filter(|_| record);
+    if let Some(layout) = layout {
+        row.clear();
         row.push(t);
         row.extend(layout.iter().map(|&(side, i)| match side {
             Side::Plant => plant[i],
             Side::Controller => controller[i],
         }));
-        row
-    });
+    }
     *observed = observation(
         t,
         &x.plant_at,
@@ -241,7 +243,7 @@ pub(super) fn sample(
         controller,
         &x.constants,
     );
-    Ok(row)
+    Ok(layout.is_some())
 }
 
 /// Reads the plant's constants once, after initialization.

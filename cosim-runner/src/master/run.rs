@@ -386,16 +386,19 @@ pub fn run_into(
     }
     // One observation, filled in place at every communication point.
     let mut observed = Observation::default();
-    let row = sample(
+    // One row buffer, refilled at every recorded point.
+    let mut row = Vec::with_capacity(columns.len());
+    let recorded = sample(
         t0,
         &mut session.exchange,
         &mut session.plant,
         &mut session.controller,
         true,
         &mut observed,
+        &mut row,
     )?;
     verifier.observe(&observed);
-    if let (Some(sink), Some(row)) = (sink.as_deref_mut(), row) {
+    if let (Some(sink), true) = (sink.as_deref_mut(), recorded) {
         sink.push(&row)?;
     }
     let mut divergence = None;
@@ -418,13 +421,14 @@ pub fn run_into(
         let t = t0 + taken as f64 * h;
         // Rows at every `record_every`-th point and at the last one.
         let record = taken % record_every == 0 || taken == steps;
-        let mut row = sample(
+        let mut recorded = sample(
             t,
             &mut session.exchange,
             &mut session.plant,
             &mut session.controller,
             record,
             &mut observed,
+            &mut row,
         )?;
         // Step rejection after a failed check: a step that would raise V while |s| > eps_s is
         // redone from its checkpoint in 2, 4, ... pieces (the controller samples more often)
@@ -435,17 +439,18 @@ pub fn run_into(
         {
             halvings += 1;
             session.redo_in_pieces(tc, h, halvings)?;
-            row = sample(
+            recorded = sample(
                 t,
                 &mut session.exchange,
                 &mut session.plant,
                 &mut session.controller,
                 record,
                 &mut observed,
+                &mut row,
             )?;
         }
         verifier.observe(&observed);
-        if let (Some(sink), Some(row)) = (sink.as_deref_mut(), row) {
+        if let (Some(sink), true) = (sink.as_deref_mut(), recorded) {
             sink.push(&row)?;
         }
         if taken % PROGRESS_EVERY == 0 || taken == steps {
