@@ -8,44 +8,31 @@ mod common;
 
 use std::fs::File;
 use std::io::{BufRead, BufReader};
-use std::process::{Command, Stdio};
 
-use common::dist;
+use common::{dist, run_with_peak_memory};
 
 /// Peak resident memory allowed [bytes].
 const LIMIT: i64 = 100 * 1024 * 1024;
 
 #[test]
 // The child is reaped by wait4, which also gives its resource usage.
-#[allow(clippy::zombie_processes)]
 fn a_long_run_with_results_has_bounded_memory_and_a_complete_csv() {
     let work = tempfile::tempdir().unwrap();
     let out = work.path().join("out");
-    let child = Command::new(env!("CARGO_BIN_EXE_cosim-runner"))
-        .args(["run", "--stop", "150", "--out"])
-        .arg(&out)
-        .arg("--plant")
-        .arg(dist("FlexibleLink.fmu"))
-        .arg("--controller")
-        .arg(dist("FuzzyTSMC.fmu"))
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("the binary runs");
-    let pid = i32::try_from(child.id()).unwrap();
-    let mut status = 0;
-    // SAFETY: rusage is plain data, written by wait4 for the child started above.
-    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
-    assert_eq!(unsafe { libc::wait4(pid, &mut status, 0, &mut usage) }, pid);
-    assert!(libc::WIFEXITED(status), "status {status}");
+    let (code, peak) = run_with_peak_memory(&[
+        "run".as_ref(),
+        "--stop".as_ref(),
+        "150".as_ref(),
+        "--out".as_ref(),
+        out.as_os_str(),
+        "--plant".as_ref(),
+        dist("FlexibleLink.fmu").as_os_str(),
+        "--controller".as_ref(),
+        dist("FuzzyTSMC.fmu").as_os_str(),
+    ]);
     // 0, or 1 when a check expected to hold fails over the longer horizon (the default
     // scenario's vibration_decay does over 150 s); the results are written either way.
-    assert!(
-        [0, 1].contains(&libc::WEXITSTATUS(status)),
-        "exit {}",
-        libc::WEXITSTATUS(status)
-    );
-    let peak = usage.ru_maxrss * 1024;
+    assert!([0, 1].contains(&code), "exit {code}");
     assert!(
         peak < LIMIT,
         "peak resident memory {} MB",

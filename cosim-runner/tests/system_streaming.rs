@@ -15,7 +15,6 @@ mod fixture_fmus;
 use std::fs::{self, File};
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
 
 use cosim_runner::system::{run_system, write_system_run, System};
 
@@ -77,28 +76,18 @@ fn the_streamed_results_are_those_written_from_memory_byte_for_byte() {
 
 #[test]
 // The child is reaped by wait4, which also gives its resource usage.
-#[allow(clippy::zombie_processes)]
 fn a_long_general_system_run_has_bounded_memory_and_a_complete_csv() {
     let dir = tempfile::tempdir().unwrap();
     let file = dahlquist_pair(dir.path(), 150.0, 1e-4);
     let out = dir.path().join("out");
-    let child = Command::new(env!("CARGO_BIN_EXE_cosim-runner"))
-        .args(["run", "--config"])
-        .arg(&file)
-        .arg("--out")
-        .arg(&out)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("the binary runs");
-    let pid = i32::try_from(child.id()).unwrap();
-    let mut status = 0;
-    // SAFETY: rusage is plain data, written by wait4 for the child started above.
-    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
-    assert_eq!(unsafe { libc::wait4(pid, &mut status, 0, &mut usage) }, pid);
-    assert!(libc::WIFEXITED(status), "status {status}");
-    assert_eq!(libc::WEXITSTATUS(status), 0);
-    let peak = usage.ru_maxrss * 1024;
+    let (code, peak) = common::run_with_peak_memory(&[
+        "run".as_ref(),
+        "--config".as_ref(),
+        file.as_os_str(),
+        "--out".as_ref(),
+        out.as_os_str(),
+    ]);
+    assert_eq!(code, 0);
     assert!(
         peak < LIMIT,
         "peak resident memory {} MB",

@@ -27,6 +27,25 @@ pub fn run_config(system: &Path, out: &Path) -> (String, String, Option<i32>) {
     ])
 }
 
+/// Runs the `cosim-runner` binary with `args` (output discarded) and waits for it with
+/// `wait4`: `(exit code, peak resident memory [bytes])`. Panics if it did not exit normally.
+#[allow(clippy::zombie_processes)]
+pub fn run_with_peak_memory<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> (i32, i64) {
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_cosim-runner"))
+        .args(args)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("the binary runs");
+    let pid = i32::try_from(child.id()).expect("a pid fits an i32");
+    let mut status = 0;
+    // SAFETY: rusage is plain data, written by wait4 for the child started above.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    assert_eq!(unsafe { libc::wait4(pid, &mut status, 0, &mut usage) }, pid);
+    assert!(libc::WIFEXITED(status), "status {status}");
+    (libc::WEXITSTATUS(status), usage.ru_maxrss * 1024)
+}
+
 /// `dist/<file>`, built by `make fmus` before `cargo test` in `make test`.
 pub fn dist(file: &str) -> PathBuf {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
