@@ -101,13 +101,17 @@ def _dir() -> Optional[str]:
     return str(d)
 
 
-def _table(columns: Sequence[str], data: "np.ndarray") -> Any:
-    """A pandas DataFrame of a structured array when pandas is installed, else the array."""
+def _table(columns: Sequence[str], buffer: Any) -> Any:
+    """The rows of ``buffer`` (the run's values, row after row, one ``f64`` per column) as a
+    pandas DataFrame when pandas is installed, else as a numpy structured array. Neither copies
+    them: the array, and the DataFrame's one block, are views of the buffer, which they keep
+    alive."""
+    flat = np.asarray(buffer)
     try:
         import pandas
     except ImportError:
-        return data
-    return pandas.DataFrame({name: data[name] for name in columns}, columns=list(columns))
+        return flat.view(np.dtype([(name, np.float64) for name in columns]))
+    return pandas.DataFrame(flat.reshape(-1, len(columns)), columns=list(columns), copy=False)
 
 
 @dataclass(frozen=True)
@@ -117,7 +121,8 @@ class RunResult:
     #: The content of ``verification.json`` (schema ``cosim-runner/verification/1``); ``None``
     #: for a general system without checks (no instance is a ``FlexibleLink``).
     verification: Optional[Dict[str, Any]]
-    #: One row per communication point: ``time`` then the recorded variables, as a numpy
+    #: One row per recorded communication point (every point, or every ``output_interval``
+    #: and the last): ``time`` then the recorded variables, as a numpy
     #: structured array, or a pandas DataFrame when pandas is installed.
     results: Any
     #: Steps, checks held, unexpected failures, the tracking and reaching figures, and
@@ -135,25 +140,28 @@ def run(
     controller: Optional[PathLike] = None,
     stop: Optional[float] = None,
     step: Optional[float] = None,
+    output_interval: Optional[float] = None,
     out: Optional[PathLike] = None,
 ) -> RunResult:
     """Runs one scenario, as ``cosim-runner run`` does.
 
     ``scenario`` is a dict (the JSON of a scenario file), a path to a JSON file or a built-in
     name (see :func:`list_scenarios`). ``plant`` and ``controller`` override the FMUs (as
-    ``--plant``/``--controller``), ``stop`` the stop time (``--stop``) and ``step`` the
-    communication step (``--step``). With ``out``, the folder gets ``results.csv``,
-    ``verification.json`` and ``report.html``.
+    ``--plant``/``--controller``), ``stop`` the stop time (``--stop``), ``step`` the
+    communication step (``--step``) and ``output_interval`` the scenario's
+    (``--output-interval``): a row every this many seconds, a whole number of steps, and at the
+    last point; the checks still see every point. With ``out``, the folder gets
+    ``results.csv``, ``verification.json`` and ``report.html``, the files of ``cosim-runner run
+    --out`` (``results.csv`` is written while the run goes).
 
     Raises :class:`CosimError` with the runner's one-line message. A check that fails is a
     result (in ``verification`` and ``summary``), not an error.
     """
     kind, value = _source(scenario)
-    columns, data, verification, summary = _native.run(
-        kind, value, _path(plant), _path(controller), stop, step, _dir(), _path(out)
+    columns, rows, verification, summary = _native.run(
+        kind, value, _path(plant), _path(controller), stop, step, _dir(), _path(out),
+        output_interval,
     )
-    dtype = np.dtype([(name, np.float64) for name in columns])
-    rows = np.frombuffer(data, dtype=dtype)
     return RunResult(json.loads(verification), _table(columns, rows), summary)
 
 
@@ -162,6 +170,7 @@ def run_system(
     *,
     stop: Optional[float] = None,
     step: Optional[float] = None,
+    output_interval: Optional[float] = None,
     out: Optional[PathLike] = None,
 ) -> RunResult:
     """Runs a general system, as ``cosim-runner run --config SYSTEM.json`` or ``cosim-runner
@@ -169,10 +178,11 @@ def run_system(
 
     ``system`` is the path of a system JSON file (one with ``"instances"``; its FMU paths are
     relative to the current directory) or of an SSP archive (``.ssp``); an archive in the
-    two-FMU form runs as that scenario, with every check. ``stop`` and ``step`` override the
-    stop time and the communication step. With ``out``, the folder gets ``results.csv``,
-    ``report.html`` and, with plant-side checks, ``verification.json``, the files the CLI
-    writes.
+    two-FMU form runs as that scenario, with every check. ``stop``, ``step`` and
+    ``output_interval`` override the stop time, the communication step and the interval
+    between recorded rows (``--stop``, ``--step``, ``--output-interval``). With ``out``, the
+    folder gets ``results.csv``, ``report.html`` and, with plant-side checks,
+    ``verification.json``, the files the CLI writes.
 
     The result's ``verification`` is ``None`` when no instance is a ``FlexibleLink`` (no check
     applies); its ``summary`` has ``steps``, ``instances``, ``order`` (the step order),
@@ -182,11 +192,9 @@ def run_system(
     Raises :class:`CosimError` with the runner's one-line message. A check that fails is a
     result, not an error.
     """
-    columns, data, verification, summary = _native.run_system(
-        os.fspath(system), stop, step, _path(out)
+    columns, rows, verification, summary = _native.run_system(
+        os.fspath(system), stop, step, _path(out), output_interval
     )
-    dtype = np.dtype([(name, np.float64) for name in columns])
-    rows = np.frombuffer(data, dtype=dtype)
     document = None if verification is None else json.loads(verification)
     return RunResult(document, _table(columns, rows), summary)
 

@@ -7,13 +7,14 @@
 //! - Runs release the GIL (`Python::detach`) while they open FMUs and step.
 //! - A scenario's source is passed as `(kind, value)`: `("builtin", name)`, `("file", path)`
 //!   or `("json", text)`, so that a sweep's workers resolve it exactly as the client did.
+//! - A run's rows come back as one [`rows::RowBuffer`] that numpy takes without a copy.
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
 
 use cosim_runner::api::{self, Overrides, ScenarioSource};
 use cosim_runner::import::{Fmu, VariableKind};
-use cosim_runner::master::{self, output, FmuPair, RunOptions, RunOutput};
+use cosim_runner::master::{self, FmuPair, RunOutput};
 use cosim_runner::report::json::verification_json;
 use cosim_runner::report::Provenance;
 use cosim_runner::scenario::{builtin, Scenario, DEFAULT_CONTROLLER_FMU, DEFAULT_PLANT_FMU};
@@ -23,7 +24,11 @@ use cosim_runner::system::{self, System, SystemOutput};
 use pyo3::create_exception;
 use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
-use pyo3::types::{PyBytes, PyDict, PyList};
+use pyo3::types::{PyDict, PyList};
+
+mod rows;
+
+use rows::{FlatRows, RowBuffer};
 
 create_exception!(
     flexlink_cosim._native,
@@ -69,8 +74,11 @@ fn load(kind: &str, value: &str) -> Result<Scenario, String> {
     api::load_scenario(source).map_err(|e| e.to_string())
 }
 
-/// The scenario of `(kind, value)` with the step, FMU and stop overrides applied (in the CLI's
-/// order); `fmu_dir` supplies each archive that neither an override nor the scenario names.
+/// The scenario of `(kind, value)` with the step, output interval, FMU and stop overrides
+/// applied (in the CLI's order: `--step`, `--output-interval`, then the rest, the result
+/// checked by [`api::apply_overrides`]); `fmu_dir` supplies each archive that neither an
+/// override nor the scenario names.
+#[allow(clippy::too_many_arguments)]
 fn prepared(
     kind: &str,
     value: &str,
@@ -78,11 +86,15 @@ fn prepared(
     controller: Option<PathBuf>,
     stop: Option<f64>,
     step: Option<f64>,
+    output_interval: Option<f64>,
     fmu_dir: Option<PathBuf>,
 ) -> Result<Scenario, String> {
     let mut scenario = load(kind, value)?;
     if let Some(step) = step {
         scenario.step = step;
+    }
+    if output_interval.is_some() {
+        scenario.output_interval = output_interval;
     }
     let mut overrides = Overrides {
         plant,
@@ -138,11 +150,13 @@ fn summary<'py>(py: Python<'py>, output: &RunOutput) -> PyResult<Bound<'py, PyDi
     Ok(d)
 }
 
-/// Runs one scenario with its rows recorded and, when `out` is given, writes results.csv,
+/// Runs one scenario with its rows recorded (a row every `output_interval` seconds when given,
+/// as `cosim-runner run --output-interval`) and, when `out` is given, writes results.csv,
 /// verification.json and report.html there as `cosim-runner run --out` does. Returns
-/// `(columns, rows as native-endian f64 bytes, verification.json text, summary dict)`.
+/// `(columns, rows, verification.json text, summary dict)`, the rows one [`RowBuffer`] of
+/// every row's values, row after row.
 #[pyfunction]
-#[pyo3(signature = (kind, value, plant=None, controller=None, stop=None, step=None, fmu_dir=None, out=None))]
+#[pyo3(signature = (kind, value, plant=None, controller=None, stop=None, step=None, fmu_dir=None, out=None, output_interval=None))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 fn run<'py>(
     py: Python<'py>,
@@ -154,46 +168,48 @@ fn run<'py>(
     step: Option<f64>,
     fmu_dir: Option<PathBuf>,
     out: Option<PathBuf>,
-) -> PyResult<(Vec<String>, Bound<'py, PyBytes>, String, Bound<'py, PyDict>)> {
-    let (scenario, output, json, bytes) = detached(py, || {
-        let scenario = prepared(kind, value, plant, controller, stop, step, fmu_dir)?;
-        let (output, json, bytes) = run_recorded(&scenario, out.as_deref())?;
-        Ok((scenario, output, json, bytes))
+    output_interval: Option<f64>,
+) -> PyResult<(Vec<String>, RowBuffer, String, Bound<'py, PyDict>)> {
+    let (scenario, output, json, rows) = detached(py, || {
+        let scenario = prepared(
+            kind,
+            value,
+            plant,
+            controller,
+            stop,
+            step,
+            output_interval,
+            fmu_dir,
+        )?;
+        let (output, json, rows) = run_recorded(&scenario, out.as_deref())?;
+        Ok((scenario, output, json, rows))
     })?;
     let summary = summary(py, &output)?;
     summary.set_item("scenario", scenario.name)?;
-    Ok((output.columns, PyBytes::new(py, &bytes), json, summary))
+    Ok((output.columns, rows, json, summary))
 }
 
-/// Runs `scenario` with its rows recorded, writes its files into `out` when given (as
-/// `cosim-runner run --out` does); returns the output, the verification.json text and the rows
-/// as bytes ([`row_bytes`]).
+/// Runs `scenario` with its rows recorded into one flat buffer and, when `out` is given,
+/// streamed into `out/results.csv` and finished with verification.json and report.html, as
+/// `cosim-runner run --out` does; returns the output, the verification.json text and the rows.
 fn run_recorded(
     scenario: &Scenario,
     out: Option<&Path>,
-) -> Result<(RunOutput, String, Vec<u8>), String> {
-    let output = master::run_with(scenario, RunOptions { record_rows: true }, &mut |_, _| {})
+) -> Result<(RunOutput, String, RowBuffer), String> {
+    let pair = FmuPair::open(scenario).map_err(|e| e.to_string())?;
+    let mut rows = FlatRows::new(out);
+    let output = master::run_into(&pair, scenario, Some(&mut rows), &mut |_, _| {})
         .map_err(|e| e.to_string())?;
-    if let Some(dir) = out {
-        output::write_run(dir, scenario, &output).map_err(|e| e.to_string())?;
+    if let Some(results) = rows.take_results() {
+        results
+            .finish(scenario, &output)
+            .map_err(|e| e.to_string())?;
     }
     let provenance = Provenance::of_run(scenario).map_err(|e| e.to_string())?;
     let json = verification_json(&scenario.name, &output.verification, &provenance)
         .map_err(|e| e.to_string())
         .and_then(|b| String::from_utf8(b).map_err(|e| e.to_string()))?;
-    let bytes = row_bytes(output.columns.len(), &output.rows);
-    Ok((output, json, bytes))
-}
-
-/// The rows as native-endian f64 bytes, row after row.
-fn row_bytes(columns: usize, rows: &[Vec<f64>]) -> Vec<u8> {
-    let mut bytes = Vec::with_capacity(8 * columns * rows.len());
-    for row in rows {
-        for x in row {
-            bytes.extend_from_slice(&x.to_ne_bytes());
-        }
-    }
-    bytes
+    Ok((output, json, rows.into_buffer()))
 }
 
 /// The summary of a general system's run as a dict: steps, time, instances and step order,
@@ -243,11 +259,13 @@ enum SystemRun {
 
 /// Runs a general system, a JSON system file (with `"instances"`) or an SSP archive (`.ssp`),
 /// as `cosim-runner run --config SYSTEM.json` and `cosim-runner run x.ssp` do (an archive in
-/// the two-FMU form runs as that scenario), with every row recorded; with `out` the result
-/// files are written there as the CLI writes them. Returns `(columns, rows as native-endian
-/// f64 bytes, verification.json text or None without checks, summary dict)`.
+/// the two-FMU form runs as that scenario), with its rows recorded (a row every
+/// `output_interval` seconds when given, as `--output-interval`); with `out` the result files
+/// are written there as the CLI writes them, `results.csv` streamed while the system runs.
+/// Returns `(columns, rows, verification.json text or None without checks, summary dict)`,
+/// the rows one [`RowBuffer`] of every row's values, row after row.
 #[pyfunction]
-#[pyo3(signature = (path, stop=None, step=None, out=None))]
+#[pyo3(signature = (path, stop=None, step=None, out=None, output_interval=None))]
 #[allow(clippy::type_complexity)]
 fn run_system<'py>(
     py: Python<'py>,
@@ -255,13 +273,9 @@ fn run_system<'py>(
     stop: Option<f64>,
     step: Option<f64>,
     out: Option<PathBuf>,
-) -> PyResult<(
-    Vec<String>,
-    Bound<'py, PyBytes>,
-    Option<String>,
-    Bound<'py, PyDict>,
-)> {
-    let (run, json, bytes) = detached(py, || {
+    output_interval: Option<f64>,
+) -> PyResult<(Vec<String>, RowBuffer, Option<String>, Bound<'py, PyDict>)> {
+    let (run, json, rows) = detached(py, || {
         let is_ssp = path.extension().is_some_and(|e| e == "ssp");
         let (mut system, archive) = if is_ssp {
             let read = ssp::read_ssp(&path).map_err(|e| e.to_string())?;
@@ -287,6 +301,9 @@ fn run_system<'py>(
         if let Some(step) = step {
             system.step = step;
         }
+        if output_interval.is_some() {
+            system.output_interval = output_interval;
+        }
         // The archive's extracted FMUs live until the run is over.
         if let Some(mut scenario) = archive.as_ref().and_then(|_| system.as_scenario()) {
             let overrides = Overrides {
@@ -294,19 +311,25 @@ fn run_system<'py>(
                 ..Overrides::default()
             };
             api::apply_overrides(&mut scenario, &overrides).map_err(|e| e.to_string())?;
-            let (output, json, bytes) = run_recorded(&scenario, out.as_deref())?;
+            let (output, json, rows) = run_recorded(&scenario, out.as_deref())?;
             drop(archive);
-            return Ok((SystemRun::Scenario(scenario, output), Some(json), bytes));
+            return Ok((SystemRun::Scenario(scenario, output), Some(json), rows));
         }
-        let output = match &archive {
-            Some(read) => system::run_system_on(&system, &read.fmus),
-            None => system::run_system(&system),
+        let opened;
+        let fmus = match &archive {
+            Some(read) => &read.fmus,
+            None => {
+                opened = system::open_instances(&system).map_err(|e| e.to_string())?;
+                &opened
+            }
+        };
+        let mut rows = FlatRows::new(out.as_deref());
+        let output =
+            system::run_system_into(&system, fmus, Some(&mut rows)).map_err(|e| e.to_string())?;
+        if let (Some(results), Some(dir)) = (rows.take_results(), &out) {
+            system::finish_system_run(results, dir, &system, &output).map_err(|e| e.to_string())?;
         }
-        .map_err(|e| e.to_string())?;
         drop(archive);
-        if let Some(dir) = &out {
-            system::write_system_run(dir, &system, &output).map_err(|e| e.to_string())?;
-        }
         let json = match (&output.verification, output.plant_side) {
             (Some(verification), Some((plant, controller))) => {
                 let provenance = system::output::provenance(&system, &output, plant, controller);
@@ -317,19 +340,17 @@ fn run_system<'py>(
             }
             _ => None,
         };
-        let bytes = row_bytes(output.columns.len(), &output.rows);
-        Ok((SystemRun::System(system, output), json, bytes))
+        Ok((SystemRun::System(system, output), json, rows.into_buffer()))
     })?;
-    let bytes = PyBytes::new(py, &bytes);
     match run {
         SystemRun::Scenario(scenario, output) => {
             let summary = summary(py, &output)?;
             summary.set_item("scenario", scenario.name)?;
-            Ok((output.columns, bytes, json, summary))
+            Ok((output.columns, rows, json, summary))
         }
         SystemRun::System(system, output) => {
             let summary = system_summary(py, &system, &output)?;
-            Ok((output.columns, bytes, json, summary))
+            Ok((output.columns, rows, json, summary))
         }
     }
 }
@@ -500,7 +521,7 @@ fn check_sweep(
     fmu_dir: Option<PathBuf>,
 ) -> PyResult<()> {
     detached(py, || {
-        let base = prepared(kind, value, plant, controller, stop, step, fmu_dir)?;
+        let base = prepared(kind, value, plant, controller, stop, step, None, fmu_dir)?;
         let variations: Vec<Variation> = variations
             .into_iter()
             .map(|(payload, length, d0, stiffness, damping)| Variation {
@@ -561,7 +582,7 @@ impl SweepWorker {
         fmu_dir: Option<PathBuf>,
     ) -> PyResult<Self> {
         detached(py, || {
-            let base = prepared(kind, value, plant, controller, stop, step, fmu_dir)?;
+            let base = prepared(kind, value, plant, controller, stop, step, None, fmu_dir)?;
             let pair = FmuPair::open(&base).map_err(|e| e.to_string())?;
             Ok(Self { base, pair })
         })
@@ -605,5 +626,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(monte_carlo_variations, m)?)?;
     m.add_function(wrap_pyfunction!(check_sweep, m)?)?;
     m.add_class::<SweepWorker>()?;
+    m.add_class::<RowBuffer>()?;
     Ok(())
 }

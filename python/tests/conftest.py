@@ -5,6 +5,7 @@ import csv
 import math
 import os
 import pathlib
+import re
 import subprocess
 
 import pytest
@@ -44,6 +45,17 @@ def cli_error(*args, code=1, cwd=ROOT):
     line = done.stderr.strip()
     assert "\n" not in line and line.startswith("cosim-runner: "), line
     return line[len("cosim-runner: "):]
+
+
+def report_without_stamp(path):
+    """A report.html without what differs between any two runs of the same thing: the command
+    line and the date of its provenance (the rest of the provenance stays, time grid included)."""
+    html = path.read_text()
+    html, commands = re.subn(r"(<dt>command line</dt><dd><code>).*?(</code>)", r"\1\2", html,
+                             flags=re.S)
+    html, dates = re.subn(r"<time>[^<]*</time>", "<time></time>", html)
+    assert commands == 1 and dates == 1, path
+    return html
 
 
 def cli_sweep(out, *args):

@@ -1,6 +1,9 @@
 """flexlink_cosim.run, list_scenarios, scenario and inspect against the CLI."""
 
 import json
+import os
+import subprocess
+import sys
 import threading
 import time
 
@@ -10,7 +13,7 @@ import pytest
 import flexlink_cosim
 from flexlink_cosim import CosimError
 
-from conftest import ROOT, cli, cli_error
+from conftest import ROOT, cli, cli_error, report_without_stamp
 
 DEFAULT = "bump-disturbance-fuzzy"
 
@@ -41,6 +44,9 @@ def test_default_run_equals_the_cli_bit_for_bit(cli_default, tmp_path):
     # The files it writes are the CLI's, byte for byte (the provenance names the command) ...
     assert (tmp_path / "results.csv").read_bytes() == (cli_default / "results.csv").read_bytes()
     assert verdict(tmp_path / "verification.json") == verdict(cli_default / "verification.json")
+    # The report too (plots from the same kept rows), but for the command line and the date.
+    assert report_without_stamp(tmp_path / "report.html") == report_without_stamp(
+        cli_default / "report.html")
     # ... and so are the objects it returns.
     returned = dict(result.verification)
     assert "provenance" in returned
@@ -174,7 +180,7 @@ def test_the_gil_is_released_while_stepping():
     try:
         time.sleep(0.05)
         started = time.perf_counter()
-        flexlink_cosim.run(DEFAULT)
+        flexlink_cosim.run(DEFAULT, step=5e-5)  # 200 000 steps, about 0.2 s
         ended = time.perf_counter()
     finally:
         done.set()
@@ -219,3 +225,91 @@ def test_the_step_and_stop_overrides_equal_the_clis(tmp_path):
     assert (tmp_path / "py" / "results.csv").read_bytes() == (tmp_path / "cli" / "results.csv").read_bytes()
     assert verdict(tmp_path / "py" / "verification.json") == verdict(tmp_path / "cli" / "verification.json")
     assert b"\n0.5," in (tmp_path / "py" / "results.csv").read_bytes()
+
+
+def csv_rows(path):
+    """The header and the rows of a results.csv, as float64."""
+    with open(path) as f:
+        header = f.readline().strip().split(",")
+        return header, np.array([[float(x) for x in line.split(",")] for line in f])
+
+
+def test_an_output_interval_gives_the_clis_rows_and_files(tmp_path):
+    # 5005 steps of 1e-4 s, a row every 10: t0, every 1e-3 s, and the last point 0.5005 s.
+    cli("run", DEFAULT, "--stop", 0.5005, "--output-interval", 1e-3, "--out", tmp_path / "cli",
+        check=False)
+    result = flexlink_cosim.run(DEFAULT, stop=0.5005, output_interval=1e-3, out=tmp_path / "py")
+    header, expected = csv_rows(tmp_path / "cli" / "results.csv")
+    assert expected.shape == (502, len(header))
+    assert list(result.results.columns) == header
+    got = result.results.to_numpy(dtype=np.float64)
+    assert np.array_equal(got.view(np.uint64), expected.view(np.uint64))
+    time_column = result.results["time"].to_numpy()
+    assert np.array_equal(time_column[:-1], np.arange(501) * 10 * 1e-4)
+    assert time_column[-1] == 5005 * 1e-4
+    # Every check still sees every point.
+    assert result.summary["steps"] == 5005
+    assert result.verification["figures"]["samples"] == 5006
+    assert (tmp_path / "py" / "results.csv").read_bytes() == (
+        tmp_path / "cli" / "results.csv").read_bytes()
+    assert verdict(tmp_path / "py" / "verification.json") == verdict(tmp_path / "cli" / "verification.json")
+    assert report_without_stamp(tmp_path / "py" / "report.html") == report_without_stamp(
+        tmp_path / "cli" / "report.html")
+    assert "a row every 0.001 s" in (tmp_path / "py" / "report.html").read_text()
+
+
+@pytest.mark.parametrize("interval", [1.5e-4, 0.0, -1e-3, float("inf"), float("nan")],
+                         ids=["not-whole", "zero", "negative", "infinite", "nan"])
+def test_a_bad_output_interval_raises_the_clis_message(tmp_path, interval):
+    expected = cli_error("run", DEFAULT, f"--output-interval={interval}", "--out", tmp_path / "cli")
+    assert "output_interval" in expected
+    with pytest.raises(CosimError) as raised:
+        flexlink_cosim.run(DEFAULT, output_interval=interval, out=tmp_path / "py")
+    assert str(raised.value) == expected
+    assert not (tmp_path / "py").exists()
+
+
+def buffer_of(array):
+    """The object at the end of an array's chain of bases: what owns its memory."""
+    while isinstance(array, np.ndarray):
+        array = array.base
+    return array
+
+
+def test_the_rows_are_a_view_of_one_buffer(monkeypatch):
+    """numpy takes the rows the run recorded into its one flat buffer without a copy: the
+    array, and each column of the DataFrame, are views of that buffer."""
+    frame = flexlink_cosim.run(DEFAULT, stop=0.01).results
+    columns = [frame[name].to_numpy() for name in ("time", "plant.theta")]
+    for column in columns:
+        assert isinstance(buffer_of(column), flexlink_cosim._native.RowBuffer)
+    assert buffer_of(columns[0]) is buffer_of(columns[1])
+    assert len(buffer_of(columns[0])) == frame.shape[0] * frame.shape[1] == 101 * frame.shape[1]
+    monkeypatch.setitem(sys.modules, "pandas", None)
+    array = flexlink_cosim.run(DEFAULT, stop=0.01).results
+    assert not array.flags.owndata and array.flags.writeable
+    assert isinstance(buffer_of(array), flexlink_cosim._native.RowBuffer)
+    # Written through the view and read back: the memory is the buffer's, and stays alive
+    # with the array.
+    array["time"][0] = 42.0
+    assert np.asarray(buffer_of(array))[0] == 42.0
+
+
+def peak_rss_bytes(code):
+    """The peak resident memory of a fresh Python running `code` (the child's own figure from
+    wait4)."""
+    process = subprocess.Popen([sys.executable, "-c", code], cwd=ROOT)
+    _, status, usage = os.wait4(process.pid, 0)
+    assert os.waitstatus_to_exitcode(status) == 0, code
+    return usage.ru_maxrss * 1024
+
+
+def test_a_long_run_holds_its_rows_once():
+    """One million rows of 23 columns are 184 MB of values: the run's peak memory grows by
+    about that, not by the rows once per row vector, once as bytes and once more as a
+    DataFrame (about 2.9 times that before)."""
+    run = "import flexlink_cosim as fc, pandas; r = fc.run('{}', stop={}, step=1e-5); print(r.results.shape)"
+    baseline = peak_rss_bytes(run.format(DEFAULT, 0.01))
+    peak = peak_rss_bytes(run.format(DEFAULT, 10))
+    values = 1_000_001 * 23 * 8
+    assert peak - baseline < 1.25 * values, (peak, baseline, values)

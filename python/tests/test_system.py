@@ -12,7 +12,7 @@ import pytest
 import flexlink_cosim
 from flexlink_cosim import CosimError
 
-from conftest import ROOT, cli, cli_error
+from conftest import ROOT, cli, cli_error, report_without_stamp
 
 FIXTURES = ROOT / "cosim-runner" / "tests" / "fixtures"
 
@@ -107,7 +107,8 @@ def test_a_system_file_runs_as_the_cli_runs_it_bit_for_bit(work, loop, tmp_path)
     # The rows it returns and the files it writes are the CLI's.
     assert_results_equal(result, cli_out / "results.csv")
     assert (tmp_path / "results.csv").read_bytes() == (cli_out / "results.csv").read_bytes()
-    assert (tmp_path / "report.html").is_file()
+    assert report_without_stamp(tmp_path / "report.html") == report_without_stamp(
+        cli_out / "report.html")
     assert not (tmp_path / "verification.json").exists()
     # No FlexibleLink instance: no checks.
     assert result.verification is None
@@ -188,3 +189,49 @@ def test_errors_are_the_runners_one_line_messages(work, loop, tmp_path):
         flexlink_cosim.run_system(scenario)
     with pytest.raises(CosimError, match="nowhere.ssp"):
         flexlink_cosim.run_system(tmp_path / "nowhere.ssp")
+
+
+def test_an_output_interval_gives_the_clis_rows_and_files(work, loop, tmp_path):
+    # 300 steps of 0.01 s, a row every 7: t0, every 0.07 s, and the last point 3 s.
+    cli("run", "--config", loop, "--output-interval", 0.07, "--out", tmp_path / "cli")
+    result = flexlink_cosim.run_system(loop, output_interval=0.07, out=tmp_path / "py")
+    assert_results_equal(result, tmp_path / "cli" / "results.csv")
+    steps = result.results["a.steps"].to_numpy()
+    assert list(steps) == list(range(0, 300, 7)) + [300]
+    assert result.summary["steps"] == 300
+    assert (tmp_path / "py" / "results.csv").read_bytes() == (
+        tmp_path / "cli" / "results.csv").read_bytes()
+    assert report_without_stamp(tmp_path / "py" / "report.html") == report_without_stamp(
+        tmp_path / "cli" / "report.html")
+    # The same from the system's SSP archive.
+    archive = work / "loop-interval.ssp"
+    cli("export-ssp", loop, "--out", archive)
+    cli("run", archive, "--output-interval", 0.07, "--out", tmp_path / "cli-ssp")
+    from_archive = flexlink_cosim.run_system(archive, output_interval=0.07)
+    assert_results_equal(from_archive, tmp_path / "cli-ssp" / "results.csv")
+
+
+def test_an_output_interval_on_a_scenario_archive_gives_the_clis_rows(work, tmp_path):
+    archive = work / "default-interval.ssp"
+    cli("export-ssp", "bump-disturbance-fuzzy", "--out", archive)
+    cli("run", archive, "--stop", 0.2, "--output-interval", 1.5e-3, "--out", tmp_path / "cli",
+        check=False)
+    result = flexlink_cosim.run_system(archive, stop=0.2, output_interval=1.5e-3,
+                                       out=tmp_path / "py")
+    assert_results_equal(result, tmp_path / "cli" / "results.csv")
+    assert len(result.results) == 1 + 2000 // 15 + 1
+    assert (tmp_path / "py" / "results.csv").read_bytes() == (
+        tmp_path / "cli" / "results.csv").read_bytes()
+    expected = json.loads((tmp_path / "cli" / "verification.json").read_text())
+    assert without_provenance(result.verification) == without_provenance(expected)
+
+
+@pytest.mark.parametrize("interval", [0.015, 0.0, float("inf")], ids=["not-whole", "zero", "infinite"])
+def test_a_bad_output_interval_raises_the_clis_message(loop, tmp_path, interval):
+    expected = cli_error("run", "--config", loop, f"--output-interval={interval}",
+                         "--out", tmp_path / "cli")
+    assert expected.startswith('system "dahlquist-loop": output_interval: ')
+    with pytest.raises(CosimError) as raised:
+        flexlink_cosim.run_system(loop, output_interval=interval, out=tmp_path / "py")
+    assert str(raised.value) == expected
+    assert not (tmp_path / "py").exists()
