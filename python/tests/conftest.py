@@ -48,13 +48,16 @@ def cli_error(*args, code=1, cwd=ROOT):
 
 
 def report_without_stamp(path):
-    """A report.html without what differs between any two runs of the same thing: the command
-    line and the date of its provenance (the rest of the provenance stays, time grid included)."""
+    """A report.html without what differs between two runs of the same thing: the command line
+    and the date of its provenance, and the git revision the binary was built from (the CLI and
+    the extension may be built at different commits). The rest of the provenance stays, the
+    time grid included."""
     html = path.read_text()
-    html, commands = re.subn(r"(<dt>command line</dt><dd><code>).*?(</code>)", r"\1\2", html,
-                             flags=re.S)
-    html, dates = re.subn(r"<time>[^<]*</time>", "<time></time>", html)
-    assert commands == 1 and dates == 1, path
+    stamps = [r"(<dt>command line</dt><dd><code>).*?(</code>)", r"(git revision <code>)[^<]*(</code>)",
+              r"(<time>)[^<]*(</time>)"]
+    for stamp in stamps:
+        html, found = re.subn(stamp, r"\1\2", html, flags=re.S)
+        assert found == 1, (path, stamp)
     return html
 
 

@@ -313,3 +313,39 @@ def test_a_long_run_holds_its_rows_once():
     peak = peak_rss_bytes(run.format(DEFAULT, 10))
     values = 1_000_001 * 23 * 8
     assert peak - baseline < 1.25 * values, (peak, baseline, values)
+
+
+DIVERGING = "paper-bump-rho-xi-25963"
+
+
+def test_a_run_cut_short_gives_the_clis_rows_and_files(tmp_path):
+    """A loop that diverges within a few steps, as its scenario expects: the run records fewer
+    rows than it announced, and they are the CLI's."""
+    cli("run", DIVERGING, "--out", tmp_path / "cli")
+    result = flexlink_cosim.run(DIVERGING, out=tmp_path / "py")
+    assert result.summary["divergence"] and result.summary["steps"] < 10
+    header, expected = csv_rows(tmp_path / "cli" / "results.csv")
+    assert len(expected) == result.summary["steps"] + 1
+    got = result.results.to_numpy(dtype=np.float64)
+    assert np.array_equal(got.view(np.uint64), expected.view(np.uint64))
+    assert (tmp_path / "py" / "results.csv").read_bytes() == (
+        tmp_path / "cli" / "results.csv").read_bytes()
+    assert report_without_stamp(tmp_path / "py" / "report.html") == report_without_stamp(
+        tmp_path / "cli" / "report.html")
+
+
+def test_a_run_failing_after_its_first_rows_leaves_nothing(tmp_path):
+    """The same loop, its divergence not expected: the run fails after recording (and
+    streaming) its first rows; the error is the CLI's and neither the folder nor a partial
+    results.csv is left."""
+    scenario = flexlink_cosim.scenario(DIVERGING)
+    scenario["expect_divergence"] = False
+    file = tmp_path / "diverging.json"
+    file.write_text(json.dumps(scenario))
+    expected = cli_error("run", "--config", file, "--out", tmp_path / "cli" / "run")
+    assert "fmi2Discard" in expected
+    assert not (tmp_path / "cli").exists()
+    with pytest.raises(CosimError) as raised:
+        flexlink_cosim.run(scenario, out=tmp_path / "py" / "run")
+    assert str(raised.value) == expected
+    assert not (tmp_path / "py").exists()
