@@ -7,7 +7,8 @@
 //! - Runs release the GIL (`Python::detach`) while they open FMUs and step.
 //! - A scenario's source is passed as `(kind, value)`: `("builtin", name)`, `("file", path)`
 //!   or `("json", text)`, so that a sweep's workers resolve it exactly as the client did.
-//! - A run's rows come back as one [`rows::RowBuffer`] that numpy takes without a copy.
+//! - A run's rows come back as one `RowBuffer` (python/src/rows.rs) that numpy takes without a
+//!   copy.
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
