@@ -13,8 +13,10 @@ type ModalMatrix = [[f64; MAX_MODES]; MAX_MODES];
 /// State of the arm (docs/model.md, section 'Plant'): hub angle `theta` (rad), its rate, modal
 /// coordinates `q` (m) (tip-normalised, so `q_1` is the tip deflection for `N = 1`) and
 /// their rates. Entries beyond `n_modes` must be 0 (the model ignores them and the
-/// integrator leaves them at 0).
+/// integrator leaves them at 0). `repr(C)`: the fields lie in declaration order, the order of
+/// the plant FMU's state outputs, so that a Get of all of them reads one block.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[repr(C)]
 pub struct ArmState {
     /// Hub angle `theta` (rad).
     pub theta: f64,

@@ -391,23 +391,35 @@ pub trait VariableAccess {
     /// Where the Real accessor of `vr` is in the model's list of accessors (one per variable,
     /// [`fmu_variables!`](crate::fmu_variables) lists them in declaration order; `hint`, the
     /// variable's position in the table, is looked at first), for the plans of
-    /// [`VariableAccess::read_reals`] and [`VariableAccess::write_reals`]. `None` (the default,
-    /// a model without such a list) makes the layer use `get_reals`/`set_reals`.
+    /// [`VariableAccess::real_plan`]. `None` (the default, a model without such a list) makes
+    /// the layer use `get_reals`/`set_reals`.
     fn real_accessor(&self, _vr: ValueReference, _hint: usize) -> Option<u32> {
         None
     }
 
-    /// Reads into `out` through the accessors at the positions `plan` lists (from
-    /// [`VariableAccess::real_accessor`], made once for a value-reference array the master
-    /// calls with again and again): no switch over the value references. The error is the
-    /// index of the first position not served.
-    fn read_reals(&self, _plan: &[u32], _out: &mut [f64]) -> Result<(), usize> {
+    /// The plan of a Get (or, with `writes`, a Set) of the array whose accessor positions
+    /// ([`VariableAccess::real_accessor`]) are `positions`, made once for a value-reference
+    /// array the master calls with again and again: which values are `f64` fields read or
+    /// written in place, in blocks of fields that lie side by side, and which go through their
+    /// accessors ([`RealPlan`](crate::table::RealPlan)). `None` (the default) makes the layer
+    /// use `get_reals`/`set_reals`.
+    fn real_plan(&self, _positions: &[u32], _writes: bool) -> Option<crate::table::RealPlan> {
+        None
+    }
+
+    /// Reads into `out` by a plan of [`VariableAccess::real_plan`]: no switch over the value
+    /// references. The error is the index of the first value not served.
+    fn read_reals(&self, _plan: &crate::table::RealPlan, _out: &mut [f64]) -> Result<(), usize> {
         Err(0)
     }
 
-    /// Writes `values` through the accessors at the positions `plan` lists, in order; the
-    /// error is the index of the first one not accepted.
-    fn write_reals(&mut self, _plan: &[u32], _values: &[f64]) -> Result<(), usize> {
+    /// Writes `values` by a plan of [`VariableAccess::real_plan`] made for writing, in order;
+    /// the error is the index of the first one not accepted.
+    fn write_reals(
+        &mut self,
+        _plan: &crate::table::RealPlan,
+        _values: &[f64],
+    ) -> Result<(), usize> {
         Err(0)
     }
 }

@@ -45,10 +45,11 @@ unsafe fn instance<'a>(c: fmi2Component) -> Option<&'a mut Instance> {
 }
 
 /// Runs `body` on the instance behind `c` with the checks and panic handling described in the
-/// module documentation.
+/// module documentation. The passing path is a few tests; the refusals are logged out of line.
 ///
 /// # Safety
 /// As for [`instance`].
+#[inline(always)]
 pub(crate) unsafe fn guard(
     c: fmi2Component,
     function: &str,
@@ -58,32 +59,68 @@ pub(crate) unsafe fn guard(
         return fmi2Status::fmi2Error;
     };
     if instance.state() == FsmState::Fatal {
-        let message = format!("{function}: not allowed after a fatal error");
-        instance
-            .logger
-            .emit(fmi2Status::fmi2Fatal, LOG_STATUS_FATAL, &message);
-        return fmi2Status::fmi2Fatal;
+        return after_fatal(instance, function);
     }
     match catch_unwind(AssertUnwindSafe(|| body(&mut *instance))) {
         Ok(Ok(())) => fmi2Status::fmi2OK,
-        Ok(Err(refusal)) => {
-            let message = format!("{function}: {}", refusal.message);
-            if refusal.status == fmi2Status::fmi2Error && refusal.enters_error_state {
-                instance.enter_error_state(&message);
-            }
-            instance
-                .logger
-                .log(refusal.status, category_of(refusal.status), &message);
-            refusal.status
-        }
-        Err(payload) => {
-            instance.mark_fatal();
-            let message = format!("{function}: the model panicked: {}", panic_text(&*payload));
-            instance
-                .logger
-                .emit(fmi2Status::fmi2Fatal, LOG_STATUS_FATAL, &message);
-            fmi2Status::fmi2Fatal
-        }
+        Ok(Err(refusal)) => refused(instance, function, refusal),
+        Err(payload) => panicked(instance, function, &*payload),
+    }
+}
+
+/// Any call after a fatal error: logged and answered with `fmi2Fatal`.
+#[cold]
+#[inline(never)]
+fn after_fatal(instance: &Instance, function: &str) -> fmi2Status {
+    let message = format!("{function}: not allowed after a fatal error");
+    instance
+        .logger
+        .emit(fmi2Status::fmi2Fatal, LOG_STATUS_FATAL, &message);
+    fmi2Status::fmi2Fatal
+}
+
+/// A refused call: logged, and the instance put into the error state where the refusal calls
+/// for it.
+#[cold]
+#[inline(never)]
+fn refused(instance: &mut Instance, function: &str, refusal: Refusal) -> fmi2Status {
+    let message = format!("{function}: {}", refusal.message);
+    if refusal.status == fmi2Status::fmi2Error && refusal.enters_error_state {
+        instance.enter_error_state(&message);
+    }
+    instance
+        .logger
+        .log(refusal.status, category_of(refusal.status), &message);
+    refusal.status
+}
+
+/// A panic of the model: the instance becomes unusable, the panic is logged and answered with
+/// `fmi2Fatal`.
+#[cold]
+#[inline(never)]
+fn panicked(instance: &mut Instance, function: &str, payload: &(dyn Any + Send)) -> fmi2Status {
+    instance.mark_fatal();
+    let message = format!("{function}: the model panicked: {}", panic_text(payload));
+    instance
+        .logger
+        .emit(fmi2Status::fmi2Fatal, LOG_STATUS_FATAL, &message);
+    fmi2Status::fmi2Fatal
+}
+
+/// Whether `n` elements of `T` fit in one slice (at most `isize::MAX` bytes).
+#[inline(always)]
+fn fits<T>(n: usize) -> bool {
+    n <= isize::MAX as usize / size_of::<T>().max(1)
+}
+
+/// The refusal of an array argument `name` of `n` elements that is NULL or too long.
+#[cold]
+#[inline(never)]
+fn bad_array(name: &str, n: usize, null: bool) -> Refusal {
+    if null {
+        Refusal::error(format!("{name} is NULL for {n} elements"))
+    } else {
+        Refusal::error(format!("{name} cannot hold {n} elements"))
     }
 }
 
@@ -91,15 +128,13 @@ pub(crate) unsafe fn guard(
 ///
 /// # Safety
 /// A non-NULL `ptr` must point to `n` valid, aligned elements.
+#[inline(always)]
 pub(crate) unsafe fn input<'a, T>(ptr: *const T, n: usize, name: &str) -> Outcome<&'a [T]> {
     if n == 0 {
         return Ok(&[]);
     }
-    if ptr.is_null() {
-        return Err(Refusal::error(format!("{name} is NULL for {n} elements")));
-    }
-    if n > isize::MAX as usize / size_of::<T>().max(1) {
-        return Err(Refusal::error(format!("{name} cannot hold {n} elements")));
+    if ptr.is_null() || !fits::<T>(n) {
+        return Err(bad_array(name, n, ptr.is_null()));
     }
     Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
 }
@@ -108,15 +143,13 @@ pub(crate) unsafe fn input<'a, T>(ptr: *const T, n: usize, name: &str) -> Outcom
 ///
 /// # Safety
 /// A non-NULL `ptr` must point to `n` valid, aligned, writable elements.
+#[inline(always)]
 pub(crate) unsafe fn output<'a, T>(ptr: *mut T, n: usize, name: &str) -> Outcome<&'a mut [T]> {
     if n == 0 {
         return Ok(&mut []);
     }
-    if ptr.is_null() {
-        return Err(Refusal::error(format!("{name} is NULL for {n} elements")));
-    }
-    if n > isize::MAX as usize / size_of::<T>().max(1) {
-        return Err(Refusal::error(format!("{name} cannot hold {n} elements")));
+    if ptr.is_null() || !fits::<T>(n) {
+        return Err(bad_array(name, n, ptr.is_null()));
     }
     Ok(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
 }

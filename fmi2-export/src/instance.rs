@@ -530,7 +530,7 @@ impl Instance {
         let state = self.progress.state;
         if base == BaseType::Real {
             // Remembered whatever the state, as for a Get.
-            let (mask, bounds) = self
+            let (mask, check) = self
                 .real_writes
                 .write_mask(&self.index, self.model.as_ref(), vrs);
             // The call itself must be allowed even when it names no value reference.
@@ -538,11 +538,7 @@ impl Instance {
                 return false;
             }
             // Every value tested, without branching per value.
-            let accepted = values
-                .iter()
-                .zip(bounds)
-                .fold(true, |all, (&value, b)| all & b.accepts(as_f64(value)));
-            return mask & key(base, state) != 0 && accepted;
+            return mask & key(base, state) != 0 && check.accepts(values, as_f64);
         }
         set_call(base).is_allowed_in(state)
             && self.index.all_settable(vrs, values, base, state, as_f64)
@@ -716,15 +712,18 @@ impl Instance {
         self.require(Call::DoStep)?;
         let expected = self.progress.next_time;
         let end = current_time + step;
-        // One test on the passing path; the refusal says which check failed.
-        let step_valid = step.is_finite() && step > 0.0;
-        let at_expected = current_time.is_finite()
-            && (current_time - expected).abs() <= TIME_TOLERANCE * expected.abs().max(step);
-        let before_stop = self
-            .progress
-            .stop_time
-            .is_none_or(|stop| end <= stop + TIME_TOLERANCE * stop.abs().max(step));
-        if !(step_valid && at_expected && before_stop) {
+        // One test on the passing path, without a branch per check; the refusal says which
+        // check failed. `x` is finite iff `|x| <= f64::MAX`, `step` finite and positive iff
+        // `0 < step <= f64::MAX`; where it is, `larger` is `f64::max` (which differs only for
+        // a NaN `step`).
+        let step_valid = (step > 0.0) & (step <= f64::MAX);
+        let at_expected = (current_time.abs() <= f64::MAX)
+            & ((current_time - expected).abs() <= TIME_TOLERANCE * larger(expected.abs(), step));
+        let before_stop = match self.progress.stop_time {
+            Some(stop) => end <= stop + TIME_TOLERANCE * larger(stop.abs(), step),
+            None => true,
+        };
+        if !(step_valid & at_expected & before_stop) {
             return Err(self.step_refusal(current_time, step));
         }
         if let Err(e) = self.model.do_step(current_time, step) {
@@ -821,6 +820,16 @@ impl Instance {
     /// Records a panic: the instance becomes unusable.
     pub(crate) fn mark_fatal(&mut self) {
         self.progress.state = FsmState::Fatal;
+    }
+}
+
+/// The larger of `a` and `b`: `f64::max` for a `b` that is not NaN (`a` may be: then `b`).
+#[inline(always)]
+fn larger(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
     }
 }
 

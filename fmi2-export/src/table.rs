@@ -52,6 +52,8 @@
 //!   (`"parameters.e1"` gives `"E1"`), so that a library's error naming a field is reported
 //!   with the FMU's name, with no alias list beside the table.
 
+use std::any::TypeId;
+
 use crate::definition::{Causality, ModelError, ValueReference};
 use crate::state::{StateReader, StateWriter};
 
@@ -243,69 +245,183 @@ pub const fn real_element<M, T: Slot, const N: usize>(
     }
 }
 
-/// `out[k]` = the value at plan position `plan[k]`: the `f64` field at `offsets[plan[k]]` read
-/// in place, or the reader at that position applied to `model`; the error is the first `k`
-/// not served. A position outside the lists is not served, so any plan is safe to pass.
-///
-/// # Safety
-/// Every entry of `offsets` other than [`NO_OFFSET`] must be the byte offset of an `f64`
-/// field of `M` ([`real_field`], [`real_element`]).
-#[inline(always)]
-pub unsafe fn read_planned<M>(
-    model: &M,
-    readers: &[RealReader<M>],
-    offsets: &[u32],
-    plan: &[u32],
-    out: &mut [f64],
-) -> Result<(), usize> {
-    let base = std::ptr::from_ref(model).cast::<u8>();
-    for (k, (slot, &at)) in out.iter_mut().zip(plan).enumerate() {
-        let at = at as usize;
-        match offsets.get(at) {
-            Some(&offset) if offset != NO_OFFSET => {
-                // SAFETY: by the contract, an f64 field of the `M` that `model` refers to.
-                *slot = unsafe { base.add(offset as usize).cast::<f64>().read() };
-            }
-            _ => match readers.get(at).and_then(|(_, read)| read(model)) {
-                Some(value) => *slot = value,
-                None => return Err(k),
-            },
-        }
-    }
-    Ok(())
+/// Runs of at least this many `f64` fields side by side are copied as one block (`memcpy`);
+/// shorter ones value by value, which costs less than the call.
+const BLOCK_MIN: u32 = 4;
+
+/// Values `at..at + len` of the array are the `len` consecutive `f64` fields from byte
+/// `offset` of the model.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Block {
+    offset: u32,
+    at: u32,
+    len: u32,
 }
 
-/// `values[k]` written to plan position `plan[k]`, in order: into the `f64` field at
-/// `offsets[plan[k]]`, or by the writer at that position; the error is the first `k` not
-/// accepted.
-///
-/// # Safety
-/// As for [`read_planned`].
-#[inline(always)]
-pub unsafe fn write_planned<M>(
-    model: &mut M,
-    writers: &[RealWriter<M>],
-    offsets: &[u32],
-    plan: &[u32],
-    values: &[f64],
-) -> Result<(), usize> {
-    for (k, (&at, &value)) in plan.iter().zip(values).enumerate() {
-        let at = at as usize;
-        match offsets.get(at) {
-            Some(&offset) if offset != NO_OFFSET => {
-                // Derived afresh from the unique reference for each write.
-                let base = std::ptr::from_mut(model).cast::<u8>();
-                // SAFETY: by the contract, an f64 field of the `M` that `model` uniquely
-                // refers to.
-                unsafe { base.add(offset as usize).cast::<f64>().write(value) };
+/// How a Get or Set of one value-reference array reaches the model, made once for an array a
+/// master calls with again and again (from the positions of
+/// [`VariableAccess::real_accessor`](crate::VariableAccess::real_accessor)): the `f64` fields
+/// in place (each run of at least four fields that lie side by side in the model in the order
+/// of the array as one block, the others one by one), and the other values through their
+/// accessors. Only the model type whose offsets it was made from can use it (checked on each
+/// use), and a plan made for reading does not write.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RealPlan {
+    model: TypeId,
+    writes: bool,
+    blocks: Vec<Block>,
+    /// `(at, offset)`: value `at` is the `f64` field at byte `offset`.
+    fields: Vec<(u32, u32)>,
+    /// `(at, position)`: value `at` goes through the accessor at `position` (a computed
+    /// output, or a variable that is no `f64` field).
+    accessors: Vec<(u32, u32)>,
+}
+
+impl RealPlan {
+    /// The plan for the accessor positions `positions` (one per value of the array) of model
+    /// type `M`, whose offset table ([`real_field`], [`real_element`]) is `offsets`: a
+    /// position whose entry is not [`NO_OFFSET`] is read (or, with `writes`, written) in place.
+    /// `None` for a plan for writing that names a position twice: such an array is written
+    /// value by value, in its order, so that the last of the values wins.
+    ///
+    /// # Safety
+    /// Every entry of `offsets` other than [`NO_OFFSET`] must be the byte offset of an `f64`
+    /// field of `M`; with `writes`, of a field that a Set may write.
+    pub unsafe fn new<M: 'static>(
+        offsets: &[u32],
+        positions: &[u32],
+        writes: bool,
+    ) -> Option<Self> {
+        if writes {
+            let mut sorted = positions.to_vec();
+            sorted.sort_unstable();
+            if sorted.windows(2).any(|pair| pair[0] == pair[1]) {
+                return None;
             }
-            _ => match writers.get(at) {
-                Some((_, write)) if write(model, value) => {}
-                _ => return Err(k),
-            },
         }
+        let mut runs: Vec<Block> = Vec::new();
+        let mut accessors = Vec::new();
+        for (at, &position) in (0u32..).zip(positions) {
+            let field = offsets
+                .get(position as usize)
+                .copied()
+                .filter(|&offset| offset != NO_OFFSET);
+            let Some(offset) = field else {
+                accessors.push((at, position));
+                continue;
+            };
+            match runs.last_mut() {
+                Some(run)
+                    if u64::from(run.offset) + 8 * u64::from(run.len) == u64::from(offset)
+                        && run.at + run.len == at =>
+                {
+                    run.len += 1;
+                }
+                _ => runs.push(Block { offset, at, len: 1 }),
+            }
+        }
+        let (blocks, short): (Vec<Block>, Vec<Block>) =
+            runs.into_iter().partition(|run| run.len >= BLOCK_MIN);
+        let fields = short
+            .iter()
+            .flat_map(|run| (0..run.len).map(move |i| (run.at + i, run.offset + 8 * i)))
+            .collect();
+        Some(RealPlan {
+            model: TypeId::of::<M>(),
+            writes,
+            blocks,
+            fields,
+            accessors,
+        })
     }
-    Ok(())
+
+    /// How many blocks, single fields and accessor calls the plan makes.
+    pub fn pieces(&self) -> (usize, usize, usize) {
+        (self.blocks.len(), self.fields.len(), self.accessors.len())
+    }
+
+    /// Reads the values of the plan from `model` into `out`: `out[k]` is the value at the
+    /// plan's position `k`, in place or through `readers` (the model's list, of which the
+    /// positions are indices). The error is an index not served: the first value whose reader
+    /// answers `None`, or one beyond `out`, or 0 for a plan of another model type.
+    #[inline(always)]
+    pub fn read<M: 'static>(
+        &self,
+        model: &M,
+        readers: &[RealReader<M>],
+        out: &mut [f64],
+    ) -> Result<(), usize> {
+        if self.model != TypeId::of::<M>() {
+            return Err(0);
+        }
+        let base = std::ptr::from_ref(model).cast::<u8>();
+        for &Block { offset, at, len } in &self.blocks {
+            let (at, len) = (at as usize, len as usize);
+            let slots = out.get_mut(at..at + len).ok_or(at)?;
+            // SAFETY: by the contract of `new` for this `M` (checked above), `len` consecutive
+            // f64 fields of the `M` that `model` refers to.
+            let fields =
+                unsafe { std::slice::from_raw_parts(base.add(offset as usize).cast::<f64>(), len) };
+            slots.copy_from_slice(fields);
+        }
+        for &(at, offset) in &self.fields {
+            let slot = out.get_mut(at as usize).ok_or(at as usize)?;
+            // SAFETY: as for the blocks, one f64 field.
+            *slot = unsafe { base.add(offset as usize).cast::<f64>().read() };
+        }
+        for &(at, position) in &self.accessors {
+            let at = at as usize;
+            let slot = out.get_mut(at).ok_or(at)?;
+            *slot = readers
+                .get(position as usize)
+                .and_then(|(_, read)| read(model))
+                .ok_or(at)?;
+        }
+        Ok(())
+    }
+
+    /// Writes `values[k]` to the plan's position `k`: in place or through `writers` (the
+    /// blocks, then the single fields, then the accessors; the plan names no position twice).
+    /// The error is an index not accepted: the first value whose writer answers `false` (the
+    /// fields have been written then), or one beyond `values`, or 0 for a plan made for
+    /// reading or of another model type.
+    #[inline(always)]
+    pub fn write<M: 'static>(
+        &self,
+        model: &mut M,
+        writers: &[RealWriter<M>],
+        values: &[f64],
+    ) -> Result<(), usize> {
+        if !self.writes || self.model != TypeId::of::<M>() {
+            return Err(0);
+        }
+        let base = std::ptr::from_mut(model).cast::<u8>();
+        for &Block { offset, at, len } in &self.blocks {
+            let (at, len) = (at as usize, len as usize);
+            let given = values.get(at..at + len).ok_or(at)?;
+            // SAFETY: by the contract of `new` for this `M` with `writes` (both checked
+            // above), `len` consecutive writable f64 fields of the `M` that `model` uniquely
+            // refers to.
+            let fields = unsafe {
+                std::slice::from_raw_parts_mut(base.add(offset as usize).cast::<f64>(), len)
+            };
+            fields.copy_from_slice(given);
+        }
+        for &(at, offset) in &self.fields {
+            let value = *values.get(at as usize).ok_or(at as usize)?;
+            // SAFETY: as for the blocks, one f64 field.
+            unsafe { base.add(offset as usize).cast::<f64>().write(value) };
+        }
+        for &(at, position) in &self.accessors {
+            let at = at as usize;
+            let value = *values.get(at).ok_or(at)?;
+            match writers.get(position as usize) {
+                Some((_, write)) if write(model, value) => {}
+                _ => return Err(at),
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Whether two field paths are the same once the spaces `stringify!` may put between tokens
@@ -341,6 +457,7 @@ pub fn same_path(declared: &str, asked: &str) -> bool {
 ///     /// `der(x[1])` (m/s): the state derivative of `x[1]`, which depends on no known.
 ///     DER_X_1 = 4: state_derivative("der(x[1])", vr::X_1, &[], Some("m/s"), "Velocity 1")
 ///         => computed(|_m| 0.0);
+///     X_2 = 5: real_output("x[2]", Some("m"), "Position 2") => read(position[1]);
 /// }
 ///
 /// assert_eq!(VARIABLES[1].name, "modes");
@@ -356,23 +473,41 @@ pub fn same_path(declared: &str, asked: &str) -> bool {
 ///
 /// // A plan: the positions of the accessors of an array, found once (the hint is the table
 /// // position; a wrong one costs a search), then used without a switch.
-/// let plan: Vec<u32> = [(vr::X_SUM, 3), (vr::STIFFNESS, 7)]
-///     .iter()
-///     .map(|&(v, hint)| spring.real_accessor(v, hint).unwrap())
-///     .collect();
+/// fn positions(spring: &Spring, vrs: &[(ValueReference, usize)]) -> Vec<u32> {
+///     vrs.iter().map(|&(v, hint)| spring.real_accessor(v, hint).unwrap()).collect()
+/// }
 /// assert_eq!(spring.real_accessor(99, 0), None, "undeclared");
-/// let mut both = [0.0; 2];
-/// spring.read_reals(&plan, &mut both).unwrap();
-/// assert_eq!(both, [3.0, 5.0]);
-/// assert_eq!(spring.write_reals(&plan, &[1.0, 2.0]), Err(0), "x_sum is not written");
-/// assert_eq!(spring.write_reals(&plan[1..], &[7.0]), Ok(()));
+/// let both = positions(&spring, &[(vr::X_SUM, 3), (vr::STIFFNESS, 7)]);
+/// let read = spring.real_plan(&both, false).unwrap();
+/// let write = spring.real_plan(&both, true).unwrap();
+/// let mut values = [0.0; 3];
+/// spring.read_reals(&read, &mut values[..2]).unwrap();
+/// assert_eq!(values[..2], [3.0, 5.0]);
+/// assert_eq!(spring.write_reals(&write, &[1.0, 2.0]), Err(0), "x_sum is not written");
+/// assert_eq!(spring.write_reals(&read, &[1.0, 2.0]), Err(0), "a plan for reading");
+/// let stiffness = spring.real_plan(&both[1..], true).unwrap();
+/// assert_eq!(spring.write_reals(&stiffness, &[7.0]), Ok(()));
 /// assert_eq!(spring.stiffness, 7.0);
-/// let x_1 = [spring.real_accessor(vr::X_1, 2).unwrap()];
-/// spring.read_reals(&x_1, &mut both[..1]).unwrap();
-/// assert_eq!(both[0], 1.0, "an array element, read in place");
-/// assert_eq!(spring.write_reals(&x_1, &[4.0]), Err(0), "an output is not written");
-/// let modes = [spring.real_accessor(vr::MODES, 1).unwrap()];
-/// assert_eq!(spring.read_reals(&modes, &mut both[..1]), Err(0), "modes is no Real");
+/// assert_eq!(spring.write_reals(&stiffness, &[]), Err(0), "no value for the plan");
+///
+/// // f64 fields are read and written in place.
+/// let x = positions(&spring, &[(vr::X_1, 2), (vr::X_2, 5)]);
+/// let x_plan = spring.real_plan(&x, false).unwrap();
+/// assert_eq!(x_plan.pieces(), (0, 2, 0), "shorter than a block");
+/// spring.read_reals(&x_plan, &mut values[..2]).unwrap();
+/// assert_eq!(values[..2], [1.0, 2.0], "array elements, read in place");
+/// assert_eq!(spring.read_reals(&x_plan, &mut values[..1]), Err(1), "out is too short");
+/// let apart = positions(&spring, &[(vr::X_2, 5), (vr::X_1, 2), (vr::X_SUM, 3), (vr::STIFFNESS, 0)]);
+/// let apart_plan = spring.real_plan(&apart, false).unwrap();
+/// assert_eq!(apart_plan.pieces(), (0, 3, 1));
+/// let mut four = [0.0; 4];
+/// spring.read_reals(&apart_plan, &mut four).unwrap();
+/// assert_eq!(four, [2.0, 1.0, 3.0, 7.0]);
+/// let outputs = spring.real_plan(&x, true).unwrap();
+/// assert_eq!(spring.write_reals(&outputs, &[4.0, 4.0]), Err(0), "an output is not written");
+/// assert_eq!(spring.position, [1.0, 2.0]);
+/// let modes = spring.real_plan(&positions(&spring, &[(vr::MODES, 1)]), false).unwrap();
+/// assert_eq!(spring.read_reals(&modes, &mut values[..1]), Err(0), "modes is no Real");
 /// spring.set_real(vr::STIFFNESS, 5.0);
 ///
 /// let mut out = StateWriter::new();
@@ -469,29 +604,17 @@ macro_rules! fmu_variables {
             fn real_accessor(&self, value_reference: $crate::ValueReference, hint: usize) -> Option<u32> {
                 $crate::table::accessor_position(Self::REAL_READERS, value_reference, hint)
             }
-            fn read_reals(&self, plan: &[u32], out: &mut [f64]) -> Result<(), usize> {
-                // SAFETY: the offsets are those of f64 fields of this type, from `offset_of!`.
-                unsafe {
-                    $crate::table::read_planned(
-                        self,
-                        Self::REAL_READERS,
-                        Self::REAL_OFFSETS,
-                        plan,
-                        out,
-                    )
-                }
+            fn real_plan(&self, positions: &[u32], writes: bool) -> Option<$crate::table::RealPlan> {
+                let offsets = if writes { Self::REAL_WRITE_OFFSETS } else { Self::REAL_OFFSETS };
+                // SAFETY: the offsets are those of f64 fields of this type, from `offset_of!`;
+                // the write offsets those of its `stored` ones.
+                unsafe { $crate::table::RealPlan::new::<$model>(offsets, positions, writes) }
             }
-            fn write_reals(&mut self, plan: &[u32], values: &[f64]) -> Result<(), usize> {
-                // SAFETY: as for `read_reals`.
-                unsafe {
-                    $crate::table::write_planned(
-                        self,
-                        Self::REAL_WRITERS,
-                        Self::REAL_WRITE_OFFSETS,
-                        plan,
-                        values,
-                    )
-                }
+            fn read_reals(&self, plan: &$crate::table::RealPlan, out: &mut [f64]) -> Result<(), usize> {
+                plan.read(self, Self::REAL_READERS, out)
+            }
+            fn write_reals(&mut self, plan: &$crate::table::RealPlan, values: &[f64]) -> Result<(), usize> {
+                plan.write(self, Self::REAL_WRITERS, values)
             }
             // Inlined into `get_reals`/`set_reals`, the one loop per Get/Set call.
             #[inline(always)]
@@ -667,4 +790,100 @@ macro_rules! export_fmi2_instantiate {
             }
         }
     };
+}
+
+#[cfg(test)]
+// The tests use the plans of the generated glue, not its table or its FMU-state functions.
+#[allow(dead_code)]
+mod tests {
+    use crate::definition::{ValueReference, VariableAccess};
+
+    #[derive(Default)]
+    struct Chain {
+        gain: f64,
+        x: [f64; 6],
+    }
+
+    #[derive(Default)]
+    struct Other {
+        gain: f64,
+        x: [f64; 6],
+    }
+
+    crate::fmu_variables! {
+        model: Chain;
+        GAIN = 0: real_parameter("gain", 1.0, None, "Gain") => stored(gain);
+        X_1 = 1: real_input("x[1]", 0.0, None, "x 1") => stored(x[0]);
+        X_2 = 2: real_input("x[2]", 0.0, None, "x 2") => stored(x[1]);
+        X_3 = 3: real_input("x[3]", 0.0, None, "x 3") => stored(x[2]);
+        X_4 = 4: real_input("x[4]", 0.0, None, "x 4") => stored(x[3]);
+        X_5 = 5: real_input("x[5]", 0.0, None, "x 5") => stored(x[4]);
+        X_6 = 6: real_input("x[6]", 0.0, None, "x 6") => stored(x[5]);
+        SUM = 7: real_output("sum", None, "Sum") => computed(|m| m.x.iter().sum::<f64>());
+    }
+
+    mod other {
+        use super::Other;
+        crate::fmu_variables! {
+            model: Other;
+            GAIN = 0: real_parameter("gain", 1.0, None, "Gain") => stored(gain);
+            X_1 = 1: real_input("x[1]", 0.0, None, "x 1") => stored(x[0]);
+        }
+    }
+
+    fn positions(chain: &Chain, vrs: &[ValueReference]) -> Vec<u32> {
+        vrs.iter()
+            .map(|&v| chain.real_accessor(v, v as usize).expect("declared"))
+            .collect()
+    }
+
+    #[test]
+    fn a_run_of_fields_side_by_side_is_one_block_read_and_written_in_order() {
+        let mut chain = Chain::default();
+        let all = positions(&chain, &[1, 2, 3, 4, 5, 6, 7, 0]);
+        let write = chain.real_plan(&all[..6], true).expect("a plan");
+        assert_eq!(write.pieces(), (1, 0, 0));
+        let values = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0];
+        assert_eq!(chain.write_reals(&write, &values), Ok(()));
+        assert_eq!(chain.x, values);
+        let read = chain.real_plan(&all, false).expect("a plan");
+        assert_eq!(read.pieces(), (1, 1, 1), "the block, the gain, the sum");
+        let mut out = [0.0; 8];
+        assert_eq!(chain.read_reals(&read, &mut out), Ok(()));
+        assert_eq!(out, [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 21.0, 0.0]);
+        assert_eq!(
+            chain.read_reals(&read, &mut out[..5]),
+            Err(0),
+            "a block beyond out"
+        );
+        // Three side by side are read one by one; the order of the array decides.
+        let short = chain
+            .real_plan(&positions(&chain, &[3, 4, 5, 1, 2]), false)
+            .expect("a plan");
+        assert_eq!(short.pieces(), (0, 5, 0));
+        let mut five = [0.0; 5];
+        assert_eq!(chain.read_reals(&short, &mut five), Ok(()));
+        assert_eq!(five, [3.0, 4.0, 5.0, 1.0, 2.0]);
+        assert_eq!(
+            chain.write_reals(&short, &five),
+            Err(0),
+            "a plan for reading"
+        );
+    }
+
+    #[test]
+    fn a_set_naming_a_variable_twice_has_no_plan_and_a_plan_serves_its_model_type_only() {
+        let chain = Chain::default();
+        let twice = positions(&chain, &[1, 2, 1]);
+        assert!(chain.real_plan(&twice, true).is_none());
+        assert!(chain.real_plan(&twice, false).is_some(), "reads may repeat");
+        let mut other = Other::default();
+        let plan = chain
+            .real_plan(&positions(&chain, &[0, 1]), true)
+            .expect("a plan");
+        assert_eq!(other.write_reals(&plan, &[5.0, 6.0]), Err(0));
+        assert_eq!(other.read_reals(&plan, &mut [0.0; 2]), Err(0));
+        assert_eq!((other.gain, other.x[0]), (0.0, 0.0));
+        assert_eq!(other::vr::X_1, 1);
+    }
 }

@@ -7,6 +7,7 @@
 
 use crate::definition::{BaseType, ValueReference, Variable, VariableAccess, VariableType};
 use crate::fsm::{check_get, check_set, Call, FsmState};
+use crate::table::RealPlan;
 
 /// The call that sets `variable`: `fmi2SetReal` for a Real, which continuous-time mode allows
 /// too, [`Call::SetValues`] otherwise.
@@ -132,6 +133,12 @@ pub struct Bounds {
 }
 
 impl Bounds {
+    /// The interval of a value without a declared range: the finite numbers.
+    pub const FINITE: Bounds = Bounds {
+        low: -f64::MAX,
+        high: f64::MAX,
+    };
+
     /// `[max(min, -f64::MAX), min(max, f64::MAX)]`; a NaN bound (an undeclared value
     /// reference) gives an interval no value lies in.
     fn of(min: f64, max: f64) -> Self {
@@ -154,23 +161,58 @@ impl Bounds {
     }
 }
 
+/// What the fast path of a Set tests each value of a remembered array against
+/// ([`Remembered::write_mask`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ValueCheck<'a> {
+    /// Every position's interval is `[-f64::MAX, f64::MAX]` (no declared range): a value passes
+    /// iff it is finite.
+    Finite,
+    /// The interval of each position.
+    Within(&'a [Bounds]),
+}
+
+impl ValueCheck<'_> {
+    /// Whether every one of `values` passes its position's check ([`Bounds::accepts`]), each
+    /// tested without a branch per value. For [`ValueCheck::Finite`], `x - x` is `+0` for every
+    /// finite `x` and NaN for an infinity or a NaN, so the sum of them is 0 exactly when every
+    /// value is finite (the answer of `Bounds::accepts` for `[-f64::MAX, f64::MAX]`).
+    #[inline]
+    #[allow(clippy::eq_op)] // `x - x` is the finiteness test, not a zero
+    pub fn accepts<T: Copy>(&self, values: &[T], as_f64: impl Fn(T) -> f64) -> bool {
+        match self {
+            ValueCheck::Finite => {
+                values.iter().fold(0.0, |sum, &value| {
+                    let x = as_f64(value);
+                    sum + (x - x)
+                }) == 0.0
+            }
+            ValueCheck::Within(bounds) => values
+                .iter()
+                .zip(bounds.iter())
+                .fold(true, |all, (&value, b)| all & b.accepts(as_f64(value))),
+        }
+    }
+}
+
 /// A value-reference array that a Get or Set was made with, remembered with what the fast path
 /// tests of it: its mask ([`VariableIndex::readable_mask`] or
 /// [`VariableIndex::settable_mask`]) and, for a Set, the [`Bounds`] of each position. A call
 /// whose array has the same contents (compared on each call: the comparison stands in for the
 /// per-value lookups) tests the state against the mask, and each value against its bounds.
 ///
-/// With them it keeps the model's plan for the array: the position of each value's Real
-/// accessor ([`crate::VariableAccess::real_accessor`]), so that the values are read or written
-/// without a switch over the value references.
+/// With them it keeps the model's plan for the array ([`crate::VariableAccess::real_plan`],
+/// from the position of each value's Real accessor), so that the values are read or written
+/// without a switch over the value references, the `f64` fields in place.
 #[derive(Clone, Debug, Default)]
 pub struct Remembered {
     vrs: Vec<ValueReference>,
     mask: u64,
     bounds: Vec<Bounds>,
-    plan: Vec<u32>,
-    /// Whether every one of `vrs` has an accessor in `plan`.
-    planned: bool,
+    /// Whether every one of `bounds` is `[-f64::MAX, f64::MAX]`.
+    unbounded: bool,
+    /// The model's plan, when every one of `vrs` has an accessor.
+    plan: Option<RealPlan>,
 }
 
 impl Remembered {
@@ -184,13 +226,13 @@ impl Remembered {
         vrs: &[ValueReference],
     ) -> u64 {
         if self.vrs.as_slice() != vrs {
-            self.forget_and_take(index, model, vrs);
+            self.forget_and_take(index, model, vrs, false);
             self.mask = index.readable_mask(vrs);
         }
         self.mask
     }
 
-    /// The mask of a Set of `vrs` and the bounds of its positions, remembered as for
+    /// The mask of a Set of `vrs` and the check of its values, remembered as for
     /// [`Self::read_mask`].
     #[inline]
     pub fn write_mask(
@@ -198,20 +240,26 @@ impl Remembered {
         index: &VariableIndex,
         model: &dyn VariableAccess,
         vrs: &[ValueReference],
-    ) -> (u64, &[Bounds]) {
+    ) -> (u64, ValueCheck<'_>) {
         if self.vrs.as_slice() != vrs {
-            self.forget_and_take(index, model, vrs);
+            self.forget_and_take(index, model, vrs, true);
             self.mask = index.settable_mask(vrs, &mut self.bounds);
+            self.unbounded = self.bounds.iter().all(|b| *b == Bounds::FINITE);
         }
-        (self.mask, &self.bounds)
+        let check = if self.unbounded {
+            ValueCheck::Finite
+        } else {
+            ValueCheck::Within(&self.bounds)
+        };
+        (self.mask, check)
     }
 
     /// The plan of the remembered array, if every one of its values has an accessor. Only
     /// meaningful right after [`Self::read_mask`] or [`Self::write_mask`] with the array of
     /// the call.
     #[inline]
-    pub fn plan(&self) -> Option<&[u32]> {
-        self.planned.then_some(self.plan.as_slice())
+    pub fn plan(&self) -> Option<&RealPlan> {
+        self.plan.as_ref()
     }
 
     #[cold]
@@ -220,24 +268,22 @@ impl Remembered {
         index: &VariableIndex,
         model: &dyn VariableAccess,
         vrs: &[ValueReference],
+        writes: bool,
     ) {
         self.vrs.clear();
         self.vrs.extend_from_slice(vrs);
-        self.plan.clear();
         // An empty array needs no plan (and a model without accessors makes none).
-        self.planned = !vrs.is_empty();
-        for &vr in vrs {
-            let accessor = index
-                .get(vr)
-                .and_then(|position| model.real_accessor(vr, position));
-            match accessor {
-                Some(at) => self.plan.push(at),
-                None => {
-                    self.planned = false;
-                    break;
-                }
-            }
-        }
+        let positions: Option<Vec<u32>> = vrs
+            .iter()
+            .map(|&vr| {
+                index
+                    .get(vr)
+                    .and_then(|position| model.real_accessor(vr, position))
+            })
+            .collect();
+        self.plan = positions
+            .filter(|positions| !positions.is_empty())
+            .and_then(|positions| model.real_plan(&positions, writes));
     }
 }
 
@@ -525,9 +571,9 @@ mod tests {
                         // The remembered mask and bounds answer the same, remembered fresh or
                         // from an earlier call with the same array.
                         for remembered in [&mut Remembered::default(), &mut writes] {
-                            let (mask, bounds) = remembered.write_mask(&index, &NoAccessors, &[vr]);
+                            let (mask, check) = remembered.write_mask(&index, &NoAccessors, &[vr]);
                             assert_eq!(
-                                mask & key(base, state) != 0 && bounds[0].accepts(x),
+                                mask & key(base, state) != 0 && check.accepts(&[x], |x| x),
                                 settable && access.accepts(x),
                                 "remembered: {x} for {v:?} as {base:?} in {state:?}"
                             );
@@ -581,6 +627,42 @@ mod tests {
                 VariableType::Boolean { .. } => assert!(access.accepts(0.0)),
             }
         }
+    }
+
+    #[test]
+    fn a_check_of_many_values_passes_exactly_when_each_value_passes_its_own() {
+        let specials = [
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::MAX,
+            -f64::MAX,
+            -0.0,
+            5e-324,
+            -1.0,
+            3.0,
+        ];
+        let ranged = Bounds::of(-1.0, 2.0);
+        for (i, &a) in specials.iter().enumerate() {
+            for &b in &specials[i..] {
+                let values = [0.5, a, 1.0, b, -0.25];
+                let finite = values.iter().all(|x| Bounds::FINITE.accepts(*x));
+                assert_eq!(
+                    ValueCheck::Finite.accepts(&values, |x| x),
+                    finite,
+                    "{values:?}"
+                );
+                assert_eq!(finite, values.iter().all(|x| x.is_finite()), "{values:?}");
+                let bounds = [Bounds::FINITE, ranged, Bounds::FINITE, ranged, ranged];
+                let within = values.iter().zip(&bounds).all(|(x, b)| b.accepts(*x));
+                assert_eq!(
+                    ValueCheck::Within(&bounds).accepts(&values, |x| x),
+                    within,
+                    "{values:?}"
+                );
+            }
+        }
+        assert!(ValueCheck::Finite.accepts::<f64>(&[], |x| x));
     }
 
     #[test]

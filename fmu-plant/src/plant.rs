@@ -200,6 +200,7 @@ impl Model for PlantFmu {
     /// Integrates the equations of motion (docs/model.md, section 'Equations of motion') from
     /// `current_time` to exactly `current_time + step` with
     /// `u` and `tau_d` held and the built-in profile evaluated at every stage.
+    #[allow(clippy::eq_op)] // `x - x` is the finiteness test of the new state, not a zero
     fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), ModelError> {
         let substeps = integrator::substep_count(step, self.settings.max_substep);
         if substeps > MAX_SUBSTEPS_PER_STEP {
@@ -219,22 +220,35 @@ impl Model for PlantFmu {
         };
         let before = self.state;
         let held = self.u + self.tau_d;
-        let profile = self.profile;
-        let torque = |t: f64| held + Self::built_in_disturbance(profile, t);
-        integrator::advance(
-            arm,
-            &mut self.state,
-            current_time,
-            step,
-            &torque,
-            &self.settings,
+        // One torque closure per case, as the native loop builds them, so that no stage of the
+        // integrator asks whether there is a built-in disturbance: `u + tau_d + d(t)` with the
+        // profile, `u + tau_d + 0` without (the sum of `tau_d_total_at`, to the bit).
+        match &self.profile {
+            Some(profile) => integrator::advance(
+                arm,
+                &mut self.state,
+                current_time,
+                step,
+                &|t| held + profile.torque(t),
+                &self.settings,
+            ),
+            None => integrator::advance(
+                arm,
+                &mut self.state,
+                current_time,
+                step,
+                &|_| held + 0.0,
+                &self.settings,
+            ),
+        };
+        // `x - x` is +0 for a finite `x` and NaN for an infinity or a NaN: the sum is 0
+        // exactly when every component is finite, found without a branch per component.
+        let s = &self.state;
+        let residue = s.q.iter().chain(&s.q_dot).fold(
+            (s.theta - s.theta) + (s.theta_dot - s.theta_dot),
+            |sum, &x| sum + (x - x),
         );
-        let finite = [self.state.theta, self.state.theta_dot]
-            .iter()
-            .chain(&self.state.q)
-            .chain(&self.state.q_dot)
-            .all(|x| x.is_finite());
-        if !finite {
+        if residue != 0.0 {
             self.state = before;
             return Err(ModelError::Discard(format!(
                 "fmi2DoStep: the state became non-finite between t = {current_time} and t = {}; \

@@ -297,8 +297,11 @@ impl ControllerParameters {
     }
 }
 
-/// What the controller measures on the plant at one communication point.
+/// What the controller measures on the plant at one communication point. `repr(C)`: the
+/// fields lie in declaration order, the order of the FMU's inputs, so that a Set of all of them
+/// writes one block.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[repr(C)]
 pub struct Measurement {
     /// Hub angle \[rad\].
     pub theta: f64,
