@@ -275,6 +275,9 @@ pub struct RealPlan {
     /// `(at, position)`: value `at` goes through the accessor at `position` (a computed
     /// output, or a variable that is no `f64` field).
     accessors: Vec<(u32, u32)>,
+    /// Whether `fields` are the whole array, value `k` at entry `k` (no blocks, no accessors):
+    /// then each value is one load and one store, without a look at its index.
+    only_fields: bool,
 }
 
 impl RealPlan {
@@ -322,16 +325,19 @@ impl RealPlan {
         }
         let (blocks, short): (Vec<Block>, Vec<Block>) =
             runs.into_iter().partition(|run| run.len >= BLOCK_MIN);
-        let fields = short
+        let fields: Vec<(u32, u32)> = short
             .iter()
             .flat_map(|run| (0..run.len).map(move |i| (run.at + i, run.offset + 8 * i)))
             .collect();
+        let only_fields =
+            (0u32..).zip(&fields).all(|(k, &(at, _))| at == k) && fields.len() == positions.len();
         Some(RealPlan {
             model: TypeId::of::<M>(),
             writes,
             blocks,
             fields,
             accessors,
+            only_fields,
         })
     }
 
@@ -355,6 +361,17 @@ impl RealPlan {
             return Err(0);
         }
         let base = std::ptr::from_ref(model).cast::<u8>();
+        if self.only_fields {
+            if out.len() < self.fields.len() {
+                return Err(out.len());
+            }
+            for (slot, &(_, offset)) in out.iter_mut().zip(&self.fields) {
+                // SAFETY: by the contract of `new` for this `M` (checked above), an f64 field
+                // of the `M` that `model` refers to.
+                *slot = unsafe { base.add(offset as usize).cast::<f64>().read() };
+            }
+            return Ok(());
+        }
         for &Block { offset, at, len } in &self.blocks {
             let (at, len) = (at as usize, len as usize);
             let slots = out.get_mut(at..at + len).ok_or(at)?;
@@ -396,6 +413,17 @@ impl RealPlan {
             return Err(0);
         }
         let base = std::ptr::from_mut(model).cast::<u8>();
+        if self.only_fields {
+            if values.len() < self.fields.len() {
+                return Err(values.len());
+            }
+            for (&value, &(_, offset)) in values.iter().zip(&self.fields) {
+                // SAFETY: by the contract of `new` for this `M` with `writes` (both checked
+                // above), a writable f64 field of the `M` that `model` uniquely refers to.
+                unsafe { base.add(offset as usize).cast::<f64>().write(value) };
+            }
+            return Ok(());
+        }
         for &Block { offset, at, len } in &self.blocks {
             let (at, len) = (at as usize, len as usize);
             let given = values.get(at..at + len).ok_or(at)?;
