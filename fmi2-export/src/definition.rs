@@ -426,8 +426,10 @@ pub trait VariableAccess {
 
 /// The per-model behaviour behind an [`FmuDefinition`]: its values ([`VariableAccess`]), its
 /// initialization, its step and its FMU state. The independent variable (`time`) is answered by
-/// the layer with the current communication point and never asked of the model.
-pub trait Model: VariableAccess + Send {
+/// the layer with the current communication point and never asked of the model. (`Any`: the
+/// layer reads and writes the `f64` fields of a plan in place once `Any::type_id` shows the
+/// model is of the type the plan was made for.)
+pub trait Model: VariableAccess + Send + std::any::Any {
     /// Validates the parameters and computes the initial state and outputs from the parameters
     /// and inputs at `start_time`. Called by the layer at `fmi2ExitInitializationMode` and, in
     /// initialization mode, before a Get that follows a Set. An invalid parameter is reported as

@@ -640,9 +640,9 @@ impl Instance {
                 })
             }
             _ => match self.real_reads.plan() {
-                Some(plan) => self
-                    .model
-                    .read_reals(plan, out)
+                Some(plan) => plan
+                    .read_in_place(self.model.as_ref(), out)
+                    .unwrap_or_else(|| self.model.read_reals(plan, out))
                     .map_err(|k| not_served(vrs.get(k).copied().unwrap_or_default())),
                 None => self.model.get_reals(vrs, out).map_err(not_served),
             },
@@ -676,9 +676,9 @@ impl Instance {
     pub fn set_real(&mut self, vrs: &[ValueReference], values: &[f64]) -> Outcome {
         self.check_settable(vrs, values, BaseType::Real, check_real, |v| v)?;
         let result = match self.real_writes.plan() {
-            Some(plan) => self
-                .model
-                .write_reals(plan, values)
+            Some(plan) => plan
+                .write_in_place(self.model.as_mut(), values)
+                .unwrap_or_else(|| self.model.write_reals(plan, values))
                 .map_err(|k| vrs.get(k).copied().unwrap_or_default()),
             None => self.model.set_reals(vrs, values),
         };

@@ -52,9 +52,9 @@
 //!   (`"parameters.e1"` gives `"E1"`), so that a library's error naming a field is reported
 //!   with the FMU's name, with no alias list beside the table.
 
-use std::any::TypeId;
+use std::any::{Any, TypeId};
 
-use crate::definition::{Causality, ModelError, ValueReference};
+use crate::definition::{Causality, Model, ModelError, ValueReference};
 use crate::state::{StateReader, StateWriter};
 
 /// A model field that holds one FMU variable: how the generated glue reads, writes and
@@ -360,14 +360,47 @@ impl RealPlan {
         if self.model != TypeId::of::<M>() {
             return Err(0);
         }
+        // SAFETY: `model` is an `M`, the type the plan was made for (checked above).
+        unsafe { self.read_fields(std::ptr::from_ref(model).cast(), out)? };
+        for &(at, position) in &self.accessors {
+            let at = at as usize;
+            let slot = out.get_mut(at).ok_or(at)?;
+            *slot = readers
+                .get(position as usize)
+                .and_then(|(_, read)| read(model))
+                .ok_or(at)?;
+        }
+        Ok(())
+    }
+
+    /// Reads the values of the plan in place from the model behind `model`, without a call
+    /// into it, when every value is a field and the plan was made for the model's type (its
+    /// `Any::type_id`, which no model can answer falsely); `None` otherwise, for
+    /// [`VariableAccess::read_reals`](crate::VariableAccess::read_reals). The error is as for
+    /// [`Self::read`].
+    #[inline(always)]
+    pub fn read_in_place(&self, model: &dyn Model, out: &mut [f64]) -> Option<Result<(), usize>> {
+        if !self.accessors.is_empty() || Any::type_id(model) != self.model {
+            return None;
+        }
         let base = std::ptr::from_ref(model).cast::<u8>();
+        // SAFETY: the model is of the type the plan was made for (checked above).
+        Some(unsafe { self.read_fields(base, out) })
+    }
+
+    /// The fields and blocks of [`Self::read`].
+    ///
+    /// # Safety
+    /// `base` must point to a live model of the type the plan was made for.
+    #[inline(always)]
+    unsafe fn read_fields(&self, base: *const u8, out: &mut [f64]) -> Result<(), usize> {
         if self.only_fields {
             if out.len() < self.fields.len() {
                 return Err(out.len());
             }
             for (slot, &(_, offset)) in out.iter_mut().zip(&self.fields) {
-                // SAFETY: by the contract of `new` for this `M` (checked above), an f64 field
-                // of the `M` that `model` refers to.
+                // SAFETY: by the contract of `new` for the model's type, an f64 field of the
+                // model at `base`.
                 *slot = unsafe { base.add(offset as usize).cast::<f64>().read() };
             }
             return Ok(());
@@ -375,8 +408,8 @@ impl RealPlan {
         for &Block { offset, at, len } in &self.blocks {
             let (at, len) = (at as usize, len as usize);
             let slots = out.get_mut(at..at + len).ok_or(at)?;
-            // SAFETY: by the contract of `new` for this `M` (checked above), `len` consecutive
-            // f64 fields of the `M` that `model` refers to.
+            // SAFETY: by the contract of `new` for the model's type, `len` consecutive f64
+            // fields of the model at `base`.
             let fields =
                 unsafe { std::slice::from_raw_parts(base.add(offset as usize).cast::<f64>(), len) };
             slots.copy_from_slice(fields);
@@ -385,14 +418,6 @@ impl RealPlan {
             let slot = out.get_mut(at as usize).ok_or(at as usize)?;
             // SAFETY: as for the blocks, one f64 field.
             *slot = unsafe { base.add(offset as usize).cast::<f64>().read() };
-        }
-        for &(at, position) in &self.accessors {
-            let at = at as usize;
-            let slot = out.get_mut(at).ok_or(at)?;
-            *slot = readers
-                .get(position as usize)
-                .and_then(|(_, read)| read(model))
-                .ok_or(at)?;
         }
         Ok(())
     }
@@ -412,14 +437,54 @@ impl RealPlan {
         if !self.writes || self.model != TypeId::of::<M>() {
             return Err(0);
         }
+        // SAFETY: `model` is an `M`, the type the plan was made for, and the plan was made
+        // for writing (both checked above); the pointer is derived from the unique reference
+        // and not used after the writers' calls below begin.
+        unsafe { self.write_fields(std::ptr::from_mut(model).cast(), values)? };
+        for &(at, position) in &self.accessors {
+            let at = at as usize;
+            let value = *values.get(at).ok_or(at)?;
+            match writers.get(position as usize) {
+                Some((_, write)) if write(model, value) => {}
+                _ => return Err(at),
+            }
+        }
+        Ok(())
+    }
+
+    /// Writes the values of a plan made for writing in place into the model behind `model`,
+    /// as [`Self::read_in_place`] reads; `None` for a plan with an accessor, of another model
+    /// type or made for reading, for
+    /// [`VariableAccess::write_reals`](crate::VariableAccess::write_reals).
+    #[inline(always)]
+    pub fn write_in_place(
+        &self,
+        model: &mut dyn Model,
+        values: &[f64],
+    ) -> Option<Result<(), usize>> {
+        if !self.writes || !self.accessors.is_empty() || Any::type_id(&*model) != self.model {
+            return None;
+        }
         let base = std::ptr::from_mut(model).cast::<u8>();
+        // SAFETY: the model is of the type the plan was made for, and the plan was made for
+        // writing (checked above); `base` comes from the unique reference.
+        Some(unsafe { self.write_fields(base, values) })
+    }
+
+    /// The fields and blocks of [`Self::write`].
+    ///
+    /// # Safety
+    /// `base` must point to a live model of the type the plan was made for, to which nothing
+    /// else refers during the call, and the plan must have been made for writing.
+    #[inline(always)]
+    unsafe fn write_fields(&self, base: *mut u8, values: &[f64]) -> Result<(), usize> {
         if self.only_fields {
             if values.len() < self.fields.len() {
                 return Err(values.len());
             }
             for (&value, &(_, offset)) in values.iter().zip(&self.fields) {
-                // SAFETY: by the contract of `new` for this `M` with `writes` (both checked
-                // above), a writable f64 field of the `M` that `model` uniquely refers to.
+                // SAFETY: by the contract of `new` for the model's type with `writes`, a
+                // writable f64 field of the model at `base`.
                 unsafe { base.add(offset as usize).cast::<f64>().write(value) };
             }
             return Ok(());
@@ -427,9 +492,8 @@ impl RealPlan {
         for &Block { offset, at, len } in &self.blocks {
             let (at, len) = (at as usize, len as usize);
             let given = values.get(at..at + len).ok_or(at)?;
-            // SAFETY: by the contract of `new` for this `M` with `writes` (both checked
-            // above), `len` consecutive writable f64 fields of the `M` that `model` uniquely
-            // refers to.
+            // SAFETY: by the contract of `new` for the model's type with `writes`, `len`
+            // consecutive writable f64 fields of the model at `base`.
             let fields = unsafe {
                 std::slice::from_raw_parts_mut(base.add(offset as usize).cast::<f64>(), len)
             };
@@ -439,14 +503,6 @@ impl RealPlan {
             let value = *values.get(at as usize).ok_or(at as usize)?;
             // SAFETY: as for the blocks, one f64 field.
             unsafe { base.add(offset as usize).cast::<f64>().write(value) };
-        }
-        for &(at, position) in &self.accessors {
-            let at = at as usize;
-            let value = *values.get(at).ok_or(at)?;
-            match writers.get(position as usize) {
-                Some((_, write)) if write(model, value) => {}
-                _ => return Err(at),
-            }
         }
         Ok(())
     }

@@ -195,6 +195,23 @@ impl ValueCheck<'_> {
     }
 }
 
+/// Whether `remembered` and `asked` hold the same value references: compared value by value,
+/// without a call, for arrays of up to four (the comparison costs less than calling
+/// `memcmp`), with `memcmp` beyond.
+#[inline(always)]
+fn same_contents(remembered: &[ValueReference], asked: &[ValueReference]) -> bool {
+    if remembered.len() != asked.len() {
+        return false;
+    }
+    if asked.len() <= 4 {
+        return remembered
+            .iter()
+            .zip(asked)
+            .fold(true, |same, (a, b)| same & (a == b));
+    }
+    remembered == asked
+}
+
 /// A value-reference array that a Get or Set was made with, remembered with what the fast path
 /// tests of it: its mask ([`VariableIndex::readable_mask`] or
 /// [`VariableIndex::settable_mask`]) and, for a Set, the [`Bounds`] of each position. A call
@@ -225,7 +242,7 @@ impl Remembered {
         model: &dyn VariableAccess,
         vrs: &[ValueReference],
     ) -> u64 {
-        if self.vrs.as_slice() != vrs {
+        if !same_contents(&self.vrs, vrs) {
             self.forget_and_take(index, model, vrs, false);
             self.mask = index.readable_mask(vrs);
         }
@@ -241,7 +258,7 @@ impl Remembered {
         model: &dyn VariableAccess,
         vrs: &[ValueReference],
     ) -> (u64, ValueCheck<'_>) {
-        if self.vrs.as_slice() != vrs {
+        if !same_contents(&self.vrs, vrs) {
             self.forget_and_take(index, model, vrs, true);
             self.mask = index.settable_mask(vrs, &mut self.bounds);
             self.unbounded = self.bounds.iter().all(|b| *b == Bounds::FINITE);
@@ -663,6 +680,23 @@ mod tests {
             }
         }
         assert!(ValueCheck::Finite.accepts::<f64>(&[], |x| x));
+    }
+
+    #[test]
+    fn arrays_are_the_same_exactly_when_every_value_reference_is() {
+        for n in 0..7u32 {
+            let array: Vec<ValueReference> = (0..n).map(|k| 100 + k).collect();
+            assert!(same_contents(&array, &array.clone()), "{array:?}");
+            assert!(!same_contents(&array, &array[..array.len().saturating_sub(1)]) || n == 0);
+            let mut longer = array.clone();
+            longer.push(7);
+            assert!(!same_contents(&array, &longer), "{array:?}");
+            for k in 0..array.len() {
+                let mut other = array.clone();
+                other[k] += 1;
+                assert!(!same_contents(&array, &other), "{array:?} {other:?}");
+            }
+        }
     }
 
     #[test]
