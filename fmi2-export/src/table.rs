@@ -882,10 +882,31 @@ macro_rules! export_fmi2_instantiate {
 mod tests {
     use crate::definition::{ValueReference, VariableAccess};
 
-    #[derive(Default)]
+    #[derive(Clone, Default)]
     struct Chain {
         gain: f64,
         x: [f64; 6],
+    }
+
+    impl crate::definition::Model for Chain {
+        fn initialize(&mut self, _: f64) -> Result<(), crate::ModelError> {
+            Ok(())
+        }
+        fn do_step(&mut self, _: f64, _: f64) -> Result<(), crate::ModelError> {
+            Ok(())
+        }
+        fn clone_box(&self) -> Box<dyn crate::definition::Model> {
+            Box::new(self.clone())
+        }
+        fn serialize_state(&self, out: &mut crate::StateWriter) {
+            self.write_variables(out);
+        }
+        fn deserialize_state(
+            &mut self,
+            input: &mut crate::StateReader<'_>,
+        ) -> Result<(), crate::ModelError> {
+            self.read_variables(input)
+        }
     }
 
     #[derive(Default)]
@@ -952,6 +973,57 @@ mod tests {
             chain.write_reals(&short, &five),
             Err(0),
             "a plan for reading"
+        );
+    }
+
+    #[test]
+    fn the_layer_reads_and_writes_a_plan_of_fields_in_place_for_its_model_type_only() {
+        let mut model: Box<dyn crate::definition::Model> = Box::new(Chain::default());
+        let chain_positions = positions(&Chain::default(), &[6, 1, 0, 2, 3, 4, 5]);
+        let write = model.real_plan(&chain_positions, true).expect("a plan");
+        let values = [6.0, 1.0, 0.5, 2.0, 3.0, 4.0, 5.0];
+        assert_eq!(write.write_in_place(model.as_mut(), &values), Some(Ok(())));
+        assert_eq!(
+            write.write_in_place(model.as_mut(), &values[..3]),
+            Some(Err(3)),
+            "values beyond the array"
+        );
+        let read = model.real_plan(&chain_positions, false).expect("a plan");
+        assert_eq!(
+            read.write_in_place(model.as_mut(), &values),
+            None,
+            "made for reading"
+        );
+        let mut out = [0.0; 7];
+        assert_eq!(read.read_in_place(model.as_ref(), &mut out), Some(Ok(())));
+        assert_eq!(out, values);
+        let mut through_model = [0.0; 7];
+        assert_eq!(model.read_reals(&read, &mut through_model), Ok(()));
+        assert_eq!(through_model, values, "the model reads the same");
+        // A plan with an accessor goes through the model.
+        let sum = model
+            .real_plan(&positions(&Chain::default(), &[7, 1]), false)
+            .expect("a plan");
+        assert_eq!(sum.read_in_place(model.as_ref(), &mut out[..2]), None);
+        assert_eq!(model.read_reals(&sum, &mut out[..2]), Ok(()));
+        assert_eq!(out[..2], [21.0, 1.0]);
+        // A plan of another model type is not used on this one.
+        let other_plan = Other::default().real_plan(&[0, 1], true).expect("a plan");
+        assert_eq!(other_plan.write_in_place(model.as_mut(), &[9.0, 9.0]), None);
+        assert_eq!(
+            other_plan.read_in_place(model.as_ref(), &mut out[..2]),
+            None
+        );
+        let mut state = crate::StateWriter::new();
+        model.serialize_state(&mut state);
+        let mut restored = Chain::default();
+        let bytes = state.into_bytes();
+        restored
+            .read_variables(&mut crate::StateReader::new(&bytes))
+            .expect("restored");
+        assert_eq!(
+            (restored.gain, restored.x),
+            (0.5, [1.0, 2.0, 3.0, 4.0, 5.0, 6.0])
         );
     }
 
