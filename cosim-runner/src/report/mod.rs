@@ -7,6 +7,7 @@
 pub mod atomic;
 pub mod csv;
 pub mod error;
+pub mod fixed;
 pub mod html;
 pub mod json;
 pub mod matrix;

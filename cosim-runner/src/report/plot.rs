@@ -9,6 +9,7 @@ use std::fmt::Write as _;
 
 use plotters::style::RGBColor;
 
+use super::fixed::push_fixed;
 use super::html::escape;
 use super::series::Series;
 
@@ -440,17 +441,24 @@ pub fn render(chart: &Chart) -> Result<String, String> {
             Style::Dots => {
                 let _ = write!(out, "<g fill=\"{}\">", rgb(trace.color));
                 for (x, y) in trace.points.iter().filter_map(point) {
-                    let _ = write!(out, "<circle cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"3.5\"/>");
+                    out.push_str("<circle cx=\"");
+                    push_fixed(&mut out, x, 1);
+                    out.push_str("\" cy=\"");
+                    push_fixed(&mut out, y, 1);
+                    out.push_str("\" r=\"3.5\"/>");
                 }
                 out.push_str("</g>");
             }
             Style::Line | Style::Dashed => {
-                let mut d = String::new();
+                out.push_str("<path d=\"");
                 let mut pen_down = false;
                 for p in &trace.points {
                     match point(p) {
                         Some((x, y)) => {
-                            let _ = write!(d, "{}{x:.1},{y:.1}", if pen_down { 'L' } else { 'M' });
+                            out.push(if pen_down { 'L' } else { 'M' });
+                            push_fixed(&mut out, x, 1);
+                            out.push(',');
+                            push_fixed(&mut out, y, 1);
                             pen_down = true;
                         }
                         None => pen_down = false,
@@ -458,7 +466,7 @@ pub fn render(chart: &Chart) -> Result<String, String> {
                 }
                 let _ = write!(
                     out,
-                    "<path d=\"{d}\" fill=\"none\" stroke=\"{}\" stroke-width=\"1.2\" \
+                    "\" fill=\"none\" stroke=\"{}\" stroke-width=\"1.2\" \
                      stroke-linejoin=\"round\"{}/>",
                     rgb(trace.color),
                     dash(trace.style)
