@@ -14,13 +14,28 @@ use super::error::ReportError;
 use super::series::Series;
 use crate::import::cleanup;
 
+/// The largest number of significant digits whose exact decimal expansions [`may_tie`]
+/// looks for, as a bound: `10^18`.
+const TIE_DIGITS_LIMIT: u64 = 1_000_000_000_000_000_000;
+
+/// `5^k` for `k` below 26 (`5^26 > 10^18`).
+const POWERS_OF_FIVE: [u64; 26] = {
+    let mut powers = [1u64; 26];
+    let mut k = 1;
+    while k < powers.len() {
+        powers[k] = powers[k - 1] * 5;
+        k += 1;
+    }
+    powers
+};
+
 /// Whether two shortest decimals of the positive finite `a` can be equally near it, where
 /// zmij and Rust may break the tie differently: only when the exact decimal expansion of `a`
 /// has at most 18 significant digits. With `a = m 2^e`, `m` odd, that expansion is the
-/// integer `a` for `e >= 0`, else `m 5^-e / 10^-e` with the digits of `m 5^-e`. A value a run
-/// computes has a full mantissa and some 50 digits: this is rare.
+/// integer `a` for `e >= 0`, else `m 5^-e / 10^-e` with the digits of `m 5^-e`, which has at
+/// most 18 digits when `m 5^-e < 10^18`. A value a run computes has a full mantissa and some
+/// 50 digits: this is rare.
 fn may_tie(a: f64) -> bool {
-    const LIMIT: u64 = 1_000_000_000_000_000_000;
     let bits = a.to_bits();
     let biased = ((bits >> 52) & 0x7ff) as i32;
     let fraction = bits & ((1 << 52) - 1);
@@ -34,14 +49,90 @@ fn may_tie(a: f64) -> bool {
     if e >= 0 {
         return a < 1e18;
     }
-    let mut digits = m;
-    for _ in 0..-e {
-        match digits.checked_mul(5) {
-            Some(d) if d < LIMIT => digits = d,
-            _ => return false,
+    match POWERS_OF_FIVE.get(e.unsigned_abs() as usize) {
+        Some(&power) => u128::from(m) * u128::from(power) < u128::from(TIE_DIGITS_LIMIT),
+        None => false,
+    }
+}
+
+/// Bytes of one value's text and the comma after it: longer than any text of [`value_text`]
+/// (at most 24 bytes: `-0.0000` and 17 digits, or 17 digits with a sign, a point and
+/// `e-308`).
+const TEXT_BYTES: usize = 32;
+
+/// A value's text being written into a fixed array (the rare values `core::fmt` formats).
+struct TextCursor<'a> {
+    text: &'a mut [u8; TEXT_BYTES],
+    len: usize,
+}
+
+impl std::fmt::Write for TextCursor<'_> {
+    fn write_str(&mut self, part: &str) -> std::fmt::Result {
+        let end = self.len + part.len();
+        let room = self.text.get_mut(self.len..end).ok_or(std::fmt::Error)?;
+        room.copy_from_slice(part.as_bytes());
+        self.len = end;
+        Ok(())
+    }
+}
+
+/// Writes the text of [`format_value`] for `x` to the start of `text`; returns its length.
+///
+/// zmij (a Schubfach formatter) gives the shortest decimal that parses back to the same bits,
+/// laid out as Rust's `{}` in `[1e-5, 1e16)` (Rust's range of plain notation too, except that
+/// zmij writes an integral value with ".0"), and as Rust's `{:e}` outside but for the `+` of a
+/// positive exponent (`1.5e+16`), which is dropped. Integral values below 1e16 have exact
+/// expansions of at most 16 digits, so they take the `may_tie` path, which formats with
+/// `core::fmt`.
+fn value_text(x: f64, text: &mut [u8; TEXT_BYTES]) -> usize {
+    let constant: &[u8] = if x.is_nan() {
+        b"NaN"
+    } else if x == f64::INFINITY {
+        b"inf"
+    } else if x == f64::NEG_INFINITY {
+        b"-inf"
+    } else if x == 0.0 {
+        if x.is_sign_negative() {
+            b"-0"
+        } else {
+            b"0"
+        }
+    } else {
+        b""
+    };
+    if !constant.is_empty() {
+        text[..constant.len()].copy_from_slice(constant);
+        return constant.len();
+    }
+    let a = x.abs();
+    let plain = (1e-5..1e16).contains(&a);
+    if may_tie(a) {
+        let mut cursor = TextCursor { text, len: 0 };
+        // Every text fits (TEXT_BYTES).
+        let _ = if plain {
+            std::fmt::Write::write_fmt(&mut cursor, format_args!("{x}"))
+        } else {
+            std::fmt::Write::write_fmt(&mut cursor, format_args!("{x:e}"))
+        };
+        return cursor.len;
+    }
+    let mut buffer = zmij::Buffer::new();
+    let digits = buffer.format_finite(x).as_bytes();
+    let len = digits.len();
+    text[..len].copy_from_slice(digits);
+    // An exponent is among the last five bytes (`e-7`, `e+16`, `e-308`); a plain text has
+    // no `e`. Only a positive exponent has a `+`.
+    if !plain {
+        let sign = (3..=5)
+            .filter(|&k| k <= len)
+            .map(|k| len - k + 1)
+            .find(|&at| text[at - 1] == b'e' && text[at] == b'+');
+        if let Some(at) = sign {
+            text.copy_within(at + 1..len, at);
+            return len - 1;
         }
     }
-    digits < LIMIT
+    len
 }
 
 /// The shortest decimal that parses back to the same bits (zmij, a Schubfach formatter), laid
@@ -50,168 +141,9 @@ fn may_tie(a: f64) -> bool {
 /// the one Rust's formatting gives (which also formats the rare values of `may_tie`), at a
 /// fraction of its cost.
 pub fn format_value(out: &mut Vec<u8>, x: f64) {
-    if !x.is_finite() {
-        out.extend_from_slice(if x.is_nan() {
-            b"NaN"
-        } else if x > 0.0 {
-            b"inf"
-        } else {
-            b"-inf"
-        });
-        return;
-    }
-    let a = x.abs();
-    if a == 0.0 {
-        out.extend_from_slice(if x.is_sign_negative() { b"-0" } else { b"0" });
-        return;
-    }
-    let plain = (1e-5..1e16).contains(&a);
-    if may_tie(a) {
-        // Writing to a Vec cannot fail.
-        let _ = if plain {
-            write!(out, "{x}")
-        } else {
-            write!(out, "{x:e}")
-        };
-        return;
-    }
-    let mut buffer = zmij::Buffer::new();
-    if plain {
-        // In this range zmij lays the digits out as Rust's `{}` does, except that it writes
-        // an integral value with ".0" (`12.0` for `12`); integral values below 1e16 have
-        // exact expansions of at most 16 digits and took the `may_tie` path above.
-        let text = buffer.format_finite(x).as_bytes();
-        if !text.contains(&b'e') {
-            out.extend_from_slice(text);
-            return;
-        }
-    }
-    let (digits, exponent) = decimal(buffer.format_finite(a).as_bytes());
-    let digits = &digits.bytes[..digits.len];
-    // At most a sign, "0.", 4 zeros and 17 digits, or 17 digits, 15 zeros and a point, or
-    // 17 digits, a point, "e-" and 3 digits.
-    let mut text = Text {
-        bytes: [0; 48],
-        len: 0,
-    };
-    if x.is_sign_negative() {
-        text.push(b"-");
-    }
-    if plain {
-        // Plain notation: the value is 0.d1d2... * 10^(exponent + 1).
-        let point = exponent + 1;
-        if point <= 0 {
-            text.push(b"0.");
-            text.push(&ZEROS[..point.unsigned_abs() as usize]);
-            text.push(digits);
-        } else {
-            let point = point as usize;
-            if point >= digits.len() {
-                text.push(digits);
-                text.push(&ZEROS[..point - digits.len()]);
-            } else {
-                text.push(&digits[..point]);
-                text.push(b".");
-                text.push(&digits[point..]);
-            }
-        }
-    } else {
-        text.push(&digits[..1]);
-        if digits.len() > 1 {
-            text.push(b".");
-            text.push(&digits[1..]);
-        }
-        text.push(if exponent < 0 { b"e-" } else { b"e" });
-        let mut magnitude = exponent.unsigned_abs();
-        let mut figures = [0u8; 4];
-        let mut at = figures.len();
-        loop {
-            at -= 1;
-            figures[at] = b'0' + (magnitude % 10) as u8;
-            magnitude /= 10;
-            if magnitude == 0 {
-                break;
-            }
-        }
-        text.push(&figures[at..]);
-    }
-    out.extend_from_slice(&text.bytes[..text.len]);
-}
-
-/// Zeros to pad plain notation with (at most 16).
-const ZEROS: &[u8; 16] = b"0000000000000000";
-
-/// One value's text, built on the stack.
-struct Text {
-    bytes: [u8; 48],
-    len: usize,
-}
-
-impl Text {
-    #[inline]
-    fn push(&mut self, part: &[u8]) {
-        self.bytes[self.len..self.len + part.len()].copy_from_slice(part);
-        self.len += part.len();
-    }
-}
-
-/// Up to 17 significant decimal digits, no leading or trailing zeros.
-struct Digits {
-    bytes: [u8; 24],
-    len: usize,
-}
-
-/// The significant digits and the decimal exponent `e` of a positive number printed by zmij
-/// (`d1.d2d3... * 10^e`, whichever of zmij's plain or exponent layouts it used).
-fn decimal(text: &[u8]) -> (Digits, i32) {
-    let (mantissa, mut exponent) = match text.iter().rposition(|&b| b == b'e') {
-        Some(at) => (&text[..at], parse_exponent(&text[at + 1..])),
-        None => (text, 0),
-    };
-    let (whole, fraction): (&[u8], &[u8]) = match mantissa.iter().position(|&b| b == b'.') {
-        Some(at) => (&mantissa[..at], &mantissa[at + 1..]),
-        None => (mantissa, &[]),
-    };
-    let mut digits = Digits {
-        bytes: [0; 24],
-        len: 0,
-    };
-    let mut take = |part: &[u8]| {
-        let n = part.len().min(digits.bytes.len() - digits.len);
-        digits.bytes[digits.len..digits.len + n].copy_from_slice(&part[..n]);
-        digits.len += n;
-    };
-    if whole.iter().any(|&b| b != b'0') {
-        // zmij writes no leading zeros before the point but a lone "0".
-        exponent += whole.len() as i32 - 1;
-        take(whole);
-        take(fraction);
-    } else {
-        let zeros = fraction.iter().take_while(|&&b| b == b'0').count();
-        exponent -= zeros as i32 + 1;
-        take(&fraction[zeros..]);
-    }
-    while digits.len > 1 && digits.bytes[digits.len - 1] == b'0' {
-        digits.len -= 1;
-    }
-    (digits, exponent)
-}
-
-/// The exponent after zmij's `e` (`-7`, `+16` or `16`).
-fn parse_exponent(text: &[u8]) -> i32 {
-    let (negative, text) = match text.first() {
-        Some(b'-') => (true, &text[1..]),
-        Some(b'+') => (false, &text[1..]),
-        _ => (false, text),
-    };
-    let magnitude = text
-        .iter()
-        .fold(0i32, |e, &b| e * 10 + i32::from(b.wrapping_sub(b'0')));
-    if negative {
-        -magnitude
-    } else {
-        magnitude
-    }
+    let mut text = [0u8; TEXT_BYTES];
+    let len = value_text(x, &mut text);
+    out.extend_from_slice(&text[..len]);
 }
 
 /// A header field, quoted (RFC 4180) when it holds `,`, `"` or a line break.
@@ -238,26 +170,23 @@ fn header(columns: &[String]) -> Vec<u8> {
     out
 }
 
-/// The text of the value a column held in the previous row: a column that holds its value
-/// (a parameter, an inactive mode's zero, a held torque) gets the same text again without
-/// formatting it, since equal bits have equal text.
+/// The text of the value a column held in the previous row, with the comma that follows it: a
+/// column that holds its value (a parameter, an inactive mode's zero, a held torque) gets the
+/// same text again without formatting it, since equal bits have equal text.
 #[derive(Clone, Copy)]
 struct ColumnText {
     bits: u64,
-    /// 0 while the column has no remembered text (every text has at least one byte).
-    len: u8,
-    bytes: [u8; COLUMN_TEXT_BYTES],
+    /// The text's length and its comma's; 0 while the column has no remembered text (every
+    /// text has at least one byte).
+    len: usize,
+    bytes: [u8; TEXT_BYTES],
 }
-
-/// Longer than any text of [`format_value`] (at most 24 bytes: `-0.0000` and 17 digits, or 17
-/// digits with a sign, a point and `e-308`).
-const COLUMN_TEXT_BYTES: usize = 31;
 
 impl ColumnText {
     const EMPTY: ColumnText = ColumnText {
         bits: 0,
         len: 0,
-        bytes: [0; COLUMN_TEXT_BYTES],
+        bytes: [0; TEXT_BYTES],
     };
 }
 
@@ -273,32 +202,34 @@ impl RowFormatter {
         }
     }
 
-    /// One line of values, `\n` ended: the text of [`format_value`] for every value.
+    /// One line of values, `\n` ended: the text of [`format_value`] for every value, each
+    /// followed by a comma, the last one's replaced by the line break. Each column's text is
+    /// appended as its whole fixed-size array (a copy of constant length, no call) and the
+    /// line cut back to its end.
     fn push_row(&mut self, out: &mut Vec<u8>, row: &[f64]) {
+        if row.is_empty() {
+            out.push(b'\n');
+            return;
+        }
         if self.columns.len() < row.len() {
             self.columns.resize(row.len(), ColumnText::EMPTY);
         }
-        for (i, (&x, column)) in row.iter().zip(self.columns.iter_mut()).enumerate() {
-            if i > 0 {
-                out.push(b',');
-            }
+        out.reserve(row.len() * TEXT_BYTES);
+        for (&x, column) in row.iter().zip(self.columns.iter_mut()) {
             let bits = x.to_bits();
-            if column.len > 0 && column.bits == bits {
-                out.extend_from_slice(&column.bytes[..usize::from(column.len)]);
-                continue;
+            if column.len == 0 || column.bits != bits {
+                let len = value_text(x, &mut column.bytes);
+                column.bytes[len] = b',';
+                column.len = len + 1;
+                column.bits = bits;
             }
-            let start = out.len();
-            format_value(out, x);
-            let text = &out[start..];
-            column.bits = bits;
-            if text.len() <= COLUMN_TEXT_BYTES {
-                column.bytes[..text.len()].copy_from_slice(text);
-                column.len = text.len() as u8;
-            } else {
-                column.len = 0;
-            }
+            let end = out.len() + column.len;
+            out.extend_from_slice(&column.bytes);
+            out.truncate(end);
         }
-        out.push(b'\n');
+        if let Some(last) = out.last_mut() {
+            *last = b'\n';
+        }
     }
 }
 
@@ -631,6 +562,91 @@ mod tests {
                 let back: f64 = text.parse().expect("parses");
                 assert_eq!(back.to_bits(), x.to_bits(), "{text}");
             }
+        }
+    }
+
+    /// [`may_tie`] as it was first written: the digits of `m 5^-e`, one factor of 5 at a time.
+    fn may_tie_factor_by_factor(a: f64) -> bool {
+        const LIMIT: u64 = 1_000_000_000_000_000_000;
+        let bits = a.to_bits();
+        let biased = ((bits >> 52) & 0x7ff) as i32;
+        let fraction = bits & ((1 << 52) - 1);
+        let (m, e) = if biased == 0 {
+            (fraction, -1074)
+        } else {
+            (fraction | (1 << 52), biased - 1075)
+        };
+        let zeros = m.trailing_zeros();
+        let (m, e) = (m >> zeros, e + zeros as i32);
+        if e >= 0 {
+            return a < 1e18;
+        }
+        let mut digits = m;
+        for _ in 0..-e {
+            match digits.checked_mul(5) {
+                Some(d) if d < LIMIT => digits = d,
+                _ => return false,
+            }
+        }
+        digits < LIMIT
+    }
+
+    #[test]
+    fn the_table_of_powers_of_five_finds_the_ties_the_factor_loop_finds() {
+        let mut state = 0x2545_F491_4F6C_DD1Du64;
+        let mut values = vec![f64::MIN_POSITIVE, 5e-324, 1e18, 1e18f64.next_down(), 0.5];
+        for _ in 0..300_000 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            // Short mantissas of every exponent (the ties), and full ones.
+            let x = f64::from_bits(state & 0x7fff_ffff_ffff_ffff);
+            values.push(x);
+            values.push(f64::from_bits(x.to_bits() & !((1 << (state % 53)) - 1)));
+        }
+        for k in 0..64 {
+            // m 2^-k for small odd m: the boundary m 5^k near 10^18.
+            for m in [1u32, 3, 7, 9, 11, 13] {
+                values.push(f64::from(m) / 2f64.powi(k));
+            }
+        }
+        let mut ties = 0;
+        for a in values.into_iter().filter(|a| a.is_finite() && *a > 0.0) {
+            assert_eq!(may_tie(a), may_tie_factor_by_factor(a), "{a:e}");
+            ties += usize::from(may_tie(a));
+        }
+        assert!(ties > 1000, "the values hold ties: {ties}");
+    }
+
+    #[test]
+    fn rows_of_every_kind_of_value_are_their_values_texts() {
+        // Positive exponents (whose `+` zmij writes), negative ones, plain values, ties and
+        // constants side by side in one line, formatted and then remembered.
+        let values = [
+            1.5e16,
+            -1e21,
+            1.234_567_890_123_456_7e300,
+            7.18e-9,
+            -2.5e-308,
+            5e-324,
+            0.1,
+            -12.0,
+            0.0,
+            -0.0,
+            f64::NAN,
+            f64::NEG_INFINITY,
+            9.999_999_999_999_999e-6,
+            1e-5,
+        ];
+        let mut formatter = RowFormatter::new(values.len());
+        for _ in 0..2 {
+            let mut line = Vec::new();
+            formatter.push_row(&mut line, &values);
+            let expected: Vec<String> = values.iter().map(|&x| reference(x)).collect();
+            assert_eq!(
+                String::from_utf8(line).expect("ASCII"),
+                expected.join(",") + "\n"
+            );
         }
     }
 
