@@ -77,6 +77,98 @@ pub struct PeakRows {
 /// Rows taken in before they are folded into the slots.
 const CHUNK_ROWS: usize = 256;
 
+/// The smallest, largest and smallest positive value of one column of a chunk whose values
+/// are all finite.
+struct ChunkExtremes {
+    least: f64,
+    greatest: f64,
+    least_positive: f64,
+}
+
+impl ChunkExtremes {
+    /// The extremes of `values`, or `None` if one of them is not finite (then the slots are
+    /// brought up to date by [`winners_row_by_row`]). One pass with no branch per value: the
+    /// minimum and maximum as selects (`minsd`, `maxsd`), the smallest positive value as the
+    /// minimum of the positive values (others count as `+inf`), and `sum 0 y`, which is NaN as
+    /// soon as one `y` is infinite or NaN and 0 otherwise.
+    fn of(values: impl Iterator<Item = f64>) -> Option<Self> {
+        let (mut least, mut greatest, mut least_positive) =
+            (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY);
+        let mut zeros = 0.0;
+        for y in values {
+            least = if y < least { y } else { least };
+            greatest = if y > greatest { y } else { greatest };
+            let positive = if y > 0.0 { y } else { f64::INFINITY };
+            least_positive = if positive < least_positive {
+                positive
+            } else {
+                least_positive
+            };
+            zeros += 0.0 * y;
+        }
+        (zeros == 0.0).then_some(Self {
+            least,
+            greatest,
+            least_positive,
+        })
+    }
+
+    /// The rows (in the chunk) that win the minimum, maximum and smallest-positive slots
+    /// holding `held`, as the row-by-row comparison picks them: a slot is won if the chunk's
+    /// extreme beats the held value, by the first row that holds the extreme (a strict
+    /// comparison keeps the first of equal values); `values` gives the column again.
+    fn winners<I: Iterator<Item = f64>>(
+        &self,
+        [lo, hi, positive]: [f64; 3],
+        values: impl Fn() -> I,
+    ) -> [Option<usize>; 3] {
+        let first = |extreme: f64| values().position(|y| y == extreme);
+        [
+            if self.least < lo {
+                first(self.least)
+            } else {
+                None
+            },
+            if self.greatest > hi {
+                first(self.greatest)
+            } else {
+                None
+            },
+            if self.least_positive < positive {
+                first(self.least_positive)
+            } else {
+                None
+            },
+        ]
+    }
+}
+
+/// The rows (in the chunk) that win the minimum, maximum and smallest-positive slots holding
+/// `held`, comparing each value in row order: the first row below the held minimum, above the
+/// held maximum, and above zero below the held smallest positive value wins its slot
+/// (non-finite values never do).
+fn winners_row_by_row(
+    [mut lo, mut hi, mut positive]: [f64; 3],
+    values: impl Iterator<Item = f64>,
+) -> [Option<usize>; 3] {
+    let mut won = [None; 3];
+    for (r, y) in values.enumerate() {
+        if !y.is_finite() {
+            continue;
+        }
+        if y < lo {
+            (lo, won[0]) = (y, Some(r));
+        }
+        if y > hi {
+            (hi, won[1]) = (y, Some(r));
+        }
+        if y > 0.0 && y < positive {
+            (positive, won[2]) = (y, Some(r));
+        }
+    }
+    won
+}
+
 impl PeakRows {
     /// A reducer for `columns` values per row and about `expected` rows (fewer or more only
     /// change how many rows a bucket holds).
@@ -126,27 +218,26 @@ impl PeakRows {
         // positive) or -inf (maximum): every finite value beats it, as it beats no slot.
         for (column, slots) in self.extremes.iter_mut().enumerate() {
             let [lo, hi, positive] = slots;
-            let mut lo_value = lo.value_or(column, f64::INFINITY);
-            let mut hi_value = hi.value_or(column, f64::NEG_INFINITY);
-            let mut positive_value = positive.value_or(column, f64::INFINITY);
-            let (mut lo_row, mut hi_row, mut positive_row) = (usize::MAX, usize::MAX, usize::MAX);
-            for r in 0..rows {
-                let y = chunk[r * width + column];
-                if !y.is_finite() {
-                    continue;
-                }
-                if y < lo_value {
-                    (lo_value, lo_row) = (y, r);
-                }
-                if y > hi_value {
-                    (hi_value, hi_row) = (y, r);
-                }
-                if y > 0.0 && y < positive_value {
-                    (positive_value, positive_row) = (y, r);
-                }
-            }
-            for (slot, won) in [(lo, lo_row), (hi, hi_row), (positive, positive_row)] {
-                if won != usize::MAX {
+            let held = [
+                lo.value_or(column, f64::INFINITY),
+                hi.value_or(column, f64::NEG_INFINITY),
+                positive.value_or(column, f64::INFINITY),
+            ];
+            // The column's values in row order, one every `width`.
+            let values = || {
+                chunk
+                    .get(column..)
+                    .unwrap_or_default()
+                    .iter()
+                    .step_by(width)
+                    .copied()
+            };
+            let won = match ChunkExtremes::of(values()) {
+                Some(extremes) => extremes.winners(held, values),
+                None => winners_row_by_row(held, values()),
+            };
+            for (slot, won) in [lo, hi, positive].into_iter().zip(won) {
+                if let Some(won) = won {
                     slot.put(start + won as u64, row_at(won));
                 }
             }
@@ -312,7 +403,8 @@ mod tests {
 
     #[test]
     fn chunks_keep_the_rows_a_row_by_row_comparison_keeps() {
-        // Noise with ties (few distinct values), NaN and infinities, sign changes; buckets
+        // Noise with ties (few distinct values), NaN and infinities, sign changes, zeros of
+        // both signs; chunks with and without non-finite values; buckets
         // whose size is not a multiple of the chunk, runs shorter and longer than announced.
         let mut state = 0x2545_F491_4F6C_DD1Du64;
         let mut next = || {
@@ -340,15 +432,17 @@ mod tests {
                         k as f64 * 1e-4,
                         special,
                         ((r >> 20) % 1000) as f64 * 1e-3 - 0.5,
+                        // Zeros of both signs tie with each other; the first row wins.
+                        [0.0, -0.0, 2.0, -0.0, 0.0, 1.0][((r >> 40) % 6) as usize],
                     ]
                 })
                 .collect();
-            let mut peaks = PeakRows::new(3, expected);
+            let mut peaks = PeakRows::new(4, expected);
             for row in &rows {
                 peaks.push(row);
             }
             let by_chunks = peaks.finish();
-            let by_rows = kept_row_by_row(3, expected, &rows);
+            let by_rows = kept_row_by_row(4, expected, &rows);
             let bits = |kept: &[Vec<f64>]| -> Vec<Vec<u64>> {
                 kept.iter()
                     .map(|r| r.iter().map(|y| y.to_bits()).collect())
