@@ -72,74 +72,88 @@ pub struct PeakRows {
     /// current bucket): a row is copied once when it comes in, and only the rows that win a
     /// slot are copied again.
     chunk: Vec<f64>,
+    /// The chunk's extremes per column, found before the slots are updated.
+    extremes_of_chunk: ColumnExtremes,
 }
 
 /// Rows taken in before they are folded into the slots.
 const CHUNK_ROWS: usize = 256;
 
-/// The smallest, largest and smallest positive value of one column of a chunk whose values
-/// are all finite.
-struct ChunkExtremes {
-    least: f64,
-    greatest: f64,
-    least_positive: f64,
+/// Per column, the smallest, largest and smallest positive value of a chunk, and `sum 0 y`
+/// over the column's values, which is NaN as soon as one `y` is infinite or NaN and 0
+/// otherwise. The chunk is read row by row (in memory order) and every column is updated side
+/// by side, with no branch per value: the minimum and maximum as selects, the smallest
+/// positive value as the minimum of the positive values (the others count as `+inf`), so that
+/// the compiler can do two columns per instruction.
+#[derive(Debug, Default)]
+struct ColumnExtremes {
+    least: Vec<f64>,
+    greatest: Vec<f64>,
+    least_positive: Vec<f64>,
+    zeros: Vec<f64>,
 }
 
-impl ChunkExtremes {
-    /// The extremes of `values`, or `None` if one of them is not finite (then the slots are
-    /// brought up to date by [`winners_row_by_row`]). One pass with no branch per value: the
-    /// minimum and maximum as selects (`minsd`, `maxsd`), the smallest positive value as the
-    /// minimum of the positive values (others count as `+inf`), and `sum 0 y`, which is NaN as
-    /// soon as one `y` is infinite or NaN and 0 otherwise.
-    fn of(values: impl Iterator<Item = f64>) -> Option<Self> {
-        let (mut least, mut greatest, mut least_positive) =
-            (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY);
-        let mut zeros = 0.0;
-        for y in values {
-            least = if y < least { y } else { least };
-            greatest = if y > greatest { y } else { greatest };
-            let positive = if y > 0.0 { y } else { f64::INFINITY };
-            least_positive = if positive < least_positive {
-                positive
-            } else {
-                least_positive
-            };
-            zeros += 0.0 * y;
+impl ColumnExtremes {
+    /// The extremes of the rows of `chunk`, `width` values each.
+    fn scan(&mut self, chunk: &[f64], width: usize) {
+        for (column, start) in [
+            (&mut self.least, f64::INFINITY),
+            (&mut self.greatest, f64::NEG_INFINITY),
+            (&mut self.least_positive, f64::INFINITY),
+            (&mut self.zeros, 0.0),
+        ] {
+            column.clear();
+            column.resize(width, start);
         }
-        (zeros == 0.0).then_some(Self {
-            least,
-            greatest,
-            least_positive,
-        })
+        for row in chunk.chunks_exact(width) {
+            let columns = row
+                .iter()
+                .zip(&mut self.least)
+                .zip(&mut self.greatest)
+                .zip(&mut self.least_positive)
+                .zip(&mut self.zeros);
+            for ((((&y, least), greatest), least_positive), zeros) in columns {
+                *least = if y < *least { y } else { *least };
+                *greatest = if y > *greatest { y } else { *greatest };
+                let positive = if y > 0.0 { y } else { f64::INFINITY };
+                *least_positive = if positive < *least_positive {
+                    positive
+                } else {
+                    *least_positive
+                };
+                *zeros += 0.0 * y;
+            }
+        }
     }
 
-    /// The rows (in the chunk) that win the minimum, maximum and smallest-positive slots
-    /// holding `held`, as the row-by-row comparison picks them: a slot is won if the chunk's
-    /// extreme beats the held value, by the first row that holds the extreme (a strict
-    /// comparison keeps the first of equal values); `values` gives the column again.
+    /// The rows (in the chunk) that win `column`'s minimum, maximum and smallest-positive
+    /// slots holding `held`, as the row-by-row comparison picks them, or `None` if the column
+    /// has a non-finite value in the chunk (then [`winners_row_by_row`] decides): a slot is
+    /// won if the chunk's extreme beats the held value, by the first row that holds the
+    /// extreme (a strict comparison keeps the first of equal values); `values` gives the
+    /// column's values in row order.
     fn winners<I: Iterator<Item = f64>>(
         &self,
+        column: usize,
         [lo, hi, positive]: [f64; 3],
         values: impl Fn() -> I,
-    ) -> [Option<usize>; 3] {
+    ) -> Option<[Option<usize>; 3]> {
+        if self.zeros.get(column) != Some(&0.0) {
+            return None;
+        }
+        let least = self.least.get(column).copied()?;
+        let greatest = self.greatest.get(column).copied()?;
+        let least_positive = self.least_positive.get(column).copied()?;
         let first = |extreme: f64| values().position(|y| y == extreme);
-        [
-            if self.least < lo {
-                first(self.least)
+        Some([
+            if least < lo { first(least) } else { None },
+            if greatest > hi { first(greatest) } else { None },
+            if least_positive < positive {
+                first(least_positive)
             } else {
                 None
             },
-            if self.greatest > hi {
-                first(self.greatest)
-            } else {
-                None
-            },
-            if self.least_positive < positive {
-                first(self.least_positive)
-            } else {
-                None
-            },
-        ]
+        ])
     }
 }
 
@@ -182,6 +196,7 @@ impl PeakRows {
             recorded: 0,
             width: columns,
             chunk: Vec::with_capacity(columns * CHUNK_ROWS),
+            extremes_of_chunk: ColumnExtremes::default(),
         }
     }
 
@@ -213,6 +228,7 @@ impl PeakRows {
         }
         let start = self.recorded - rows as u64;
         let chunk = &self.chunk;
+        self.extremes_of_chunk.scan(chunk, width);
         let row_at = |r: usize| &chunk[r * width..(r + 1) * width];
         // Only finite values are ever held, so an empty slot acts as +inf (minimum, smallest
         // positive) or -inf (maximum): every finite value beats it, as it beats no slot.
@@ -232,10 +248,10 @@ impl PeakRows {
                     .step_by(width)
                     .copied()
             };
-            let won = match ChunkExtremes::of(values()) {
-                Some(extremes) => extremes.winners(held, values),
-                None => winners_row_by_row(held, values()),
-            };
+            let won = self
+                .extremes_of_chunk
+                .winners(column, held, values)
+                .unwrap_or_else(|| winners_row_by_row(held, values()));
             for (slot, won) in [lo, hi, positive].into_iter().zip(won) {
                 if let Some(won) = won {
                     slot.put(start + won as u64, row_at(won));
