@@ -47,39 +47,33 @@ pub fn push_fixed(out: &mut String, x: f64, decimals: usize) {
         let half = 1 << (shift - 1);
         whole + u64::from(rest > half || (rest == half && whole & 1 == 1))
     };
-    if x.is_sign_negative() {
-        out.push('-');
+    // The text from its end: the decimals, the point, the integer part, the sign.
+    let mut text = [0u8; 24];
+    let mut at = text.len();
+    let mut rest = units;
+    for _ in 0..decimals {
+        at -= 1;
+        text[at] = b'0' + (rest % 10) as u8;
+        rest /= 10;
     }
-    push_integer(out, units / scale);
     if decimals > 0 {
-        out.push('.');
-        let mut digits = [b'0'; 3];
-        let mut fraction = units % scale;
-        for digit in digits[..decimals].iter_mut().rev() {
-            *digit = b'0' + (fraction % 10) as u8;
-            fraction /= 10;
-        }
-        for &digit in &digits[..decimals] {
-            out.push(char::from(digit));
-        }
+        at -= 1;
+        text[at] = b'.';
     }
-}
-
-/// Appends the decimal digits of `n`.
-fn push_integer(out: &mut String, mut n: u64) {
-    let mut digits = [0u8; 20];
-    let mut at = digits.len();
     loop {
         at -= 1;
-        digits[at] = b'0' + (n % 10) as u8;
-        n /= 10;
-        if n == 0 {
+        text[at] = b'0' + (rest % 10) as u8;
+        rest /= 10;
+        if rest == 0 {
             break;
         }
     }
-    for &digit in &digits[at..] {
-        out.push(char::from(digit));
+    if x.is_sign_negative() {
+        at -= 1;
+        text[at] = b'-';
     }
+    // Digits, a point and a sign are ASCII.
+    out.push_str(std::str::from_utf8(&text[at..]).unwrap_or_default());
 }
 
 #[cfg(test)]
@@ -158,14 +152,17 @@ mod tests {
             state ^= state << 17;
             state
         };
-        for _ in 0..200_000 {
+        for i in 0..200_000 {
             let r = next();
             // A random significand times 10^k, k from -20 to 13 (coordinates, and beyond
-            // LARGEST on either side); and raw bit patterns of every exponent.
+            // LARGEST on either side); and raw bit patterns of every exponent (fewer: Rust
+            // writes hundreds of digits for the large ones).
             let k = (r % 34) as i32 - 20;
             let x = ((r >> 11) as f64 / (1u64 << 53) as f64) * 10f64.powi(k);
             assert_as_rust(x);
-            assert_as_rust(f64::from_bits(next()));
+            if i % 8 == 0 {
+                assert_as_rust(f64::from_bits(next()));
+            }
         }
         for x in (0..100_000).map(|i| f64::from(i) * 0.0173 - 400.0) {
             assert_as_rust(x);
