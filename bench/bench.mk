@@ -2,10 +2,12 @@
 # the sweep throughput and the plant integrator's work-precision (bench/README.md).
 # Writes bench/results.json and bench/work_precision.svg in a few minutes.
 
+# WHOLE_ROUNDS=N: the whole-process figures are the best of N alternating rounds (default 5 in
+# `make bench`, 7 in `make bench-whole-run`).
 bench: fmus runner $(VENV_PY)
 	$(VENV_PY) bench/run_bench.py $(RELEASE_DIR)/cosim-runner bench/results.json
 
 ## Issue 15, target 2: the whole `cosim-runner run` with its three result files against
-## --no-results, best of 7 each (bench/whole_run.py; run_bench.py can call whole_run()).
+## --no-results, best of WHOLE_ROUNDS (default 7) alternating rounds each (bench/whole_run.py).
 bench-whole-run: fmus runner
-	$(PYTHON) bench/whole_run.py $(RELEASE_DIR)/cosim-runner 7
+	$(PYTHON) bench/whole_run.py $(RELEASE_DIR)/cosim-runner $(or $(WHOLE_ROUNDS),7)

@@ -39,8 +39,21 @@ SWEEP_RUNS, SWEEP_ROUNDS, SWEEP_ROUND_RUNS, SWEEP_STOP = 1000, 9, 10, 10.0
 # callgrind: instructions per communication step at h = 1e-4 s from the difference of a 2 s and a
 # 1 s run (the start-up cancels), divided by the 10 000 steps between them.
 CALLGRIND_STEP, CALLGRIND_STOPS = 1e-4, (1.0, 2.0)
-# Whole processes, best of this many side by side (alternating) runs of the default scenario.
+# Whole processes, best of this many side by side (alternating) rounds of the default scenario;
+# `WHOLE_ROUNDS=20 make bench` takes more (a best-of needs enough rounds to catch a quiet
+# moment of a loaded machine).
 WHOLE_RUNS = 5
+
+
+def whole_rounds():
+    """The rounds of the whole-process figures: WHOLE_ROUNDS from the environment, else
+    WHOLE_RUNS."""
+    text = os.environ.get("WHOLE_ROUNDS", "")
+    if not text:
+        return WHOLE_RUNS
+    if not text.isdigit() or int(text) < 1:
+        raise SystemExit(f"WHOLE_ROUNDS must be a positive whole number, not {text!r}")
+    return int(text)
 
 
 def sh(args, **kw):
@@ -125,8 +138,8 @@ def callgrind_figures(runner):
     }
 
 
-def whole_process_figures(runner):
-    """Whole processes of the default scenario's full run at both steps, best of WHOLE_RUNS,
+def whole_process_figures(runner, rounds):
+    """Whole processes of the default scenario's full run at both steps, best of `rounds`,
     alternating: `cosim-runner run` with results (results.csv, verification.json, report.html)
     and with `--no-results` (target 2: at most 2), and fmpy's FMU2Slave Gauss-Seidel loop as a
     whole Python process (interpreter, import, extraction, loop; it records nothing) against the
@@ -135,7 +148,8 @@ def whole_process_figures(runner):
     for h in HORIZONS:
         stop = HORIZONS[h]["runner"]
         walls = {"runner_with_results": [], "runner_no_results": [], "fmpy_gs": []}
-        for _ in range(WHOLE_RUNS):
+        load_before = os.getloadavg()
+        for _ in range(rounds):
             walls["runner_with_results"].append(runner_once(runner, h, stop, True)["wall"])
             walls["runner_no_results"].append(runner_once(runner, h, stop, False)["wall"])
             started = time.perf_counter()
@@ -144,6 +158,9 @@ def whole_process_figures(runner):
         best = {k: min(v) for k, v in walls.items()}
         out[f"h={h:g}"] = {
             "stop_s": stop,
+            "rounds": rounds,
+            "load_average_before": load_before,
+            "load_average_after": os.getloadavg(),
             "best_wall_s": best,
             "samples_wall_s": walls,
             "with_results_over_no_results":
@@ -249,13 +266,14 @@ def work_precision():
 
 def main(argv):
     runner, results = os.path.abspath(argv[1]), argv[2]
+    rounds = whole_rounds()
     before = machine()
     with tempfile.TemporaryDirectory() as tmp:
         ssp = os.path.join(tmp, "bench.ssp")
         python_once("make-ssp", PLANT, CONTROLLER, ssp)
         native_once(1e-3, 0.01, False)  # build the bench binary before timing anything
         loops = loop_benchmarks(runner, ssp)
-    whole = whole_process_figures(runner)
+    whole = whole_process_figures(runner, rounds)
     counts = callgrind_figures(runner)
     sweep = sweep_benchmark(runner, 1e-4, SWEEP_RUNS)
     sweep_coarse = sweep_benchmark(runner, 1e-3, 0)
@@ -274,8 +292,8 @@ def main(argv):
               f"(+{r['runner_minus_native_verified_us_per_step']:.3f} us/step)")
     for key, r in whole.items():
         b = r["best_wall_s"]
-        print(f"whole process {key}: run with results {b['runner_with_results']:.3f} s, "
-              f"--no-results {b['runner_no_results']:.3f} s (ratio "
+        print(f"whole process {key}, best of {r['rounds']}: run with results "
+              f"{b['runner_with_results']:.3f} s, --no-results {b['runner_no_results']:.3f} s (ratio "
               f"{r['with_results_over_no_results']:.2f}), fmpy FMU2Slave {b['fmpy_gs']:.3f} s "
               f"({r['fmpy_gs_over_runner_with_results']:.1f}x the runner with results)")
     if "instructions_per_step" in counts:

@@ -6,6 +6,9 @@ is a ratio of at most 2.
 
     python3 bench/whole_run.py [RUNNER] [REPEATS]     (defaults: target/release/cosim-runner, 7)
 
+(`make bench-whole-run WHOLE_ROUNDS=20` gives REPEATS 20.) The load average is recorded before
+and after the rounds.
+
 Prints one JSON object. `whole_run(runner, repeats)` is what `make bench` (bench/run_bench.py)
 can call to put the figures into bench/results.json.
 """
@@ -45,6 +48,7 @@ def once(runner, results):
 def whole_run(runner, repeats=7):
     with_results, without, cpu_with, cpu_without = [], [], [], []
     size = 0
+    load_before = os.getloadavg()
     for _ in range(repeats):
         wall, cpu_s, size = once(runner, True)
         with_results.append(wall)
@@ -64,6 +68,7 @@ def whole_run(runner, repeats=7):
         "results_csv_bytes": size,
         "samples_wall_s_with_results": with_results,
         "samples_wall_s_no_results": without,
+        "load_average_before": load_before,
         "load_average": os.getloadavg(),
         "target_ratio": 2.0,
     }
