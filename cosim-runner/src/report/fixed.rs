@@ -72,8 +72,12 @@ pub fn push_fixed(out: &mut String, x: f64, decimals: usize) {
         at -= 1;
         text[at] = b'-';
     }
-    // Digits, a point and a sign are ASCII.
-    out.push_str(std::str::from_utf8(&text[at..]).unwrap_or_default());
+    // Pushed byte by byte as ASCII characters: cheaper for a few bytes than checking them as
+    // UTF-8 for one `push_str`.
+    out.reserve(text.len() - at);
+    for &byte in &text[at..] {
+        out.push(char::from(byte));
+    }
 }
 
 #[cfg(test)]
