@@ -8,6 +8,7 @@ use std::fs;
 use std::io;
 use std::path::{Path, PathBuf};
 
+use crate::report::atomic::{sync_folder_of, StagedFile};
 use crate::report::csv::{remove_stale_partials, ResultsWriter};
 use crate::report::series::PeakRows;
 use crate::report::{self, Provenance, ReportError, Series};
@@ -151,8 +152,33 @@ impl RenderedFiles {
 
     /// Writes both files atomically; returns the path of the report.
     fn write(self) -> Result<PathBuf, OutputError> {
-        report::write_atomically(&self.json_path, &self.json)?;
-        report::write_atomically(&self.report_path, self.html.as_bytes())?;
+        self.stage()?.persist()
+    }
+
+    /// Writes and syncs both files under temporary names in their folder.
+    fn stage(self) -> Result<StagedFiles, OutputError> {
+        Ok(StagedFiles {
+            json: StagedFile::write(&self.json_path, &self.json)?,
+            report: StagedFile::write(&self.report_path, self.html.as_bytes())?,
+            report_path: self.report_path,
+        })
+    }
+}
+
+/// `verification.json` and `report.html` written and synced, not yet in place.
+struct StagedFiles {
+    json: StagedFile,
+    report: StagedFile,
+    report_path: PathBuf,
+}
+
+impl StagedFiles {
+    /// Moves `verification.json`, then `report.html` into place and syncs their folder once
+    /// (with any rename into it before, `results.csv`'s); returns the path of the report.
+    fn persist(self) -> Result<PathBuf, OutputError> {
+        self.json.persist()?;
+        self.report.persist()?;
+        sync_folder_of(&self.report_path)?;
         Ok(self.report_path)
     }
 }
@@ -181,8 +207,10 @@ impl StreamedResults {
 
     /// Moves `results.csv` into place and writes `verification.json` and `report.html`, whose
     /// plots come from the rows [`PeakRows`] kept; returns the path of the report. The two
-    /// files are rendered while the formatting thread writes and syncs the last rows, and
-    /// written after `results.csv` is in place, as before.
+    /// files are rendered, written and synced under temporary names while the formatting
+    /// thread writes and syncs the last rows; then `results.csv`, `verification.json` and
+    /// `report.html` are moved into place in that order, as before, and the folder is synced
+    /// once for the three.
     pub fn finish(
         mut self,
         scenario: &Scenario,
@@ -194,9 +222,12 @@ impl StreamedResults {
             rows: &rows,
             recorded,
         };
-        let files = RenderedFiles::of_run(&self.dir, scenario, output, &series)?;
-        self.publish_results()?;
-        files.write()
+        let files = RenderedFiles::of_run(&self.dir, scenario, output, &series)?.stage()?;
+        if let Some(writer) = self.writer.take() {
+            writer.move_into_place()?;
+        }
+        self.created = None;
+        files.persist()
     }
 
     /// Moves `results.csv` into place; returns the rows [`PeakRows`] kept (for the plots of a

@@ -3,33 +3,136 @@
 
 use std::io::Write;
 use std::os::unix::fs::PermissionsExt;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use super::error::ReportError;
+use crate::import::cleanup;
 
 /// Writes `bytes` to `path` through a temporary file in the same directory:
 /// write, `fsync`, rename over `path`, then `fsync` the directory. On any
 /// failure the temporary file is removed and `path` is untouched.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), ReportError> {
-    let io = |source| ReportError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    let dir = match path.parent() {
+    StagedFile::write(path, bytes)?.persist()?;
+    sync_folder_of(path)
+}
+
+/// The folder a file at `path` is in (`.` for a bare name).
+fn folder_of(path: &Path) -> &Path {
+    match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
-    };
-    // Result files are for people and other tools to read: 0644 like any file a user writes,
-    // not tempfile's private 0600.
-    let mut file = tempfile::Builder::new()
-        .prefix(".tmp-")
-        .permissions(std::fs::Permissions::from_mode(0o644))
-        .tempfile_in(dir)
-        .map_err(io)?;
-    file.write_all(bytes).map_err(io)?;
-    file.as_file().sync_all().map_err(io)?;
-    file.persist(path).map_err(|e| io(e.error))?;
+    }
+}
+
+/// `fsync`s the folder of `path`, so that the renames into it so far survive a crash.
+pub fn sync_folder_of(path: &Path) -> Result<(), ReportError> {
+    let dir = folder_of(path);
     std::fs::File::open(dir)
         .and_then(|d| d.sync_all())
-        .map_err(io)
+        .map_err(|source| ReportError::Io {
+            path: path.to_path_buf(),
+            source,
+        })
+}
+
+/// The bytes of a file written and synced under a temporary name (`.tmp-...`) in the folder
+/// of its target, not yet in place: [`StagedFile::persist`] renames it over the target.
+/// Dropped unpersisted (an error), it removes the temporary file; the signal thread removes
+/// it on SIGINT/SIGTERM (the name is registered with [`cleanup`]).
+pub struct StagedFile {
+    /// `None` once persisted.
+    file: Option<tempfile::NamedTempFile>,
+    target: PathBuf,
+}
+
+impl StagedFile {
+    /// Writes `bytes` into a new temporary file beside `target` and syncs it.
+    pub fn write(target: &Path, bytes: &[u8]) -> Result<Self, ReportError> {
+        let io = |source| ReportError::Io {
+            path: target.to_path_buf(),
+            source,
+        };
+        // Result files are for people and other tools to read: 0644 like any file a user
+        // writes, not tempfile's private 0600.
+        let file = tempfile::Builder::new()
+            .prefix(".tmp-")
+            .permissions(std::fs::Permissions::from_mode(0o644))
+            .tempfile_in(folder_of(target))
+            .map_err(io)?;
+        cleanup::register(file.path());
+        let staged = Self {
+            file: Some(file),
+            target: target.to_path_buf(),
+        };
+        if let Some(file) = &staged.file {
+            let mut handle = file.as_file();
+            handle.write_all(bytes).map_err(io)?;
+            handle.sync_all().map_err(io)?;
+        }
+        Ok(staged)
+    }
+
+    /// Renames the file over its target (the folder is not synced: see [`sync_folder_of`]).
+    pub fn persist(mut self) -> Result<(), ReportError> {
+        let Some(file) = self.file.take() else {
+            return Ok(());
+        };
+        let temporary = file.path().to_path_buf();
+        let persisted = file.persist(&self.target);
+        cleanup::unregister(&temporary);
+        persisted.map(drop).map_err(|e| ReportError::Io {
+            path: self.target.clone(),
+            source: e.error,
+        })
+    }
+}
+
+impl Drop for StagedFile {
+    fn drop(&mut self) {
+        // Unpersisted: the temporary file is removed with `file`.
+        if let Some(file) = &self.file {
+            cleanup::unregister(file.path());
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The names in `dir`.
+    fn names(dir: &Path) -> Vec<String> {
+        let mut names: Vec<String> = std::fs::read_dir(dir)
+            .expect("listed")
+            .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        names
+    }
+
+    #[test]
+    fn a_staged_file_appears_only_when_persisted_and_an_unpersisted_one_leaves_nothing() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let target = dir.path().join("report.html");
+        let staged = StagedFile::write(&target, b"complete").expect("staged");
+        assert!(!target.exists(), "not in place before persist");
+        assert_eq!(names(dir.path()).len(), 1, "one temporary file");
+        staged.persist().expect("persisted");
+        sync_folder_of(&target).expect("synced");
+        assert_eq!(std::fs::read(&target).expect("read"), b"complete");
+        let mode = std::fs::metadata(&target)
+            .expect("metadata")
+            .permissions()
+            .mode();
+        assert_eq!(mode & 0o777, 0o644);
+        assert_eq!(names(dir.path()), ["report.html"]);
+
+        let other = dir.path().join("verification.json");
+        drop(StagedFile::write(&other, b"never shown").expect("staged"));
+        assert_eq!(
+            names(dir.path()),
+            ["report.html"],
+            "the temporary file is gone"
+        );
+    }
 }

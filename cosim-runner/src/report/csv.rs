@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::sync::mpsc::{self, Receiver, SyncSender};
 use std::thread::JoinHandle;
 
-use super::atomic::write_atomically;
+use super::atomic::{sync_folder_of, write_atomically};
 use super::error::ReportError;
 use super::series::Series;
 use crate::import::cleanup;
@@ -428,9 +428,18 @@ impl ResultsWriter {
         Ok(())
     }
 
-    /// Writes the remaining rows, syncs the file and moves it to the target; returns the
-    /// number of rows.
-    pub fn finish(mut self) -> Result<u64, ReportError> {
+    /// Writes the remaining rows, syncs the file, moves it to the target and syncs the
+    /// target's folder; returns the number of rows.
+    pub fn finish(self) -> Result<u64, ReportError> {
+        let target = self.target.clone();
+        let rows = self.move_into_place()?;
+        sync_folder_of(&target)?;
+        Ok(rows)
+    }
+
+    /// [`Self::finish`] without syncing the folder, for a caller that moves more files into it
+    /// and syncs it once ([`sync_folder_of`]).
+    pub fn move_into_place(mut self) -> Result<u64, ReportError> {
         if !self.batch.is_empty() {
             self.hand_over()?;
         }
@@ -440,16 +449,6 @@ impl ResultsWriter {
             source,
         })?;
         cleanup::unregister(&self.partial);
-        let dir = match self.target.parent() {
-            Some(d) if !d.as_os_str().is_empty() => d,
-            _ => Path::new("."),
-        };
-        File::open(dir)
-            .and_then(|d| d.sync_all())
-            .map_err(|source| ReportError::Io {
-                path: dir.to_path_buf(),
-                source,
-            })?;
         Ok(self.rows)
     }
 }
