@@ -2,7 +2,7 @@
 //! folder, each file atomically and only for a run that completed. `results.csv` is either
 //! streamed while the run goes ([`StreamedResults`], a [`RowSink`]: a partial file moved into
 //! place at the end, removed on failure, and the report drawn from the peak-keeping rows of
-//! [`PeakRows`]) or written from rows held in memory ([`write_run`]).
+//! [`PeakRows`]).
 
 use std::fs;
 use std::io;
@@ -74,41 +74,6 @@ pub fn description(scenario: &Scenario, output: &RunOutput) -> String {
     text.trim_start().to_string()
 }
 
-/// Writes the three result files of one run whose rows are in `output.rows` into `dir`
-/// (created if needed); returns the path of the report.
-pub fn write_run(
-    dir: &Path,
-    scenario: &Scenario,
-    output: &RunOutput,
-) -> Result<PathBuf, OutputError> {
-    create_dir(dir)?;
-    let series = Series {
-        columns: &output.columns,
-        rows: &output.rows,
-        recorded: output.rows.len(),
-    };
-    report::write_results_csv(&dir.join(RESULTS_CSV), &series)?;
-    write_verification_and_report(dir, scenario, output, &series)
-}
-
-fn create_dir(dir: &Path) -> Result<(), OutputError> {
-    fs::create_dir_all(dir).map_err(|source| OutputError::CreateDir {
-        path: dir.to_path_buf(),
-        source,
-    })
-}
-
-/// Writes `verification.json` and `report.html` (plots from `series`) into `dir`; returns the
-/// path of the report.
-fn write_verification_and_report(
-    dir: &Path,
-    scenario: &Scenario,
-    output: &RunOutput,
-    series: &Series,
-) -> Result<PathBuf, OutputError> {
-    RenderedFiles::of_run(dir, scenario, output, series)?.write()
-}
-
 /// `verification.json` and `report.html` of a run, rendered and not yet written.
 struct RenderedFiles {
     json_path: PathBuf,
@@ -148,11 +113,6 @@ impl RenderedFiles {
             report_path,
             html,
         })
-    }
-
-    /// Writes both files atomically; returns the path of the report.
-    fn write(self) -> Result<PathBuf, OutputError> {
-        self.stage()?.persist()
     }
 
     /// Writes and syncs both files under temporary names in their folder.
