@@ -7,60 +7,71 @@
 //! number (139 for SIGSEGV, 134 for SIGABRT).
 //!
 //! Everything the handler does is async-signal-safe: it reads the current call from a
-//! thread-local set before each FMI call ([`CallMark`]), which points to a label formatted when
-//! the instance was created; it formats into a buffer on its stack and writes it with
-//! `write(2)`; it removes files with `openat`, `getdents64`, `unlinkat` and `close`; it ends
-//! with `_exit`. The FMU's state may be corrupt; the runner's is not touched.
+//! thread-local pointer set before each FMI call ([`CallMark`]) to the [`CallSite`] of the call,
+//! which names the function and points to a label formatted when the instance was created; it
+//! formats into a buffer on its stack and writes it with `write(2)`; it removes files with
+//! `openat`, `getdents64`, `unlinkat` and `close`; it ends with `_exit`. The FMU's state may be
+//! corrupt; the runner's is not touched.
 
 use std::cell::Cell;
+use std::marker::PhantomData;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::cleanup;
 
-/// The call in progress on this thread: the label bytes of the instance (address and length)
-/// and the FMI function.
-#[derive(Clone, Copy)]
-struct Call {
+/// One FMI function called on one instance, as the crash line names it: the label bytes of
+/// the instance (address and length) and the function. An instance keeps the sites of the
+/// calls it makes on every step, so that marking one of them stores a single pointer.
+#[derive(Debug, Clone, Copy)]
+pub struct CallSite {
     label: *const u8,
     len: usize,
     function: &'static str,
 }
 
-const NO_CALL: Call = Call {
-    label: std::ptr::null(),
-    len: 0,
-    function: "",
-};
-
-thread_local! {
-    /// Const-initialised and without destructor: reading it from a signal handler is a plain
-    /// load from the thread's static TLS block.
-    static CURRENT: Cell<Call> = const { Cell::new(NO_CALL) };
-}
-
-/// Marks an FMI call in progress on this thread until dropped (then the previous mark is
-/// back).
-pub struct CallMark {
-    previous: Call,
-}
-
-impl CallMark {
-    /// `function` is being called on the instance described by `label`, which outlives the
-    /// mark.
-    #[inline]
-    pub fn enter(label: &str, function: &'static str) -> Self {
-        let call = Call {
+impl CallSite {
+    /// `function` called on the instance described by `label`. A mark of the site may only be
+    /// entered while `label` is alive and unchanged (the instance owns both).
+    pub(crate) fn new(label: &str, function: &'static str) -> Self {
+        Self {
             label: label.as_ptr(),
             len: label.len(),
             function,
-        };
+        }
+    }
+
+    /// The FMI function called.
+    pub fn function(&self) -> &'static str {
+        self.function
+    }
+}
+
+thread_local! {
+    /// The site of the call in progress on this thread, or null. Const-initialised and without
+    /// destructor: reading it from a signal handler is a plain load from the thread's static
+    /// TLS block.
+    static CURRENT: Cell<*const CallSite> = const { Cell::new(std::ptr::null()) };
+}
+
+/// Marks an FMI call in progress on this thread until dropped (then the previous mark is
+/// back). The site it points to outlives it.
+pub struct CallMark<'site> {
+    previous: *const CallSite,
+    site: PhantomData<&'site CallSite>,
+}
+
+impl<'site> CallMark<'site> {
+    /// The call of `site` is in progress.
+    #[inline]
+    pub fn enter(site: &'site CallSite) -> Self {
         Self {
-            previous: CURRENT.with(|c| c.replace(call)),
+            previous: CURRENT.with(|c| c.replace(site)),
+            site: PhantomData,
         }
     }
 }
 
-impl Drop for CallMark {
+impl Drop for CallMark<'_> {
     #[inline]
     fn drop(&mut self) {
         CURRENT.with(|c| c.set(self.previous));
@@ -135,15 +146,18 @@ extern "C" fn on_crash(signal: libc::c_int) {
         .find(|(s, _)| *s == signal)
         .map_or("a signal", |(_, n)| n);
     line.push(name.as_bytes());
-    let call = CURRENT.try_with(Cell::get).unwrap_or(NO_CALL);
-    if call.label.is_null() {
-        line.push(b" outside any FMU call");
-    } else {
-        line.push(b" in ");
-        line.push(call.function.as_bytes());
-        line.push(b" of ");
-        // SAFETY: the label is owned by the instance whose call is in progress on this thread.
-        line.push(unsafe { std::slice::from_raw_parts(call.label, call.len) });
+    let site = CURRENT.try_with(Cell::get).unwrap_or(std::ptr::null());
+    // SAFETY: a non-null site is that of a mark alive on this thread, which borrows it.
+    match unsafe { site.as_ref() } {
+        None => line.push(b" outside any FMU call"),
+        Some(call) => {
+            line.push(b" in ");
+            line.push(call.function.as_bytes());
+            line.push(b" of ");
+            // SAFETY: the label is owned by the instance whose call is in progress on this
+            // thread.
+            line.push(unsafe { std::slice::from_raw_parts(call.label, call.len) });
+        }
     }
     let (folders, files) = cleanup::remove_registered_in_signal_handler();
     line.push(b"; removed ");

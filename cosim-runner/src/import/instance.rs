@@ -21,7 +21,7 @@ use fmi2_sys::{
 };
 
 use super::binding::{LogEnv, Status};
-use super::crash::{self, CallMark};
+use super::crash::{self, CallMark, CallSite};
 use super::error::FmiError;
 use super::fmu::{Fmu, Shared};
 use super::logger::{LogEcho, LogLine, LogSink};
@@ -98,6 +98,29 @@ struct Core {
     _name: CString,
     /// The instance and model as the crash guard names them.
     label: String,
+    /// The crash guard's sites of the calls made at every communication step, pointing into
+    /// `label`.
+    step_sites: StepSites,
+}
+
+/// The sites of `fmi2GetReal`, `fmi2SetReal` and `fmi2DoStep` on one instance, made once so
+/// that marking such a call stores one pointer.
+struct StepSites {
+    get_real: CallSite,
+    set_real: CallSite,
+    do_step: CallSite,
+}
+
+impl StepSites {
+    /// The sites on the instance of `label`, which must outlive them (both belong to `Core`;
+    /// the label's bytes do not move when the `String` does).
+    fn new(label: &str) -> Self {
+        Self {
+            get_real: CallSite::new(label, "fmi2GetReal"),
+            set_real: CallSite::new(label, "fmi2SetReal"),
+            do_step: CallSite::new(label, "fmi2DoStep"),
+        }
+    }
 }
 
 // SAFETY: the component is only called through `Instance` methods taking
@@ -131,7 +154,8 @@ impl Drop for Core {
         if self.fatal.load(Ordering::Acquire) {
             return;
         }
-        let _call = CallMark::enter(&self.label, "fmi2FreeInstance");
+        let site = CallSite::new(&self.label, "fmi2FreeInstance");
+        let _call = CallMark::enter(&site);
         // SAFETY: sole owner; the states belong to this component and
         // FreeInstance is the last call; the callbacks outlive it.
         unsafe {
@@ -216,7 +240,8 @@ impl Instance {
         let callbacks = log.callbacks();
         let functions = shared.binding.functions();
         let label = crash::label(name, &shared.description.model_name);
-        let call = CallMark::enter(&label, "fmi2Instantiate");
+        let site = CallSite::new(&label, "fmi2Instantiate");
+        let call = CallMark::enter(&site);
         // SAFETY: all strings are NUL-terminated and, like `callbacks` and the
         // log environment it points to, outlive the component (they are
         // moved into `Core`, which frees the component before dropping them).
@@ -247,6 +272,7 @@ impl Instance {
                 _callbacks: callbacks,
                 log,
                 _name: c_name,
+                step_sites: StepSites::new(&label),
                 label,
             }),
             name: name.to_owned(),
@@ -292,14 +318,19 @@ impl Instance {
     }
 
     /// Refuses calls after fmi2Fatal, and after fmi2Error all but those the standard allows.
-    /// The mark it returns names the call for the crash guard while it is alive.
+    /// The mark it returns names the call of `site` for the crash guard while it is alive.
     #[inline]
-    fn guard(&self, function: &'static str) -> Result<CallMark, FmiError> {
+    fn guard<'site>(&self, site: &'site CallSite) -> Result<CallMark<'site>, FmiError> {
         match self.phase {
-            Phase::Fatal | Phase::Errored => self.guard_after_failure(function)?,
+            Phase::Fatal | Phase::Errored => self.guard_after_failure(site.function())?,
             _ => {}
         }
-        Ok(CallMark::enter(&self.core.label, function))
+        Ok(CallMark::enter(site))
+    }
+
+    /// The crash guard's site of a call of `function` on this instance.
+    fn site(&self, function: &'static str) -> CallSite {
+        CallSite::new(&self.core.label, function)
     }
 
     #[cold]
@@ -393,7 +424,8 @@ impl Instance {
         stop: Option<f64>,
     ) -> Result<(), FmiError> {
         const F: &str = "fmi2SetupExperiment";
-        let _call = self.guard(F)?;
+        let site = self.site(F);
+        let _call = self.guard(&site)?;
         // SAFETY: live component, exclusive access through `&mut self`.
         let raw = unsafe {
             (self.functions().setup_experiment)(
@@ -411,7 +443,8 @@ impl Instance {
     /// `fmi2EnterInitializationMode`.
     pub fn enter_initialization_mode(&mut self) -> Result<(), FmiError> {
         const F: &str = "fmi2EnterInitializationMode";
-        let _call = self.guard(F)?;
+        let site = self.site(F);
+        let _call = self.guard(&site)?;
         // SAFETY: live component, exclusive access.
         let raw = unsafe { (self.functions().enter_initialization_mode)(self.component()) };
         self.check(F, raw)?;
@@ -422,7 +455,8 @@ impl Instance {
     /// `fmi2ExitInitializationMode`.
     pub fn exit_initialization_mode(&mut self) -> Result<(), FmiError> {
         const F: &str = "fmi2ExitInitializationMode";
-        let _call = self.guard(F)?;
+        let site = self.site(F);
+        let _call = self.guard(&site)?;
         // SAFETY: live component, exclusive access.
         let raw = unsafe { (self.functions().exit_initialization_mode)(self.component()) };
         self.check(F, raw)?;
@@ -433,7 +467,8 @@ impl Instance {
     /// `fmi2Terminate`.
     pub fn terminate(&mut self) -> Result<(), FmiError> {
         const F: &str = "fmi2Terminate";
-        let _call = self.guard(F)?;
+        let site = self.site(F);
+        let _call = self.guard(&site)?;
         // SAFETY: live component, exclusive access.
         let raw = unsafe { (self.functions().terminate)(self.component()) };
         self.check(F, raw)?;
@@ -445,7 +480,8 @@ impl Instance {
     /// an earlier fmi2Error.
     pub fn reset(&mut self) -> Result<(), FmiError> {
         const F: &str = "fmi2Reset";
-        let _call = self.guard(F)?;
+        let site = self.site(F);
+        let _call = self.guard(&site)?;
         // SAFETY: live component, exclusive access.
         let raw = unsafe { (self.functions().reset)(self.component()) };
         self.check(F, raw)?;
@@ -457,16 +493,18 @@ impl Instance {
     #[inline(always)]
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), FmiError> {
         const F: &str = "fmi2GetReal";
-        let _call = self.guard(F)?;
-        self.same_len(F, vrs.len(), values.len())?;
-        // SAFETY: both buffers hold `vrs.len()` elements; exclusive access.
-        let raw = unsafe {
-            (self.functions().get_real)(
-                self.component(),
-                vrs.as_ptr(),
-                vrs.len(),
-                values.as_mut_ptr(),
-            )
+        let raw = {
+            let _call = self.guard(&self.core.step_sites.get_real)?;
+            self.same_len(F, vrs.len(), values.len())?;
+            // SAFETY: both buffers hold `vrs.len()` elements; exclusive access.
+            unsafe {
+                (self.functions().get_real)(
+                    self.component(),
+                    vrs.as_ptr(),
+                    vrs.len(),
+                    values.as_mut_ptr(),
+                )
+            }
         };
         self.check(F, raw).map(drop)
     }
@@ -475,11 +513,18 @@ impl Instance {
     #[inline(always)]
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmiError> {
         const F: &str = "fmi2SetReal";
-        let _call = self.guard(F)?;
-        self.same_len(F, vrs.len(), values.len())?;
-        // SAFETY: both buffers hold `vrs.len()` elements; exclusive access.
-        let raw = unsafe {
-            (self.functions().set_real)(self.component(), vrs.as_ptr(), vrs.len(), values.as_ptr())
+        let raw = {
+            let _call = self.guard(&self.core.step_sites.set_real)?;
+            self.same_len(F, vrs.len(), values.len())?;
+            // SAFETY: both buffers hold `vrs.len()` elements; exclusive access.
+            unsafe {
+                (self.functions().set_real)(
+                    self.component(),
+                    vrs.as_ptr(),
+                    vrs.len(),
+                    values.as_ptr(),
+                )
+            }
         };
         self.check(F, raw).map(drop)
     }
@@ -487,7 +532,8 @@ impl Instance {
     /// `fmi2GetInteger`.
     pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<(), FmiError> {
         const F: &str = "fmi2GetInteger";
-        let _call = self.guard(F)?;
+        let site = self.site(F);
+        let _call = self.guard(&site)?;
         self.same_len(F, vrs.len(), values.len())?;
         // SAFETY: both buffers hold `vrs.len()` elements; exclusive access.
         let raw = unsafe {
@@ -504,7 +550,8 @@ impl Instance {
     /// `fmi2SetInteger`.
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), FmiError> {
         const F: &str = "fmi2SetInteger";
-        let _call = self.guard(F)?;
+        let site = self.site(F);
+        let _call = self.guard(&site)?;
         self.same_len(F, vrs.len(), values.len())?;
         // SAFETY: both buffers hold `vrs.len()` elements; exclusive access.
         let raw = unsafe {
@@ -521,7 +568,8 @@ impl Instance {
     /// `fmi2GetBoolean`, converted through a stack buffer (no allocation).
     pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Result<(), FmiError> {
         const F: &str = "fmi2GetBoolean";
-        let _call = self.guard(F)?;
+        let site = self.site(F);
+        let _call = self.guard(&site)?;
         self.same_len(F, vrs.len(), values.len())?;
         let mut buffer = [fmi2False; BOOL_CHUNK];
         for (vr_chunk, value_chunk) in vrs.chunks(BOOL_CHUNK).zip(values.chunks_mut(BOOL_CHUNK)) {
@@ -546,7 +594,8 @@ impl Instance {
     /// `fmi2SetBoolean`, converted through a stack buffer (no allocation).
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), FmiError> {
         const F: &str = "fmi2SetBoolean";
-        let _call = self.guard(F)?;
+        let site = self.site(F);
+        let _call = self.guard(&site)?;
         self.same_len(F, vrs.len(), values.len())?;
         let mut buffer = [fmi2False; BOOL_CHUNK];
         for (vr_chunk, value_chunk) in vrs.chunks(BOOL_CHUNK).zip(values.chunks(BOOL_CHUNK)) {
@@ -571,7 +620,8 @@ impl Instance {
     /// `fmi2GetString`; the strings are copied before the next FMU call.
     pub fn get_string(&mut self, vrs: &[u32]) -> Result<Vec<String>, FmiError> {
         const F: &str = "fmi2GetString";
-        let _call = self.guard(F)?;
+        let site = self.site(F);
+        let _call = self.guard(&site)?;
         let mut pointers: Vec<fmi2String> = vec![std::ptr::null(); vrs.len()];
         // SAFETY: `pointers` holds `vrs.len()` elements; exclusive access.
         let raw = unsafe {
@@ -600,7 +650,8 @@ impl Instance {
     /// `fmi2SetString` (the FMU copies the strings).
     pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Result<(), FmiError> {
         const F: &str = "fmi2SetString";
-        let _call = self.guard(F)?;
+        let site = self.site(F);
+        let _call = self.guard(&site)?;
         self.same_len(F, vrs.len(), values.len())?;
         let owned = values
             .iter()
@@ -631,17 +682,34 @@ impl Instance {
         step: f64,
         no_set_fmu_state_prior: bool,
     ) -> Result<StepResult, FmiError> {
-        const F: &str = "fmi2DoStep";
-        let _call = self.guard(F)?;
-        // SAFETY: live component, exclusive access.
-        let raw = unsafe {
-            (self.functions().do_step)(
-                self.component(),
-                current_time,
-                step,
-                to_fmi_bool(no_set_fmu_state_prior),
-            )
+        let raw = {
+            let _call = self.guard(&self.core.step_sites.do_step)?;
+            // SAFETY: live component, exclusive access.
+            unsafe {
+                (self.functions().do_step)(
+                    self.component(),
+                    current_time,
+                    step,
+                    to_fmi_bool(no_set_fmu_state_prior),
+                )
+            }
         };
+        if raw == fmi2Status::fmi2OK as c_int {
+            Ok(StepResult::Ok)
+        } else {
+            self.step_not_ok(current_time, raw)
+        }
+    }
+
+    /// The outcome of an `fmi2DoStep` from `current_time` that did not return fmi2OK: a
+    /// warning, a discarded step (with the calls that ask why, still in the crash guard's mark
+    /// of the step), or an error, after a pending step is cancelled.
+    #[cold]
+    #[inline(never)]
+    fn step_not_ok(&mut self, current_time: f64, raw: c_int) -> Result<StepResult, FmiError> {
+        const F: &str = "fmi2DoStep";
+        let site = self.core.step_sites.do_step;
+        let _call = CallMark::enter(&site);
         match Status::from_raw(raw) {
             Status::Known(fmi2Status::fmi2OK) => Ok(StepResult::Ok),
             Status::Known(fmi2Status::fmi2Warning) => Ok(StepResult::Warning),
@@ -687,7 +755,8 @@ impl Instance {
     /// `fmi2SetDebugLogging`.
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<(), FmiError> {
         const F: &str = "fmi2SetDebugLogging";
-        let _call = self.guard(F)?;
+        let site = self.site(F);
+        let _call = self.guard(&site)?;
         let owned = categories
             .iter()
             .map(|c| CString::new(*c))
@@ -717,7 +786,8 @@ impl Instance {
     /// `fmi2GetFMUstate` into a new state.
     pub fn get_fmu_state(&mut self) -> Result<FmuState, FmiError> {
         const F: &str = "fmi2GetFMUstate";
-        let _call = self.guard(F)?;
+        let site = self.site(F);
+        let _call = self.guard(&site)?;
         // SAFETY: exclusive access to the component.
         unsafe { self.core.free_orphans() };
         let mut state: fmi2FMUstate = std::ptr::null_mut();
@@ -736,7 +806,8 @@ impl Instance {
     /// reuses its memory).
     pub fn update_fmu_state(&mut self, state: &mut FmuState) -> Result<(), FmiError> {
         const F: &str = "fmi2GetFMUstate";
-        let _call = self.guard(F)?;
+        let site = self.site(F);
+        let _call = self.guard(&site)?;
         self.own_state(F, state)?;
         // SAFETY: the state was created by this component; exclusive access.
         let raw = unsafe { (self.functions().get_fmu_state)(self.component(), &mut state.state) };
@@ -748,7 +819,8 @@ impl Instance {
     /// `fmi2SetFMUstate`. Clears an earlier fmi2Error.
     pub fn set_fmu_state(&mut self, state: &FmuState) -> Result<(), FmiError> {
         const F: &str = "fmi2SetFMUstate";
-        let _call = self.guard(F)?;
+        let site = self.site(F);
+        let _call = self.guard(&site)?;
         self.own_state(F, state)?;
         // SAFETY: the state was created by this component; exclusive access.
         let raw = unsafe { (self.functions().set_fmu_state)(self.component(), state.state) };
@@ -760,7 +832,8 @@ impl Instance {
     /// `fmi2FreeFMUstate`, now rather than later.
     pub fn free_fmu_state(&mut self, mut state: FmuState) -> Result<(), FmiError> {
         const F: &str = "fmi2FreeFMUstate";
-        let _call = self.guard(F)?;
+        let site = self.site(F);
+        let _call = self.guard(&site)?;
         self.own_state(F, &state)?;
         // SAFETY: the state was created by this component; after the call the
         // FMU has set it to NULL (or it is forgotten below either way).
@@ -772,7 +845,8 @@ impl Instance {
     /// `fmi2SerializedFMUstateSize` + `fmi2SerializeFMUstate`.
     pub fn serialize_fmu_state(&mut self, state: &FmuState) -> Result<Vec<u8>, FmiError> {
         const F: &str = "fmi2SerializeFMUstate";
-        let _call = self.guard(F)?;
+        let site = self.site(F);
+        let _call = self.guard(&site)?;
         self.own_state(F, state)?;
         let mut size = 0usize;
         // SAFETY: out-pointer to a local; the state is this component's.
@@ -797,7 +871,8 @@ impl Instance {
     /// `fmi2DeSerializeFMUstate` into a new state of this instance.
     pub fn deserialize_fmu_state(&mut self, bytes: &[u8]) -> Result<FmuState, FmiError> {
         const F: &str = "fmi2DeSerializeFMUstate";
-        let _call = self.guard(F)?;
+        let site = self.site(F);
+        let _call = self.guard(&site)?;
         // SAFETY: exclusive access to the component.
         unsafe { self.core.free_orphans() };
         let mut state: fmi2FMUstate = std::ptr::null_mut();
@@ -834,7 +909,8 @@ impl Instance {
         sensitivity: &mut [f64],
     ) -> Result<(), FmiError> {
         const F: &str = "fmi2GetDirectionalDerivative";
-        let _call = self.guard(F)?;
+        let site = self.site(F);
+        let _call = self.guard(&site)?;
         let provided = self
             .model_description()
             .co_simulation
