@@ -89,6 +89,13 @@ pub enum MasterError {
     },
 }
 
+/// The errors of the calls made at every step come boxed (one pointer on the passing path).
+impl From<Box<MasterError>> for MasterError {
+    fn from(error: Box<MasterError>) -> Self {
+        *error
+    }
+}
+
 impl MasterError {
     /// Whether the error is the loop diverging (a step the plant discards, or an output that is
     /// no longer a finite number), which a scenario may expect.

@@ -9,8 +9,23 @@ use crate::verify::Observation;
 
 use super::error::MasterError;
 use super::member::Member;
-use super::observe::{observation, ControllerSignals, PlantConstants, PlantSignals};
+use super::observe::{PlantConstants, SignalPositions};
 use super::wiring::{Side, Wiring};
+
+/// Where the exchange finds the outputs it passes on, decided once when the reads are laid
+/// out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum OutputsRead {
+    /// One Get reads all of `vrs`, and the outputs lie side by side in `values` in connection
+    /// order at `from..to`: the other FMU is set from there, no copy.
+    Block { from: usize, to: usize },
+    /// One Get reads all of `vrs`; the outputs are gathered from their positions into
+    /// `exchanged`.
+    Gathered,
+    /// The Get reads only the outputs, into `exchanged` (something is set into this FMU
+    /// between the exchange and the sample, so the sample reads again).
+    Alone,
+}
 
 /// What the master reads from one FMU at a communication point: the variables the verifier
 /// observes, then those recorded, then the outputs exchanged with the other FMU that are
@@ -21,65 +36,76 @@ pub(super) struct Reads {
     /// The exchanged outputs, in connection order.
     pub(super) outputs: Vec<u32>,
     /// The position of each of `outputs` in `vrs`.
-    pub(super) outputs_at: Vec<usize>,
-    /// Where the exchanged outputs start in `vrs` when they lie there side by side in
-    /// connection order (then the exchange copies them as one block).
-    pub(super) outputs_from: Option<usize>,
-    /// Whether the exchange reads all of `vrs` in one Get and the sample reuses the values:
-    /// possible when nothing is set into this FMU between the two, or when every one of `vrs`
-    /// is an output that depends on no input.
-    pub(super) shared: bool,
+    outputs_at: Vec<usize>,
+    /// The values of `outputs` when they are not a block of `values`.
+    exchanged: Vec<f64>,
+    read: OutputsRead,
     /// `values` were read by the exchange after the latest step and not used yet.
     pub(super) fresh: bool,
 }
 
 impl Reads {
-    pub(super) fn new(mut vrs: Vec<u32>, outputs: Vec<u32>) -> Self {
+    /// The reads of `vrs` with the exchanged `outputs` (added to `vrs` where missing). With
+    /// `shared`, the exchange reads all of `vrs` in one Get and the sample reuses the values:
+    /// possible when nothing is set into this FMU between the two, or when every one of `vrs`
+    /// is an output that depends on no input.
+    pub(super) fn new(mut vrs: Vec<u32>, outputs: Vec<u32>, shared: bool) -> Self {
         let outputs_at: Vec<usize> = outputs.iter().map(|&vr| index_of(&mut vrs, vr)).collect();
-        let outputs_from = outputs_at.first().copied().filter(|&first| {
+        let side_by_side = outputs_at.first().copied().filter(|&first| {
             (first..)
                 .zip(&outputs_at)
                 .all(|(expected, &at)| at == expected)
         });
+        let read = match (shared, side_by_side) {
+            (true, Some(from)) => OutputsRead::Block {
+                from,
+                to: from + outputs.len(),
+            },
+            (true, None) => OutputsRead::Gathered,
+            (false, _) => OutputsRead::Alone,
+        };
         Self {
             values: vec![0.0; vrs.len()],
+            exchanged: vec![0.0; outputs.len()],
             vrs,
             outputs,
             outputs_at,
-            outputs_from,
-            shared: false,
+            read,
             fresh: false,
         }
     }
 
-    /// Reads the exchanged outputs into `out`, and the whole of `vrs` with them when shared.
-    /// An output that is not a finite number is the loop diverging: it is not passed on.
+    /// Reads the exchanged outputs, and the whole of `vrs` with them when shared; returns the
+    /// outputs' values in connection order. An output that is not a finite number is the loop
+    /// diverging: it is not passed on.
+    #[inline(always)]
     pub(super) fn exchange(
         &mut self,
         member: &mut Member,
-        out: &mut [f64],
         time: f64,
-    ) -> Result<(), MasterError> {
-        if self.shared {
-            member.get(&self.vrs, &mut self.values)?;
-            let block = self
-                .outputs_from
-                .and_then(|from| self.values.get(from..from + out.len()));
-            match block {
-                Some(block) => out.copy_from_slice(block),
-                None => {
-                    for (slot, &i) in out.iter_mut().zip(&self.outputs_at) {
-                        *slot = self.values[i];
-                    }
-                }
+    ) -> Result<&[f64], Box<MasterError>> {
+        let out: &[f64] = match self.read {
+            OutputsRead::Block { from, to } => {
+                member.get(&self.vrs, &mut self.values)?;
+                self.fresh = true;
+                &self.values[from..to]
             }
-            self.fresh = true;
-        } else {
-            member.get(&self.outputs, out)?;
-        }
+            OutputsRead::Gathered => {
+                member.get(&self.vrs, &mut self.values)?;
+                self.fresh = true;
+                for (slot, &i) in self.exchanged.iter_mut().zip(&self.outputs_at) {
+                    *slot = self.values[i];
+                }
+                &self.exchanged
+            }
+            OutputsRead::Alone => {
+                member.get(&self.outputs, &mut self.exchanged)?;
+                &self.exchanged
+            }
+        };
         // Every value tested without a branch per value; the culprit is looked for after.
         if out.iter().fold(true, |all, x| all & x.is_finite()) {
-            Ok(())
+            Ok(out)
         } else {
             Err(self.diverged(member, out, time))
         }
@@ -88,18 +114,19 @@ impl Reads {
     /// The divergence the first non-finite one of the exchanged outputs `out` shows.
     #[cold]
     #[inline(never)]
-    fn diverged(&self, member: &Member, out: &[f64], time: f64) -> MasterError {
+    fn diverged(&self, member: &Member, out: &[f64], time: f64) -> Box<MasterError> {
         let i = out.iter().position(|x| !x.is_finite()).unwrap_or(0);
-        MasterError::Diverged {
+        Box::new(MasterError::Diverged {
             fmu: member.file.clone(),
             value_reference: self.outputs[i],
             value: out[i],
             time,
-        }
+        })
     }
 
     /// The values of `vrs` now: those the exchange read after the latest step, or a new Get.
-    pub(super) fn sample(&mut self, member: &mut Member) -> Result<&[f64], MasterError> {
+    #[inline(always)]
+    pub(super) fn sample(&mut self, member: &mut Member) -> Result<&[f64], Box<MasterError>> {
         if !self.fresh {
             member.get(&self.vrs, &mut self.values)?;
         }
@@ -115,15 +142,11 @@ pub(super) struct Exchange {
     pub(super) controller: Reads,
     pub(super) into_controller: Vec<u32>,
     pub(super) into_plant: Vec<u32>,
-    pub(super) to_controller_values: Vec<f64>,
-    pub(super) to_plant_values: Vec<f64>,
     /// For each recorded column: side and index into that side's values; `None` when rows
     /// are not recorded.
     pub(super) row_layout: Option<Vec<(Side, usize)>>,
-    /// Where each observed plant signal is in the plant's values.
-    pub(super) plant_at: PlantSignals<usize>,
-    /// Where each observed controller signal is in the controller's values.
-    pub(super) controller_at: ControllerSignals<usize>,
+    /// Where each observed signal is in the plant's and the controller's values.
+    pub(super) positions: SignalPositions,
     /// The plant's constants, read once after initialization.
     pub(super) constants: PlantConstants<f64>,
 }
@@ -180,30 +203,26 @@ pub(super) fn exchange(
         wiring.to_controller.iter().copied().unzip();
     let (from_controller, into_plant): (Vec<u32>, Vec<u32>) =
         wiring.to_plant.iter().copied().unzip();
-    let mut plant_reads = Reads::new(plant_vrs, from_plant);
-    let mut controller_reads = Reads::new(controller_vrs, from_controller);
-    let without_feedthrough = |fmu: &Fmu, reads: &Reads| {
+    // The outputs exchanged are read too; whether each is without feedthrough is asked of
+    // all that is read.
+    let without_feedthrough = |fmu: &Fmu, vrs: &[u32], outputs: &[u32]| {
         let description = fmu.model_description();
-        reads
-            .vrs
-            .iter()
+        vrs.iter()
+            .chain(outputs)
             .all(|&vr| description.output_without_feedthrough(vr))
     };
     // Gauss-Seidel sets the plant's inputs after its exchange and nothing into the controller
     // after its own; Jacobi sets both after both exchanges.
-    plant_reads.shared = without_feedthrough(plant, &plant_reads);
-    controller_reads.shared =
-        coupling == Coupling::GaussSeidel || without_feedthrough(controller, &controller_reads);
+    let plant_shared = without_feedthrough(plant, &plant_vrs, &from_plant);
+    let controller_shared = coupling == Coupling::GaussSeidel
+        || without_feedthrough(controller, &controller_vrs, &from_controller);
     Exchange {
-        to_controller_values: vec![0.0; into_controller.len()],
-        to_plant_values: vec![0.0; into_plant.len()],
-        plant: plant_reads,
-        controller: controller_reads,
+        plant: Reads::new(plant_vrs, from_plant, plant_shared),
+        controller: Reads::new(controller_vrs, from_controller, controller_shared),
         into_controller,
         into_plant,
         row_layout,
-        plant_at,
-        controller_at,
+        positions: SignalPositions::new(plant_at, controller_at),
         constants: PlantConstants {
             omega_1: f64::NAN,
             tip_coupling: f64::NAN,
@@ -223,7 +242,7 @@ pub(super) fn sample(
     record: bool,
     observed: &mut Observation,
     row: &mut Vec<f64>,
-) -> Result<bool, MasterError> {
+) -> Result<bool, Box<MasterError>> {
     let plant = x.plant.sample(plant_fmu)?;
     let controller = x.controller.sample(controller_fmu)?;
     let layout = x.row_layout.as_ref().filter(|_| record);
@@ -235,14 +254,7 @@ pub(super) fn sample(
             Side::Controller => controller[i],
         }));
     }
-    *observed = observation(
-        t,
-        &x.plant_at,
-        plant,
-        &x.controller_at,
-        controller,
-        &x.constants,
-    );
+    *observed = x.positions.observation(t, plant, controller, &x.constants);
     Ok(layout.is_some())
 }
 

@@ -47,16 +47,33 @@ impl Member {
         Ok(())
     }
 
-    #[inline]
-    pub(crate) fn get(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), MasterError> {
-        let result = self.instance.get_real(vrs, values);
-        result.map_err(self.fail())
+    /// The master's error of an FMI error of this FMU on the path of every step, boxed so
+    /// that the passing path returns one register.
+    #[cold]
+    #[inline(never)]
+    fn failed(&self, source: FmiError) -> Box<MasterError> {
+        Box::new(MasterError::Fmi {
+            fmu: self.file.clone(),
+            source,
+        })
     }
 
+    /// `fmi2GetReal` of `vrs` into `values`.
     #[inline]
-    pub(crate) fn set(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), MasterError> {
-        let result = self.instance.set_real(vrs, values);
-        result.map_err(self.fail())
+    pub(crate) fn get(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), Box<MasterError>> {
+        match self.instance.get_real(vrs, values) {
+            Ok(()) => Ok(()),
+            Err(source) => Err(self.failed(source)),
+        }
+    }
+
+    /// `fmi2SetReal` of `values` into `vrs`.
+    #[inline]
+    pub(crate) fn set(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), Box<MasterError>> {
+        match self.instance.set_real(vrs, values) {
+            Ok(()) => Ok(()),
+            Err(source) => Err(self.failed(source)),
+        }
     }
 
     pub(crate) fn slot(&mut self, slot: Slot) -> (&mut Instance, &mut Option<FmuState>) {
@@ -85,28 +102,41 @@ impl Member {
     }
 
     /// `fmi2DoStep`; a Discard becomes [`MasterError::Discarded`] with the FMU's last message.
-    #[inline]
-    pub(crate) fn step(&mut self, tc: f64, h: f64) -> Result<(), MasterError> {
-        let result = self.instance.do_step(tc, h, false);
-        match result.map_err(self.fail())? {
-            StepResult::Ok | StepResult::Warning => Ok(()),
-            StepResult::Discard {
+    #[inline(always)]
+    pub(crate) fn step(&mut self, tc: f64, h: f64) -> Result<(), Box<MasterError>> {
+        match self.instance.do_step(tc, h, false) {
+            Ok(StepResult::Ok | StepResult::Warning) => Ok(()),
+            Ok(StepResult::Discard {
                 terminated,
                 last_successful_time,
-            } => Err(MasterError::Discarded {
-                fmu: self.file.clone(),
-                instance: self.instance.name().to_string(),
-                time: tc,
-                step: h,
-                last_successful_time,
-                terminated,
-                message: self
-                    .instance
-                    .log_lines()
-                    .last()
-                    .map(|l| l.message.replace('\n', " ")),
-            }),
+            }) => Err(self.discarded(tc, h, terminated, last_successful_time)),
+            Err(source) => Err(self.failed(source)),
         }
+    }
+
+    /// The error of a step from `tc` by `h` the FMU discarded.
+    #[cold]
+    #[inline(never)]
+    fn discarded(
+        &self,
+        tc: f64,
+        h: f64,
+        terminated: bool,
+        last_successful_time: f64,
+    ) -> Box<MasterError> {
+        Box::new(MasterError::Discarded {
+            fmu: self.file.clone(),
+            instance: self.instance.name().to_string(),
+            time: tc,
+            step: h,
+            last_successful_time,
+            terminated,
+            message: self
+                .instance
+                .log_lines()
+                .last()
+                .map(|l| l.message.replace('\n', " ")),
+        })
     }
 }
 

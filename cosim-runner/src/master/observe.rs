@@ -190,46 +190,63 @@ const CONTROLLER_FIRST: ControllerSignals<usize> = ControllerSignals {
     band: 10,
 };
 
-/// The observation at time `t` from the values one Get of each FMU returned, with `plant` and
-/// `controller` the positions of each signal in those values. When the signals are the first
-/// values in declaration order, the positions are constants and the values are taken without
-/// a bounds check each.
-#[inline]
-pub fn observation(
-    t: f64,
-    plant: &PlantSignals<usize>,
-    plant_values: &[f64],
-    controller: &ControllerSignals<usize>,
-    controller_values: &[f64],
-    constants: &PlantConstants<f64>,
-) -> Observation {
-    let first_plant = plant_values
-        .first_chunk::<16>()
-        .filter(|_| *plant == PLANT_FIRST);
-    let first_controller = controller_values
-        .first_chunk::<11>()
-        .filter(|_| *controller == CONTROLLER_FIRST);
-    if let (Some(plant_values), Some(controller_values)) = (first_plant, first_controller) {
-        return gather(
-            t,
-            &PLANT_FIRST,
-            plant_values,
-            &CONTROLLER_FIRST,
-            controller_values,
-            constants,
-        );
-    }
-    gather(
-        t,
-        plant,
-        plant_values,
-        controller,
-        controller_values,
-        constants,
-    )
+/// Where each observed signal is in the values one Get of each FMU returns, and whether
+/// those are the constant positions of the signals read first in declaration order (decided
+/// once, when the reads are laid out).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SignalPositions {
+    pub plant: PlantSignals<usize>,
+    pub controller: ControllerSignals<usize>,
+    first: bool,
 }
 
-/// [`observation`] with the positions given.
+impl SignalPositions {
+    pub fn new(plant: PlantSignals<usize>, controller: ControllerSignals<usize>) -> Self {
+        Self {
+            plant,
+            controller,
+            first: plant == PLANT_FIRST && controller == CONTROLLER_FIRST,
+        }
+    }
+
+    /// The observation at time `t` from the values one Get of each FMU returned. When the
+    /// signals are the first values in declaration order, the positions are constants and the
+    /// values are taken without a bounds check each.
+    #[inline]
+    pub fn observation(
+        &self,
+        t: f64,
+        plant_values: &[f64],
+        controller_values: &[f64],
+        constants: &PlantConstants<f64>,
+    ) -> Observation {
+        if self.first {
+            if let (Some(plant_values), Some(controller_values)) = (
+                plant_values.first_chunk::<16>(),
+                controller_values.first_chunk::<11>(),
+            ) {
+                return gather(
+                    t,
+                    &PLANT_FIRST,
+                    plant_values,
+                    &CONTROLLER_FIRST,
+                    controller_values,
+                    constants,
+                );
+            }
+        }
+        gather(
+            t,
+            &self.plant,
+            plant_values,
+            &self.controller,
+            controller_values,
+            constants,
+        )
+    }
+}
+
+/// [`SignalPositions::observation`] with the positions given.
 #[inline(always)]
 fn gather(
     t: f64,
@@ -280,14 +297,9 @@ mod tests {
             omega_1: 3.0,
             tip_coupling: 0.25,
         };
-        let first = observation(
-            0.5,
-            &PLANT_FIRST,
-            &plant_values,
-            &CONTROLLER_FIRST,
-            &controller_values,
-            &constants,
-        );
+        let first_positions = SignalPositions::new(PLANT_FIRST, CONTROLLER_FIRST);
+        assert!(first_positions.first);
+        let first = first_positions.observation(0.5, &plant_values, &controller_values, &constants);
         assert_eq!(
             (first.theta, first.q[3], first.elastic_energy),
             (0.0, 7.5, 22.5)
@@ -299,11 +311,14 @@ mod tests {
         // The same values one place further on: the positions are not the constant ones.
         let later = |i: usize| Ok::<_, ()>(i + 1);
         let shifted = |values: &[f64]| [&[f64::NAN][..], values].concat();
-        let elsewhere = observation(
+        let elsewhere_positions = SignalPositions::new(
+            PLANT_FIRST.try_map(later).expect("infallible"),
+            CONTROLLER_FIRST.try_map(later).expect("infallible"),
+        );
+        assert!(!elsewhere_positions.first);
+        let elsewhere = elsewhere_positions.observation(
             0.5,
-            &PLANT_FIRST.try_map(later).expect("infallible"),
             &shifted(&plant_values),
-            &CONTROLLER_FIRST.try_map(later).expect("infallible"),
             &shifted(&controller_values),
             &constants,
         );

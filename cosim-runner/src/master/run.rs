@@ -52,23 +52,23 @@ struct Session {
 }
 
 impl Session {
-    fn plant_to_controller(&mut self, time: f64) -> Result<(), MasterError> {
+    #[inline(always)]
+    fn plant_to_controller(&mut self, time: f64) -> Result<(), Box<MasterError>> {
         let x = &mut self.exchange;
-        x.plant
-            .exchange(&mut self.plant, &mut x.to_controller_values, time)?;
-        self.controller
-            .set(&x.into_controller, &x.to_controller_values)
+        let outputs = x.plant.exchange(&mut self.plant, time)?;
+        self.controller.set(&x.into_controller, outputs)
     }
 
-    fn controller_to_plant(&mut self, time: f64) -> Result<(), MasterError> {
+    #[inline(always)]
+    fn controller_to_plant(&mut self, time: f64) -> Result<(), Box<MasterError>> {
         let x = &mut self.exchange;
-        x.controller
-            .exchange(&mut self.controller, &mut x.to_plant_values, time)?;
-        self.plant.set(&x.into_plant, &x.to_plant_values)
+        let outputs = x.controller.exchange(&mut self.controller, time)?;
+        self.plant.set(&x.into_plant, outputs)
     }
 
     /// One coupled step over `[tc, tc + h]` without rejection.
-    fn coupled_step(&mut self, tc: f64, h: f64) -> Result<(), MasterError> {
+    #[inline]
+    fn coupled_step(&mut self, tc: f64, h: f64) -> Result<(), Box<MasterError>> {
         match self.coupling {
             Coupling::GaussSeidel => {
                 self.plant.step(tc, h)?;
@@ -80,13 +80,10 @@ impl Session {
                 self.plant.step(tc, h)?;
                 self.controller.step(tc, h)?;
                 let x = &mut self.exchange;
-                x.plant
-                    .exchange(&mut self.plant, &mut x.to_controller_values, tc + h)?;
-                x.controller
-                    .exchange(&mut self.controller, &mut x.to_plant_values, tc + h)?;
-                self.controller
-                    .set(&x.into_controller, &x.to_controller_values)?;
-                self.plant.set(&x.into_plant, &x.to_plant_values)
+                let to_controller = x.plant.exchange(&mut self.plant, tc + h)?;
+                let to_plant = x.controller.exchange(&mut self.controller, tc + h)?;
+                self.controller.set(&x.into_controller, to_controller)?;
+                self.plant.set(&x.into_plant, to_plant)
             }
         }
     }
@@ -104,7 +101,7 @@ impl Session {
     }
 
     /// Redoes the grid step `[tc, tc + h]` from its checkpoint as `2^halvings` equal steps.
-    fn redo_in_pieces(&mut self, tc: f64, h: f64, halvings: u32) -> Result<(), MasterError> {
+    fn redo_in_pieces(&mut self, tc: f64, h: f64, halvings: u32) -> Result<(), Box<MasterError>> {
         self.restore(Slot::Checkpoint)?;
         self.rejected_steps += 1;
         let pieces = 1u32 << halvings;
@@ -117,13 +114,13 @@ impl Session {
 
     /// A coupled step; with step rejection on, a Discard restores both FMUs and the step is
     /// retried as two halves, each of which may be halved again up to the limit.
-    fn advance(&mut self, tc: f64, h: f64, halvings: u32) -> Result<(), MasterError> {
+    fn advance(&mut self, tc: f64, h: f64, halvings: u32) -> Result<(), Box<MasterError>> {
         let Some(limit) = self.max_halvings else {
             return self.coupled_step(tc, h);
         };
         self.save(Slot::Step)?;
         match self.coupled_step(tc, h) {
-            Err(MasterError::Discarded { .. }) if halvings < limit => {
+            Err(error) if matches!(*error, MasterError::Discarded { .. }) && halvings < limit => {
                 self.restore(Slot::Step)?;
                 self.rejected_steps += 1;
                 let half = 0.5 * h;
@@ -415,7 +412,7 @@ pub fn run_into(
                 divergence = Some(error.to_string());
                 break;
             }
-            Err(error) => return Err(error),
+            Err(error) => return Err(*error),
         }
         taken = k + 1;
         let t = t0 + taken as f64 * h;

@@ -47,3 +47,10 @@ impl From<MasterError> for SystemError {
         Self::Master(Box::new(error))
     }
 }
+
+/// The errors of the calls made at every step, boxed already.
+impl From<Box<MasterError>> for SystemError {
+    fn from(error: Box<MasterError>) -> Self {
+        Self::Master(error)
+    }
+}
