@@ -103,8 +103,7 @@ impl Reads {
                 &self.exchanged
             }
         };
-        // Every value tested without a branch per value; the culprit is looked for after.
-        if out.iter().fold(true, |all, x| all & x.is_finite()) {
+        if all_finite(out) {
             Ok(out)
         } else {
             Err(self.diverged(member, out, time))
@@ -157,6 +156,22 @@ impl Exchange {
         self.plant.fresh = false;
         self.controller.fresh = false;
     }
+}
+
+/// Whether every one of `values` is a finite number, without a branch per value (the culprit
+/// is looked for after): `0 x` is `+0` or `-0` for a finite `x` and NaN for an infinite or NaN
+/// one, so the sums of the products, two lanes side by side, are 0 exactly when all are
+/// finite.
+#[inline(always)]
+fn all_finite(values: &[f64]) -> bool {
+    let mut lanes = [0.0f64; 2];
+    let mut pairs = values.chunks_exact(2);
+    for pair in &mut pairs {
+        lanes[0] += 0.0 * pair[0];
+        lanes[1] += 0.0 * pair[1];
+    }
+    let rest: f64 = pairs.remainder().iter().map(|x| 0.0 * x).sum();
+    lanes[0] + lanes[1] + rest == 0.0
 }
 
 /// Appends `vr` to `vrs` unless it is among them; returns its index.
@@ -271,4 +286,33 @@ pub(super) fn read_constants(
         omega_1,
         tip_coupling,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn all_finite_finds_a_non_finite_value_at_every_position() {
+        let finite = [
+            0.0,
+            -0.0,
+            1.5,
+            -2.0e300,
+            f64::MIN_POSITIVE,
+            f64::MAX,
+            -f64::MAX,
+        ];
+        for len in 0..=12 {
+            let values: Vec<f64> = (0..len).map(|i| finite[i % finite.len()]).collect();
+            assert!(all_finite(&values), "{values:?}");
+            for at in 0..len {
+                for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+                    let mut with_bad = values.clone();
+                    with_bad[at] = bad;
+                    assert!(!all_finite(&with_bad), "{with_bad:?}");
+                }
+            }
+        }
+    }
 }

@@ -67,7 +67,7 @@ impl Session {
     }
 
     /// One coupled step over `[tc, tc + h]` without rejection.
-    #[inline]
+    #[inline(never)]
     fn coupled_step(&mut self, tc: f64, h: f64) -> Result<(), Box<MasterError>> {
         match self.coupling {
             Coupling::GaussSeidel => {
@@ -205,6 +205,32 @@ fn verifier_settings(
 
 /// How often the progress callback is called.
 const PROGRESS_EVERY: u64 = 500;
+
+/// A countdown to every `every`-th step, standing in for `taken % every == 0` on every step
+/// (no division).
+struct Every {
+    every: u64,
+    left: u64,
+}
+
+impl Every {
+    fn new(every: u64) -> Self {
+        Self { every, left: every }
+    }
+
+    /// Counts one more step; whether the number of steps counted is a multiple of `every`
+    /// (every step when `every` is 0 or 1).
+    #[inline]
+    fn tick(&mut self) -> bool {
+        if self.left <= 1 {
+            self.left = self.every;
+            true
+        } else {
+            self.left -= 1;
+            false
+        }
+    }
+}
 
 /// What a run keeps besides its verification.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -400,13 +426,18 @@ pub fn run_into(
     }
     let mut divergence = None;
     let mut taken = 0;
+    let mut row_due = Every::new(record_every);
+    let mut progress_due = Every::new(PROGRESS_EVERY);
     for k in 0..steps {
         // The grid point t0 + k h, not a running sum.
         let tc = t0 + k as f64 * h;
-        if session.max_halvings.is_some() {
+        let advanced = if session.max_halvings.is_some() {
             session.save(Slot::Checkpoint)?;
-        }
-        match session.advance(tc, h, 0) {
+            session.advance(tc, h, 0)
+        } else {
+            session.coupled_step(tc, h)
+        };
+        match advanced {
             Ok(()) => {}
             Err(error) if error.is_divergence() && scenario.expect_divergence => {
                 divergence = Some(error.to_string());
@@ -417,7 +448,7 @@ pub fn run_into(
         taken = k + 1;
         let t = t0 + taken as f64 * h;
         // Rows at every `record_every`-th point and at the last one.
-        let record = taken % record_every == 0 || taken == steps;
+        let record = row_due.tick() || taken == steps;
         let mut recorded = sample(
             t,
             &mut session.exchange,
@@ -450,7 +481,7 @@ pub fn run_into(
         if let (Some(sink), true) = (sink.as_deref_mut(), recorded) {
             sink.push(&row)?;
         }
-        if taken % PROGRESS_EVERY == 0 || taken == steps {
+        if progress_due.tick() || taken == steps {
             progress(taken, steps);
         }
     }
@@ -469,4 +500,21 @@ pub fn run_into(
         divergence,
         elapsed: started.elapsed(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_countdown_is_due_where_the_count_is_a_multiple() {
+        for every in 1..=7 {
+            let mut due = Every::new(every);
+            let ticks: Vec<bool> = (1..=60).map(|_| due.tick()).collect();
+            let multiples: Vec<bool> = (1..=60u64).map(|n| n % every == 0).collect();
+            assert_eq!(ticks, multiples, "every {every}");
+        }
+        let mut always = Every::new(0);
+        assert!((0..5).all(|_| always.tick()));
+    }
 }
