@@ -428,9 +428,12 @@ pub fn run_into(
     let mut taken = 0;
     let mut row_due = Every::new(record_every);
     let mut progress_due = Every::new(PROGRESS_EVERY);
+    // The step index k in floating point, counted exactly (a run has at most 1e9 steps), so
+    // that the grid points need no integer conversion.
+    let mut index = 0.0;
     for k in 0..steps {
         // The grid point t0 + k h, not a running sum.
-        let tc = t0 + k as f64 * h;
+        let tc = t0 + index * h;
         let advanced = if session.max_halvings.is_some() {
             session.save(Slot::Checkpoint)?;
             session.advance(tc, h, 0)
@@ -446,7 +449,8 @@ pub fn run_into(
             Err(error) => return Err(*error),
         }
         taken = k + 1;
-        let t = t0 + taken as f64 * h;
+        index += 1.0;
+        let t = t0 + index * h;
         // Rows at every `record_every`-th point and at the last one.
         let record = row_due.tick() || taken == steps;
         let mut recorded = sample(
