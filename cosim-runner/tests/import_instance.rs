@@ -323,6 +323,17 @@ fn fmi2_error_is_reported_with_log_and_blocks_terminate() {
         ),
         "{refused}"
     );
+    // The state is refused before the lengths are looked at.
+    for refused in [
+        inst.get_real(&[VR_X], &mut []).unwrap_err(),
+        inst.set_real(&[VR_X], &[]).unwrap_err(),
+    ] {
+        let text = refused.to_string();
+        assert!(
+            text.contains("an earlier call returned fmi2Error") && !text.contains("values"),
+            "{text}"
+        );
+    }
     assert!(inst.terminate().is_err());
     inst.reset().unwrap();
     assert!(!inst.is_errored());
@@ -425,6 +436,15 @@ fn wrong_slice_lengths_and_foreign_states_are_refused_without_calling() {
             }
         ),
         "{err}"
+    );
+    assert_eq!(
+        err.to_string(),
+        "fmi2SetReal of instance \"a\" was not called: 2 value references but 1 values"
+    );
+    let err = a.get_real(&[VR_X], &mut [0.0, 0.0]).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "fmi2GetReal of instance \"a\" was not called: 1 value references but 2 values"
     );
     let state = b.get_fmu_state().unwrap();
     let err = a.set_fmu_state(&state).unwrap_err();

@@ -495,7 +495,9 @@ impl Instance {
         const F: &str = "fmi2GetReal";
         let raw = {
             let _call = self.guard(&self.core.step_sites.get_real)?;
-            self.same_len(F, vrs.len(), values.len())?;
+            if vrs.len() != values.len() {
+                return Err(self.lengths_differ(F, vrs.len(), values.len()));
+            }
             // SAFETY: both buffers hold `vrs.len()` elements; exclusive access.
             unsafe {
                 (self.functions().get_real)(
@@ -515,7 +517,9 @@ impl Instance {
         const F: &str = "fmi2SetReal";
         let raw = {
             let _call = self.guard(&self.core.step_sites.set_real)?;
-            self.same_len(F, vrs.len(), values.len())?;
+            if vrs.len() != values.len() {
+                return Err(self.lengths_differ(F, vrs.len(), values.len()));
+            }
             // SAFETY: both buffers hold `vrs.len()` elements; exclusive access.
             unsafe {
                 (self.functions().set_real)(
