@@ -71,8 +71,9 @@ fn to_fmi_bool(value: bool) -> fmi2Boolean {
 }
 
 /// Where the instance is in the FMI 2.0 state machine, as far as the master
-/// needs to know.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// needs to know. The two phases after a failure come last, so that the guard tells them
+/// from the others with one comparison.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 enum Phase {
     Instantiated,
     Initialization,
@@ -321,9 +322,9 @@ impl Instance {
     /// The mark it returns names the call of `site` for the crash guard while it is alive.
     #[inline]
     fn guard<'site>(&self, site: &'site CallSite) -> Result<CallMark<'site>, FmiError> {
-        match self.phase {
-            Phase::Fatal | Phase::Errored => self.guard_after_failure(site.function())?,
-            _ => {}
+        // Errored or Fatal.
+        if self.phase >= Phase::Errored {
+            self.guard_after_failure(site.function())?;
         }
         Ok(CallMark::enter(site))
     }
