@@ -385,13 +385,13 @@ impl Instance {
             Status::Known(fmi2Status::fmi2OK) | Status::Known(fmi2Status::fmi2Warning) => {
                 Ok(status)
             }
-            _ => self.failed(function, status),
+            _ => Err(self.failed(function, status)),
         }
     }
 
     /// The error for a status other than Ok and Warning, after recording the phase it leaves.
     #[cold]
-    fn failed(&mut self, function: &'static str, status: Status) -> Result<Status, FmiError> {
+    fn failed(&mut self, function: &'static str, status: Status) -> FmiError {
         match status {
             Status::Known(fmi2Status::fmi2OK)
             | Status::Known(fmi2Status::fmi2Warning)
@@ -401,7 +401,7 @@ impl Instance {
             }
             Status::Known(fmi2Status::fmi2Fatal) | Status::Invalid(_) => self.mark_fatal(),
         }
-        Err(self.status_error(function, status))
+        self.status_error(function, status)
     }
 
     fn mark_fatal(&mut self) {
