@@ -169,3 +169,57 @@ impl Model for ControllerFmu {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::variables::vr;
+    use fmi2_export::VariableAccess;
+
+    /// The outputs a co-simulation master reads at every communication point, in the order the
+    /// cosim-runner's verifier reads them (`CONTROLLER_SIGNALS` of its `master::observe`).
+    const READ_EVERY_STEP: [u32; 11] = [
+        vr::THETA_D,
+        vr::THETA_D_DOT,
+        vr::U,
+        vr::P,
+        vr::R,
+        vr::M_HAT,
+        vr::S,
+        vr::V,
+        vr::S2,
+        vr::TAU2_UNAPPLIED,
+        vr::BAND,
+    ];
+
+    #[test]
+    fn the_outputs_read_at_every_step_are_one_block_read_in_place_in_their_order() {
+        let mut controller = ControllerFmu::new();
+        controller.outputs = Outputs {
+            theta_d: 1.0,
+            theta_d_dot: 2.0,
+            u: 3.0,
+            p: 4.0,
+            r: 5.0,
+            m_hat: 6.0,
+            s: 7.0,
+            v: 8.0,
+            s2: 9.0,
+            tau2_unapplied: 10.0,
+            band: 11.0,
+            ..Outputs::default()
+        };
+        let positions: Vec<u32> = READ_EVERY_STEP
+            .iter()
+            .map(|&v| controller.real_accessor(v, 0).expect("an output"))
+            .collect();
+        let plan = controller.real_plan(&positions, false).expect("a plan");
+        assert_eq!(plan.pieces(), (1, 0, 0), "one block, no single field");
+        let mut out = [0.0; 11];
+        assert_eq!(controller.read_reals(&plan, &mut out), Ok(()));
+        assert_eq!(
+            out,
+            [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0, 11.0]
+        );
+    }
+}

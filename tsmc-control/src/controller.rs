@@ -323,42 +323,33 @@ pub type ExternalReference = Reference;
 pub const OUTPUT_WORDS: usize = 22;
 
 /// Everything the controller computes at one communication point.
+///
+/// `repr(C)` with the eleven values a co-simulation master reads at every communication point
+/// first, side by side in the order it reads them (`theta_d` to `band`), so that the FMU's
+/// layer copies them as one block; the order of the serialised words is that of
+/// [`Outputs::to_words`], not this one.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[repr(C)]
 pub struct Outputs {
     /// Time of the sample \[s\].
     pub time: f64,
+    /// Reference angle `theta_d` \[rad\].
+    pub theta_d: f64,
+    /// Reference rate `theta_d_dot` \[rad/s\].
+    pub theta_d_dot: f64,
     /// Hub torque to hold over the next step \[N m\].
     pub u: f64,
-    /// Reference.
-    pub theta_d: f64,
-    pub theta_d_dot: f64,
-    pub theta_d_ddot: f64,
-    /// `e = theta - theta_d`, `e_dot`.
-    pub e: f64,
-    pub e_dot: f64,
+    /// Surface exponent `p = p_f` in use (filter state).
+    pub p: f64,
+    /// Reaching exponent `r`.
+    pub r: f64,
+    /// Nominal `m_hat = m_eff` on the measured state.
+    pub m_hat: f64,
     /// Sliding variable (paper law: first channel `s_1`).
     pub s: f64,
     /// Lyapunov function the controller can compute: `s^2/2` (collocated);
     /// `1/2 s^T M_hat s` with the nominal `M` (paper law).
     pub v: f64,
-    /// Surface exponent `p = p_f` in use (filter state).
-    pub p: f64,
-    /// Scheduled `p_fuzzy` held over the next step (or `p_fixed`).
-    pub p_scheduled: f64,
-    /// `p_f' = (p_scheduled - p) / tau_p`.
-    pub p_rate: f64,
-    /// Reaching exponent `r`.
-    pub r: f64,
-    /// `alpha` of `V_dot <= -alpha V^n` (docs/model.md, section 'Finite-time bounds';
-    /// see the crate docs for `c`).
-    pub alpha: f64,
-    /// `n = (1 + r)/2`.
-    pub n: f64,
-    /// Nominal `m_hat = m_eff` and `h_hat` on the measured state.
-    pub m_hat: f64,
-    pub h_hat: f64,
-    /// Reference acceleration `a_r` (paper law: first channel).
-    pub a_r: f64,
     /// Paper law: second sliding variable `s_2` (0 for the collocated law).
     pub s2: f64,
     /// Paper law: `tau_2`, the torque the flexible coordinate would need but
@@ -368,6 +359,24 @@ pub struct Outputs {
     /// `max(eps_s, phi_b)` for the collocated and paper laws; the tip-rate law's
     /// quasi-sliding band ([`crate::law::TipRateLaw::band`]).
     pub band: f64,
+    /// Reference acceleration `theta_d_ddot` \[rad/s^2\].
+    pub theta_d_ddot: f64,
+    /// `e = theta - theta_d`, `e_dot`.
+    pub e: f64,
+    pub e_dot: f64,
+    /// Scheduled `p_fuzzy` held over the next step (or `p_fixed`).
+    pub p_scheduled: f64,
+    /// `p_f' = (p_scheduled - p) / tau_p`.
+    pub p_rate: f64,
+    /// `alpha` of `V_dot <= -alpha V^n` (docs/model.md, section 'Finite-time bounds';
+    /// see the crate docs for `c`).
+    pub alpha: f64,
+    /// `n = (1 + r)/2`.
+    pub n: f64,
+    /// Nominal `h_hat` on the measured state.
+    pub h_hat: f64,
+    /// Reference acceleration `a_r` (paper law: first channel).
+    pub a_r: f64,
     /// Tip-rate law: the robust gain `k_robust` of this sample \[rad/s^2\]; `k_b` otherwise.
     pub k_robust: f64,
 }
