@@ -683,8 +683,25 @@ mod tests {
     }
 
     #[test]
+    fn a_finiteness_check_of_any_length_refuses_a_non_finite_value_at_any_position() {
+        for n in 0..18 {
+            let finite: Vec<f64> = (0..n)
+                .map(|k| if k % 2 == 0 { f64::MAX } else { -f64::MAX })
+                .collect();
+            assert!(ValueCheck::Finite.accepts(&finite, |x| x), "{finite:?}");
+            for k in 0..n {
+                for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                    let mut values = finite.clone();
+                    values[k] = bad;
+                    assert!(!ValueCheck::Finite.accepts(&values, |x| x), "{values:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
     fn arrays_are_the_same_exactly_when_every_value_reference_is() {
-        for n in 0..7u32 {
+        for n in 0..18u32 {
             let array: Vec<ValueReference> = (0..n).map(|k| 100 + k).collect();
             assert!(same_contents(&array, &array.clone()), "{array:?}");
             assert!(!same_contents(&array, &array[..array.len().saturating_sub(1)]) || n == 0);
@@ -694,6 +711,8 @@ mod tests {
             for k in 0..array.len() {
                 let mut other = array.clone();
                 other[k] += 1;
+                assert!(!same_contents(&array, &other), "{array:?} {other:?}");
+                other[k] = array[k] ^ (1 << 31);
                 assert!(!same_contents(&array, &other), "{array:?} {other:?}");
             }
         }
