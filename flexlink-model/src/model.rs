@@ -197,6 +197,32 @@ fn dot(x: &Modal, y: &Modal, n: impl ModeCount) -> f64 {
     acc
 }
 
+/// Evaluates `$body` with `$n` bound to `$model`'s mode count as a compile-time [`Modes<N>`],
+/// so that the modal loops in `$body` are unrolled, without bounds checks or temporaries
+/// (the sums are those of the run-time count, in the same order: the same bits).
+macro_rules! with_mode_count {
+    ($model:expr, |$n:ident| $body:expr) => {
+        match $model.n_modes() {
+            1 => {
+                let $n = Modes::<1>;
+                $body
+            }
+            2 => {
+                let $n = Modes::<2>;
+                $body
+            }
+            3 => {
+                let $n = Modes::<3>;
+                $body
+            }
+            _ => {
+                let $n = Modes::<MAX_MODES>;
+                $body
+            }
+        }
+    };
+}
+
 fn all_finite(values: impl IntoIterator<Item = f64>) -> bool {
     values.into_iter().all(f64::is_finite)
 }
@@ -331,7 +357,12 @@ impl ArmModel {
     /// `M_thth(q) = I0 + q^T D q` (docs/model.md, section 'Equations of motion', erratum E1).
     #[inline]
     pub fn m_theta_theta(&self, q: &Modal) -> f64 {
-        let n = self.n_modes();
+        with_mode_count!(self, |n| self.m_theta_theta_in(q, n))
+    }
+
+    /// [`ArmModel::m_theta_theta`] over `n` modes.
+    #[inline(always)]
+    fn m_theta_theta_in(&self, q: &Modal, n: impl ModeCount) -> f64 {
         self.i0 + dot(q, &mat_vec(&self.d, q, n), n)
     }
 
@@ -353,7 +384,13 @@ impl ArmModel {
     /// `m_eff(q) = I0 + q^T D q - bv^T Mee^-1 bv` (docs/model.md, section 'Reduced dynamics').
     #[inline]
     pub fn m_eff(&self, q: &Modal) -> f64 {
-        self.m_theta_theta(q) - self.bv_mee_inv_bv
+        with_mode_count!(self, |n| self.m_eff_in(q, n))
+    }
+
+    /// [`ArmModel::m_eff`] over `n` modes.
+    #[inline(always)]
+    fn m_eff_in(&self, q: &Modal, n: impl ModeCount) -> f64 {
+        self.m_theta_theta_in(q, n) - self.bv_mee_inv_bv
     }
 
     /// `Mee^-1 (thd^2 D q - K q - Cs qd)`, with `Cs = beta_s K`, and `D q`.
@@ -399,14 +436,8 @@ impl ArmModel {
         theta_dot: f64,
         q_dot: &Modal,
     ) -> (Reduced, Modal) {
-        // The mode count as a compile-time constant ([`Modes`]): the loops are unrolled, the
-        // sums are those of the run-time count, in the same order.
-        match self.n_modes() {
-            1 => self.reduced_with_flexible_force(q, theta_dot, q_dot, Modes::<1>),
-            2 => self.reduced_with_flexible_force(q, theta_dot, q_dot, Modes::<2>),
-            3 => self.reduced_with_flexible_force(q, theta_dot, q_dot, Modes::<3>),
-            _ => self.reduced_with_flexible_force(q, theta_dot, q_dot, Modes::<MAX_MODES>),
-        }
+        with_mode_count!(self, |n| self
+            .reduced_with_flexible_force(q, theta_dot, q_dot, n))
     }
 
     /// `g = Mee^-1 bv` (m/rad): the modal accelerations per unit hub acceleration,
@@ -470,9 +501,15 @@ impl ArmModel {
 
     /// Total energy `T + U` (J) (docs/model.md, section 'Outputs'):
     /// `T = 1/2 [thd; qd]^T M(q) [thd; qd]`, `U = 1/2 q^T K q`.
+    #[inline]
     pub fn energy(&self, s: &ArmState) -> f64 {
-        let n = self.n_modes();
-        let kinetic = self.m_theta_theta(&s.q) * s.theta_dot * s.theta_dot
+        with_mode_count!(self, |n| self.energy_in(s, n))
+    }
+
+    /// [`ArmModel::energy`] over `n` modes.
+    #[inline(always)]
+    fn energy_in(&self, s: &ArmState, n: impl ModeCount) -> f64 {
+        let kinetic = self.m_theta_theta_in(&s.q, n) * s.theta_dot * s.theta_dot
             + 2.0 * s.theta_dot * dot(&self.bv, &s.q_dot, n)
             + dot(&s.q_dot, &mat_vec(&self.mee, &s.q_dot, n), n);
         let potential = dot(&s.q, &mat_vec(&self.stiffness, &s.q, n), n);
@@ -486,8 +523,14 @@ impl ArmModel {
     /// of `(q, qd)`: for free vibration of one mode it is constant over a period, so its
     /// growth or decay measures the growth or decay of the vibration (twice the amplitude
     /// rate).
+    #[inline]
     pub fn elastic_energy(&self, s: &ArmState) -> f64 {
-        let n = self.n_modes();
+        with_mode_count!(self, |n| self.elastic_energy_in(s, n))
+    }
+
+    /// [`ArmModel::elastic_energy`] over `n` modes.
+    #[inline(always)]
+    fn elastic_energy_in(&self, s: &ArmState, n: impl ModeCount) -> f64 {
         let strain = dot(&s.q, &mat_vec(&self.stiffness, &s.q, n), n);
         let modal_kinetic = dot(&s.q_dot, &mat_vec(&self.mee, &s.q_dot, n), n);
         0.5 * (strain + modal_kinetic)
@@ -495,19 +538,27 @@ impl ArmModel {
 
     /// Hub angular momentum `(I0 + q^T D q) thd + bv^T qd` (N m s) (docs/model.md,
     /// section 'Invariants'): constant when `u = tau_d = 0`, growing as `u t` for constant `u`.
+    #[inline]
     pub fn momentum(&self, s: &ArmState) -> f64 {
-        self.m_theta_theta(&s.q) * s.theta_dot + dot(&self.bv, &s.q_dot, self.n_modes())
+        with_mode_count!(self, |n| self.momentum_in(s, n))
+    }
+
+    /// [`ArmModel::momentum`] over `n` modes.
+    #[inline(always)]
+    fn momentum_in(&self, s: &ArmState, n: impl ModeCount) -> f64 {
+        self.m_theta_theta_in(&s.q, n) * s.theta_dot + dot(&self.bv, &s.q_dot, n)
     }
 
     /// Tip deflection `w_tip = phi(L)^T q` (m) (docs/model.md, section 'Outputs').
     #[inline]
     pub fn tip_deflection(&self, q: &Modal) -> f64 {
-        dot(&self.phi_tip, q, self.n_modes())
+        with_mode_count!(self, |n| dot(&self.phi_tip, q, n))
     }
 
     /// Tip deflection rate `phi(L)^T qd` (m/s).
+    #[inline]
     pub fn tip_deflection_rate(&self, q_dot: &Modal) -> f64 {
-        dot(&self.phi_tip, q_dot, self.n_modes())
+        with_mode_count!(self, |n| dot(&self.phi_tip, q_dot, n))
     }
 
     /// Tip position in the plane, `(L cos theta - w_tip sin theta, L sin theta + w_tip cos theta)` (m).
@@ -553,6 +604,81 @@ impl ArmModel {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A pseudo-random number in `[-1, 1)` scaled by a power of ten in `[10^-6, 10^1]`
+    /// (xorshift64*, seeded per test: the states differ in sign, size and mantissa).
+    fn random_component(seed: &mut u64) -> f64 {
+        let mut next = || {
+            *seed ^= *seed >> 12;
+            *seed ^= *seed << 25;
+            *seed ^= *seed >> 27;
+            seed.wrapping_mul(0x2545_f491_4f6c_dd1d)
+        };
+        let unit = (next() >> 11) as f64 / (1u64 << 53) as f64;
+        let decade = (next() % 8) as i32 - 6;
+        (2.0 * unit - 1.0) * 10f64.powi(decade)
+    }
+
+    #[test]
+    fn the_unrolled_computed_outputs_give_the_bits_of_the_run_time_mode_count() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15;
+        for n_modes in 1..=MAX_MODES {
+            // A payload, so that D, Mee and bv have every term of docs/model.md, section
+            // 'Energy integrals'.
+            let model = ArmModel::new(&ArmParameters {
+                n_modes,
+                m_p: 0.01,
+                j_p: 1e-5,
+                beta_s: 1e-4,
+                ..ArmParameters::default()
+            })
+            .expect("valid");
+            for _ in 0..1000 {
+                let mut s = ArmState {
+                    theta: random_component(&mut seed),
+                    theta_dot: random_component(&mut seed),
+                    ..ArmState::default()
+                };
+                for i in 0..n_modes {
+                    s.q[i] = random_component(&mut seed);
+                    s.q_dot[i] = random_component(&mut seed);
+                }
+                // The dispatched (unrolled) outputs against the loops over the run-time count.
+                let pairs = [
+                    (
+                        model.m_theta_theta(&s.q),
+                        model.m_theta_theta_in(&s.q, n_modes),
+                    ),
+                    (model.m_eff(&s.q), model.m_eff_in(&s.q, n_modes)),
+                    (model.energy(&s), model.energy_in(&s, n_modes)),
+                    (
+                        model.elastic_energy(&s),
+                        model.elastic_energy_in(&s, n_modes),
+                    ),
+                    (model.momentum(&s), model.momentum_in(&s, n_modes)),
+                    (
+                        model.tip_deflection(&s.q),
+                        dot(&model.phi_tip, &s.q, n_modes),
+                    ),
+                    (
+                        model.tip_deflection_rate(&s.q_dot),
+                        dot(&model.phi_tip, &s.q_dot, n_modes),
+                    ),
+                ];
+                for (k, (unrolled, looped)) in pairs.into_iter().enumerate() {
+                    assert_eq!(
+                        unrolled.to_bits(),
+                        looped.to_bits(),
+                        "N = {n_modes}, output {k}, state {s:?}"
+                    );
+                    assert!(
+                        looped.is_finite() && looped != 0.0,
+                        "N = {n_modes}, output {k}"
+                    );
+                }
+            }
+        }
+    }
 
     #[test]
     fn the_unrolled_reduced_dynamics_give_the_bits_of_the_run_time_mode_count() {
