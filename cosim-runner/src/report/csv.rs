@@ -29,13 +29,8 @@ const POWERS_OF_FIVE: [u64; 26] = {
     powers
 };
 
-/// Whether two shortest decimals of the positive finite `a` can be equally near it, where
-/// zmij and Rust may break the tie differently: only when the exact decimal expansion of `a`
-/// has at most 18 significant digits. With `a = m 2^e`, `m` odd, that expansion is the
-/// integer `a` for `e >= 0`, else `m 5^-e / 10^-e` with the digits of `m 5^-e`, which has at
-/// most 18 digits when `m 5^-e < 10^18`. A value a run computes has a full mantissa and some
-/// 50 digits: this is rare.
-fn may_tie(a: f64) -> bool {
+/// `(m, e)` with `a = m 2^e` and `m` odd, for a positive finite `a`.
+fn odd_significand(a: f64) -> (u64, i32) {
     let bits = a.to_bits();
     let biased = ((bits >> 52) & 0x7ff) as i32;
     let fraction = bits & ((1 << 52) - 1);
@@ -45,7 +40,17 @@ fn may_tie(a: f64) -> bool {
         (fraction | (1 << 52), biased - 1075)
     };
     let zeros = m.trailing_zeros();
-    let (m, e) = (m >> zeros, e + zeros as i32);
+    (m >> zeros, e + zeros as i32)
+}
+
+/// Whether two shortest decimals of the positive finite `a` can be equally near it, where
+/// zmij and Rust may break the tie differently: only when the exact decimal expansion of `a`
+/// has at most 18 significant digits. With `a = m 2^e`, `m` odd, that expansion is the
+/// integer `a` for `e >= 0`, else `m 5^-e / 10^-e` with the digits of `m 5^-e`, which has at
+/// most 18 digits when `m 5^-e < 10^18`. A value a run computes has a full mantissa and some
+/// 50 digits: this is rare.
+fn may_tie(a: f64) -> bool {
+    let (m, e) = odd_significand(a);
     if e >= 0 {
         return a < 1e18;
     }
@@ -567,16 +572,7 @@ mod tests {
     /// [`may_tie`] as it was first written: the digits of `m 5^-e`, one factor of 5 at a time.
     fn may_tie_factor_by_factor(a: f64) -> bool {
         const LIMIT: u64 = 1_000_000_000_000_000_000;
-        let bits = a.to_bits();
-        let biased = ((bits >> 52) & 0x7ff) as i32;
-        let fraction = bits & ((1 << 52) - 1);
-        let (m, e) = if biased == 0 {
-            (fraction, -1074)
-        } else {
-            (fraction | (1 << 52), biased - 1075)
-        };
-        let zeros = m.trailing_zeros();
-        let (m, e) = (m >> zeros, e + zeros as i32);
+        let (m, e) = odd_significand(a);
         if e >= 0 {
             return a < 1e18;
         }
