@@ -548,16 +548,14 @@ mod tests {
             special.push(-3.25 * 10f64.powi(e));
         }
         // A xorshift stream of bit patterns: every exponent, sign and mantissa.
-        let mut state = 0x9E37_79B9_7F4A_7C15u64;
+        let mut next = crate::report::xorshift(0x9E37_79B9_7F4A_7C15);
         for _ in 0..500_000 {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            special.push(f64::from_bits(state));
+            let bits = next();
+            special.push(f64::from_bits(bits));
             // Values of the size a run records.
-            special.push(f64::from_bits(state) % 1000.0);
+            special.push(f64::from_bits(bits) % 1000.0);
             // Short mantissas, where shortest decimals can tie.
-            special.push(f64::from_bits(state & !((1 << 30) - 1)) % 1e6);
+            special.push(f64::from_bits(bits & !((1 << 30) - 1)) % 1e6);
         }
         for x in special {
             let text = formatted(x);
@@ -588,16 +586,14 @@ mod tests {
 
     #[test]
     fn the_table_of_powers_of_five_finds_the_ties_the_factor_loop_finds() {
-        let mut state = 0x2545_F491_4F6C_DD1Du64;
+        let mut next = crate::report::xorshift(0x2545_F491_4F6C_DD1D);
         let mut values = vec![f64::MIN_POSITIVE, 5e-324, 1e18, 1e18f64.next_down(), 0.5];
         for _ in 0..300_000 {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
+            let bits = next();
             // Short mantissas of every exponent (the ties), and full ones.
-            let x = f64::from_bits(state & 0x7fff_ffff_ffff_ffff);
+            let x = f64::from_bits(bits & 0x7fff_ffff_ffff_ffff);
             values.push(x);
-            values.push(f64::from_bits(x.to_bits() & !((1 << (state % 53)) - 1)));
+            values.push(f64::from_bits(x.to_bits() & !((1 << (bits % 53)) - 1)));
         }
         for k in 0..64 {
             // m 2^-k for small odd m: the boundary m 5^k near 10^18.

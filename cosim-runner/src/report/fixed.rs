@@ -149,13 +149,7 @@ mod tests {
 
     #[test]
     fn random_values_of_every_magnitude_are_written_as_rust_writes_them() {
-        let mut state = 0x9E37_79B9_7F4A_7C15u64;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
+        let mut next = crate::report::xorshift(0x9E37_79B9_7F4A_7C15);
         for i in 0..200_000 {
             let r = next();
             // A random significand times 10^k, k from -20 to 13 (coordinates, and beyond

@@ -26,3 +26,16 @@ pub use json::write_verification_json;
 pub use matrix::{write_matrix_report, MatrixEntry};
 pub use provenance::Provenance;
 pub use series::Series;
+
+/// A xorshift64 stream (shifts 13, 7, 17) from `seed`, for the tests of the formatters and
+/// the decimation: small, deterministic, no dependency.
+#[cfg(test)]
+pub(crate) fn xorshift(seed: u64) -> impl FnMut() -> u64 {
+    let mut state = seed;
+    move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    }
+}

@@ -422,13 +422,7 @@ mod tests {
         // Noise with ties (few distinct values), NaN and infinities, sign changes, zeros of
         // both signs; chunks with and without non-finite values; buckets
         // whose size is not a multiple of the chunk, runs shorter and longer than announced.
-        let mut state = 0x2545_F491_4F6C_DD1Du64;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
+        let mut next = crate::report::xorshift(0x2545_F491_4F6C_DD1D);
         for (n, expected) in [
             (5_000u64, 5_000u64),
             (300_001, 300_001),
