@@ -52,10 +52,7 @@ impl Member {
     #[cold]
     #[inline(never)]
     fn failed(&self, source: FmiError) -> Box<MasterError> {
-        Box::new(MasterError::Fmi {
-            fmu: self.file.clone(),
-            source,
-        })
+        Box::new(self.fail()(source))
     }
 
     /// `fmi2GetReal` of `vrs` into `values`.
