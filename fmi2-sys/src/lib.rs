@@ -8,6 +8,7 @@
 //! rather than undefined behaviour. `fmi2Status`, which the layer only produces, is a `repr(C)`
 //! enum.
 #![allow(non_camel_case_types, non_upper_case_globals, non_snake_case)]
+#![deny(missing_docs, clippy::undocumented_unsafe_blocks)]
 
 use std::ffi::{c_char, c_int, c_uint, c_void};
 use std::fmt;
@@ -47,11 +48,24 @@ pub const fmi2Version: &std::ffi::CStr = c"2.0";
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum fmi2Status {
+    /// All well: the call did what was asked.
     fmi2OK = 0,
+    /// Things are not quite right, but the computation can continue; the FMU has called the
+    /// logger with the reason.
     fmi2Warning = 1,
+    /// The call could not be completed as asked but the instance is still usable: in
+    /// Co-Simulation, `fmi2DoStep` stopped before the end of the communication step (the master
+    /// may ask `fmi2GetRealStatus(fmi2LastSuccessfulTime)` and retry); in Model Exchange, the
+    /// environment should reduce the step and evaluate again.
     fmi2Discard = 2,
+    /// The FMU encountered an error: the simulation cannot continue with this instance, which
+    /// may only be reset, restored from a saved FMU state or freed.
     fmi2Error = 3,
+    /// The model computations are irreparably corrupted for all instances of this FMU: no
+    /// function but `fmi2FreeInstance` may be called on any of them.
     fmi2Fatal = 4,
+    /// Co-Simulation only: `fmi2DoStep` runs asynchronously; the master learns its end from
+    /// `stepFinished` or `fmi2GetStatus(fmi2DoStepStatus)`.
     fmi2Pending = 5,
 }
 
@@ -104,6 +118,8 @@ pub type FormattedLogFn = unsafe extern "C" fn(
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
 pub struct LogTarget {
+    /// Called once per message with the environment (the pointer to this struct), the
+    /// instance name, the status, the category, the format and the formatted message.
     pub deliver: FormattedLogFn,
 }
 
@@ -154,15 +170,27 @@ pub struct fmi2CallbackFunctions {
     pub componentEnvironment: fmi2ComponentEnvironment,
 }
 
-/// Event information of Model Exchange (declared for completeness; Co-Simulation never uses it).
+/// `fmi2EventInfo`: what a Model Exchange FMU reports from each `fmi2NewDiscreteStates` call
+/// of an event iteration about the event being handled and the next time event.
+/// Co-Simulation never uses it.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct fmi2EventInfo {
+    /// [`fmi2True`]: the discrete states changed and the environment must call
+    /// `fmi2NewDiscreteStates` again (event iteration) before leaving event mode.
     pub newDiscreteStatesNeeded: fmi2Boolean,
+    /// [`fmi2True`]: the FMU asks the environment to end the simulation.
     pub terminateSimulation: fmi2Boolean,
+    /// [`fmi2True`]: the nominal values of the continuous states changed; the environment
+    /// should read them again with `fmi2GetNominalsOfContinuousStates`.
     pub nominalsOfContinuousStatesChanged: fmi2Boolean,
+    /// [`fmi2True`]: the continuous states jumped at this event; the environment must read
+    /// them again with `fmi2GetContinuousStates` before integrating on.
     pub valuesOfContinuousStatesChanged: fmi2Boolean,
+    /// [`fmi2True`]: the FMU has a time event scheduled at [`Self::nextEventTime`].
     pub nextEventTimeDefined: fmi2Boolean,
+    /// The time of the next time event, in the unit of the independent variable (s for
+    /// time); meaningful only when [`Self::nextEventTimeDefined`] is [`fmi2True`].
     pub nextEventTime: fmi2Real,
 }
 
@@ -192,11 +220,21 @@ impl fmt::Display for fmi2Status {
 /// `causality` of a ScalarVariable (FMI 2.0 section 2.2.7).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Causality {
+    /// `parameter`: an independent parameter, a value the environment may set before
+    /// initialization (and, when tunable, between steps) that is constant during simulation.
     Parameter,
+    /// `calculatedParameter`: a value computed from parameters during initialization (or when
+    /// a tunable parameter changes), constant during simulation.
     CalculatedParameter,
+    /// `input`: a value the environment provides with `fmi2Set*`, for example from another
+    /// FMU's output.
     Input,
+    /// `output`: a value the environment may read with `fmi2Get*` and connect to inputs.
     Output,
+    /// `local`: a value computed inside the FMU that must not be connected, only observed.
     Local,
+    /// `independent`: the independent variable (usually time); at most one per FMU, with
+    /// neither `start` nor `initial`.
     Independent,
 }
 
@@ -233,10 +271,17 @@ impl fmt::Display for Causality {
 /// `variability` of a ScalarVariable.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Variability {
+    /// `constant`: the value never changes.
     Constant,
+    /// `fixed`: the value is fixed once initialization ends.
     Fixed,
+    /// `tunable`: the value is constant between external events (Model Exchange) or
+    /// communication points (Co-Simulation) and may change only there.
     Tunable,
+    /// `discrete`: the value changes only at event instants (Model Exchange) or communication
+    /// points (Co-Simulation).
     Discrete,
+    /// `continuous`: no restriction on value changes; only a Real may be continuous.
     Continuous,
 }
 
@@ -265,8 +310,13 @@ impl Variability {
 /// `initial` of a ScalarVariable.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Initial {
+    /// `exact`: the variable is initialized with its `start` value.
     Exact,
+    /// `approx`: the variable is an iteration variable of initialization that starts from its
+    /// `start` value.
     Approx,
+    /// `calculated`: the variable is computed from other variables during initialization and
+    /// has no `start` value.
     Calculated,
 }
 
@@ -288,10 +338,16 @@ impl Initial {
 /// `fmi2Get*`/`fmi2Set*` functions that serve it (an Enumeration is served as Integer).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum BaseType {
+    /// `<Real>`: an [`fmi2Real`], served by `fmi2GetReal`/`fmi2SetReal`.
     Real,
+    /// `<Integer>`: an [`fmi2Integer`], served by `fmi2GetInteger`/`fmi2SetInteger`.
     Integer,
+    /// `<Boolean>`: an [`fmi2Boolean`], served by `fmi2GetBoolean`/`fmi2SetBoolean`.
     Boolean,
+    /// `<String>`: an [`fmi2String`], served by `fmi2GetString`/`fmi2SetString`.
     String,
+    /// `<Enumeration>`: an item of a declared type, held and served as an [`fmi2Integer`] by
+    /// `fmi2GetInteger`/`fmi2SetInteger`.
     Enumeration,
 }
 
