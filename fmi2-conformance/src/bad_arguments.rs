@@ -80,24 +80,39 @@ impl Conformance<'_> {
             Self::refused(&instance, status, what, needles)?;
             self.in_error_state(&instance, what, Some(&saved))
         };
-        // SAFETY (all calls below): NULL only where the layer must check it; valid single
-        // elements otherwise.
+        // Each call below passes the live component `c` of `instance` (alive until the end of
+        // this function) and nvr = 1; each pointer that is not NULL on purpose points to one
+        // element on this stack frame, writable where the function writes.
+        // SAFETY: `vr` is NULL on purpose (the layer must refuse it before reading); `value`
+        // is one writable f64.
         let status = unsafe { fmi2GetReal(c, ptr::null(), 1, &mut real) };
         check("fmi2GetReal(vr NULL)", status, &["fmi2GetReal", "vr"])?;
+        // SAFETY: `vr` is one value reference; `value` is NULL on purpose (the layer must
+        // refuse it before writing).
         let status = unsafe { fmi2GetReal(c, &unknown, 1, ptr::null_mut()) };
         check("fmi2GetReal(value NULL)", status, &["fmi2GetReal", "value"])?;
+        // SAFETY: `vr` is one value reference; `value` is NULL on purpose (the layer must
+        // refuse it before reading).
         let status = unsafe { fmi2SetReal(c, &unknown, 1, ptr::null()) };
         check("fmi2SetReal(value NULL)", status, &["fmi2SetReal", "value"])?;
+        // SAFETY: `vr` is one value reference, unknown on purpose; `value` is one writable f64.
         let status = unsafe { fmi2GetReal(c, &unknown, 1, &mut real) };
         check("fmi2GetReal(unknown vr)", status, &["fmi2GetReal", u])?;
+        // SAFETY: `vr` is one value reference, unknown on purpose; `value` is one f64.
         let status = unsafe { fmi2SetReal(c, &unknown, 1, &0.0) };
         check("fmi2SetReal(unknown vr)", status, &["fmi2SetReal", u])?;
+        // SAFETY: `vr` is one value reference, unknown on purpose; `value` is one writable
+        // fmi2Integer.
         let status = unsafe { fmi2GetInteger(c, &unknown, 1, &mut int) };
         check("fmi2GetInteger(unknown vr)", status, &["fmi2GetInteger", u])?;
+        // SAFETY: `vr` is one value reference, unknown on purpose; `value` is one fmi2Integer.
         let status = unsafe { fmi2SetInteger(c, &unknown, 1, &0) };
         check("fmi2SetInteger(unknown vr)", status, &["fmi2SetInteger", u])?;
+        // SAFETY: `vr` is one value reference, unknown on purpose; `value` is one writable
+        // fmi2Boolean.
         let status = unsafe { fmi2GetBoolean(c, &unknown, 1, &mut int) };
         check("fmi2GetBoolean(unknown vr)", status, &["fmi2GetBoolean", u])?;
+        // SAFETY: `vr` is one value reference, unknown on purpose; `value` is one fmi2Boolean.
         let status = unsafe { fmi2SetBoolean(c, &unknown, 1, &0) };
         check("fmi2SetBoolean(unknown vr)", status, &["fmi2SetBoolean", u])?;
         // Non-finite inputs are refused naming the input, and leave its value unchanged.
@@ -162,7 +177,8 @@ impl Conformance<'_> {
             }
         }
         // NULL components and states are harmless.
-        // SAFETY: NULL is what is being tested.
+        // SAFETY: the NULL components and NULL states are what is tested (the layer must
+        // check them before any dereference); `c` is the live component of `instance`.
         unsafe {
             fmi2FreeInstance(ptr::null_mut());
             if fmi2DoStep(ptr::null_mut(), t0, h, fmi2False) != fmi2Error {

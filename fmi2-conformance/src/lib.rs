@@ -18,6 +18,8 @@
 //! - [`table_model`]: the variable table and the model's value-reference switches agree.
 //! - [`audit`]: the ModelStructure audit of a generated `modelDescription.xml`.
 
+#![deny(missing_docs, clippy::undocumented_unsafe_blocks)]
+
 pub mod audit;
 mod bad_arguments;
 mod bit_runs;
