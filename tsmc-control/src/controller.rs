@@ -140,18 +140,30 @@ pub enum ControllerError {
     /// A controller parameter is outside its range. `parameter` is the field
     /// name of [`ControllerParameters`] (`"bump.duration"` for nested ones).
     InvalidParameter {
+        /// The field name of [`ControllerParameters`] that is out of range.
         parameter: &'static str,
+        /// The value it was given, in the field's unit.
         value: f64,
+        /// The range it must lie in, for example `"must be in (0.5, 1]"`.
         reason: &'static str,
     },
     /// A parameter of the nominal plant is outside its range (its
     /// `parameter` is the name flexlink-model uses, e.g. `"L"`).
     InvalidNominal(ParameterError),
     /// A serialised state has the wrong length or layout.
-    InvalidState { reason: &'static str },
+    InvalidState {
+        /// What is wrong with the words, for example `"unknown layout tag"`.
+        reason: &'static str,
+    },
     /// The tip-rate gain reverses the sign of the input gain of `s` at some plant of the
     /// uncertainty box: `1 - gamma G` is the factor there.
-    TipRateSign { gamma: f64, factor: f64 },
+    TipRateSign {
+        /// The tip-rate gain `gamma` that was asked for \[rad/m\].
+        gamma: f64,
+        /// The factor `1 - gamma G` (dimensionless, `<= 0`) at the first plant checked (the
+        /// corners of the uncertainty box, then the nominal plant) where it is not positive.
+        factor: f64,
+    },
 }
 
 impl ControllerError {
@@ -361,8 +373,9 @@ pub struct Outputs {
     pub band: f64,
     /// Reference acceleration `theta_d_ddot` \[rad/s^2\].
     pub theta_d_ddot: f64,
-    /// `e = theta - theta_d`, `e_dot`.
+    /// Tracking error `e = theta - theta_d` of the measured hub angle \[rad\].
     pub e: f64,
+    /// Its rate `e_dot = theta_dot - theta_d_dot` \[rad/s\].
     pub e_dot: f64,
     /// Scheduled `p_fuzzy` held over the next step (or `p_fixed`).
     pub p_scheduled: f64,

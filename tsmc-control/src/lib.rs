@@ -72,6 +72,8 @@
 //! `k_b = 0` and `rho_xi = 0` are accepted: they turn the boundary-layer
 //! and the robust terms off; every other gain must be `> 0`.
 
+#![deny(missing_docs, clippy::undocumented_unsafe_blocks)]
+
 pub mod controller;
 pub mod fuzzy;
 pub mod law;
