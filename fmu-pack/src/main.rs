@@ -2,6 +2,8 @@
 //! archive laid out as FMI 2.0 requires (`modelDescription.xml` at the root,
 //! `binaries/linux64/<modelIdentifier>.so`, optional `documentation/`), written atomically.
 
+#![deny(missing_docs, clippy::undocumented_unsafe_blocks)]
+
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
