@@ -21,9 +21,13 @@ use zip::ZipArchive;
 /// Name of the model description at the archive's root.
 pub const MODEL_DESCRIPTION: &str = "modelDescription.xml";
 
+/// The file-type bits of a unix mode (`S_IFMT` of `<sys/stat.h>`).
 const S_IFMT: u32 = 0o170_000;
+/// File type: symbolic link.
 const S_IFLNK: u32 = 0o120_000;
+/// File type: regular file.
 const S_IFREG: u32 = 0o100_000;
+/// File type: folder.
 const S_IFDIR: u32 = 0o040_000;
 
 /// Upper bounds that protect against zip bombs and absurd archives.
@@ -50,28 +54,53 @@ impl Default for ExtractLimits {
 /// Why one entry of an archive is refused.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum RejectReason {
+    /// The name is empty or only `/` and `.` components.
     #[error("has an empty name")]
     EmptyName,
+    /// The name contains a NUL byte.
     #[error("contains a NUL byte")]
     NulByte,
+    /// The name starts with `/`.
     #[error("is an absolute path")]
     AbsolutePath,
+    /// The first component of the name contains `:` (`C:`, a device).
     #[error("has a drive or device prefix")]
     DrivePrefix,
+    /// The name contains `\`.
     #[error("contains a backslash (only '/' separates folders in a zip)")]
     Backslash,
+    /// A component of the name is `..`.
     #[error("escapes the target folder with '..'")]
     ParentComponent,
+    /// The entry is a symbolic link (by its unix mode or its zip flags).
     #[error("is a symbolic link")]
     Symlink,
+    /// The entry's unix mode is neither a regular file nor a folder.
     #[error("is a special file (unix mode {mode:#o})")]
-    SpecialFile { mode: u32 },
+    SpecialFile {
+        /// The file-type bits of the entry's unix mode (`mode & 0o170000`).
+        mode: u32,
+    },
+    /// The entry is encrypted.
     #[error("is encrypted")]
     Encrypted,
+    /// The entry's declared uncompressed size is above [`ExtractLimits::max_entry_bytes`], or
+    /// its data runs past the declared size (or that limit) while it is written.
     #[error("is {size} bytes, more than the limit of {limit} bytes per entry")]
-    EntryTooLarge { size: u64, limit: u64 },
+    EntryTooLarge {
+        /// The declared size, or the bytes read when the data ran past the bound \[bytes\].
+        size: u64,
+        /// The bound it passed: the limit, or the smaller declared size \[bytes\].
+        limit: u64,
+    },
+    /// The declared uncompressed sizes of the entries so far add up to more than
+    /// [`ExtractLimits::max_total_bytes`].
     #[error("brings the total size above the limit of {limit} bytes")]
-    TotalTooLarge { limit: u64 },
+    TotalTooLarge {
+        /// [`ExtractLimits::max_total_bytes`] \[bytes\].
+        limit: u64,
+    },
+    /// The entry's name comes to the same path as an earlier entry's (`a//b` and `a/b`).
     #[error("appears twice in the archive")]
     Duplicate,
 }
@@ -80,49 +109,97 @@ pub enum RejectReason {
 /// and, where one is to blame, the entry.
 #[derive(Debug, thiserror::Error)]
 pub enum ArchiveError {
+    /// The archive file could not be opened.
     #[error("cannot open {}: {source}", archive.display())]
-    Open { archive: PathBuf, source: io::Error },
+    Open {
+        /// The archive file that could not be opened.
+        archive: PathBuf,
+        /// The operating system's error.
+        source: io::Error,
+    },
+    /// The file is not a readable zip archive (no central directory, or a corrupt one).
     #[error("{} is not a zip archive: {source}", archive.display())]
-    NotZip { archive: PathBuf, source: ZipError },
+    NotZip {
+        /// The file that is not a zip archive.
+        archive: PathBuf,
+        /// What the zip reader found wrong.
+        source: ZipError,
+    },
+    /// The central directory lists two entries with exactly the same name.
     #[error(
         "{} has two or more entries of the same name: which one would be extracted is ambiguous",
         archive.display()
     )]
-    DuplicateNames { archive: PathBuf },
+    DuplicateNames {
+        /// The archive with the repeated name.
+        archive: PathBuf,
+    },
+    /// The archive has no `modelDescription.xml` at its root.
     #[error("{} is not an FMU: it has no {MODEL_DESCRIPTION} at its root", archive.display())]
-    NotAnFmu { archive: PathBuf },
+    NotAnFmu {
+        /// The archive that is not an FMU.
+        archive: PathBuf,
+    },
+    /// The archive lacks the root entry its kind requires (other than `modelDescription.xml`,
+    /// which is [`ArchiveError::NotAnFmu`]).
     #[error("{} has no {entry} at its root", archive.display())]
     MissingRoot {
+        /// The archive that lacks it.
         archive: PathBuf,
+        /// The required entry, for example `SystemStructure.ssd`.
         entry: &'static str,
     },
+    /// The archive has more entries than [`ExtractLimits::max_entries`].
     #[error("{} has {count} entries, more than the limit of {limit}", archive.display())]
     TooManyEntries {
+        /// The archive with too many entries.
         archive: PathBuf,
+        /// How many entries its central directory lists.
         count: usize,
+        /// [`ExtractLimits::max_entries`].
         limit: usize,
     },
+    /// One entry fails validation; nothing of the archive is extracted (or what was written
+    /// is removed).
     #[error("{}: entry \"{entry}\" {reason}", archive.display())]
     Rejected {
+        /// The archive that holds the entry.
         archive: PathBuf,
+        /// The entry's name as stored in the archive (lossily decoded as UTF-8).
         entry: String,
+        /// Why it is refused.
         reason: RejectReason,
     },
+    /// An entry's header or data could not be read (or decompressed).
     #[error("{}: cannot read entry \"{entry}\": {source}", archive.display())]
     ReadEntry {
+        /// The archive that holds the entry.
         archive: PathBuf,
+        /// The entry's name, or `#INDEX` when its header could not be read.
         entry: String,
+        /// What the zip reader found wrong.
         source: ZipError,
     },
+    /// A validated entry could not be written into the temporary folder.
     #[error("{}: cannot extract entry \"{entry}\" to {}: {source}", archive.display(), target.display())]
     WriteEntry {
+        /// The archive that holds the entry.
         archive: PathBuf,
+        /// The entry's name in the archive.
         entry: String,
+        /// The file or folder that could not be created or written.
         target: PathBuf,
+        /// The operating system's error.
         source: io::Error,
     },
+    /// The temporary folder to extract into could not be created.
     #[error("{}: cannot create a temporary folder: {source}", archive.display())]
-    TempDir { archive: PathBuf, source: io::Error },
+    TempDir {
+        /// The archive that was to be extracted.
+        archive: PathBuf,
+        /// The operating system's error.
+        source: io::Error,
+    },
 }
 
 /// An archive's contents, extracted into a temporary folder that is removed
@@ -154,9 +231,13 @@ impl ExtractedArchive {
 
 /// One validated entry, ready to be written.
 struct PlannedEntry {
+    /// Its index in the central directory.
     index: usize,
+    /// Its name as stored.
     name: String,
+    /// The checked path it is written to, relative to the target folder.
     relative: PathBuf,
+    /// Whether it is a folder (created) rather than a file (written).
     is_dir: bool,
 }
 

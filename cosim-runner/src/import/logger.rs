@@ -20,8 +20,11 @@ use super::binding::Status;
 pub struct LogLine {
     /// The instance name the FMU passed (normally the one it was given).
     pub instance: String,
+    /// The status the FMU logged the message with.
     pub status: Status,
+    /// The log category the FMU passed, for example `logStatusError`.
     pub category: String,
+    /// The message, formatted from the FMU's printf format and arguments.
     pub message: String,
 }
 
@@ -70,6 +73,8 @@ pub struct LogSink {
 }
 
 impl LogSink {
+    /// An empty sink that keeps the last `capacity` lines (at least one) and echoes those
+    /// `echo` selects to stderr.
     pub fn new(capacity: usize, echo: LogEcho) -> Self {
         let capacity = capacity.max(1);
         Self {
