@@ -14,33 +14,62 @@ use quick_xml::{Reader, XmlVersion};
 /// The parsed model description.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModelDescription {
+    /// `fmiVersion` of `<fmiModelDescription>` (always `"2.0"`: other versions are refused).
     pub fmi_version: String,
+    /// `modelName`.
     pub model_name: String,
+    /// `guid`: the fingerprint `fmi2Instantiate` must be given.
     pub guid: String,
+    /// `description`, if present.
     pub description: Option<String>,
+    /// `generationTool`, if present.
     pub generation_tool: Option<String>,
+    /// The `<CoSimulation>` element, if the FMU supports Co-Simulation.
     pub co_simulation: Option<CoSimulation>,
+    /// Whether a `<ModelExchange>` element is present (its attributes are not read).
     pub has_model_exchange: bool,
+    /// The `<DefaultExperiment>` element, if present.
     pub default_experiment: Option<DefaultExperiment>,
+    /// The `name` of each `<Unit>` of `<UnitDefinitions>`, in file order.
     pub unit_definitions: Vec<String>,
+    /// The `<Category>` elements of `<LogCategories>`, in file order.
     pub log_categories: Vec<LogCategory>,
+    /// The `<ScalarVariable>` elements of `<ModelVariables>`, in file order (the one-based
+    /// indices of the model structure count in this list).
     pub model_variables: Vec<ScalarVariable>,
+    /// The `<ModelStructure>` element.
     pub model_structure: ModelStructure,
 }
 
 /// The `<CoSimulation>` element: identifier and capability flags.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct CoSimulation {
+    /// `modelIdentifier`: the file name of the shared library under `binaries/<platform>/`
+    /// (without extension) and the prefix of its functions.
     pub model_identifier: String,
+    /// `needsExecutionTool`: the FMU needs its simulation tool to run.
     pub needs_execution_tool: bool,
+    /// `canHandleVariableCommunicationStepSize`: the step size may change between steps.
     pub can_handle_variable_communication_step_size: bool,
+    /// `canInterpolateInputs`: the FMU can interpolate inputs from their derivatives
+    /// (`fmi2SetRealInputDerivatives`).
     pub can_interpolate_inputs: bool,
+    /// `maxOutputDerivativeOrder`: the highest order `fmi2GetRealOutputDerivatives` serves
+    /// (0 when absent).
     pub max_output_derivative_order: u32,
+    /// `canRunAsynchronuously` (the standard's spelling): `fmi2DoStep` may return
+    /// `fmi2Pending`.
     pub can_run_asynchronuously: bool,
+    /// `canBeInstantiatedOnlyOncePerProcess`: a second instance in one process is not allowed.
     pub can_be_instantiated_only_once_per_process: bool,
+    /// `canNotUseMemoryManagementFunctions`: the FMU does not use the allocation callbacks.
     pub can_not_use_memory_management_functions: bool,
+    /// `canGetAndSetFMUstate`: `fmi2GetFMUstate`, `fmi2SetFMUstate` and `fmi2FreeFMUstate`
+    /// are served.
     pub can_get_and_set_fmu_state: bool,
+    /// `canSerializeFMUstate`: the `fmi2Serialize*` functions are served.
     pub can_serialize_fmu_state: bool,
+    /// `providesDirectionalDerivative`: `fmi2GetDirectionalDerivative` is served.
     pub provides_directional_derivative: bool,
 }
 
@@ -69,17 +98,27 @@ impl CoSimulation {
     }
 }
 
+/// The `<DefaultExperiment>` element: the run the FMU's author suggests; each attribute is
+/// `None` when absent.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct DefaultExperiment {
+    /// `startTime` \[s\].
     pub start_time: Option<f64>,
+    /// `stopTime` \[s\].
     pub stop_time: Option<f64>,
+    /// `tolerance`: the relative tolerance of the FMU's solver (dimensionless).
     pub tolerance: Option<f64>,
+    /// `stepSize`: the suggested communication step size \[s\].
     pub step_size: Option<f64>,
 }
 
+/// A `<Category>` of `<LogCategories>`: a category the FMU may log under, which
+/// `fmi2SetDebugLogging` can select.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct LogCategory {
+    /// `name`, for example `logStatusError`.
     pub name: String,
+    /// `description`, if present.
     pub description: Option<String>,
 }
 
@@ -88,37 +127,62 @@ pub use fmi2_sys::{BaseType, Causality, Initial, Variability};
 /// The type element of a variable with its type-specific attributes.
 #[derive(Debug, Clone, PartialEq)]
 pub enum VariableKind {
+    /// `<Real>`.
     Real {
+        /// `start`, in the variable's `unit`.
         start: Option<f64>,
+        /// `unit`, the name of a unit of `<UnitDefinitions>` (for example `rad/s`).
         unit: Option<String>,
+        /// `min`, in the variable's `unit`.
         min: Option<f64>,
+        /// `max`, in the variable's `unit`.
         max: Option<f64>,
+        /// `declaredType`: the name of a `<SimpleType>` the variable takes defaults from.
         declared_type: Option<String>,
+        /// `derivative`: the one-based index (into `model_variables`) of the state this
+        /// variable is the time derivative of.
         derivative: Option<usize>,
     },
+    /// `<Integer>`.
     Integer {
+        /// `start`.
         start: Option<i32>,
+        /// `min`.
         min: Option<i32>,
+        /// `max`.
         max: Option<i32>,
+        /// `declaredType`: the name of a `<SimpleType>` the variable takes defaults from.
         declared_type: Option<String>,
     },
+    /// `<Boolean>`.
     Boolean {
+        /// `start`.
         start: Option<bool>,
+        /// `declaredType`: the name of a `<SimpleType>`.
         declared_type: Option<String>,
     },
+    /// `<String>`.
     String {
+        /// `start`.
         start: Option<String>,
+        /// `declaredType`: the name of a `<SimpleType>`.
         declared_type: Option<String>,
     },
+    /// `<Enumeration>`, served as an Integer.
     Enumeration {
+        /// `start`: the value of an item of the declared type.
         start: Option<i32>,
+        /// `min`.
         min: Option<i32>,
+        /// `max`.
         max: Option<i32>,
+        /// `declaredType` (required): the `<SimpleType>` that lists the items.
         declared_type: String,
     },
 }
 
 impl VariableKind {
+    /// The base type of this type element.
     pub fn base_type(&self) -> BaseType {
         match self {
             Self::Real { .. } => BaseType::Real,
@@ -130,25 +194,41 @@ impl VariableKind {
     }
 }
 
+/// A `<ScalarVariable>` of `<ModelVariables>` with its type element.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ScalarVariable {
+    /// `name`, unique in the model description.
     pub name: String,
+    /// `valueReference`: the handle of the `fmi2Get*`/`fmi2Set*` functions.
     pub value_reference: u32,
+    /// `description`, if present.
     pub description: Option<String>,
+    /// `causality` (`local` when absent, as the standard defaults it).
     pub causality: Causality,
+    /// `variability` (`continuous` when absent, as the standard defaults it).
     pub variability: Variability,
+    /// `initial`, if present.
     pub initial: Option<Initial>,
+    /// The type element and its attributes.
     pub kind: VariableKind,
     /// Line of the `<ScalarVariable>` element in the file.
     pub line: usize,
 }
 
+/// An entry of `dependenciesKind` of an `<Unknown>`: how the unknown depends on the
+/// corresponding entry of `dependencies`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum DependencyKind {
+    /// `dependent`: a functional dependency of no restricted kind.
     Dependent,
+    /// `constant`: a linear dependency with a constant factor.
     Constant,
+    /// `fixed`: a linear dependency with a factor fixed after initialization.
     Fixed,
+    /// `tunable`: a linear dependency with a factor that changes only when tunable
+    /// parameters do.
     Tunable,
+    /// `discrete`: a linear dependency with a factor that changes only at events.
     Discrete,
 }
 
@@ -159,62 +239,110 @@ pub struct Unknown {
     pub index: usize,
     /// One-based indices; `None` when the attribute is absent (depends on all).
     pub dependencies: Option<Vec<usize>>,
+    /// One kind per entry of `dependencies`; `None` when the attribute is absent.
     pub dependencies_kind: Option<Vec<DependencyKind>>,
+    /// Line of the `<Unknown>` element in the file (one-based).
     pub line: usize,
 }
 
+/// The `<ModelStructure>` element.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct ModelStructure {
+    /// `<Outputs>`: one unknown per variable of causality output.
     pub outputs: Vec<Unknown>,
+    /// `<Derivatives>`: one unknown per state derivative.
     pub derivatives: Vec<Unknown>,
+    /// `<InitialUnknowns>`: the unknowns of initialization mode.
     pub initial_unknowns: Vec<Unknown>,
 }
 
 /// What went wrong, without the location.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum ErrorKind {
+    /// The text is not well-formed XML (or an attribute value cannot be unescaped); holds
+    /// quick-xml's message, with the element where known.
     #[error("malformed XML: {0}")]
     Xml(String),
+    /// The root element is not `<fmiModelDescription>`; holds its name.
     #[error("root element is <{0}>, expected <fmiModelDescription>")]
     WrongRoot(String),
+    /// The text has no root element.
     #[error("no root element <fmiModelDescription>")]
     NoRoot,
+    /// `fmiVersion` is not `2.0`; holds the value found.
     #[error("fmiVersion=\"{0}\" is not supported, expected \"2.0\"")]
     WrongVersion(String),
+    /// An attribute the standard requires is absent.
     #[error("missing attribute {attribute} of {element}")]
     MissingAttribute {
+        /// The attribute's name, for example `valueReference`.
         attribute: &'static str,
+        /// The element that lacks it, for example `ScalarVariable "theta"`.
         element: String,
     },
+    /// An attribute's value does not parse as its type or is not one of its allowed values.
     #[error("attribute {attribute}=\"{value}\" of {element} is not {expected}")]
     BadAttribute {
+        /// The attribute's name.
         attribute: &'static str,
+        /// Its value as written.
         value: String,
+        /// The element that carries it, for example `Real of ScalarVariable "theta"`.
         element: String,
+        /// What the value must be, for example `an unsigned integer`.
         expected: &'static str,
     },
+    /// A `<ScalarVariable>` has none of the five type elements.
     #[error("{element} has no type element (Real, Integer, Boolean, String or Enumeration)")]
-    MissingType { element: String },
+    MissingType {
+        /// The variable, as `ScalarVariable "NAME"`.
+        element: String,
+    },
+    /// A `<ScalarVariable>` has two or more type elements.
     #[error("{element} has more than one type element")]
-    DuplicateType { element: String },
+    DuplicateType {
+        /// The variable, as `ScalarVariable "NAME"`.
+        element: String,
+    },
+    /// Two `<ScalarVariable>`s have the same name.
     #[error("variable name \"{name}\" is already used at line {first_line}")]
-    DuplicateName { name: String, first_line: usize },
+    DuplicateName {
+        /// The repeated name.
+        name: String,
+        /// The line (one-based) of the first variable with that name.
+        first_line: usize,
+    },
+    /// An `index` or `dependencies` entry of an `<Unknown>` is 0 or larger than the number of
+    /// variables.
     #[error("index {index} of {element} does not refer to one of the {count} variables")]
     IndexOutOfRange {
+        /// The one-based index found.
         index: usize,
+        /// The element, as `Unknown in Outputs` (or `Derivatives`, `InitialUnknowns`).
         element: String,
+        /// The number of variables of `<ModelVariables>`.
         count: usize,
     },
+    /// An `<Unknown>` has `dependencies` and `dependenciesKind` of different lengths.
     #[error("{element} has {dependencies} dependencies but {kinds} dependenciesKind entries")]
     DependencyKindCount {
+        /// The element, as `Unknown index="I"`.
         element: String,
+        /// The number of entries of `dependencies`.
         dependencies: usize,
+        /// The number of entries of `dependenciesKind`.
         kinds: usize,
     },
+    /// Elements are nested deeper than [`MAX_DEPTH`].
     #[error(
         "<{element}> is nested deeper than {limit} elements, the limit (a model description needs 4)"
     )]
-    TooDeep { element: String, limit: usize },
+    TooDeep {
+        /// The element that went past the limit.
+        element: String,
+        /// [`MAX_DEPTH`].
+        limit: usize,
+    },
 }
 
 /// The deepest nesting of elements accepted: FMI 2.0 needs 4 levels
@@ -226,8 +354,11 @@ pub const MAX_DEPTH: usize = 256;
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("{file}:{line}: {kind}")]
 pub struct ModelDescriptionError {
+    /// The name the caller gave the text (normally `modelDescription.xml`).
     pub file: String,
+    /// The line (one-based) of the element or attribute at fault.
     pub line: usize,
+    /// What is wrong there.
     pub kind: ErrorKind,
 }
 
