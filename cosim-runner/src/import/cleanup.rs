@@ -29,8 +29,12 @@ const PID_MARKER: &str = "-pid";
 /// Why the signal cleanup could not be installed.
 #[derive(Debug, thiserror::Error)]
 pub enum CleanupError {
+    /// `pthread_sigmask` could not block SIGINT and SIGTERM in the calling thread; holds the
+    /// error number it returned.
     #[error("cannot block SIGINT and SIGTERM (error {0})")]
     Mask(i32),
+    /// The thread that waits for the signals could not be spawned; holds the operating
+    /// system's error.
     #[error("cannot start the signal thread: {0}")]
     Thread(std::io::Error),
 }

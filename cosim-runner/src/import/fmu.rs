@@ -42,33 +42,72 @@ pub struct OpenOptions {
 /// Errors of opening an `.fmu`; each names the archive.
 #[derive(Debug, thiserror::Error)]
 pub enum FmuError {
+    /// The archive could not be opened or extracted safely.
     #[error(transparent)]
     Archive(#[from] ArchiveError),
+    /// The extracted `modelDescription.xml` could not be read (or is not UTF-8).
     #[error("{}: cannot read {MODEL_DESCRIPTION}: {source}", archive.display())]
-    ReadDescription { archive: PathBuf, source: io::Error },
+    ReadDescription {
+        /// The `.fmu` file being opened.
+        archive: PathBuf,
+        /// The operating system's error.
+        source: io::Error,
+    },
+    /// `modelDescription.xml` is not a valid FMI 2.0 model description.
     #[error("{}: {source}", archive.display())]
     ModelDescription {
+        /// The `.fmu` file being opened.
         archive: PathBuf,
+        /// The line and fault in the model description.
         source: Box<ModelDescriptionError>,
     },
+    /// The model description has no `<CoSimulation>` element.
     #[error("{}: not a Co-Simulation FMU ({MODEL_DESCRIPTION} has no <CoSimulation> element)", archive.display())]
-    NotCoSimulation { archive: PathBuf },
+    NotCoSimulation {
+        /// The `.fmu` file being opened.
+        archive: PathBuf,
+    },
+    /// `modelIdentifier` is not a C identifier, so it names neither a library file nor the
+    /// prefix of its functions.
     #[error("{}: modelIdentifier \"{identifier}\" is not a C identifier", archive.display())]
     BadModelIdentifier {
+        /// The `.fmu` file being opened.
         archive: PathBuf,
+        /// The `modelIdentifier` of `<CoSimulation>` as written.
         identifier: String,
     },
+    /// The archive has no shared library for this platform.
     #[error("{}: no binary for {PLATFORM}: {} is missing", archive.display(), expected.display())]
-    MissingBinary { archive: PathBuf, expected: PathBuf },
+    MissingBinary {
+        /// The `.fmu` file being opened.
+        archive: PathBuf,
+        /// The library's path inside the archive, `binaries/<platform>/<modelIdentifier>.<ext>`.
+        expected: PathBuf,
+    },
+    /// The library could not be loaded or does not export every function the importer binds.
     #[error("{}: {source}", archive.display())]
     Binding {
+        /// The `.fmu` file being opened.
         archive: PathBuf,
+        /// Why loading or binding failed.
         source: BindingError,
     },
+    /// The library's `fmi2GetVersion` does not return `"2.0"`.
     #[error("{}: fmi2GetVersion returns \"{found}\", expected \"2.0\"", archive.display())]
-    WrongVersion { archive: PathBuf, found: String },
+    WrongVersion {
+        /// The `.fmu` file being opened.
+        archive: PathBuf,
+        /// What `fmi2GetVersion` returned.
+        found: String,
+    },
+    /// The library's `fmi2GetTypesPlatform` does not return `"default"`.
     #[error("{}: fmi2GetTypesPlatform returns \"{found}\", expected \"default\"", archive.display())]
-    WrongTypesPlatform { archive: PathBuf, found: String },
+    WrongTypesPlatform {
+        /// The `.fmu` file being opened.
+        archive: PathBuf,
+        /// What `fmi2GetTypesPlatform` returned.
+        found: String,
+    },
 }
 
 /// Everything an instance needs from its FMU. Field order is drop order:
