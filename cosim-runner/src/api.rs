@@ -22,31 +22,54 @@ pub enum ScenarioSource<'a> {
     /// A JSON scenario file (format: SCENARIOS.md).
     File(&'a Path),
     /// JSON scenario text; `origin` names it in errors as a file would be named.
-    Json { text: &'a str, origin: &'a Path },
+    Json {
+        /// The scenario as JSON.
+        text: &'a str,
+        /// The name errors give the text, as if it were a file.
+        origin: &'a Path,
+    },
 }
 
 /// Why a scenario could not be had or prepared; displays as the CLI's one-line message
 /// (without the program name).
 #[derive(Debug, thiserror::Error)]
 pub enum ApiError {
+    /// No built-in scenario has the name asked for; holds that name.
     #[error("scenario \"{0}\": no such built-in scenario (see `cosim-runner list`)")]
     UnknownScenario(String),
+    /// The scenario file or JSON text could not be read or parsed.
     #[error(transparent)]
     Scenario(#[from] ScenarioError),
+    /// The scenario, with its overrides applied, fails its checks (time grid, name, step
+    /// rejection).
     #[error("scenario \"{scenario}\": {field}: {reason}")]
     Invalid {
+        /// The scenario's name.
         scenario: String,
+        /// The scenario field at fault, for example `stop`.
         field: &'static str,
+        /// What is wrong with its value.
         reason: String,
     },
     /// The scenario's parameters do not make a native loop for the stability analysis.
     #[error("scenario \"{scenario}\": {reason}")]
-    Setup { scenario: String, reason: String },
+    Setup {
+        /// The scenario's name.
+        scenario: String,
+        /// Which parameter does not fit the native loop, and why.
+        reason: String,
+    },
+    /// A `--set` assignment is not `plant.NAME=VALUE` or `controller.NAME=VALUE` with a
+    /// number, `true` or `false`.
     #[error("--set {assignment}: {reason}")]
     Set {
+        /// The assignment as given on the command line.
         assignment: String,
+        /// What is wrong with it, for example `no variable name`.
         reason: &'static str,
     },
+    /// The scenario relies on a default FMU (`dist/FlexibleLink.fmu` or `dist/FuzzyTSMC.fmu`)
+    /// that has not been built; holds its path.
     #[error(
         "{}: no such file: build the FMUs with `make fmus` in the repository, or pass --plant \
          and --controller",
@@ -55,12 +78,20 @@ pub enum ApiError {
     MissingDefaultFmu(PathBuf),
     /// A variation of a sweep that cannot run, refused before any run.
     #[error("sweep: run {index}: {reason}")]
-    Variation { index: usize, reason: String },
+    Variation {
+        /// The run's index in the sweep (zero-based).
+        index: usize,
+        /// Why it cannot run.
+        reason: String,
+    },
     /// A variation of a sweep whose plant is not a valid arm, refused before any run.
     #[error("sweep: run {index} ({variation:?}): plant {reason}")]
     Plant {
+        /// The run's index in the sweep (zero-based).
         index: usize,
+        /// The variation of that run.
         variation: Variation,
+        /// Which plant parameter is out of range, and why.
         reason: String,
     },
 }

@@ -20,24 +20,37 @@ pub const DEFAULT_CONTROLLER_FMU: &str = "dist/FuzzyTSMC.fmu";
 /// Errors of reading a scenario file; each names the file.
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
+    /// The scenario file could not be read (or is not UTF-8).
     #[error("{}: cannot read: {source}", file.display())]
     Read {
+        /// The scenario file that could not be read.
         file: PathBuf,
+        /// The operating system's error.
         source: std::io::Error,
     },
+    /// The text is not JSON, or not the JSON of a scenario (an unknown key, a value of the
+    /// wrong type).
     #[error("{}:{line}:{column}: {path}{message}", file.display(), path = at_path(.path))]
     Parse {
+        /// The scenario file (or the name given to the JSON text).
         file: PathBuf,
+        /// The line of the fault (one-based).
         line: usize,
+        /// The column of the fault (one-based).
         column: usize,
         /// Key path of the value at fault (`checks.tolerances.decrease`), when known.
         path: Option<String>,
+        /// serde_json's message without its location.
         message: String,
     },
+    /// The scenario parses but fails its checks (time grid, name, step rejection).
     #[error("{}: {field}: {reason}", file.display())]
     Invalid {
+        /// The scenario file (or the name given to the JSON text).
         file: PathBuf,
+        /// The scenario field at fault, for example `step`.
         field: &'static str,
+        /// What is wrong with its value.
         reason: String,
     },
 }
@@ -73,7 +86,9 @@ impl fmt::Display for Coupling {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum ParameterValue {
+    /// `true` or `false`, for a Boolean variable.
     Bool(bool),
+    /// A JSON number, for a Real or Integer variable, in the variable's unit.
     Number(f64),
 }
 
@@ -147,6 +162,7 @@ pub struct Tolerances {
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Checks {
+    /// The checks' numerical tolerances.
     #[serde(default)]
     pub tolerances: Tolerances,
     /// Check name -> expected to hold; checks not named keep the verifier's default.
@@ -166,35 +182,46 @@ pub struct StepRejection {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
+    /// The name runs, reports and errors go by; must not be empty.
     pub name: String,
+    /// What the scenario does, in a sentence or two.
     #[serde(default)]
     pub description: String,
     /// The claim of the paper this scenario reproduces or tests.
     #[serde(default)]
     pub paper_claim: String,
+    /// The plant FMU and its parameters.
     #[serde(default)]
     pub plant: Component,
+    /// The controller FMU and its parameters.
     #[serde(default)]
     pub controller: Component,
     /// `[from, to]` pairs such as `["plant.theta", "controller.theta"]`; the standard wiring
     /// of [`standard_connections`] when absent.
     #[serde(default = "standard_connections")]
     pub connections: Vec<[String; 2]>,
+    /// Start time \[s\] (0 when absent).
     #[serde(default)]
     pub start: f64,
+    /// Stop time \[s\] ([`default_stop`] when absent).
     #[serde(default = "default_stop")]
     pub stop: f64,
+    /// Communication step size \[s\] ([`default_step`] when absent); `stop - start` must be a
+    /// whole number of steps.
     #[serde(default = "default_step")]
     pub step: f64,
+    /// How the FMUs exchange values at each communication point.
     #[serde(default)]
     pub coupling: Coupling,
     /// Variables recorded in addition to the connected ones and to [`default_record`]
     /// (`"controller.s"`), after them.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub record: Vec<String>,
+    /// The verifier's tolerances and expectations.
     #[serde(default)]
     pub checks: Checks,
-    /// Time after which the verifier's sliding-phase checks apply; its default when absent.
+    /// Time \[s\] after which the verifier's sliding-phase checks apply; its default when
+    /// absent.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub settle_time: Option<f64>,
     /// Off when absent.
