@@ -18,6 +18,8 @@ const MAX_XML_BYTES: u64 = 64 << 20;
 /// An SSP archive read into a system whose FMU paths point into the extracted archive, which
 /// lives as long as this value; the FMUs are opened (and checked) once.
 pub struct SspSystem {
+    /// The system the archive describes, with each instance's `fmu` inside the extracted
+    /// archive.
     pub system: System,
     /// The opened FMUs, one per instance, in order.
     pub fmus: Vec<Fmu>,

@@ -13,7 +13,10 @@ const MAX_DEPTH: usize = 256;
 pub struct Node {
     /// Local name (`Component` for `ssd:Component`).
     pub name: String,
+    /// `(local name, normalized value with entities resolved)` of each attribute, in document
+    /// order.
     pub attributes: Vec<(String, String)>,
+    /// The child elements, in document order (text is dropped).
     pub children: Vec<Node>,
     /// 1-based line of the start tag.
     pub line: usize,
@@ -42,7 +45,10 @@ impl Node {
 /// Why a text is not well-formed XML, at `line`.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct XmlError {
+    /// The line (one-based) where the parser stopped.
     pub line: usize,
+    /// What is wrong: quick-xml's message (naming the element or attribute where known), a
+    /// nesting too deep, a second root, an unclosed element or no root.
     pub message: String,
 }
 
