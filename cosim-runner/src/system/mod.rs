@@ -101,7 +101,9 @@ pub struct Bounds {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct System {
+    /// The name runs, reports and errors go by.
     pub name: String,
+    /// What the system does, in a sentence or two.
     #[serde(default)]
     pub description: String,
     /// The FMU instances, at least one.
@@ -114,12 +116,17 @@ pub struct System {
     /// the model descriptions' output dependencies when absent ([`wiring::step_order`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub order: Option<Vec<String>>,
+    /// Start time \[s\] (0 when absent).
     #[serde(default)]
     pub start: f64,
+    /// Stop time \[s\] ([`default_stop`] when absent).
     #[serde(default = "default_stop")]
     pub stop: f64,
+    /// Communication step size \[s\] ([`default_step`] when absent); `stop - start` must be a
+    /// whole number of steps.
     #[serde(default = "default_step")]
     pub step: f64,
+    /// Gauss-Seidel (in [`System::order`]) or Jacobi.
     #[serde(default)]
     pub coupling: Coupling,
     /// Record one row every `output_interval` seconds (a whole number of steps) and at the last
@@ -138,8 +145,8 @@ pub struct System {
     /// Tolerances and expectations of the checks, as in a scenario.
     #[serde(default)]
     pub checks: Checks,
-    /// Time after which the sliding-phase and tracking checks apply; the verifier's default
-    /// when absent.
+    /// Time \[s\] after which the sliding-phase and tracking checks apply; the verifier's
+    /// default when absent.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub settle_time: Option<f64>,
 }

@@ -35,8 +35,9 @@ pub struct SystemOutput {
     pub order: Vec<String>,
     /// With plant-side checks: the `FlexibleLink` instance and the one driving its `u`.
     pub plant_side: Option<(usize, Option<usize>)>,
-    /// Per instance, the model name and GUID of its model description.
+    /// Per instance, the `modelName` of its model description.
     pub model_names: Vec<String>,
+    /// Per instance, the `guid` of its model description.
     pub guids: Vec<String>,
     /// Communication steps taken.
     pub steps: u64,

@@ -15,8 +15,11 @@ use super::{split_endpoint, System};
 /// The value type of an exchanged or recorded variable.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Kind {
+    /// A Real, passed with `fmi2GetReal`/`fmi2SetReal`.
     Real,
+    /// An Integer or Enumeration, passed with `fmi2GetInteger`/`fmi2SetInteger`.
     Integer,
+    /// A Boolean, passed with `fmi2GetBoolean`/`fmi2SetBoolean`.
     Boolean,
 }
 
@@ -34,17 +37,24 @@ impl Kind {
 /// Value references of the variables of one type passed from one instance to another.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct Channel {
+    /// The outputs read from the source instance, in connection order.
     pub sources: Vec<u32>,
+    /// The inputs of the target instance they are written to, one per source.
     pub targets: Vec<u32>,
 }
 
 /// Everything passed from instance `from` to instance `to`.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Transfer {
+    /// The source instance's index in the system's `instances`.
     pub from: usize,
+    /// The target instance's index in the system's `instances`.
     pub to: usize,
+    /// The Real variables passed.
     pub real: Channel,
+    /// The Integer (and Enumeration) variables passed.
     pub integer: Channel,
+    /// The Boolean variables passed.
     pub boolean: Channel,
 }
 
@@ -61,8 +71,11 @@ impl Transfer {
 /// One recorded column: the instance, the type and the value reference.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Column {
+    /// The instance's index in the system's `instances`.
     pub instance: usize,
+    /// The variable's value type, which picks the `fmi2Get*` function.
     pub kind: Kind,
+    /// The variable's value reference in that instance's FMU.
     pub vr: u32,
 }
 
@@ -77,6 +90,7 @@ pub struct SystemWiring {
     /// Recorded columns after `time`: every instance's outputs (Real, Integer, Boolean, in
     /// model-description order), then the system's `record`.
     pub columns: Vec<String>,
+    /// The variable read for each of `columns` after `time`, in the same order.
     pub recorded: Vec<Column>,
     /// The Gauss-Seidel step order, as instance indices.
     pub order: Vec<usize>,
