@@ -21,6 +21,8 @@
 //! cross-checks it against central differences of the native right-hand side), discretised
 //! exactly over the step ([`jacobian_with_plant`]).
 
+#![deny(missing_docs)]
+
 pub mod plant_jacobian;
 pub mod plot;
 pub mod setup;
@@ -73,6 +75,8 @@ pub struct Stability {
 /// The closed loop's state at a communication point (module documentation).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LoopState {
+    /// The plant's state: hub angle \[rad\] and rate \[rad/s\], modal coordinates \[m\] and
+    /// rates \[m/s\].
     pub arm: ArmState,
     /// The controller's last outputs, which hold `u`, `p_f` (`p`) and `p_scheduled`.
     pub outputs: Outputs,

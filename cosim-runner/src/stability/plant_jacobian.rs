@@ -68,27 +68,51 @@ impl PlantJacobian {
 /// Why the plant's Jacobian could not be had from the FMU, or not used.
 #[derive(Debug, thiserror::Error)]
 pub enum PlantJacobianError {
+    /// The scenario's parameters do not make the native loop (arm or controller).
     #[error("{0}")]
     Native(#[from] NativeError),
+    /// The plant FMU could not be opened.
     #[error("{0}")]
     Open(#[from] FmuError),
+    /// An FMI call to the plant (instantiation, initialization, Set or
+    /// `fmi2GetDirectionalDerivative`) failed.
     #[error("{0}")]
     Call(#[from] FmiError),
+    /// The plant FMU lacks a variable the Jacobian needs (a state, its derivative, the
+    /// input), or a scenario parameter does not fit its variable's type.
     #[error("plant FMU \"{model}\": {reason}")]
-    Variable { model: String, reason: String },
+    Variable {
+        /// `modelName` of the plant's model description.
+        model: String,
+        /// Which variable, and what is wrong with it.
+        reason: String,
+    },
     #[error(
         "the plant FMU's Jacobian differs from the runner's central differences by \
          {difference:e} of a row's scale (more than {tolerance:e})"
     )]
-    Disagrees { difference: f64, tolerance: f64 },
+    /// The FMU's Jacobian differs from the runner's central differences by more than
+    /// [`CROSS_CHECK_TOLERANCE`] (or by NaN).
+    Disagrees {
+        /// [`PlantJacobian::relative_difference`] of the two (dimensionless).
+        difference: f64,
+        /// [`CROSS_CHECK_TOLERANCE`] (dimensionless).
+        tolerance: f64,
+    },
     #[error(
         "the plant Jacobian is {rows} x {columns} with {inputs} input entries; the loop has \
          {states} plant states"
     )]
+    /// A plant Jacobian handed to the loop's linearisation does not have one row and one
+    /// column per active plant state.
     Shape {
+        /// The loop's active plant states, `2 + 2 N`.
         states: usize,
+        /// Rows of `A`.
         rows: usize,
+        /// Columns of `A`.
         columns: usize,
+        /// Entries of `b`.
         inputs: usize,
     },
 }
@@ -282,7 +306,10 @@ pub fn from_fmu(
 /// runner's central differences ([`from_central_differences`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct CheckedPlantJacobian {
+    /// The FMU's Jacobian.
     pub jacobian: PlantJacobian,
+    /// Its [`PlantJacobian::relative_difference`] from the central differences
+    /// (dimensionless, at most [`CROSS_CHECK_TOLERANCE`]).
     pub relative_difference: f64,
 }
 

@@ -29,7 +29,10 @@ fn rate_label(v: f64) -> String {
 /// One line of the map: its label and `(h, growth rate)` points.
 #[derive(Debug, Clone)]
 pub struct MapLine {
+    /// The legend entry, the plant variant (`m_p = 0.5 kg`).
     pub label: String,
+    /// `(h, ln|lambda| / h)`: the communication step \[s\] and the growth rate of the least
+    /// stable mode \[1/s\] at that step.
     pub points: Vec<(f64, f64)>,
 }
 

@@ -7,10 +7,15 @@ use crate::scenario::{ParameterValue, Scenario};
 /// `beta_s` (s).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Variation {
+    /// Tip payload `m_p` \[kg\].
     pub payload: f64,
+    /// Link length `L` \[m\].
     pub length: f64,
+    /// Disturbance amplitude `d0` \[N m\].
     pub d0: f64,
+    /// Bending stiffness `EI` \[N m^2\].
     pub stiffness: f64,
+    /// Stiffness-proportional damping `beta_s` \[s\].
     pub damping: f64,
 }
 
@@ -35,21 +40,33 @@ pub enum VariationSet {
     /// Every combination of the listed values, payload slowest, then length, `d0`, `EI`,
     /// `beta_s` fastest.
     Grid {
+        /// Tip payloads `m_p` \[kg\].
         payload: Vec<f64>,
+        /// Link lengths `L` \[m\].
         length: Vec<f64>,
+        /// Disturbance amplitudes `d0` \[N m\].
         d0: Vec<f64>,
+        /// Bending stiffnesses `EI` \[N m^2\].
         stiffness: Vec<f64>,
+        /// Stiffness-proportional dampings `beta_s` \[s\].
         damping: Vec<f64>,
     },
     /// `runs` draws, uniform in each `[min, max]`, from a seeded generator (reproducible):
     /// per run payload, length, `d0`, `EI`, `beta_s` in that order.
     MonteCarlo {
+        /// The number of draws.
         runs: usize,
+        /// The generator's seed: the same seed gives the same draws.
         seed: u64,
+        /// `[min, max]` of the tip payload `m_p` \[kg\].
         payload: [f64; 2],
+        /// `[min, max]` of the link length `L` \[m\].
         length: [f64; 2],
+        /// `[min, max]` of the disturbance amplitude `d0` \[N m\].
         d0: [f64; 2],
+        /// `[min, max]` of the bending stiffness `EI` \[N m^2\].
         stiffness: [f64; 2],
+        /// `[min, max]` of the stiffness-proportional damping `beta_s` \[s\].
         damping: [f64; 2],
     },
 }

@@ -15,7 +15,9 @@ use super::summary::SummaryRow;
 /// The rows of a sweep, in run order, and how long it took.
 #[derive(Debug)]
 pub struct SweepOutcome {
+    /// One row per variation, in the variations' order, completed or failed.
     pub rows: Vec<SummaryRow>,
+    /// The worker threads the runs were spread over.
     pub threads: usize,
     /// Wall time from the first archive opened to the last run finished.
     pub elapsed: Duration,

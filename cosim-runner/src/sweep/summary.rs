@@ -13,9 +13,13 @@ use super::grid::Variation;
 /// What one run of a sweep is summarised by.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SummaryRow {
+    /// The run's index in the sweep (zero-based).
     pub index: usize,
+    /// Tip payload `m_p` (kg).
     pub payload: f64,
+    /// Link length `L` (m).
     pub length: f64,
+    /// Disturbance amplitude `d0` (N m).
     pub d0: f64,
     /// Bending stiffness `EI` (N m^2).
     pub stiffness: f64,
@@ -25,11 +29,16 @@ pub struct SummaryRow {
     pub steps: u64,
     /// `max |e|` after the settle time (rad).
     pub max_abs_e_after_settle: f64,
+    /// Measured reaching time `t_reach - t0` (s): from the first communication point to the
+    /// first with `|s| <= eps_s` (infinite if never reached).
     pub reaching_time: f64,
+    /// The verifier's bound `t_r` on it (s), docs/model.md, section 'Finite-time bounds'.
     pub reaching_time_bound: f64,
     /// `reaching_time <= reaching_time_bound`.
     pub reached_within_bound: bool,
+    /// The verifier's checks that held.
     pub checks_held: usize,
+    /// The verifier's checks run.
     pub checks_total: usize,
     /// Checks expected to hold that failed.
     pub unexpected_failures: usize,
