@@ -9,6 +9,8 @@
 //! systems of any FMUs and wiring, [`ssp`] reads and writes them as SSP 1.0 archives. [`api`]
 //! holds the entry points the CLI shares with other front ends (the Python package).
 
+#![deny(clippy::undocumented_unsafe_blocks)]
+
 pub mod api;
 pub mod import;
 pub mod master;

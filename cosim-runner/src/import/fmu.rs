@@ -2,6 +2,8 @@
 //! `modelDescription.xml` parsed and its library loaded; and [`FmuError`], why
 //! opening one failed. Instances are made by [`super::Instance::new`].
 
+#![deny(missing_docs)]
+
 use std::ffi::CString;
 use std::fmt;
 use std::fs;
