@@ -39,9 +39,12 @@ pub fn run_with_peak_memory<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> (i32, i64)
         .expect("the binary runs");
     let pid = i32::try_from(child.id()).expect("a pid fits an i32");
     let mut status = 0;
-    // SAFETY: rusage is plain data, written by wait4 for the child started above.
+    // SAFETY: rusage is plain data (integers and timevals), for which all zeros is valid.
     let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
-    assert_eq!(unsafe { libc::wait4(pid, &mut status, 0, &mut usage) }, pid);
+    // SAFETY: `status` and `usage` are live, writable locals; `pid` is the child started
+    // above, which has not been waited for, so wait4 reaps it and writes only those two.
+    let reaped = unsafe { libc::wait4(pid, &mut status, 0, &mut usage) };
+    assert_eq!(reaped, pid);
     assert!(libc::WIFEXITED(status), "status {status}");
     (libc::WEXITSTATUS(status), usage.ru_maxrss * 1024)
 }
