@@ -465,6 +465,46 @@ pub trait Model: VariableAccess + Send + std::any::Any {
     }
 }
 
+/// A model with its type's `Any::type_id`, taken once when the model is put in: what the
+/// layer tests the plan of a Get or Set against on every call before it reads or writes the
+/// model's `f64` fields in place ([`crate::table::RealPlan::read_in_place`]), without a
+/// virtual call for the type on each. The fields are private, so that the two cannot part:
+/// every model an instance runs (at instantiation, `fmi2Reset`, `fmi2SetFMUstate`) comes in
+/// through [`ModelBox::new`], which takes the type of the model it is given.
+pub struct ModelBox {
+    model: Box<dyn Model>,
+    type_id: std::any::TypeId,
+}
+
+impl ModelBox {
+    /// `model` with the type id of the model behind the box (not of the box).
+    pub fn new(model: Box<dyn Model>) -> Self {
+        let type_id = std::any::Any::type_id(model.as_ref());
+        ModelBox { model, type_id }
+    }
+
+    /// `Any::type_id` of the model.
+    #[inline(always)]
+    pub fn type_id(&self) -> std::any::TypeId {
+        self.type_id
+    }
+}
+
+impl std::ops::Deref for ModelBox {
+    type Target = dyn Model;
+    #[inline(always)]
+    fn deref(&self) -> &(dyn Model + 'static) {
+        self.model.as_ref()
+    }
+}
+
+impl std::ops::DerefMut for ModelBox {
+    #[inline(always)]
+    fn deref_mut(&mut self) -> &mut (dyn Model + 'static) {
+        self.model.as_mut()
+    }
+}
+
 /// The continuous-time side of a model whose table declares state derivatives
 /// ([`Variable::derivative_of`]): its state vector `x`, in the order of the table's state
 /// derivatives, the derivatives `x' = f(t, x, u)`, and the exact partial derivatives of its

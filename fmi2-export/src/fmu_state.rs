@@ -258,7 +258,7 @@ impl crate::instance::Instance {
         Ok(SavedState::capture(
             self.definition,
             self.progress,
-            self.model.as_ref(),
+            &*self.model,
         ))
     }
 
@@ -272,7 +272,7 @@ impl crate::instance::Instance {
                 self.interface.name()
             )));
         }
-        self.model = saved.model.clone_box();
+        self.model = crate::definition::ModelBox::new(saved.model.clone_box());
         self.progress = saved.progress;
         if self.interface == crate::fsm::Interface::ModelExchange {
             // The time of `fmi2SetTime` is the layer's; the model gets it back.

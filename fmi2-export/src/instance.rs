@@ -13,15 +13,15 @@
 use std::path::PathBuf;
 
 use crate::definition::{
-    BaseType, Causality, FmuDefinition, Initial, Model, ModelError, ValueReference, Variability,
-    Variable, VariableType,
+    BaseType, Causality, FmuDefinition, Initial, Model, ModelBox, ModelError, ValueReference,
+    Variability, Variable, VariableType,
 };
 use crate::fmu_state::OwnedStates;
 use crate::fsm::{check_get, check_set, Call, FsmState, Interface};
 use crate::logging::{Logger, LOG_EVENTS};
 use crate::sys::{fmi2DoStepStatus, fmi2LastSuccessfulTime, fmi2PendingStatus, fmi2Terminated};
 use crate::sys::{fmi2Status, fmi2StatusKind};
-use crate::vr_index::{key, Remembered, VariableIndex};
+use crate::vr_index::{Remembered, VariableIndex};
 
 /// Tag at the start of every live [`Instance`], to reject pointers that are obviously no instance.
 pub(crate) const INSTANCE_TAG: u64 = u64::from_le_bytes(*b"FLXFMI2I");
@@ -124,7 +124,7 @@ pub struct Instance {
     real_writes: Remembered,
     /// The value reference of the independent variable, which the layer answers itself.
     independent: Option<ValueReference>,
-    pub(crate) model: Box<dyn Model>,
+    pub(crate) model: ModelBox,
     pub(crate) progress: Progress,
     /// The FMU states handed out by this instance and not yet freed; freed with the instance.
     pub(crate) states: OwnedStates,
@@ -206,10 +206,10 @@ impl Instance {
             resource_location,
             visible,
             index,
-            real_reads: Remembered::default(),
-            real_writes: Remembered::default(),
+            real_reads: Remembered::reads(),
+            real_writes: Remembered::writes(),
             independent,
-            model,
+            model: ModelBox::new(model),
             progress: Progress::new(definition),
             states: OwnedStates::default(),
             error_cause: None,
@@ -419,7 +419,7 @@ impl Instance {
             self.progress.state = FsmState::Error;
             Refusal::error(m)
         })?;
-        self.model = model;
+        self.model = ModelBox::new(model);
         self.progress = Progress::new(self.definition);
         self.clear_error();
         self.log_event("reset to the instantiated state");
@@ -461,31 +461,25 @@ impl Instance {
     /// Whether every one of `vrs` names a variable of type `base` whose Get passes all checks
     /// in the current state, and no initialization is pending: the fast path of the Get
     /// functions, which then skip the checks that would report a culprit. A Real array is
-    /// tested with the mask remembered for its contents ([`Remembered`]).
-    #[inline]
+    /// tested against the states remembered for its contents ([`Remembered::read_states`],
+    /// which leaves out initialization mode and with it the pending initialization).
+    #[inline(always)]
     fn readable_without_checks(&mut self, vrs: &[ValueReference], base: BaseType) -> bool {
-        // Remembered first, whatever the state: the read that follows the checks uses the plan
-        // of the array it was called with.
-        let remembered = (base == BaseType::Real).then(|| {
-            self.real_reads
-                .read_mask(&self.index, self.model.as_ref(), vrs)
-        });
-        let p = &self.progress;
+        let state = self.progress.state;
+        if base == BaseType::Real {
+            // Remembered whatever the state: the read that follows the checks uses the plan
+            // of the array it was called with.
+            return self.real_reads.read_states(&self.index, &*self.model, vrs) & state.bit() != 0;
+        }
         // The call itself must be allowed even when it names no value reference.
-        if !Call::GetValues.is_allowed_in(p.state)
-            || (p.state == FsmState::InitializationMode && p.needs_initialize)
-        {
-            return false;
-        }
-        match remembered {
-            Some(mask) => mask & key(base, p.state) != 0,
-            None => self.index.all_readable(vrs, base, p.state),
-        }
+        Call::GetValues.is_allowed_in(state)
+            && !(state == FsmState::InitializationMode && self.progress.needs_initialize)
+            && self.index.all_readable(vrs, base, state)
     }
 
     /// The checks of the Get functions (skipped when the fast path shows they pass), and the
     /// initialization a Get in initialization mode may need first.
-    #[inline]
+    #[inline(always)]
     fn check_readable(&mut self, vrs: &[ValueReference], base: BaseType) -> Outcome {
         if self.readable_without_checks(vrs, base) {
             return Ok(());
@@ -512,14 +506,14 @@ impl Instance {
         read: impl Fn(&dyn Model, ValueReference) -> Option<T>,
     ) -> Outcome {
         for (slot, &vr) in out.iter_mut().zip(vrs) {
-            *slot = read(self.model.as_ref(), vr).ok_or_else(|| not_served(vr))?;
+            *slot = read(&*self.model, vr).ok_or_else(|| not_served(vr))?;
         }
         Ok(())
     }
 
     /// Whether every one of `vrs` names a variable of type `base` that may be set in the
     /// current state to the value beside it: the fast path of the Set functions.
-    #[inline]
+    #[inline(always)]
     fn settable_without_checks<T: Copy>(
         &mut self,
         vrs: &[ValueReference],
@@ -530,15 +524,11 @@ impl Instance {
         let state = self.progress.state;
         if base == BaseType::Real {
             // Remembered whatever the state, as for a Get.
-            let (mask, check) = self
+            let (states, check) = self
                 .real_writes
-                .write_mask(&self.index, self.model.as_ref(), vrs);
-            // The call itself must be allowed even when it names no value reference.
-            if !set_call(base).is_allowed_in(state) {
-                return false;
-            }
+                .write_states(&self.index, &*self.model, vrs);
             // Every value tested, without branching per value.
-            return mask & key(base, state) != 0 && check.accepts(values, as_f64);
+            return states & state.bit() != 0 && check.accepts(values, as_f64);
         }
         set_call(base).is_allowed_in(state)
             && self.index.all_settable(vrs, values, base, state, as_f64)
@@ -546,7 +536,7 @@ impl Instance {
 
     /// The checks of the Set functions, all before any write (skipped when the fast path shows
     /// they pass).
-    #[inline]
+    #[inline(always)]
     fn check_settable<T: Copy>(
         &mut self,
         vrs: &[ValueReference],
@@ -612,7 +602,7 @@ impl Instance {
         values: &[T],
         write: impl Fn(&mut dyn Model, ValueReference, T) -> bool,
     ) -> Outcome {
-        let model = self.model.as_mut();
+        let model = &mut *self.model;
         let result = vrs.iter().zip(values).try_for_each(|(&vr, &value)| {
             if write(model, vr, value) {
                 Ok(())
@@ -641,7 +631,7 @@ impl Instance {
             }
             _ => match self.real_reads.plan() {
                 Some(plan) => plan
-                    .read_in_place(self.model.as_ref(), out)
+                    .read_in_place(&self.model, out)
                     .unwrap_or_else(|| self.model.read_reals(plan, out))
                     .map_err(|k| not_served(vrs.get(k).copied().unwrap_or_default())),
                 None => self.model.get_reals(vrs, out).map_err(not_served),
@@ -677,7 +667,7 @@ impl Instance {
         self.check_settable(vrs, values, BaseType::Real, check_real, |v| v)?;
         let result = match self.real_writes.plan() {
             Some(plan) => plan
-                .write_in_place(self.model.as_mut(), values)
+                .write_in_place(&mut self.model, values)
                 .unwrap_or_else(|| self.model.write_reals(plan, values))
                 .map_err(|k| vrs.get(k).copied().unwrap_or_default()),
             None => self.model.set_reals(vrs, values),
@@ -900,5 +890,133 @@ mod range_tests {
         assert_eq!(range_text(Some(1), Some(4)), "[1, 4]");
         assert_eq!(range_text(None, Some(0.5)), "[-inf, 0.5]");
         assert_eq!(range_text::<i32>(Some(0), None), "[0, +inf]");
+    }
+}
+
+#[cfg(test)]
+// The test uses the plans of the generated glue, not its field names.
+#[allow(dead_code)]
+mod model_type_tests {
+    use std::any::{Any, TypeId};
+
+    use super::{Instance, Model};
+    use crate::definition::{DefaultExperiment, FmuDefinition, ModelError};
+    use crate::fsm::Interface;
+    use crate::logging::{Logger, STANDARD_LOG_CATEGORIES};
+    use crate::state::{StateReader, StateWriter};
+
+    #[derive(Clone, Default)]
+    struct Pair {
+        gain: f64,
+        x: [f64; 2],
+    }
+
+    impl Model for Pair {
+        fn initialize(&mut self, _: f64) -> Result<(), ModelError> {
+            Ok(())
+        }
+        fn do_step(&mut self, _: f64, _: f64) -> Result<(), ModelError> {
+            Ok(())
+        }
+        fn clone_box(&self) -> Box<dyn Model> {
+            Box::new(self.clone())
+        }
+        fn serialize_state(&self, out: &mut StateWriter) {
+            self.write_variables(out);
+        }
+        fn deserialize_state(&mut self, input: &mut StateReader<'_>) -> Result<(), ModelError> {
+            self.read_variables(input)
+        }
+    }
+
+    crate::fmu_variables! {
+        model: Pair;
+        GAIN = 0: real_parameter("gain", 1.0, None, "Gain") => stored(gain);
+        X_1 = 1: real_input("x[1]", 0.5, None, "x 1") => stored(x[0]);
+        X_2 = 2: real_input("x[2]", 0.25, None, "x 2") => stored(x[1]);
+    }
+
+    static DEFINITION: FmuDefinition = FmuDefinition {
+        model_identifier: "pair",
+        model_name: "Pair",
+        description: "",
+        guid: "{pair}",
+        version: "1",
+        variables: VARIABLES,
+        log_categories: STANDARD_LOG_CATEGORIES,
+        default_experiment: DefaultExperiment {
+            start_time: 0.0,
+            stop_time: 1.0,
+            tolerance: 1e-6,
+            step_size: 1e-3,
+        },
+        new_model: || Box::new(Pair::default()),
+    };
+
+    /// The model's inputs, read from the model itself (not through a Get).
+    fn inputs_of(instance: &Instance) -> [f64; 2] {
+        let model: &dyn Any = &*instance.model;
+        model.downcast_ref::<Pair>().expect("a Pair").x
+    }
+
+    /// The model type the instance keeps is that of the model it runs, not of its box.
+    fn assert_type_of_pair(instance: &Instance, after: &str) {
+        assert_eq!(instance.model.type_id(), TypeId::of::<Pair>(), "{after}");
+        assert_eq!(
+            instance.model.type_id(),
+            Any::type_id(&*instance.model),
+            "{after}"
+        );
+        assert_ne!(
+            instance.model.type_id(),
+            TypeId::of::<Box<dyn Model>>(),
+            "{after}"
+        );
+    }
+
+    #[test]
+    fn the_model_type_stays_that_of_the_model_through_reset_and_a_restored_state() {
+        let logger = Logger::new(
+            None,
+            std::ptr::null_mut(),
+            "pair",
+            STANDARD_LOG_CATEGORIES,
+            false,
+        );
+        let mut instance = Instance::new(&DEFINITION, Interface::CoSimulation, logger, None, false)
+            .expect("an instance");
+        assert_type_of_pair(&instance, "instantiation");
+        let inputs = [vr::X_1, vr::X_2];
+        let mut out = [0.0; 2];
+        instance.setup_experiment(None, 0.0, None).expect("set up");
+        instance
+            .enter_initialization_mode()
+            .expect("initialization mode");
+        instance.exit_initialization_mode().expect("initialized");
+        instance.set_real(&inputs, &[1.0, 2.0]).expect("a Set");
+        assert_eq!(inputs_of(&instance), [1.0, 2.0]);
+        let saved = instance.capture_state().expect("a state");
+        instance.set_real(&inputs, &[3.0, 4.0]).expect("a Set");
+        instance.restore_state(&saved).expect("restored");
+        assert_type_of_pair(&instance, "fmi2SetFMUstate");
+        instance.get_real(&inputs, &mut out).expect("a Get");
+        assert_eq!(out, [1.0, 2.0], "read from the restored model");
+        instance.set_real(&inputs, &[5.0, 6.0]).expect("a Set");
+        assert_eq!(
+            inputs_of(&instance),
+            [5.0, 6.0],
+            "written to the restored model"
+        );
+        instance.get_real(&inputs, &mut out).expect("a Get");
+        assert_eq!(out, [5.0, 6.0]);
+        instance.reset().expect("reset");
+        assert_type_of_pair(&instance, "fmi2Reset");
+        assert_eq!(inputs_of(&instance), [0.5, 0.25], "the start values");
+        instance.set_real(&inputs, &[7.0, 8.0]).expect("a Set");
+        assert_eq!(
+            inputs_of(&instance),
+            [7.0, 8.0],
+            "written to the fresh model"
+        );
     }
 }

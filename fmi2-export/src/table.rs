@@ -52,9 +52,9 @@
 //!   (`"parameters.e1"` gives `"E1"`), so that a library's error naming a field is reported
 //!   with the FMU's name, with no alias list beside the table.
 
-use std::any::{Any, TypeId};
+use std::any::TypeId;
 
-use crate::definition::{Causality, Model, ModelError, ValueReference};
+use crate::definition::{Causality, Model, ModelBox, ModelError, ValueReference};
 use crate::state::{StateReader, StateWriter};
 
 /// A model field that holds one FMU variable: how the generated glue reads, writes and
@@ -375,15 +375,15 @@ impl RealPlan {
 
     /// Reads the values of the plan in place from the model behind `model`, without a call
     /// into it, when every value is a field and the plan was made for the model's type (its
-    /// `Any::type_id`, which no model can answer falsely); `None` otherwise, for
-    /// [`VariableAccess::read_reals`](crate::VariableAccess::read_reals). The error is as for
-    /// [`Self::read`].
+    /// `Any::type_id`, which no model can answer falsely, kept with it by [`ModelBox`]); `None`
+    /// otherwise, for [`VariableAccess::read_reals`](crate::VariableAccess::read_reals). The
+    /// error is as for [`Self::read`].
     #[inline(always)]
-    pub fn read_in_place(&self, model: &dyn Model, out: &mut [f64]) -> Option<Result<(), usize>> {
-        if !self.accessors.is_empty() || Any::type_id(model) != self.model {
+    pub fn read_in_place(&self, model: &ModelBox, out: &mut [f64]) -> Option<Result<(), usize>> {
+        if !self.accessors.is_empty() || model.type_id() != self.model {
             return None;
         }
-        let base = std::ptr::from_ref(model).cast::<u8>();
+        let base = std::ptr::from_ref::<dyn Model>(&**model).cast::<u8>();
         // SAFETY: the model is of the type the plan was made for (checked above).
         Some(unsafe { self.read_fields(base, out) })
     }
@@ -459,13 +459,13 @@ impl RealPlan {
     #[inline(always)]
     pub fn write_in_place(
         &self,
-        model: &mut dyn Model,
+        model: &mut ModelBox,
         values: &[f64],
     ) -> Option<Result<(), usize>> {
-        if !self.writes || !self.accessors.is_empty() || Any::type_id(&*model) != self.model {
+        if !self.writes || !self.accessors.is_empty() || model.type_id() != self.model {
             return None;
         }
-        let base = std::ptr::from_mut(model).cast::<u8>();
+        let base = std::ptr::from_mut::<dyn Model>(&mut **model).cast::<u8>();
         // SAFETY: the model is of the type the plan was made for, and the plan was made for
         // writing (checked above); `base` comes from the unique reference.
         Some(unsafe { self.write_fields(base, values) })
@@ -880,7 +880,9 @@ macro_rules! export_fmi2_instantiate {
 // The tests use the plans of the generated glue, not its table or its FMU-state functions.
 #[allow(dead_code)]
 mod tests {
-    use crate::definition::{ValueReference, VariableAccess};
+    use std::any::TypeId;
+
+    use crate::definition::{ModelBox, ValueReference, VariableAccess};
 
     #[derive(Clone, Default)]
     struct Chain {
@@ -978,24 +980,29 @@ mod tests {
 
     #[test]
     fn the_layer_reads_and_writes_a_plan_of_fields_in_place_for_its_model_type_only() {
-        let mut model: Box<dyn crate::definition::Model> = Box::new(Chain::default());
+        let mut model = ModelBox::new(Box::new(Chain::default()));
+        assert_eq!(
+            model.type_id(),
+            TypeId::of::<Chain>(),
+            "the model's type, not the box's"
+        );
         let chain_positions = positions(&Chain::default(), &[6, 1, 0, 2, 3, 4, 5]);
         let write = model.real_plan(&chain_positions, true).expect("a plan");
         let values = [6.0, 1.0, 0.5, 2.0, 3.0, 4.0, 5.0];
-        assert_eq!(write.write_in_place(model.as_mut(), &values), Some(Ok(())));
+        assert_eq!(write.write_in_place(&mut model, &values), Some(Ok(())));
         assert_eq!(
-            write.write_in_place(model.as_mut(), &values[..3]),
+            write.write_in_place(&mut model, &values[..3]),
             Some(Err(3)),
             "values beyond the array"
         );
         let read = model.real_plan(&chain_positions, false).expect("a plan");
         assert_eq!(
-            read.write_in_place(model.as_mut(), &values),
+            read.write_in_place(&mut model, &values),
             None,
             "made for reading"
         );
         let mut out = [0.0; 7];
-        assert_eq!(read.read_in_place(model.as_ref(), &mut out), Some(Ok(())));
+        assert_eq!(read.read_in_place(&model, &mut out), Some(Ok(())));
         assert_eq!(out, values);
         let mut through_model = [0.0; 7];
         assert_eq!(model.read_reals(&read, &mut through_model), Ok(()));
@@ -1004,16 +1011,13 @@ mod tests {
         let sum = model
             .real_plan(&positions(&Chain::default(), &[7, 1]), false)
             .expect("a plan");
-        assert_eq!(sum.read_in_place(model.as_ref(), &mut out[..2]), None);
+        assert_eq!(sum.read_in_place(&model, &mut out[..2]), None);
         assert_eq!(model.read_reals(&sum, &mut out[..2]), Ok(()));
         assert_eq!(out[..2], [21.0, 1.0]);
         // A plan of another model type is not used on this one.
         let other_plan = Other::default().real_plan(&[0, 1], true).expect("a plan");
-        assert_eq!(other_plan.write_in_place(model.as_mut(), &[9.0, 9.0]), None);
-        assert_eq!(
-            other_plan.read_in_place(model.as_ref(), &mut out[..2]),
-            None
-        );
+        assert_eq!(other_plan.write_in_place(&mut model, &[9.0, 9.0]), None);
+        assert_eq!(other_plan.read_in_place(&model, &mut out[..2]), None);
         let mut state = crate::StateWriter::new();
         model.serialize_state(&mut state);
         let mut restored = Chain::default();

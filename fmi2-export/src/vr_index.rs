@@ -162,7 +162,7 @@ impl Bounds {
 }
 
 /// What the fast path of a Set tests each value of a remembered array against
-/// ([`Remembered::write_mask`]).
+/// ([`Remembered::write_states`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum ValueCheck<'a> {
     /// Every position's interval is `[-f64::MAX, f64::MAX]` (no declared range): a value passes
@@ -172,21 +172,77 @@ pub enum ValueCheck<'a> {
     Within(&'a [Bounds]),
 }
 
+/// The longest arrays whose comparison and finiteness check are written out for their length
+/// ([`with_length`]); longer ones go through a loop (and `memcmp`).
+pub const UNROLLED: usize = 16;
+
+/// `$body` with `$array` (a slice variable) rebound as `&[_; N]` for its length `N` when that
+/// is at most [`UNROLLED`] (one jump on the length), else `$longer` with the slice.
+macro_rules! with_length {
+    ($array:ident, $body:expr, $longer:expr) => {
+        with_length!(@arms $array, $body, $longer; 0 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16)
+    };
+    (@arms $array:ident, $body:expr, $longer:expr; $($n:literal)*) => {
+        match $array.len() {
+            $(
+                $n => match <&[_; $n]>::try_from($array) {
+                    Ok($array) => $body,
+                    Err(_) => $longer,
+                },
+            )*
+            _ => $longer,
+        }
+    };
+}
+
+/// Whether every one of the `N` values is finite: the `x - x` sum of [`ValueCheck::accepts`]
+/// in two lanes (values `0, 2, 4, ...` and `1, 3, 5, ...`), which the compiler packs into one
+/// register each pair; the lanes' sum is 0 exactly when every value is finite.
+#[inline(always)]
+#[allow(clippy::eq_op)] // `x - x` is the finiteness test, not a zero
+fn finite_in_lanes<T: Copy, const N: usize>(values: &[T; N], as_f64: impl Fn(T) -> f64) -> bool {
+    let mut lanes = [0.0f64; 2];
+    for (k, &value) in values.iter().enumerate() {
+        let x = as_f64(value);
+        lanes[k % 2] += x - x;
+    }
+    lanes[0] + lanes[1] == 0.0
+}
+
+/// Whether `remembered` holds the `N` value references of `asked`: the differences of all positions
+/// OR-ed together (no branch per position, and no call; the compiler compares four at a time).
+#[inline(always)]
+fn equal_in_lanes<const N: usize>(
+    asked: &[ValueReference; N],
+    remembered: &[ValueReference],
+) -> bool {
+    let Ok(remembered) = <&[ValueReference; N]>::try_from(remembered) else {
+        return false;
+    };
+    remembered
+        .iter()
+        .zip(asked)
+        .fold(0, |differ, (a, b)| differ | (a ^ b))
+        == 0
+}
+
 impl ValueCheck<'_> {
     /// Whether every one of `values` passes its position's check ([`Bounds::accepts`]), each
     /// tested without a branch per value. For [`ValueCheck::Finite`], `x - x` is `+0` for every
     /// finite `x` and NaN for an infinity or a NaN, so the sum of them is 0 exactly when every
-    /// value is finite (the answer of `Bounds::accepts` for `[-f64::MAX, f64::MAX]`).
+    /// value is finite (the answer of `Bounds::accepts` for `[-f64::MAX, f64::MAX]`); arrays of
+    /// up to [`UNROLLED`] values are summed in two lanes with their length known at compile
+    /// time ([`with_length`]), so that the sum is straight-line code on pairs of values.
     #[inline]
     #[allow(clippy::eq_op)] // `x - x` is the finiteness test, not a zero
     pub fn accepts<T: Copy>(&self, values: &[T], as_f64: impl Fn(T) -> f64) -> bool {
         match self {
-            ValueCheck::Finite => {
+            ValueCheck::Finite => with_length!(values, finite_in_lanes(values, as_f64), {
                 values.iter().fold(0.0, |sum, &value| {
                     let x = as_f64(value);
                     sum + (x - x)
                 }) == 0.0
-            }
+            }),
             ValueCheck::Within(bounds) => values
                 .iter()
                 .zip(bounds.iter())
@@ -196,35 +252,37 @@ impl ValueCheck<'_> {
 }
 
 /// Whether `remembered` and `asked` hold the same value references: compared value by value,
-/// without a call, for arrays of up to four (the comparison costs less than calling
+/// without a call, for arrays of up to [`UNROLLED`] (the comparison costs less than calling
 /// `memcmp`), with `memcmp` beyond.
 #[inline(always)]
 fn same_contents(remembered: &[ValueReference], asked: &[ValueReference]) -> bool {
     if remembered.len() != asked.len() {
         return false;
     }
-    if asked.len() <= 4 {
-        return remembered
-            .iter()
-            .zip(asked)
-            .fold(true, |same, (a, b)| same & (a == b));
-    }
-    remembered == asked
+    with_length!(
+        asked,
+        equal_in_lanes(asked, remembered),
+        remembered == asked
+    )
 }
 
-/// A value-reference array that a Get or Set was made with, remembered with what the fast path
-/// tests of it: its mask ([`VariableIndex::readable_mask`] or
-/// [`VariableIndex::settable_mask`]) and, for a Set, the [`Bounds`] of each position. A call
-/// whose array has the same contents (compared on each call: the comparison stands in for the
-/// per-value lookups) tests the state against the mask, and each value against its bounds.
+/// A value-reference array that a `fmi2GetReal` or `fmi2SetReal` was made with, remembered
+/// with what the fast path tests of it: the states in which a call with it passes every check
+/// of the layer but the values' (its mask, [`VariableIndex::readable_mask`] or
+/// [`VariableIndex::settable_mask`], folded with the states the call itself is allowed in)
+/// and, for a Set, the [`Bounds`] of each position. A call whose array has the same contents
+/// (compared on each call: the comparison stands in for the per-value lookups) tests the
+/// current state against that set, one bit, and each value against its bounds.
 ///
 /// With them it keeps the model's plan for the array ([`crate::VariableAccess::real_plan`],
 /// from the position of each value's Real accessor), so that the values are read or written
 /// without a switch over the value references, the `f64` fields in place.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct Remembered {
     vrs: Vec<ValueReference>,
-    mask: u64,
+    /// The states (bits of [`FsmState::bit`]) in which a call with `vrs` passes every check
+    /// but the values'.
+    passes_in: u16,
     bounds: Vec<Bounds>,
     /// Whether every one of `bounds` is `[-f64::MAX, f64::MAX]`.
     unbounded: bool,
@@ -232,54 +290,115 @@ pub struct Remembered {
     plan: Option<RealPlan>,
 }
 
+/// The states (bits of [`FsmState::bit`]) that `call` is allowed in and in which `mask` (of
+/// [`VariableIndex::readable_mask`] or [`VariableIndex::settable_mask`]) has the bit of a
+/// Real: where a call with the array passes every check but the values'. The call's own test
+/// matters for an empty array, whose mask has every bit.
+fn real_states(mask: u64, call: Call) -> u16 {
+    FsmState::ALL
+        .into_iter()
+        .filter(|&state| call.is_allowed_in(state) && mask & key(BaseType::Real, state) != 0)
+        .fold(0, |states, state| states | state.bit())
+}
+
+/// The states in which a `fmi2GetReal` whose array has the mask `mask` passes every check
+/// ([`Remembered::read_states`]).
+fn read_states_of(mask: u64) -> u16 {
+    real_states(mask, Call::GetValues) & !FsmState::InitializationMode.bit()
+}
+
 impl Remembered {
-    /// The mask of a Get of `vrs`, from the remembered array when `vrs` has its contents, else
-    /// computed and remembered.
-    #[inline]
-    pub fn read_mask(
-        &mut self,
-        index: &VariableIndex,
-        model: &dyn VariableAccess,
-        vrs: &[ValueReference],
-    ) -> u64 {
-        if !same_contents(&self.vrs, vrs) {
-            self.forget_and_take(index, model, vrs, false);
-            self.mask = index.readable_mask(vrs);
+    /// What a `fmi2GetReal` remembers before its first call: the empty array (whose mask has
+    /// every bit), without a plan.
+    pub fn reads() -> Self {
+        Remembered {
+            vrs: Vec::new(),
+            passes_in: read_states_of(!0),
+            bounds: Vec::new(),
+            unbounded: true,
+            plan: None,
         }
-        self.mask
     }
 
-    /// The mask of a Set of `vrs` and the check of its values, remembered as for
-    /// [`Self::read_mask`].
+    /// What a `fmi2SetReal` remembers before its first call, as [`Self::reads`].
+    pub fn writes() -> Self {
+        Remembered {
+            passes_in: real_states(!0, Call::SetReal),
+            ..Self::reads()
+        }
+    }
+
+    /// The states in which a `fmi2GetReal` of `vrs` passes every check, from the remembered
+    /// array when `vrs` has its contents, else computed and remembered: where the call is
+    /// allowed and every one of `vrs` is a Real readable there. Initialization mode is left
+    /// out: a Get there may first have to compute the initial values (after a Set), which the
+    /// checks one by one see to.
     #[inline]
-    pub fn write_mask(
+    pub fn read_states(
         &mut self,
         index: &VariableIndex,
         model: &dyn VariableAccess,
         vrs: &[ValueReference],
-    ) -> (u64, ValueCheck<'_>) {
+    ) -> u16 {
         if !same_contents(&self.vrs, vrs) {
-            self.forget_and_take(index, model, vrs, true);
-            self.mask = index.settable_mask(vrs, &mut self.bounds);
-            self.unbounded = self.bounds.iter().all(|b| *b == Bounds::FINITE);
+            self.remember_read(index, model, vrs);
+        }
+        self.passes_in
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn remember_read(
+        &mut self,
+        index: &VariableIndex,
+        model: &dyn VariableAccess,
+        vrs: &[ValueReference],
+    ) {
+        self.forget_and_take(index, model, vrs, false);
+        self.passes_in = read_states_of(index.readable_mask(vrs));
+    }
+
+    /// The states in which a `fmi2SetReal` of `vrs` passes every check but the values', and
+    /// the check of its values, remembered as for [`Self::read_states`].
+    #[inline]
+    pub fn write_states(
+        &mut self,
+        index: &VariableIndex,
+        model: &dyn VariableAccess,
+        vrs: &[ValueReference],
+    ) -> (u16, ValueCheck<'_>) {
+        if !same_contents(&self.vrs, vrs) {
+            self.remember_write(index, model, vrs);
         }
         let check = if self.unbounded {
             ValueCheck::Finite
         } else {
             ValueCheck::Within(&self.bounds)
         };
-        (self.mask, check)
+        (self.passes_in, check)
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn remember_write(
+        &mut self,
+        index: &VariableIndex,
+        model: &dyn VariableAccess,
+        vrs: &[ValueReference],
+    ) {
+        self.forget_and_take(index, model, vrs, true);
+        self.passes_in = real_states(index.settable_mask(vrs, &mut self.bounds), Call::SetReal);
+        self.unbounded = self.bounds.iter().all(|b| *b == Bounds::FINITE);
     }
 
     /// The plan of the remembered array, if every one of its values has an accessor. Only
-    /// meaningful right after [`Self::read_mask`] or [`Self::write_mask`] with the array of
-    /// the call.
+    /// meaningful right after [`Self::read_states`] or [`Self::write_states`] with the array
+    /// of the call.
     #[inline]
     pub fn plan(&self) -> Option<&RealPlan> {
         self.plan.as_ref()
     }
 
-    #[cold]
     fn forget_and_take(
         &mut self,
         index: &VariableIndex,
@@ -563,7 +682,7 @@ mod tests {
             assert_eq!(access.base, v.base_type());
             let index = VariableIndex::new(std::slice::from_ref(&v));
             let vr = v.value_reference;
-            let (mut reads, mut writes) = (Remembered::default(), Remembered::default());
+            let (mut reads, mut writes) = (Remembered::reads(), Remembered::writes());
             for state in FsmState::ALL {
                 // The dense masks answer as `Access` does, for every base type asked.
                 for base in bases {
@@ -585,32 +704,39 @@ mod tests {
                             settable && access.accepts(x),
                             "{x} for {v:?} as {base:?} in {state:?}"
                         );
-                        // The remembered mask and bounds answer the same, remembered fresh or
-                        // from an earlier call with the same array.
-                        for remembered in [&mut Remembered::default(), &mut writes] {
-                            let (mask, check) = remembered.write_mask(&index, &NoAccessors, &[vr]);
-                            assert_eq!(
-                                mask & key(base, state) != 0 && check.accepts(&[x], |x| x),
-                                settable && access.accepts(x),
-                                "remembered: {x} for {v:?} as {base:?} in {state:?}"
-                            );
-                        }
                     }
-                    for remembered in [&mut Remembered::default(), &mut reads] {
+                }
+                // The remembered states and bounds of a Real array answer as the call and the
+                // dense masks do, remembered fresh or from an earlier call with the same array;
+                // a Get in initialization mode is left to the checks one by one.
+                let real_readable = Call::GetValues.is_allowed_in(state)
+                    && state != FsmState::InitializationMode
+                    && index.all_readable(&[vr], BaseType::Real, state);
+                for remembered in [&mut Remembered::reads(), &mut reads] {
+                    assert_eq!(
+                        remembered.read_states(&index, &NoAccessors, &[vr]) & state.bit() != 0,
+                        real_readable,
+                        "remembered: {v:?} in {state:?}"
+                    );
+                }
+                for x in reals {
+                    let real_settable = Call::SetReal.is_allowed_in(state)
+                        && index.all_settable(&[vr], &[x], BaseType::Real, state, |x| x);
+                    for remembered in [&mut Remembered::writes(), &mut writes] {
+                        let (states, check) = remembered.write_states(&index, &NoAccessors, &[vr]);
                         assert_eq!(
-                            remembered.read_mask(&index, &NoAccessors, &[vr]) & key(base, state)
-                                != 0,
-                            readable,
-                            "remembered: {v:?} {base:?} {state:?}"
+                            states & state.bit() != 0 && check.accepts(&[x], |x| x),
+                            real_settable,
+                            "remembered: {x} for {v:?} in {state:?}"
                         );
                     }
-                    let undeclared =
-                        Remembered::default().read_mask(&index, &NoAccessors, &[vr, vr + 100]);
-                    assert_eq!(undeclared & key(base, state), 0, "undeclared");
-                    let (mask, _) =
-                        Remembered::default().write_mask(&index, &NoAccessors, &[vr + 100, vr]);
-                    assert_eq!(mask & key(base, state), 0, "undeclared");
                 }
+                let undeclared =
+                    Remembered::reads().read_states(&index, &NoAccessors, &[vr, vr + 100]);
+                assert_eq!(undeclared, 0, "undeclared");
+                let (states, _) =
+                    Remembered::writes().write_states(&index, &NoAccessors, &[vr + 100, vr]);
+                assert_eq!(states, 0, "undeclared");
                 assert_eq!(Access::NONE.readable_in | Access::NONE.settable_in, 0);
                 let readable = Call::GetValues.is_allowed_in(state) && check_get(state, &v).is_ok();
                 let settable = set_call(&v).is_allowed_in(state) && check_set(state, &v).is_ok();
@@ -719,15 +845,42 @@ mod tests {
     }
 
     #[test]
+    fn an_empty_array_passes_where_the_call_is_allowed() {
+        let index = VariableIndex::new(&table(&[3]));
+        let (mut reads, mut writes) = (Remembered::reads(), Remembered::writes());
+        // Before any call, after one with another array, and again.
+        for vrs in [&[][..], &[3][..], &[][..]] {
+            reads.read_states(&index, &NoAccessors, vrs);
+            writes.write_states(&index, &NoAccessors, vrs);
+            let read = reads.read_states(&index, &NoAccessors, &[]);
+            let (write, check) = writes.write_states(&index, &NoAccessors, &[]);
+            assert!(check.accepts::<f64>(&[], |x| x));
+            for state in FsmState::ALL {
+                assert_eq!(
+                    read & state.bit() != 0,
+                    Call::GetValues.is_allowed_in(state) && state != FsmState::InitializationMode,
+                    "{state:?}"
+                );
+                assert_eq!(
+                    write & state.bit() != 0,
+                    Call::SetReal.is_allowed_in(state),
+                    "{state:?}"
+                );
+            }
+            assert_ne!(read, u16::MAX, "some state refuses a Get");
+        }
+    }
+
+    #[test]
     fn no_plan_for_an_empty_array_or_a_model_without_accessors() {
         let variables = table(&[3, 4]);
         let index = VariableIndex::new(&variables);
         for vrs in [&[][..], &[3, 4][..]] {
-            let mut reads = Remembered::default();
-            reads.read_mask(&index, &NoAccessors, vrs);
+            let mut reads = Remembered::reads();
+            reads.read_states(&index, &NoAccessors, vrs);
             assert_eq!(reads.plan(), None, "{vrs:?}");
-            let mut writes = Remembered::default();
-            writes.write_mask(&index, &NoAccessors, vrs);
+            let mut writes = Remembered::writes();
+            writes.write_states(&index, &NoAccessors, vrs);
             assert_eq!(writes.plan(), None, "{vrs:?}");
         }
     }
