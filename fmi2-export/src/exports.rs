@@ -154,6 +154,62 @@ pub(crate) unsafe fn output<'a, T>(ptr: *mut T, n: usize, name: &str) -> Outcome
     Ok(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
 }
 
+/// Whether an array argument of `n` elements of `A` and one of `n` elements of `B` need no
+/// other check than their pointers: `n` at least 1 and `n` elements of each fit in one slice
+/// ([`fits`]; for `n = 0` the wrapped `n - 1` is `usize::MAX`). One comparison on the passing
+/// path of a Get or Set.
+#[inline(always)]
+fn plain_length<A, B>(n: usize) -> bool {
+    n.wrapping_sub(1) < isize::MAX as usize / size_of::<A>().max(size_of::<B>()).max(1)
+}
+
+/// The value-reference and value arrays of a Get of `n` values (`vr` read, `value` written):
+/// the checks of [`input`] and then [`output`], with their refusals, made in one test of the
+/// length and one of each pointer when they pass.
+///
+/// # Safety
+/// As for [`input`] and [`output`].
+#[inline(always)]
+unsafe fn get_arrays<'a, T>(
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *mut T,
+) -> Outcome<(&'a [fmi2ValueReference], &'a mut [T])> {
+    if plain_length::<fmi2ValueReference, T>(n) && !vr.is_null() && !value.is_null() {
+        // SAFETY: non-NULL, and `n` elements of each fit in a slice (the caller promises
+        // they are valid).
+        return Ok(unsafe {
+            (
+                std::slice::from_raw_parts(vr, n),
+                std::slice::from_raw_parts_mut(value, n),
+            )
+        });
+    }
+    Ok(unsafe { (input(vr, n, "vr")?, output(value, n, "value")?) })
+}
+
+/// The arrays of a Set of `n` values (both read), as [`get_arrays`].
+///
+/// # Safety
+/// As for [`input`].
+#[inline(always)]
+unsafe fn set_arrays<'a, T>(
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *const T,
+) -> Outcome<(&'a [fmi2ValueReference], &'a [T])> {
+    if plain_length::<fmi2ValueReference, T>(n) && !vr.is_null() && !value.is_null() {
+        // SAFETY: as for `get_arrays`.
+        return Ok(unsafe {
+            (
+                std::slice::from_raw_parts(vr, n),
+                std::slice::from_raw_parts(value, n),
+            )
+        });
+    }
+    Ok(unsafe { (input(vr, n, "vr")?, input(value, n, "value")?) })
+}
+
 /// The single value at `ptr`, which must not be NULL.
 ///
 /// # Safety
@@ -488,7 +544,8 @@ pub unsafe extern "C" fn fmi2GetReal(
 ) -> fmi2Status {
     unsafe {
         guard(c, "fmi2GetReal", |i| {
-            i.get_real(input(vr, nvr, "vr")?, output(value, nvr, "value")?)
+            let (vrs, values) = get_arrays(vr, nvr, value)?;
+            i.get_real(vrs, values)
         })
     }
 }
@@ -506,7 +563,8 @@ pub unsafe extern "C" fn fmi2GetInteger(
 ) -> fmi2Status {
     unsafe {
         guard(c, "fmi2GetInteger", |i| {
-            i.get_integer(input(vr, nvr, "vr")?, output(value, nvr, "value")?)
+            let (vrs, values) = get_arrays(vr, nvr, value)?;
+            i.get_integer(vrs, values)
         })
     }
 }
@@ -524,7 +582,8 @@ pub unsafe extern "C" fn fmi2GetBoolean(
 ) -> fmi2Status {
     unsafe {
         guard(c, "fmi2GetBoolean", |i| {
-            i.get_boolean(input(vr, nvr, "vr")?, output(value, nvr, "value")?)
+            let (vrs, values) = get_arrays(vr, nvr, value)?;
+            i.get_boolean(vrs, values)
         })
     }
 }
@@ -562,7 +621,8 @@ pub unsafe extern "C" fn fmi2SetReal(
 ) -> fmi2Status {
     unsafe {
         guard(c, "fmi2SetReal", |i| {
-            i.set_real(input(vr, nvr, "vr")?, input(value, nvr, "value")?)
+            let (vrs, values) = set_arrays(vr, nvr, value)?;
+            i.set_real(vrs, values)
         })
     }
 }
@@ -580,7 +640,8 @@ pub unsafe extern "C" fn fmi2SetInteger(
 ) -> fmi2Status {
     unsafe {
         guard(c, "fmi2SetInteger", |i| {
-            i.set_integer(input(vr, nvr, "vr")?, input(value, nvr, "value")?)
+            let (vrs, values) = set_arrays(vr, nvr, value)?;
+            i.set_integer(vrs, values)
         })
     }
 }
@@ -598,7 +659,8 @@ pub unsafe extern "C" fn fmi2SetBoolean(
 ) -> fmi2Status {
     unsafe {
         guard(c, "fmi2SetBoolean", |i| {
-            i.set_boolean(input(vr, nvr, "vr")?, input(value, nvr, "value")?)
+            let (vrs, values) = set_arrays(vr, nvr, value)?;
+            i.set_boolean(vrs, values)
         })
     }
 }
