@@ -173,7 +173,7 @@ pub enum ValueCheck<'a> {
 }
 
 /// The longest arrays whose comparison and finiteness check are written out for their length
-/// ([`with_length`]); longer ones go through a loop (and `memcmp`).
+/// (`with_length!`); longer ones go through a loop (and `memcmp`).
 pub const UNROLLED: usize = 16;
 
 /// `$body` with `$array` (a slice variable) rebound as `&[_; N]` for its length `N` when that
@@ -232,7 +232,7 @@ impl ValueCheck<'_> {
     /// finite `x` and NaN for an infinity or a NaN, so the sum of them is 0 exactly when every
     /// value is finite (the answer of `Bounds::accepts` for `[-f64::MAX, f64::MAX]`); arrays of
     /// up to [`UNROLLED`] values are summed in two lanes with their length known at compile
-    /// time ([`with_length`]), so that the sum is straight-line code on pairs of values.
+    /// time (`with_length!`), so that the sum is straight-line code on pairs of values.
     #[inline]
     #[allow(clippy::eq_op)] // `x - x` is the finiteness test, not a zero
     pub fn accepts<T: Copy>(&self, values: &[T], as_f64: impl Fn(T) -> f64) -> bool {
