@@ -185,6 +185,7 @@ unsafe fn get_arrays<'a, T>(
             )
         });
     }
+    // SAFETY: the caller's promise, which `input` and `output` need.
     Ok(unsafe { (input(vr, n, "vr")?, output(value, n, "value")?) })
 }
 
@@ -207,6 +208,7 @@ unsafe fn set_arrays<'a, T>(
             )
         });
     }
+    // SAFETY: the caller's promise, which `input` needs.
     Ok(unsafe { (input(vr, n, "vr")?, input(value, n, "value")?) })
 }
 
