@@ -137,34 +137,52 @@ pub fn advance<F: Fn(f64) -> f64 + ?Sized>(
     torque: &F,
     settings: &IntegratorSettings,
 ) -> u64 {
+    let substeps = substep_count(h, settings.max_substep);
+    advance_in_substeps(model, state, t0, h, substeps, torque, settings.method)
+}
+
+/// [`advance`] with `method` and the number of substeps given: `substeps` equal substeps of
+/// `dt = h / substeps` (s) from `t0` to `t0 + h`, for a caller that has the
+/// [`substep_count`] of `h` already (the plant FMU, which refuses a step that needs too many,
+/// so that the count is not computed twice). `substeps` must be at least 1 unless `h = 0`,
+/// which takes no substep; returns the number of right-hand-side evaluations.
+pub fn advance_in_substeps<F: Fn(f64) -> f64 + ?Sized>(
+    model: &ArmModel,
+    state: &mut ArmState,
+    t0: f64,
+    h: f64,
+    substeps: u64,
+    torque: &F,
+    method: Method,
+) -> u64 {
     match model.n_modes() {
-        1 => advance_fixed::<F, 1>(model, state, t0, h, torque, settings),
-        2 => advance_fixed::<F, 2>(model, state, t0, h, torque, settings),
-        3 => advance_fixed::<F, 3>(model, state, t0, h, torque, settings),
-        _ => advance_fixed::<F, MAX_MODES>(model, state, t0, h, torque, settings),
+        1 => advance_fixed::<F, 1>(model, state, t0, h, substeps, torque, method),
+        2 => advance_fixed::<F, 2>(model, state, t0, h, substeps, torque, method),
+        3 => advance_fixed::<F, 3>(model, state, t0, h, substeps, torque, method),
+        _ => advance_fixed::<F, MAX_MODES>(model, state, t0, h, substeps, torque, method),
     }
 }
 
-/// [`advance`] with the mode count `N`, which must equal the model's.
+/// [`advance_in_substeps`] with the mode count `N`, which must equal the model's.
 fn advance_fixed<F: Fn(f64) -> f64 + ?Sized, const N: usize>(
     model: &ArmModel,
     state: &mut ArmState,
     t0: f64,
     h: f64,
+    substeps: u64,
     torque: &F,
-    settings: &IntegratorSettings,
+    method: Method,
 ) -> u64 {
     if h == 0.0 {
         return 0;
     }
-    let substeps = substep_count(h, settings.max_substep);
     let dt = h / substeps as f64;
     let mut x = Phase::<N>::of(state);
     // `k as f64` for the substep k, counted in floating point (exact below 2^53).
     let mut k = 0.0;
     for _ in 0..substeps {
         let t = t0 + k * dt;
-        x = match settings.method {
+        x = match method {
             Method::Rk4 => rk4_step(model, &x, t, dt, torque),
             Method::Rk6 => rk6_step(model, &x, t, dt, torque),
         };
@@ -173,7 +191,7 @@ fn advance_fixed<F: Fn(f64) -> f64 + ?Sized, const N: usize>(
     // `ArmState::settle_at_rest` on the active components (the others are 0).
     x.settle_at_rest();
     x.store(state);
-    substeps * settings.method.stages()
+    substeps * method.stages()
 }
 
 /// An explicit Butcher tableau with `S` stages (`a` strictly lower triangular).

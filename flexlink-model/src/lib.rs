@@ -30,7 +30,7 @@ mod parameters;
 mod quadrature;
 
 pub use jacobian::StateRate;
-pub use model::{ArmModel, ArmState, ModeCount, Modes, Reduced, AT_REST};
+pub use model::{ArmModel, ArmState, ModeCount, Modes, ObservedOutputs, Reduced, AT_REST};
 pub use parameters::{ArmParameters, ParameterError};
 
 /// Largest number of assumed modes `N` supported (docs/model.md, section 'Plant': `N = 1..4`).

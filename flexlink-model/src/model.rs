@@ -68,6 +68,20 @@ pub struct Reduced {
     pub h: f64,
 }
 
+/// The state-dependent outputs a verifier reads at every communication point
+/// ([`ArmModel::observed_outputs`], docs/model.md, section 'Outputs').
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct ObservedOutputs {
+    /// Tip deflection `w_tip = phi(L)^T q` (m).
+    pub w_tip: f64,
+    /// Mass-matrix entry `M_thth = I0 + q^T D q` (kg m^2).
+    pub m_theta_theta: f64,
+    /// Effective inertia `m_eff = M_thth - bv^T Mee^-1 bv` (kg m^2).
+    pub m_eff: f64,
+    /// Elastic energy `E_el = 1/2 q^T K q + 1/2 qd^T Mee qd` (J).
+    pub elastic_energy: f64,
+}
+
 /// The arm of docs/model.md, section 'Plant', with its constant integrals precomputed.
 ///
 /// `D`, `Mee`, `bv`, `K` do not depend on the state, so the hot path
@@ -549,6 +563,28 @@ impl ArmModel {
         self.m_theta_theta_in(&s.q, n) * s.theta_dot + dot(&self.bv, &s.q_dot, n)
     }
 
+    /// The outputs of docs/model.md, section 'Outputs', that a verifier reads at every
+    /// communication point, with one dispatch on the mode count and `q^T D q` computed once
+    /// for `M_thth` and `m_eff`: the same bits as [`ArmModel::tip_deflection`],
+    /// [`ArmModel::m_theta_theta`], [`ArmModel::m_eff`] and [`ArmModel::elastic_energy`].
+    #[inline]
+    pub fn observed_outputs(&self, s: &ArmState) -> ObservedOutputs {
+        with_mode_count!(self, |n| self.observed_outputs_in(s, n))
+    }
+
+    /// [`ArmModel::observed_outputs`] over `n` modes.
+    #[inline(always)]
+    fn observed_outputs_in(&self, s: &ArmState, n: impl ModeCount) -> ObservedOutputs {
+        let m_theta_theta = self.m_theta_theta_in(&s.q, n);
+        ObservedOutputs {
+            w_tip: dot(&self.phi_tip, &s.q, n),
+            m_theta_theta,
+            // `m_eff_in`'s expression with `M_thth` reused.
+            m_eff: m_theta_theta - self.bv_mee_inv_bv,
+            elastic_energy: self.elastic_energy_in(s, n),
+        }
+    }
+
     /// Tip deflection `w_tip = phi(L)^T q` (m) (docs/model.md, section 'Outputs').
     #[inline]
     pub fn tip_deflection(&self, q: &Modal) -> f64 {
@@ -673,6 +709,49 @@ mod tests {
                     );
                     assert!(
                         looped.is_finite() && looped != 0.0,
+                        "N = {n_modes}, output {k}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_observed_outputs_give_the_bits_of_the_single_outputs() {
+        let mut seed = 0x2545_f491_4f6c_dd1d;
+        for n_modes in 1..=MAX_MODES {
+            let model = ArmModel::new(&ArmParameters {
+                n_modes,
+                m_p: 0.01,
+                j_p: 1e-5,
+                ..ArmParameters::default()
+            })
+            .expect("valid");
+            for _ in 0..1000 {
+                let mut s = ArmState {
+                    theta: random_component(&mut seed),
+                    theta_dot: random_component(&mut seed),
+                    ..ArmState::default()
+                };
+                for i in 0..n_modes {
+                    s.q[i] = random_component(&mut seed);
+                    s.q_dot[i] = random_component(&mut seed);
+                }
+                let observed = model.observed_outputs(&s);
+                let pairs = [
+                    (observed.w_tip, model.tip_deflection(&s.q)),
+                    (observed.m_theta_theta, model.m_theta_theta(&s.q)),
+                    (observed.m_eff, model.m_eff(&s.q)),
+                    (observed.elastic_energy, model.elastic_energy(&s)),
+                ];
+                for (k, (together, single)) in pairs.into_iter().enumerate() {
+                    assert_eq!(
+                        together.to_bits(),
+                        single.to_bits(),
+                        "N = {n_modes}, output {k}, state {s:?}"
+                    );
+                    assert!(
+                        single.is_finite() && single != 0.0,
                         "N = {n_modes}, output {k}"
                     );
                 }
