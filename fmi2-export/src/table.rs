@@ -278,6 +278,9 @@ pub struct RealPlan {
     /// Whether `fields` are the whole array, value `k` at entry `k` (no blocks, no accessors):
     /// then each value is one load and one store, without a look at its index.
     only_fields: bool,
+    /// Whether the plan is one block that is the whole array (no single fields, no
+    /// accessors): then a Get or Set is one copy, without the loop over the blocks.
+    one_block: bool,
 }
 
 impl RealPlan {
@@ -331,6 +334,8 @@ impl RealPlan {
             .collect();
         let only_fields =
             (0u32..).zip(&fields).all(|(k, &(at, _))| at == k) && fields.len() == positions.len();
+        let one_block =
+            matches!(blocks[..], [Block { at: 0, len, .. }] if len as usize == positions.len());
         Some(RealPlan {
             model: TypeId::of::<M>(),
             writes,
@@ -338,6 +343,7 @@ impl RealPlan {
             fields,
             accessors,
             only_fields,
+            one_block,
         })
     }
 
@@ -403,6 +409,15 @@ impl RealPlan {
                 // model at `base`.
                 *slot = unsafe { base.add(offset as usize).cast::<f64>().read() };
             }
+            return Ok(());
+        }
+        if let (true, [Block { offset, len, .. }]) = (self.one_block, &self.blocks[..]) {
+            let slots = out.get_mut(..*len as usize).ok_or(0usize)?;
+            // SAFETY: as for the blocks below, the whole array.
+            let fields = unsafe {
+                std::slice::from_raw_parts(base.add(*offset as usize).cast::<f64>(), slots.len())
+            };
+            slots.copy_from_slice(fields);
             return Ok(());
         }
         for &Block { offset, at, len } in &self.blocks {
@@ -487,6 +502,18 @@ impl RealPlan {
                 // writable f64 field of the model at `base`.
                 unsafe { base.add(offset as usize).cast::<f64>().write(value) };
             }
+            return Ok(());
+        }
+        if let (true, [Block { offset, len, .. }]) = (self.one_block, &self.blocks[..]) {
+            let given = values.get(..*len as usize).ok_or(0usize)?;
+            // SAFETY: as for the blocks below, the whole array.
+            let fields = unsafe {
+                std::slice::from_raw_parts_mut(
+                    base.add(*offset as usize).cast::<f64>(),
+                    given.len(),
+                )
+            };
+            fields.copy_from_slice(given);
             return Ok(());
         }
         for &Block { offset, at, len } in &self.blocks {
@@ -976,6 +1003,41 @@ mod tests {
             Err(0),
             "a plan for reading"
         );
+    }
+
+    #[test]
+    fn a_plan_that_is_one_block_reads_and_writes_the_whole_array_or_nothing() {
+        let mut model: Box<dyn crate::definition::Model> = Box::new(Chain::default());
+        let x = positions(&Chain::default(), &[1, 2, 3, 4, 5, 6]);
+        let write = model.real_plan(&x, true).expect("a plan");
+        let read = model.real_plan(&x, false).expect("a plan");
+        assert_eq!((write.pieces(), read.pieces()), ((1, 0, 0), (1, 0, 0)));
+        let values = [1.5, -2.0, 3.0, 4.0, 5.0, 6.0];
+        assert_eq!(
+            write.write_in_place(model.as_mut(), &values[..5]),
+            Some(Err(0)),
+            "values short of the block"
+        );
+        let mut out = [9.0; 7];
+        assert_eq!(read.read_in_place(model.as_ref(), &mut out), Some(Ok(())));
+        assert_eq!(out, [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 9.0], "nothing written");
+        assert_eq!(write.write_in_place(model.as_mut(), &values), Some(Ok(())));
+        assert_eq!(
+            read.read_in_place(model.as_ref(), &mut out[..5]),
+            Some(Err(0)),
+            "out short of the block"
+        );
+        assert_eq!(read.read_in_place(model.as_ref(), &mut out), Some(Ok(())));
+        assert_eq!(out[..6], values);
+        assert_eq!(out[6], 9.0, "only the array's values");
+        // The block in the middle of the array is not the whole array.
+        let inner = model
+            .real_plan(&positions(&Chain::default(), &[0, 1, 2, 3, 4]), false)
+            .expect("a plan");
+        assert_eq!(inner.pieces(), (1, 1, 0));
+        let mut five = [0.0; 5];
+        assert_eq!(inner.read_in_place(model.as_ref(), &mut five), Some(Ok(())));
+        assert_eq!(five, [0.0, 1.5, -2.0, 3.0, 4.0]);
     }
 
     #[test]
