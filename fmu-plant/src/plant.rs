@@ -31,6 +31,108 @@ pub struct PlantParameters {
     pub max_substep: f64,
 }
 
+/// The arm's state with the outputs a verifier reads at every communication point
+/// (docs/model.md, section 'Outputs'), which are functions of the state (and the constant
+/// arm model) alone: computed once whenever the state is set ([`ObservedState::of`]: by
+/// initialization, each step, `fmi2SetContinuousStates` and a restored FMU state), so that a
+/// Get reads them as fields. `repr(C)`, in the order the master reads them (the state block,
+/// `w_tip`, `m_eff`, `M_theta_theta`, `M_theta_q1`, `M_q1q1`, `elastic_energy`), so that a
+/// Get of all of them copies one block. The fields are written by [`ObservedState::of`]
+/// only (the variable table reads them in place); all 0 before initialization.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(C)]
+pub struct ObservedState {
+    pub(crate) state: ArmState,
+    /// Tip deflection `w_tip = phi(L)^T q` (m).
+    pub(crate) w_tip: f64,
+    /// Effective inertia `m_eff = I0 + q^T D q - bv^T Mee^-1 bv` (kg m^2).
+    pub(crate) m_eff: f64,
+    /// Mass-matrix entry `M_thth = I0 + q^T D q` (kg m^2).
+    pub(crate) m_theta_theta: f64,
+    /// Mass-matrix entry `M_theta_q1 = bv[1]` (kg m), a constant of the arm.
+    pub(crate) m_theta_q1: f64,
+    /// Mass-matrix entry `M_q1q1 = Mee[1,1]` (kg), a constant of the arm.
+    pub(crate) m_q1q1: f64,
+    /// Elastic energy `E_el = 1/2 q^T K q + 1/2 qd^T Mee qd` (J).
+    pub(crate) elastic_energy: f64,
+}
+
+impl ObservedState {
+    /// `state` with its outputs for `arm`.
+    pub(crate) fn of(arm: &ArmModel, state: ArmState) -> Self {
+        let mut observed = ObservedState {
+            state,
+            ..ObservedState::default()
+        };
+        observed.compute_outputs(arm);
+        observed
+    }
+
+    /// Changes the state in place by `change` (an integration step) and, when every component
+    /// of the new state is finite, computes its outputs and returns what `change` returned;
+    /// otherwise puts the state from before back (with its outputs, which were not touched)
+    /// and returns `None`.
+    #[inline(always)]
+    pub(crate) fn change_if_finite<R>(
+        &mut self,
+        arm: &ArmModel,
+        change: impl FnOnce(&mut ArmState) -> R,
+    ) -> Option<R> {
+        let before = self.state;
+        let result = change(&mut self.state);
+        if !all_finite(&self.state) {
+            self.state = before;
+            return None;
+        }
+        self.compute_outputs(arm);
+        Some(result)
+    }
+
+    /// The outputs of the state for `arm` ([`ArmModel::observed_outputs`]: the bits of the
+    /// single outputs of `ArmModel`).
+    #[inline(always)]
+    fn compute_outputs(&mut self, arm: &ArmModel) {
+        let outputs = arm.observed_outputs(&self.state);
+        self.w_tip = outputs.w_tip;
+        self.m_eff = outputs.m_eff;
+        self.m_theta_theta = outputs.m_theta_theta;
+        self.m_theta_q1 = arm.bv()[0];
+        self.m_q1q1 = arm.mee()[0][0];
+        self.elastic_energy = outputs.elastic_energy;
+    }
+
+    /// `state` with its outputs for `arm`, or with outputs 0 before initialization (no arm).
+    pub(crate) fn of_initialized(arm: Option<&ArmModel>, state: ArmState) -> Self {
+        match arm {
+            Some(arm) => Self::of(arm, state),
+            None => ObservedState {
+                state,
+                ..ObservedState::default()
+            },
+        }
+    }
+}
+
+/// Whether every component of `s` is finite: `x - x` is +0 for a finite `x` and NaN for an
+/// infinity or a NaN, so the sums (two lanes side by side, the components in pairs) are 0
+/// exactly when every component is finite, found without a branch per component.
+#[allow(clippy::eq_op)] // `x - x` is the finiteness test, not a zero
+#[inline(always)]
+fn all_finite(s: &ArmState) -> bool {
+    let pairs = [
+        [s.q[0], s.q[1]],
+        [s.q[2], s.q[3]],
+        [s.q_dot[0], s.q_dot[1]],
+        [s.q_dot[2], s.q_dot[3]],
+    ];
+    let mut lanes = [s.theta - s.theta, s.theta_dot - s.theta_dot];
+    for [a, b] in pairs {
+        lanes[0] += a - a;
+        lanes[1] += b - b;
+    }
+    lanes[0] + lanes[1] == 0.0
+}
+
 /// One instance of the plant.
 #[derive(Clone, Debug)]
 pub struct PlantFmu {
@@ -43,10 +145,11 @@ pub struct PlantFmu {
     pub(crate) arm: Option<ArmModel>,
     settings: IntegratorSettings,
     profile: Option<DisturbanceProfile>,
-    pub(crate) state: ArmState,
+    /// The state and the outputs read at every communication point, computed when it is set.
+    pub(crate) observed: ObservedState,
     /// The `tau_d_total` output: `tau_d` plus the built-in profile at the end of the last step
-    /// (at the start time before the first). The other outputs are functions of `state` alone
-    /// and are computed when read.
+    /// (at the start time before the first). The outputs other than those of `observed` are
+    /// functions of the state alone and are computed when read.
     pub(crate) tau_d_total: f64,
     /// Model Exchange: the time of the last `fmi2SetTime`, at which the derivatives evaluate
     /// the built-in profile (unused in Co-Simulation; the layer sets it again after a restored
@@ -65,7 +168,7 @@ impl PlantFmu {
             arm: None,
             settings: IntegratorSettings::default(),
             profile: None,
-            state: ArmState::default(),
+            observed: ObservedState::default(),
             tau_d_total: 0.0,
             time: 0.0,
         }
@@ -77,7 +180,12 @@ impl PlantFmu {
     }
 
     pub fn state(&self) -> &ArmState {
-        &self.state
+        &self.observed.state
+    }
+
+    /// Sets the state, and with it the outputs computed from it ([`ObservedState`]).
+    pub(crate) fn set_state(&mut self, state: ArmState) {
+        self.observed = ObservedState::of_initialized(self.arm.as_ref(), state);
     }
 
     /// The built-in disturbance at time `t` (docs/model.md, section 'Disturbance'), 0 when
@@ -99,7 +207,7 @@ impl PlantFmu {
     pub(crate) fn derived(&self, output: impl Fn(&ArmModel, &ArmState) -> f64) -> f64 {
         self.arm
             .as_ref()
-            .map_or(0.0, |arm| output(arm, &self.state))
+            .map_or(0.0, |arm| output(arm, &self.observed.state))
     }
 
     fn validated_settings(
@@ -184,12 +292,15 @@ impl Model for PlantFmu {
         let mut q = [0.0; MAX_MODES];
         q[..arm.n_modes()].copy_from_slice(&p.q_start[..arm.n_modes()]);
         self.parameters.arm = p.arm;
-        self.state = ArmState {
-            theta: p.theta_start,
-            theta_dot: p.theta_dot_start,
-            q,
-            q_dot: [0.0; MAX_MODES],
-        };
+        self.observed = ObservedState::of(
+            &arm,
+            ArmState {
+                theta: p.theta_start,
+                theta_dot: p.theta_dot_start,
+                q,
+                q_dot: [0.0; MAX_MODES],
+            },
+        );
         self.settings = settings;
         self.profile = profile;
         self.tau_d_total = self.tau_d_total_at(start_time);
@@ -199,8 +310,9 @@ impl Model for PlantFmu {
 
     /// Integrates the equations of motion (docs/model.md, section 'Equations of motion') from
     /// `current_time` to exactly `current_time + step` with
-    /// `u` and `tau_d` held and the built-in profile evaluated at every stage.
-    #[allow(clippy::eq_op)] // `x - x` is the finiteness test of the new state, not a zero
+    /// `u` and `tau_d` held and the built-in profile evaluated at every stage; the substep
+    /// count is computed once, for the limit and for the integrator. The new state, with its
+    /// outputs, replaces the old one only when every component of it is finite.
     fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), ModelError> {
         let substeps = integrator::substep_count(step, self.settings.max_substep);
         if substeps > MAX_SUBSTEPS_PER_STEP {
@@ -218,45 +330,48 @@ impl Model for PlantFmu {
                 "fmi2DoStep: the plant was not initialized".into(),
             ));
         };
-        let before = self.state;
         let held = self.u + self.tau_d;
+        let method = self.settings.method;
+        let (profile, tau_d) = (&self.profile, self.tau_d);
+        let end = current_time + step;
         // One torque closure per case, as the native loop builds them, so that no stage of the
         // integrator asks whether there is a built-in disturbance: `u + tau_d + d(t)` with the
-        // profile, `u + tau_d + 0` without (the sum of `tau_d_total_at`, to the bit).
-        match &self.profile {
-            Some(profile) => integrator::advance(
-                arm,
-                &mut self.state,
-                current_time,
-                step,
-                &|t| held + profile.torque(t),
-                &self.settings,
-            ),
-            None => integrator::advance(
-                arm,
-                &mut self.state,
-                current_time,
-                step,
-                &|_| held + 0.0,
-                &self.settings,
-            ),
-        };
-        // `x - x` is +0 for a finite `x` and NaN for an infinity or a NaN: the sum is 0
-        // exactly when every component is finite, found without a branch per component.
-        let s = &self.state;
-        let residue = s.q.iter().chain(&s.q_dot).fold(
-            (s.theta - s.theta) + (s.theta_dot - s.theta_dot),
-            |sum, &x| sum + (x - x),
-        );
-        if residue != 0.0 {
-            self.state = before;
+        // profile, `u + tau_d + 0` without (the sum of `tau_d_total_at`, to the bit); the
+        // `tau_d_total` at the step's end is that of `tau_d_total_at` in the same case.
+        let stepped = self.observed.change_if_finite(arm, |state| match profile {
+            Some(profile) => {
+                let torque = |t| held + profile.torque(t);
+                integrator::advance_in_substeps(
+                    arm,
+                    state,
+                    current_time,
+                    step,
+                    substeps,
+                    &torque,
+                    method,
+                );
+                tau_d + profile.torque(end)
+            }
+            None => {
+                integrator::advance_in_substeps(
+                    arm,
+                    state,
+                    current_time,
+                    step,
+                    substeps,
+                    &|_| held + 0.0,
+                    method,
+                );
+                tau_d + 0.0
+            }
+        });
+        let Some(tau_d_total) = stepped else {
             return Err(ModelError::Discard(format!(
-                "fmi2DoStep: the state became non-finite between t = {current_time} and t = {}; \
-                 reduce max_substep or the communication step",
-                current_time + step
+                "fmi2DoStep: the state became non-finite between t = {current_time} and t = {end}; \
+                 reduce max_substep or the communication step"
             )));
-        }
-        self.tau_d_total = self.tau_d_total_at(current_time + step);
+        };
+        self.tau_d_total = tau_d_total;
         Ok(())
     }
 
@@ -277,7 +392,7 @@ impl Model for PlantFmu {
     fn serialize_state(&self, out: &mut StateWriter) {
         self.write_variables(out);
         out.bool(self.arm.is_some());
-        let s = &self.state;
+        let s = &self.observed.state;
         out.f64s(&[s.theta, s.theta_dot]);
         out.f64s(&s.q);
         out.f64s(&s.q_dot);
@@ -300,7 +415,7 @@ impl Model for PlantFmu {
         let tau_d_total = input.f64()?;
         if initialized {
             restored.initialize(0.0)?;
-            restored.state = state;
+            restored.set_state(state);
             restored.tau_d_total = tau_d_total;
         }
         *self = restored;
@@ -314,6 +429,8 @@ mod tests {
     use crate::variables::vr;
     use crate::DEFINITION;
     use fmi2_export::instance::fresh_model;
+    use fmi2_export::ValueReference;
+    use std::any::Any;
 
     fn initialized() -> Box<dyn Model> {
         let mut plant = fresh_model(&DEFINITION).expect("start values accepted");
@@ -330,6 +447,134 @@ mod tests {
         let plant = initialized();
         assert!(plant.get_real(vr::M_Q1_Q1).is_some_and(|m| m > 0.0));
         assert_eq!(plant.get_real(9999), None);
+    }
+
+    /// The master's read order of the plant at every communication point (the state, then the
+    /// observed outputs).
+    const OBSERVED: [ValueReference; 16] = [
+        vr::THETA,
+        vr::THETA_DOT,
+        vr::Q_1,
+        vr::Q_2,
+        vr::Q_3,
+        vr::Q_4,
+        vr::Q_DOT_1,
+        vr::Q_DOT_2,
+        vr::Q_DOT_3,
+        vr::Q_DOT_4,
+        vr::W_TIP,
+        vr::M_EFF,
+        vr::M_THETA_THETA,
+        vr::M_THETA_Q1,
+        vr::M_Q1_Q1,
+        vr::ELASTIC_ENERGY,
+    ];
+
+    /// Asserts that the outputs kept with the state are those `ArmModel` computes from the
+    /// state now, to the bit, read value by value and by the plan of [`OBSERVED`] (one block,
+    /// read in place); returns them.
+    fn assert_outputs_of_the_state(plant: &dyn Model, when: &str) -> [f64; 16] {
+        let fmu = (plant as &dyn Any)
+            .downcast_ref::<PlantFmu>()
+            .expect("a plant");
+        let arm = fmu.arm().expect("initialized");
+        let s = *fmu.state();
+        let mut expected = [0.0; 16];
+        expected[..2].copy_from_slice(&[s.theta, s.theta_dot]);
+        expected[2..6].copy_from_slice(&s.q);
+        expected[6..10].copy_from_slice(&s.q_dot);
+        expected[10..].copy_from_slice(&[
+            arm.tip_deflection(&s.q),
+            arm.m_eff(&s.q),
+            arm.m_theta_theta(&s.q),
+            arm.bv()[0],
+            arm.mee()[0][0],
+            arm.elastic_energy(&s),
+        ]);
+        let bits = |values: &[f64]| values.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let one_by_one: Vec<f64> = OBSERVED
+            .iter()
+            .map(|&v| plant.get_real(v).expect("declared"))
+            .collect();
+        assert_eq!(
+            bits(&one_by_one),
+            bits(&expected),
+            "{when}: Get value by value"
+        );
+        let positions: Vec<u32> = OBSERVED
+            .iter()
+            .enumerate()
+            .map(|(hint, &v)| plant.real_accessor(v, hint).expect("declared"))
+            .collect();
+        let plan = plant.real_plan(&positions, false).expect("a plan");
+        assert_eq!(plan.pieces(), (1, 0, 0), "one block");
+        let mut by_plan = [0.0; 16];
+        assert_eq!(plan.read_in_place(plant, &mut by_plan), Some(Ok(())));
+        assert_eq!(bits(&by_plan), bits(&expected), "{when}: Get by the plan");
+        expected
+    }
+
+    #[test]
+    fn the_outputs_kept_with_the_state_follow_every_change_of_the_state() {
+        for n_modes in 1..=4 {
+            let mut plant = fresh_model(&DEFINITION).expect("start values accepted");
+            assert!(plant.set_integer(vr::N_MODES, n_modes));
+            for (v, value) in [
+                (vr::THETA_DOT_START, 0.3),
+                (vr::Q_START_1, 1e-3),
+                (vr::Q_START_2, -2e-4),
+                (vr::M_P, 0.01),
+                (vr::U, 0.02),
+            ] {
+                assert!(plant.set_real(v, value));
+            }
+            plant.initialize(0.0).expect("valid parameters");
+            let mut seen = vec![assert_outputs_of_the_state(plant.as_ref(), "initialized")];
+            for k in 0..3 {
+                let t = f64::from(k) * 1e-3;
+                assert_eq!(plant.do_step(t, 1e-3), Ok(()));
+                seen.push(assert_outputs_of_the_state(plant.as_ref(), "stepped"));
+            }
+            let mut saved = StateWriter::new();
+            plant.serialize_state(&mut saved);
+            let saved = saved.into_bytes();
+            let continuous = plant.continuous_mut().expect("Model Exchange");
+            let x: Vec<f64> = (0..10).map(|i| 1e-3 * f64::from(i) - 2e-3).collect();
+            continuous.set_continuous_states(&x);
+            seen.push(assert_outputs_of_the_state(plant.as_ref(), "states set"));
+            plant
+                .deserialize_state(&mut StateReader::new(&saved))
+                .expect("restored");
+            let restored = assert_outputs_of_the_state(plant.as_ref(), "restored");
+            assert_eq!(
+                restored.map(f64::to_bits),
+                seen[3].map(f64::to_bits),
+                "the saved state"
+            );
+            seen.push(restored);
+            // Each change moved the state-dependent outputs (`w_tip`, `m_eff`, `M_thth`,
+            // `E_el`), so a value left from before a change would have been seen above.
+            for pair in seen[..5].windows(2) {
+                for i in [10, 11, 12, 15] {
+                    assert_ne!(pair[0][i], pair[1][i], "N = {n_modes}, output {i}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_step_to_a_non_finite_state_keeps_the_state_and_its_outputs() {
+        let mut plant = fresh_model(&DEFINITION).expect("start values accepted");
+        assert!(plant.set_real(vr::Q_START_1, 1e-3));
+        assert!(plant.set_real(vr::U, f64::MAX));
+        plant.initialize(0.0).expect("valid parameters");
+        let before = assert_outputs_of_the_state(plant.as_ref(), "initialized");
+        assert!(matches!(
+            plant.do_step(0.0, 1.0),
+            Err(ModelError::Discard(_))
+        ));
+        let after = assert_outputs_of_the_state(plant.as_ref(), "discarded");
+        assert_eq!(after.map(f64::to_bits), before.map(f64::to_bits));
     }
 
     #[test]

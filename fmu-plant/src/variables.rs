@@ -115,27 +115,27 @@ fmi2_export::fmu_variables! {
     TAU_D = 101: real_input("tau_d", 0.0, NM, "External disturbance torque at the hub, held constant over each communication step")
         => stored(tau_d);
     THETA = 200: real_output("theta", RAD, "Hub angle (a continuous state)").output_depends_on(&[vr::THETA]).with_nominal(THETA_NOMINAL)
-        => read(state.theta);
+        => read(observed.state.theta);
     THETA_DOT = 201: real_output("theta_dot", RAD_S, "Hub angular velocity (a continuous state)").output_depends_on(&[vr::THETA_DOT]).with_nominal(THETA_DOT_NOMINAL)
-        => read(state.theta_dot);
+        => read(observed.state.theta_dot);
     Q_1 = 202: real_output("q[1]", M, "Modal coordinate of mode 1 (tip-normalised: the tip deflection for N = 1); a continuous state").output_depends_on(&[vr::Q_1]).with_nominal(Q_NOMINAL)
-        => read(state.q[0]);
+        => read(observed.state.q[0]);
     Q_2 = 203: real_output("q[2]", M, "Modal coordinate of mode 2 (0 when n_modes < 2); a continuous state").output_depends_on(&[vr::Q_2]).with_nominal(Q_NOMINAL)
-        => read(state.q[1]);
+        => read(observed.state.q[1]);
     Q_3 = 204: real_output("q[3]", M, "Modal coordinate of mode 3 (0 when n_modes < 3); a continuous state").output_depends_on(&[vr::Q_3]).with_nominal(Q_NOMINAL)
-        => read(state.q[2]);
+        => read(observed.state.q[2]);
     Q_4 = 205: real_output("q[4]", M, "Modal coordinate of mode 4 (0 when n_modes < 4); a continuous state").output_depends_on(&[vr::Q_4]).with_nominal(Q_NOMINAL)
-        => read(state.q[3]);
+        => read(observed.state.q[3]);
     Q_DOT_1 = 206: real_output("q_dot[1]", M_S, "Rate of the modal coordinate of mode 1; a continuous state").output_depends_on(&[vr::Q_DOT_1]).with_nominal(Q_DOT_NOMINAL)
-        => read(state.q_dot[0]);
+        => read(observed.state.q_dot[0]);
     Q_DOT_2 = 207: real_output("q_dot[2]", M_S, "Rate of the modal coordinate of mode 2; a continuous state").output_depends_on(&[vr::Q_DOT_2]).with_nominal(Q_DOT_NOMINAL)
-        => read(state.q_dot[1]);
+        => read(observed.state.q_dot[1]);
     Q_DOT_3 = 208: real_output("q_dot[3]", M_S, "Rate of the modal coordinate of mode 3; a continuous state").output_depends_on(&[vr::Q_DOT_3]).with_nominal(Q_DOT_NOMINAL)
-        => read(state.q_dot[2]);
+        => read(observed.state.q_dot[2]);
     Q_DOT_4 = 209: real_output("q_dot[4]", M_S, "Rate of the modal coordinate of mode 4; a continuous state").output_depends_on(&[vr::Q_DOT_4]).with_nominal(Q_DOT_NOMINAL)
-        => read(state.q_dot[3]);
+        => read(observed.state.q_dot[3]);
     W_TIP = 210: real_output("w_tip", M, "Tip deflection phi(L)^T q").output_depends_on(MODES)
-        => computed(|plant| plant.derived(|arm, s| arm.tip_deflection(&s.q)));
+        => read(observed.w_tip);
     W_TIP_DOT = 211: real_output("w_tip_dot", M_S, "Rate of the tip deflection").output_depends_on(MODE_RATES)
         => computed(|plant| plant.derived(|arm, s| arm.tip_deflection_rate(&s.q_dot)));
     X_TIP = 212: real_output("x_tip", M, "Tip position in the plane, x = L cos(theta) - w_tip sin(theta)").output_depends_on(ANGLE_AND_MODES)
@@ -147,17 +147,17 @@ fmi2_export::fmu_variables! {
     MOMENTUM = 215: real_output("momentum", Some("kg.m2/s"), "Hub angular momentum (I0 + q^T D q) theta_dot + bv^T q_dot").output_depends_on(MOTION)
         => computed(|plant| plant.derived(ArmModel::momentum));
     M_EFF = 216: real_output("m_eff", KG_M2, "Effective inertia of the reduced (collocated) dynamics").output_depends_on(MODES)
-        => computed(|plant| plant.derived(|arm, s| arm.m_eff(&s.q)));
+        => read(observed.m_eff);
     TAU_D_TOTAL = 217: real_output("tau_d_total", NM, "Total disturbance torque applied at the end of the last step (input tau_d plus the built-in profile); in Model Exchange at the time of the last fmi2SetTime")
         => read(tau_d_total);
     M_THETA_THETA = 218: real_output("M_theta_theta", KG_M2, "Mass-matrix entry M[theta,theta] = I0 + q^T D q").output_depends_on(MODES)
-        => computed(|plant| plant.derived(|arm, s| arm.m_theta_theta(&s.q)));
+        => read(observed.m_theta_theta);
     M_THETA_Q1 = 219: real_output("M_theta_q1", Some("kg.m"), "Mass-matrix entry M[theta,q1] = bv[1]")
-        => computed(|plant| plant.derived(|arm, _| arm.bv()[0]));
+        => read(observed.m_theta_q1);
     M_Q1_Q1 = 220: real_output("M_q1q1", KG, "Mass-matrix entry M[q1,q1] = Mee[1,1]")
-        => computed(|plant| plant.derived(|arm, _| arm.mee()[0][0]));
+        => read(observed.m_q1q1);
     ELASTIC_ENERGY = 221: real_output("elastic_energy", Some("J"), "Energy stored in the elastic coordinates, E_el = 1/2 q^T K q + 1/2 q_dot^T Mee q_dot (strain energy plus the kinetic energy of the modal motion in the rotating frame): 0 exactly when the link is straight and at rest relative to the hub").output_depends_on(ELASTIC)
-        => computed(|plant| plant.derived(ArmModel::elastic_energy));
+        => read(observed.elastic_energy);
     OMEGA_1 = 222: real_output("omega_1", Some("rad/s"), "Lowest natural frequency of the arm linearised at rest with a free hub (constant after initialization)")
         => computed(|plant| plant.derived(|arm, _| arm.linearised_frequencies().first().copied().unwrap_or(f64::NAN)));
     TIP_COUPLING = 223: real_output("tip_coupling", Some("m/rad"), "Tip coupling G = sum_i (Mee^-1 bv)_i: the tip acceleration the hub acceleration causes per rad/s2, with the sign removed (constant after initialization)")

@@ -73,7 +73,7 @@ impl PlantFmu {
     /// `x' = f(t, x, u)`, 0 before initialization.
     fn rate(&self) -> StateRate {
         self.arm.as_ref().map_or(ArmState::default(), |arm| {
-            arm.state_rate(&self.state, self.torque_now())
+            arm.state_rate(&self.observed.state, self.torque_now())
         })
     }
 
@@ -88,7 +88,7 @@ impl PlantFmu {
     /// docs/model.md, section 'Outputs', are functions of the state alone; `tau_d_total` is
     /// the value at the last `fmi2SetTime` and the constants have derivative 0).
     fn output_derivative(&self, arm: &ArmModel, vr: ValueReference, ds: &ArmState) -> Option<f64> {
-        let s = &self.state;
+        let s = &self.observed.state;
         let n = arm.n_modes();
         let phi = arm.phi_tip();
         let d_q = mat_vec(arm.d(), &s.q, n);
@@ -135,14 +135,19 @@ impl ContinuousModel for PlantFmu {
     }
 
     fn continuous_states(&self, x: &mut [f64]) {
-        x.copy_from_slice(&to_vector(&self.state));
+        x.copy_from_slice(&to_vector(&self.observed.state));
     }
 
+    /// Sets the state, and with it the outputs computed from it.
     fn set_continuous_states(&mut self, x: &[f64]) {
-        self.state.theta = x[0];
-        self.state.theta_dot = x[1];
-        self.state.q.copy_from_slice(&x[2..2 + MAX_MODES]);
-        self.state.q_dot.copy_from_slice(&x[2 + MAX_MODES..STATES]);
+        let mut state = ArmState {
+            theta: x[0],
+            theta_dot: x[1],
+            ..ArmState::default()
+        };
+        state.q.copy_from_slice(&x[2..2 + MAX_MODES]);
+        state.q_dot.copy_from_slice(&x[2 + MAX_MODES..STATES]);
+        self.set_state(state);
     }
 
     fn derivatives(&self, dx: &mut [f64]) {
@@ -178,8 +183,12 @@ impl ContinuousModel for PlantFmu {
             dv_unknown.fill(0.0);
             return Ok(());
         };
-        let d_rate =
-            to_vector(&arm.state_rate_derivative(&self.state, self.torque_now(), &ds, dtorque));
+        let d_rate = to_vector(&arm.state_rate_derivative(
+            &self.observed.state,
+            self.torque_now(),
+            &ds,
+            dtorque,
+        ));
         for (slot, &unknown) in dv_unknown.iter_mut().zip(unknowns) {
             *slot = match derivative_position(unknown) {
                 Some(k) => d_rate[k],
