@@ -567,7 +567,9 @@ impl ArmModel {
     /// communication point, with one dispatch on the mode count and `q^T D q` computed once
     /// for `M_thth` and `m_eff`: the same bits as [`ArmModel::tip_deflection`],
     /// [`ArmModel::m_theta_theta`], [`ArmModel::m_eff`] and [`ArmModel::elastic_energy`].
-    #[inline]
+    /// Always inlined, so that a caller keeping the outputs stores them where they are kept,
+    /// without a temporary.
+    #[inline(always)]
     pub fn observed_outputs(&self, s: &ArmState) -> ObservedOutputs {
         with_mode_count!(self, |n| self.observed_outputs_in(s, n))
     }
