@@ -155,6 +155,26 @@ pub struct PlantFmu {
     /// the built-in profile (unused in Co-Simulation; the layer sets it again after a restored
     /// FMU state, so it is not serialized).
     time: f64,
+    /// The last communication step size and its substep count
+    /// ([`integrator::substep_count`] with `settings.max_substep`), so that a master stepping
+    /// with one size does not compute the count again at every step; a size that differs
+    /// computes its own. Reset wherever `settings` is set (initialization).
+    last_step: StepSubsteps,
+}
+
+/// A communication step size and its number of substeps.
+#[derive(Clone, Copy, Debug)]
+struct StepSubsteps {
+    step: f64,
+    substeps: u64,
+}
+
+impl StepSubsteps {
+    /// No step yet: NaN equals no step size.
+    const NONE: StepSubsteps = StepSubsteps {
+        step: f64::NAN,
+        substeps: 0,
+    };
 }
 
 impl PlantFmu {
@@ -171,6 +191,7 @@ impl PlantFmu {
             observed: ObservedState::default(),
             tau_d_total: 0.0,
             time: 0.0,
+            last_step: StepSubsteps::NONE,
         }
     }
 
@@ -302,6 +323,7 @@ impl Model for PlantFmu {
             },
         );
         self.settings = settings;
+        self.last_step = StepSubsteps::NONE;
         self.profile = profile;
         self.tau_d_total = self.tau_d_total_at(start_time);
         self.arm = Some(arm);
@@ -311,10 +333,17 @@ impl Model for PlantFmu {
     /// Integrates the equations of motion (docs/model.md, section 'Equations of motion') from
     /// `current_time` to exactly `current_time + step` with
     /// `u` and `tau_d` held and the built-in profile evaluated at every stage; the substep
-    /// count is computed once, for the limit and for the integrator. The new state, with its
+    /// count is computed once, for the limit and for the integrator, and kept while the step
+    /// size repeats. The new state, with its
     /// outputs, replaces the old one only when every component of it is finite.
     fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), ModelError> {
-        let substeps = integrator::substep_count(step, self.settings.max_substep);
+        let substeps = if step == self.last_step.step {
+            self.last_step.substeps
+        } else {
+            let substeps = integrator::substep_count(step, self.settings.max_substep);
+            self.last_step = StepSubsteps { step, substeps };
+            substeps
+        };
         if substeps > MAX_SUBSTEPS_PER_STEP {
             // The count itself carries the rounding guard of `substep_count`; the message
             // states the ratio, which is what the user set.
@@ -560,6 +589,30 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn each_step_size_takes_its_own_substep_count() {
+        let mut plant = fresh_model(&DEFINITION).expect("start values accepted");
+        assert!(plant.set_real(vr::THETA_DOT_START, 0.3));
+        assert!(plant.set_real(vr::U, 0.02));
+        plant.initialize(0.0).expect("valid parameters");
+        let fmu = (plant.as_ref() as &dyn Any)
+            .downcast_ref::<PlantFmu>()
+            .expect("a plant");
+        let arm = fmu.arm().expect("initialized").clone();
+        let settings = fmu.settings;
+        let mut expected = *fmu.state();
+        // One substep for 1e-4 s (the default for one mode), three for 3e-4 s, in turns.
+        let mut t = 0.0;
+        for step in [1e-4, 1e-4, 3e-4, 3e-4, 1e-4, 3e-4] {
+            assert_eq!(plant.do_step(t, step), Ok(()));
+            integrator::advance(&arm, &mut expected, t, step, &|_| 0.02 + 0.0, &settings);
+            t += step;
+            let got = plant.get_real(vr::THETA_DOT).expect("declared");
+            assert_eq!(got.to_bits(), expected.theta_dot.to_bits(), "h = {step}");
+        }
+        assert_eq!(integrator::substep_count(3e-4, settings.max_substep), 3);
     }
 
     #[test]
