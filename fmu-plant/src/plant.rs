@@ -41,7 +41,8 @@ pub struct PlantParameters {
 /// only (the variable table reads them in place); all 0 before initialization.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[repr(C)]
-pub struct ObservedState {
+pub(crate) struct ObservedState {
+    /// The arm's state (docs/model.md, section 'Plant').
     pub(crate) state: ArmState,
     /// Tip deflection `w_tip = phi(L)^T q` (m).
     pub(crate) w_tip: f64,
