@@ -1007,27 +1007,27 @@ mod tests {
 
     #[test]
     fn a_plan_that_is_one_block_reads_and_writes_the_whole_array_or_nothing() {
-        let mut model: Box<dyn crate::definition::Model> = Box::new(Chain::default());
+        let mut model = ModelBox::new(Box::new(Chain::default()));
         let x = positions(&Chain::default(), &[1, 2, 3, 4, 5, 6]);
         let write = model.real_plan(&x, true).expect("a plan");
         let read = model.real_plan(&x, false).expect("a plan");
         assert_eq!((write.pieces(), read.pieces()), ((1, 0, 0), (1, 0, 0)));
         let values = [1.5, -2.0, 3.0, 4.0, 5.0, 6.0];
         assert_eq!(
-            write.write_in_place(model.as_mut(), &values[..5]),
+            write.write_in_place(&mut model, &values[..5]),
             Some(Err(0)),
             "values short of the block"
         );
         let mut out = [9.0; 7];
-        assert_eq!(read.read_in_place(model.as_ref(), &mut out), Some(Ok(())));
+        assert_eq!(read.read_in_place(&model, &mut out), Some(Ok(())));
         assert_eq!(out, [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 9.0], "nothing written");
-        assert_eq!(write.write_in_place(model.as_mut(), &values), Some(Ok(())));
+        assert_eq!(write.write_in_place(&mut model, &values), Some(Ok(())));
         assert_eq!(
-            read.read_in_place(model.as_ref(), &mut out[..5]),
+            read.read_in_place(&model, &mut out[..5]),
             Some(Err(0)),
             "out short of the block"
         );
-        assert_eq!(read.read_in_place(model.as_ref(), &mut out), Some(Ok(())));
+        assert_eq!(read.read_in_place(&model, &mut out), Some(Ok(())));
         assert_eq!(out[..6], values);
         assert_eq!(out[6], 9.0, "only the array's values");
         // The block in the middle of the array is not the whole array.
@@ -1036,7 +1036,7 @@ mod tests {
             .expect("a plan");
         assert_eq!(inner.pieces(), (1, 1, 0));
         let mut five = [0.0; 5];
-        assert_eq!(inner.read_in_place(model.as_ref(), &mut five), Some(Ok(())));
+        assert_eq!(inner.read_in_place(&model, &mut five), Some(Ok(())));
         assert_eq!(five, [0.0, 1.5, -2.0, 3.0, 4.0]);
     }
 

@@ -458,6 +458,7 @@ mod tests {
     use super::*;
     use crate::variables::vr;
     use crate::DEFINITION;
+    use fmi2_export::definition::ModelBox;
     use fmi2_export::instance::fresh_model;
     use fmi2_export::ValueReference;
     use std::any::Any;
@@ -538,8 +539,10 @@ mod tests {
             .collect();
         let plan = plant.real_plan(&positions, false).expect("a plan");
         assert_eq!(plan.pieces(), (1, 0, 0), "one block");
+        // The layer reads a plan in place from the model it keeps in a `ModelBox`.
+        let kept = ModelBox::new(Box::new(fmu.clone()));
         let mut by_plan = [0.0; 16];
-        assert_eq!(plan.read_in_place(plant, &mut by_plan), Some(Ok(())));
+        assert_eq!(plan.read_in_place(&kept, &mut by_plan), Some(Ok(())));
         assert_eq!(bits(&by_plan), bits(&expected), "{when}: Get by the plan");
         expected
     }
