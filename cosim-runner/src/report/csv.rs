@@ -266,6 +266,58 @@ fn partial_name(target: &Path, pid: u32) -> PathBuf {
     target.with_file_name(format!(".{name}.partial-pid{pid}"))
 }
 
+/// Makes the data written to a file durable while more is being written, on a thread of its
+/// own: after each [`DataSyncer::written`] it calls `fdatasync` for everything written so far
+/// (calls that come while one is under way are folded into the next). The final `fsync` of
+/// the file then waits only for the data written since the last of them, not for the whole
+/// file: on this project's machines a 32.6 MB `results.csv` took 30 to 46 ms in its one
+/// `fsync` at the end of a run, on the critical path (`strace -f -T -e trace=fsync`). The
+/// thread only waits on the device; an error of any of its calls is returned by
+/// [`DataSyncer::finish`] (Linux reports a writeback error to one `fsync` of an open file
+/// only, so it must not be dropped here).
+struct DataSyncer {
+    /// `None` once finished.
+    notify: Option<SyncSender<()>>,
+    thread: JoinHandle<std::io::Result<()>>,
+}
+
+impl DataSyncer {
+    /// Starts the thread for `file` (a second handle of the same open file).
+    fn start(file: &File) -> std::io::Result<Self> {
+        let file = file.try_clone()?;
+        let (notify, written) = mpsc::sync_channel::<()>(1);
+        let thread = std::thread::Builder::new()
+            .name("results-csv-sync".into())
+            .spawn(move || {
+                for () in written {
+                    file.sync_data()?;
+                }
+                Ok(())
+            })?;
+        Ok(Self {
+            notify: Some(notify),
+            thread,
+        })
+    }
+
+    /// More data was written: sync it when the call under way, if any, returns.
+    fn written(&self) {
+        // Full: a sync is already due, which takes this data too. Disconnected: the thread
+        // stopped on an error, which `finish` returns.
+        if let Some(notify) = &self.notify {
+            let _ = notify.try_send(());
+        }
+    }
+
+    /// Waits for the sync under way; returns the first error of any of them.
+    fn finish(mut self) -> std::io::Result<()> {
+        self.notify = None;
+        self.thread
+            .join()
+            .unwrap_or_else(|_| Err(std::io::Error::other("the sync thread panicked")))
+    }
+}
+
 /// `results.csv` streamed to disk while a run goes: rows are collected in batches that a
 /// second thread formats into a buffer and writes with one call per batch, so stepping and formatting overlap and
 /// memory does not grow with the horizon. The file is written under a partial name in the
@@ -322,6 +374,7 @@ impl ResultsWriter {
         let (send, receive) = mpsc::sync_channel::<Vec<f64>>(BATCHES);
         let (give_back, spare) = mpsc::sync_channel::<Vec<f64>>(BATCHES + 1);
         let width = columns.len().max(1);
+        let syncer = DataSyncer::start(&out)?;
         let thread = std::thread::Builder::new()
             .name("results-csv".into())
             .spawn(move || {
@@ -346,9 +399,11 @@ impl ResultsWriter {
                         )
                     };
                     written += text.len() as libc::off64_t;
+                    syncer.written();
                     // The run may have enough spare batches already.
                     let _ = give_back.try_send(batch);
                 }
+                syncer.finish()?;
                 out.sync_all()
             })?;
         Ok(Self {
