@@ -2,7 +2,7 @@
 //! folder, each file atomically and only for a run that completed. `results.csv` is either
 //! streamed while the run goes ([`StreamedResults`], a [`RowSink`]: a partial file moved into
 //! place at the end, removed on failure, and the report drawn from the peak-keeping rows of
-//! [`PeakRows`]).
+//! [`crate::report::series::PeakRows`], which the formatting thread keeps).
 
 use std::fs;
 use std::io;
@@ -10,7 +10,6 @@ use std::path::{Path, PathBuf};
 
 use crate::report::atomic::{sync_folder_of, StagedFile};
 use crate::report::csv::{remove_stale_partials, ResultsWriter};
-use crate::report::series::PeakRows;
 use crate::report::{self, Provenance, ReportError, Series};
 use crate::scenario::{Coupling, Scenario};
 
@@ -151,7 +150,6 @@ pub struct StreamedResults {
     /// The topmost folder this run created, if any (removed again if the run fails).
     created: Option<PathBuf>,
     writer: Option<ResultsWriter>,
-    peaks: Option<PeakRows>,
 }
 
 impl StreamedResults {
@@ -161,12 +159,11 @@ impl StreamedResults {
             dir: dir.to_path_buf(),
             created: None,
             writer: None,
-            peaks: None,
         }
     }
 
     /// Moves `results.csv` into place and writes `verification.json` and `report.html`, whose
-    /// plots come from the rows [`PeakRows`] kept; returns the path of the report. The two
+    /// plots come from the rows the stream kept; returns the path of the report. The two
     /// files are rendered, written and synced under temporary names while the formatting
     /// thread writes and syncs the last rows; then `results.csv`, `verification.json` and
     /// `report.html` are moved into place in that order, as before, and the folder is synced
@@ -190,7 +187,7 @@ impl StreamedResults {
         files.persist()
     }
 
-    /// Moves `results.csv` into place; returns the rows [`PeakRows`] kept (for the plots of a
+    /// Moves `results.csv` into place; returns the rows the stream kept (for the plots of a
     /// report) and how many rows the run recorded. [`Self::finish`] does the same for a
     /// scenario; a general system's files are written by [`crate::system::output`].
     pub fn finish_results(&mut self) -> Result<(Vec<Vec<f64>>, usize), OutputError> {
@@ -200,17 +197,17 @@ impl StreamedResults {
     }
 
     /// Ends the stream (the formatting thread goes on with the last rows) and takes the rows
-    /// [`PeakRows`] kept and the number of rows recorded.
+    /// the stream kept for the report and the number of rows recorded.
     fn kept_rows(&mut self) -> Result<(Vec<Vec<f64>>, usize), OutputError> {
-        let (Some(writer), Some(peaks)) = (self.writer.as_mut(), self.peaks.take()) else {
+        let Some(writer) = self.writer.as_mut() else {
             return Err(OutputError::Report(ReportError::InvalidSeries {
                 path: self.dir.join(RESULTS_CSV),
                 reason: "the run recorded no rows".to_string(),
             }));
         };
-        writer.close()?;
+        let kept = writer.close()?;
         let recorded = usize::try_from(writer.rows()).unwrap_or(usize::MAX);
-        Ok((peaks.finish(), recorded))
+        Ok((kept, recorded))
     }
 
     /// Waits for the formatting thread and moves the synced `results.csv` into place.
@@ -232,15 +229,15 @@ impl RowSink for StreamedResults {
             source,
         })?;
         remove_stale_partials(&self.dir);
-        self.writer = Some(ResultsWriter::create(&self.dir.join(RESULTS_CSV), columns)?);
-        self.peaks = Some(PeakRows::new(columns.len(), expected_rows));
+        self.writer = Some(ResultsWriter::create(
+            &self.dir.join(RESULTS_CSV),
+            columns,
+            expected_rows,
+        )?);
         Ok(())
     }
 
     fn push(&mut self, row: &[f64]) -> Result<(), ReportError> {
-        if let Some(peaks) = &mut self.peaks {
-            peaks.push(row);
-        }
         match &mut self.writer {
             Some(writer) => writer.push(row),
             None => Ok(()),

@@ -11,7 +11,7 @@ use std::thread::JoinHandle;
 
 use super::atomic::{sync_folder_of, write_atomically};
 use super::error::ReportError;
-use super::series::Series;
+use super::series::{PeakRows, Series};
 use crate::import::cleanup;
 
 /// The largest number of significant digits whose exact decimal expansions [`may_tie`]
@@ -318,12 +318,21 @@ impl DataSyncer {
     }
 }
 
+/// Rows handed to the formatting thread: `rows` side by side; `last` is set on the final
+/// batch of a stream (which may be empty).
+struct Batch {
+    rows: Vec<f64>,
+    last: bool,
+}
+
 /// `results.csv` streamed to disk while a run goes: rows are collected in batches that a
-/// second thread formats into a buffer and writes with one call per batch, so stepping and formatting overlap and
-/// memory does not grow with the horizon. The file is written under a partial name in the
-/// target's folder (`.results.csv.partial-pid<PID>`), moved to the target by [`finish`]
-/// and removed when the writer is dropped unfinished (an error), on SIGINT/SIGTERM and on a
-/// crash (the name is registered with [`cleanup`]).
+/// second thread takes in for the report's plots ([`PeakRows`], folded straight from the
+/// batch) and formats into a buffer written with one call per batch, so stepping, decimation
+/// and formatting overlap and memory does not grow with the horizon. The run's thread only
+/// copies each row into the batch. The file is written under a partial name in the target's
+/// folder (`.results.csv.partial-pid<PID>`), moved to the target by [`finish`] and removed
+/// when the writer is dropped unfinished (an error), on SIGINT/SIGTERM and on a crash (the
+/// name is registered with [`cleanup`]).
 ///
 /// [`finish`]: ResultsWriter::finish
 pub struct ResultsWriter {
@@ -331,22 +340,31 @@ pub struct ResultsWriter {
     partial: PathBuf,
     columns: usize,
     batch: Vec<f64>,
-    send: Option<SyncSender<Vec<f64>>>,
+    /// `None` once the last batch is sent.
+    send: Option<SyncSender<Batch>>,
     spare: Receiver<Vec<f64>>,
+    /// The rows [`PeakRows`] kept, sent by the formatting thread once it has folded the last
+    /// batch (before it formats it).
+    kept: Receiver<Vec<Vec<f64>>>,
     thread: Option<JoinHandle<Result<(), std::io::Error>>>,
     rows: u64,
 }
 
 impl ResultsWriter {
-    /// Creates the partial file beside `target` and writes the header of `columns`.
-    pub fn create(target: &Path, columns: &[String]) -> Result<Self, ReportError> {
+    /// Creates the partial file beside `target` and writes the header of `columns`; the
+    /// report's rows are kept for about `expected_rows` rows ([`PeakRows::new`]).
+    pub fn create(
+        target: &Path,
+        columns: &[String],
+        expected_rows: u64,
+    ) -> Result<Self, ReportError> {
         let partial = partial_name(target, std::process::id());
         let file = File::create(&partial).map_err(|source| ReportError::Io {
             path: target.to_path_buf(),
             source,
         })?;
         cleanup::register(&partial);
-        match Self::start(target, &partial, file, columns) {
+        match Self::start(target, &partial, file, columns, expected_rows) {
             Ok(writer) => Ok(writer),
             Err(source) => {
                 let _ = fs::remove_file(&partial);
@@ -365,15 +383,18 @@ impl ResultsWriter {
         partial: &Path,
         file: File,
         columns: &[String],
+        expected_rows: u64,
     ) -> Result<Self, std::io::Error> {
         file.set_permissions(fs::Permissions::from_mode(0o644))?;
         let mut out = file;
         let head = header(columns);
         out.write_all(&head)?;
         let mut written = head.len() as libc::off64_t;
-        let (send, receive) = mpsc::sync_channel::<Vec<f64>>(BATCHES);
+        let (send, receive) = mpsc::sync_channel::<Batch>(BATCHES);
         let (give_back, spare) = mpsc::sync_channel::<Vec<f64>>(BATCHES + 1);
+        let (send_kept, kept) = mpsc::sync_channel::<Vec<Vec<f64>>>(1);
         let width = columns.len().max(1);
+        let mut peaks = Some(PeakRows::new(columns.len(), expected_rows));
         let syncer = DataSyncer::start(&out)?;
         let thread = std::thread::Builder::new()
             .name("results-csv".into())
@@ -381,8 +402,17 @@ impl ResultsWriter {
                 let mut text = Vec::with_capacity(24 * width * BATCH_ROWS);
                 let mut formatter = RowFormatter::new(width);
                 for batch in receive {
+                    if let Some(folding) = &mut peaks {
+                        folding.push_rows(&batch.rows);
+                    }
+                    // The report needs the kept rows, the file not yet: they go first.
+                    if batch.last {
+                        if let Some(done) = peaks.take() {
+                            let _ = send_kept.send(done.finish());
+                        }
+                    }
                     text.clear();
-                    for row in batch.chunks(width) {
+                    for row in batch.rows.chunks(width) {
                         formatter.push_row(&mut text, row);
                     }
                     // A batch's text is its own buffer: one write per batch.
@@ -401,7 +431,7 @@ impl ResultsWriter {
                     written += text.len() as libc::off64_t;
                     syncer.written();
                     // The run may have enough spare batches already.
-                    let _ = give_back.try_send(batch);
+                    let _ = give_back.try_send(batch.rows);
                 }
                 syncer.finish()?;
                 out.sync_all()
@@ -413,6 +443,7 @@ impl ResultsWriter {
             batch: Vec::with_capacity(BATCH_ROWS * width),
             send: Some(send),
             spare,
+            kept,
             thread: Some(thread),
             rows: 0,
         })
@@ -439,29 +470,43 @@ impl ResultsWriter {
         self.batch.extend_from_slice(row);
         self.rows += 1;
         if self.batch.len() >= BATCH_ROWS * self.columns.max(1) {
-            self.hand_over()?;
+            self.hand_over(false)?;
         }
         Ok(())
     }
 
-    /// Sends the current batch to the formatting thread.
-    fn hand_over(&mut self) -> Result<(), ReportError> {
-        let next = self
-            .spare
-            .try_recv()
-            .unwrap_or_else(|_| Vec::with_capacity(self.batch.capacity()));
-        let batch = std::mem::replace(&mut self.batch, next);
+    /// Sends the current batch to the formatting thread (`last`: no more follow).
+    fn hand_over(&mut self, last: bool) -> Result<(), ReportError> {
+        let next = if last {
+            Vec::new()
+        } else {
+            self.spare
+                .try_recv()
+                .unwrap_or_else(|_| Vec::with_capacity(self.batch.capacity()))
+        };
+        let rows = std::mem::replace(&mut self.batch, next);
         self.batch.clear();
-        let sent = self.send.as_ref().is_some_and(|s| s.send(batch).is_ok());
+        let sent = self
+            .send
+            .as_ref()
+            .is_some_and(|s| s.send(Batch { rows, last }).is_ok());
+        if last {
+            self.send = None;
+        }
         if sent {
             Ok(())
         } else {
             // The thread stopped on an error: report it.
-            Err(self.join().err().unwrap_or_else(|| ReportError::Io {
-                path: self.target.clone(),
-                source: std::io::Error::other("the formatting thread stopped"),
-            }))
+            Err(self.stopped())
         }
+    }
+
+    /// The error the formatting thread stopped on.
+    fn stopped(&mut self) -> ReportError {
+        self.join().err().unwrap_or_else(|| ReportError::Io {
+            path: self.target.clone(),
+            source: std::io::Error::other("the formatting thread stopped"),
+        })
     }
 
     /// Waits for the formatting thread to write what it was given.
@@ -478,14 +523,18 @@ impl ResultsWriter {
         }
     }
 
-    /// Hands the remaining rows to the formatting thread and tells it that no more come: it
-    /// formats, writes and syncs them while the caller goes on; [`Self::finish`] waits for it.
-    pub fn close(&mut self) -> Result<(), ReportError> {
-        if !self.batch.is_empty() {
-            self.hand_over()?;
+    /// Hands the remaining rows to the formatting thread and tells it that no more come;
+    /// returns the rows [`PeakRows`] kept of the whole stream, for the report's plots. The
+    /// thread folds the last rows first, then formats, writes and syncs them while the caller
+    /// goes on; [`Self::finish`] waits for it.
+    pub fn close(&mut self) -> Result<Vec<Vec<f64>>, ReportError> {
+        if self.send.is_some() {
+            self.hand_over(true)?;
         }
-        self.send = None;
-        Ok(())
+        match self.kept.recv() {
+            Ok(kept) => Ok(kept),
+            Err(_) => Err(self.stopped()),
+        }
     }
 
     /// Writes the remaining rows, syncs the file, moves it to the target and syncs the
@@ -500,8 +549,8 @@ impl ResultsWriter {
     /// [`Self::finish`] without syncing the folder, for a caller that moves more files into it
     /// and syncs it once ([`sync_folder_of`]).
     pub fn move_into_place(mut self) -> Result<u64, ReportError> {
-        if !self.batch.is_empty() {
-            self.hand_over()?;
+        if self.send.is_some() {
+            self.hand_over(true)?;
         }
         self.join()?;
         fs::rename(&self.partial, &self.target).map_err(|source| ReportError::Io {
@@ -749,7 +798,7 @@ mod tests {
         )
         .expect("written");
         let streamed = dir.path().join("results.csv");
-        let mut writer = ResultsWriter::create(&streamed, &columns).expect("created");
+        let mut writer = ResultsWriter::create(&streamed, &columns, 10_000).expect("created");
         assert!(partial_name(&streamed, std::process::id()).exists());
         for row in &rows {
             writer.push(row).expect("pushed");
@@ -771,7 +820,7 @@ mod tests {
         let dir = tempfile::tempdir().expect("temp dir");
         let target = dir.path().join("results.csv");
         let columns = vec!["time".to_string()];
-        let mut writer = ResultsWriter::create(&target, &columns).expect("created");
+        let mut writer = ResultsWriter::create(&target, &columns, 20_000).expect("created");
         for k in 0..20_000 {
             writer.push(&[f64::from(k)]).expect("pushed");
         }

@@ -68,16 +68,9 @@ pub struct PeakRows {
     recorded: u64,
     /// Values per row.
     width: usize,
-    /// The rows pushed since the last fold, side by side (at most `CHUNK_ROWS`, all in the
-    /// current bucket): a row is copied once when it comes in, and only the rows that win a
-    /// slot are copied again.
-    chunk: Vec<f64>,
-    /// The chunk's extremes per column, found before the slots are updated.
+    /// The extremes per column of the rows being folded, found before the slots are updated.
     extremes_of_chunk: ColumnExtremes,
 }
-
-/// Rows taken in before they are folded into the slots.
-const CHUNK_ROWS: usize = 256;
 
 /// Per column, the smallest, largest and smallest positive value of a chunk, and `sum 0 y`
 /// over the column's values, which is NaN as soon as one `y` is infinite or NaN and 0
@@ -195,41 +188,47 @@ impl PeakRows {
             extremes: vec![Default::default(); columns],
             recorded: 0,
             width: columns,
-            chunk: Vec::with_capacity(columns * CHUNK_ROWS),
             extremes_of_chunk: ColumnExtremes::default(),
         }
     }
 
-    /// Takes in the next row (of the `columns` values given to [`Self::new`]).
-    pub fn push(&mut self, row: &[f64]) {
-        debug_assert_eq!(row.len(), self.width, "a row of another width");
-        let index = self.recorded;
-        if index.is_multiple_of(self.per_bucket) {
-            self.fold();
-            self.close_bucket();
-            self.first.put(index, row);
-        }
-        self.recorded += 1;
-        self.chunk.extend_from_slice(row);
-        if self.chunk.len() >= self.width * CHUNK_ROWS {
-            self.fold();
+    /// Takes in the next rows, side by side (`columns` values each, as given to
+    /// [`Self::new`]; a last incomplete row is ignored). They are folded into the slots in
+    /// pieces that lie in one bucket, straight from `rows` (no copy).
+    pub fn push_rows(&mut self, rows: &[f64]) {
+        let width = self.width.max(1);
+        let mut rest = rows;
+        while rest.len() >= width {
+            let index = self.recorded;
+            let into_bucket = index % self.per_bucket;
+            if into_bucket == 0 {
+                self.close_bucket();
+                self.first.put(index, &rest[..width]);
+            }
+            let left_in_bucket =
+                usize::try_from(self.per_bucket - into_bucket).unwrap_or(usize::MAX);
+            let count = (rest.len() / width).min(left_in_bucket);
+            let (piece, after) = rest.split_at(count * width);
+            self.fold(piece);
+            rest = after;
         }
     }
 
-    /// Brings the slots up to date with the rows of the chunk, as if each had been compared
-    /// when it came in: per column, in row order, the first row below the held minimum, above
-    /// the held maximum, and above zero below the held smallest positive value wins its slot
-    /// (non-finite values never do); the chunk's last row becomes the bucket's last.
-    fn fold(&mut self) {
+    /// Brings the slots up to date with `piece`, rows of the current bucket side by side, as
+    /// if each had been compared when it came in: per column, in row order, the first row
+    /// below the held minimum, above the held maximum, and above zero below the held smallest
+    /// positive value wins its slot (non-finite values never do); the piece's last row
+    /// becomes the bucket's last.
+    fn fold(&mut self, piece: &[f64]) {
         let width = self.width.max(1);
-        let rows = self.chunk.len() / width;
+        let rows = piece.len() / width;
         if rows == 0 {
             return;
         }
-        let start = self.recorded - rows as u64;
-        let chunk = &self.chunk;
-        self.extremes_of_chunk.scan(chunk, width);
-        let row_at = |r: usize| &chunk[r * width..(r + 1) * width];
+        let start = self.recorded;
+        self.recorded += rows as u64;
+        self.extremes_of_chunk.scan(piece, width);
+        let row_at = |r: usize| &piece[r * width..(r + 1) * width];
         // Only finite values are ever held, so an empty slot acts as +inf (minimum, smallest
         // positive) or -inf (maximum): every finite value beats it, as it beats no slot.
         for (column, slots) in self.extremes.iter_mut().enumerate() {
@@ -241,7 +240,7 @@ impl PeakRows {
             ];
             // The column's values in row order, one every `width`.
             let values = || {
-                chunk
+                piece
                     .get(column..)
                     .unwrap_or_default()
                     .iter()
@@ -259,7 +258,6 @@ impl PeakRows {
             }
         }
         self.last.put(self.recorded - 1, row_at(rows - 1));
-        self.chunk.clear();
     }
 
     /// Moves the current bucket's distinct rows, in time order, to the kept rows.
@@ -289,7 +287,6 @@ impl PeakRows {
 
     /// The kept rows, in time order.
     pub fn finish(mut self) -> Vec<Vec<f64>> {
-        self.fold();
         self.close_bucket();
         self.kept
     }
@@ -336,12 +333,18 @@ mod tests {
     fn peaks_ends_and_positive_minima_are_kept_and_memory_is_bounded() {
         let n = 1_000_000u64;
         let mut peaks = PeakRows::new(3, n);
+        let mut batch = Vec::new();
         for k in 0..n {
             let t = k as f64 * 1e-3;
             // A single spike in column 1, a slow ramp crossing zero in column 2.
             let spike = if k == 123_457 { 50.0 } else { (t * 7.0).sin() };
-            peaks.push(&[t, spike, t - 400.0]);
+            batch.extend_from_slice(&[t, spike, t - 400.0]);
+            if batch.len() == 3 * 4096 {
+                peaks.push_rows(&batch);
+                batch.clear();
+            }
         }
+        peaks.push_rows(&batch);
         assert_eq!(peaks.recorded(), n);
         let rows = peaks.finish();
         assert!(rows.len() <= (PEAK_BUCKETS * 11) as usize, "{}", rows.len());
@@ -447,9 +450,15 @@ mod tests {
                     ]
                 })
                 .collect();
+            // Batches of every size from one row to more than a bucket, cut anywhere.
             let mut peaks = PeakRows::new(4, expected);
-            for row in &rows {
-                peaks.push(row);
+            let flat: Vec<f64> = rows.iter().flatten().copied().collect();
+            let mut rest = flat.as_slice();
+            while !rest.is_empty() {
+                let count = (1 + next() % 700) as usize * 4;
+                let (batch, after) = rest.split_at(count.min(rest.len()));
+                peaks.push_rows(batch);
+                rest = after;
             }
             let by_chunks = peaks.finish();
             let by_rows = kept_row_by_row(4, expected, &rows);
@@ -470,7 +479,7 @@ mod tests {
     fn a_short_run_keeps_every_row() {
         let mut peaks = PeakRows::new(2, 100);
         for k in 0..100 {
-            peaks.push(&[f64::from(k), f64::from(k % 7)]);
+            peaks.push_rows(&[f64::from(k), f64::from(k % 7)]);
         }
         let rows = peaks.finish();
         assert_eq!(rows.len(), 100);
