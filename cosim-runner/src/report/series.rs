@@ -98,23 +98,23 @@ impl ColumnExtremes {
             column.clear();
             column.resize(width, start);
         }
+        let least = &mut self.least[..width];
+        let greatest = &mut self.greatest[..width];
+        let least_positive = &mut self.least_positive[..width];
+        let zeros = &mut self.zeros[..width];
         for row in chunk.chunks_exact(width) {
-            let columns = row
-                .iter()
-                .zip(&mut self.least)
-                .zip(&mut self.greatest)
-                .zip(&mut self.least_positive)
-                .zip(&mut self.zeros);
-            for ((((&y, least), greatest), least_positive), zeros) in columns {
-                *least = if y < *least { y } else { *least };
-                *greatest = if y > *greatest { y } else { *greatest };
+            let row = &row[..width];
+            for j in 0..width {
+                let y = row[j];
+                least[j] = if y < least[j] { y } else { least[j] };
+                greatest[j] = if y > greatest[j] { y } else { greatest[j] };
                 let positive = if y > 0.0 { y } else { f64::INFINITY };
-                *least_positive = if positive < *least_positive {
+                least_positive[j] = if positive < least_positive[j] {
                     positive
                 } else {
-                    *least_positive
+                    least_positive[j]
                 };
-                *zeros += 0.0 * y;
+                zeros[j] += 0.0 * y;
             }
         }
     }
