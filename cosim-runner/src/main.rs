@@ -505,7 +505,7 @@ fn run(args: RunArgs) -> Result<(), Failure> {
         bar.enable_steady_tick(std::time::Duration::from_millis(120));
         let written = results.finish(&scenario, &output);
         bar.finish_and_clear();
-        Some(written?)
+        Some(written?.report)
     } else {
         None
     };

@@ -201,15 +201,21 @@ fn run_recorded(
     let mut rows = FlatRows::new(out);
     let output = master::run_into(&pair, scenario, Some(&mut rows), &mut |_, _| {})
         .map_err(|e| e.to_string())?;
-    if let Some(results) = rows.take_results() {
-        results
-            .finish(scenario, &output)
-            .map_err(|e| e.to_string())?;
-    }
-    let provenance = Provenance::of_run(scenario).map_err(|e| e.to_string())?;
-    let json = verification_json(&scenario.name, &output.verification, &provenance)
-        .map_err(|e| e.to_string())
-        .and_then(|b| String::from_utf8(b).map_err(|e| e.to_string()))?;
+    // With result files, the text is the one written to verification.json.
+    let json = match rows.take_results() {
+        Some(results) => {
+            results
+                .finish(scenario, &output)
+                .map_err(|e| e.to_string())?
+                .verification_json
+        }
+        None => {
+            let provenance = Provenance::of_run(scenario).map_err(|e| e.to_string())?;
+            verification_json(&scenario.name, &output.verification, &provenance)
+                .map_err(|e| e.to_string())
+                .and_then(|b| String::from_utf8(b).map_err(|e| e.to_string()))?
+        }
+    };
     Ok((output, json, rows.into_buffer()))
 }
 

@@ -219,6 +219,14 @@ def test_stability_equals_the_cli():
     assert str(raised.value) == cli_error("stability", DEFAULT, "--step", "3e-4")
 
 
+def test_the_returned_verification_is_the_written_file_with_its_provenance(tmp_path):
+    # One text, rendered once: the file's date and command line are the returned ones.
+    result = flexlink_cosim.run(DEFAULT, stop=0.2, out=tmp_path)
+    written = json.loads((tmp_path / "verification.json").read_text())
+    assert "provenance" in written
+    assert dict(result.verification) == written
+
+
 def test_the_step_and_stop_overrides_equal_the_clis(tmp_path):
     cli("run", DEFAULT, "--stop", 0.5, "--step", 5e-4, "--out", tmp_path / "cli", check=False)
     flexlink_cosim.run(DEFAULT, stop=0.5, step=5e-4, out=tmp_path / "py")

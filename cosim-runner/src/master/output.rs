@@ -73,32 +73,39 @@ pub fn description(scenario: &Scenario, output: &RunOutput) -> String {
     text.trim_start().to_string()
 }
 
-/// `verification.json` and `report.html` of a run, rendered and not yet written.
-struct RenderedFiles {
-    json_path: PathBuf,
-    json: Vec<u8>,
-    report_path: PathBuf,
-    html: String,
+/// The error of a thread that stopped by panicking while it staged a file.
+fn staging_panicked(path: &Path) -> ReportError {
+    ReportError::Io {
+        path: path.to_path_buf(),
+        source: io::Error::other("the thread staging the file panicked"),
+    }
 }
 
-impl RenderedFiles {
-    /// Renders the two files of `dir` (plots from `series`).
-    fn of_run(
-        dir: &Path,
-        scenario: &Scenario,
-        output: &RunOutput,
-        series: &Series,
-    ) -> Result<Self, OutputError> {
-        let provenance = Provenance::of_run(scenario)?;
-        let json_path = dir.join(VERIFICATION_JSON);
-        let json =
-            report::json::verification_json(&scenario.name, &output.verification, &provenance)
-                .map_err(|source| ReportError::Json {
-                    path: json_path.clone(),
-                    source,
-                })?;
-        let report_path = dir.join(REPORT_HTML);
-        series.validate(&report_path)?;
+/// Renders `verification.json` and `report.html` of a run into `dir` (plots from `series`)
+/// and writes and syncs them under temporary names, not yet in place. The JSON is staged on a
+/// second thread while the report is rendered and staged, so that its `fsync` overlaps them
+/// (inline if no thread can be started).
+fn stage_files(
+    dir: &Path,
+    scenario: &Scenario,
+    output: &RunOutput,
+    series: &Series,
+) -> Result<StagedFiles, OutputError> {
+    let provenance = Provenance::of_run(scenario)?;
+    let json_path = dir.join(VERIFICATION_JSON);
+    let json = report::json::verification_json(&scenario.name, &output.verification, &provenance)
+        .map_err(|source| ReportError::Json {
+        path: json_path.clone(),
+        source,
+    })?;
+    let report_path = dir.join(REPORT_HTML);
+    series.validate(&report_path)?;
+    let (json_text, json_at) = (&json, &json_path);
+    let stage_json = move || StagedFile::write(json_at, json_text);
+    let (staged_json, report) = std::thread::scope(|scope| {
+        let json_thread = std::thread::Builder::new()
+            .name("stage-json".into())
+            .spawn_scoped(scope, stage_json);
         let html = report::html::report_html(
             &scenario.name,
             &description(scenario, output),
@@ -106,39 +113,53 @@ impl RenderedFiles {
             &output.verification,
             &provenance,
         );
-        Ok(Self {
-            json_path,
-            json,
-            report_path,
-            html,
-        })
-    }
-
-    /// Writes and syncs both files under temporary names in their folder.
-    fn stage(self) -> Result<StagedFiles, OutputError> {
-        Ok(StagedFiles {
-            json: StagedFile::write(&self.json_path, &self.json)?,
-            report: StagedFile::write(&self.report_path, self.html.as_bytes())?,
-            report_path: self.report_path,
-        })
-    }
+        let report = StagedFile::write(&report_path, html.as_bytes());
+        let staged_json = match json_thread {
+            Ok(thread) => thread
+                .join()
+                .unwrap_or_else(|_| Err(staging_panicked(json_at))),
+            Err(_) => stage_json(),
+        };
+        (staged_json, report)
+    });
+    Ok(StagedFiles {
+        json: staged_json?,
+        report: report?,
+        verification_json: json,
+        report_path,
+    })
 }
 
 /// `verification.json` and `report.html` written and synced, not yet in place.
 struct StagedFiles {
     json: StagedFile,
     report: StagedFile,
+    /// The text of `verification.json`.
+    verification_json: Vec<u8>,
     report_path: PathBuf,
+}
+
+/// What [`StreamedResults::finish`] wrote.
+#[derive(Debug)]
+pub struct FinishedRun {
+    /// The path of `report.html`.
+    pub report: PathBuf,
+    /// The text written to `verification.json`.
+    pub verification_json: String,
 }
 
 impl StagedFiles {
     /// Moves `verification.json`, then `report.html` into place and syncs their folder once
-    /// (with any rename into it before, `results.csv`'s); returns the path of the report.
-    fn persist(self) -> Result<PathBuf, OutputError> {
+    /// (with any rename into it before, `results.csv`'s).
+    fn persist(self) -> Result<FinishedRun, OutputError> {
         self.json.persist()?;
         self.report.persist()?;
         sync_folder_of(&self.report_path)?;
-        Ok(self.report_path)
+        Ok(FinishedRun {
+            report: self.report_path,
+            // serde_json writes UTF-8.
+            verification_json: String::from_utf8_lossy(&self.verification_json).into_owned(),
+        })
     }
 }
 
@@ -163,42 +184,32 @@ impl StreamedResults {
     }
 
     /// Moves `results.csv` into place and writes `verification.json` and `report.html`, whose
-    /// plots come from the rows the stream kept; returns the path of the report. The two
-    /// files are rendered, written and synced under temporary names while the formatting
-    /// thread writes and syncs the last rows; then `results.csv`, `verification.json` and
-    /// `report.html` are moved into place in that order, as before, and the folder is synced
-    /// once for the three.
+    /// plots come from the rows the stream kept; returns the path of the report and the text
+    /// of `verification.json`. The two files are rendered, written and synced under temporary
+    /// names while the formatting thread writes and syncs the last rows; then `results.csv`,
+    /// `verification.json` and `report.html` are moved into place in that order, as before,
+    /// and the folder is synced once for the three.
     pub fn finish(
         mut self,
         scenario: &Scenario,
         output: &RunOutput,
-    ) -> Result<PathBuf, OutputError> {
-        let (rows, recorded) = self.kept_rows()?;
+    ) -> Result<FinishedRun, OutputError> {
+        let (rows, recorded) = self.close_results()?;
         let series = Series {
             columns: &output.columns,
             rows: &rows,
             recorded,
         };
-        let files = RenderedFiles::of_run(&self.dir, scenario, output, &series)?.stage()?;
-        if let Some(writer) = self.writer.take() {
-            writer.move_into_place()?;
-        }
-        self.created = None;
+        let files = stage_files(&self.dir, scenario, output, &series)?;
+        self.move_results_into_place()?;
         files.persist()
     }
 
-    /// Moves `results.csv` into place; returns the rows the stream kept (for the plots of a
-    /// report) and how many rows the run recorded. [`Self::finish`] does the same for a
-    /// scenario; a general system's files are written by [`crate::system::output`].
-    pub fn finish_results(&mut self) -> Result<(Vec<Vec<f64>>, usize), OutputError> {
-        let kept = self.kept_rows()?;
-        self.publish_results()?;
-        Ok(kept)
-    }
-
     /// Ends the stream (the formatting thread goes on with the last rows) and takes the rows
-    /// the stream kept for the report and the number of rows recorded.
-    fn kept_rows(&mut self) -> Result<(Vec<Vec<f64>>, usize), OutputError> {
+    /// the stream kept for the report and the number of rows recorded. [`Self::finish`] does
+    /// this and the rest for a scenario; a general system's files are written by
+    /// [`crate::system::output`], which then calls [`Self::move_results_into_place`].
+    pub fn close_results(&mut self) -> Result<(Vec<Vec<f64>>, usize), OutputError> {
         let Some(writer) = self.writer.as_mut() else {
             return Err(OutputError::Report(ReportError::InvalidSeries {
                 path: self.dir.join(RESULTS_CSV),
@@ -210,10 +221,12 @@ impl StreamedResults {
         Ok((kept, recorded))
     }
 
-    /// Waits for the formatting thread and moves the synced `results.csv` into place.
-    fn publish_results(&mut self) -> Result<(), OutputError> {
+    /// Waits for the formatting thread and moves the synced `results.csv` into place, without
+    /// syncing the folder: the caller moves its other files into it and syncs it once
+    /// ([`sync_folder_of`]).
+    pub fn move_results_into_place(&mut self) -> Result<(), OutputError> {
         if let Some(writer) = self.writer.take() {
-            writer.finish()?;
+            writer.move_into_place()?;
         }
         self.created = None;
         Ok(())
