@@ -3,7 +3,8 @@
 //! with the horizon (two Dahlquist FMUs over 1.5 million communication points, whose rows held
 //! in memory, a `Vec<f64>` of 7 values each, would take at least 7 x 8 + 24 = 80 bytes each,
 //! 120 MB); and a run that fails after thousands of
-//! rows leaves no partial file, no `results.csv` and no folder it created.
+//! rows leaves no partial file, no `results.csv` and no folder it created; a run whose
+//! `verification.json` or `report.html` cannot be moved into place leaves no staged file.
 
 // Test code: an unwrap that fails is the test failing (clippy.toml allows it in #[test]
 // functions; this covers the helpers).
@@ -163,4 +164,37 @@ fn a_failing_general_system_run_leaves_no_partial_file_and_no_folder() {
     }
     assert!(!dir.path().join("new").exists());
     assert_eq!(names(&kept), ["notes.txt"]);
+}
+
+#[test]
+fn a_general_system_run_whose_files_cannot_be_placed_leaves_no_staged_file() {
+    let dir = tempfile::tempdir().unwrap();
+    // The plant-side checks apply (a FlexibleLink instance): verification.json is written.
+    let file = runaway(dir.path(), 0.1);
+    let complete = dir.path().join("complete");
+    let (stdout, stderr, code) = common::run_config(&file, &complete);
+    assert_eq!(code, Some(0), "{stdout}\n{stderr}");
+    let mut files = names(&complete);
+    files.sort();
+    assert_eq!(files, ["report.html", "results.csv", "verification.json"]);
+    let expected_csv = fs::read(complete.join("results.csv")).unwrap();
+    // A folder that is not empty where one of the files goes: its rename fails.
+    for blocked in ["verification.json", "report.html"] {
+        let out = dir.path().join(format!("blocked-{blocked}"));
+        fs::create_dir_all(out.join(blocked).join("inside")).unwrap();
+        let (stdout, stderr, code) = common::run_config(&file, &out);
+        assert_eq!(code, Some(1), "{stdout}\n{stderr}");
+        assert!(stderr.contains(blocked), "{stderr}");
+        let names = names(&out);
+        assert!(
+            names.iter().all(|n| !n.starts_with('.')),
+            "a staged or partial file is left: {names:?}"
+        );
+        // results.csv is moved into place first, complete.
+        assert_eq!(fs::read(out.join("results.csv")).unwrap(), expected_csv);
+        if blocked == "verification.json" {
+            // The report is moved after it: not in place, and its staged file removed.
+            assert!(!out.join("report.html").exists(), "{names:?}");
+        }
+    }
 }

@@ -6,10 +6,7 @@
 //! order; then the instances (model, archive, GUID) and the run's provenance.
 
 use std::fmt::Write as _;
-use std::path::Path;
 
-use super::atomic::write_atomically;
-use super::error::ReportError;
 use super::html::{escape, figure, figures_list, number, step_text, verification_table, STYLE};
 use super::plot::{decimated_column, envelope, render, Chart, Scale, Style, Trace};
 use super::provenance::{now, GIT_REVISION, VERSION};
@@ -317,14 +314,4 @@ pub fn system_report_html(report: &SystemReport, series: &Series) -> String {
     provenance(&mut out, report);
     out.push_str("</body></html>\n");
     out
-}
-
-/// Writes the report of one general system run atomically to `path`.
-pub fn write_system_report_html(
-    path: &Path,
-    report: &SystemReport,
-    series: &Series,
-) -> Result<(), ReportError> {
-    series.validate(path)?;
-    write_atomically(path, system_report_html(report, series).as_bytes())
 }

@@ -1,6 +1,7 @@
 //! The result files of a general system run: `results.csv` and `report.html` always
 //! ([`crate::report::system`]: a plot per recorded variable, per instance), and with
-//! plant-side checks `verification.json`, each atomically, in one folder. `results.csv` is
+//! plant-side checks `verification.json`, each atomically (staged under a temporary name, then
+//! moved into place), in one folder synced once at the end. `results.csv` is
 //! either streamed while the system runs (a [`StreamedResults`] as the sink of
 //! [`super::run_system_into`], then [`finish_system_run`]) or written from rows held in
 //! memory ([`write_system_run`]); the files are the same byte for byte.
@@ -11,11 +12,10 @@ use std::path::{Path, PathBuf};
 use crate::master::output::{
     OutputError, StreamedResults, REPORT_HTML, RESULTS_CSV, VERIFICATION_JSON,
 };
+use crate::report::atomic::{sync_folder_of, StagedFile};
 use crate::report::provenance::{now, FmuProvenance, GIT_REVISION, VERSION};
-use crate::report::system::{
-    write_system_report_html, PlantSideReport, ReportedInstance, SystemReport,
-};
-use crate::report::{self, Provenance, Series};
+use crate::report::system::{system_report_html, PlantSideReport, ReportedInstance, SystemReport};
+use crate::report::{self, Provenance, ReportError, Series};
 
 use super::checks::PLANT_MODEL;
 use super::run::SystemOutput;
@@ -76,45 +76,79 @@ pub fn write_system_run(
     let csv = dir.join(RESULTS_CSV);
     report::write_results_csv(&csv, &series)?;
     let mut written = vec![csv];
-    written.extend(write_checks_and_report(dir, system, output, &series)?);
+    written.extend(stage_checks_and_report(dir, system, output, &series)?.persist()?);
     Ok(written)
 }
 
 /// Moves the `results.csv` that `results` streamed into `dir` into place and writes the other
 /// result files of `output` (the report's plots from the rows `results` kept); returns the
-/// files written.
+/// files written. As for a scenario ([`StreamedResults::finish`]), `verification.json` and
+/// `report.html` are rendered, written and synced under temporary names while the formatting
+/// thread writes and syncs the last rows; then the files are moved into place in the order
+/// `results.csv`, `verification.json`, `report.html`, and their folder is synced once.
 pub fn finish_system_run(
     mut results: StreamedResults,
     dir: &Path,
     system: &System,
     output: &SystemOutput,
 ) -> Result<Vec<PathBuf>, OutputError> {
-    let (rows, recorded) = results.finish_results()?;
+    let (rows, recorded) = results.close_results()?;
     let series = Series {
         columns: &output.columns,
         rows: &rows,
         recorded,
     };
+    let staged = stage_checks_and_report(dir, system, output, &series)?;
+    results.move_results_into_place()?;
     let mut written = vec![dir.join(RESULTS_CSV)];
-    written.extend(write_checks_and_report(dir, system, output, &series)?);
+    written.extend(staged.persist()?);
     Ok(written)
 }
 
-/// `report.html` (plots from `series`) and, with plant-side checks, `verification.json` into
-/// `dir`; returns the files written.
-fn write_checks_and_report(
+/// `report.html` and, with plant-side checks, `verification.json` of a system run, written and
+/// synced under temporary names, not yet in place (dropped, they leave nothing).
+struct StagedSystemFiles {
+    /// `verification.json` and its path, with plant-side checks.
+    json: Option<(StagedFile, PathBuf)>,
+    report: StagedFile,
+    report_path: PathBuf,
+}
+
+impl StagedSystemFiles {
+    /// Moves `verification.json` (if any), then `report.html` into place and syncs their
+    /// folder once (with any rename into it before, `results.csv`'s); returns their paths.
+    fn persist(self) -> Result<Vec<PathBuf>, OutputError> {
+        let mut written = Vec::new();
+        if let Some((json, path)) = self.json {
+            json.persist()?;
+            written.push(path);
+        }
+        self.report.persist()?;
+        sync_folder_of(&self.report_path)?;
+        written.push(self.report_path);
+        Ok(written)
+    }
+}
+
+/// Renders `report.html` (plots from `series`) and, with plant-side checks,
+/// `verification.json` of `dir`, and stages them ([`StagedFile`]).
+fn stage_checks_and_report(
     dir: &Path,
     system: &System,
     output: &SystemOutput,
     series: &Series,
-) -> Result<Vec<PathBuf>, OutputError> {
-    let mut written = Vec::new();
+) -> Result<StagedSystemFiles, OutputError> {
+    let mut json = None;
     let checks = match (&output.verification, output.plant_side) {
         (Some(verification), Some((plant, controller))) => {
             let provenance = provenance(system, output, plant, controller);
-            let json = dir.join(VERIFICATION_JSON);
-            report::write_verification_json(&json, &system.name, verification, &provenance)?;
-            written.push(json);
+            let path = dir.join(VERIFICATION_JSON);
+            let text = report::json::verification_json(&system.name, verification, &provenance)
+                .map_err(|source| ReportError::Json {
+                    path: path.clone(),
+                    source,
+                })?;
+            json = Some((StagedFile::write(&path, &text)?, path));
             Some((verification, plant, controller))
         }
         _ => None,
@@ -185,7 +219,11 @@ fn write_checks_and_report(
             declared_reference: system.reference.as_ref(),
         }),
     };
-    write_system_report_html(&html, &report, series)?;
-    written.push(html);
-    Ok(written)
+    series.validate(&html)?;
+    let staged = StagedFile::write(&html, system_report_html(&report, series).as_bytes())?;
+    Ok(StagedSystemFiles {
+        json,
+        report: staged,
+        report_path: html,
+    })
 }
