@@ -9,5 +9,6 @@ bench: fmus runner $(VENV_PY)
 
 ## Issue 15, target 2: the whole `cosim-runner run` with its three result files against
 ## --no-results, best of WHOLE_ROUNDS (default 7) alternating rounds each (bench/whole_run.py).
+## WHOLE_AGAINST=PATH: another runner (say main's, copied aside) timed in the same rounds.
 bench-whole-run: fmus runner
-	$(PYTHON) bench/whole_run.py $(RELEASE_DIR)/cosim-runner $(or $(WHOLE_ROUNDS),7)
+	$(PYTHON) bench/whole_run.py $(RELEASE_DIR)/cosim-runner $(or $(WHOLE_ROUNDS),7) $(WHOLE_AGAINST)
