@@ -9,6 +9,24 @@
 //! is logged as one line naming the function and the offending argument.
 //!
 //! Parameter and constant names follow the C headers.
+//!
+//! # Safety
+//!
+//! Every exported function but the two version queries is `unsafe`: its `# Safety` section is
+//! the FMI 2.0 calling convention for its arguments, which the importer promises. The component
+//! `c` is NULL or a pointer that `fmi2Instantiate` returned and `fmi2FreeInstance` has not yet
+//! freed; an array argument of `n` elements is NULL only for `n = 0`, or points to `n` valid,
+//! aligned elements (writable for an output) that nothing else uses during the call; a single
+//! value is NULL or valid (writable for an output); a string is NULL or NUL-terminated; an FMU
+//! state is NULL or one this layer handed out and not yet freed.
+//!
+//! On that promise the layer checks the rest before it dereferences anything: `guard` refuses a
+//! NULL `c` and one whose instance tag is wrong (a freed or foreign pointer caught as far as a
+//! tag can catch it) and every call after a fatal error; `input` and `output` refuse NULL for a
+//! non-empty array and a length whose bytes do not fit in one slice, and only then make the
+//! slice; `single` refuses NULL; `saved_state` refuses NULL and a state of another FMU. So each
+//! `unsafe` block's SAFETY comment below only names the pointer arguments it passes and which of
+//! these helpers needs the caller's promise for them.
 #![allow(non_snake_case, non_upper_case_globals)]
 
 use std::any::Any;
@@ -40,6 +58,8 @@ fn panic_text(payload: &(dyn Any + Send)) -> String {
 /// # Safety
 /// `c` must be NULL or a pointer returned by [`instantiate`] and not yet freed.
 unsafe fn instance<'a>(c: fmi2Component) -> Option<&'a mut Instance> {
+    // SAFETY: `c` is NULL or came from `instantiate` and is not freed (this function's contract),
+    // so it is NULL or points to a live, aligned `Instance`; `as_mut` maps NULL to `None`.
     let instance = unsafe { c.cast::<Instance>().as_mut()? };
     instance.has_valid_tag().then_some(instance)
 }
@@ -55,6 +75,8 @@ pub(crate) unsafe fn guard(
     function: &str,
     body: impl FnOnce(&mut Instance) -> Outcome,
 ) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live instance, as this function's caller promises; `instance` needs
+    // no more.
     let Some(instance) = (unsafe { self::instance(c) }) else {
         return fmi2Status::fmi2Error;
     };
@@ -136,6 +158,8 @@ pub(crate) unsafe fn input<'a, T>(ptr: *const T, n: usize, name: &str) -> Outcom
     if ptr.is_null() || !fits::<T>(n) {
         return Err(bad_array(name, n, ptr.is_null()));
     }
+    // SAFETY: `ptr` is not NULL, `n` elements fit in one slice (`fits`), and the caller promises
+    // `n` valid, aligned elements there.
     Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
 }
 
@@ -151,6 +175,8 @@ pub(crate) unsafe fn output<'a, T>(ptr: *mut T, n: usize, name: &str) -> Outcome
     if ptr.is_null() || !fits::<T>(n) {
         return Err(bad_array(name, n, ptr.is_null()));
     }
+    // SAFETY: as in `input`; the caller also promises the elements are writable and not otherwise
+    // borrowed.
     Ok(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
 }
 
@@ -217,6 +243,8 @@ unsafe fn set_arrays<'a, T>(
 /// # Safety
 /// A non-NULL `ptr` must be valid for writes.
 pub(crate) unsafe fn single<'a, T>(ptr: *mut T, name: &str) -> Outcome<&'a mut T> {
+    // SAFETY: the caller promises a non-NULL `ptr` is valid for writes; `as_mut` maps NULL to
+    // `None`.
     unsafe { ptr.as_mut() }.ok_or_else(|| Refusal::error(format!("{name} is NULL")))
 }
 
@@ -228,6 +256,7 @@ unsafe fn text<'a>(s: fmi2String, name: &str) -> Outcome<Option<&'a str>> {
     if s.is_null() {
         return Ok(None);
     }
+    // SAFETY: `s` is not NULL (tested above) and, by the caller's contract, NUL-terminated.
     unsafe { CStr::from_ptr(s) }
         .to_str()
         .map(Some)
@@ -244,6 +273,8 @@ unsafe fn saved_state<'a>(
     definition: &FmuDefinition,
     name: &str,
 ) -> Outcome<&'a mut SavedState> {
+    // SAFETY: `state` is NULL or a live `SavedState` of this layer (the caller's contract);
+    // `as_mut` maps NULL to `None`.
     let saved = unsafe { state.cast::<SavedState>().as_mut() }
         .ok_or_else(|| Refusal::error(format!("{name} is NULL")))?;
     if !saved.belongs_to(definition) {
@@ -268,6 +299,8 @@ unsafe fn store_state(
     if slot.is_null() {
         *slot = instance.states.adopt(new).as_ptr().cast();
     } else {
+        // SAFETY: `*slot` is not NULL here and, by this function's contract, a live state of this
+        // layer.
         *unsafe { saved_state(*slot, instance.definition, "*FMUstate")? } = new;
     }
     Ok(())
@@ -324,6 +357,8 @@ pub unsafe fn instantiate(
     visible: fmi2Boolean,
     logging_on: fmi2Boolean,
 ) -> fmi2Component {
+    // SAFETY: `functions` is NULL or points to the importer's callbacks (this function's contract);
+    // `as_ref` maps NULL to `None`.
     let Some(functions) = (unsafe { functions.as_ref() }).copied() else {
         return ptr::null_mut();
     };
@@ -333,6 +368,7 @@ pub unsafe fn instantiate(
     let raw_name = if instance_name.is_null() {
         c""
     } else {
+        // SAFETY: `instance_name` is not NULL here and, by the FMI 2.0 contract, NUL-terminated.
         unsafe { CStr::from_ptr(instance_name) }
     };
     let refuse = |message: String| {
@@ -347,6 +383,7 @@ pub unsafe fn instantiate(
         ptr::null_mut()
     };
     let result = catch_unwind(AssertUnwindSafe(|| -> Result<fmi2Component, String> {
+        // SAFETY: `instance_name` is NULL or NUL-terminated (this function's contract).
         let name = match unsafe { text(instance_name, "instanceName") } {
             Ok(Some(name)) if !name.trim().is_empty() => name,
             Ok(_) => return Err("instanceName is NULL or blank".into()),
@@ -357,6 +394,7 @@ pub unsafe fn instantiate(
             fmi2ModelExchange => Interface::ModelExchange,
             other => return Err(format!("fmuType {other} is no fmi2Type")),
         };
+        // SAFETY: `fmu_guid` is NULL or NUL-terminated (this function's contract).
         let guid = unsafe { text(fmu_guid, "fmuGUID") }.map_err(|r| r.message)?;
         if guid != Some(definition.guid) {
             return Err(format!(
@@ -371,6 +409,7 @@ pub unsafe fn instantiate(
             definition.log_categories,
             logging_on != fmi2False,
         );
+        // SAFETY: `fmu_resource_location` is NULL or NUL-terminated (this function's contract).
         let resources = match unsafe { text(fmu_resource_location, "fmuResourceLocation") } {
             Ok(None) => None,
             Ok(Some("")) => None,
@@ -426,6 +465,8 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     nCategories: usize,
     categories: *const fmi2String,
 ) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live instance (module docs, `# Safety`); `categories` holds
+    // `nCategories` pointers, each NULL or NUL-terminated, which `input` and `text` need.
     unsafe {
         guard(c, "fmi2SetDebugLogging", |i| {
             let pointers = input(categories, nCategories, "categories")?;
@@ -447,6 +488,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
 /// `c` must be NULL or an instance not yet freed.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
+    // SAFETY: `c` is NULL or an instance not yet freed (this function's contract).
     let Some(instance) = (unsafe { instance(c) }) else {
         return;
     };
@@ -458,6 +500,8 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
             .log(fmi2Status::fmi2OK, logging::LOG_EVENTS, &message);
     }
     instance.clear_tag();
+    // SAFETY: `c` is the live instance just found, made by `Box::into_raw` in `instantiate`; its
+    // tag is cleared so no later call takes it for an instance.
     let boxed = unsafe { Box::from_raw(c.cast::<Instance>()) };
     // A model whose destructor panics must not unwind into C; the memory is released either way.
     let _ = catch_unwind(AssertUnwindSafe(move || drop(boxed)));
@@ -478,6 +522,7 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
 ) -> fmi2Status {
     let tolerance = (toleranceDefined != fmi2False).then_some(tolerance);
     let stop = (stopTimeDefined != fmi2False).then_some(stopTime);
+    // SAFETY: `c` is NULL or a live instance (module docs, `# Safety`); no pointer arguments.
     unsafe {
         guard(c, "fmi2SetupExperiment", |i| {
             i.setup_experiment(tolerance, startTime, stop)
@@ -491,6 +536,7 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
 /// `c` must be NULL or a live instance.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live instance (module docs, `# Safety`); no pointer arguments.
     unsafe {
         guard(
             c,
@@ -506,6 +552,7 @@ pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2St
 /// `c` must be NULL or a live instance.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live instance (module docs, `# Safety`); no pointer arguments.
     unsafe {
         guard(
             c,
@@ -521,6 +568,7 @@ pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Sta
 /// `c` must be NULL or a live instance.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live instance (module docs, `# Safety`); no pointer arguments.
     unsafe { guard(c, "fmi2Terminate", Instance::terminate) }
 }
 
@@ -530,6 +578,7 @@ pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
 /// `c` must be NULL or a live instance.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live instance (module docs, `# Safety`); no pointer arguments.
     unsafe { guard(c, "fmi2Reset", Instance::reset) }
 }
 
@@ -544,6 +593,8 @@ pub unsafe extern "C" fn fmi2GetReal(
     nvr: usize,
     value: *mut fmi2Real,
 ) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live instance (module docs, `# Safety`); `vr` and `value` hold `nvr`
+    // elements each, which `get_arrays` needs.
     unsafe {
         guard(c, "fmi2GetReal", |i| {
             let (vrs, values) = get_arrays(vr, nvr, value)?;
@@ -563,6 +614,8 @@ pub unsafe extern "C" fn fmi2GetInteger(
     nvr: usize,
     value: *mut fmi2Integer,
 ) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live instance (module docs, `# Safety`); `vr` and `value` hold `nvr`
+    // elements each, which `get_arrays` needs.
     unsafe {
         guard(c, "fmi2GetInteger", |i| {
             let (vrs, values) = get_arrays(vr, nvr, value)?;
@@ -582,6 +635,8 @@ pub unsafe extern "C" fn fmi2GetBoolean(
     nvr: usize,
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live instance (module docs, `# Safety`); `vr` and `value` hold `nvr`
+    // elements each, which `get_arrays` needs.
     unsafe {
         guard(c, "fmi2GetBoolean", |i| {
             let (vrs, values) = get_arrays(vr, nvr, value)?;
@@ -601,6 +656,8 @@ pub unsafe extern "C" fn fmi2GetString(
     nvr: usize,
     value: *mut fmi2String,
 ) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live instance (module docs, `# Safety`); `vr` and `value` hold `nvr`
+    // elements each, which `input` and `output` need.
     unsafe {
         guard(c, "fmi2GetString", |i| {
             let vrs = input(vr, nvr, "vr")?;
@@ -621,6 +678,8 @@ pub unsafe extern "C" fn fmi2SetReal(
     nvr: usize,
     value: *const fmi2Real,
 ) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live instance (module docs, `# Safety`); `vr` and `value` hold `nvr`
+    // elements each, which `set_arrays` needs.
     unsafe {
         guard(c, "fmi2SetReal", |i| {
             let (vrs, values) = set_arrays(vr, nvr, value)?;
@@ -640,6 +699,8 @@ pub unsafe extern "C" fn fmi2SetInteger(
     nvr: usize,
     value: *const fmi2Integer,
 ) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live instance (module docs, `# Safety`); `vr` and `value` hold `nvr`
+    // elements each, which `set_arrays` needs.
     unsafe {
         guard(c, "fmi2SetInteger", |i| {
             let (vrs, values) = set_arrays(vr, nvr, value)?;
@@ -659,6 +720,8 @@ pub unsafe extern "C" fn fmi2SetBoolean(
     nvr: usize,
     value: *const fmi2Boolean,
 ) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live instance (module docs, `# Safety`); `vr` and `value` hold `nvr`
+    // elements each, which `set_arrays` needs.
     unsafe {
         guard(c, "fmi2SetBoolean", |i| {
             let (vrs, values) = set_arrays(vr, nvr, value)?;
@@ -678,6 +741,8 @@ pub unsafe extern "C" fn fmi2SetString(
     nvr: usize,
     value: *const fmi2String,
 ) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live instance (module docs, `# Safety`); `vr` and `value` hold `nvr`
+    // elements each, which `input` needs.
     unsafe {
         guard(c, "fmi2SetString", |i| {
             let vrs = input(vr, nvr, "vr")?;
@@ -696,6 +761,8 @@ pub unsafe extern "C" fn fmi2GetFMUstate(
     c: fmi2Component,
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live instance (module docs, `# Safety`); `FMUstate` is NULL or
+    // writable, `*FMUstate` NULL or a state of this FMU, which `single` and `store_state` need.
     unsafe {
         guard(c, "fmi2GetFMUstate", |i| {
             let slot = single(FMUstate, "FMUstate")?;
@@ -711,6 +778,8 @@ pub unsafe extern "C" fn fmi2GetFMUstate(
 /// `FMUstate` must be NULL or a state of this FMU.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live instance (module docs, `# Safety`); `FMUstate` is NULL or a
+    // state of this FMU, which `saved_state` needs.
     unsafe {
         guard(c, "fmi2SetFMUstate", |i| {
             let saved = saved_state(FMUstate, i.definition, "FMUstate")?;
@@ -728,9 +797,13 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
     c: fmi2Component,
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
+    // SAFETY: `FMUstate` is not NULL (tested first) and, by this function's contract, points to a
+    // readable `fmi2FMUstate`.
     if FMUstate.is_null() || unsafe { (*FMUstate).is_null() } {
         return fmi2Status::fmi2OK;
     }
+    // SAFETY: `c` is NULL or a live instance (module docs, `# Safety`); `*FMUstate` is a state of
+    // this FMU, which `saved_state` needs, and writable.
     unsafe {
         guard(c, "fmi2FreeFMUstate", |i| {
             i.require(Call::FreeFmuState)?;
@@ -756,6 +829,8 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     FMUstate: fmi2FMUstate,
     size: *mut usize,
 ) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live instance (module docs, `# Safety`); `FMUstate` is NULL or a
+    // state of this FMU, `size` NULL or writable, which `saved_state` and `single` need.
     unsafe {
         guard(c, "fmi2SerializedFMUstateSize", |i| {
             i.require(Call::SerializeFmuState)?;
@@ -777,6 +852,9 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     serializedState: *mut fmi2Byte,
     size: usize,
 ) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live instance (module docs, `# Safety`); `FMUstate` is NULL or a
+    // state of this FMU, `serializedState` holds `size` writable bytes, which `saved_state` and
+    // `output` need.
     unsafe {
         guard(c, "fmi2SerializeFMUstate", |i| {
             i.require(Call::SerializeFmuState)?;
@@ -808,6 +886,9 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     size: usize,
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live instance (module docs, `# Safety`); `serializedState` holds
+    // `size` bytes, `FMUstate` is NULL or points to NULL or a state of this FMU, which `input`,
+    // `single` and `store_state` need.
     unsafe {
         guard(c, "fmi2DeSerializeFMUstate", |i| {
             i.require(Call::DeSerializeFmuState)?;
@@ -837,6 +918,7 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     dvKnown: *const fmi2Real,
     dvUnknown: *mut fmi2Real,
 ) -> fmi2Status {
+    // SAFETY: the caller's promise is the one that function's `# Safety` asks for.
     unsafe {
         crate::model_exchange::fmi2GetDirectionalDerivative(
             c,
@@ -873,6 +955,8 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     order: *const fmi2Integer,
     value: *const fmi2Real,
 ) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live instance (module docs, `# Safety`); `vr`, `order` and `value`
+    // hold `nvr` elements each, which `input` needs.
     unsafe {
         guard(c, "fmi2SetRealInputDerivatives", |i| {
             i.require(Call::SetRealInputDerivatives)?;
@@ -899,6 +983,8 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     order: *const fmi2Integer,
     value: *mut fmi2Real,
 ) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live instance (module docs, `# Safety`); `vr`, `order` and `value`
+    // hold `nvr` elements each, which `input` and `output` need.
     unsafe {
         guard(c, "fmi2GetRealOutputDerivatives", |i| {
             i.require(Call::GetRealOutputDerivatives)?;
@@ -925,6 +1011,7 @@ pub unsafe extern "C" fn fmi2DoStep(
     noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
 ) -> fmi2Status {
     let _ = noSetFMUStatePriorToCurrentPoint;
+    // SAFETY: `c` is NULL or a live instance (module docs, `# Safety`); no pointer arguments.
     unsafe {
         guard(c, "fmi2DoStep", |i| {
             i.do_step(currentCommunicationPoint, communicationStepSize)
@@ -938,6 +1025,7 @@ pub unsafe extern "C" fn fmi2DoStep(
 /// `c` must be NULL or a live instance.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live instance (module docs, `# Safety`); no pointer arguments.
     unsafe { guard(c, "fmi2CancelStep", |i| i.cancel_step()) }
 }
 
@@ -951,6 +1039,8 @@ pub unsafe extern "C" fn fmi2GetStatus(
     s: fmi2StatusKind,
     value: *mut fmi2Status,
 ) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live instance (module docs, `# Safety`); `value` is NULL or
+    // writable, which `single` needs.
     unsafe {
         guard(c, "fmi2GetStatus", |i| {
             let slot = single(value, "value")?;
@@ -970,6 +1060,8 @@ pub unsafe extern "C" fn fmi2GetRealStatus(
     s: fmi2StatusKind,
     value: *mut fmi2Real,
 ) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live instance (module docs, `# Safety`); `value` is NULL or
+    // writable, which `single` needs.
     unsafe {
         guard(c, "fmi2GetRealStatus", |i| {
             let slot = single(value, "value")?;
@@ -989,6 +1081,8 @@ pub unsafe extern "C" fn fmi2GetIntegerStatus(
     s: fmi2StatusKind,
     value: *mut fmi2Integer,
 ) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live instance (module docs, `# Safety`); `value` is NULL or
+    // writable, which `single` needs.
     unsafe {
         guard(c, "fmi2GetIntegerStatus", |i| {
             let slot = single(value, "value")?;
@@ -1008,6 +1102,8 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
     s: fmi2StatusKind,
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live instance (module docs, `# Safety`); `value` is NULL or
+    // writable, which `single` needs.
     unsafe {
         guard(c, "fmi2GetBooleanStatus", |i| {
             let slot = single(value, "value")?;
@@ -1031,6 +1127,8 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
     s: fmi2StatusKind,
     value: *mut fmi2String,
 ) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live instance (module docs, `# Safety`); `value` is NULL or
+    // writable, which `single` needs.
     unsafe {
         guard(c, "fmi2GetStringStatus", |i| {
             single(value, "value")?;
