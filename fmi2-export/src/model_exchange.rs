@@ -261,6 +261,8 @@ impl Instance {
 /// # Safety
 /// `c` must be NULL or a live instance.
 pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, time: fmi2Real) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live instance (see the `# Safety` of `crate::exports`); no pointer
+    // arguments.
     unsafe { guard(c, "fmi2SetTime", |i| i.set_time(time)) }
 }
 
@@ -273,6 +275,8 @@ pub unsafe extern "C" fn fmi2SetContinuousStates(
     x: *const fmi2Real,
     nx: usize,
 ) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live instance (see the `# Safety` of `crate::exports`); `x` holds
+    // `nx` elements, which `input` needs.
     unsafe {
         guard(c, "fmi2SetContinuousStates", |i| {
             i.set_continuous_states(input(x, nx, "x")?)
@@ -289,6 +293,8 @@ pub unsafe extern "C" fn fmi2GetContinuousStates(
     x: *mut fmi2Real,
     nx: usize,
 ) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live instance (see the `# Safety` of `crate::exports`); `x` holds
+    // `nx` writable elements, which `output` needs.
     unsafe {
         guard(c, "fmi2GetContinuousStates", |i| {
             i.get_continuous_states(output(x, nx, "x")?)
@@ -305,6 +311,8 @@ pub unsafe extern "C" fn fmi2GetDerivatives(
     derivatives: *mut fmi2Real,
     nx: usize,
 ) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live instance (see the `# Safety` of `crate::exports`);
+    // `derivatives` holds `nx` writable elements, which `output` needs.
     unsafe {
         guard(c, "fmi2GetDerivatives", |i| {
             i.get_derivatives(output(derivatives, nx, "derivatives")?)
@@ -321,6 +329,8 @@ pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
     x_nominal: *mut fmi2Real,
     nx: usize,
 ) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live instance (see the `# Safety` of `crate::exports`); `x_nominal`
+    // holds `nx` writable elements, which `output` needs.
     unsafe {
         guard(c, "fmi2GetNominalsOfContinuousStates", |i| {
             i.get_nominals(output(x_nominal, nx, "x_nominal")?)
@@ -337,6 +347,8 @@ pub unsafe extern "C" fn fmi2GetEventIndicators(
     eventIndicators: *mut fmi2Real,
     ni: usize,
 ) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live instance (see the `# Safety` of `crate::exports`);
+    // `eventIndicators` holds `ni` writable elements, which `output` needs.
     unsafe {
         guard(c, "fmi2GetEventIndicators", |i| {
             output(eventIndicators, ni, "eventIndicators")?;
@@ -350,6 +362,8 @@ pub unsafe extern "C" fn fmi2GetEventIndicators(
 /// # Safety
 /// `c` must be NULL or a live instance.
 pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live instance (see the `# Safety` of `crate::exports`); no pointer
+    // arguments.
     unsafe { guard(c, "fmi2EnterEventMode", Instance::enter_event_mode) }
 }
 
@@ -361,6 +375,8 @@ pub unsafe extern "C" fn fmi2NewDiscreteStates(
     c: fmi2Component,
     eventInfo: *mut fmi2EventInfo,
 ) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live instance (see the `# Safety` of `crate::exports`); `eventInfo`
+    // is NULL or writable, which `single` needs.
     unsafe {
         guard(c, "fmi2NewDiscreteStates", |i| {
             let slot = single(eventInfo, "eventInfo")?;
@@ -375,6 +391,8 @@ pub unsafe extern "C" fn fmi2NewDiscreteStates(
 /// # Safety
 /// `c` must be NULL or a live instance.
 pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live instance (see the `# Safety` of `crate::exports`); no pointer
+    // arguments.
     unsafe {
         guard(
             c,
@@ -395,6 +413,8 @@ pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
     terminateSimulation: *mut fmi2Boolean,
 ) -> fmi2Status {
     let _ = noSetFMUStatePriorToCurrentPoint;
+    // SAFETY: `c` is NULL or a live instance (see the `# Safety` of `crate::exports`);
+    // `enterEventMode` and `terminateSimulation` are NULL or writable, which `single` needs.
     unsafe {
         guard(c, "fmi2CompletedIntegratorStep", |i| {
             let enter = single(enterEventMode, "enterEventMode")?;
@@ -422,6 +442,9 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     dvKnown: *const fmi2Real,
     dvUnknown: *mut fmi2Real,
 ) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live instance (see the `# Safety` of `crate::exports`);
+    // `vUnknown_ref` and `dvUnknown` hold `nUnknown` elements, `vKnown_ref` and `dvKnown` `nKnown`,
+    // which `input` and `output` need.
     unsafe {
         guard(c, "fmi2GetDirectionalDerivative", |i| {
             i.require(Call::GetDirectionalDerivative)?;
