@@ -7,7 +7,12 @@ use crate::definition::{Causality, Initial, Variability, Variable, VariableType}
 /// The interface an instance was instantiated with (`fmuType` of `fmi2Instantiate`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Interface {
+    /// `fmi2CoSimulation`: the FMU integrates itself between communication points
+    /// (`fmi2DoStep`; FMI 2.0, chapter 4).
     CoSimulation,
+    /// `fmi2ModelExchange`: the importer integrates the continuous states from the derivatives
+    /// the FMU returns (`fmi2SetTime`, `fmi2SetContinuousStates`, `fmi2GetDerivatives`; FMI 2.0,
+    /// chapter 3).
     ModelExchange,
 }
 
@@ -25,16 +30,59 @@ impl Interface {
 /// asynchronous. `StepComplete` and `StepFailed` are states of Co-Simulation instances only,
 /// `EventMode` and `ContinuousTimeMode` of Model Exchange instances only; the others are
 /// common.
+///
+/// Each variant is named after the standard's state and lists the calls it allows besides the
+/// five that every state but [`FsmState::Fatal`] allows (`fmi2SetDebugLogging`, `fmi2Reset`,
+/// `fmi2SetFMUstate`, `fmi2FreeFMUstate`, `fmi2DeSerializeFMUstate`) and `fmi2FreeInstance`,
+/// which is allowed always; [`Call::is_allowed_in`] is the table itself. "Get" is
+/// `fmi2GetReal`/`Integer`/`Boolean`/`String`, "Set" the four Set functions (which variables a
+/// Set may change there is [`check_set`]), "serializing" `fmi2SerializedFMUstateSize` and
+/// `fmi2SerializeFMUstate`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum FsmState {
+    /// *instantiated*: after `fmi2Instantiate` and `fmi2Reset`. Allows `fmi2SetupExperiment`,
+    /// `fmi2EnterInitializationMode`, Set, `fmi2SetRealInputDerivatives`, `fmi2GetFMUstate`,
+    /// serializing and `fmi2GetNominalsOfContinuousStates`; no Get.
     Instantiated,
+    /// *initializationMode*: after `fmi2EnterInitializationMode`. Allows
+    /// `fmi2ExitInitializationMode`, Get, Set, `fmi2GetDirectionalDerivative`,
+    /// `fmi2SetRealInputDerivatives`, `fmi2GetFMUstate`, serializing, `fmi2GetEventIndicators`
+    /// and `fmi2GetContinuousStates`.
     InitializationMode,
+    /// *stepComplete* (Co-Simulation): after `fmi2ExitInitializationMode` and each successful
+    /// `fmi2DoStep`. Allows `fmi2DoStep`, `fmi2Terminate`, Get, Set,
+    /// `fmi2GetDirectionalDerivative`, `fmi2SetRealInputDerivatives`,
+    /// `fmi2GetRealOutputDerivatives`, `fmi2GetFMUstate`, serializing and the `fmi2GetStatus`
+    /// functions.
     StepComplete,
+    /// *stepFailed* (Co-Simulation): after an `fmi2DoStep` the model discarded
+    /// (`fmi2Discard`). Allows `fmi2Terminate`, Get, `fmi2GetDirectionalDerivative`,
+    /// `fmi2GetRealOutputDerivatives`, `fmi2GetFMUstate`, serializing and the `fmi2GetStatus`
+    /// functions; no Set and no further step.
     StepFailed,
+    /// *terminated*: after `fmi2Terminate`. Allows Get, `fmi2GetDirectionalDerivative`,
+    /// `fmi2GetRealOutputDerivatives`, `fmi2GetFMUstate`, serializing, the `fmi2GetStatus`
+    /// functions and the four Model Exchange Get functions (`fmi2GetEventIndicators`,
+    /// `fmi2GetContinuousStates`, `fmi2GetDerivatives`, `fmi2GetNominalsOfContinuousStates`).
     Terminated,
+    /// *error*: after an `fmi2Error` that leaves the instance unusable until a reset or a
+    /// restored state (an error of the model, or a refusal that calls for it). Allows Get (the values the error left, for debugging), the `fmi2GetStatus`
+    /// functions and the four Model Exchange Get functions; a state is neither saved nor
+    /// serialized here, `fmi2SetFMUstate` and `fmi2Reset` lead out.
     Error,
+    /// *fatal*: after `fmi2Fatal` (a panic of the model). Every call but `fmi2FreeInstance` is
+    /// answered with `fmi2Fatal`.
     Fatal,
+    /// *eventMode* (Model Exchange): after `fmi2ExitInitializationMode` and `fmi2EnterEventMode`.
+    /// Allows `fmi2NewDiscreteStates`, `fmi2EnterContinuousTimeMode`, `fmi2EnterEventMode`,
+    /// `fmi2SetTime`, `fmi2Terminate`, Get, Set, `fmi2GetDirectionalDerivative`,
+    /// `fmi2GetFMUstate`, serializing and the four Model Exchange Get functions.
     EventMode,
+    /// *continuousTimeMode* (Model Exchange): after `fmi2EnterContinuousTimeMode`. Allows
+    /// `fmi2SetTime`, `fmi2SetContinuousStates`, `fmi2CompletedIntegratorStep`,
+    /// `fmi2EnterEventMode`, `fmi2Terminate`, Get, `fmi2SetReal` (continuous Real inputs only),
+    /// `fmi2GetDirectionalDerivative`, `fmi2GetFMUstate`, serializing and the four Model
+    /// Exchange Get functions.
     ContinuousTimeMode,
 }
 
@@ -108,37 +156,67 @@ const CT: u16 = FsmState::ContinuousTimeMode.bit();
 /// The functions whose admissibility depends on the state.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Call {
+    /// `fmi2SetDebugLogging`.
     SetDebugLogging,
+    /// `fmi2SetupExperiment`.
     SetupExperiment,
+    /// `fmi2EnterInitializationMode`.
     EnterInitializationMode,
+    /// `fmi2ExitInitializationMode`.
     ExitInitializationMode,
+    /// `fmi2Terminate`.
     Terminate,
+    /// `fmi2Reset`.
     Reset,
+    /// `fmi2GetReal`, `fmi2GetInteger`, `fmi2GetBoolean`, `fmi2GetString`.
     GetValues,
     /// `fmi2SetInteger`, `fmi2SetBoolean`, `fmi2SetString`.
     SetValues,
     /// `fmi2SetReal`, which continuous-time mode allows too (for continuous inputs).
     SetReal,
+    /// `fmi2GetFMUstate`.
     GetFmuState,
+    /// `fmi2SetFMUstate`.
     SetFmuState,
+    /// `fmi2FreeFMUstate`.
     FreeFmuState,
+    /// `fmi2SerializedFMUstateSize` and `fmi2SerializeFMUstate`.
     SerializeFmuState,
+    /// `fmi2DeSerializeFMUstate`.
     DeSerializeFmuState,
+    /// `fmi2GetDirectionalDerivative`, of both interfaces.
     GetDirectionalDerivative,
+    /// `fmi2SetRealInputDerivatives` (Co-Simulation).
     SetRealInputDerivatives,
+    /// `fmi2GetRealOutputDerivatives` (Co-Simulation).
     GetRealOutputDerivatives,
+    /// `fmi2DoStep` (Co-Simulation).
     DoStep,
+    /// `fmi2CancelStep` (Co-Simulation); allowed in no state, since no step is ever in
+    /// progress.
     CancelStep,
+    /// `fmi2GetStatus`, `fmi2GetRealStatus`, `fmi2GetIntegerStatus`, `fmi2GetBooleanStatus`,
+    /// `fmi2GetStringStatus` (Co-Simulation).
     GetStatus,
+    /// `fmi2EnterEventMode` (Model Exchange).
     EnterEventMode,
+    /// `fmi2NewDiscreteStates` (Model Exchange).
     NewDiscreteStates,
+    /// `fmi2EnterContinuousTimeMode` (Model Exchange).
     EnterContinuousTimeMode,
+    /// `fmi2CompletedIntegratorStep` (Model Exchange).
     CompletedIntegratorStep,
+    /// `fmi2SetTime` (Model Exchange).
     SetTime,
+    /// `fmi2SetContinuousStates` (Model Exchange).
     SetContinuousStates,
+    /// `fmi2GetEventIndicators` (Model Exchange).
     GetEventIndicators,
+    /// `fmi2GetContinuousStates` (Model Exchange).
     GetContinuousStates,
+    /// `fmi2GetDerivatives` (Model Exchange).
     GetDerivatives,
+    /// `fmi2GetNominalsOfContinuousStates` (Model Exchange).
     GetNominalsOfContinuousStates,
 }
 
