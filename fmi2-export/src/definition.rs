@@ -13,18 +13,35 @@ pub use fmi2_sys::{BaseType, Causality, Initial, Variability};
 /// Base type of a variable, with its type-specific attributes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum VariableType {
+    /// `<Real>`: an `fmi2Real` (f64), read and written with `fmi2GetReal`/`fmi2SetReal`.
     Real {
+        /// The `start` attribute, in the variable's `unit`; `None` omits it.
         start: Option<f64>,
+        /// The `unit` attribute: the name of a `<Unit>` of the model description (an SI
+        /// unit such as `"rad"` or `"N.m"`, see [`crate::units`]); `None` for a
+        /// dimensionless quantity.
         unit: Option<&'static str>,
+        /// The `min` attribute, in `unit`: a Set of a smaller value is refused; `None`
+        /// omits it (no lower bound).
         min: Option<f64>,
+        /// The `max` attribute, in `unit`: a Set of a larger value is refused; `None` omits
+        /// it (no upper bound).
         max: Option<f64>,
     },
+    /// `<Integer>`: an `fmi2Integer` (i32), read and written with
+    /// `fmi2GetInteger`/`fmi2SetInteger`.
     Integer {
+        /// The `start` attribute; `None` omits it.
         start: Option<i32>,
+        /// The `min` attribute: a Set of a smaller value is refused; `None` omits it.
         min: Option<i32>,
+        /// The `max` attribute: a Set of a larger value is refused; `None` omits it.
         max: Option<i32>,
     },
+    /// `<Boolean>`: an `fmi2Boolean` (`fmi2True`/`fmi2False`), read and written with
+    /// `fmi2GetBoolean`/`fmi2SetBoolean`.
     Boolean {
+        /// The `start` attribute; `None` omits it.
         start: Option<bool>,
     },
 }
@@ -32,12 +49,23 @@ pub enum VariableType {
 /// One ScalarVariable.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Variable {
+    /// The `name` attribute, the name a master connects by; unique in the table
+    /// ([`validate_definition`](crate::validate_definition) reports a duplicate).
     pub name: &'static str,
+    /// The `valueReference` attribute: the handle of the Get and Set functions; unique in the
+    /// table (no aliases; [`validate_definition`](crate::validate_definition) reports a
+    /// duplicate).
     pub value_reference: ValueReference,
+    /// The `description` attribute; an empty one is omitted.
     pub description: &'static str,
+    /// The `causality` attribute: parameter, input, output, local, independent, ...
     pub causality: Causality,
+    /// The `variability` attribute: constant, fixed, tunable, discrete or continuous.
     pub variability: Variability,
+    /// The `initial` attribute; `None` omits it and the standard's default for the
+    /// (causality, variability) pair applies ([`Variable::effective_initial`]).
     pub initial: Option<Initial>,
+    /// The base type and its type-specific attributes (`start`, `unit`, `min`, `max`).
     pub kind: VariableType,
     /// For outputs: the value references of the knowns this output depends on directly at a
     /// communication point or in continuous-time mode (`<Outputs>` `dependencies`): the inputs
@@ -313,16 +341,22 @@ impl Variable {
 /// A log category declared in `<LogCategories>`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct LogCategory {
+    /// The `name` attribute, which `fmi2SetDebugLogging` takes in its `categories`.
     pub name: &'static str,
+    /// The `description` attribute.
     pub description: &'static str,
 }
 
 /// `<DefaultExperiment>`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DefaultExperiment {
+    /// `startTime`: the simulation's start time, in s.
     pub start_time: f64,
+    /// `stopTime`: the simulation's end time, in s.
     pub stop_time: f64,
+    /// `tolerance`: the relative tolerance a master should use (dimensionless).
     pub tolerance: f64,
+    /// `stepSize`: the communication step size a master should use, in s.
     pub step_size: f64,
 }
 
@@ -330,13 +364,20 @@ pub struct DefaultExperiment {
 pub struct FmuDefinition {
     /// `modelIdentifier`: the shared library's file name without extension.
     pub model_identifier: &'static str,
+    /// `modelName`: the model's name for people.
     pub model_name: &'static str,
+    /// The `description` attribute of `<fmiModelDescription>`.
     pub description: &'static str,
     /// The `guid` attribute; `fmi2Instantiate` refuses any other token.
     pub guid: &'static str,
+    /// The `version` attribute: the version of the model (not of FMI).
     pub version: &'static str,
+    /// The variable table, in `<ModelVariables>` order: the single source of truth described
+    /// in the module documentation.
     pub variables: &'static [Variable],
+    /// `<LogCategories>`, in order; `fmi2SetDebugLogging` accepts these names only.
     pub log_categories: &'static [LogCategory],
+    /// `<DefaultExperiment>`.
     pub default_experiment: DefaultExperiment,
     /// Creates the model. The layer applies the table's start values right after.
     pub new_model: fn() -> Box<dyn Model>,
@@ -358,11 +399,20 @@ pub enum ModelError {
 /// as an error. [`fmu_variables!`](crate::fmu_variables) generates this implementation from the
 /// table's declarations, so that the two cannot drift apart.
 pub trait VariableAccess {
+    /// The value of the Real variable `vr`, in its declared unit; `None` if the model has no
+    /// such Real.
     fn get_real(&self, vr: ValueReference) -> Option<f64>;
+    /// Sets the Real variable `vr` to `value`, in its declared unit (already checked against
+    /// `min`, `max` and finiteness); `false` if the model has no such Real.
     fn set_real(&mut self, vr: ValueReference, value: f64) -> bool;
+    /// The value of the Integer variable `vr`; `None` if the model has no such Integer.
     fn get_integer(&self, vr: ValueReference) -> Option<i32>;
+    /// Sets the Integer variable `vr` to `value` (already checked against `min` and `max`);
+    /// `false` if the model has no such Integer.
     fn set_integer(&mut self, vr: ValueReference, value: i32) -> bool;
+    /// The value of the Boolean variable `vr`; `None` if the model has no such Boolean.
     fn get_boolean(&self, vr: ValueReference) -> Option<bool>;
+    /// Sets the Boolean variable `vr` to `value`; `false` if the model has no such Boolean.
     fn set_boolean(&mut self, vr: ValueReference, value: bool) -> bool;
 
     /// Reads `vrs` into `out` (as long as `vrs`) with [`VariableAccess::get_real`]; the error
