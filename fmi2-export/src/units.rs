@@ -3,15 +3,28 @@
 
 /// Exponents of the SI base units (and `rad`) and the factor to them, as in `<BaseUnit>`.
 #[derive(Clone, Copy, Debug, PartialEq)]
+///
+/// A value `v` in the unit is `factor * v` in `kg^kg * m^m * s^s * A^a * K^k * mol^mol * cd^cd
+/// * rad^rad` (the `offset` attribute is 0 for every unit here, so it is not kept).
 pub struct BaseUnit {
+    /// Exponent of the kilogram (`kg` attribute).
     pub kg: i32,
+    /// Exponent of the metre (`m` attribute).
     pub m: i32,
+    /// Exponent of the second (`s` attribute).
     pub s: i32,
+    /// Exponent of the ampere (`A` attribute).
     pub a: i32,
+    /// Exponent of the kelvin (`K` attribute).
     pub k: i32,
+    /// Exponent of the mole (`mol` attribute).
     pub mol: i32,
+    /// Exponent of the candela (`cd` attribute).
     pub cd: i32,
+    /// Exponent of the radian (`rad` attribute).
     pub rad: i32,
+    /// The `factor` attribute: the value in SI base units per value in this unit
+    /// (for example pi/180 for `deg`).
     pub factor: f64,
 }
 
