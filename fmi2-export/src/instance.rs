@@ -32,7 +32,10 @@ const TIME_TOLERANCE: f64 = 1e-9;
 /// Why a call did not return `fmi2OK`: the status to return and what to log.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Refusal {
+    /// The status the C function returns: `fmi2Warning`, `fmi2Discard`, `fmi2Error` or
+    /// `fmi2Fatal`.
     pub status: fmi2Status,
+    /// What is logged, after the function's name: which argument or state was at fault.
     pub message: String,
     /// Whether the refusal puts the instance into the error state (see the module docs).
     pub enters_error_state: bool,
@@ -74,12 +77,21 @@ pub type Outcome<T = ()> = Result<T, Refusal>;
 /// The layer's own part of an FMU state, saved and restored together with the model.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Progress {
+    /// The state of the FMI 2.0 state machine the instance is in.
     pub state: FsmState,
+    /// `startTime` of `fmi2SetupExperiment` (until it is called, the `<DefaultExperiment>`'s),
+    /// in s: the first communication point.
     pub start_time: f64,
+    /// `stopTime` of `fmi2SetupExperiment` when `stopTimeDefined`, in s: no step may end
+    /// after it (within a relative tolerance of 1e-9); `None` for no stop time.
     pub stop_time: Option<f64>,
+    /// `tolerance` of `fmi2SetupExperiment` when `toleranceDefined` (relative,
+    /// dimensionless); `None` when the importer left it undefined.
     pub tolerance: Option<f64>,
     /// Where the next `fmi2DoStep` must start: the start time, then the end of the last step.
     pub next_time: f64,
+    /// Answer to `fmi2GetRealStatus(fmi2LastSuccessfulTime)`, in s: the end of the last
+    /// completed step, or the start of the step that failed.
     pub last_successful_time: f64,
     /// Answer to `fmi2GetBooleanStatus(fmi2Terminated)`.
     pub terminated: bool,
