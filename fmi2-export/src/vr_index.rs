@@ -25,13 +25,18 @@ const ABSENT: u32 = u32::MAX;
 /// One variable as the fast path of Get and Set sees it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Access {
+    /// The variable's base type: a Get or Set with the functions of another type is refused.
     pub base: BaseType,
     /// The states (bits of [`FsmState::bit`]) in which a Get of it passes every check.
     pub readable_in: u16,
     /// The states in which a Set of it passes every check but the value's.
     pub settable_in: u16,
     /// The range a value to be set must lie in (infinite where the table declares none).
+    /// This is its lower end: the table's `min`, in the variable's unit (an Integer's as an
+    /// exact f64), `-inf` where none is declared.
     pub min: f64,
+    /// The upper end of the range: the table's `max`, in the variable's unit, `+inf` where none
+    /// is declared.
     pub max: f64,
 }
 
@@ -128,7 +133,9 @@ impl Fast {
 /// (a NaN fails both comparisons, an infinity one of them).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Bounds {
+    /// The smallest value accepted, in the variable's unit: `max(min, -f64::MAX)`.
     pub low: f64,
+    /// The largest value accepted, in the variable's unit: `min(max, f64::MAX)`.
     pub high: f64,
 }
 
@@ -436,6 +443,9 @@ const ABSENT_ENTRY: Entry = Entry {
     access: Access::NONE,
 };
 
+/// The variables of a table by value reference: the table position and [`Access`] of each,
+/// in an array indexed by the value reference when all are below 2^16, in a list sorted by
+/// value reference (binary search) otherwise.
 #[derive(Clone, Debug)]
 pub struct VariableIndex {
     dense: Vec<Entry>,
