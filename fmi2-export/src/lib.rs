@@ -15,6 +15,8 @@
 //! (the C functions), [`table`] (the macros that generate an FMU's per-variable glue), [`units`], [`vr_index`] (value reference -> variable lookup) and
 //! [`model_description`]. The conformance checks and the C-ABI test harness that the FMU
 //! crates' tests run against their own definitions are in the dev-only `fmi2-conformance`.
+#![deny(missing_docs, clippy::undocumented_unsafe_blocks)]
+
 pub mod definition;
 pub mod exports;
 pub mod fmu_state;

@@ -12,6 +12,8 @@
 //! and then the controller (Gauss-Seidel) therefore has no computational delay; a Jacobi master
 //! has one step of delay.
 
+#![deny(missing_docs, clippy::undocumented_unsafe_blocks)]
+
 pub mod controller;
 pub mod variables;
 
