@@ -21,6 +21,8 @@
 //! # Ok::<(), flexlink_model::ParameterError>(())
 //! ```
 
+#![deny(missing_docs, clippy::undocumented_unsafe_blocks)]
+
 mod basis;
 pub mod disturbance;
 pub mod integrator;

@@ -164,6 +164,7 @@ fn mat_mul(a: &ModalMatrix, b: &ModalMatrix, n: usize) -> ModalMatrix {
 /// time, for which the modal loops below are fully unrolled. Both give the same sums in the same
 /// order, so the results are bit-identical.
 pub trait ModeCount: Copy {
+    /// The number of active modes N (1 to 4).
     fn get(self) -> usize;
 }
 

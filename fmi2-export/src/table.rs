@@ -643,6 +643,7 @@ macro_rules! fmu_variables {
         /// Value references, one constant per variable (all base types share one numbering).
         pub mod vr {
             $(
+                #[doc = concat!("The value reference of `", $variable_name, "`.")]
                 $(#[$attribute])*
                 pub const $name: $crate::ValueReference = $value_reference;
             )*

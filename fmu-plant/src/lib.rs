@@ -11,6 +11,8 @@
 //! built-in disturbance profile (parameter `disturbance = 1`) is evaluated continuously; the
 //! state is integrated with `ceil(h / max_substep)` equal substeps ending exactly at `tc + h`.
 
+#![deny(missing_docs, clippy::undocumented_unsafe_blocks)]
+
 pub mod plant;
 pub mod variables;
 

@@ -19,15 +19,25 @@ pub const MAX_SUBSTEPS_PER_STEP: u64 = 10_000_000;
 /// Values of the parameters as set by the master (start values come from the variable table).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PlantParameters {
+    /// The arm's physical parameters (masses, lengths, stiffness, damping).
     pub arm: ArmParameters,
     /// `n_modes` as set; checked at initialization (an `usize` cannot hold a negative setting).
     pub n_modes: i32,
+    /// `theta_start`: the initial hub angle (rad).
     pub theta_start: f64,
+    /// `theta_dot_start`: the initial hub rate (rad/s).
     pub theta_dot_start: f64,
+    /// `q_start[i]`: the initial modal coordinates of the tip-normalised modes (m).
     pub q_start: Modal,
+    /// `disturbance`: the code of the built-in disturbance profile (0 none), checked at
+    /// initialization.
     pub disturbance: i32,
+    /// `d0`: the amplitude of the built-in disturbance profile (N m).
     pub disturbance_amplitude: f64,
+    /// `integrator`: the code of the internal integrator ([`crate::variables::integrator_code`]),
+    /// checked at initialization.
     pub integrator: i32,
+    /// `max_substep`: the largest internal substep (s); 0 chooses it from the mode count.
     pub max_substep: f64,
 }
 
@@ -201,6 +211,7 @@ impl PlantFmu {
         self.arm.as_ref()
     }
 
+    /// The arm's state at the last communication point (rad, rad/s, m, m/s).
     pub fn state(&self) -> &ArmState {
         &self.observed.state
     }

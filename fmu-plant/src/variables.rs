@@ -58,7 +58,9 @@ const Q_DOT_NOMINAL: f64 = 1e-3;
 
 /// Integrator codes of the `integrator` parameter.
 pub mod integrator_code {
+    /// The classical fourth-order Runge-Kutta method (4 stages per substep).
     pub const RK4: i32 = 0;
+    /// Butcher's sixth-order Runge-Kutta method (7 stages per substep), the default.
     pub const RK6: i32 = 1;
 }
 
