@@ -9,7 +9,7 @@ use crate::verify::Observation;
 
 use super::error::MasterError;
 use super::member::Member;
-use super::observe::{PlantConstants, SignalPositions};
+use super::observe::{signal_blocks, PlantConstants, SignalPositions, PLANT_VALUES};
 use super::wiring::{Side, Wiring};
 
 /// Where the exchange finds the outputs it passes on, decided once when the reads are laid
@@ -29,10 +29,9 @@ enum OutputsRead {
 
 /// What the master reads from one FMU at a communication point: the variables the verifier
 /// observes, then those recorded, then the outputs exchanged with the other FMU that are
-/// neither. Allocated once.
+/// neither. Allocated once. The values of `vrs` are read into a buffer of [`Sampled`].
 pub(super) struct Reads {
     pub(super) vrs: Vec<u32>,
-    pub(super) values: Vec<f64>,
     /// The exchanged outputs, in connection order.
     pub(super) outputs: Vec<u32>,
     /// The position of each of `outputs` in `vrs`.
@@ -40,7 +39,7 @@ pub(super) struct Reads {
     /// The values of `outputs` when they are not a block of `values`.
     exchanged: Vec<f64>,
     read: OutputsRead,
-    /// `values` were read by the exchange after the latest step and not used yet.
+    /// The values of `vrs` were read by the exchange after the latest step and not used yet.
     pub(super) fresh: bool,
 }
 
@@ -65,7 +64,6 @@ impl Reads {
             (false, _) => OutputsRead::Alone,
         };
         Self {
-            values: vec![0.0; vrs.len()],
             exchanged: vec![0.0; outputs.len()],
             vrs,
             outputs,
@@ -75,26 +73,27 @@ impl Reads {
         }
     }
 
-    /// Reads the exchanged outputs, and the whole of `vrs` with them when shared; returns the
-    /// outputs' values in connection order. An output that is not a finite number is the loop
-    /// diverging: it is not passed on.
+    /// Reads the exchanged outputs, and the whole of `vrs` into `values` with them when
+    /// shared; returns the outputs' values in connection order. An output that is not a finite
+    /// number is the loop diverging: it is not passed on.
     #[inline(always)]
-    pub(super) fn exchange(
-        &mut self,
+    pub(super) fn exchange<'a>(
+        &'a mut self,
         member: &mut Member,
+        values: &'a mut [f64],
         time: f64,
-    ) -> Result<&[f64], Box<MasterError>> {
+    ) -> Result<&'a [f64], Box<MasterError>> {
         let out: &[f64] = match self.read {
             OutputsRead::Block { from, to } => {
-                member.get(&self.vrs, &mut self.values)?;
+                member.get(&self.vrs, values)?;
                 self.fresh = true;
-                &self.values[from..to]
+                &values[from..to]
             }
             OutputsRead::Gathered => {
-                member.get(&self.vrs, &mut self.values)?;
+                member.get(&self.vrs, values)?;
                 self.fresh = true;
                 for (slot, &i) in self.exchanged.iter_mut().zip(&self.outputs_at) {
-                    *slot = self.values[i];
+                    *slot = values[i];
                 }
                 &self.exchanged
             }
@@ -123,14 +122,59 @@ impl Reads {
         })
     }
 
-    /// The values of `vrs` now: those the exchange read after the latest step, or a new Get.
+    /// Makes `values` those of `vrs` now: they are when the exchange read them after the
+    /// latest step, else a Get reads them.
     #[inline(always)]
-    pub(super) fn sample(&mut self, member: &mut Member) -> Result<&[f64], Box<MasterError>> {
+    pub(super) fn sample(
+        &mut self,
+        member: &mut Member,
+        values: &mut [f64],
+    ) -> Result<(), Box<MasterError>> {
         if !self.fresh {
-            member.get(&self.vrs, &mut self.values)?;
+            member.get(&self.vrs, values)?;
         }
         self.fresh = false;
-        Ok(&self.values)
+        Ok(())
+    }
+}
+
+/// The values read from both FMUs at the latest communication point, and the observation made
+/// of them. When the observed signals are all that is read, in declaration order, the Gets
+/// write straight into the observation's blocks of plant and controller signals
+/// ([`signal_blocks`]) and nothing is copied after; otherwise they write into the two buffers
+/// and the observation is gathered from them.
+pub(super) struct Sampled {
+    /// The plant's values of its `vrs` (empty when read in place).
+    plant: Vec<f64>,
+    /// The controller's values of its `vrs` (empty when read in place).
+    controller: Vec<f64>,
+    in_place: bool,
+    /// The observation at the latest communication point sampled.
+    pub(super) observed: Observation,
+}
+
+impl Sampled {
+    /// The buffers of `plant_values` and `controller_values` values, or the observation's
+    /// blocks with `in_place`.
+    fn new(plant_values: usize, controller_values: usize, in_place: bool) -> Self {
+        let buffer = |len: usize| if in_place { Vec::new() } else { vec![0.0; len] };
+        Self {
+            plant: buffer(plant_values),
+            controller: buffer(controller_values),
+            in_place,
+            observed: Observation::default(),
+        }
+    }
+
+    /// Where the Gets of the plant's and the controller's `vrs` write.
+    #[inline(always)]
+    pub(super) fn buffers(&mut self) -> (&mut [f64], &mut [f64]) {
+        if self.in_place {
+            let (plant, controller) = signal_blocks(&mut self.observed).split_at_mut(PLANT_VALUES);
+            (plant, controller)
+        } else {
+            (&mut self.plant, &mut self.controller)
+        }
     }
 }
 
@@ -141,6 +185,8 @@ pub(super) struct Exchange {
     pub(super) controller: Reads,
     pub(super) into_controller: Vec<u32>,
     pub(super) into_plant: Vec<u32>,
+    /// The values read and the observation.
+    pub(super) sampled: Sampled,
     /// For each recorded column: side and index into that side's values; `None` when rows
     /// are not recorded.
     pub(super) row_layout: Option<Vec<(Side, usize)>>,
@@ -161,17 +207,33 @@ impl Exchange {
 /// Whether every one of `values` is a finite number, without a branch per value (the culprit
 /// is looked for after): `0 x` is `+0` or `-0` for a finite `x` and NaN for an infinite or NaN
 /// one, so the sums of the products, two lanes side by side, are 0 exactly when all are
-/// finite.
+/// finite (in any order of summation). Eight values at a time, then what is left (fewer than
+/// eight) as at most one group of four, of two and of one, straight-line code: the 11 measured
+/// values of the default wiring are a group of eight, one of two and one value.
 #[inline(always)]
 fn all_finite(values: &[f64]) -> bool {
     let mut lanes = [0.0f64; 2];
-    let mut pairs = values.chunks_exact(2);
-    for pair in &mut pairs {
-        lanes[0] += 0.0 * pair[0];
-        lanes[1] += 0.0 * pair[1];
+    let mut add = |pairs: &[f64]| {
+        for pair in pairs.chunks_exact(2) {
+            lanes[0] += 0.0 * pair[0];
+            lanes[1] += 0.0 * pair[1];
+        }
+    };
+    let mut rest = values;
+    while let Some((eight, tail)) = rest.split_first_chunk::<8>() {
+        add(eight);
+        rest = tail;
     }
-    let rest: f64 = pairs.remainder().iter().map(|x| 0.0 * x).sum();
-    lanes[0] + lanes[1] + rest == 0.0
+    if let Some((four, tail)) = rest.split_first_chunk::<4>() {
+        add(four);
+        rest = tail;
+    }
+    if let Some((two, tail)) = rest.split_first_chunk::<2>() {
+        add(two);
+        rest = tail;
+    }
+    let last = rest.first().map_or(0.0, |x| 0.0 * x);
+    lanes[0] + lanes[1] + last == 0.0
 }
 
 /// Appends `vr` to `vrs` unless it is among them; returns its index.
@@ -231,13 +293,19 @@ pub(super) fn exchange(
     let plant_shared = without_feedthrough(plant, &plant_vrs, &from_plant);
     let controller_shared = coupling == Coupling::GaussSeidel
         || without_feedthrough(controller, &controller_vrs, &from_controller);
+    let plant = Reads::new(plant_vrs, from_plant, plant_shared);
+    let controller = Reads::new(controller_vrs, from_controller, controller_shared);
+    let positions = SignalPositions::new(plant_at, controller_at);
+    let (plant_values, controller_values) = (plant.vrs.len(), controller.vrs.len());
+    let in_place = positions.read_in_place(plant_values, controller_values);
     Exchange {
-        plant: Reads::new(plant_vrs, from_plant, plant_shared),
-        controller: Reads::new(controller_vrs, from_controller, controller_shared),
+        plant,
+        controller,
         into_controller,
         into_plant,
+        sampled: Sampled::new(plant_values, controller_values, in_place),
         row_layout,
-        positions: SignalPositions::new(plant_at, controller_at),
+        positions,
         constants: PlantConstants {
             omega_1: f64::NAN,
             tip_coupling: f64::NAN,
@@ -245,21 +313,48 @@ pub(super) fn exchange(
     }
 }
 
-/// Reads the observation at communication point `t` into `observed` and, when `record` and
-/// rows are kept, the recorded row into `row` (its buffer reused from row to row); returns
-/// whether it did: at most one Get per FMU, none where the exchange after the latest step
-/// already read the values.
+/// Reads the observation at communication point `t` into `x.sampled.observed` and, when
+/// `record` and rows are kept, the recorded row into `row` (its buffer reused from row to row);
+/// returns whether it did: at most one Get per FMU, none where the exchange after the latest
+/// step already read the values.
+#[inline(always)]
 pub(super) fn sample(
     t: f64,
     x: &mut Exchange,
     plant_fmu: &mut Member,
     controller_fmu: &mut Member,
     record: bool,
-    observed: &mut Observation,
     row: &mut Vec<f64>,
 ) -> Result<bool, Box<MasterError>> {
-    let plant = x.plant.sample(plant_fmu)?;
-    let controller = x.controller.sample(controller_fmu)?;
+    let row_due = record && x.row_layout.is_some();
+    if x.sampled.in_place && x.plant.fresh && x.controller.fresh && !row_due {
+        // The exchanges after the step read every observed signal into the observation and no
+        // row is due: what [`sample_reading`] would do then.
+        x.plant.fresh = false;
+        x.controller.fresh = false;
+        let observed = &mut x.sampled.observed;
+        observed.t = t;
+        observed.tip_coupling = x.constants.tip_coupling;
+        return Ok(false);
+    }
+    sample_reading(t, x, plant_fmu, controller_fmu, record, row)
+}
+
+/// [`sample`] in every case: the Gets of values not read yet, the row, the observation.
+#[inline(never)]
+fn sample_reading(
+    t: f64,
+    x: &mut Exchange,
+    plant_fmu: &mut Member,
+    controller_fmu: &mut Member,
+    record: bool,
+    row: &mut Vec<f64>,
+) -> Result<bool, Box<MasterError>> {
+    let in_place = x.sampled.in_place;
+    let (plant, controller) = x.sampled.buffers();
+    x.plant.sample(plant_fmu, plant)?;
+    x.controller.sample(controller_fmu, controller)?;
+    let (plant, controller): (&[f64], &[f64]) = (plant, controller);
     let layout = x.row_layout.as_ref().filter(|_| record);
     if let Some(layout) = layout {
         row.clear();
@@ -269,8 +364,17 @@ pub(super) fn sample(
             Side::Controller => controller[i],
         }));
     }
-    *observed = x.positions.observation(t, plant, controller, &x.constants);
-    Ok(layout.is_some())
+    let recorded = layout.is_some();
+    if in_place {
+        // The signals are in place; the time and the constant are not read.
+        let observed = &mut x.sampled.observed;
+        observed.t = t;
+        observed.tip_coupling = x.constants.tip_coupling;
+    } else {
+        let observation = x.positions.observation(t, plant, controller, &x.constants);
+        x.sampled.observed = observation;
+    }
+    Ok(recorded)
 }
 
 /// Reads the plant's constants once, after initialization.
@@ -303,7 +407,7 @@ mod tests {
             f64::MAX,
             -f64::MAX,
         ];
-        for len in 0..=12 {
+        for len in 0..=27 {
             let values: Vec<f64> = (0..len).map(|i| finite[i % finite.len()]).collect();
             assert!(all_finite(&values), "{values:?}");
             for at in 0..len {

@@ -190,6 +190,73 @@ const CONTROLLER_FIRST: ControllerSignals<usize> = ControllerSignals {
     band: 10,
 };
 
+/// How many plant values the master reads at every communication point when it reads only the
+/// observed signals, each once: the sixteen of [`PlantSignals`].
+pub const PLANT_VALUES: usize = 16;
+
+/// The same for the controller: the eleven of [`ControllerSignals`].
+pub const CONTROLLER_VALUES: usize = 11;
+
+/// Where the plant's block starts in an [`Observation`] \[bytes\]: after `t`.
+const PLANT_BLOCK_AT: usize = std::mem::offset_of!(Observation, theta);
+
+/// Where the controller's block starts in an [`Observation`] \[bytes\]: after the plant's.
+const CONTROLLER_BLOCK_AT: usize = std::mem::offset_of!(Observation, theta_d);
+
+/// The layout [`signal_blocks`] relies on: every observed signal of an
+/// [`Observation`] (`repr(C)`, all `f64`) at the place of its position in [`PLANT_FIRST`] or
+/// [`CONTROLLER_FIRST`] within its block, the blocks inside the struct. A reordered field stops
+/// the build.
+const _: () = {
+    use std::mem::offset_of;
+    let (p, c) = (&PLANT_FIRST, &CONTROLLER_FIRST);
+    assert!(offset_of!(Observation, theta) == at(PLANT_BLOCK_AT, p.theta));
+    assert!(offset_of!(Observation, theta_dot) == at(PLANT_BLOCK_AT, p.theta_dot));
+    assert!(offset_of!(Observation, q) == at(PLANT_BLOCK_AT, p.q[0]));
+    assert!(p.q[1] == p.q[0] + 1 && p.q[2] == p.q[0] + 2 && p.q[3] == p.q[0] + 3);
+    assert!(offset_of!(Observation, q_dot) == at(PLANT_BLOCK_AT, p.q_dot[0]));
+    assert!(p.q_dot[1] == p.q_dot[0] + 1 && p.q_dot[2] == p.q_dot[0] + 2);
+    assert!(p.q_dot[3] == p.q_dot[0] + 3);
+    assert!(offset_of!(Observation, w_tip) == at(PLANT_BLOCK_AT, p.w_tip));
+    assert!(offset_of!(Observation, m_eff) == at(PLANT_BLOCK_AT, p.m_eff));
+    assert!(offset_of!(Observation, m_theta_theta) == at(PLANT_BLOCK_AT, p.m_theta_theta));
+    assert!(offset_of!(Observation, m_theta_q1) == at(PLANT_BLOCK_AT, p.m_theta_q1));
+    assert!(offset_of!(Observation, m_q1q1) == at(PLANT_BLOCK_AT, p.m_q1q1));
+    assert!(offset_of!(Observation, elastic_energy) == at(PLANT_BLOCK_AT, p.elastic_energy));
+    assert!(CONTROLLER_BLOCK_AT == at(PLANT_BLOCK_AT, PLANT_VALUES));
+    assert!(offset_of!(Observation, theta_d) == at(CONTROLLER_BLOCK_AT, c.theta_d));
+    assert!(offset_of!(Observation, theta_d_dot) == at(CONTROLLER_BLOCK_AT, c.theta_d_dot));
+    assert!(offset_of!(Observation, u) == at(CONTROLLER_BLOCK_AT, c.u));
+    assert!(offset_of!(Observation, p) == at(CONTROLLER_BLOCK_AT, c.p));
+    assert!(offset_of!(Observation, r) == at(CONTROLLER_BLOCK_AT, c.r));
+    assert!(offset_of!(Observation, m_hat) == at(CONTROLLER_BLOCK_AT, c.m_hat));
+    assert!(offset_of!(Observation, s_reported) == at(CONTROLLER_BLOCK_AT, c.s));
+    assert!(offset_of!(Observation, v_reported) == at(CONTROLLER_BLOCK_AT, c.v));
+    assert!(offset_of!(Observation, s2_reported) == at(CONTROLLER_BLOCK_AT, c.s2));
+    assert!(offset_of!(Observation, tau2_unapplied) == at(CONTROLLER_BLOCK_AT, c.tau2_unapplied));
+    assert!(offset_of!(Observation, band) == at(CONTROLLER_BLOCK_AT, c.band));
+    assert!(at(CONTROLLER_BLOCK_AT, CONTROLLER_VALUES) <= size_of::<Observation>());
+    assert!(align_of::<Observation>() == align_of::<f64>());
+};
+
+/// The offset of the `i`-th `f64` of a block that starts at `block` \[bytes\].
+const fn at(block: usize, i: usize) -> usize {
+    block + i * size_of::<f64>()
+}
+
+/// The sixteen plant signals of `observed` in [`PLANT_FIRST`] order, then its eleven
+/// controller signals in [`CONTROLLER_FIRST`] order, as one array the Gets can write into.
+#[inline(always)]
+pub fn signal_blocks(observed: &mut Observation) -> &mut [f64; PLANT_VALUES + CONTROLLER_VALUES] {
+    let base: *mut Observation = observed;
+    // SAFETY: `Observation` is `repr(C)` and made of `f64` values only, and the assertions
+    // above place its plant and then its controller signals at the 27 consecutive `f64` from
+    // `PLANT_BLOCK_AT`, inside the struct: the array is in bounds, aligned and initialised, and
+    // it borrows `observed` (the pointer is derived from the whole struct) mutably for as long
+    // as it lives.
+    unsafe { &mut *base.cast::<u8>().add(PLANT_BLOCK_AT).cast() }
+}
+
 /// Where each observed signal is in the values one Get of each FMU returns, and whether
 /// those are the constant positions of the signals read first in declaration order (decided
 /// once, when the reads are laid out).
@@ -209,6 +276,13 @@ impl SignalPositions {
         }
     }
 
+    /// Whether the Gets of `plant_values` and `controller_values` values can write into an
+    /// [`Observation`]'s blocks ([`signal_blocks`]): the signals are the first values in
+    /// declaration order, and nothing else is read.
+    pub fn read_in_place(&self, plant_values: usize, controller_values: usize) -> bool {
+        self.first && plant_values == PLANT_VALUES && controller_values == CONTROLLER_VALUES
+    }
+
     /// The observation at time `t` from the values one Get of each FMU returned. When the
     /// signals are the first values in declaration order, the positions are constants and the
     /// values are taken without a bounds check each.
@@ -222,8 +296,8 @@ impl SignalPositions {
     ) -> Observation {
         if self.first {
             if let (Some(plant_values), Some(controller_values)) = (
-                plant_values.first_chunk::<16>(),
-                controller_values.first_chunk::<11>(),
+                plant_values.first_chunk::<PLANT_VALUES>(),
+                controller_values.first_chunk::<CONTROLLER_VALUES>(),
             ) {
                 return gather(
                     t,

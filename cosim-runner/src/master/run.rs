@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 use crate::import::Fmu;
 use crate::scenario::{Coupling, Scenario};
 use crate::verify::settings::vibration_window;
-use crate::verify::{Law, Observation, Verification, Verifier, VerifierSettings};
+use crate::verify::{Law, Verification, Verifier, VerifierSettings};
 
 use super::error::{MasterError, Usage};
 use super::exchange::{exchange, read_constants, sample, Exchange};
@@ -55,14 +55,16 @@ impl Session {
     #[inline(always)]
     fn plant_to_controller(&mut self, time: f64) -> Result<(), Box<MasterError>> {
         let x = &mut self.exchange;
-        let outputs = x.plant.exchange(&mut self.plant, time)?;
+        let (values, _) = x.sampled.buffers();
+        let outputs = x.plant.exchange(&mut self.plant, values, time)?;
         self.controller.set(&x.into_controller, outputs)
     }
 
     #[inline(always)]
     fn controller_to_plant(&mut self, time: f64) -> Result<(), Box<MasterError>> {
         let x = &mut self.exchange;
-        let outputs = x.controller.exchange(&mut self.controller, time)?;
+        let (_, values) = x.sampled.buffers();
+        let outputs = x.controller.exchange(&mut self.controller, values, time)?;
         self.plant.set(&x.into_plant, outputs)
     }
 
@@ -80,8 +82,11 @@ impl Session {
                 self.plant.step(tc, h)?;
                 self.controller.step(tc, h)?;
                 let x = &mut self.exchange;
-                let to_controller = x.plant.exchange(&mut self.plant, tc + h)?;
-                let to_plant = x.controller.exchange(&mut self.controller, tc + h)?;
+                let (plant_values, controller_values) = x.sampled.buffers();
+                let to_controller = x.plant.exchange(&mut self.plant, plant_values, tc + h)?;
+                let to_plant =
+                    x.controller
+                        .exchange(&mut self.controller, controller_values, tc + h)?;
                 self.controller.set(&x.into_controller, to_controller)?;
                 self.plant.set(&x.into_plant, to_plant)
             }
@@ -407,8 +412,6 @@ pub fn run_into(
     if let Some(sink) = sink.as_deref_mut() {
         sink.begin(&columns, recorded_rows(steps, record_every))?;
     }
-    // One observation, filled in place at every communication point.
-    let mut observed = Observation::default();
     // One row buffer, refilled at every recorded point.
     let mut row = Vec::with_capacity(columns.len());
     let recorded = sample(
@@ -417,10 +420,9 @@ pub fn run_into(
         &mut session.plant,
         &mut session.controller,
         true,
-        &mut observed,
         &mut row,
     )?;
-    verifier.observe(&observed);
+    verifier.observe(&session.exchange.sampled.observed);
     if let (Some(sink), true) = (sink.as_deref_mut(), recorded) {
         sink.push(&row)?;
     }
@@ -459,7 +461,6 @@ pub fn run_into(
             &mut session.plant,
             &mut session.controller,
             record,
-            &mut observed,
             &mut row,
         )?;
         // Step rejection after a failed check: a step that would raise V while |s| > eps_s is
@@ -467,7 +468,7 @@ pub fn run_into(
         // up to the limit; the last attempt stands and the verifier judges it.
         let mut halvings = 0;
         while session.max_halvings.is_some_and(|limit| halvings < limit)
-            && verifier.would_violate_decrease(&observed)
+            && verifier.would_violate_decrease(&session.exchange.sampled.observed)
         {
             halvings += 1;
             session.redo_in_pieces(tc, h, halvings)?;
@@ -477,11 +478,10 @@ pub fn run_into(
                 &mut session.plant,
                 &mut session.controller,
                 record,
-                &mut observed,
                 &mut row,
             )?;
         }
-        verifier.observe(&observed);
+        verifier.observe(&session.exchange.sampled.observed);
         if let (Some(sink), true) = (sink.as_deref_mut(), recorded) {
             sink.push(&row)?;
         }

@@ -2,7 +2,12 @@
 
 /// One communication point: the plant's TRUE state (plant FMU outputs) and
 /// the controller's outputs and claims, at time `t`.
+///
+/// `repr(C)`, all `f64`: after `t` come the sixteen plant signals, then the eleven controller
+/// signals, each group in the order the master reads them, so that the master's Gets can write
+/// them in place (`master::observe`, which checks every offset at compile time).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(C)]
 pub struct Observation {
     /// Time \[s\].
     pub t: f64,
@@ -24,6 +29,8 @@ pub struct Observation {
     pub m_theta_q1: f64,
     /// True `M_q1q1 = Mee_11` (plant; paper-law `V`).
     pub m_q1q1: f64,
+    /// Energy stored in the elastic coordinates `1/2 q^T K q + 1/2 qd^T Mee qd` \[J\] (plant).
+    pub elastic_energy: f64,
     /// Reference angle \[rad\] (controller).
     pub theta_d: f64,
     /// Reference rate \[rad/s\] (controller).
@@ -44,10 +51,8 @@ pub struct Observation {
     pub s2_reported: f64,
     /// Paper law: the torque `tau_2` the flexible coordinate cannot get.
     pub tau2_unapplied: f64,
-    /// Energy stored in the elastic coordinates `1/2 q^T K q + 1/2 qd^T Mee qd` \[J\] (plant).
-    pub elastic_energy: f64,
-    /// The plant's tip coupling `G = sum_i (Mee^-1 bv)_i` \[m/rad\] (constant).
-    pub tip_coupling: f64,
     /// The controller's band outside which it claims `V` decreases \[rad/s\].
     pub band: f64,
+    /// The plant's tip coupling `G = sum_i (Mee^-1 bv)_i` \[m/rad\] (constant).
+    pub tip_coupling: f64,
 }
