@@ -320,7 +320,7 @@ impl Instance {
 
     /// Refuses calls after fmi2Fatal, and after fmi2Error all but those the standard allows.
     /// The mark it returns names the call of `site` for the crash guard while it is alive.
-    #[inline]
+    #[inline(always)]
     fn guard<'site>(&self, site: &'site CallSite) -> Result<CallMark<'site>, FmiError> {
         // Errored or Fatal.
         if self.phase >= Phase::Errored {
@@ -378,7 +378,7 @@ impl Instance {
 
     /// Maps a returned status: Ok/Warning succeed; Error and Fatal change the
     /// phase; everything but Ok/Warning is an error.
-    #[inline]
+    #[inline(always)]
     fn check(&mut self, function: &'static str, raw: c_int) -> Result<Status, FmiError> {
         let status = Status::from_raw(raw);
         match status {
@@ -680,7 +680,7 @@ impl Instance {
     /// terminated flag and last successful time are queried. fmi2Pending is
     /// not supported (no asynchronous steps): the step is cancelled and an
     /// error returned. Does not allocate unless it fails.
-    #[inline]
+    #[inline(always)]
     pub fn do_step(
         &mut self,
         current_time: f64,

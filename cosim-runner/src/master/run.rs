@@ -68,8 +68,9 @@ impl Session {
         self.plant.set(&x.into_plant, outputs)
     }
 
-    /// One coupled step over `[tc, tc + h]` without rejection.
-    #[inline(never)]
+    /// One coupled step over `[tc, tc + h]` without rejection; inlined into the run loop (and
+    /// into `advance`), with the importer's calls inlined into it.
+    #[inline(always)]
     fn coupled_step(&mut self, tc: f64, h: f64) -> Result<(), Box<MasterError>> {
         match self.coupling {
             Coupling::GaussSeidel => {
