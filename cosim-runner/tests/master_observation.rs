@@ -1,0 +1,88 @@
+//! The observation the verifier gets at every communication point is the same whether the
+//! master's Gets write it in place (only the observed signals are read: no rows, or rows of
+//! observed signals only) or it is gathered from the values read (rows of other variables
+//! too), in both couplings and with step rejection.
+
+mod common;
+
+use cosim_runner::master::{self, RunOptions, RunOutput};
+use cosim_runner::scenario::{builtin, Coupling, Scenario, StepRejection};
+
+use common::dist;
+
+fn scenario(coupling: Coupling, step: f64, rejection: Option<StepRejection>) -> Scenario {
+    let mut s: Scenario = builtin::find(builtin::DEFAULT_SCENARIO).expect("default");
+    s.plant.fmu = Some(dist("FlexibleLink.fmu"));
+    s.controller.fmu = Some(dist("FuzzyTSMC.fmu"));
+    s.stop = 0.4;
+    s.step = step;
+    s.coupling = coupling;
+    s.step_rejection = rejection;
+    s
+}
+
+fn run(s: &Scenario, record_rows: bool) -> RunOutput {
+    master::run_with(s, RunOptions { record_rows }, &mut |_, _| {}).expect("runs")
+}
+
+/// The verification's checks and figures as text: `{:?}` of an `f64` is its shortest
+/// round-trip form, so equal texts are equal values (and the same sign of zero).
+fn verdict(output: &RunOutput) -> String {
+    format!(
+        "{:?} {:?} steps {} rejected {}",
+        output.verification.checks,
+        output.verification.figures,
+        output.steps,
+        output.rejected_steps
+    )
+}
+
+#[test]
+fn the_observation_read_in_place_is_the_gathered_one() {
+    let cases = [
+        (Coupling::GaussSeidel, 1e-4, None),
+        (Coupling::Jacobi, 1e-4, None),
+        (
+            Coupling::GaussSeidel,
+            1e-3,
+            Some(StepRejection { max_halvings: 3 }),
+        ),
+        (
+            Coupling::Jacobi,
+            1e-3,
+            Some(StepRejection { max_halvings: 3 }),
+        ),
+    ];
+    for (coupling, step, rejection) in cases {
+        let s = scenario(coupling, step, rejection);
+        let case = format!("{coupling:?}, h = {step}, rejection {rejection:?}");
+        // The default record has variables the verifier does not observe: gathered.
+        let gathered = run(&s, true);
+        assert!(!gathered.rows.is_empty(), "{case}");
+        // No rows: only the observed signals are read, in place.
+        let in_place = run(&s, false);
+        assert!(in_place.rows.is_empty(), "{case}");
+        assert_eq!(verdict(&in_place), verdict(&gathered), "{case}");
+        // Rows of observed signals only: read in place, the rows taken from the observation.
+        let mut observed_only = s.clone();
+        observed_only.record = vec!["plant.theta".into(), "controller.band".into()];
+        let rows_in_place = run(&observed_only, true);
+        assert_eq!(verdict(&rows_in_place), verdict(&gathered), "{case}");
+        let column = |output: &RunOutput, name: &str| {
+            let at = output
+                .columns
+                .iter()
+                .position(|c| c == name)
+                .unwrap_or_else(|| panic!("{case}: no column {name}"));
+            output.rows.iter().map(|row| row[at]).collect::<Vec<f64>>()
+        };
+        for name in ["time", "plant.theta", "controller.band"] {
+            let (a, b) = (column(&rows_in_place, name), column(&gathered, name));
+            assert_eq!(a.len(), b.len(), "{case}: {name}");
+            assert!(
+                a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()),
+                "{case}: {name} differs"
+            );
+        }
+    }
+}
