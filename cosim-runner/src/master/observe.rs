@@ -244,8 +244,9 @@ const fn at(block: usize, i: usize) -> usize {
     block + i * size_of::<f64>()
 }
 
-/// The sixteen plant signals of `observed` in [`PLANT_FIRST`] order, then its eleven
-/// controller signals in [`CONTROLLER_FIRST`] order, as one array the Gets can write into.
+/// The sixteen plant signals of `observed` in the order of the fields of [`PlantSignals`], then
+/// its eleven controller signals in that of [`ControllerSignals`], as one array the Gets can
+/// write into.
 #[inline(always)]
 pub fn signal_blocks(observed: &mut Observation) -> &mut [f64; PLANT_VALUES + CONTROLLER_VALUES] {
     let base: *mut Observation = observed;
