@@ -4,8 +4,6 @@
 //! one-line summary of a run, and the setup of a stability analysis. The CLI calls these, so a front end that does too gets the
 //! same scenarios, the same rows and the same one-line messages.
 
-#![deny(missing_docs)]
-
 use std::path::{Path, PathBuf};
 
 use crate::master::{run_on, FmuPair, RunOptions, RunOutput};

@@ -9,7 +9,7 @@
 //! systems of any FMUs and wiring, [`ssp`] reads and writes them as SSP 1.0 archives. [`api`]
 //! holds the entry points the CLI shares with other front ends (the Python package).
 
-#![deny(clippy::undocumented_unsafe_blocks)]
+#![deny(missing_docs, clippy::undocumented_unsafe_blocks)]
 
 pub mod api;
 pub mod import;

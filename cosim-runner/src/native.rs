@@ -17,11 +17,15 @@ use crate::verify::{Observation, Verification, Verifier, VerifierSettings};
 /// What the native loop is built from.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NativeSetup {
+    /// The arm's physical parameters and its number of modes.
     pub arm: ArmParameters,
+    /// The controller's law, gains, reference trajectory and fuzzy scheduler.
     pub controller: ControllerParameters,
+    /// The plant integrator (method and largest substep in s), as the plant FMU chooses it.
     pub integrator: IntegratorSettings,
     /// The built-in disturbance; `None` for none.
     pub disturbance: Option<DisturbanceProfile>,
+    /// The initial hub angle `theta(0)` (rad); the arm starts at rest, undeflected.
     pub theta_start: f64,
 }
 
@@ -43,8 +47,10 @@ impl Default for NativeSetup {
 /// Why the native loop could not be built.
 #[derive(Debug, thiserror::Error)]
 pub enum NativeError {
+    /// The arm's parameters do not describe a valid arm.
     #[error("arm: {0}")]
     Arm(#[from] ParameterError),
+    /// The controller's parameters are refused.
     #[error("controller: {0}")]
     Controller(#[from] ControllerError),
 }

@@ -8,8 +8,6 @@
 //! (no symlink or other special file), not encrypted, and within the size
 //! limits. Only then are the entries written, each to a freshly created file.
 
-#![deny(missing_docs)]
-
 use std::fs::{self, File, OpenOptions};
 use std::io::{self, Read, Write};
 use std::path::{Path, PathBuf};

@@ -281,7 +281,10 @@ macro_rules! fmi2_functions {
         /// Every FMI 2.0 Co-Simulation function, resolved up front.
         #[derive(Clone, Copy)]
         pub struct Functions {
-            $(pub $field: $ty,)*
+            $(
+                #[doc = concat!("The library's `", $symbol, "`.")]
+                pub $field: $ty,
+            )*
         }
 
         /// The names of the functions an FMI 2.0 CS library must export.
@@ -351,11 +354,20 @@ fmi2_functions! {
 /// Why an FMU library could not be bound.
 #[derive(Debug, thiserror::Error)]
 pub enum BindingError {
+    /// The dynamic loader refused the library.
     #[error("cannot load {}: {reason}", library.display())]
-    Open { library: PathBuf, reason: String },
+    Open {
+        /// The FMU's shared library, extracted from its archive.
+        library: PathBuf,
+        /// What the dynamic loader said.
+        reason: String,
+    },
+    /// The library lacks FMI 2.0 Co-Simulation functions.
     #[error("{} does not export {}", library.display(), missing.join(", "))]
     MissingSymbols {
+        /// The FMU's shared library, extracted from its archive.
         library: PathBuf,
+        /// The names of the functions it does not export.
         missing: Vec<&'static str>,
     },
 }

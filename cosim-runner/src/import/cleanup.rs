@@ -14,8 +14,6 @@
 //! folders that the rest of the program created. It is a `Mutex`, written only by
 //! [`register`] and [`unregister`].
 
-#![deny(missing_docs)]
-
 use std::ffi::OsStr;
 use std::fs;
 use std::path::{Path, PathBuf};

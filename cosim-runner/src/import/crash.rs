@@ -100,8 +100,10 @@ const ALT_STACK: usize = 256 * 1024;
 /// Why the crash guard could not be installed.
 #[derive(Debug, thiserror::Error)]
 pub enum CrashGuardError {
+    /// `sigaltstack` failed, with this `errno`.
     #[error("cannot set up the alternate signal stack (error {0})")]
     Stack(i32),
+    /// `sigaction` failed for this signal, with this `errno`.
     #[error("cannot install the handler of {0} (error {1})")]
     Handler(&'static str, i32),
 }

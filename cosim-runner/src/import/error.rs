@@ -1,8 +1,6 @@
 //! [`FmiError`]: why a call into an FMU instance failed, naming the FMI function and
 //! the instance, with the FMU's last log lines.
 
-#![deny(missing_docs)]
-
 use super::binding::Status;
 use super::logger::LogLine;
 

@@ -2,8 +2,6 @@
 //! `modelDescription.xml` parsed and its library loaded; and [`FmuError`], why
 //! opening one failed. Instances are made by [`super::Instance::new`].
 
-#![deny(missing_docs)]
-
 use std::ffi::CString;
 use std::fmt;
 use std::fs;

@@ -30,14 +30,18 @@ use super::model_description::ModelDescription;
 /// Outcome of a successful or discarded `fmi2DoStep`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum StepResult {
+    /// `fmi2OK`: the step is complete.
     Ok,
+    /// `fmi2Warning`: the step is complete; the FMU logged why it warns.
     Warning,
     /// The FMU could not complete the step. `terminated` and
     /// `last_successful_time` come from fmi2GetBooleanStatus(fmi2Terminated)
     /// and fmi2GetRealStatus(fmi2LastSuccessfulTime); when the FMU does not
     /// answer them, `terminated` is `true` and the time is the step's start.
     Discard {
+        /// Whether the FMU wants the simulation to end (`fmi2Terminated`).
         terminated: bool,
+        /// The time up to which the step was computed (s).
         last_successful_time: f64,
     },
 }
@@ -49,6 +53,7 @@ pub struct InstanceOptions {
     pub logging_on: bool,
     /// How many log lines are kept.
     pub log_capacity: usize,
+    /// Which log lines are also written to standard error as they arrive.
     pub echo: LogEcho,
 }
 
@@ -281,10 +286,12 @@ impl Instance {
         })
     }
 
+    /// The instance name given to `fmi2Instantiate`.
     pub fn name(&self) -> &str {
         &self.name
     }
 
+    /// The model description of the FMU this is an instance of.
     pub fn model_description(&self) -> &ModelDescription {
         &self.core.shared.description
     }

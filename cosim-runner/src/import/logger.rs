@@ -6,8 +6,6 @@
 //! instance's [`LogSink`], which keeps the most recent lines and optionally
 //! echoes them to stderr. There is one sink per instance and no global state.
 
-#![deny(missing_docs)]
-
 use std::collections::VecDeque;
 use std::fmt;
 use std::io::Write;

@@ -1,7 +1,5 @@
 //! Variable lookup by name, for checking connections and parameter names.
 
-#![deny(missing_docs)]
-
 use std::collections::HashMap;
 
 use super::model_description::{BaseType, Causality, ModelDescription, Variability};

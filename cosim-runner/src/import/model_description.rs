@@ -5,8 +5,6 @@
 //! attributes this importer does not know (vendor annotations, model-exchange
 //! details) are skipped.
 
-#![deny(missing_docs)]
-
 use std::collections::HashMap;
 use std::str::FromStr;
 

@@ -1,8 +1,6 @@
 //! Errors of a co-simulation run. Each names what is at fault (the FMU file and variable, or the
 //! FMU file and FMI function) in one line.
 
-#![deny(missing_docs)]
-
 use std::fmt;
 use std::path::PathBuf;
 

@@ -19,18 +19,27 @@ pub const INDEX_HTML: &str = "index.html";
 /// Why the matrix's files could not be written (a failed run is the caller's error type).
 #[derive(Debug, thiserror::Error)]
 pub enum MatrixError {
+    /// The matrix's output folder could not be created.
     #[error("{}: cannot create the folder: {source}", path.display())]
     CreateDir {
+        /// The output folder.
         path: PathBuf,
+        /// What the system reported.
         source: std::io::Error,
     },
+    /// The folder the runs are written into before they are moved into place could not be
+    /// created.
     #[error("{}: cannot create a staging folder: {source}", path.display())]
     Staging {
+        /// The folder the staging folder was to be made in.
         path: PathBuf,
+        /// What the system reported.
         source: std::io::Error,
     },
+    /// A run's files could not be written or moved into place.
     #[error(transparent)]
     Output(#[from] OutputError),
+    /// The matrix's index could not be written.
     #[error(transparent)]
     Report(#[from] ReportError),
 }

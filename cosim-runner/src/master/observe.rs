@@ -9,15 +9,25 @@ use crate::verify::Observation;
 /// The plant outputs read at every communication point.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct PlantSignals<T> {
+    /// `theta`: the hub angle (rad).
     pub theta: T,
+    /// `theta_dot`: the hub rate (rad/s).
     pub theta_dot: T,
+    /// `q[1]` to `q[4]`: the modal coordinates of the tip-normalised modes (m).
     pub q: [T; 4],
+    /// `q_dot[1]` to `q_dot[4]`: their rates (m/s).
     pub q_dot: [T; 4],
+    /// `w_tip = phi(L)^T q`: the tip deflection (m).
     pub w_tip: T,
+    /// `m_eff`: the effective inertia the hub torque sees (kg m^2).
     pub m_eff: T,
+    /// `M_theta_theta`: the mass matrix's hub entry (kg m^2).
     pub m_theta_theta: T,
+    /// `M_theta_q1`: the mass matrix's coupling of the hub and mode 1 (kg m).
     pub m_theta_q1: T,
+    /// `M_q1q1`: the mass matrix's entry of mode 1 (kg).
     pub m_q1q1: T,
+    /// `elastic_energy = 1/2 q^T K q + 1/2 q_dot^T Mee q_dot` (J).
     pub elastic_energy: T,
 }
 
@@ -64,16 +74,30 @@ impl<T: Copy> PlantSignals<T> {
 /// The controller outputs read at every communication point.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct ControllerSignals<T> {
+    /// `theta_d`: the reference angle at the last sample (rad).
     pub theta_d: T,
+    /// `theta_d_dot`: the reference rate at the last sample (rad/s).
     pub theta_d_dot: T,
+    /// `u`: the hub torque held over the next step (N m).
     pub u: T,
+    /// `p`: the exponent of the sliding variable (the filtered scheduled value), in (0.5, 1].
     pub p: T,
+    /// `r`: the exponent of the reaching law, in (0, 1].
     pub r: T,
+    /// `m_hat`: the nominal effective inertia of the reduced dynamics (kg m^2).
     pub m_hat: T,
+    /// `s = e_dot + lambda S_p(e)` (+ the tip-rate term for the tip-rate law): the sliding
+    /// variable the controller claims (rad/s).
     pub s: T,
+    /// `V`: the Lyapunov function the controller claims, `s^2 / 2` for the collocated law.
     pub v: T,
+    /// `s2`: the paper law's sliding variable of the flexible channel (m/s; 0 otherwise).
     pub s2: T,
+    /// `tau2_unapplied`: the torque the paper law asks of the flexible coordinate, not
+    /// applied (N).
     pub tau2_unapplied: T,
+    /// `band`: the band of `|s|` outside which `V` is claimed to decrease at every sample
+    /// (rad/s).
     pub band: T,
 }
 
@@ -136,13 +160,21 @@ pub struct ControllerGains<I, R> {
     pub law: I,
     /// Integer `nominal.n_modes`: the modes the tip-rate law's tip rate sums.
     pub nominal_modes: I,
+    /// `lambda`: the sliding-surface gain.
     pub lambda: R,
+    /// `k`: the reaching-law gain.
     pub k: R,
+    /// `eps_e`: the regularisation band of `S_p(e)` (rad).
     pub eps_e: R,
+    /// `eps_s`: the regularisation band of `S_r(s)` (rad/s); `|s| <= eps_s` counts as reached.
     pub eps_s: R,
+    /// `lambda2`: the paper law's sliding-surface gain of the flexible channel.
     pub lambda2: R,
+    /// `k2`: the paper law's reaching gain of the flexible channel.
     pub k2: R,
+    /// `phi_b`: the boundary-layer width of the robust term (rad/s).
     pub phi_b: R,
+    /// `gamma`: the tip-rate law's gain of the tip-rate term (rad/m).
     pub gamma: R,
 }
 
@@ -263,12 +295,16 @@ pub fn signal_blocks(observed: &mut Observation) -> &mut [f64; PLANT_VALUES + CO
 /// once, when the reads are laid out).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct SignalPositions {
+    /// The plant's signals' positions in the values its Get returns.
     pub plant: PlantSignals<usize>,
+    /// The controller's signals' positions in the values its Get returns.
     pub controller: ControllerSignals<usize>,
     first: bool,
 }
 
 impl SignalPositions {
+    /// The positions, and whether they are those of the signals read first in declaration
+    /// order.
     pub fn new(plant: PlantSignals<usize>, controller: ControllerSignals<usize>) -> Self {
         Self {
             plant,

@@ -16,16 +16,33 @@ use crate::scenario::{Coupling, Scenario};
 use super::run::RunOutput;
 use super::sink::RowSink;
 
+/// The file name of a run's rows (one column per recorded variable, time first).
 pub const RESULTS_CSV: &str = "results.csv";
+/// The file name of a run's checks, figures and provenance.
 pub const VERIFICATION_JSON: &str = "verification.json";
+/// The file name of a run's HTML report with its plots.
 pub const REPORT_HTML: &str = "report.html";
 
+/// Why a run's files could not be written; none of them is left partial.
 #[derive(Debug, thiserror::Error)]
 pub enum OutputError {
+    /// The output folder could not be created.
     #[error("{}: cannot create the folder: {source}", path.display())]
-    CreateDir { path: PathBuf, source: io::Error },
+    CreateDir {
+        /// The output folder.
+        path: PathBuf,
+        /// What the system reported.
+        source: io::Error,
+    },
+    /// A staged entry could not be moved into the output folder ([`publish`]).
     #[error("{}: cannot move into place: {source}", path.display())]
-    Move { path: PathBuf, source: io::Error },
+    Move {
+        /// The staging folder that could not be read, or the entry's final name.
+        path: PathBuf,
+        /// What the system reported.
+        source: io::Error,
+    },
+    /// A file could not be written or synced.
     #[error(transparent)]
     Report(#[from] ReportError),
 }

@@ -28,6 +28,7 @@ pub struct RunOutput {
     /// memory ([`run_on`] with [`RunOptions::record_rows`]); empty when they went to another
     /// [`RowSink`] ([`run_into`]) or were not recorded.
     pub rows: Vec<Vec<f64>>,
+    /// The live verifier's checks and figures of the run.
     pub verification: Verification,
     /// Communication steps taken.
     pub steps: u64,

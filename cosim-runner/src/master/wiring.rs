@@ -17,11 +17,14 @@ use super::observe::{
 /// Which FMU a variable belongs to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Side {
+    /// The `FlexibleLink` FMU.
     Plant,
+    /// The `FuzzyTSMC` FMU.
     Controller,
 }
 
 impl Side {
+    /// The prefix of the side's names in scenarios and result columns (`plant.theta`).
     pub fn prefix(self) -> &'static str {
         match self {
             Self::Plant => "plant",
@@ -33,8 +36,11 @@ impl Side {
 /// A parameter ready to be set.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Setting {
+    /// A Real parameter's value reference and value.
     Real(u32, f64),
+    /// An Integer parameter's value reference and value.
     Integer(u32, i32),
+    /// A Boolean parameter's value reference and value.
     Boolean(u32, bool),
 }
 
@@ -45,7 +51,9 @@ pub struct Wiring {
     pub to_controller: Vec<(u32, u32)>,
     /// Controller output -> plant input value references.
     pub to_plant: Vec<(u32, u32)>,
+    /// The plant's parameters, set before initialization in this order.
     pub plant_settings: Vec<Setting>,
+    /// The controller's parameters, set before initialization in this order.
     pub controller_settings: Vec<Setting>,
     /// Recorded columns (after `time`): `"plant.theta"`, ...
     pub columns: Vec<String>,

@@ -1,7 +1,5 @@
 //! Errors of the report writers; every variant names the file.
 
-#![deny(missing_docs)]
-
 use std::path::PathBuf;
 
 /// Why a result file could not be written.

@@ -30,6 +30,7 @@ pub struct ReportedInstance {
 /// The plant-side checks of a system with a `FlexibleLink` instance.
 #[derive(Debug, Clone, Copy)]
 pub struct PlantSideReport<'a> {
+    /// The plant-side checks' outcome and figures.
     pub verification: &'a Verification,
     /// The `FlexibleLink` instance's name.
     pub plant: &'a str,
@@ -44,18 +45,25 @@ pub struct PlantSideReport<'a> {
 /// What the report of one general system run shows besides its rows.
 #[derive(Debug, Clone, Copy)]
 pub struct SystemReport<'a> {
+    /// The system's name, the report's title.
     pub name: &'a str,
+    /// The system's description, as its file gives it.
     pub description: &'a str,
+    /// The FMU instances, in declaration order.
     pub instances: &'a [ReportedInstance],
     /// The Gauss-Seidel step order (instance names).
     pub order: &'a [String],
     /// `gauss-seidel` or `jacobi`.
     pub coupling: &'a str,
-    /// Communication step, start and stop time, the interval of the rows \[s\].
+    /// The communication step (s).
     pub step: f64,
+    /// The start time (s).
     pub start: f64,
+    /// The stop time (s).
     pub stop: f64,
+    /// The interval between recorded rows (s).
     pub output_interval: f64,
+    /// The plant-side checks, when the system has a `FlexibleLink` instance.
     pub plant_side: Option<PlantSideReport<'a>>,
 }
 

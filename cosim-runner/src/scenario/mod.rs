@@ -2,8 +2,6 @@
 //! recorded variables, verifier settings), read from JSON (format in `SCENARIOS.md`) or taken
 //! from the built-in matrix of [`builtin`].
 
-#![deny(missing_docs)]
-
 pub mod builtin;
 pub(crate) mod locate;
 

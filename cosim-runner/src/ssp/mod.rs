@@ -18,8 +18,6 @@
 //! The archive is extracted with the importer's safety ([`crate::import::archive`]: no path
 //! escapes, no links, size and entry limits).
 
-#![deny(missing_docs)]
-
 pub mod read;
 pub mod write;
 pub mod xml;

@@ -21,8 +21,6 @@
 //! cross-checks it against central differences of the native right-hand side), discretised
 //! exactly over the step ([`jacobian_with_plant`]).
 
-#![deny(missing_docs)]
-
 pub mod plant_jacobian;
 pub mod plot;
 pub mod setup;

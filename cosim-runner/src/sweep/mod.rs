@@ -6,8 +6,6 @@
 //! - [`pool`]: the worker threads and the atomic work index.
 //! - [`summary`]: one row per run and the CSV/JSON files.
 
-#![deny(missing_docs)]
-
 pub mod grid;
 pub mod pool;
 pub mod summary;

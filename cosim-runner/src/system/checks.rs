@@ -5,8 +5,6 @@
 //! (`theta_d` from the system's reference when the controller has none). After the run every
 //! check that reads an absent variable ([`crate::verify::needs()`]) is marked not applicable.
 
-#![deny(missing_docs)]
-
 use std::collections::BTreeSet;
 
 use crate::import::{BaseType, Causality, Fmu};

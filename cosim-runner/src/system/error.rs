@@ -1,8 +1,6 @@
 //! Errors of a general system run, each one line naming the instance, FMU file and variable
 //! or the connection at fault.
 
-#![deny(missing_docs)]
-
 use std::path::PathBuf;
 
 use crate::master::MasterError;

@@ -6,8 +6,6 @@
 //! between entering and exiting initialization mode. Inputs not connected keep their start
 //! values. With a `FlexibleLink` instance the plant-side checks observe every point.
 
-#![deny(missing_docs)]
-
 use std::time::{Duration, Instant};
 
 use crate::import::Fmu;

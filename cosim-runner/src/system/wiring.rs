@@ -3,8 +3,6 @@
 //! per input), parameters (existence, causality, value type), recorded variables, and the
 //! Gauss-Seidel step order.
 
-#![deny(missing_docs)]
-
 use std::collections::BTreeSet;
 
 use crate::import::{BaseType, Causality, Fmu, ModelDescription, VariableInfo};

@@ -35,8 +35,6 @@
 //! `max_abs_s2`, `max_abs_tau2_unapplied`. Non-finite figures (a bound that
 //! is infinite, a phase never reached) serialise as JSON `null`.
 
-#![deny(missing_docs)]
-
 pub mod bounds;
 pub mod check;
 pub mod finite_time_rate;
