@@ -658,6 +658,21 @@ mod tests {
         (2.0 * unit - 1.0) * 10f64.powi(decade)
     }
 
+    /// A state with random components ([`random_component`]) in its first `n_modes` modes and
+    /// zeros beyond.
+    fn random_state(seed: &mut u64, n_modes: usize) -> ArmState {
+        let mut s = ArmState {
+            theta: random_component(seed),
+            theta_dot: random_component(seed),
+            ..ArmState::default()
+        };
+        for i in 0..n_modes {
+            s.q[i] = random_component(seed);
+            s.q_dot[i] = random_component(seed);
+        }
+        s
+    }
+
     #[test]
     fn the_unrolled_computed_outputs_give_the_bits_of_the_run_time_mode_count() {
         let mut seed = 0x9e37_79b9_7f4a_7c15;
@@ -673,15 +688,7 @@ mod tests {
             })
             .expect("valid");
             for _ in 0..1000 {
-                let mut s = ArmState {
-                    theta: random_component(&mut seed),
-                    theta_dot: random_component(&mut seed),
-                    ..ArmState::default()
-                };
-                for i in 0..n_modes {
-                    s.q[i] = random_component(&mut seed);
-                    s.q_dot[i] = random_component(&mut seed);
-                }
+                let s = random_state(&mut seed, n_modes);
                 // The dispatched (unrolled) outputs against the loops over the run-time count.
                 let pairs = [
                     (
@@ -731,15 +738,7 @@ mod tests {
             })
             .expect("valid");
             for _ in 0..1000 {
-                let mut s = ArmState {
-                    theta: random_component(&mut seed),
-                    theta_dot: random_component(&mut seed),
-                    ..ArmState::default()
-                };
-                for i in 0..n_modes {
-                    s.q[i] = random_component(&mut seed);
-                    s.q_dot[i] = random_component(&mut seed);
-                }
+                let s = random_state(&mut seed, n_modes);
                 let observed = model.observed_outputs(&s);
                 let pairs = [
                     (observed.w_tip, model.tip_deflection(&s.q)),
