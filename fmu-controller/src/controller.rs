@@ -124,14 +124,17 @@ impl Model for ControllerFmu {
     }
 
     /// The sampled-data step of `tsmc-control`: the inputs are the plant at `tc + h`; `u` is for
-    /// `tc + h`.
+    /// `tc + h`. The outputs are copied once, from the controller's own
+    /// ([`Controller::outputs`]), not from the copy `step` returns (which, inlined, the
+    /// compiler copied again into `outputs` instead of eliding).
     fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), ModelError> {
         let Some(controller) = self.controller.as_mut() else {
             return Err(ModelError::Error(
                 "fmi2DoStep: the controller was not initialized".into(),
             ));
         };
-        self.outputs = controller.step(current_time, step, &self.measurement, &self.external);
+        let _ = controller.step(current_time, step, &self.measurement, &self.external);
+        self.outputs = *controller.outputs();
         Ok(())
     }
 
