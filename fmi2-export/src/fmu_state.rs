@@ -14,7 +14,7 @@ use std::ptr::NonNull;
 
 use crate::definition::{FmuDefinition, Model, ModelError};
 use crate::fsm::FsmState;
-use crate::instance::{fresh_model, Progress};
+use crate::instance::{fresh_model, Progress, StopTime};
 use crate::state::{StateReader, StateWriter};
 
 /// Tag at the start of every live [`SavedState`].
@@ -226,7 +226,7 @@ fn read_optional(input: &mut StateReader<'_>) -> Result<Option<f64>, String> {
 fn write_progress(out: &mut StateWriter, p: &Progress) {
     out.u32(p.state.code());
     out.f64(p.start_time);
-    write_optional(out, p.stop_time);
+    write_optional(out, p.stop_time.time());
     write_optional(out, p.tolerance);
     out.f64(p.next_time);
     out.f64(p.last_successful_time);
@@ -242,7 +242,7 @@ fn read_progress(input: &mut StateReader<'_>) -> Result<Progress, String> {
     Ok(Progress {
         state,
         start_time: input.f64().map_err(message)?,
-        stop_time: read_optional(input)?,
+        stop_time: StopTime::new(read_optional(input)?),
         tolerance: read_optional(input)?,
         next_time: input.f64().map_err(message)?,
         last_successful_time: input.f64().map_err(message)?,

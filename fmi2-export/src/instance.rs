@@ -83,8 +83,8 @@ pub struct Progress {
     /// in s: the first communication point.
     pub start_time: f64,
     /// `stopTime` of `fmi2SetupExperiment` when `stopTimeDefined`, in s: no step may end
-    /// after it (within a relative tolerance of 1e-9); `None` for no stop time.
-    pub stop_time: Option<f64>,
+    /// after it (within a relative tolerance of 1e-9); none for no stop time.
+    pub stop_time: StopTime,
     /// `tolerance` of `fmi2SetupExperiment` when `toleranceDefined` (relative,
     /// dimensionless); `None` when the importer left it undefined.
     pub tolerance: Option<f64>,
@@ -99,13 +99,51 @@ pub struct Progress {
     pub needs_initialize: bool,
 }
 
+/// The stop time of an experiment, in s, with the end of a step that it accepts whatever the
+/// step's size: `stop + 1e-9 |stop|` (s), `+inf` without a stop time. A step of size `h`
+/// (s) may end at `stop + 1e-9 max(|stop|, h)`, never before that bound, so that a step ending
+/// at or before it passes the check without the step's own term (rounding is monotone). The
+/// fields are private, so that the two cannot part.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StopTime {
+    time: Option<f64>,
+    accepted_end: f64,
+}
+
+impl StopTime {
+    /// `time` (s), or no stop time.
+    pub fn new(time: Option<f64>) -> Self {
+        let accepted_end = time.map_or(f64::INFINITY, |stop| stop + TIME_TOLERANCE * stop.abs());
+        StopTime { time, accepted_end }
+    }
+
+    /// The stop time (s), if there is one.
+    pub fn time(&self) -> Option<f64> {
+        self.time
+    }
+
+    /// The latest end of any step (s): `stop + 1e-9 |stop|`, `+inf` without a stop time.
+    #[inline(always)]
+    fn accepted_end(&self) -> f64 {
+        self.accepted_end
+    }
+
+    /// The latest end of a step of size `step` (s): `stop + 1e-9 max(|stop|, step)`, `+inf`
+    /// without a stop time.
+    fn latest_end(&self, step: f64) -> f64 {
+        self.time.map_or(f64::INFINITY, |stop| {
+            stop + TIME_TOLERANCE * larger(stop.abs(), step)
+        })
+    }
+}
+
 impl Progress {
     fn new(definition: &FmuDefinition) -> Self {
         let start = definition.default_experiment.start_time;
         Progress {
             state: FsmState::Instantiated,
             start_time: start,
-            stop_time: None,
+            stop_time: StopTime::new(None),
             tolerance: None,
             next_time: start,
             last_successful_time: start,
@@ -257,12 +295,17 @@ impl Instance {
     /// error state the message names the error that put the instance there.
     #[inline]
     pub fn require(&self, call: Call) -> Outcome {
-        let state = self.progress.state;
-        let same_interface = call.interface().is_none_or(|i| i == self.interface);
-        if same_interface && call.is_allowed_in(state) {
+        if self.allows(call) {
             return Ok(());
         }
         Err(self.refusal_of(call))
+    }
+
+    /// Whether the current state allows `call` ([`Self::require`] without the refusal).
+    #[inline(always)]
+    fn allows(&self, call: Call) -> bool {
+        let same_interface = call.interface().is_none_or(|i| i == self.interface);
+        same_interface & call.is_allowed_in(self.progress.state)
     }
 
     /// The refusal of `call`, which the current state does not allow ([`Self::require`]).
@@ -367,7 +410,7 @@ impl Instance {
         let p = &mut self.progress;
         p.tolerance = tolerance;
         p.start_time = start_time;
-        p.stop_time = stop_time;
+        p.stop_time = StopTime::new(stop_time);
         p.next_time = start_time;
         p.last_successful_time = start_time;
         Ok(())
@@ -711,22 +754,15 @@ impl Instance {
     /// `fmi2DoStep`.
     #[inline]
     pub fn do_step(&mut self, current_time: f64, step: f64) -> Outcome {
-        self.require(Call::DoStep)?;
-        let expected = self.progress.next_time;
+        // One test on the passing path, without a branch per check: the state, the step and
+        // the communication point, and the end against the stop time's bound for any step
+        // size; only where that fails are the checks made again one by one, the end against
+        // the bound for this step size, which is never earlier ([`StopTime`]).
         let end = current_time + step;
-        // One test on the passing path, without a branch per check; the refusal says which
-        // check failed. `x` is finite iff `|x| <= f64::MAX`, `step` finite and positive iff
-        // `0 < step <= f64::MAX`; where it is, `larger` is `f64::max` (which differs only for
-        // a NaN `step`).
-        let step_valid = (step > 0.0) & (step <= f64::MAX);
-        let at_expected = (current_time.abs() <= f64::MAX)
-            & ((current_time - expected).abs() <= TIME_TOLERANCE * larger(expected.abs(), step));
-        let before_stop = match self.progress.stop_time {
-            Some(stop) => end <= stop + TIME_TOLERANCE * larger(stop.abs(), step),
-            None => true,
-        };
-        if !(step_valid & at_expected & before_stop) {
-            return Err(self.step_refusal(current_time, step));
+        let accepted =
+            self.step_accepted(current_time, step, self.progress.stop_time.accepted_end());
+        if !(self.allows(Call::DoStep) & accepted) {
+            self.check_step(current_time, step)?;
         }
         if let Err(e) = self.model.do_step(current_time, step) {
             return Err(self.step_failed(current_time, step, e));
@@ -734,6 +770,35 @@ impl Instance {
         self.progress.next_time = end;
         self.progress.last_successful_time = end;
         Ok(())
+    }
+
+    /// Whether a step from `current_time` by `step` (s) is one of a positive, finite size from
+    /// the expected communication point (within `1e-9 max(|expected|, step)`) that ends at
+    /// `latest_end` (s) or before. `x` is finite iff `|x| <= f64::MAX`, `step` finite and
+    /// positive iff `0 < step <= f64::MAX`; where it is, `larger` is `f64::max` (which differs
+    /// only for a NaN `step`). An end past `+inf` is a NaN end, whose `current_time` or
+    /// `step` fails its own test.
+    #[inline(always)]
+    fn step_accepted(&self, current_time: f64, step: f64, latest_end: f64) -> bool {
+        let expected = self.progress.next_time;
+        let step_valid = (step > 0.0) & (step <= f64::MAX);
+        let at_expected = (current_time.abs() <= f64::MAX)
+            & ((current_time - expected).abs() <= TIME_TOLERANCE * larger(expected.abs(), step));
+        step_valid & at_expected & ((current_time + step) <= latest_end)
+    }
+
+    /// The checks of `fmi2DoStep(current_time, step)` one by one, where the passing path's
+    /// single test failed: the state, then the step's times with the stop time's bound for
+    /// this step size; the first that fails is the refusal.
+    #[cold]
+    #[inline(never)]
+    fn check_step(&self, current_time: f64, step: f64) -> Outcome {
+        self.require(Call::DoStep)?;
+        let latest_end = self.progress.stop_time.latest_end(step);
+        if self.step_accepted(current_time, step, latest_end) {
+            return Ok(());
+        }
+        Err(self.step_refusal(current_time, step))
     }
 
     /// Why `fmi2DoStep(current_time, step)` is refused: the first of its checks that fails
@@ -754,7 +819,7 @@ impl Instance {
             ));
         }
         let end = current_time + step;
-        let stop = self.progress.stop_time.unwrap_or(f64::NAN);
+        let stop = self.progress.stop_time.time().unwrap_or(f64::NAN);
         Refusal::error(format!(
             "a step from {current_time:?} by {step:?} ends at {end:?}, past stopTime = {stop:?}"
         ))
