@@ -86,7 +86,7 @@ pub(crate) unsafe fn guard(
     match catch_unwind(AssertUnwindSafe(|| body(&mut *instance))) {
         Ok(Ok(())) => fmi2Status::fmi2OK,
         Ok(Err(refusal)) => refused(instance, function, refusal),
-        Err(payload) => panicked(instance, function, &*payload),
+        Err(payload) => panicked(instance, function, payload),
     }
 }
 
@@ -117,12 +117,13 @@ fn refused(instance: &mut Instance, function: &str, refusal: Refusal) -> fmi2Sta
 }
 
 /// A panic of the model: the instance becomes unusable, the panic is logged and answered with
-/// `fmi2Fatal`.
+/// `fmi2Fatal`. The payload is taken (and dropped) here, so that the caller keeps nothing of it
+/// across the call: its passing path saves no registers for the panic's.
 #[cold]
 #[inline(never)]
-fn panicked(instance: &mut Instance, function: &str, payload: &(dyn Any + Send)) -> fmi2Status {
+fn panicked(instance: &mut Instance, function: &str, payload: Box<dyn Any + Send>) -> fmi2Status {
     instance.mark_fatal();
-    let message = format!("{function}: the model panicked: {}", panic_text(payload));
+    let message = format!("{function}: the model panicked: {}", panic_text(&*payload));
     instance
         .logger
         .emit(fmi2Status::fmi2Fatal, LOG_STATUS_FATAL, &message);
