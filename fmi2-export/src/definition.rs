@@ -392,6 +392,11 @@ pub enum ModelError {
     Error(String),
 }
 
+/// What [`Model::do_step`] returns: `Ok`, or why the step failed, boxed, so that a step that
+/// passes returns a null pointer in a register instead of a `Result` of four words through
+/// memory (the step is the one call a master makes at every communication point).
+pub type StepResult = Result<(), Box<ModelError>>;
+
 /// The value access of a model: one getter and one setter per base type, keyed by value
 /// reference. The layer calls these only for value references that the variable table declares
 /// with the matching base type, and only in states where the call is allowed; `false`/`None`
@@ -487,7 +492,7 @@ pub trait Model: VariableAccess + Send + std::any::Any {
     fn initialize(&mut self, start_time: f64) -> Result<(), ModelError>;
 
     /// Advances from `current_time` to exactly `current_time + step` (`step > 0`, checked).
-    fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), ModelError>;
+    fn do_step(&mut self, current_time: f64, step: f64) -> StepResult;
 
     /// A deep copy, for `fmi2GetFMUstate`.
     fn clone_box(&self) -> Box<dyn Model>;

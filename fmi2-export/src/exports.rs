@@ -329,7 +329,7 @@ unsafe fn store_state(
 /// # }
 /// # impl Model for Empty {
 /// #     fn initialize(&mut self, _: f64) -> Result<(), ModelError> { Ok(()) }
-/// #     fn do_step(&mut self, _: f64, _: f64) -> Result<(), ModelError> { Ok(()) }
+/// #     fn do_step(&mut self, _: f64, _: f64) -> fmi2_export::StepResult { Ok(()) }
 /// #     fn clone_box(&self) -> Box<dyn Model> { Box::new(self.clone()) }
 /// #     fn serialize_state(&self, _: &mut StateWriter) {}
 /// #     fn deserialize_state(&mut self, _: &mut StateReader<'_>) -> Result<(), ModelError> { Ok(()) }

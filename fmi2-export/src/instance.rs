@@ -825,13 +825,16 @@ impl Instance {
         ))
     }
 
-    /// The refusal of a step the model failed, with the state it leaves.
+    /// The refusal of a step the model failed, with the state it leaves. The error is unboxed
+    /// here, out of line: unboxed in `do_step`, the move kept more values in registers across
+    /// the model's call on the passing path (fmi2DoStep 67 instead of 57 instructions).
     #[cold]
     #[inline(never)]
-    fn step_failed(&mut self, current_time: f64, step: f64, error: ModelError) -> Refusal {
+    #[allow(clippy::boxed_local)] // the box is the step's error channel, opened here
+    fn step_failed(&mut self, current_time: f64, step: f64, error: Box<ModelError>) -> Refusal {
         self.progress.last_successful_time = current_time;
         let what = format!("the step from t = {current_time:?} by {step:?} failed");
-        self.model_failed(&what, error)
+        self.model_failed(&what, *error)
     }
 
     /// `fmi2CancelStep`: steps are never asynchronous, so this is always refused.
@@ -992,7 +995,7 @@ mod model_type_tests {
         fn initialize(&mut self, _: f64) -> Result<(), ModelError> {
             Ok(())
         }
-        fn do_step(&mut self, _: f64, _: f64) -> Result<(), ModelError> {
+        fn do_step(&mut self, _: f64, _: f64) -> crate::StepResult {
             Ok(())
         }
         fn clone_box(&self) -> Box<dyn Model> {

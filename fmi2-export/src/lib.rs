@@ -33,7 +33,8 @@ pub mod vr_index;
 
 pub use definition::{
     BaseType, Causality, ContinuousModel, DefaultExperiment, FmuDefinition, Initial, LogCategory,
-    Model, ModelError, ValueReference, Variability, Variable, VariableAccess, VariableType,
+    Model, ModelError, StepResult, ValueReference, Variability, Variable, VariableAccess,
+    VariableType,
 };
 pub use exports::instantiate;
 /// The C types of the FMI 2.0 interface, from [`fmi2_sys`].

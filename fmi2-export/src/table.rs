@@ -922,7 +922,7 @@ mod tests {
         fn initialize(&mut self, _: f64) -> Result<(), crate::ModelError> {
             Ok(())
         }
-        fn do_step(&mut self, _: f64, _: f64) -> Result<(), crate::ModelError> {
+        fn do_step(&mut self, _: f64, _: f64) -> crate::StepResult {
             Ok(())
         }
         fn clone_box(&self) -> Box<dyn crate::definition::Model> {

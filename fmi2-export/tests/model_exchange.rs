@@ -120,7 +120,7 @@ impl Model for Oscillator {
         (self.x, self.v, self.time) = (0.5, 0.0, start_time);
         Ok(())
     }
-    fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), ModelError> {
+    fn do_step(&mut self, current_time: f64, step: f64) -> fmi2_export::StepResult {
         // Explicit Euler in 100 substeps: a Co-Simulation step for the shared checks.
         let h = step / 100.0;
         for i in 0..100 {

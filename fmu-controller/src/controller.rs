@@ -2,7 +2,7 @@
 //! `tsmc-control` controller, which holds all of the behaviour (docs/model.md, sections
 //! 'Trajectories and disturbance' to 'Fuzzy scheduler').
 
-use fmi2_export::definition::{Model, ModelError};
+use fmi2_export::definition::{Model, ModelError, StepResult};
 use fmi2_export::state::{StateReader, StateWriter};
 use tsmc_control::{
     Controller, ControllerError, ControllerParameters, ExternalReference, Law, Measurement,
@@ -127,11 +127,11 @@ impl Model for ControllerFmu {
     /// `tc + h`. The outputs are copied once, from the controller's own
     /// ([`Controller::outputs`]), not from the copy `step` returns (which, inlined, the
     /// compiler copied again into `outputs` instead of eliding).
-    fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), ModelError> {
+    fn do_step(&mut self, current_time: f64, step: f64) -> StepResult {
         let Some(controller) = self.controller.as_mut() else {
-            return Err(ModelError::Error(
+            return Err(Box::new(ModelError::Error(
                 "fmi2DoStep: the controller was not initialized".into(),
-            ));
+            )));
         };
         let _ = controller.step(current_time, step, &self.measurement, &self.external);
         self.outputs = *controller.outputs();

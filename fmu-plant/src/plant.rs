@@ -4,7 +4,7 @@
 use flexlink_model::disturbance::DisturbanceProfile;
 use flexlink_model::integrator::{self, IntegratorSettings, Method};
 use flexlink_model::{ArmModel, ArmParameters, ArmState, Modal, MAX_MODES};
-use fmi2_export::definition::{Model, ModelError};
+use fmi2_export::definition::{Model, ModelError, StepResult};
 use fmi2_export::state::{StateReader, StateWriter};
 
 use crate::variables::integrator_code;
@@ -348,7 +348,7 @@ impl Model for PlantFmu {
     /// count is computed once, for the limit and for the integrator, and kept while the step
     /// size repeats. The new state, with its
     /// outputs, replaces the old one only when every component of it is finite.
-    fn do_step(&mut self, current_time: f64, step: f64) -> Result<(), ModelError> {
+    fn do_step(&mut self, current_time: f64, step: f64) -> StepResult {
         let substeps = if step == self.last_step.step {
             self.last_step.substeps
         } else {
@@ -360,16 +360,16 @@ impl Model for PlantFmu {
             // The count itself carries the rounding guard of `substep_count`; the message
             // states the ratio, which is what the user set.
             let needed = (step / self.settings.max_substep).abs().ceil();
-            return Err(ModelError::Error(format!(
+            return Err(Box::new(ModelError::Error(format!(
                 "fmi2DoStep: communicationStepSize = {step} with max_substep = {} needs {needed:e} \
                  substeps, more than the {MAX_SUBSTEPS_PER_STEP:e} one step may take",
                 self.settings.max_substep
-            )));
+            ))));
         }
         let Some(arm) = self.arm.as_ref() else {
-            return Err(ModelError::Error(
+            return Err(Box::new(ModelError::Error(
                 "fmi2DoStep: the plant was not initialized".into(),
-            ));
+            )));
         };
         let held = self.u + self.tau_d;
         let method = self.settings.method;
@@ -407,10 +407,10 @@ impl Model for PlantFmu {
             }
         });
         let Some(tau_d_total) = stepped else {
-            return Err(ModelError::Discard(format!(
+            return Err(Box::new(ModelError::Discard(format!(
                 "fmi2DoStep: the state became non-finite between t = {current_time} and t = {end}; \
                  reduce max_substep or the communication step"
-            )));
+            ))));
         };
         self.tau_d_total = tau_d_total;
         Ok(())
@@ -638,7 +638,7 @@ mod tests {
         plant.initialize(0.0).expect("valid parameters");
         let before = assert_outputs_of_the_state(plant.as_ref(), "initialized");
         assert!(matches!(
-            plant.do_step(0.0, 1.0),
+            plant.do_step(0.0, 1.0).map_err(|e| *e),
             Err(ModelError::Discard(_))
         ));
         let after = assert_outputs_of_the_state(plant.as_ref(), "discarded");
@@ -650,7 +650,7 @@ mod tests {
         let mut plant = fresh_model(&DEFINITION).expect("start values accepted");
         assert!(plant.set_real(vr::MAX_SUBSTEP, 1e-4));
         plant.initialize(0.0).expect("valid parameters");
-        match plant.do_step(0.0, 1e6) {
+        match plant.do_step(0.0, 1e6).map_err(|e| *e) {
             Err(ModelError::Error(message)) => {
                 assert!(message.contains("needs 1e10 substeps"), "{message}");
             }
@@ -665,7 +665,7 @@ mod tests {
             assert!(plant.set_real(vr::MAX_SUBSTEP, max_substep));
             plant.initialize(0.0).expect("valid parameters");
             let started = std::time::Instant::now();
-            match plant.do_step(0.0, step) {
+            match plant.do_step(0.0, step).map_err(|e| *e) {
                 Err(ModelError::Error(message)) => {
                     assert!(message.contains("communicationStepSize"), "{message}");
                     assert!(message.contains("max_substep"), "{message}");

@@ -252,16 +252,16 @@ impl Model for Oscillator {
         Ok(())
     }
 
-    fn do_step(&mut self, _current_time: f64, step: f64) -> Result<(), ModelError> {
+    fn do_step(&mut self, _current_time: f64, step: f64) -> fmi2_export::StepResult {
         self.steps += 1;
         if self.steps == self.panic_at {
             panic!("deliberate panic in step {}", self.steps);
         }
         if self.steps == self.discard_at {
-            return Err(ModelError::Discard(format!(
+            return Err(Box::new(ModelError::Discard(format!(
                 "step {} discarded: 100% %s %n %d\0after NUL",
                 self.steps
-            )));
+            ))));
         }
         let n = (step / 1e-3).ceil().max(1.0);
         let dt = step / n;
