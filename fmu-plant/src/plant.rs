@@ -169,7 +169,9 @@ pub struct PlantFmu {
     /// The last communication step size and its substep count
     /// ([`integrator::substep_count`] with `settings.max_substep`), so that a master stepping
     /// with one size does not compute the count again at every step; a size that differs
-    /// computes its own. Reset wherever `settings` is set (initialization).
+    /// computes its own. Only a count within [`MAX_SUBSTEPS_PER_STEP`] is kept, so that a
+    /// step of the kept size needs no test of it. Reset wherever `settings` is set
+    /// (initialization).
     last_step: StepSubsteps,
 }
 
@@ -241,6 +243,27 @@ impl PlantFmu {
         self.arm
             .as_ref()
             .map_or(0.0, |arm| output(arm, &self.observed.state))
+    }
+
+    /// The substep count of a step size other than the last ([`integrator::substep_count`]
+    /// with `settings.max_substep`), kept for the next steps of that size; a count above
+    /// [`MAX_SUBSTEPS_PER_STEP`] is refused (and not kept, so that the next step of the size
+    /// is refused again).
+    #[inline(never)]
+    fn substeps_of_new_size(&mut self, step: f64) -> Result<u64, Box<ModelError>> {
+        let substeps = integrator::substep_count(step, self.settings.max_substep);
+        if substeps > MAX_SUBSTEPS_PER_STEP {
+            // The count itself carries the rounding guard of `substep_count`; the message
+            // states the ratio, which is what the user set.
+            let needed = (step / self.settings.max_substep).abs().ceil();
+            return Err(Box::new(ModelError::Error(format!(
+                "fmi2DoStep: communicationStepSize = {step} with max_substep = {} needs {needed:e} \
+                 substeps, more than the {MAX_SUBSTEPS_PER_STEP:e} one step may take",
+                self.settings.max_substep
+            ))));
+        }
+        self.last_step = StepSubsteps { step, substeps };
+        Ok(substeps)
     }
 
     fn validated_settings(
@@ -352,20 +375,8 @@ impl Model for PlantFmu {
         let substeps = if step == self.last_step.step {
             self.last_step.substeps
         } else {
-            let substeps = integrator::substep_count(step, self.settings.max_substep);
-            self.last_step = StepSubsteps { step, substeps };
-            substeps
+            self.substeps_of_new_size(step)?
         };
-        if substeps > MAX_SUBSTEPS_PER_STEP {
-            // The count itself carries the rounding guard of `substep_count`; the message
-            // states the ratio, which is what the user set.
-            let needed = (step / self.settings.max_substep).abs().ceil();
-            return Err(Box::new(ModelError::Error(format!(
-                "fmi2DoStep: communicationStepSize = {step} with max_substep = {} needs {needed:e} \
-                 substeps, more than the {MAX_SUBSTEPS_PER_STEP:e} one step may take",
-                self.settings.max_substep
-            ))));
-        }
         let Some(arm) = self.arm.as_ref() else {
             return Err(Box::new(ModelError::Error(
                 "fmi2DoStep: the plant was not initialized".into(),
