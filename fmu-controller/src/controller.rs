@@ -19,6 +19,59 @@ pub(crate) struct Codes {
     pub(crate) trajectory: i32,
 }
 
+/// The outputs a co-simulation master reads at every communication point, `theta_d` to `band`
+/// of [`Outputs`] in its order (the cosim-runner's verifier reads them in that order), copied
+/// from the controller's own after each step: `repr(C)`, so that a Get of all of them reads one
+/// block in place, and 88 bytes, which the compiler copies inline (the 176 of all the outputs
+/// it copied with a call of `memcpy`). The variable table reads the other outputs from the
+/// controller ([`ControllerFmu::output`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(C)]
+pub(crate) struct ObservedOutputs {
+    /// Reference angle `theta_d` (rad).
+    pub(crate) theta_d: f64,
+    /// Reference rate `theta_d_dot` (rad/s).
+    pub(crate) theta_d_dot: f64,
+    /// Hub torque `u` to hold over the next step (N m).
+    pub(crate) u: f64,
+    /// Surface exponent `p` in use (filter state).
+    pub(crate) p: f64,
+    /// Reaching exponent `r`.
+    pub(crate) r: f64,
+    /// Nominal effective inertia `m_hat` (kg m^2).
+    pub(crate) m_hat: f64,
+    /// Sliding variable `s` (rad/s).
+    pub(crate) s: f64,
+    /// Lyapunov function `V`.
+    pub(crate) v: f64,
+    /// Paper law: second sliding variable `s_2` (m/s).
+    pub(crate) s2: f64,
+    /// Paper law: the torque `tau_2` not applied (N).
+    pub(crate) tau2_unapplied: f64,
+    /// The band outside which `V` is claimed to decrease (rad/s).
+    pub(crate) band: f64,
+}
+
+impl ObservedOutputs {
+    /// The observed ones of `outputs` (their units those of [`Outputs`]).
+    #[inline(always)]
+    fn of(outputs: &Outputs) -> Self {
+        ObservedOutputs {
+            theta_d: outputs.theta_d,
+            theta_d_dot: outputs.theta_d_dot,
+            u: outputs.u,
+            p: outputs.p,
+            r: outputs.r,
+            m_hat: outputs.m_hat,
+            s: outputs.s,
+            v: outputs.v,
+            s2: outputs.s2,
+            tau2_unapplied: outputs.tau2_unapplied,
+            band: outputs.band,
+        }
+    }
+}
+
 /// One instance of the controller.
 #[derive(Clone, Debug)]
 pub struct ControllerFmu {
@@ -28,7 +81,9 @@ pub struct ControllerFmu {
     pub(crate) external: ExternalReference,
     /// Built at initialization from the parameters (which it validates).
     controller: Option<Controller>,
-    pub(crate) outputs: Outputs,
+    /// The outputs read at every communication point, those of `controller` (0 before
+    /// initialization).
+    pub(crate) observed: ObservedOutputs,
 }
 
 /// The FMU's name of a `tsmc-control` parameter field (`"e1"` is `E1`, `"nominal.length"` is
@@ -73,8 +128,17 @@ impl ControllerFmu {
             measurement: Measurement::default(),
             external: ExternalReference::default(),
             controller: None,
-            outputs: Outputs::default(),
+            observed: ObservedOutputs::default(),
         }
+    }
+
+    /// An output of the last `initialize` or step, taken by `field` from the controller's own
+    /// ([`Controller::outputs`]); 0 before initialization, as every output.
+    #[inline]
+    pub(crate) fn output(&self, field: impl Fn(&Outputs) -> f64) -> f64 {
+        self.controller
+            .as_ref()
+            .map_or(0.0, |controller| field(controller.outputs()))
     }
 
     /// The controller parameters with the integer codes decoded, or an error naming the code.
@@ -118,15 +182,16 @@ impl Model for ControllerFmu {
     fn initialize(&mut self, start_time: f64) -> Result<(), ModelError> {
         let parameters = self.decoded_parameters()?;
         let mut controller = Controller::new(parameters).map_err(|e| parameter_error(&e))?;
-        self.outputs = controller.initialize(start_time, &self.measurement, &self.external);
+        let outputs = controller.initialize(start_time, &self.measurement, &self.external);
+        self.observed = ObservedOutputs::of(&outputs);
         self.controller = Some(controller);
         Ok(())
     }
 
     /// The sampled-data step of `tsmc-control`: the inputs are the plant at `tc + h`; `u` is for
-    /// `tc + h`. The outputs are copied once, from the controller's own
+    /// `tc + h`. The observed outputs are copied from the controller's own
     /// ([`Controller::outputs`]), not from the copy `step` returns (which, inlined, the
-    /// compiler copied again into `outputs` instead of eliding).
+    /// compiler copied whole first).
     fn do_step(&mut self, current_time: f64, step: f64) -> StepResult {
         let Some(controller) = self.controller.as_mut() else {
             return Err(Box::new(ModelError::Error(
@@ -134,7 +199,7 @@ impl Model for ControllerFmu {
             )));
         };
         let _ = controller.step(current_time, step, &self.measurement, &self.external);
-        self.outputs = *controller.outputs();
+        self.observed = ObservedOutputs::of(controller.outputs());
         Ok(())
     }
 
@@ -165,7 +230,7 @@ impl Model for ControllerFmu {
             controller
                 .set_from_words(&words)
                 .map_err(|e| parameter_error(&e))?;
-            restored.outputs = *controller.outputs();
+            restored.observed = ObservedOutputs::of(controller.outputs());
             restored.controller = Some(controller);
         }
         *self = restored;
@@ -196,9 +261,55 @@ mod tests {
     ];
 
     #[test]
+    fn every_output_is_the_controllers_own_after_initialization_and_each_step() {
+        let mut model =
+            fmi2_export::instance::fresh_model(&crate::DEFINITION).expect("start values accepted");
+        let any: &mut dyn std::any::Any = &mut *model;
+        let fmu = any
+            .downcast_mut::<ControllerFmu>()
+            .expect("a ControllerFmu");
+        fmu.measurement.theta = 0.01;
+        fmu.measurement.w_tip = 1e-4;
+        fmu.initialize(0.0).expect("valid parameters");
+        for k in 0..=20u32 {
+            if k > 0 {
+                fmu.measurement.theta = 0.01 * f64::from(k).cos();
+                fmu.measurement.theta_dot = 0.1 * f64::from(k).sin();
+                fmu.measurement.w_tip = 1e-4 * f64::from(k).sin();
+                let h = 1e-3;
+                assert_eq!(fmu.do_step(f64::from(k - 1) * h, h), Ok(()));
+            }
+            let o = *fmu.controller.as_ref().expect("initialized").outputs();
+            for (output, expected) in [
+                (vr::U, o.u),
+                (vr::THETA_D, o.theta_d),
+                (vr::THETA_D_DOT, o.theta_d_dot),
+                (vr::THETA_D_DDOT, o.theta_d_ddot),
+                (vr::E, o.e),
+                (vr::E_DOT, o.e_dot),
+                (vr::S, o.s),
+                (vr::V, o.v),
+                (vr::P, o.p),
+                (vr::R, o.r),
+                (vr::ALPHA, o.alpha),
+                (vr::N, o.n),
+                (vr::M_HAT, o.m_hat),
+                (vr::S2, o.s2),
+                (vr::TAU2_UNAPPLIED, o.tau2_unapplied),
+                (vr::P_FUZZY, o.p_scheduled),
+                (vr::BAND, o.band),
+                (vr::K_ROBUST, o.k_robust),
+            ] {
+                let got = fmu.get_real(output).expect("an output");
+                assert_eq!(got.to_bits(), expected.to_bits(), "step {k}, vr {output}");
+            }
+        }
+    }
+
+    #[test]
     fn the_outputs_read_at_every_step_are_one_block_read_in_place_in_their_order() {
         let mut controller = ControllerFmu::new();
-        controller.outputs = Outputs {
+        controller.observed = ObservedOutputs {
             theta_d: 1.0,
             theta_d_dot: 2.0,
             u: 3.0,
@@ -210,7 +321,6 @@ mod tests {
             s2: 9.0,
             tau2_unapplied: 10.0,
             band: 11.0,
-            ..Outputs::default()
         };
         let positions: Vec<u32> = READ_EVERY_STEP
             .iter()

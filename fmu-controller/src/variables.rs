@@ -137,40 +137,40 @@ fmi2_export::fmu_variables! {
     THETA_D_DDOT_IN = 113: real_input("theta_d_ddot_in", 0.0, RAD_S2, "External reference acceleration (trajectory = 2)")
         => stored(external.theta_d_ddot);
     U = 200: real_output("u", Some("N.m"), "Hub torque for tc + h, computed in DoStep(tc, h) from the inputs set before the call: hold it over the next step (Gauss-Seidel plant-then-controller: no delay; Jacobi: one step of delay)").initially_depends_on(KNOWNS)
-        => read(outputs.u);
+        => read(observed.u);
     THETA_D = 201: real_output("theta_d", RAD, "Reference angle at the last sample").initially_depends_on(KNOWNS)
-        => read(outputs.theta_d);
+        => read(observed.theta_d);
     THETA_D_DOT = 202: real_output("theta_d_dot", RAD_S, "Reference rate at the last sample").initially_depends_on(KNOWNS)
-        => read(outputs.theta_d_dot);
+        => read(observed.theta_d_dot);
     THETA_D_DDOT = 203: real_output("theta_d_ddot", RAD_S2, "Reference acceleration at the last sample").initially_depends_on(KNOWNS)
-        => read(outputs.theta_d_ddot);
+        => computed(|c| c.output(|o| o.theta_d_ddot));
     E = 204: real_output("e", RAD, "Tracking error theta - theta_d").initially_depends_on(KNOWNS)
-        => read(outputs.e);
+        => computed(|c| c.output(|o| o.e));
     E_DOT = 205: real_output("e_dot", RAD_S, "Rate of the tracking error").initially_depends_on(KNOWNS)
-        => read(outputs.e_dot);
+        => computed(|c| c.output(|o| o.e_dot));
     S = 206: real_output("s", RAD_S, "Sliding variable s = e_dot + lambda S_p(e) (paper law: first channel)").initially_depends_on(KNOWNS)
-        => read(outputs.s);
+        => read(observed.s);
     V = 207: real_output("V", None, "Lyapunov function: s^2/2 (collocated), s^T M_hat s / 2 (paper law)").initially_depends_on(KNOWNS)
-        => read(outputs.v);
+        => read(observed.v);
     P = 208: real_output("p", None, "Exponent p in s (the filtered scheduled value)").initially_depends_on(KNOWNS)
-        => read(outputs.p);
+        => read(observed.p);
     R = 209: real_output("r", None, "Exponent r of the reaching law").initially_depends_on(KNOWNS)
-        => read(outputs.r);
+        => read(observed.r);
     ALPHA = 210: real_output("alpha", None, "alpha of the finite-time inequality dV/dt <= -alpha V^n for the current r, with the controller's nominal model (c = 1)").initially_depends_on(KNOWNS)
-        => read(outputs.alpha);
+        => computed(|c| c.output(|o| o.alpha));
     N = 211: real_output("n", None, "n = (1 + r)/2 of the finite-time inequality").initially_depends_on(KNOWNS)
-        => read(outputs.n);
+        => computed(|c| c.output(|o| o.n));
     M_HAT = 212: real_output("m_hat", KG_M2, "Nominal effective inertia m_hat of the reduced dynamics").initially_depends_on(KNOWNS)
-        => read(outputs.m_hat);
+        => read(observed.m_hat);
     S2 = 213: real_output("s2", M_S, "Paper law: sliding variable of the flexible channel (0 for the collocated law)").initially_depends_on(KNOWNS)
-        => read(outputs.s2);
+        => read(observed.s2);
     TAU2_UNAPPLIED = 214: real_output("tau2_unapplied", Some("N"), "Paper law: the torque tau_2 the law asks of the unactuated flexible coordinate (not applied)").initially_depends_on(KNOWNS)
-        => read(outputs.tau2_unapplied);
+        => read(observed.tau2_unapplied);
     P_FUZZY = 215: real_output("p_fuzzy", None, "The scheduled p before the filter (p_fixed when fuzzy is false)").initially_depends_on(KNOWNS)
-        => read(outputs.p_scheduled);
+        => computed(|c| c.output(|o| o.p_scheduled));
     BAND = 216: real_output("band", RAD_S, "The band outside which V is claimed to decrease at every sample: max(eps_s, phi_b) for laws 0 and 1; for the tip-rate law the quasi-sliding band max(eps_s, phi_b, 2 h k_robust / beta, (2 h k / beta)^(1/(1-r))) for the communication step h").initially_depends_on(KNOWNS)
-        => read(outputs.band);
+        => read(observed.band);
     K_ROBUST = 217: real_output("k_robust", RAD_S2, "Robust reaching gain in use: k_b for laws 0 and 1; for the tip-rate law k_b plus the bound on the model error over the uncertainty box at the measured state, divided by the smallest input-gain ratio c_min").initially_depends_on(KNOWNS)
-        => read(outputs.k_robust);
+        => computed(|c| c.output(|o| o.k_robust));
 
 }
