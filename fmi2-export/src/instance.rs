@@ -776,8 +776,8 @@ impl Instance {
     /// the expected communication point (within `1e-9 max(|expected|, step)`) that ends at
     /// `latest_end` (s) or before. `x` is finite iff `|x| <= f64::MAX`, `step` finite and
     /// positive iff `0 < step <= f64::MAX`; where it is, `larger` is `f64::max` (which differs
-    /// only for a NaN `step`). An end past `+inf` is a NaN end, whose `current_time` or
-    /// `step` fails its own test.
+    /// only for a NaN `step`). The one end that `+inf` does not bound, a NaN, needs a NaN or
+    /// infinite `current_time` or `step`, which fails its own test.
     #[inline(always)]
     fn step_accepted(&self, current_time: f64, step: f64, latest_end: f64) -> bool {
         let expected = self.progress.next_time;

@@ -654,6 +654,33 @@ fn do_step_checks_step_size_communication_point_and_stop_time() {
     );
 }
 
+/// A step larger than the magnitude of the stop time has the tolerance of its size: one that
+/// ends past `stop + 1e-9 |stop|` but within `stop + 1e-9 h` is accepted (the bound of the
+/// passing path's single test fails, the checks one by one pass), one that ends past that is
+/// refused.
+#[test]
+fn a_step_larger_than_the_stop_time_has_the_tolerance_of_its_size() {
+    let within = oscillator("within");
+    within.initialize_until(-1.0, Some(1e-3)).unwrap();
+    // Ends at about 1e-3 + 5e-10: past 1e-3 + 1e-12, before 1e-3 + 1.001e-9.
+    assert_eq!(
+        within.do_step(-1.0, 1.001 + 5e-10),
+        fmi2OK,
+        "{:?}",
+        within.take_lines()
+    );
+    assert_eq!(within.get_integer_vr(STEPS), (fmi2OK, 1));
+    let past = oscillator("past");
+    past.initialize_until(-1.0, Some(1e-3)).unwrap();
+    // Ends at about 1e-3 + 2e-9.
+    assert_eq!(past.do_step(-1.0, 1.001 + 2e-9), fmi2Error);
+    let errors = past.take_errors();
+    assert!(
+        errors.len() == 1 && errors[0].message.contains("past stopTime = 0.001"),
+        "{errors:?}"
+    );
+}
+
 #[test]
 fn discard_is_answered_by_the_status_functions() {
     let fmu = oscillator("discard");
