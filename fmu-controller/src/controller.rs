@@ -20,11 +20,12 @@ pub(crate) struct Codes {
 }
 
 /// The outputs a co-simulation master reads at every communication point, `theta_d` to `band`
-/// of [`Outputs`] in its order (the cosim-runner's verifier reads them in that order), copied
-/// from the controller's own after each step: `repr(C)`, so that a Get of all of them reads one
-/// block in place, and 88 bytes, which the compiler copies inline (the 176 of all the outputs
-/// it copied with a call of `memcpy`). The variable table reads the other outputs from the
-/// controller ([`ControllerFmu::output`]).
+/// of [`Outputs`] in its order (the cosim-runner's verifier reads them in that order), and the
+/// two after them there, `theta_d_ddot` and `e` (the cosim-runner's result rows record `e`),
+/// copied from the controller's own after each step: `repr(C)`, so that a Get of them reads
+/// one block in place, and 104 bytes, which the compiler copies inline (the 176 of all the
+/// outputs it copied with a call of `memcpy`). The variable table reads the other outputs
+/// from the controller ([`ControllerFmu::output`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[repr(C)]
 pub(crate) struct ObservedOutputs {
@@ -50,6 +51,10 @@ pub(crate) struct ObservedOutputs {
     pub(crate) tau2_unapplied: f64,
     /// The band outside which `V` is claimed to decrease (rad/s).
     pub(crate) band: f64,
+    /// Reference acceleration `theta_d_ddot` (rad/s^2).
+    pub(crate) theta_d_ddot: f64,
+    /// Tracking error `e = theta - theta_d` (rad).
+    pub(crate) e: f64,
 }
 
 impl ObservedOutputs {
@@ -68,6 +73,8 @@ impl ObservedOutputs {
             s2: outputs.s2,
             tau2_unapplied: outputs.tau2_unapplied,
             band: outputs.band,
+            theta_d_ddot: outputs.theta_d_ddot,
+            e: outputs.e,
         }
     }
 }
@@ -321,6 +328,7 @@ mod tests {
             s2: 9.0,
             tau2_unapplied: 10.0,
             band: 11.0,
+            ..ObservedOutputs::default()
         };
         let positions: Vec<u32> = READ_EVERY_STEP
             .iter()

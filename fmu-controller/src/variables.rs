@@ -143,9 +143,9 @@ fmi2_export::fmu_variables! {
     THETA_D_DOT = 202: real_output("theta_d_dot", RAD_S, "Reference rate at the last sample").initially_depends_on(KNOWNS)
         => read(observed.theta_d_dot);
     THETA_D_DDOT = 203: real_output("theta_d_ddot", RAD_S2, "Reference acceleration at the last sample").initially_depends_on(KNOWNS)
-        => computed(|c| c.output(|o| o.theta_d_ddot));
+        => read(observed.theta_d_ddot);
     E = 204: real_output("e", RAD, "Tracking error theta - theta_d").initially_depends_on(KNOWNS)
-        => computed(|c| c.output(|o| o.e));
+        => read(observed.e);
     E_DOT = 205: real_output("e_dot", RAD_S, "Rate of the tracking error").initially_depends_on(KNOWNS)
         => computed(|c| c.output(|o| o.e_dot));
     S = 206: real_output("s", RAD_S, "Sliding variable s = e_dot + lambda S_p(e) (paper law: first channel)").initially_depends_on(KNOWNS)
