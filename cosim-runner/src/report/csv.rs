@@ -266,6 +266,18 @@ fn partial_name(target: &Path, pid: u32) -> PathBuf {
     target.with_file_name(format!(".{name}.partial-pid{pid}"))
 }
 
+/// What the sync thread of [`DataSyncer`] makes durable: the data written to a file so far.
+trait DataSync: Send + 'static {
+    /// `fdatasync(2)`: the data written so far, and the metadata needed to read it back.
+    fn sync_data(&self) -> std::io::Result<()>;
+}
+
+impl DataSync for File {
+    fn sync_data(&self) -> std::io::Result<()> {
+        File::sync_data(self)
+    }
+}
+
 /// Makes the data written to a file durable while more is being written, on a thread of its
 /// own: after each [`DataSyncer::written`] it calls `fdatasync` for everything written so far
 /// (calls that come while one is under way are folded into the next). The final `fsync` of
@@ -282,9 +294,9 @@ struct DataSyncer {
 }
 
 impl DataSyncer {
-    /// Starts the thread for `file` (a second handle of the same open file).
-    fn start(file: &File) -> std::io::Result<Self> {
-        let file = file.try_clone()?;
+    /// Starts the thread for `file` (for a results file, a second handle of the same open
+    /// file).
+    fn start(file: impl DataSync) -> std::io::Result<Self> {
         let (notify, written) = mpsc::sync_channel::<()>(1);
         let thread = std::thread::Builder::new()
             .name("results-csv-sync".into())
@@ -364,7 +376,11 @@ impl ResultsWriter {
             source,
         })?;
         cleanup::register(&partial);
-        match Self::start(target, &partial, file, columns, expected_rows) {
+        let started = file
+            .try_clone()
+            .and_then(DataSyncer::start)
+            .and_then(|syncer| Self::start(target, &partial, file, syncer, columns, expected_rows));
+        match started {
             Ok(writer) => Ok(writer),
             Err(source) => {
                 let _ = fs::remove_file(&partial);
@@ -377,11 +393,13 @@ impl ResultsWriter {
         }
     }
 
-    /// Writes the header into `file` and starts the formatting thread.
+    /// Writes the header into `file` and starts the formatting thread, which hands what it
+    /// writes to `syncer` (started for `file`).
     fn start(
         target: &Path,
         partial: &Path,
         file: File,
+        syncer: DataSyncer,
         columns: &[String],
         expected_rows: u64,
     ) -> Result<Self, std::io::Error> {
@@ -395,7 +413,6 @@ impl ResultsWriter {
         let (send_kept, kept) = mpsc::sync_channel::<Vec<Vec<f64>>>(1);
         let width = columns.len().max(1);
         let mut peaks = Some(PeakRows::new(columns.len(), expected_rows));
-        let syncer = DataSyncer::start(&out)?;
         let thread = std::thread::Builder::new()
             .name("results-csv".into())
             .spawn(move || {
@@ -830,6 +847,110 @@ mod tests {
             .contains("row 20000 has 2 values for 1 columns"));
         drop(writer);
         assert_eq!(fs::read_dir(dir.path()).expect("list").count(), 0);
+    }
+
+    /// A sync step that fails as `fdatasync` does on a writeback error (EIO), counting its
+    /// calls.
+    struct FailingSync(std::sync::Arc<std::sync::atomic::AtomicUsize>);
+
+    impl DataSync for FailingSync {
+        fn sync_data(&self) -> std::io::Result<()> {
+            self.0.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+            Err(std::io::Error::from_raw_os_error(libc::EIO))
+        }
+    }
+
+    /// Streams `rows` rows of one column into `target` as [`ResultsWriter::create`] does (the
+    /// partial file created and registered beside it), but writing into `out` and syncing
+    /// with `syncer`; returns what [`ResultsWriter::finish`] returns.
+    fn stream_through(
+        target: &Path,
+        out: Option<File>,
+        syncer: impl DataSync,
+        rows: u32,
+    ) -> Result<u64, ReportError> {
+        let partial = partial_name(target, std::process::id());
+        let file = File::create(&partial).expect("partial created");
+        cleanup::register(&partial);
+        let out = out.unwrap_or(file);
+        let columns = vec!["time".to_string()];
+        let writer = ResultsWriter::start(
+            target,
+            &partial,
+            out,
+            DataSyncer::start(syncer).expect("sync thread"),
+            &columns,
+            u64::from(rows),
+        );
+        let mut writer = writer.expect("started");
+        for k in 0..rows {
+            writer.push(&[f64::from(k)]).expect("pushed");
+        }
+        writer.finish()
+    }
+
+    /// The names in `dir`.
+    fn names(dir: &Path) -> Vec<std::ffi::OsString> {
+        fs::read_dir(dir)
+            .expect("list")
+            .map(|e| e.expect("entry").file_name())
+            .collect()
+    }
+
+    #[test]
+    fn a_failing_sync_of_the_streamed_data_fails_the_stream_and_leaves_nothing() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let target = dir.path().join("results.csv");
+        let calls = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
+        // Three batches: the sync thread is woken while the stream goes, and only its calls
+        // fail (the final fsync of the real file succeeds).
+        let rows = 3 * BATCH_ROWS as u32;
+        let error = stream_through(&target, None, FailingSync(calls.clone()), rows)
+            .expect_err("a failing fdatasync fails the stream");
+        assert!(calls.load(std::sync::atomic::Ordering::SeqCst) >= 1);
+        let message = error.to_string();
+        assert!(
+            message.starts_with(&format!("cannot write {}: ", target.display())),
+            "{message}"
+        );
+        assert!(
+            message.contains(&std::io::Error::from_raw_os_error(libc::EIO).to_string()),
+            "{message}"
+        );
+        assert!(names(dir.path()).is_empty(), "{:?}", names(dir.path()));
+    }
+
+    #[test]
+    fn a_failing_write_of_a_batch_fails_the_stream_and_leaves_nothing() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let target = dir.path().join("results.csv");
+        // The batches go into a pipe whose reading end is closed once the header is read:
+        // the header's write succeeds, the first batch's fails (EPIPE; Rust ignores SIGPIPE).
+        let (mut reading, writing) = std::io::pipe().expect("pipe");
+        let header_read = std::thread::spawn(move || {
+            let mut head = [0u8; 5];
+            std::io::Read::read_exact(&mut reading, &mut head).map(|()| head)
+        });
+        let out = File::from(std::os::fd::OwnedFd::from(writing));
+        let synced = dir.path().join("synced");
+        let syncer = File::create(&synced).expect("a file to sync");
+        fs::remove_file(&synced).expect("removed");
+        let error = stream_through(&target, Some(out), syncer, 2 * BATCH_ROWS as u32)
+            .expect_err("a failing write fails the stream");
+        assert_eq!(
+            &header_read.join().expect("reader").expect("read"),
+            b"time\n"
+        );
+        let message = error.to_string();
+        assert!(
+            message.starts_with(&format!("cannot write {}: ", target.display())),
+            "{message}"
+        );
+        assert!(
+            message.contains(&std::io::Error::from_raw_os_error(libc::EPIPE).to_string()),
+            "{message}"
+        );
+        assert!(names(dir.path()).is_empty(), "{:?}", names(dir.path()));
     }
 
     #[test]
