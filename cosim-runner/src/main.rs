@@ -19,7 +19,7 @@ use cosim_runner::ssp;
 use cosim_runner::stability::plant_jacobian::{checked_from_fmu, CheckedPlantJacobian};
 use cosim_runner::stability::plot::{stability_map_svg, MapLine};
 use cosim_runner::stability::{self, Stability};
-use cosim_runner::sweep::{run_sweep, write_summary, VariationSet};
+use cosim_runner::sweep::{run_sweep, write_summary, VariationSet, WorkerTiming};
 use cosim_runner::system::{self, System};
 
 #[derive(Parser)]
@@ -794,6 +794,29 @@ fn variation_set(args: &SweepArgs) -> Result<VariationSet, Failure> {
     })
 }
 
+/// One entry per worker of a sweep: its runs, the wall time it was busy and, where the kernel
+/// keeps them, its time on a CPU and waiting for one (s).
+fn worker_timings(workers: &[WorkerTiming]) -> String {
+    let entries: Vec<String> = workers
+        .iter()
+        .map(|w| {
+            let schedule = w.schedstat.map_or_else(String::new, |s| {
+                format!(
+                    " (on a CPU {:.3} s, waiting for one {:.3} s)",
+                    s.on_cpu.as_secs_f64(),
+                    s.waiting.as_secs_f64()
+                )
+            });
+            format!(
+                "{} runs busy {:.3} s{schedule}",
+                w.runs,
+                w.busy.as_secs_f64()
+            )
+        })
+        .collect();
+    entries.join("; ")
+}
+
 fn sweep(args: SweepArgs) -> Result<(), Failure> {
     let input = |f: Failure| Failure::input(f.message);
     let mut base =
@@ -829,7 +852,7 @@ fn sweep(args: SweepArgs) -> Result<(), Failure> {
         .filter(|r| r.unexpected_failures > 0)
         .count();
     println!(
-        "{}: {} runs on {} threads in {:.2} s ({:.2} runs/s), {failed} failed, {unexpected} with \
+        "{}: {} runs on {} threads in {:.3} s ({:.2} runs/s), {failed} failed, {unexpected} with \
          checks expected to hold failing",
         base.name,
         outcome.rows.len(),
@@ -843,6 +866,7 @@ fn sweep(args: SweepArgs) -> Result<(), Failure> {
         .filter(|r| r.error.is_none() && r.checks_total > 0 && r.checks_held == r.checks_total)
         .count();
     println!("{held_all} of {} runs held every check", outcome.rows.len());
+    println!("workers: {}", worker_timings(&outcome.workers));
     println!("summary: {}", args.out.join("sweep.csv").display());
     if failed + unexpected > 0 {
         return Err(Failure::new(format!(

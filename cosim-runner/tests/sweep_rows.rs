@@ -36,6 +36,20 @@ fn sweep_rows_match_single_runs() {
     let outcome = run_sweep(&base, &variations, 2, &done).expect("the sweep runs");
     assert_eq!(outcome.rows.len(), 8);
     assert_eq!(counted.into_inner(), 8);
+    // Each worker's account: its runs add up to the sweep's, it was busy for no longer than
+    // the sweep, and its time on a CPU and waiting for one fit in that.
+    assert_eq!(outcome.workers.len(), 2);
+    assert_eq!(outcome.workers.iter().map(|w| w.runs).sum::<usize>(), 8);
+    for w in &outcome.workers {
+        assert!(w.busy <= outcome.elapsed, "{w:?} in {:?}", outcome.elapsed);
+        let schedule = w
+            .schedstat
+            .expect("Linux keeps /proc/thread-self/schedstat");
+        assert!(schedule.on_cpu > std::time::Duration::ZERO, "{w:?}");
+        // The kernel's clock and the wall clock differ by a scheduler tick at most.
+        let tick = std::time::Duration::from_millis(10);
+        assert!(schedule.on_cpu + schedule.waiting <= w.busy + tick, "{w:?}");
+    }
     for (k, (row, v)) in outcome.rows.iter().zip(&variations).enumerate() {
         assert_eq!(row.index, k);
         assert_eq!(

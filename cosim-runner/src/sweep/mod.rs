@@ -11,5 +11,5 @@ pub mod pool;
 pub mod summary;
 
 pub use grid::{Variation, VariationSet};
-pub use pool::{run_sweep, SweepOutcome};
+pub use pool::{run_sweep, SweepOutcome, ThreadSchedule, WorkerTiming};
 pub use summary::{write_summary, SummaryRow};

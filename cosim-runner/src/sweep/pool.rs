@@ -1,5 +1,6 @@
 //! The sweep's worker threads: each opens the FMU pair once and takes the next run from an
-//! atomic work index until none is left.
+//! atomic work index until none is left, and reports how long it was busy and how much of
+//! that it spent on a CPU and waiting for one ([`WorkerTiming`]).
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
@@ -12,6 +13,45 @@ use crate::scenario::Scenario;
 use super::grid::Variation;
 use super::summary::SummaryRow;
 
+/// What one worker thread of a sweep did, from the sweep's start to its end (its pair of FMUs
+/// opened, its runs, the pair freed and its folders removed).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WorkerTiming {
+    /// The runs it took from the work index.
+    pub runs: usize,
+    /// Wall time from the sweep's start to the worker's end. The sweep's `elapsed` minus this
+    /// is the time the worker had no work while another finished its last run.
+    pub busy: Duration,
+    /// The kernel's account of the thread (`/proc/thread-self/schedstat`: time on a CPU and
+    /// time runnable but waiting for one, in that order), `None` where the kernel has none.
+    /// `busy - on_cpu - waiting` is the time the thread was blocked (files, locks).
+    pub schedstat: Option<ThreadSchedule>,
+}
+
+/// A thread's time on a CPU and runnable but waiting for one, since it started.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ThreadSchedule {
+    /// Time running on a CPU.
+    pub on_cpu: Duration,
+    /// Time runnable but waiting for a CPU (other processes had them).
+    pub waiting: Duration,
+}
+
+impl ThreadSchedule {
+    /// The calling thread's account: the first two numbers of `/proc/thread-self/schedstat`
+    /// (nanoseconds on a CPU, nanoseconds waiting on a run queue).
+    fn of_this_thread() -> Option<Self> {
+        let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+        let mut numbers = text.split_whitespace().map(str::parse::<u64>);
+        let on_cpu = numbers.next()?.ok()?;
+        let waiting = numbers.next()?.ok()?;
+        Some(Self {
+            on_cpu: Duration::from_nanos(on_cpu),
+            waiting: Duration::from_nanos(waiting),
+        })
+    }
+}
+
 /// The rows of a sweep, in run order, and how long it took.
 #[derive(Debug)]
 pub struct SweepOutcome {
@@ -21,6 +61,8 @@ pub struct SweepOutcome {
     pub threads: usize,
     /// Wall time from the first archive opened to the last run finished.
     pub elapsed: Duration,
+    /// Each worker's runs and times, in the order the workers were started.
+    pub workers: Vec<WorkerTiming>,
 }
 
 impl SweepOutcome {
@@ -62,30 +104,33 @@ pub fn run_sweep(
     let next = AtomicUsize::new(0);
     let collected = Mutex::new(Vec::with_capacity(variations.len()));
     let started = Instant::now();
-    let failures: Vec<MasterError> = std::thread::scope(|scope| {
+    let finished: Vec<Result<WorkerTiming, MasterError>> = std::thread::scope(|scope| {
         let handles: Vec<_> = (0..threads)
             .map(|_| {
                 scope.spawn(|| {
                     let rows = work(base, variations, &next, done)?;
+                    let timing = WorkerTiming {
+                        runs: rows.len(),
+                        busy: started.elapsed(),
+                        schedstat: ThreadSchedule::of_this_thread(),
+                    };
                     if let Ok(mut all) = collected.lock() {
                         all.extend(rows);
                     }
-                    Ok::<(), MasterError>(())
+                    Ok::<WorkerTiming, MasterError>(timing)
                 })
             })
             .collect();
         handles
             .into_iter()
-            .filter_map(|h| match h.join() {
-                Ok(result) => result.err(),
+            .map(|h| match h.join() {
+                Ok(result) => result,
                 Err(panic) => std::panic::resume_unwind(panic),
             })
             .collect()
     });
     let elapsed = started.elapsed();
-    if let Some(error) = failures.into_iter().next() {
-        return Err(error);
-    }
+    let workers = finished.into_iter().collect::<Result<Vec<_>, _>>()?;
     let mut rows = collected
         .into_inner()
         .unwrap_or_else(std::sync::PoisonError::into_inner);
@@ -94,5 +139,6 @@ pub fn run_sweep(
         rows,
         threads,
         elapsed,
+        workers,
     })
 }
