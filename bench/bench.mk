@@ -12,3 +12,9 @@ bench: fmus runner $(VENV_PY)
 ## WHOLE_AGAINST=PATH: another runner (say main's, copied aside) timed in the same rounds.
 bench-whole-run: fmus runner
 	$(PYTHON) bench/whole_run.py $(RELEASE_DIR)/cosim-runner $(or $(WHOLE_ROUNDS),7) $(WHOLE_AGAINST)
+
+## Issue 15, target 5 only: the sweep rounds and the 1000-run timing at both steps
+## (bench/run_bench.py --sweep-only, about 2.5 minutes), into $(or $(SWEEP_JSON),target/bench-sweep.json).
+.PHONY: bench-sweep
+bench-sweep: fmus runner
+	$(PYTHON) bench/run_bench.py $(RELEASE_DIR)/cosim-runner $(or $(SWEEP_JSON),target/bench-sweep.json) --sweep-only

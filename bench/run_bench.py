@@ -8,13 +8,17 @@ against `--no-results` and against fmpy's FMU2Slave loop (best of several, side 
 full 10 s runs; target 5) and the work-precision points into bench/results.json (method:
 bench/README.md).
 
-Usage: python bench/run_bench.py RUNNER RESULTS_JSON
+Usage: python bench/run_bench.py RUNNER RESULTS_JSON [--sweep-only]
+
+--sweep-only (`make bench-sweep`): only the two sweep sections, with the machine description,
+into RESULTS_JSON.
 """
 
 import json
 import os
 import platform
 import re
+import resource
 import shutil
 import statistics
 import subprocess
@@ -32,10 +36,21 @@ HORIZONS = {
     1e-4: {"runner": 10.0, "gs": 1.0, "ssp": 0.1, "native": 10.0},
     1e-3: {"runner": 10.0, "gs": 10.0, "ssp": 1.0, "native": 10.0},
 }
-# The default scenario's full 10 s: 1000 runs on every core, and 9 rounds of 10 runs on one
-# thread then 10 per core on every core for the speedup (short rounds, so that a burst of load
-# from elsewhere spoils one ratio, not the median).
-SWEEP_RUNS, SWEEP_ROUNDS, SWEEP_ROUND_RUNS, SWEEP_STOP = 1000, 9, 10, 10.0
+# The default scenario's full 10 s: 1000 runs on every core, and SWEEP_ROUNDS rounds of
+# SWEEP_ROUND_RUNS[h] runs per thread on one thread and on every core, in alternating order
+# (ABBA: one thread first in even rounds, every core first in odd ones, so that a load that
+# rises or falls through the rounds favours neither side). A sweep of a round lasts about 2 s
+# at either step. In the 10-run rounds used before (0.55 s at 1e-4 s) a worker left without
+# work while the other finished its last run cost up to 4 % of a two-thread sweep (the sweep's
+# `workers:` line), and the CPU time per run moved by up to 10 % from one sweep to the next.
+# Each sweep records what the machine gave it (run-queue waiting, stolen time, load average):
+# on a machine shared between sessions, a sweep whose session competes with another one gets
+# its share, not its cores, and its speedup says so.
+SWEEP_RUNS, SWEEP_ROUNDS, SWEEP_STOP = 1000, 9, 10.0
+SWEEP_ROUND_RUNS = {1e-4: 40, 1e-3: 100}
+# A sweep whose worker threads waited on the run queue for more than this share of their busy
+# time did not have its cores: counted in `rounds_waiting_for_a_cpu`, still in every median.
+SWEEP_WAIT_LIMIT = 0.02
 # callgrind: instructions per communication step at h = 1e-4 s from the difference of a 2 s and a
 # 1 s run (the start-up cancels), divided by the 10 000 steps between them.
 CALLGRIND_STEP, CALLGRIND_STOPS = 1e-4, (1.0, 2.0)
@@ -220,40 +235,113 @@ def loop_benchmarks(runner, ssp):
     return out
 
 
+def cpu_ticks():
+    """The machine's CPU time so far from /proc/stat (clock ticks): (all, stolen by the
+    hypervisor)."""
+    with open("/proc/stat") as f:
+        fields = [int(x) for x in f.readline().split()[1:]]
+    return sum(fields), fields[7] if len(fields) > 7 else 0
+
+
+def spread(values):
+    """min, quartiles and max of `values` (the quartiles by statistics.quantiles, inclusive)."""
+    values = sorted(values)
+    if len(values) < 2:
+        return {"min": values[0], "q1": values[0], "median": values[0], "q3": values[0],
+                "max": values[0]}
+    q1, median, q3 = statistics.quantiles(values, n=4, method="inclusive")
+    return {"min": values[0], "q1": q1, "median": median, "q3": q3, "max": values[-1]}
+
+
+def sweep_once(runner, h, threads, runs):
+    """One `cosim-runner sweep` of `runs` runs of the default scenario on `threads` threads:
+    its own rate, and what the machine gave it: the process's CPU time (wait4), each worker's
+    busy, on-CPU and run-queue waiting time (the sweep's `workers:` line), the share of the
+    machine's CPU time the hypervisor stole meanwhile and the load average before."""
+    with tempfile.TemporaryDirectory() as out:
+        args = [runner, "sweep", "--repeat", str(runs), "--stop", repr(SWEEP_STOP), "--step",
+                repr(h), "--threads", str(threads), "--out", out, "--plant", PLANT,
+                "--controller", CONTROLLER]
+        load = os.getloadavg()
+        ticks = cpu_ticks()
+        children = resource.getrusage(resource.RUSAGE_CHILDREN)
+        started = time.perf_counter()
+        process = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                   text=True, cwd=ROOT)
+        text, errors = process.communicate()
+        wall = time.perf_counter() - started
+        usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = (usage.ru_utime + usage.ru_stime) - (children.ru_utime + children.ru_stime)
+        after = cpu_ticks()
+    # At 1e-3 s every run completes with the checks the sampling study expects to fail
+    # failing, and the sweep exits 1: a timing, not an error.
+    if process.returncode != 0 and "had checks expected to hold failing" not in errors:
+        raise RuntimeError(f"{' '.join(args)}: {errors}")
+    m = re.search(r"(\d+) runs on (\d+) threads in ([\d.]+) s \(([\d.]+) runs/s\)", text)
+    workers = [{"runs": int(w[0]), "busy_s": float(w[1]), "on_cpu_s": float(w[2]),
+                "waiting_s": float(w[3])}
+               for w in re.findall(r"(\d+) runs busy ([\d.]+) s \(on a CPU ([\d.]+) s, "
+                                   r"waiting for one ([\d.]+) s\)", text)]
+    seconds = float(m[3])
+    busy = sum(w["busy_s"] for w in workers)
+    return {"runs": int(m[1]), "threads": int(m[2]), "seconds": seconds,
+            "runs_per_second": float(m[4]), "wall_s": wall, "load_average_before": load,
+            "workers": workers,
+            # Of the workers' time from the sweep's start to its end: without work (waiting
+            # for another's last run), and runnable but waiting for a CPU.
+            "workers_idle_fraction": 1 - busy / (len(workers) * seconds) if workers else None,
+            "run_queue_wait_fraction":
+                sum(w["waiting_s"] for w in workers) / busy if busy else None,
+            "cpu_s_per_run": sum(w["on_cpu_s"] for w in workers) / int(m[1]) if workers else None,
+            # The process's whole CPU time over its wall time (start-up and summary included).
+            "cpu_s": cpu, "cores_used": cpu / wall,
+            "steal_fraction": (after[1] - ticks[1]) / max(after[0] - ticks[0], 1)}
+
+
 def sweep_benchmark(runner, h, full_runs):
     """Sweeps of the default scenario's full 10 s at step h: the speedup of all cores over one
-    from alternating rounds, then `full_runs` runs on all cores (none for 0)."""
-    def once(threads, runs):
-        with tempfile.TemporaryDirectory() as out:
-            args = [runner, "sweep", "--repeat", str(runs), "--stop", repr(SWEEP_STOP), "--step",
-                    repr(h), "--threads", str(threads), "--out", out, "--plant", PLANT,
-                    "--controller", CONTROLLER]
-            done = subprocess.run(args, capture_output=True, text=True, cwd=ROOT)
-            text = done.stdout
-        # At 1e-3 s every run completes with the checks the sampling study expects to fail
-        # failing, and the sweep exits 1: a timing, not an error.
-        if done.returncode != 0 and "had checks expected to hold failing" not in done.stderr:
-            raise RuntimeError(f"{' '.join(args)}: {done.stderr}")
-        m = re.search(r"(\d+) runs on (\d+) threads in ([\d.]+) s \(([\d.]+) runs/s\)", text)
-        return {"runs": int(m[1]), "threads": int(m[2]), "seconds": float(m[3]),
-                "runs_per_second": float(m[4])}
+    from SWEEP_ROUNDS alternating rounds of SWEEP_ROUND_RUNS[h] runs per thread, then
+    `full_runs` runs on all cores (none for 0)."""
     cores = os.cpu_count() or 1
-    # The speedup from rounds of one thread then every core, side by side (the load moves).
+    per_thread = SWEEP_ROUND_RUNS[h]
     rounds = []
-    for _ in range(SWEEP_ROUNDS):
-        single = once(1, SWEEP_ROUND_RUNS)
-        parallel = once(cores, SWEEP_ROUND_RUNS * cores)
+    for k in range(SWEEP_ROUNDS):
+        sides = [(1, per_thread), (cores, per_thread * cores)]
+        done = {threads: sweep_once(runner, h, threads, runs)
+                for threads, runs in (sides if k % 2 == 0 else sides[::-1])}
+        single, parallel = done[1], done[cores]
         rounds.append({"single_thread": single, "all_threads": parallel,
-                       "speedup": parallel["runs_per_second"] / single["runs_per_second"]})
-    full = once(cores, full_runs) if full_runs else None
+                       "single_thread_first": k % 2 == 0,
+                       "speedup": parallel["runs_per_second"] / single["runs_per_second"],
+                       # CPU time per run on one thread over that on every core: below 1 when
+                       # the cores slow each other (caches, memory, the host).
+                       "cpu_per_run_ratio": single["cpu_s_per_run"] / parallel["cpu_s_per_run"]
+                       if single["cpu_s_per_run"] and parallel["cpu_s_per_run"] else None})
+    full = sweep_once(runner, h, cores, full_runs) if full_runs else None
     single = statistics.median(r["single_thread"]["runs_per_second"] for r in rounds)
     every = statistics.median(r["all_threads"]["runs_per_second"] for r in rounds)
+    waited = [r for r in rounds
+              if any((s["run_queue_wait_fraction"] or 0) > SWEEP_WAIT_LIMIT
+                     for s in (r["single_thread"], r["all_threads"]))]
+    if full:
+        full["speedup_over_single_thread"] = full["runs_per_second"] / single
+        # The same against each round's one-thread rate.
+        full["speedup_over_single_thread_spread"] = spread(
+            [full["runs_per_second"] / r["single_thread"]["runs_per_second"] for r in rounds])
     return {"step_s": h, "stop_s": SWEEP_STOP, "cores": cores, "rounds": rounds,
+            "round_runs_per_thread": per_thread,
             "speedup": statistics.median(r["speedup"] for r in rounds),
+            "speedup_spread": spread([r["speedup"] for r in rounds]),
             "single_thread_runs_per_second": single,
+            "single_thread_runs_per_second_spread":
+                spread([r["single_thread"]["runs_per_second"] for r in rounds]),
             "all_threads_runs_per_second": every,
+            "all_threads_runs_per_second_spread":
+                spread([r["all_threads"]["runs_per_second"] for r in rounds]),
             # Runs per second per core: one thread on one core, and all threads over all cores.
             "runs_per_second_per_core": {"one_thread": single, "all_threads": every / cores},
+            "run_queue_wait_limit": SWEEP_WAIT_LIMIT,
+            "rounds_waiting_for_a_cpu": len(waited),
             "full": full}
 
 
@@ -264,10 +352,43 @@ def work_precision():
     return [json.loads(line) for line in text.splitlines() if line.startswith("{")]
 
 
+def print_sweeps(sweep, sweep_coarse):
+    """The sweep figures: rates, the median speedup of the rounds with its spread, the rounds
+    whose sweeps waited for a CPU, and the 1000-run timing."""
+    for s in (sweep_coarse, sweep):
+        r = s["speedup_spread"]
+        print(f"sweep at h = {s['step_s']:g}: 1 thread {s['single_thread_runs_per_second']:.2f} "
+              f"runs/s, all threads {s['all_threads_runs_per_second']:.2f} runs/s, median "
+              f"speedup {s['speedup']:.2f} of {len(s['rounds'])} rounds of "
+              f"{s['round_runs_per_thread']} runs per thread (min {r['min']:.2f}, quartiles "
+              f"{r['q1']:.2f} to {r['q3']:.2f}, max {r['max']:.2f}); "
+              f"{s['rounds_waiting_for_a_cpu']} rounds waited for a CPU more than "
+              f"{100 * s['run_queue_wait_limit']:.0f} %")
+    full = sweep["full"]
+    f = full["speedup_over_single_thread_spread"]
+    print(f"sweep: {full['runs']} runs of {SWEEP_STOP} s on {full['threads']} threads in "
+          f"{full['seconds']:.1f} s ({full['runs_per_second']:.2f} runs/s, "
+          f"{full['speedup_over_single_thread']:.2f} times the median one-thread rate, "
+          f"{f['min']:.2f} to {f['max']:.2f} against each round's; waited for a CPU "
+          f"{100 * full['run_queue_wait_fraction']:.1f} % of the time)")
+
+
 def main(argv):
     runner, results = os.path.abspath(argv[1]), argv[2]
+    if argv[3:] not in ([], ["--sweep-only"]):
+        raise SystemExit(f"unknown arguments {argv[3:]}; usage: {__doc__.split('Usage: ')[1]}")
     rounds = whole_rounds()
     before = machine()
+    if argv[3:] == ["--sweep-only"]:
+        sweep = sweep_benchmark(runner, 1e-4, SWEEP_RUNS)
+        sweep_coarse = sweep_benchmark(runner, 1e-3, 0)
+        with open(results, "w") as f:
+            json.dump({"machine_before": before, "machine_after": machine(), "sweep": sweep,
+                       "sweep_h1e-3": sweep_coarse}, f, indent=2)
+        print_sweeps(sweep, sweep_coarse)
+        print(f"load average before {before['load_average']}, after {machine()['load_average']}")
+        print(f"wrote {results}")
+        return
     with tempfile.TemporaryDirectory() as tmp:
         ssp = os.path.join(tmp, "bench.ssp")
         python_once("make-ssp", PLANT, CONTROLLER, ssp)
@@ -303,15 +424,7 @@ def main(argv):
               f"runner/native+verifier {counts['runner_over_native_verified']:.2f}")
     else:
         print(f"callgrind: {counts['skipped']}")
-    for s in (sweep_coarse,):
-        print(f"sweep at h = {s['step_s']:g}: 1 thread {s['single_thread_runs_per_second']:.2f} "
-              f"runs/s, all threads {s['all_threads_runs_per_second']:.2f} runs/s, median "
-              f"speedup {s['speedup']:.2f}")
-    full = sweep["full"]
-    print(f"sweep: 1 thread {sweep['single_thread_runs_per_second']:.2f} runs/s, all threads "
-          f"{sweep['all_threads_runs_per_second']:.2f} runs/s, median speedup "
-          f"{sweep['speedup']:.2f}; {full['runs']} runs of {SWEEP_STOP} s on {full['threads']} "
-          f"threads in {full['seconds']:.1f} s ({full['runs_per_second']:.2f} runs/s)")
+    print_sweeps(sweep, sweep_coarse)
     print(f"load average before {before['load_average']}, after {machine()['load_average']}")
     print(f"wrote {results} and bench/work_precision.svg")
 
