@@ -255,9 +255,10 @@ def spread(values):
 
 def sweep_once(runner, h, threads, runs):
     """One `cosim-runner sweep` of `runs` runs of the default scenario on `threads` threads:
-    its own rate, and what the machine gave it: the process's CPU time (wait4), each worker's
-    busy, on-CPU and run-queue waiting time (the sweep's `workers:` line), the share of the
-    machine's CPU time the hypervisor stole meanwhile and the load average before."""
+    its own rate, and what the machine gave it: the process's CPU time (getrusage of the
+    children; it is the only child to end meanwhile), each worker's busy, on-CPU and run-queue
+    waiting time (the sweep's `workers:` line), the share of the machine's CPU time the
+    hypervisor stole meanwhile, and the load average before."""
     with tempfile.TemporaryDirectory() as out:
         args = [runner, "sweep", "--repeat", str(runs), "--stop", repr(SWEEP_STOP), "--step",
                 repr(h), "--threads", str(threads), "--out", out, "--plant", PLANT,
@@ -306,10 +307,12 @@ def sweep_benchmark(runner, h, full_runs):
     per_thread = SWEEP_ROUND_RUNS[h]
     rounds = []
     for k in range(SWEEP_ROUNDS):
-        sides = [(1, per_thread), (cores, per_thread * cores)]
-        done = {threads: sweep_once(runner, h, threads, runs)
-                for threads, runs in (sides if k % 2 == 0 else sides[::-1])}
-        single, parallel = done[1], done[cores]
+        if k % 2 == 0:
+            single = sweep_once(runner, h, 1, per_thread)
+            parallel = sweep_once(runner, h, cores, per_thread * cores)
+        else:
+            parallel = sweep_once(runner, h, cores, per_thread * cores)
+            single = sweep_once(runner, h, 1, per_thread)
         rounds.append({"single_thread": single, "all_threads": parallel,
                        "single_thread_first": k % 2 == 0,
                        "speedup": parallel["runs_per_second"] / single["runs_per_second"],
@@ -328,6 +331,9 @@ def sweep_benchmark(runner, h, full_runs):
         # The same against each round's one-thread rate.
         full["speedup_over_single_thread_spread"] = spread(
             [full["runs_per_second"] / r["single_thread"]["runs_per_second"] for r in rounds])
+    # The speedup on the cores themselves: the rounds in which neither sweep waited for a CPU
+    # (none when every round did; the median of all rounds above is kept either way).
+    undisturbed = [r["speedup"] for r in rounds if r not in waited]
     return {"step_s": h, "stop_s": SWEEP_STOP, "cores": cores, "rounds": rounds,
             "round_runs_per_thread": per_thread,
             "speedup": statistics.median(r["speedup"] for r in rounds),
@@ -342,6 +348,9 @@ def sweep_benchmark(runner, h, full_runs):
             "runs_per_second_per_core": {"one_thread": single, "all_threads": every / cores},
             "run_queue_wait_limit": SWEEP_WAIT_LIMIT,
             "rounds_waiting_for_a_cpu": len(waited),
+            "speedup_of_rounds_with_their_cores":
+                {"rounds": len(undisturbed), "speedup": statistics.median(undisturbed),
+                 "spread": spread(undisturbed)} if undisturbed else None,
             "full": full}
 
 
@@ -364,6 +373,10 @@ def print_sweeps(sweep, sweep_coarse):
               f"{r['q1']:.2f} to {r['q3']:.2f}, max {r['max']:.2f}); "
               f"{s['rounds_waiting_for_a_cpu']} rounds waited for a CPU more than "
               f"{100 * s['run_queue_wait_limit']:.0f} %")
+        u = s["speedup_of_rounds_with_their_cores"]
+        if u:
+            print(f"  the {u['rounds']} rounds that had their cores: median speedup "
+                  f"{u['speedup']:.2f} (min {u['spread']['min']:.2f}, max {u['spread']['max']:.2f})")
     full = sweep["full"]
     f = full["speedup_over_single_thread_spread"]
     print(f"sweep: {full['runs']} runs of {SWEEP_STOP} s on {full['threads']} threads in "
