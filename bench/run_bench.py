@@ -293,10 +293,36 @@ def sweep_once(runner, h, threads, runs):
             "workers_idle_fraction": 1 - busy / (len(workers) * seconds) if workers else None,
             "run_queue_wait_fraction":
                 sum(w["waiting_s"] for w in workers) / busy if busy else None,
+            # Neither on a CPU nor waiting for one: blocked (files, the FMUs' folders).
+            "blocked_fraction":
+                1 - sum(w["on_cpu_s"] + w["waiting_s"] for w in workers) / busy if busy else None,
             "cpu_s_per_run": sum(w["on_cpu_s"] for w in workers) / int(m[1]) if workers else None,
             # The process's whole CPU time over its wall time (start-up and summary included).
             "cpu_s": cpu, "cores_used": cpu / wall,
             "steal_fraction": (after[1] - ticks[1]) / max(after[0] - ticks[0], 1)}
+
+
+def speedup_factors(single, parallel, cores):
+    """A round's speedup as the product of what made it (None without the workers' accounts):
+    speedup = cores * cpu_per_run_ratio * workers_busy_ratio * on_cpu_ratio, where
+    cpu_per_run_ratio is the CPU time per run on one thread over that on every core (the cores
+    and the host slowing each other), workers_busy_ratio is (1 - idle) of every core over that
+    of one thread (the program: a worker without work at the end), and on_cpu_ratio is
+    (1 - waiting - blocked) of every core over that of one thread (the machine's other sessions
+    on the run queue, and the program's files). It is an identity of these definitions: the
+    product equals the measured speedup up to the rounding of the printed times."""
+    sides = (single, parallel)
+    if any(s["cpu_s_per_run"] is None for s in sides):
+        return None
+    busy = [1 - s["workers_idle_fraction"] for s in sides]
+    on_cpu = [1 - s["run_queue_wait_fraction"] - s["blocked_fraction"] for s in sides]
+    factors = {"cores": cores,
+               "cpu_per_run_ratio": single["cpu_s_per_run"] / parallel["cpu_s_per_run"],
+               "workers_busy_ratio": busy[1] / busy[0],
+               "on_cpu_ratio": on_cpu[1] / on_cpu[0]}
+    factors["product"] = (cores * factors["cpu_per_run_ratio"] * factors["workers_busy_ratio"]
+                          * factors["on_cpu_ratio"])
+    return factors
 
 
 def sweep_benchmark(runner, h, full_runs):
@@ -319,7 +345,8 @@ def sweep_benchmark(runner, h, full_runs):
                        # CPU time per run on one thread over that on every core: below 1 when
                        # the cores slow each other (caches, memory, the host).
                        "cpu_per_run_ratio": single["cpu_s_per_run"] / parallel["cpu_s_per_run"]
-                       if single["cpu_s_per_run"] and parallel["cpu_s_per_run"] else None})
+                       if single["cpu_s_per_run"] and parallel["cpu_s_per_run"] else None,
+                       "speedup_factors": speedup_factors(single, parallel, cores)})
     full = sweep_once(runner, h, cores, full_runs) if full_runs else None
     single = statistics.median(r["single_thread"]["runs_per_second"] for r in rounds)
     every = statistics.median(r["all_threads"]["runs_per_second"] for r in rounds)
@@ -348,6 +375,11 @@ def sweep_benchmark(runner, h, full_runs):
             "runs_per_second_per_core": {"one_thread": single, "all_threads": every / cores},
             "run_queue_wait_limit": SWEEP_WAIT_LIMIT,
             "rounds_waiting_for_a_cpu": len(waited),
+            # Each factor's median over the rounds (see speedup_factors).
+            "speedup_factors_median": {
+                k: statistics.median(r["speedup_factors"][k] for r in rounds)
+                for k in ("cpu_per_run_ratio", "workers_busy_ratio", "on_cpu_ratio")}
+            if all(r["speedup_factors"] for r in rounds) else None,
             "speedup_of_rounds_with_their_cores":
                 {"rounds": len(undisturbed), "speedup": statistics.median(undisturbed),
                  "spread": spread(undisturbed)} if undisturbed else None,
@@ -373,6 +405,10 @@ def print_sweeps(sweep, sweep_coarse):
               f"{r['q1']:.2f} to {r['q3']:.2f}, max {r['max']:.2f}); "
               f"{s['rounds_waiting_for_a_cpu']} rounds waited for a CPU more than "
               f"{100 * s['run_queue_wait_limit']:.0f} %")
+        m = s["speedup_factors_median"]
+        if m:
+            print(f"  median factors: CPU per run, one thread over all {m['cpu_per_run_ratio']:.3f}; "
+                  f"workers busy {m['workers_busy_ratio']:.4f}; on a CPU {m['on_cpu_ratio']:.3f}")
         u = s["speedup_of_rounds_with_their_cores"]
         if u:
             print(f"  the {u['rounds']} rounds that had their cores: median speedup "
