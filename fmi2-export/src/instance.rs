@@ -670,8 +670,26 @@ impl Instance {
 
     /// `fmi2GetReal`: one call of [`VariableAccess::get_reals`](crate::VariableAccess::get_reals); the independent variable reads as the
     /// current communication point.
+    ///
+    /// The passing path, with the array of the call before, is [`Remembered::read_in_place`]
+    /// (without an independent variable, which the layer answers itself); everything else,
+    /// its checks made again, is [`Self::get_real_checked`].
     #[inline]
     pub fn get_real(&mut self, vrs: &[ValueReference], out: &mut [f64]) -> Outcome {
+        if self.independent.is_none()
+            && self
+                .real_reads
+                .read_in_place(self.progress.state, vrs, &self.model, out)
+        {
+            return Ok(());
+        }
+        self.get_real_checked(vrs, out)
+    }
+
+    /// [`Self::get_real`] with the checks of [`Self::check_readable`] and the read by the plan
+    /// or the model.
+    #[inline(never)]
+    fn get_real_checked(&mut self, vrs: &[ValueReference], out: &mut [f64]) -> Outcome {
         self.check_readable(vrs, BaseType::Real)?;
         match self.independent {
             Some(time) if vrs.contains(&time) => {
@@ -717,8 +735,25 @@ impl Instance {
 
     /// `fmi2SetReal`: non-finite values and values outside `min`/`max` are refused; then one
     /// call of [`VariableAccess::set_reals`](crate::VariableAccess::set_reals).
+    ///
+    /// The passing path, with the array of the call before, is [`Remembered::write_in_place`];
+    /// everything else, its checks made again, is [`Self::set_real_checked`].
     #[inline]
     pub fn set_real(&mut self, vrs: &[ValueReference], values: &[f64]) -> Outcome {
+        if self
+            .real_writes
+            .write_in_place(self.progress.state, vrs, &mut self.model, values)
+        {
+            self.progress.needs_initialize = true;
+            return Ok(());
+        }
+        self.set_real_checked(vrs, values)
+    }
+
+    /// [`Self::set_real`] with the checks of [`Self::check_settable`] and the writes by the
+    /// plan or the model.
+    #[inline(never)]
+    fn set_real_checked(&mut self, vrs: &[ValueReference], values: &[f64]) -> Outcome {
         self.check_settable(vrs, values, BaseType::Real, check_real, |v| v)?;
         let result = match self.real_writes.plan() {
             Some(plan) => plan

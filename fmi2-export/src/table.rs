@@ -278,9 +278,18 @@ pub struct RealPlan {
     /// Whether `fields` are the whole array, value `k` at entry `k` (no blocks, no accessors):
     /// then each value is one load and one store, without a look at its index.
     only_fields: bool,
-    /// Whether the plan is one block that is the whole array (no single fields, no
+    /// The one block that is the whole array, if the plan is that (no single fields, no
     /// accessors): then a Get or Set is one copy, without the loop over the blocks.
-    one_block: bool,
+    whole: WholeBlock,
+}
+
+/// The block of a [`RealPlan`] that is its whole array: `len` fields from byte `offset`, or
+/// `len` 0 when the plan is not one block (a block has at least four fields). Tested with one
+/// comparison of `len` against the length of the array.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct WholeBlock {
+    len: u32,
+    offset: u32,
 }
 
 impl RealPlan {
@@ -334,8 +343,12 @@ impl RealPlan {
             .collect();
         let only_fields =
             (0u32..).zip(&fields).all(|(k, &(at, _))| at == k) && fields.len() == positions.len();
-        let one_block =
-            matches!(blocks[..], [Block { at: 0, len, .. }] if len as usize == positions.len());
+        let whole = match blocks[..] {
+            [Block { offset, at: 0, len }] if len as usize == positions.len() => {
+                WholeBlock { len, offset }
+            }
+            _ => WholeBlock { len: 0, offset: 0 },
+        };
         Some(RealPlan {
             model: TypeId::of::<M>(),
             writes,
@@ -343,7 +356,7 @@ impl RealPlan {
             fields,
             accessors,
             only_fields,
-            one_block,
+            whole,
         })
     }
 
@@ -394,6 +407,82 @@ impl RealPlan {
         Some(unsafe { self.read_fields(base, out) })
     }
 
+    /// Reads the `N` values of a plan for an array of `N` in place from the model behind
+    /// `model` into `out`, when the plan was made for the model's type and its layout is one
+    /// block of `N` fields or `N` single fields: a copy of a length known at compile time,
+    /// moves without a call (to `memcpy`) and without a loop. `false`, with nothing read, for
+    /// any other plan (then [`Self::read_in_place`] or the model reads it).
+    #[inline(always)]
+    pub fn read_array_in_place<const N: usize>(
+        &self,
+        model: &ModelBox,
+        out: &mut [f64; N],
+    ) -> bool {
+        if model.type_id() != self.model {
+            return false;
+        }
+        let base = std::ptr::from_ref::<dyn Model>(&**model).cast::<u8>();
+        if self.whole.len as usize == N {
+            // SAFETY: by the contract of `new` for the model's type (checked above), the
+            // whole block is `len = N` consecutive f64 fields of the model at `base`.
+            *out = unsafe {
+                base.add(self.whole.offset as usize)
+                    .cast::<[f64; N]>()
+                    .read()
+            };
+            return true;
+        }
+        match <&[(u32, u32); N]>::try_from(&self.fields[..]) {
+            Ok(fields) if self.only_fields => {
+                for (slot, &(_, offset)) in out.iter_mut().zip(fields) {
+                    // SAFETY: by the contract of `new` for the model's type, an f64 field of
+                    // the model at `base`.
+                    *slot = unsafe { base.add(offset as usize).cast::<f64>().read() };
+                }
+                true
+            }
+            _ => false,
+        }
+    }
+
+    /// Writes the `N` values of `values` in place into the model behind `model` by a plan made
+    /// for writing an array of `N`, as [`Self::read_array_in_place`] reads; `false`, with
+    /// nothing written, for any other plan (then [`Self::write_in_place`] or the model writes
+    /// them).
+    #[inline(always)]
+    pub fn write_array_in_place<const N: usize>(
+        &self,
+        model: &mut ModelBox,
+        values: &[f64; N],
+    ) -> bool {
+        if !self.writes || model.type_id() != self.model {
+            return false;
+        }
+        let base = std::ptr::from_mut::<dyn Model>(&mut **model).cast::<u8>();
+        if self.whole.len as usize == N {
+            // SAFETY: by the contract of `new` for the model's type with `writes` (both
+            // checked above), the whole block is `len = N` consecutive writable f64 fields of
+            // the model at `base`, which comes from the unique reference.
+            unsafe {
+                base.add(self.whole.offset as usize)
+                    .cast::<[f64; N]>()
+                    .write(*values)
+            };
+            return true;
+        }
+        match <&[(u32, u32); N]>::try_from(&self.fields[..]) {
+            Ok(fields) if self.only_fields => {
+                for (&value, &(_, offset)) in values.iter().zip(fields) {
+                    // SAFETY: by the contract of `new` for the model's type with `writes`, a
+                    // writable f64 field of the model at `base`.
+                    unsafe { base.add(offset as usize).cast::<f64>().write(value) };
+                }
+                true
+            }
+            _ => false,
+        }
+    }
+
     /// The fields and blocks of [`Self::read`].
     ///
     /// # Safety
@@ -411,11 +500,12 @@ impl RealPlan {
             }
             return Ok(());
         }
-        if let (true, [Block { offset, len, .. }]) = (self.one_block, &self.blocks[..]) {
-            let slots = out.get_mut(..*len as usize).ok_or(0usize)?;
+        if self.whole.len != 0 {
+            let WholeBlock { len, offset } = self.whole;
+            let slots = out.get_mut(..len as usize).ok_or(0usize)?;
             // SAFETY: as for the blocks below, the whole array.
             let fields = unsafe {
-                std::slice::from_raw_parts(base.add(*offset as usize).cast::<f64>(), slots.len())
+                std::slice::from_raw_parts(base.add(offset as usize).cast::<f64>(), slots.len())
             };
             slots.copy_from_slice(fields);
             return Ok(());
@@ -504,14 +594,12 @@ impl RealPlan {
             }
             return Ok(());
         }
-        if let (true, [Block { offset, len, .. }]) = (self.one_block, &self.blocks[..]) {
-            let given = values.get(..*len as usize).ok_or(0usize)?;
+        if self.whole.len != 0 {
+            let WholeBlock { len, offset } = self.whole;
+            let given = values.get(..len as usize).ok_or(0usize)?;
             // SAFETY: as for the blocks below, the whole array.
             let fields = unsafe {
-                std::slice::from_raw_parts_mut(
-                    base.add(*offset as usize).cast::<f64>(),
-                    given.len(),
-                )
+                std::slice::from_raw_parts_mut(base.add(offset as usize).cast::<f64>(), given.len())
             };
             fields.copy_from_slice(given);
             return Ok(());

@@ -5,7 +5,9 @@
 //! Beside each position it keeps the variable's [`Access`]: what the fast path of Get and Set
 //! checks, precomputed from the rules of [`crate::fsm`] so that the two cannot disagree.
 
-use crate::definition::{BaseType, ValueReference, Variable, VariableAccess, VariableType};
+use crate::definition::{
+    BaseType, ModelBox, ValueReference, Variable, VariableAccess, VariableType,
+};
 use crate::fsm::{check_get, check_set, Call, FsmState};
 use crate::table::RealPlan;
 
@@ -396,6 +398,87 @@ impl Remembered {
         self.forget_and_take(index, model, vrs, true);
         self.passes_in = real_states(index.settable_mask(vrs, &mut self.bounds), Call::SetReal);
         self.unbounded = self.bounds.iter().all(|b| *b == Bounds::FINITE);
+    }
+
+    /// The passing path of a `fmi2GetReal` of `vrs` into `out` in `state`, all in one jump
+    /// on the length: when `vrs` has the remembered contents (compared), a Get of them passes
+    /// every check in `state` (the bit of [`Self::read_states`]) and the plan reads the whole
+    /// array in place ([`RealPlan::read_array_in_place`]), the values are read and the answer
+    /// is `true`. `false`, with nothing read and nothing remembered, in every other case: then
+    /// [`Self::read_states`] and [`Self::plan`] decide, with their checks made again.
+    #[inline(always)]
+    pub fn read_in_place(
+        &self,
+        state: FsmState,
+        vrs: &[ValueReference],
+        model: &ModelBox,
+        out: &mut [f64],
+    ) -> bool {
+        let Some(plan) = &self.plan else {
+            return false;
+        };
+        if self.passes_in & state.bit() == 0 || self.vrs.len() != vrs.len() {
+            return false;
+        }
+        with_length!(vrs, self.read_array(plan, vrs, model, out), false)
+    }
+
+    /// [`Self::read_in_place`] for an array of `N`.
+    #[inline(always)]
+    fn read_array<const N: usize>(
+        &self,
+        plan: &RealPlan,
+        vrs: &[ValueReference; N],
+        model: &ModelBox,
+        out: &mut [f64],
+    ) -> bool {
+        let Ok(out) = <&mut [f64; N]>::try_from(out) else {
+            return false;
+        };
+        equal_in_lanes(vrs, &self.vrs) && plan.read_array_in_place(model, out)
+    }
+
+    /// The passing path of a `fmi2SetReal` of `values` to `vrs` in `state`, as
+    /// [`Self::read_in_place`]: when `vrs` has the remembered contents, a Set of them passes
+    /// every check in `state` but the values' ([`Self::write_states`]), every value passes its
+    /// check ([`ValueCheck::accepts`]) and the plan writes the whole array in place
+    /// ([`RealPlan::write_array_in_place`]), the values are written and the answer is `true`;
+    /// `false`, with nothing written, otherwise.
+    #[inline(always)]
+    pub fn write_in_place(
+        &self,
+        state: FsmState,
+        vrs: &[ValueReference],
+        model: &mut ModelBox,
+        values: &[f64],
+    ) -> bool {
+        let Some(plan) = &self.plan else {
+            return false;
+        };
+        if self.passes_in & state.bit() == 0 || self.vrs.len() != vrs.len() {
+            return false;
+        }
+        with_length!(vrs, self.write_array(plan, vrs, model, values), false)
+    }
+
+    /// [`Self::write_in_place`] for an array of `N`.
+    #[inline(always)]
+    fn write_array<const N: usize>(
+        &self,
+        plan: &RealPlan,
+        vrs: &[ValueReference; N],
+        model: &mut ModelBox,
+        values: &[f64],
+    ) -> bool {
+        let Ok(values) = <&[f64; N]>::try_from(values) else {
+            return false;
+        };
+        let accepted = if self.unbounded {
+            finite_in_lanes(values, |x| x)
+        } else {
+            ValueCheck::Within(&self.bounds).accepts(values, |x| x)
+        };
+        equal_in_lanes(vrs, &self.vrs) && accepted && plan.write_array_in_place(model, values)
     }
 
     /// The plan of the remembered array, if every one of its values has an accessor. Only
