@@ -1037,7 +1037,7 @@ mod tests {
         model: Chain;
         GAIN = 0: real_parameter("gain", 1.0, None, "Gain") => stored(gain);
         X_1 = 1: real_input("x[1]", 0.0, None, "x 1") => stored(x[0]);
-        X_2 = 2: real_input("x[2]", 0.0, None, "x 2") => stored(x[1]);
+        X_2 = 2: real_input("x[2]", 0.0, None, "x 2").with_range(-10.0, 10.0) => stored(x[1]);
         X_3 = 3: real_input("x[3]", 0.0, None, "x 3") => stored(x[2]);
         X_4 = 4: real_input("x[4]", 0.0, None, "x 4") => stored(x[3]);
         X_5 = 5: real_input("x[5]", 0.0, None, "x 5") => stored(x[4]);
@@ -1180,6 +1180,121 @@ mod tests {
             (restored.gain, restored.x),
             (0.5, [1.0, 2.0, 3.0, 4.0, 5.0, 6.0])
         );
+    }
+
+    #[test]
+    fn a_copy_of_known_length_reads_and_writes_a_whole_block_or_single_fields_only() {
+        let mut model = ModelBox::new(Box::new(Chain::default()));
+        let chain = Chain::default();
+        let block = positions(&chain, &[1, 2, 3, 4, 5, 6]);
+        let (write, read) = (
+            model.real_plan(&block, true).expect("a plan"),
+            model.real_plan(&block, false).expect("a plan"),
+        );
+        let values = [1.5, -2.0, 3.0, 4.0, 5.0, 6.0];
+        assert!(
+            !write.write_array_in_place(&mut model, &[7.0; 5]),
+            "5 of a 6-block"
+        );
+        assert!(
+            !read.write_array_in_place(&mut model, &values),
+            "made for reading"
+        );
+        let mut out = [9.0; 6];
+        assert!(read.read_array_in_place(&model, &mut out));
+        assert_eq!(out, [0.0; 6], "nothing written");
+        assert!(write.write_array_in_place(&mut model, &values));
+        assert!(
+            !read.read_array_in_place(&model, &mut [0.0; 7]),
+            "7 of a 6-block"
+        );
+        assert!(read.read_array_in_place(&model, &mut out));
+        assert_eq!(out, values);
+        // Single fields, in the order of the array.
+        let fields = positions(&chain, &[0, 3, 1]);
+        let write = model.real_plan(&fields, true).expect("a plan");
+        assert_eq!(write.pieces(), (0, 3, 0));
+        assert!(
+            !write.write_array_in_place(&mut model, &[0.25, 8.0]),
+            "2 of 3"
+        );
+        assert!(write.write_array_in_place(&mut model, &[0.25, 8.0, -1.0]));
+        let mut three = [0.0; 3];
+        let read = model.real_plan(&fields, false).expect("a plan");
+        assert!(read.read_array_in_place(&model, &mut three));
+        assert_eq!(three, [0.25, 8.0, -1.0]);
+        let mut all = [0.0; 6];
+        assert!(model
+            .real_plan(&block, false)
+            .expect("a plan")
+            .read_array_in_place(&model, &mut all));
+        assert_eq!(all, [-1.0, -2.0, 8.0, 4.0, 5.0, 6.0]);
+        // Blocks and fields together, an accessor, another model type: not copied.
+        let mixed = model
+            .real_plan(&positions(&chain, &[0, 1, 2, 3, 4]), false)
+            .expect("a plan");
+        assert_eq!(mixed.pieces(), (1, 1, 0));
+        assert!(!mixed.read_array_in_place(&model, &mut [0.0; 5]));
+        let sum = model
+            .real_plan(&positions(&chain, &[7, 1]), false)
+            .expect("a plan");
+        assert!(!sum.read_array_in_place(&model, &mut [0.0; 2]));
+        let other_plan = Other::default().real_plan(&[0, 1], true).expect("a plan");
+        assert!(!other_plan.write_array_in_place(&mut model, &[9.0, 9.0]));
+        assert!(!other_plan.read_array_in_place(&model, &mut [0.0; 2]));
+        assert_eq!(model.get_real(vr::GAIN), Some(0.25), "not written");
+    }
+
+    #[test]
+    fn the_passing_path_of_a_remembered_array_passes_and_copies_exactly_what_the_checks_do() {
+        use crate::fsm::FsmState;
+        use crate::vr_index::{Remembered, VariableIndex};
+        let index = VariableIndex::new(VARIABLES);
+        let mut model = ModelBox::new(Box::new(Chain::default()));
+        let specials = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 10.5, -10.0, 0.5];
+        // A whole block, single fields, a block and a field, a computed output.
+        let arrays: [&[ValueReference]; 4] = [&[1, 2, 3, 4, 5, 6], &[0, 3], &[0, 1, 2, 3, 4], &[7]];
+        for vrs in arrays {
+            let copied = vrs.len() != 5 && vrs != [7];
+            let (mut reads, mut writes) = (Remembered::reads(), Remembered::writes());
+            for state in FsmState::ALL {
+                for (k, &special) in specials.iter().enumerate() {
+                    let mut values: Vec<f64> = (0..vrs.len()).map(|i| i as f64 + 0.5).collect();
+                    let at = k % vrs.len();
+                    values[at] = special;
+                    let (states, check) = writes.write_states(&index, &*model, vrs);
+                    let passes = states & state.bit() != 0 && check.accepts(&values, |x| x);
+                    let before: Vec<f64> = vrs.iter().filter_map(|&v| model.get_real(v)).collect();
+                    let written = writes.write_in_place(state, vrs, &mut model, &values);
+                    assert_eq!(written, passes && copied, "{vrs:?} {values:?} in {state:?}");
+                    let after: Vec<f64> = vrs.iter().filter_map(|&v| model.get_real(v)).collect();
+                    if written {
+                        assert_eq!(after, values, "{vrs:?}");
+                    } else {
+                        assert_eq!(after, before, "nothing written: {vrs:?}");
+                    }
+                    // Another array of the same length, and values of another length.
+                    let mut other = vrs.to_vec();
+                    other[at] = 100;
+                    assert!(!writes.write_in_place(state, &other, &mut model, &values));
+                    assert!(!writes.write_in_place(state, vrs, &mut model, &values[1..]));
+                }
+                let readable = reads.read_states(&index, &*model, vrs) & state.bit() != 0;
+                let mut expected = vec![0.0; vrs.len()];
+                assert_eq!(model.get_reals(vrs, &mut expected), Ok(()));
+                let mut out = vec![-7.0; vrs.len()];
+                let read = reads.read_in_place(state, vrs, &model, &mut out);
+                assert_eq!(read, readable && copied, "{vrs:?} in {state:?}");
+                if read {
+                    assert_eq!(out, expected, "{vrs:?}");
+                } else {
+                    assert!(out.iter().all(|&x| x == -7.0), "nothing read: {vrs:?}");
+                }
+                let mut other = vrs.to_vec();
+                other[0] = 100;
+                assert!(!reads.read_in_place(state, &other, &model, &mut out));
+            }
+        }
     }
 
     #[test]
