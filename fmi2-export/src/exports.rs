@@ -41,6 +41,7 @@ use crate::instance::{Instance, Outcome, Refusal};
 use crate::logging::{self, category_of, Logger, LOG_STATUS_ERROR, LOG_STATUS_FATAL};
 use crate::sys::*;
 use crate::uri::resource_path;
+use crate::vr_index::UNROLLED;
 
 /// The text of a panic payload.
 fn panic_text(payload: &(dyn Any + Send)) -> String {
@@ -188,6 +189,15 @@ pub(crate) unsafe fn output<'a, T>(ptr: *mut T, n: usize, name: &str) -> Outcome
 #[inline(always)]
 fn plain_length<A, B>(n: usize) -> bool {
     n.wrapping_sub(1) < isize::MAX as usize / size_of::<A>().max(size_of::<B>()).max(1)
+}
+
+/// Whether the arrays of a Get or Set of `n` values are those of its passing path: `n` from 1
+/// to [`UNROLLED`] (whose elements fit in a slice) and neither pointer NULL; everything else
+/// goes to [`get_arrays`] or [`set_arrays`]. One test of the length, which the jump on it in
+/// [`Remembered::read_in_place`](crate::vr_index::Remembered::read_in_place) shares.
+#[inline(always)]
+fn short_arrays<T>(vr: *const fmi2ValueReference, n: usize, value: *const T) -> bool {
+    n.wrapping_sub(1) < UNROLLED && !vr.is_null() && !value.is_null()
 }
 
 /// The value-reference and value arrays of a Get of `n` values (`vr` read, `value` written):
@@ -595,13 +605,37 @@ pub unsafe extern "C" fn fmi2GetReal(
     value: *mut fmi2Real,
 ) -> fmi2Status {
     // SAFETY: `c` is NULL or a live instance (module docs, `# Safety`); `vr` and `value` hold `nvr`
-    // elements each, which `get_arrays` needs.
+    // elements each, which `from_raw_parts` (for a short array) and `get_arrays` need.
     unsafe {
         guard(c, "fmi2GetReal", |i| {
-            let (vrs, values) = get_arrays(vr, nvr, value)?;
-            i.get_real(vrs, values)
+            if short_arrays(vr, nvr, value.cast_const())
+                && i.get_real_in_place(
+                    std::slice::from_raw_parts(vr, nvr),
+                    std::slice::from_raw_parts_mut(value, nvr),
+                )
+            {
+                return Ok(());
+            }
+            get_real_checked(i, vr, nvr, value)
         })
     }
+}
+
+/// `fmi2GetReal` but for its passing path: the checks of the arrays, then
+/// [`Instance::get_real_checked`].
+///
+/// # Safety
+/// As for [`fmi2GetReal`].
+#[inline(never)]
+unsafe fn get_real_checked(
+    i: &mut Instance,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Real,
+) -> Outcome {
+    // SAFETY: `vr` and `value` hold `nvr` elements each, which `get_arrays` needs.
+    let (vrs, values) = unsafe { get_arrays(vr, nvr, value)? };
+    i.get_real_checked(vrs, values)
 }
 
 /// `fmi2GetInteger`.
@@ -680,13 +714,37 @@ pub unsafe extern "C" fn fmi2SetReal(
     value: *const fmi2Real,
 ) -> fmi2Status {
     // SAFETY: `c` is NULL or a live instance (module docs, `# Safety`); `vr` and `value` hold `nvr`
-    // elements each, which `set_arrays` needs.
+    // elements each, which `from_raw_parts` (for a short array) and `set_arrays` need.
     unsafe {
         guard(c, "fmi2SetReal", |i| {
-            let (vrs, values) = set_arrays(vr, nvr, value)?;
-            i.set_real(vrs, values)
+            if short_arrays(vr, nvr, value)
+                && i.set_real_in_place(
+                    std::slice::from_raw_parts(vr, nvr),
+                    std::slice::from_raw_parts(value, nvr),
+                )
+            {
+                return Ok(());
+            }
+            set_real_checked(i, vr, nvr, value)
         })
     }
+}
+
+/// `fmi2SetReal` but for its passing path: the checks of the arrays, then
+/// [`Instance::set_real_checked`].
+///
+/// # Safety
+/// As for [`fmi2SetReal`].
+#[inline(never)]
+unsafe fn set_real_checked(
+    i: &mut Instance,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Real,
+) -> Outcome {
+    // SAFETY: `vr` and `value` hold `nvr` elements each, which `set_arrays` needs.
+    let (vrs, values) = unsafe { set_arrays(vr, nvr, value)? };
+    i.set_real_checked(vrs, values)
 }
 
 /// `fmi2SetInteger`.

@@ -676,20 +676,26 @@ impl Instance {
     /// its checks made again, is [`Self::get_real_checked`].
     #[inline]
     pub fn get_real(&mut self, vrs: &[ValueReference], out: &mut [f64]) -> Outcome {
-        if self.independent.is_none()
-            && self
-                .real_reads
-                .read_in_place(self.progress.state, vrs, &self.model, out)
-        {
+        if self.get_real_in_place(vrs, out) {
             return Ok(());
         }
         self.get_real_checked(vrs, out)
     }
 
+    /// The passing path of [`Self::get_real`]: `true` when it has read the values, `false`
+    /// (nothing read) for [`Self::get_real_checked`].
+    #[inline(always)]
+    pub(crate) fn get_real_in_place(&self, vrs: &[ValueReference], out: &mut [f64]) -> bool {
+        self.independent.is_none()
+            && self
+                .real_reads
+                .read_in_place(self.progress.state, vrs, &self.model, out)
+    }
+
     /// [`Self::get_real`] with the checks of [`Self::check_readable`] and the read by the plan
     /// or the model.
     #[inline(never)]
-    fn get_real_checked(&mut self, vrs: &[ValueReference], out: &mut [f64]) -> Outcome {
+    pub(crate) fn get_real_checked(&mut self, vrs: &[ValueReference], out: &mut [f64]) -> Outcome {
         self.check_readable(vrs, BaseType::Real)?;
         match self.independent {
             Some(time) if vrs.contains(&time) => {
@@ -740,20 +746,30 @@ impl Instance {
     /// everything else, its checks made again, is [`Self::set_real_checked`].
     #[inline]
     pub fn set_real(&mut self, vrs: &[ValueReference], values: &[f64]) -> Outcome {
-        if self
-            .real_writes
-            .write_in_place(self.progress.state, vrs, &mut self.model, values)
-        {
-            self.progress.needs_initialize = true;
+        if self.set_real_in_place(vrs, values) {
             return Ok(());
         }
         self.set_real_checked(vrs, values)
     }
 
+    /// The passing path of [`Self::set_real`]: `true` when it has set the values (and, as any
+    /// Set, asked for a new initialization), `false` (nothing written) for
+    /// [`Self::set_real_checked`].
+    #[inline(always)]
+    pub(crate) fn set_real_in_place(&mut self, vrs: &[ValueReference], values: &[f64]) -> bool {
+        let written =
+            self.real_writes
+                .write_in_place(self.progress.state, vrs, &mut self.model, values);
+        if written {
+            self.progress.needs_initialize = true;
+        }
+        written
+    }
+
     /// [`Self::set_real`] with the checks of [`Self::check_settable`] and the writes by the
     /// plan or the model.
     #[inline(never)]
-    fn set_real_checked(&mut self, vrs: &[ValueReference], values: &[f64]) -> Outcome {
+    pub(crate) fn set_real_checked(&mut self, vrs: &[ValueReference], values: &[f64]) -> Outcome {
         self.check_settable(vrs, values, BaseType::Real, check_real, |v| v)?;
         let result = match self.real_writes.plan() {
             Some(plan) => plan

@@ -206,20 +206,37 @@ macro_rules! with_length {
 
 /// Whether every one of the `N` values is finite: the `x - x` sum of [`ValueCheck::accepts`]
 /// in two lanes (values `0, 2, 4, ...` and `1, 3, 5, ...`), which the compiler packs into one
-/// register each pair; the lanes' sum is 0 exactly when every value is finite.
+/// register each pair; the lanes' sum is 0 exactly when every value is finite. The lanes
+/// start with the first pair (not with zeros, which the compiler must add: `0 + x` is not `x`
+/// for `x = -0`), and an odd last value is added to the lanes' sum.
 #[inline(always)]
 #[allow(clippy::eq_op)] // `x - x` is the finiteness test, not a zero
 fn finite_in_lanes<T: Copy, const N: usize>(values: &[T; N], as_f64: impl Fn(T) -> f64) -> bool {
-    let mut lanes = [0.0f64; 2];
-    for (k, &value) in values.iter().enumerate() {
-        let x = as_f64(value);
-        lanes[k % 2] += x - x;
+    let difference = |value: &T| {
+        let x = as_f64(*value);
+        x - x
+    };
+    let pairs = values.chunks_exact(2);
+    let last = pairs.remainder();
+    let mut pairs = pairs.map(|pair| [difference(&pair[0]), difference(&pair[1])]);
+    let Some(mut lanes) = pairs.next() else {
+        return last.iter().all(|value| difference(value) == 0.0);
+    };
+    for [even, odd] in pairs {
+        lanes[0] += even;
+        lanes[1] += odd;
     }
-    lanes[0] + lanes[1] == 0.0
+    last.iter()
+        .fold(lanes[0] + lanes[1], |sum, value| sum + difference(value))
+        == 0.0
 }
 
-/// Whether `remembered` holds the `N` value references of `asked`: the differences of all positions
-/// OR-ed together (no branch per position, and no call; the compiler compares four at a time).
+/// Whether `remembered` holds the `N` value references of `asked`: the differences of the
+/// positions up to the last multiple of four OR-ed together (no branch per position, and no
+/// call; the compiler compares four at a time), and, when `N` is no multiple of four, the last
+/// four positions compared as one 16-byte block (overlapping the ones before), so that an
+/// array of 11 is three comparisons of four. Arrays of fewer than four are compared value by
+/// value.
 #[inline(always)]
 fn equal_in_lanes<const N: usize>(
     asked: &[ValueReference; N],
@@ -228,11 +245,12 @@ fn equal_in_lanes<const N: usize>(
     let Ok(remembered) = <&[ValueReference; N]>::try_from(remembered) else {
         return false;
     };
-    remembered
+    let fours = if N < 4 { N } else { N - N % 4 };
+    let differ = remembered[..fours]
         .iter()
-        .zip(asked)
-        .fold(0, |differ, (a, b)| differ | (a ^ b))
-        == 0
+        .zip(&asked[..fours])
+        .fold(0, |differ, (a, b)| differ | (a ^ b));
+    differ == 0 && (fours == N || remembered[N - 4..] == asked[N - 4..])
 }
 
 impl ValueCheck<'_> {
@@ -473,12 +491,15 @@ impl Remembered {
         let Ok(values) = <&[f64; N]>::try_from(values) else {
             return false;
         };
+        if !equal_in_lanes(vrs, &self.vrs) {
+            return false;
+        }
         let accepted = if self.unbounded {
             finite_in_lanes(values, |x| x)
         } else {
             ValueCheck::Within(&self.bounds).accepts(values, |x| x)
         };
-        equal_in_lanes(vrs, &self.vrs) && accepted && plan.write_array_in_place(model, values)
+        accepted && plan.write_array_in_place(model, values)
     }
 
     /// The plan of the remembered array, if every one of its values has an accessor. Only
