@@ -672,8 +672,8 @@ impl Instance {
     /// current communication point.
     ///
     /// The passing path, with the array of the call before, is [`Remembered::read_in_place`]
-    /// (without an independent variable, which the layer answers itself); everything else,
-    /// its checks made again, is [`Self::get_real_checked`].
+    /// (without an independent variable, which the layer answers itself); everything else goes
+    /// through the checks one by one, made again, and the read by the plan or the model.
     #[inline]
     pub fn get_real(&mut self, vrs: &[ValueReference], out: &mut [f64]) -> Outcome {
         if self.get_real_in_place(vrs, out) {
@@ -743,7 +743,8 @@ impl Instance {
     /// call of [`VariableAccess::set_reals`](crate::VariableAccess::set_reals).
     ///
     /// The passing path, with the array of the call before, is [`Remembered::write_in_place`];
-    /// everything else, its checks made again, is [`Self::set_real_checked`].
+    /// everything else goes through the checks one by one, made again, and the writes by the
+    /// plan or the model.
     #[inline]
     pub fn set_real(&mut self, vrs: &[ValueReference], values: &[f64]) -> Outcome {
         if self.set_real_in_place(vrs, values) {
