@@ -258,6 +258,9 @@ struct Block {
     len: u32,
 }
 
+/// The type that only [`RealPlan::unplanned`] is made for: no model is one.
+struct Unplanned;
+
 /// How a Get or Set of one value-reference array reaches the model, made once for an array a
 /// master calls with again and again (from the positions of
 /// [`VariableAccess::real_accessor`](crate::VariableAccess::real_accessor)): the `f64` fields
@@ -358,6 +361,27 @@ impl RealPlan {
             only_fields,
             whole,
         })
+    }
+
+    /// The plan of an array that has none (an empty one, or one with a value that has no
+    /// accessor): made for no model type (a private one), so that each in-place read and write
+    /// by it answers `false` or `None` and each read or write through a model an error, without
+    /// a test of its own on the passing path.
+    pub fn unplanned() -> Self {
+        RealPlan {
+            model: TypeId::of::<Unplanned>(),
+            writes: false,
+            blocks: Vec::new(),
+            fields: Vec::new(),
+            accessors: Vec::new(),
+            only_fields: false,
+            whole: WholeBlock { len: 0, offset: 0 },
+        }
+    }
+
+    /// Whether the plan is [`Self::unplanned`].
+    pub fn is_unplanned(&self) -> bool {
+        self.model == TypeId::of::<Unplanned>()
     }
 
     /// How many blocks, single fields and accessor calls the plan makes.
@@ -1242,6 +1266,16 @@ mod tests {
         let other_plan = Other::default().real_plan(&[0, 1], true).expect("a plan");
         assert!(!other_plan.write_array_in_place(&mut model, &[9.0, 9.0]));
         assert!(!other_plan.read_array_in_place(&model, &mut [0.0; 2]));
+        assert_eq!(model.get_real(vr::GAIN), Some(0.25), "not written");
+        // The plan of an array without one serves no model.
+        let unplanned = super::RealPlan::unplanned();
+        assert!(unplanned.is_unplanned() && !write.is_unplanned());
+        assert!(!unplanned.write_array_in_place(&mut model, &[9.0]));
+        assert!(!unplanned.read_array_in_place(&model, &mut [0.0]));
+        assert_eq!(unplanned.write_in_place(&mut model, &[9.0]), None);
+        assert_eq!(unplanned.read_in_place(&model, &mut [0.0]), None);
+        assert_eq!(model.write_reals(&unplanned, &[9.0]), Err(0));
+        assert_eq!(model.read_reals(&unplanned, &mut [0.0]), Err(0));
         assert_eq!(model.get_real(vr::GAIN), Some(0.25), "not written");
     }
 

@@ -313,8 +313,9 @@ pub struct Remembered {
     bounds: Vec<Bounds>,
     /// Whether every one of `bounds` is `[-f64::MAX, f64::MAX]`.
     unbounded: bool,
-    /// The model's plan, when every one of `vrs` has an accessor.
-    plan: Option<RealPlan>,
+    /// The model's plan, when every one of `vrs` has an accessor, else
+    /// [`RealPlan::unplanned`].
+    plan: RealPlan,
 }
 
 /// The states (bits of [`FsmState::bit`]) that `call` is allowed in and in which `mask` (of
@@ -343,7 +344,7 @@ impl Remembered {
             passes_in: read_states_of(!0),
             bounds: Vec::new(),
             unbounded: true,
-            plan: None,
+            plan: RealPlan::unplanned(),
         }
     }
 
@@ -432,13 +433,11 @@ impl Remembered {
         model: &ModelBox,
         out: &mut [f64],
     ) -> bool {
-        let Some(plan) = &self.plan else {
-            return false;
-        };
         if self.passes_in & state.bit() == 0 || self.vrs.len() != vrs.len() {
             return false;
         }
-        with_length!(vrs, self.read_array(plan, vrs, model, out), false)
+        // An unplanned array's copies answer `false`.
+        with_length!(vrs, self.read_array(&self.plan, vrs, model, out), false)
     }
 
     /// [`Self::read_in_place`] for an array of `N`.
@@ -470,13 +469,11 @@ impl Remembered {
         model: &mut ModelBox,
         values: &[f64],
     ) -> bool {
-        let Some(plan) = &self.plan else {
-            return false;
-        };
         if self.passes_in & state.bit() == 0 || self.vrs.len() != vrs.len() {
             return false;
         }
-        with_length!(vrs, self.write_array(plan, vrs, model, values), false)
+        // An unplanned array's copies answer `false`.
+        with_length!(vrs, self.write_array(&self.plan, vrs, model, values), false)
     }
 
     /// [`Self::write_in_place`] for an array of `N`.
@@ -507,7 +504,7 @@ impl Remembered {
     /// of the call.
     #[inline]
     pub fn plan(&self) -> Option<&RealPlan> {
-        self.plan.as_ref()
+        (!self.plan.is_unplanned()).then_some(&self.plan)
     }
 
     fn forget_and_take(
@@ -530,7 +527,8 @@ impl Remembered {
             .collect();
         self.plan = positions
             .filter(|positions| !positions.is_empty())
-            .and_then(|positions| model.real_plan(&positions, writes));
+            .and_then(|positions| model.real_plan(&positions, writes))
+            .unwrap_or_else(RealPlan::unplanned);
     }
 }
 
