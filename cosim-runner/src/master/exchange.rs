@@ -39,6 +39,8 @@ pub(super) struct Reads {
     /// The values of `outputs` when they are not a block of `values`.
     exchanged: Vec<f64>,
     read: OutputsRead,
+    /// The finiteness test of the exchanged outputs, for their number.
+    finite: FiniteTest,
     /// The values of `vrs` were read by the exchange after the latest step and not used yet.
     pub(super) fresh: bool,
 }
@@ -65,6 +67,7 @@ impl Reads {
         };
         Self {
             exchanged: vec![0.0; outputs.len()],
+            finite: FiniteTest::of_len(outputs.len()),
             vrs,
             outputs,
             outputs_at,
@@ -102,7 +105,7 @@ impl Reads {
                 &self.exchanged
             }
         };
-        if all_finite(out) {
+        if (self.finite.0)(out) {
             Ok(out)
         } else {
             Err(self.diverged(member, out, time))
@@ -207,33 +210,60 @@ impl Exchange {
 /// Whether every one of `values` is a finite number, without a branch per value (the culprit
 /// is looked for after): `0 x` is `+0` or `-0` for a finite `x` and NaN for an infinite or NaN
 /// one, so the sums of the products, two lanes side by side, are 0 exactly when all are
-/// finite (in any order of summation). Eight values at a time, then what is left (fewer than
-/// eight) as at most one group of four, of two and of one, straight-line code: the 11 measured
-/// values of the default wiring are a group of eight, one of two and one value.
+/// finite (in any order of summation). For any number of values.
 #[inline(always)]
 fn all_finite(values: &[f64]) -> bool {
     let mut lanes = [0.0f64; 2];
-    let mut add = |pairs: &[f64]| {
-        for pair in pairs.chunks_exact(2) {
-            lanes[0] += 0.0 * pair[0];
-            lanes[1] += 0.0 * pair[1];
-        }
-    };
-    let mut rest = values;
-    while let Some((eight, tail)) = rest.split_first_chunk::<8>() {
-        add(eight);
-        rest = tail;
+    let pairs = values.chunks_exact(2);
+    let last = pairs.remainder().first().map_or(0.0, |x| 0.0 * x);
+    for pair in pairs {
+        lanes[0] += 0.0 * pair[0];
+        lanes[1] += 0.0 * pair[1];
     }
-    if let Some((four, tail)) = rest.split_first_chunk::<4>() {
-        add(four);
-        rest = tail;
-    }
-    if let Some((two, tail)) = rest.split_first_chunk::<2>() {
-        add(two);
-        rest = tail;
-    }
-    let last = rest.first().map_or(0.0, |x| 0.0 * x);
     lanes[0] + lanes[1] + last == 0.0
+}
+
+/// [`all_finite`] for `N` values, straight-line code without a test of the length per value
+/// (the pairs' sums in two lanes); another number of values takes the general test.
+fn all_finite_of<const N: usize>(values: &[f64]) -> bool {
+    match <&[f64; N]>::try_from(values) {
+        Ok(fixed) => all_finite(fixed),
+        Err(_) => all_finite(values),
+    }
+}
+
+/// The finiteness test of the exchanged outputs of one FMU, chosen once from their number
+/// (the default wiring exchanges 11 from the plant and 1 from the controller): one indirect
+/// call of code written out for that number instead of a loop over groups of values.
+#[derive(Clone, Copy)]
+struct FiniteTest(fn(&[f64]) -> bool);
+
+impl FiniteTest {
+    /// The tests written out for each number of values up to 16.
+    const FIXED: [fn(&[f64]) -> bool; 17] = [
+        all_finite_of::<0>,
+        all_finite_of::<1>,
+        all_finite_of::<2>,
+        all_finite_of::<3>,
+        all_finite_of::<4>,
+        all_finite_of::<5>,
+        all_finite_of::<6>,
+        all_finite_of::<7>,
+        all_finite_of::<8>,
+        all_finite_of::<9>,
+        all_finite_of::<10>,
+        all_finite_of::<11>,
+        all_finite_of::<12>,
+        all_finite_of::<13>,
+        all_finite_of::<14>,
+        all_finite_of::<15>,
+        all_finite_of::<16>,
+    ];
+
+    /// The test of `len` values: written out up to 16, the general one beyond.
+    fn of_len(len: usize) -> Self {
+        Self(Self::FIXED.get(len).copied().unwrap_or(all_finite))
+    }
 }
 
 /// Appends `vr` to `vrs` unless it is among them; returns its index.
@@ -397,7 +427,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn all_finite_finds_a_non_finite_value_at_every_position() {
+    fn every_finiteness_test_finds_a_non_finite_value_at_every_position() {
         let finite = [
             0.0,
             -0.0,
@@ -407,14 +437,22 @@ mod tests {
             f64::MAX,
             -f64::MAX,
         ];
+        // The test chosen for each number of values (written out up to 16, the general one
+        // beyond), each on values of every number: its own (the written-out code) and the
+        // others (the general test then).
+        let tests: Vec<(usize, FiniteTest)> =
+            (0..=27).map(|len| (len, FiniteTest::of_len(len))).collect();
         for len in 0..=27 {
             let values: Vec<f64> = (0..len).map(|i| finite[i % finite.len()]).collect();
-            assert!(all_finite(&values), "{values:?}");
-            for at in 0..len {
-                for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
-                    let mut with_bad = values.clone();
-                    with_bad[at] = bad;
-                    assert!(!all_finite(&with_bad), "{with_bad:?}");
+            for &(chosen_for, test) in &tests {
+                let case = format!("test of {chosen_for} values on {len}");
+                assert!((test.0)(&values), "{case}: {values:?}");
+                for at in 0..len {
+                    for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+                        let mut with_bad = values.clone();
+                        with_bad[at] = bad;
+                        assert!(!(test.0)(&with_bad), "{case}: {with_bad:?}");
+                    }
                 }
             }
         }
