@@ -20,7 +20,7 @@ use fmi2_sys::{
     fmi2LastSuccessfulTime, fmi2Status, fmi2String, fmi2Terminated, fmi2True,
 };
 
-use super::binding::{LogEnv, Status};
+use super::binding::{DoStepFn, GetRealFn, LogEnv, SetRealFn, Status};
 use super::crash::{self, CallMark, CallSite};
 use super::error::FmiError;
 use super::fmu::{Fmu, Shared};
@@ -104,30 +104,47 @@ struct Core {
     _name: CString,
     /// The instance and model as the crash guard names them.
     label: String,
-    /// The crash guard's sites of the calls made at every communication step, pointing into
-    /// `label`.
-    step_sites: StepSites,
 }
 
-/// The sites of `fmi2GetReal`, `fmi2SetReal` and `fmi2DoStep` on one instance, made once so
-/// that marking such a call stores one pointer.
-struct StepSites {
-    get_real: CallSite,
-    set_real: CallSite,
-    do_step: CallSite,
+/// What the calls made at every communication step (`fmi2GetReal`, `fmi2SetReal`,
+/// `fmi2DoStep`) need, copied into the instance when it is made, so that such a call finds
+/// them in the instance instead of through its core and the shared binding: the component,
+/// the three functions, and the crash guard's sites of the three calls (made once, so that
+/// marking such a call stores one pointer).
+struct StepCalls {
+    component: fmi2Component,
+    get_real: GetRealFn,
+    set_real: SetRealFn,
+    do_step: DoStepFn,
+    get_real_site: CallSite,
+    set_real_site: CallSite,
+    do_step_site: CallSite,
 }
 
-impl StepSites {
-    /// The sites on the instance of `label`, which must outlive them (both belong to `Core`;
-    /// the label's bytes do not move when the `String` does).
-    fn new(label: &str) -> Self {
+impl StepCalls {
+    /// The calls of `core`'s component, with sites pointing into its label (the core
+    /// outlives them: the instance holding them holds the core; the label's bytes do not move
+    /// when the `Core` does).
+    fn new(core: &Core) -> Self {
+        let functions = core.shared.binding.functions();
         Self {
-            get_real: CallSite::new(label, "fmi2GetReal"),
-            set_real: CallSite::new(label, "fmi2SetReal"),
-            do_step: CallSite::new(label, "fmi2DoStep"),
+            component: core.component,
+            get_real: functions.get_real,
+            set_real: functions.set_real,
+            do_step: functions.do_step,
+            get_real_site: CallSite::new(&core.label, "fmi2GetReal"),
+            set_real_site: CallSite::new(&core.label, "fmi2SetReal"),
+            do_step_site: CallSite::new(&core.label, "fmi2DoStep"),
         }
     }
 }
+
+// SAFETY: the component is only called through `Instance` methods taking `&mut self`, as
+// through the core; the functions stay loaded and the label alive while the instance holds
+// its core; the sites are only read.
+unsafe impl Send for StepCalls {}
+// SAFETY: see `Send`: shared references never call the component.
+unsafe impl Sync for StepCalls {}
 
 // SAFETY: the component is only called through `Instance` methods taking
 // `&mut self` (one caller at a time) and from `Core::drop` (sole owner).
@@ -205,6 +222,8 @@ impl Drop for FmuState {
 /// One FMU instance (an `fmi2Component` in Co-Simulation mode).
 pub struct Instance {
     core: Arc<Core>,
+    /// The component, functions and sites of the calls made at every step.
+    step: StepCalls,
     name: String,
     phase: Phase,
 }
@@ -269,18 +288,19 @@ impl Instance {
                 log: log.sink().lines(),
             });
         }
+        let core = Arc::new(Core {
+            shared: Arc::clone(shared),
+            component,
+            orphans: Mutex::new(Vec::new()),
+            fatal: AtomicBool::new(false),
+            _callbacks: callbacks,
+            log,
+            _name: c_name,
+            label,
+        });
         Ok(Instance {
-            core: Arc::new(Core {
-                shared: Arc::clone(shared),
-                component,
-                orphans: Mutex::new(Vec::new()),
-                fatal: AtomicBool::new(false),
-                _callbacks: callbacks,
-                log,
-                _name: c_name,
-                step_sites: StepSites::new(&label),
-                label,
-            }),
+            step: StepCalls::new(&core),
+            core,
             name: name.to_owned(),
             phase: Phase::Instantiated,
         })
@@ -502,14 +522,14 @@ impl Instance {
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), FmiError> {
         const F: &str = "fmi2GetReal";
         let raw = {
-            let _call = self.guard(&self.core.step_sites.get_real)?;
+            let _call = self.guard(&self.step.get_real_site)?;
             if vrs.len() != values.len() {
                 return Err(self.lengths_differ(F, vrs.len(), values.len()));
             }
             // SAFETY: both buffers hold `vrs.len()` elements; exclusive access.
             unsafe {
-                (self.functions().get_real)(
-                    self.component(),
+                (self.step.get_real)(
+                    self.step.component,
                     vrs.as_ptr(),
                     vrs.len(),
                     values.as_mut_ptr(),
@@ -524,14 +544,14 @@ impl Instance {
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmiError> {
         const F: &str = "fmi2SetReal";
         let raw = {
-            let _call = self.guard(&self.core.step_sites.set_real)?;
+            let _call = self.guard(&self.step.set_real_site)?;
             if vrs.len() != values.len() {
                 return Err(self.lengths_differ(F, vrs.len(), values.len()));
             }
             // SAFETY: both buffers hold `vrs.len()` elements; exclusive access.
             unsafe {
-                (self.functions().set_real)(
-                    self.component(),
+                (self.step.set_real)(
+                    self.step.component,
                     vrs.as_ptr(),
                     vrs.len(),
                     values.as_ptr(),
@@ -695,11 +715,11 @@ impl Instance {
         no_set_fmu_state_prior: bool,
     ) -> Result<StepResult, FmiError> {
         let raw = {
-            let _call = self.guard(&self.core.step_sites.do_step)?;
+            let _call = self.guard(&self.step.do_step_site)?;
             // SAFETY: live component, exclusive access.
             unsafe {
-                (self.functions().do_step)(
-                    self.component(),
+                (self.step.do_step)(
+                    self.step.component,
                     current_time,
                     step,
                     to_fmi_bool(no_set_fmu_state_prior),
@@ -720,7 +740,7 @@ impl Instance {
     #[inline(never)]
     fn step_not_ok(&mut self, current_time: f64, raw: c_int) -> Result<StepResult, FmiError> {
         const F: &str = "fmi2DoStep";
-        let site = self.core.step_sites.do_step;
+        let site = self.step.do_step_site;
         let _call = CallMark::enter(&site);
         match Status::from_raw(raw) {
             Status::Known(fmi2Status::fmi2OK) => Ok(StepResult::Ok),
