@@ -1,7 +1,9 @@
 //! The observation the verifier gets at every communication point is the same whether the
 //! master's Gets write it in place (only the observed signals are read: no rows, or rows of
 //! observed signals only) or it is gathered from the values read (rows of other variables
-//! too), in both couplings and with step rejection.
+//! too), in both couplings and with step rejection; and a run reading in place without rows
+//! (Gauss-Seidel, no step rejection: the master's in-place steps) ends at the same step, with
+//! the same divergence or error and the same progress calls, as the same run with rows.
 
 mod common;
 
@@ -84,5 +86,49 @@ fn the_observation_read_in_place_is_the_gathered_one() {
                 "{case}: {name} differs"
             );
         }
+    }
+}
+
+/// A run's end as text: the verdict and the divergence that stopped it, or its error.
+fn ending(s: &Scenario, record_rows: bool) -> (String, Vec<(u64, u64)>) {
+    let mut calls = Vec::new();
+    let result = master::run_with(s, RunOptions { record_rows }, &mut |done, total| {
+        calls.push((done, total))
+    });
+    let text = match result {
+        Ok(output) => format!("{} divergence {:?}", verdict(&output), output.divergence),
+        Err(error) => format!("error {error}"),
+    };
+    (text, calls)
+}
+
+#[test]
+fn a_run_reading_in_place_ends_where_and_as_the_gathered_one() {
+    // The default scenario to its end; the paper law with the paper's gain, whose plant
+    // discards a step: a divergence the scenario expects, ending the run early, or, not
+    // expected, the run's error.
+    let complete = scenario(Coupling::GaussSeidel, 1e-4, None);
+    let mut diverging: Scenario = builtin::find("paper-bump-rho-xi-25963").expect("builtin");
+    diverging.plant.fmu = Some(dist("FlexibleLink.fmu"));
+    diverging.controller.fmu = Some(dist("FuzzyTSMC.fmu"));
+    diverging.stop = 2.0;
+    assert!(diverging.expect_divergence);
+    let mut failing = diverging.clone();
+    failing.expect_divergence = false;
+    let discarded = "returned fmi2Discard for the step from t = ";
+    for (s, starts, ends) in [
+        (&complete, "[", "divergence None"),
+        (&diverging, "[", discarded),
+        (&failing, "error ", discarded),
+    ] {
+        // With rows: gathered, the general steps; without: in place, the in-place steps.
+        let (gathered, gathered_calls) = ending(s, true);
+        let (in_place, in_place_calls) = ending(s, false);
+        assert!(
+            gathered.starts_with(starts) && gathered.contains(ends),
+            "{gathered}"
+        );
+        assert_eq!(in_place, gathered);
+        assert_eq!(in_place_calls, gathered_calls);
     }
 }

@@ -3,6 +3,8 @@
 //! description allows it), what is set into the other, and the observation and row built from
 //! the values read.
 
+use std::ops::Range;
+
 use crate::import::Fmu;
 use crate::scenario::Coupling;
 use crate::verify::Observation;
@@ -105,10 +107,48 @@ impl Reads {
                 &self.exchanged
             }
         };
+        self.passed_on(member, out, time)
+    }
+
+    /// The exchange of a run whose Gets write every value in place and whose outputs passed
+    /// on are the block `outputs` of them ([`Exchange::in_place_outputs`]): the Get of `vrs`
+    /// into `values` (this FMU's block of the observation's signals) and the outputs'
+    /// finiteness test, as [`Reads::exchange`] of a block; the values are not marked fresh, as
+    /// no sample follows that would reuse them.
+    #[inline(always)]
+    pub(super) fn exchange_in_place<'a>(
+        &self,
+        member: &mut Member,
+        values: &'a mut [f64],
+        outputs: Range<usize>,
+        time: f64,
+    ) -> Result<&'a [f64], Box<MasterError>> {
+        member.get(&self.vrs, values)?;
+        self.passed_on(member, &values[outputs], time)
+    }
+
+    /// The exchanged outputs `out` when all are finite numbers; an output that is not is the
+    /// loop diverging: it is not passed on.
+    #[inline(always)]
+    fn passed_on<'a>(
+        &self,
+        member: &Member,
+        out: &'a [f64],
+        time: f64,
+    ) -> Result<&'a [f64], Box<MasterError>> {
         if (self.finite.0)(out) {
             Ok(out)
         } else {
             Err(self.diverged(member, out, time))
+        }
+    }
+
+    /// Where the exchange finds the outputs among the values of `vrs` when they are a block
+    /// of them read in the same Get.
+    fn outputs_block(&self) -> Option<Range<usize>> {
+        match self.read {
+            OutputsRead::Block { from, to } => Some(from..to),
+            OutputsRead::Gathered | OutputsRead::Alone => None,
         }
     }
 
@@ -169,12 +209,19 @@ impl Sampled {
         }
     }
 
+    /// The observation's blocks of plant and controller signals, where the Gets write when
+    /// they read in place.
+    #[inline(always)]
+    pub(super) fn signal_blocks(&mut self) -> (&mut [f64], &mut [f64]) {
+        let (plant, controller) = signal_blocks(&mut self.observed).split_at_mut(PLANT_VALUES);
+        (plant, controller)
+    }
+
     /// Where the Gets of the plant's and the controller's `vrs` write.
     #[inline(always)]
     pub(super) fn buffers(&mut self) -> (&mut [f64], &mut [f64]) {
         if self.in_place {
-            let (plant, controller) = signal_blocks(&mut self.observed).split_at_mut(PLANT_VALUES);
-            (plant, controller)
+            self.signal_blocks()
         } else {
             (&mut self.plant, &mut self.controller)
         }
@@ -199,11 +246,35 @@ pub(super) struct Exchange {
     pub(super) constants: PlantConstants<f64>,
 }
 
+/// Where the outputs each FMU passes on lie in its block of the observation's signals
+/// ([`signal_blocks`]), for a run whose exchanges read in place.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(super) struct InPlaceOutputs {
+    /// The plant's outputs set into the controller, in the plant's block.
+    pub(super) plant: Range<usize>,
+    /// The controller's outputs set into the plant, in the controller's block.
+    pub(super) controller: Range<usize>,
+}
+
 impl Exchange {
     /// Values read so far no longer describe the FMUs (after a restore, or initialization).
     pub(super) fn forget_reads(&mut self) {
         self.plant.fresh = false;
         self.controller.fresh = false;
+    }
+
+    /// When the Gets of both FMUs write the observed signals, and nothing else, in place
+    /// ([`Sampled`]), each FMU's exchanged outputs are a block of its values read in that same
+    /// Get, and no rows are recorded: where those blocks are. Then an exchange after a step
+    /// leaves the observation's signals complete and the sample has nothing to read or copy.
+    pub(super) fn in_place_outputs(&self) -> Option<InPlaceOutputs> {
+        if !self.sampled.in_place || self.row_layout.is_some() {
+            return None;
+        }
+        Some(InPlaceOutputs {
+            plant: self.plant.outputs_block()?,
+            controller: self.controller.outputs_block()?,
+        })
     }
 }
 

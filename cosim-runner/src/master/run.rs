@@ -13,7 +13,7 @@ use crate::verify::settings::vibration_window;
 use crate::verify::{Law, Verification, Verifier, VerifierSettings};
 
 use super::error::{MasterError, Usage};
-use super::exchange::{exchange, read_constants, sample, Exchange};
+use super::exchange::{exchange, read_constants, sample, Exchange, InPlaceOutputs};
 use super::member::{instantiate, open, Member, Slot};
 use super::observe::PlantConstants;
 use super::sink::RowSink;
@@ -93,6 +93,48 @@ impl Session {
                 self.plant.set(&x.into_plant, to_plant)
             }
         }
+    }
+
+    /// [`Exchange::in_place_outputs`] when the steps are Gauss-Seidel without step rejection:
+    /// then every step can be [`Session::in_place_step`].
+    fn in_place_outputs(&self) -> Option<InPlaceOutputs> {
+        if self.coupling == Coupling::GaussSeidel && self.max_halvings.is_none() {
+            self.exchange.in_place_outputs()
+        } else {
+            None
+        }
+    }
+
+    /// [`Session::coupled_step`] of Gauss-Seidel for a run whose exchanges read in place, with
+    /// the outputs passed on at `outputs`: the same calls (DoStep, Get, Set of the plant's
+    /// outputs, DoStep, Get, Set of the controller's), tests and errors, without deciding
+    /// again on every step how the values are read; after it the observation's signals are
+    /// those at `tc + h`.
+    #[inline(always)]
+    fn in_place_step(
+        &mut self,
+        tc: f64,
+        h: f64,
+        outputs: &InPlaceOutputs,
+    ) -> Result<(), Box<MasterError>> {
+        let x = &mut self.exchange;
+        let (plant_values, controller_values) = x.sampled.signal_blocks();
+        self.plant.step(tc, h)?;
+        let to_controller = x.plant.exchange_in_place(
+            &mut self.plant,
+            plant_values,
+            outputs.plant.clone(),
+            tc + h,
+        )?;
+        self.controller.set(&x.into_controller, to_controller)?;
+        self.controller.step(tc, h)?;
+        let to_plant = x.controller.exchange_in_place(
+            &mut self.controller,
+            controller_values,
+            outputs.controller.clone(),
+            tc + h,
+        )?;
+        self.plant.set(&x.into_plant, to_plant)
     }
 
     fn save(&mut self, slot: Slot) -> Result<(), MasterError> {
@@ -208,6 +250,19 @@ fn verifier_settings(
         },
         expectations: scenario.checks.expectations.clone(),
     })
+}
+
+/// The message of a step's error that is the divergence `scenario` expects (the run stops
+/// there), else the run's error.
+fn expected_divergence(
+    error: Box<MasterError>,
+    scenario: &Scenario,
+) -> Result<String, MasterError> {
+    if error.is_divergence() && scenario.expect_divergence {
+        Ok(error.to_string())
+    } else {
+        Err(*error)
+    }
 }
 
 /// How often the progress callback is called.
@@ -435,46 +490,45 @@ pub fn run_into(
     // The step index k in floating point, counted exactly (a run has at most 1e9 steps), so
     // that the grid points need no integer conversion.
     let mut index = 0.0;
-    for k in 0..steps {
-        // The grid point t0 + k h, not a running sum.
-        let tc = t0 + index * h;
-        let advanced = if session.max_halvings.is_some() {
-            session.save(Slot::Checkpoint)?;
-            session.advance(tc, h, 0)
-        } else {
-            session.coupled_step(tc, h)
-        };
-        match advanced {
-            Ok(()) => {}
-            Err(error) if error.is_divergence() && scenario.expect_divergence => {
-                divergence = Some(error.to_string());
+    // The steps of a run whose exchanges read in place, Gauss-Seidel, without rows or step
+    // rejection: what the general loop below does then (its sample reads and copies nothing,
+    // and no step is redone), the observation lacking only its time after each step (its
+    // constant `tip_coupling` was set by the sample at t0, and no Get writes it).
+    if let Some(outputs) = session.in_place_outputs() {
+        for k in 0..steps {
+            let tc = t0 + index * h;
+            if let Err(error) = session.in_place_step(tc, h, &outputs) {
+                divergence = Some(expected_divergence(error, scenario)?);
                 break;
             }
-            Err(error) => return Err(*error),
+            taken = k + 1;
+            index += 1.0;
+            session.exchange.sampled.observed.t = t0 + index * h;
+            verifier.observe(&session.exchange.sampled.observed);
+            if progress_due.tick() || taken == steps {
+                progress(taken, steps);
+            }
         }
-        taken = k + 1;
-        index += 1.0;
-        let t = t0 + index * h;
-        // Rows at every `record_every`-th point and at the last one.
-        let record = row_due.tick() || taken == steps;
-        let mut recorded = sample(
-            t,
-            &mut session.exchange,
-            &mut session.plant,
-            &mut session.controller,
-            record,
-            &mut row,
-        )?;
-        // Step rejection after a failed check: a step that would raise V while |s| > eps_s is
-        // redone from its checkpoint in 2, 4, ... pieces (the controller samples more often)
-        // up to the limit; the last attempt stands and the verifier judges it.
-        let mut halvings = 0;
-        while session.max_halvings.is_some_and(|limit| halvings < limit)
-            && verifier.would_violate_decrease(&session.exchange.sampled.observed)
-        {
-            halvings += 1;
-            session.redo_in_pieces(tc, h, halvings)?;
-            recorded = sample(
+    } else {
+        for k in 0..steps {
+            // The grid point t0 + k h, not a running sum.
+            let tc = t0 + index * h;
+            let advanced = if session.max_halvings.is_some() {
+                session.save(Slot::Checkpoint)?;
+                session.advance(tc, h, 0)
+            } else {
+                session.coupled_step(tc, h)
+            };
+            if let Err(error) = advanced {
+                divergence = Some(expected_divergence(error, scenario)?);
+                break;
+            }
+            taken = k + 1;
+            index += 1.0;
+            let t = t0 + index * h;
+            // Rows at every `record_every`-th point and at the last one.
+            let record = row_due.tick() || taken == steps;
+            let mut recorded = sample(
                 t,
                 &mut session.exchange,
                 &mut session.plant,
@@ -482,13 +536,31 @@ pub fn run_into(
                 record,
                 &mut row,
             )?;
-        }
-        verifier.observe(&session.exchange.sampled.observed);
-        if let (Some(sink), true) = (sink.as_deref_mut(), recorded) {
-            sink.push(&row)?;
-        }
-        if progress_due.tick() || taken == steps {
-            progress(taken, steps);
+            // Step rejection after a failed check: a step that would raise V while |s| > eps_s is
+            // redone from its checkpoint in 2, 4, ... pieces (the controller samples more often)
+            // up to the limit; the last attempt stands and the verifier judges it.
+            let mut halvings = 0;
+            while session.max_halvings.is_some_and(|limit| halvings < limit)
+                && verifier.would_violate_decrease(&session.exchange.sampled.observed)
+            {
+                halvings += 1;
+                session.redo_in_pieces(tc, h, halvings)?;
+                recorded = sample(
+                    t,
+                    &mut session.exchange,
+                    &mut session.plant,
+                    &mut session.controller,
+                    record,
+                    &mut row,
+                )?;
+            }
+            verifier.observe(&session.exchange.sampled.observed);
+            if let (Some(sink), true) = (sink.as_deref_mut(), recorded) {
+                sink.push(&row)?;
+            }
+            if progress_due.tick() || taken == steps {
+                progress(taken, steps);
+            }
         }
     }
     if divergence.is_none() {
