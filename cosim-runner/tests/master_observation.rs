@@ -104,10 +104,11 @@ fn ending(s: &Scenario, record_rows: bool) -> (String, Vec<(u64, u64)>) {
 
 #[test]
 fn a_run_reading_in_place_ends_where_and_as_the_gathered_one() {
-    // The default scenario to its end; the paper law with the paper's gain, whose plant
-    // discards a step: a divergence the scenario expects, ending the run early, or, not
-    // expected, the run's error.
-    let complete = scenario(Coupling::GaussSeidel, 1e-4, None);
+    // The default scenario to its end (4123 steps: progress at every 500th and at the last);
+    // the paper law with the paper's gain, whose plant discards a step: a divergence the
+    // scenario expects, ending the run early, or, not expected, the run's error.
+    let mut complete = scenario(Coupling::GaussSeidel, 1e-4, None);
+    complete.stop = 0.4123;
     let mut diverging: Scenario = builtin::find("paper-bump-rho-xi-25963").expect("builtin");
     diverging.plant.fmu = Some(dist("FlexibleLink.fmu"));
     diverging.controller.fmu = Some(dist("FuzzyTSMC.fmu"));
@@ -116,10 +117,15 @@ fn a_run_reading_in_place_ends_where_and_as_the_gathered_one() {
     let mut failing = diverging.clone();
     failing.expect_divergence = false;
     let discarded = "returned fmi2Discard for the step from t = ";
-    for (s, starts, ends) in [
-        (&complete, "[", "divergence None"),
-        (&diverging, "[", discarded),
-        (&failing, "error ", discarded),
+    let progress: Vec<(u64, u64)> = (500..=4000)
+        .step_by(500)
+        .chain([4123])
+        .map(|done| (done, 4123))
+        .collect();
+    for (s, starts, ends, calls) in [
+        (&complete, "[", "divergence None", Some(progress)),
+        (&diverging, "[", discarded, None),
+        (&failing, "error ", discarded, None),
     ] {
         // With rows: gathered, the general steps; without: in place, the in-place steps.
         let (gathered, gathered_calls) = ending(s, true);
@@ -130,5 +136,8 @@ fn a_run_reading_in_place_ends_where_and_as_the_gathered_one() {
         );
         assert_eq!(in_place, gathered);
         assert_eq!(in_place_calls, gathered_calls);
+        if let Some(calls) = calls {
+            assert_eq!(in_place_calls, calls);
+        }
     }
 }

@@ -493,21 +493,25 @@ pub fn run_into(
     // The steps of a run whose exchanges read in place, Gauss-Seidel, without rows or step
     // rejection: what the general loop below does then (its sample reads and copies nothing,
     // and no step is redone), the observation lacking only its time after each step (its
-    // constant `tip_coupling` was set by the sample at t0, and no Get writes it).
+    // constant `tip_coupling` was set by the sample at t0, and no Get writes it). The steps go
+    // in runs of `PROGRESS_EVERY` (the last one shorter), the progress reported after each: at
+    // the same steps as the countdown of the general loop, without its test on every step.
     if let Some(outputs) = session.in_place_outputs() {
-        for k in 0..steps {
-            let tc = t0 + index * h;
-            if let Err(error) = session.in_place_step(tc, h, &outputs) {
-                divergence = Some(expected_divergence(error, scenario)?);
-                break;
+        'steps: while taken < steps {
+            let (start, end) = (taken, steps.min(taken + PROGRESS_EVERY));
+            for k in start..end {
+                let tc = t0 + index * h;
+                if let Err(error) = session.in_place_step(tc, h, &outputs) {
+                    taken = k;
+                    divergence = Some(expected_divergence(error, scenario)?);
+                    break 'steps;
+                }
+                index += 1.0;
+                session.exchange.sampled.observed.t = t0 + index * h;
+                verifier.observe(&session.exchange.sampled.observed);
             }
-            taken = k + 1;
-            index += 1.0;
-            session.exchange.sampled.observed.t = t0 + index * h;
-            verifier.observe(&session.exchange.sampled.observed);
-            if progress_due.tick() || taken == steps {
-                progress(taken, steps);
-            }
+            taken = end;
+            progress(taken, steps);
         }
     } else {
         for k in 0..steps {
