@@ -3,7 +3,9 @@
 //! observed signals only) or it is gathered from the values read (rows of other variables
 //! too), in both couplings and with step rejection; and a run reading in place without rows
 //! (Gauss-Seidel, no step rejection: the master's in-place steps) ends at the same step, with
-//! the same divergence or error and the same progress calls, as the same run with rows.
+//! the same divergence or error and the same progress calls, as the same run with rows; rows
+//! far apart, whose other variables are read only where a row is due, are those of a row at
+//! every step.
 
 mod common;
 
@@ -139,5 +141,56 @@ fn a_run_reading_in_place_ends_where_and_as_the_gathered_one() {
         if let Some(calls) = calls {
             assert_eq!(in_place_calls, calls);
         }
+    }
+}
+
+/// The rows of `output` at every `every`-th communication point and at the last one, as the
+/// bits of their values.
+fn rows_every(output: &RunOutput, every: usize) -> Vec<Vec<u64>> {
+    let last = output.rows.len() - 1;
+    output
+        .rows
+        .iter()
+        .enumerate()
+        .filter(|&(k, _)| k % every == 0 || k == last)
+        .map(|(_, row)| row.iter().map(|x| x.to_bits()).collect())
+        .collect()
+}
+
+#[test]
+fn rows_apart_from_the_steps_reads_are_the_rows_read_with_them() {
+    // Rows every 20 steps read their other variables by Gets of their own where due (in the
+    // in-place steps for Gauss-Seidel without rejection, in the general ones with rejection
+    // on and nothing rejected, and in Jacobi); rows at every step read them with the others.
+    // 4123 steps: the last row is not on the 20-step grid.
+    for (coupling, rejection) in [
+        (Coupling::GaussSeidel, None),
+        (
+            Coupling::GaussSeidel,
+            Some(StepRejection { max_halvings: 3 }),
+        ),
+        (Coupling::Jacobi, None),
+    ] {
+        let case = format!("{coupling:?}, rejection {rejection:?}");
+        let mut every_step = scenario(coupling, 1e-4, rejection);
+        every_step.stop = 0.4123;
+        let mut apart = every_step.clone();
+        apart.output_interval = Some(20.0 * every_step.step);
+        let (mut calls, mut apart_calls) = (Vec::new(), Vec::new());
+        let with = master::run_with(&every_step, RunOptions::default(), &mut |done, total| {
+            calls.push((done, total))
+        })
+        .expect("runs");
+        let without = master::run_with(&apart, RunOptions::default(), &mut |done, total| {
+            apart_calls.push((done, total))
+        })
+        .expect("runs");
+        assert_eq!(with.rows.len(), 4124, "{case}");
+        assert_eq!(without.rows.len(), 1 + 4123 / 20 + 1, "{case}");
+        assert_eq!(without.columns, with.columns, "{case}");
+        assert_eq!(verdict(&without), verdict(&with), "{case}");
+        assert_eq!(apart_calls, calls, "{case}");
+        let apart_rows: Vec<Vec<u64>> = rows_every(&without, 1);
+        assert_eq!(apart_rows, rows_every(&with, 20), "{case}");
     }
 }

@@ -1,7 +1,7 @@
 //! The exchange between the two FMUs at a communication point: what is read from each (the
-//! observed signals, the recorded columns, the exchanged outputs, in one Get where the model
-//! description allows it), what is set into the other, and the observation and row built from
-//! the values read.
+//! observed signals and the exchanged outputs, in one Get where the model description allows
+//! it, and where a row is due the recorded variables that are neither, in one more), what is
+//! set into the other, and the observation and row built from the values read.
 
 use std::ops::Range;
 
@@ -29,9 +29,9 @@ enum OutputsRead {
     Alone,
 }
 
-/// What the master reads from one FMU at a communication point: the variables the verifier
-/// observes, then those recorded, then the outputs exchanged with the other FMU that are
-/// neither. Allocated once. The values of `vrs` are read into a buffer of [`Sampled`].
+/// What the master reads from one FMU at every communication point: the variables the
+/// verifier observes, then the outputs exchanged with the other FMU that are not among them.
+/// Allocated once. The values of `vrs` are read into a buffer of [`Sampled`].
 pub(super) struct Reads {
     pub(super) vrs: Vec<u32>,
     /// The exchanged outputs, in connection order.
@@ -228,8 +228,8 @@ impl Sampled {
     }
 }
 
-/// The exchange: what is read from each FMU, the inputs it sets into the other, and where
-/// each recorded column comes from.
+/// The exchange: what is read from each FMU, the inputs it sets into the other, and the
+/// recorded row's reads.
 pub(super) struct Exchange {
     pub(super) plant: Reads,
     pub(super) controller: Reads,
@@ -237,9 +237,8 @@ pub(super) struct Exchange {
     pub(super) into_plant: Vec<u32>,
     /// The values read and the observation.
     pub(super) sampled: Sampled,
-    /// For each recorded column: side and index into that side's values; `None` when rows
-    /// are not recorded.
-    pub(super) row_layout: Option<Vec<(Side, usize)>>,
+    /// The reads of the recorded row; `None` when rows are not recorded.
+    pub(super) row: Option<RowReads>,
     /// Where each observed signal is in the plant's and the controller's values.
     pub(super) positions: SignalPositions,
     /// The plant's constants, read once after initialization.
@@ -256,6 +255,70 @@ pub(super) struct InPlaceOutputs {
     pub(super) controller: Range<usize>,
 }
 
+/// Rows at least this many communication steps apart read the recorded variables that are not
+/// read at every point by a Get of their own where a row is due; closer ones read them in the
+/// Get of every point. A Get of another array than the call before costs an FMU made with
+/// this project's fmi2-export a new plan of the array, and the next step's Get another: at
+/// h = 1e-4 s of the default scenario, rows apart cost about 9300 instructions more per row
+/// and save about 600 per step (callgrind per step of `cosim-runner run --step 1e-4 --stop S
+/// --output-interval I` for S = 1, 2 and I = 1e-4 and 0.5, both ways), even at 15 steps.
+pub(super) const ROWS_APART_FROM: u64 = 16;
+
+/// What a recorded row is made of: for each column, the side and the index into that side's
+/// values read at every communication point ([`Reads::vrs`]) followed by its `*_rest`, the
+/// recorded variables that are not among those, read by one more Get of each FMU (none when
+/// there are none) only where a row is due. Rows due at least every [`ROWS_APART_FROM`] steps
+/// have no rest: their variables are read with the others at every point.
+pub(super) struct RowReads {
+    plant_rest: Vec<u32>,
+    controller_rest: Vec<u32>,
+    /// The values of `plant_rest` at the latest row.
+    plant_values: Vec<f64>,
+    /// The values of `controller_rest` at the latest row.
+    controller_values: Vec<f64>,
+    layout: Vec<(Side, usize)>,
+}
+
+impl RowReads {
+    /// The row of `layout` with the rests `plant_rest` and `controller_rest`.
+    fn new(layout: Vec<(Side, usize)>, plant_rest: Vec<u32>, controller_rest: Vec<u32>) -> Self {
+        Self {
+            plant_values: vec![0.0; plant_rest.len()],
+            controller_values: vec![0.0; controller_rest.len()],
+            plant_rest,
+            controller_rest,
+            layout,
+        }
+    }
+
+    /// The row of the `recorded` variables read apart from the plant's `plant_vrs` and the
+    /// controller's `controller_vrs` read at every communication point: those among them
+    /// taken from there, the rest by the row's own Gets.
+    fn apart(recorded: &[(Side, u32)], plant_vrs: &[u32], controller_vrs: &[u32]) -> Self {
+        let (mut plant_all, mut controller_all) = (plant_vrs.to_vec(), controller_vrs.to_vec());
+        let layout = row_layout(recorded, &mut plant_all, &mut controller_all);
+        let plant_rest = plant_all.split_off(plant_vrs.len());
+        let controller_rest = controller_all.split_off(controller_vrs.len());
+        Self::new(layout, plant_rest, controller_rest)
+    }
+}
+
+/// For each of the `recorded` variables, its side and its index into that side's `plant_vrs`
+/// or `controller_vrs`, to which it is appended where missing.
+fn row_layout(
+    recorded: &[(Side, u32)],
+    plant_vrs: &mut Vec<u32>,
+    controller_vrs: &mut Vec<u32>,
+) -> Vec<(Side, usize)> {
+    recorded
+        .iter()
+        .map(|&(side, vr)| match side {
+            Side::Plant => (side, index_of(plant_vrs, vr)),
+            Side::Controller => (side, index_of(controller_vrs, vr)),
+        })
+        .collect()
+}
+
 impl Exchange {
     /// Values read so far no longer describe the FMUs (after a restore, or initialization).
     pub(super) fn forget_reads(&mut self) {
@@ -264,11 +327,12 @@ impl Exchange {
     }
 
     /// When the Gets of both FMUs write the observed signals, and nothing else, in place
-    /// ([`Sampled`]), each FMU's exchanged outputs are a block of its values read in that same
-    /// Get, and no rows are recorded: where those blocks are. Then an exchange after a step
-    /// leaves the observation's signals complete and the sample has nothing to read or copy.
+    /// ([`Sampled`]) and each FMU's exchanged outputs are a block of its values read in that
+    /// same Get: where those blocks are. Then an exchange after a step leaves the
+    /// observation's signals complete and the sample has nothing to read or copy but a due
+    /// row's other variables ([`record_row`]).
     pub(super) fn in_place_outputs(&self) -> Option<InPlaceOutputs> {
-        if !self.sampled.in_place || self.row_layout.is_some() {
+        if !self.sampled.in_place {
             return None;
         }
         Some(InPlaceOutputs {
@@ -348,11 +412,12 @@ pub(super) fn index_of(vrs: &mut Vec<u32>, vr: u32) -> usize {
     }
 }
 
-/// Builds the exchange of `wiring`. With `record_rows` off only the observed variables (and
-/// the exchanged outputs) are read and no row is made.
+/// Builds the exchange of `wiring` for rows every `record_every` steps: without rows only the
+/// observed variables and the exchanged outputs are read, and so at every point that is not a
+/// row's when rows are at least [`ROWS_APART_FROM`] steps apart.
 pub(super) fn exchange(
     wiring: &Wiring,
-    record_rows: bool,
+    record_every: Option<u64>,
     coupling: Coupling,
     plant: &Fmu,
     controller: &Fmu,
@@ -367,16 +432,10 @@ pub(super) fn exchange(
         .controller_signals
         .try_map(|vr| Ok::<_, ()>(index_of(&mut controller_vrs, vr)))
         .unwrap_or_else(|()| unreachable!());
-    let row_layout = record_rows.then(|| {
-        wiring
-            .recorded
-            .iter()
-            .map(|&(side, vr)| match side {
-                Side::Plant => (side, index_of(&mut plant_vrs, vr)),
-                Side::Controller => (side, index_of(&mut controller_vrs, vr)),
-            })
-            .collect()
-    });
+    // Rows less than `ROWS_APART_FROM` steps apart: their variables read with the others.
+    let read_with_the_others = record_every
+        .filter(|&every| every < ROWS_APART_FROM)
+        .map(|_| row_layout(&wiring.recorded, &mut plant_vrs, &mut controller_vrs));
     let (from_plant, into_controller): (Vec<u32>, Vec<u32>) =
         wiring.to_controller.iter().copied().unzip();
     let (from_controller, into_plant): (Vec<u32>, Vec<u32>) =
@@ -397,6 +456,10 @@ pub(super) fn exchange(
     let plant = Reads::new(plant_vrs, from_plant, plant_shared);
     let controller = Reads::new(controller_vrs, from_controller, controller_shared);
     let positions = SignalPositions::new(plant_at, controller_at);
+    let row = record_every.map(|_| match read_with_the_others {
+        Some(layout) => RowReads::new(layout, Vec::new(), Vec::new()),
+        None => RowReads::apart(&wiring.recorded, &plant.vrs, &controller.vrs),
+    });
     let (plant_values, controller_values) = (plant.vrs.len(), controller.vrs.len());
     let in_place = positions.read_in_place(plant_values, controller_values);
     Exchange {
@@ -405,7 +468,7 @@ pub(super) fn exchange(
         into_controller,
         into_plant,
         sampled: Sampled::new(plant_values, controller_values, in_place),
-        row_layout,
+        row,
         positions,
         constants: PlantConstants {
             omega_1: f64::NAN,
@@ -416,8 +479,9 @@ pub(super) fn exchange(
 
 /// Reads the observation at communication point `t` into `x.sampled.observed` and, when
 /// `record` and rows are kept, the recorded row into `row` (its buffer reused from row to row);
-/// returns whether it did: at most one Get per FMU, none where the exchange after the latest
-/// step already read the values.
+/// returns whether it did: at most one Get per FMU of the values read at every point, none
+/// where the exchange after the latest step already read them, and for a row one more of its
+/// other variables ([`record_row`]).
 #[inline(always)]
 pub(super) fn sample(
     t: f64,
@@ -427,7 +491,7 @@ pub(super) fn sample(
     record: bool,
     row: &mut Vec<f64>,
 ) -> Result<bool, Box<MasterError>> {
-    let row_due = record && x.row_layout.is_some();
+    let row_due = record && x.row.is_some();
     if x.sampled.in_place && x.plant.fresh && x.controller.fresh && !row_due {
         // The exchanges after the step read every observed signal into the observation and no
         // row is due: what [`sample_reading`] would do then.
@@ -455,27 +519,53 @@ fn sample_reading(
     let (plant, controller) = x.sampled.buffers();
     x.plant.sample(plant_fmu, plant)?;
     x.controller.sample(controller_fmu, controller)?;
-    let (plant, controller): (&[f64], &[f64]) = (plant, controller);
-    let layout = x.row_layout.as_ref().filter(|_| record);
-    if let Some(layout) = layout {
-        row.clear();
-        row.push(t);
-        row.extend(layout.iter().map(|&(side, i)| match side {
-            Side::Plant => plant[i],
-            Side::Controller => controller[i],
-        }));
-    }
-    let recorded = layout.is_some();
+    let recorded = record && record_row(t, x, plant_fmu, controller_fmu, row)?;
     if in_place {
         // The signals are in place; the time and the constant are not read.
         let observed = &mut x.sampled.observed;
         observed.t = t;
         observed.tip_coupling = x.constants.tip_coupling;
     } else {
+        let (plant, controller) = (&x.sampled.plant, &x.sampled.controller);
         let observation = x.positions.observation(t, plant, controller, &x.constants);
         x.sampled.observed = observation;
     }
     Ok(recorded)
+}
+
+/// When rows are recorded, the row at communication point `t` into `row`: the values read at
+/// this point already ([`Sampled::buffers`]) and the row's other variables, read by one more
+/// Get of each FMU that has any; returns whether rows are recorded.
+#[inline(never)]
+pub(super) fn record_row(
+    t: f64,
+    x: &mut Exchange,
+    plant_fmu: &mut Member,
+    controller_fmu: &mut Member,
+    row: &mut Vec<f64>,
+) -> Result<bool, Box<MasterError>> {
+    let Some(reads) = x.row.as_mut() else {
+        return Ok(false);
+    };
+    if !reads.plant_rest.is_empty() {
+        plant_fmu.get(&reads.plant_rest, &mut reads.plant_values)?;
+    }
+    if !reads.controller_rest.is_empty() {
+        controller_fmu.get(&reads.controller_rest, &mut reads.controller_values)?;
+    }
+    let (plant, controller) = x.sampled.buffers();
+    let (plant, controller): (&[f64], &[f64]) = (plant, controller);
+    let value = |values: &[f64], rest: &[f64], i: usize| match values.get(i) {
+        Some(&value) => value,
+        None => rest[i - values.len()],
+    };
+    row.clear();
+    row.push(t);
+    row.extend(reads.layout.iter().map(|&(side, i)| match side {
+        Side::Plant => value(plant, &reads.plant_values, i),
+        Side::Controller => value(controller, &reads.controller_values, i),
+    }));
+    Ok(true)
 }
 
 /// Reads the plant's constants once, after initialization.

@@ -13,7 +13,7 @@ use crate::verify::settings::vibration_window;
 use crate::verify::{Law, Verification, Verifier, VerifierSettings};
 
 use super::error::{MasterError, Usage};
-use super::exchange::{exchange, read_constants, sample, Exchange, InPlaceOutputs};
+use super::exchange::{exchange, read_constants, record_row, sample, Exchange, InPlaceOutputs};
 use super::member::{instantiate, open, Member, Slot};
 use super::observe::PlantConstants;
 use super::sink::RowSink;
@@ -414,10 +414,18 @@ pub fn run_into(
             }
         }
     }
+    let record_every =
+        scenario
+            .record_every()
+            .map_err(|(field, reason)| MasterError::Scenario {
+                scenario: scenario.name.clone(),
+                field,
+                reason,
+            })?;
     let started = Instant::now();
     let exchange = exchange(
         &wiring,
-        sink.is_some(),
+        sink.is_some().then_some(record_every),
         scenario.coupling,
         plant_fmu,
         controller_fmu,
@@ -455,14 +463,6 @@ pub fn run_into(
         &wiring,
         &session.exchange.constants,
     )?;
-    let record_every =
-        scenario
-            .record_every()
-            .map_err(|(field, reason)| MasterError::Scenario {
-                scenario: scenario.name.clone(),
-                field,
-                reason,
-            })?;
     let mut verifier = Verifier::new(settings);
     let mut columns = vec!["time".to_string()];
     columns.extend(wiring.columns.iter().cloned());
@@ -490,15 +490,20 @@ pub fn run_into(
     // The step index k in floating point, counted exactly (a run has at most 1e9 steps), so
     // that the grid points need no integer conversion.
     let mut index = 0.0;
-    // The steps of a run whose exchanges read in place, Gauss-Seidel, without rows or step
-    // rejection: what the general loop below does then (its sample reads and copies nothing,
-    // and no step is redone), the observation lacking only its time after each step (its
-    // constant `tip_coupling` was set by the sample at t0, and no Get writes it). The steps go
-    // in runs of `PROGRESS_EVERY` (the last one shorter), the progress reported after each: at
-    // the same steps as the countdown of the general loop, without its test on every step.
+    // The steps of a run whose exchanges read in place, Gauss-Seidel, without step rejection:
+    // what the general loop below does then (its sample reads and copies nothing where no row
+    // is due, and no step is redone), the observation lacking only its time after each step
+    // (its constant `tip_coupling` was set by the sample at t0, and no Get writes it). The
+    // steps go in runs that end where a row or the progress is due (every `record_every`-th
+    // and every `PROGRESS_EVERY`-th step, and the last), with the row recorded and the
+    // progress reported after each: at the same steps as the countdowns of the general loop,
+    // without their tests on every step.
     if let Some(outputs) = session.in_place_outputs() {
+        // Without rows, no run ends for one before the last step.
+        let mut next_row = if sink.is_some() { record_every } else { steps };
+        let mut next_progress = PROGRESS_EVERY;
         'steps: while taken < steps {
-            let (start, end) = (taken, steps.min(taken + PROGRESS_EVERY));
+            let (start, end) = (taken, steps.min(next_row).min(next_progress));
             for k in start..end {
                 let tc = t0 + index * h;
                 if let Err(error) = session.in_place_step(tc, h, &outputs) {
@@ -511,7 +516,24 @@ pub fn run_into(
                 verifier.observe(&session.exchange.sampled.observed);
             }
             taken = end;
-            progress(taken, steps);
+            if taken == next_row || taken == steps {
+                next_row += record_every;
+                if let Some(sink) = sink.as_deref_mut() {
+                    let t = session.exchange.sampled.observed.t;
+                    record_row(
+                        t,
+                        &mut session.exchange,
+                        &mut session.plant,
+                        &mut session.controller,
+                        &mut row,
+                    )?;
+                    sink.push(&row)?;
+                }
+            }
+            if taken == next_progress || taken == steps {
+                next_progress += PROGRESS_EVERY;
+                progress(taken, steps);
+            }
         }
     } else {
         for k in 0..steps {
