@@ -260,31 +260,43 @@ pub(super) struct InPlaceOutputs {
 /// Get of every point. A Get of another array than the call before costs an FMU made with
 /// this project's fmi2-export a new plan of the array, and the next step's Get another: at
 /// h = 1e-4 s of the default scenario, rows apart cost about 9300 instructions more per row
-/// and save about 600 per step (callgrind per step of `cosim-runner run --step 1e-4 --stop S
-/// --output-interval I` for S = 1, 2 and I = 1e-4 and 0.5, both ways), even at 15 steps.
+/// and save about 600 per step: even at about 15 steps (callgrind per step of `cosim-runner
+/// run --step 1e-4 --stop S --output-interval I` for S = 1, 2, `bench/callgrind_per_step.py`,
+/// both ways, I = 8e-4, 16e-4 and 32e-4).
 pub(super) const ROWS_APART_FROM: u64 = 16;
 
 /// What a recorded row is made of: for each column, the side and the index into that side's
 /// values read at every communication point ([`Reads::vrs`]) followed by its `*_rest`, the
 /// recorded variables that are not among those, read by one more Get of each FMU (none when
-/// there are none) only where a row is due. Rows due at least every [`ROWS_APART_FROM`] steps
+/// there are none) only where a row is due, into `*_values` after a copy of the former. Rows due at least every [`ROWS_APART_FROM`] steps
 /// have no rest: their variables are read with the others at every point.
 pub(super) struct RowReads {
     plant_rest: Vec<u32>,
     controller_rest: Vec<u32>,
-    /// The values of `plant_rest` at the latest row.
+    /// The plant's values read at the latest row's point and then those of `plant_rest` (empty
+    /// without a rest).
     plant_values: Vec<f64>,
-    /// The values of `controller_rest` at the latest row.
+    /// The controller's values read at the latest row's point and then those of
+    /// `controller_rest` (empty without a rest).
     controller_values: Vec<f64>,
     layout: Vec<(Side, usize)>,
 }
 
 impl RowReads {
-    /// The row of `layout` with the rests `plant_rest` and `controller_rest`.
-    fn new(layout: Vec<(Side, usize)>, plant_rest: Vec<u32>, controller_rest: Vec<u32>) -> Self {
+    /// The row of `layout` with the rests `plant_rest` and `controller_rest` after the plant's
+    /// `plant_read` and the controller's `controller_read` values read at every point.
+    fn new(
+        layout: Vec<(Side, usize)>,
+        (plant_read, plant_rest): (usize, Vec<u32>),
+        (controller_read, controller_rest): (usize, Vec<u32>),
+    ) -> Self {
+        let values = |read: usize, rest: &[u32]| match rest.len() {
+            0 => Vec::new(),
+            more => vec![0.0; read + more],
+        };
         Self {
-            plant_values: vec![0.0; plant_rest.len()],
-            controller_values: vec![0.0; controller_rest.len()],
+            plant_values: values(plant_read, &plant_rest),
+            controller_values: values(controller_read, &controller_rest),
             plant_rest,
             controller_rest,
             layout,
@@ -299,7 +311,11 @@ impl RowReads {
         let layout = row_layout(recorded, &mut plant_all, &mut controller_all);
         let plant_rest = plant_all.split_off(plant_vrs.len());
         let controller_rest = controller_all.split_off(controller_vrs.len());
-        Self::new(layout, plant_rest, controller_rest)
+        Self::new(
+            layout,
+            (plant_vrs.len(), plant_rest),
+            (controller_vrs.len(), controller_rest),
+        )
     }
 }
 
@@ -457,7 +473,7 @@ pub(super) fn exchange(
     let controller = Reads::new(controller_vrs, from_controller, controller_shared);
     let positions = SignalPositions::new(plant_at, controller_at);
     let row = record_every.map(|_| match read_with_the_others {
-        Some(layout) => RowReads::new(layout, Vec::new(), Vec::new()),
+        Some(layout) => RowReads::new(layout, (0, Vec::new()), (0, Vec::new())),
         None => RowReads::apart(&wiring.recorded, &plant.vrs, &controller.vrs),
     });
     let (plant_values, controller_values) = (plant.vrs.len(), controller.vrs.len());
@@ -547,25 +563,39 @@ pub(super) fn record_row(
     let Some(reads) = x.row.as_mut() else {
         return Ok(false);
     };
-    if !reads.plant_rest.is_empty() {
-        plant_fmu.get(&reads.plant_rest, &mut reads.plant_values)?;
-    }
-    if !reads.controller_rest.is_empty() {
-        controller_fmu.get(&reads.controller_rest, &mut reads.controller_values)?;
-    }
     let (plant, controller) = x.sampled.buffers();
-    let (plant, controller): (&[f64], &[f64]) = (plant, controller);
-    let value = |values: &[f64], rest: &[f64], i: usize| match values.get(i) {
-        Some(&value) => value,
-        None => rest[i - values.len()],
-    };
+    let plant = with_rest(plant_fmu, plant, &reads.plant_rest, &mut reads.plant_values)?;
+    let controller = with_rest(
+        controller_fmu,
+        controller,
+        &reads.controller_rest,
+        &mut reads.controller_values,
+    )?;
     row.clear();
     row.push(t);
     row.extend(reads.layout.iter().map(|&(side, i)| match side {
-        Side::Plant => value(plant, &reads.plant_values, i),
-        Side::Controller => value(controller, &reads.controller_values, i),
+        Side::Plant => plant[i],
+        Side::Controller => controller[i],
     }));
     Ok(true)
+}
+
+/// The `values` read at every point, alone without a `rest`; else copied into `all`, followed
+/// there by the values of `rest` now, read by one Get of `fmu`.
+#[inline(always)]
+fn with_rest<'a>(
+    fmu: &mut Member,
+    values: &'a [f64],
+    rest: &[u32],
+    all: &'a mut [f64],
+) -> Result<&'a [f64], Box<MasterError>> {
+    if rest.is_empty() {
+        return Ok(values);
+    }
+    let (read, rest_values) = all.split_at_mut(values.len());
+    read.copy_from_slice(values);
+    fmu.get(rest, rest_values)?;
+    Ok(all)
 }
 
 /// Reads the plant's constants once, after initialization.
