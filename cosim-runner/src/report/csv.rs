@@ -908,16 +908,21 @@ mod tests {
         let error = stream_through(&target, None, FailingSync(calls.clone()), rows)
             .expect_err("a failing fdatasync fails the stream");
         assert!(calls.load(std::sync::atomic::Ordering::SeqCst) >= 1);
-        let message = error.to_string();
+        assert_failed_and_left_nothing(&error.to_string(), &target, libc::EIO);
+    }
+
+    /// `message` names `target` and the OS error `errno`, and `target`'s folder is empty.
+    fn assert_failed_and_left_nothing(message: &str, target: &Path, errno: i32) {
         assert!(
             message.starts_with(&format!("cannot write {}: ", target.display())),
             "{message}"
         );
         assert!(
-            message.contains(&std::io::Error::from_raw_os_error(libc::EIO).to_string()),
+            message.contains(&std::io::Error::from_raw_os_error(errno).to_string()),
             "{message}"
         );
-        assert!(names(dir.path()).is_empty(), "{:?}", names(dir.path()));
+        let dir = target.parent().expect("a folder");
+        assert!(names(dir).is_empty(), "{:?}", names(dir));
     }
 
     #[test]
@@ -941,16 +946,7 @@ mod tests {
             &header_read.join().expect("reader").expect("read"),
             b"time\n"
         );
-        let message = error.to_string();
-        assert!(
-            message.starts_with(&format!("cannot write {}: ", target.display())),
-            "{message}"
-        );
-        assert!(
-            message.contains(&std::io::Error::from_raw_os_error(libc::EPIPE).to_string()),
-            "{message}"
-        );
-        assert!(names(dir.path()).is_empty(), "{:?}", names(dir.path()));
+        assert_failed_and_left_nothing(&error.to_string(), &target, libc::EPIPE);
     }
 
     #[test]
