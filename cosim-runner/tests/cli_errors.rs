@@ -256,6 +256,24 @@ fn state_going_non_finite_mid_run() {
 }
 
 #[test]
+fn an_output_that_is_not_finite_is_not_passed_on() {
+    // A hub rate of 1e160 rad/s is finite, but the controller's torque computed from it is
+    // not (its powers overflow): the master refuses to pass the NaN to the plant, naming the
+    // FMU, the output's value reference and the time, and the run leaves no files.
+    let dir = tempfile::tempdir().unwrap();
+    fails(
+        dir.path(),
+        &["--set", "plant.theta_dot_start=1e160", "--stop", "0.05"],
+        &[
+            "FuzzyTSMC.fmu",
+            "the loop diverged",
+            "output value reference 200 is NaN at t = 0",
+            "cannot be passed on",
+        ],
+    );
+}
+
+#[test]
 fn fmu_returning_fmi2error_while_stepping() {
     // Initialization succeeds; the plant then refuses the first DoStep with fmi2Error because a
     // 1 ms step at max_substep = 1e-11 s would need 1e8 substeps (more than one step may take).
