@@ -268,8 +268,9 @@ pub(super) const ROWS_APART_FROM: u64 = 16;
 /// What a recorded row is made of: for each column, the side and the index into that side's
 /// values read at every communication point ([`Reads::vrs`]) followed by its `*_rest`, the
 /// recorded variables that are not among those, read by one more Get of each FMU (none when
-/// there are none) only where a row is due, into `*_values` after a copy of the former. Rows due at least every [`ROWS_APART_FROM`] steps
-/// have no rest: their variables are read with the others at every point.
+/// there are none) only where a row is due, into `*_values` after a copy of the former. Rows
+/// fewer than [`ROWS_APART_FROM`] steps apart have no rest: their variables are read with the
+/// others at every point.
 pub(super) struct RowReads {
     plant_rest: Vec<u32>,
     controller_rest: Vec<u32>,

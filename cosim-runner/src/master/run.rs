@@ -137,6 +137,25 @@ impl Session {
         self.plant.set(&x.into_plant, to_plant)
     }
 
+    /// [`sample`] of both FMUs at communication point `t`: the observation, and the row into
+    /// `row` when `record`; returns whether a row was recorded.
+    #[inline(always)]
+    fn sample(
+        &mut self,
+        t: f64,
+        record: bool,
+        row: &mut Vec<f64>,
+    ) -> Result<bool, Box<MasterError>> {
+        sample(
+            t,
+            &mut self.exchange,
+            &mut self.plant,
+            &mut self.controller,
+            record,
+            row,
+        )
+    }
+
     fn save(&mut self, slot: Slot) -> Result<(), MasterError> {
         self.plant.save(slot)?;
         self.controller.save(slot)
@@ -471,14 +490,7 @@ pub fn run_into(
     }
     // One row buffer, refilled at every recorded point.
     let mut row = Vec::with_capacity(columns.len());
-    let recorded = sample(
-        t0,
-        &mut session.exchange,
-        &mut session.plant,
-        &mut session.controller,
-        true,
-        &mut row,
-    )?;
+    let recorded = session.sample(t0, true, &mut row)?;
     verifier.observe(&session.exchange.sampled.observed);
     if let (Some(sink), true) = (sink.as_deref_mut(), recorded) {
         sink.push(&row)?;
@@ -554,14 +566,7 @@ pub fn run_into(
             let t = t0 + index * h;
             // Rows at every `record_every`-th point and at the last one.
             let record = row_due.tick() || taken == steps;
-            let mut recorded = sample(
-                t,
-                &mut session.exchange,
-                &mut session.plant,
-                &mut session.controller,
-                record,
-                &mut row,
-            )?;
+            let mut recorded = session.sample(t, record, &mut row)?;
             // Step rejection after a failed check: a step that would raise V while |s| > eps_s is
             // redone from its checkpoint in 2, 4, ... pieces (the controller samples more often)
             // up to the limit; the last attempt stands and the verifier judges it.
@@ -571,14 +576,7 @@ pub fn run_into(
             {
                 halvings += 1;
                 session.redo_in_pieces(tc, h, halvings)?;
-                recorded = sample(
-                    t,
-                    &mut session.exchange,
-                    &mut session.plant,
-                    &mut session.controller,
-                    record,
-                    &mut row,
-                )?;
+                recorded = session.sample(t, record, &mut row)?;
             }
             verifier.observe(&session.exchange.sampled.observed);
             if let (Some(sink), true) = (sink.as_deref_mut(), recorded) {
