@@ -883,8 +883,9 @@ mod tests {
             u64::from(rows),
         );
         let mut writer = writer.expect("started");
+        // A push that finds the formatting thread stopped reports its error, as `finish` does.
         for k in 0..rows {
-            writer.push(&[f64::from(k)]).expect("pushed");
+            writer.push(&[f64::from(k)])?;
         }
         writer.finish()
     }
@@ -930,7 +931,10 @@ mod tests {
         let dir = tempfile::tempdir().expect("temp dir");
         let target = dir.path().join("results.csv");
         // The batches go into a pipe whose reading end is closed once the header is read:
-        // the header's write succeeds, the first batch's fails (EPIPE; Rust ignores SIGPIPE).
+        // the header's write succeeds, and as the 16 batches (about 380 kB) are more than a
+        // pipe holds (64 KiB), a batch's write waits for the reader and fails once it is gone
+        // (EPIPE; Rust ignores SIGPIPE). With fewer bytes than the pipe holds, every write
+        // could succeed before the reader closes and the stream fail only at its fsync.
         let (mut reading, writing) = std::io::pipe().expect("pipe");
         let header_read = std::thread::spawn(move || {
             let mut head = [0u8; 5];
@@ -940,7 +944,7 @@ mod tests {
         let synced = dir.path().join("synced");
         let syncer = File::create(&synced).expect("a file to sync");
         fs::remove_file(&synced).expect("removed");
-        let error = stream_through(&target, Some(out), syncer, 2 * BATCH_ROWS as u32)
+        let error = stream_through(&target, Some(out), syncer, 16 * BATCH_ROWS as u32)
             .expect_err("a failing write fails the stream");
         assert_eq!(
             &header_read.join().expect("reader").expect("read"),
