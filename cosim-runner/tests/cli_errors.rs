@@ -1,15 +1,18 @@
-//! Bad input to `cosim-runner run`: each case gives one clear line naming the culprit, exit code
-//! 1 (2 for usage errors) and no result files in --out.
+//! Bad input to `cosim-runner run`, and FMUs that fail or diverge while it runs: each case gives
+//! one clear line naming the culprit, exit code 1 (2 for usage errors) and no result files in
+//! --out; a divergence the scenario expects is instead the run's finding, with the rows before
+//! it.
 
 // Test code: an unwrap that fails is the test failing (clippy.toml allows it in #[test]
 // functions; this covers the helpers).
 #![allow(clippy::unwrap_used)]
 
 mod common;
+mod fixture_fmus;
 
 use std::fs;
 use std::io::{Read, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use zip::write::SimpleFileOptions;
@@ -20,9 +23,15 @@ use common::dist;
 /// checks the failure: exit code, a single `cosim-runner: ` line containing every `expected`
 /// fragment, and no `out` folder.
 fn fails(dir: &Path, args: &[&str], expected: &[&str]) -> String {
+    fails_with_env(dir, &[], args, expected)
+}
+
+/// [`fails`] with the environment variables `env` set for the run.
+fn fails_with_env(dir: &Path, env: &[(&str, PathBuf)], args: &[&str], expected: &[&str]) -> String {
     let out = dir.join("out");
     let mut command = Command::new(env!("CARGO_BIN_EXE_cosim-runner"));
     command.arg("run").args(args).arg("--out").arg(&out);
+    command.envs(env.iter().cloned());
     if !args.contains(&"--plant") {
         command.arg("--plant").arg(dist("FlexibleLink.fmu"));
     }
@@ -271,6 +280,133 @@ fn an_output_that_is_not_finite_is_not_passed_on() {
             "cannot be passed on",
         ],
     );
+}
+
+/// The environment of the plant behind the fault shim (`fixture_fmus::faulty_plant`) whose
+/// fmi2GetReal answers NaN for the hub rate `theta_dot` (value reference 201, an output the
+/// controller takes) from its 500th DoStep on (t = 0.05 s at h = 1e-4 s), with `tmp` as
+/// TMPDIR.
+fn nan_from_the_500th_step(library: &Path, tmp: &Path) -> [(&'static str, PathBuf); 5] {
+    [
+        ("FAULTY_FMU_LIBRARY", library.to_path_buf()),
+        ("FAULTY_FMU_AT_STEP", "500".into()),
+        ("FAULTY_FMU_FAULT", "nan".into()),
+        ("FAULTY_FMU_NAN_VR", "201".into()),
+        ("TMPDIR", tmp.to_path_buf()),
+    ]
+}
+
+/// Runs the plant of [`nan_from_the_500th_step`] with `args` and checks that the master
+/// refuses to pass the NaN on after that step: exit 1, one line naming the FMU, the value
+/// reference and the time, no result files (also none half written) and no extracted folder.
+fn a_nan_from_the_500th_step_is_not_passed_on(args: &[&str]) {
+    let dir = tempfile::tempdir().unwrap();
+    let tmp = dir.path().join("tmp");
+    fs::create_dir(&tmp).unwrap();
+    let plant = fixture_fmus::faulty_plant(dir.path());
+    let env = nan_from_the_500th_step(&fixture_fmus::release("libflexible_link.so"), &tmp);
+    let mut all = vec!["--plant", plant.to_str().unwrap(), "--stop", "0.2"];
+    all.extend_from_slice(args);
+    fails_with_env(
+        dir.path(),
+        &env,
+        &all,
+        &[
+            "Faulty.fmu",
+            "the loop diverged",
+            "output value reference 201 is NaN at t = 0.05,",
+            "cannot be passed on",
+        ],
+    );
+    let left: Vec<_> = fs::read_dir(&tmp).unwrap().flatten().collect();
+    assert!(left.is_empty(), "left in TMPDIR: {left:?}");
+}
+
+#[test]
+fn a_nan_mid_run_is_not_passed_on_by_the_in_place_steps() {
+    // --no-results with Gauss-Seidel: the steps that read the exchanged outputs in place.
+    a_nan_from_the_500th_step_is_not_passed_on(&["--no-results"]);
+}
+
+#[test]
+fn a_nan_mid_run_is_not_passed_on_by_a_run_recording_rows() {
+    // Rows at every point: the general steps, with results.csv streaming when the NaN comes.
+    a_nan_from_the_500th_step_is_not_passed_on(&[]);
+}
+
+#[test]
+fn a_nan_mid_run_is_not_passed_on_with_jacobi_coupling() {
+    a_nan_from_the_500th_step_is_not_passed_on(&["--coupling", "jacobi", "--no-results"]);
+}
+
+#[test]
+fn a_nan_mid_run_is_not_passed_on_with_step_rejection() {
+    // Both FMU states saved before every step; a NaN is not a discarded step to retry.
+    let dir = tempfile::tempdir().unwrap();
+    let file = config(
+        dir.path(),
+        r#"{"name": "nan-with-rejection", "step_rejection": {"max_halvings": 3}}"#,
+    );
+    a_nan_from_the_500th_step_is_not_passed_on(&["--config", &file]);
+}
+
+#[test]
+fn a_nan_mid_run_that_the_scenario_expects_is_its_finding_with_the_rows_before_it() {
+    // A scenario expecting divergence: the run stops at the NaN, reports it as its finding and
+    // writes the rows of the 500 points before it (t = 0 to 0.0499 s); the checks that need a
+    // longer run are expected to fail, so the run exits 0.
+    let dir = tempfile::tempdir().unwrap();
+    let tmp = dir.path().join("tmp");
+    fs::create_dir(&tmp).unwrap();
+    let plant = fixture_fmus::faulty_plant(dir.path());
+    let file = config(
+        dir.path(),
+        r#"{"name": "nan-expected", "stop": 0.2, "expect_divergence": true,
+            "checks": {"expectations": {"sliding_time": false, "tracking_bounded": false}}}"#,
+    );
+    let out = dir.path().join("out");
+    let output = Command::new(env!("CARGO_BIN_EXE_cosim-runner"))
+        .args(["run", "--config", &file, "--plant"])
+        .arg(&plant)
+        .arg("--controller")
+        .arg(dist("FuzzyTSMC.fmu"))
+        .arg("--out")
+        .arg(&out)
+        .envs(nan_from_the_500th_step(
+            &fixture_fmus::release("libflexible_link.so"),
+            &tmp,
+        ))
+        .output()
+        .expect("the binary runs");
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(0), "{stdout}{stderr}");
+    assert!(stdout.contains("nan-expected: 499 steps in "), "{stdout}");
+    assert!(
+        stdout.contains("finding: the run stopped early as expected: ",)
+            && stdout.contains(
+                "Faulty.fmu: the loop diverged: output value reference 201 is NaN at t = 0.05, \
+             so it cannot be passed on"
+            ),
+        "{stdout}"
+    );
+    let mut files: Vec<String> = fs::read_dir(&out)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    files.sort();
+    assert_eq!(files, ["report.html", "results.csv", "verification.json"]);
+    let csv = fs::read_to_string(out.join("results.csv")).unwrap();
+    let times: Vec<&str> = csv
+        .lines()
+        .skip(1)
+        .map(|row| row.split(',').next().unwrap())
+        .collect();
+    assert_eq!(times.len(), 500, "rows of t = 0 to 0.0499 s");
+    assert_eq!((times[0], times[499]), ("0", "0.0499"));
+    let left: Vec<_> = fs::read_dir(&tmp).unwrap().flatten().collect();
+    assert!(left.is_empty(), "left in TMPDIR: {left:?}");
 }
 
 #[test]
