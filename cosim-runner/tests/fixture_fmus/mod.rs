@@ -21,21 +21,28 @@ fn fixtures() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures")
 }
 
-/// Compiles `tests/fixtures/<source>` and packs it with `tests/fixtures/<xml>` as
-/// `<dir>/<name>.fmu` (model identifier `identifier`).
-fn build(dir: &Path, source: &str, xml: &str, identifier: &str, name: &str) -> PathBuf {
-    let library = dir.join(format!("{identifier}.so"));
+/// Compiles `tests/fixtures/<source>` into the shared library `library`, linked with `libraries`
+/// (such as `-ldl`).
+fn compile(source: &str, library: &Path, libraries: &[&str]) {
     let compiler = std::env::var("CC").unwrap_or_else(|_| "gcc".into());
     let status = Command::new(compiler)
         .args([
             "-std=c99", "-Wall", "-Wextra", "-Werror", "-shared", "-fPIC",
         ])
         .args(["-fvisibility=hidden", "-O2", "-o"])
-        .arg(&library)
+        .arg(library)
         .arg(fixtures().join(source))
+        .args(libraries)
         .status()
         .expect("run the C compiler");
     assert!(status.success(), "compiling {source} failed");
+}
+
+/// Compiles `tests/fixtures/<source>` and packs it with `tests/fixtures/<xml>` as
+/// `<dir>/<name>.fmu` (model identifier `identifier`).
+fn build(dir: &Path, source: &str, xml: &str, identifier: &str, name: &str) -> PathBuf {
+    let library = dir.join(format!("{identifier}.so"));
+    compile(source, &library, &[]);
     let path = dir.join(format!("{name}.fmu"));
     let mut zip = zip::ZipWriter::new(fs::File::create(&path).expect("create the fmu"));
     let options = SimpleFileOptions::default();
@@ -84,20 +91,8 @@ pub fn release(file: &str) -> PathBuf {
 /// and the fault chosen by `FAULTY_FMU_AT_STEP`, `FAULTY_FMU_FAULT` and `FAULTY_FMU_NAN_VR` (the
 /// source's head comment says how).
 pub fn faulty_plant(dir: &Path) -> PathBuf {
-    let source = fixtures().join("faulty_fmu.c");
     let library = dir.join("libfaulty.so");
-    let compiler = std::env::var("CC").unwrap_or_else(|_| "gcc".into());
-    let status = Command::new(compiler)
-        .args([
-            "-std=c99", "-Wall", "-Wextra", "-Werror", "-shared", "-fPIC",
-        ])
-        .args(["-fvisibility=hidden", "-O1", "-o"])
-        .arg(&library)
-        .arg(&source)
-        .arg("-ldl")
-        .status()
-        .expect("run the C compiler");
-    assert!(status.success(), "compiling {} failed", source.display());
+    compile("faulty_fmu.c", &library, &["-ldl"]);
     let fmu = dir.join("Faulty.fmu");
     let status = Command::new(release("fmu-pack"))
         .arg("--model-description")
