@@ -80,7 +80,7 @@ impl IntegratorSettings {
     ///
     /// | N | max_substep (s) | substeps per 1e-4 s | energy drift | work-precision error |
     /// |---|-----------------|---------------------|--------------|----------------------|
-    /// | 1 | 1e-4            | 1                   | 8.9e-12      | 1.5e-14              |
+    /// | 1 | 1e-4            | 1                   | 8.9e-12      | 2.1e-13 (rounding)   |
     /// | 2 | 5e-5            | 2                   | 6.3e-12      | 6.3e-12              |
     /// | 3 | 2e-5            | 5                   | < 2.0e-12    | not measured (as N = 4) |
     /// | 4 | 2e-5            | 5                   | < 3.4e-11    | 3.8e-10              |
