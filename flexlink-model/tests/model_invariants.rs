@@ -162,6 +162,77 @@ fn linearised_frequencies_and_effective_inertia_match_table() {
     }
 }
 
+/// The characteristic function of the hub with the continuous beam (docs/model.md, section
+/// 'Invariants'), at the angular frequency `omega` \[rad/s\]: the determinant of the three
+/// boundary conditions on `w = A (cosh - cos)(beta x) + B sinh(beta x) + C sin(beta x)` (which
+/// has `w(0) = 0`), `beta^4 = rho omega^2 / EI` \[1/m^4\]: the hub that rotates freely,
+/// `EI w''(0) + Iz omega^2 w'(0) = 0`, and the free tip, `w''(L) = w'''(L) = 0`. Divided by
+/// `cosh(beta L)^2`, so that it stays of order 1 over the range searched.
+fn hub_beam_characteristic(p: &ArmParameters, omega: f64) -> f64 {
+    let beta = (p.rho * omega * omega / p.ei).powf(0.25);
+    let z = beta * p.length;
+    let (ch, sh, c, s) = (z.cosh(), z.sinh(), z.cos(), z.sin());
+    let hub = [
+        2.0 * p.ei * beta * beta,
+        p.iz * omega * omega * beta,
+        p.iz * omega * omega * beta,
+    ];
+    let moment = [ch + c, sh, -s];
+    let shear = [sh - s, ch, -c];
+    let det = hub[0] * (moment[1] * shear[2] - moment[2] * shear[1])
+        - hub[1] * (moment[0] * shear[2] - moment[2] * shear[0])
+        + hub[2] * (moment[0] * shear[1] - moment[1] * shear[0]);
+    det / (ch * ch)
+}
+
+/// The roots of [`hub_beam_characteristic`] in `(from, to)` \[rad/s\]: sign changes on a grid
+/// of `1e-2 rad/s`, each refined by bisection to the last bit.
+fn hub_beam_frequencies(p: &ArmParameters, from: f64, to: f64) -> Vec<f64> {
+    let f = |omega: f64| hub_beam_characteristic(p, omega);
+    let steps = ((to - from) / 1e-2) as usize;
+    let mut roots = Vec::new();
+    for k in 0..steps {
+        let (mut lo, mut hi) = (from + k as f64 * 1e-2, from + (k + 1) as f64 * 1e-2);
+        if f(lo).signum() == f(hi).signum() {
+            continue;
+        }
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            if f(mid).signum() == f(lo).signum() {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        roots.push(0.5 * (lo + hi));
+    }
+    roots
+}
+
+#[test]
+fn exact_beam_frequencies_bound_the_ritz_model() {
+    let p = ArmParameters::default();
+    let exact = hub_beam_frequencies(&p, 10.0, 3000.0);
+    assert_eq!(exact.len(), 3, "{exact:?}");
+    // The row 'exact beam' of docs/model.md, section 'Invariants', to half a unit of the last
+    // printed digit.
+    let printed = [278.6610414, 896.8572372, 2412.637775];
+    let units = [1e-7, 1e-7, 1e-6];
+    for i in 0..3 {
+        assert_matches_printed("exact omega", exact[i], printed[i], units[i]);
+    }
+    // The Ritz model converges to them from above (its fourth frequency lies above 3000 rad/s).
+    for n in 1..=MAX_MODES {
+        let ritz = model(n).linearised_frequencies();
+        for (i, (omega, bound)) in ritz.iter().zip(&exact).enumerate() {
+            assert!(omega > bound, "N={n}: omega_{} = {omega} <= {bound}", i + 1);
+        }
+    }
+}
+
 #[test]
 fn payload_case_of_erratum_e15() {
     // +10 % length, tip payload of 10 % of the (nominal) link mass, N = 1 (docs/model.md,
