@@ -323,8 +323,8 @@ fn long_matrix() -> Vec<Scenario> {
         long(
             paper(0.0, false),
             &[],
-            "Measured: the tip keeps vibrating at about 0.27 mm (s2 does not converge) without \
-             growing.",
+            "Measured: s2 does not converge, but the tip does not keep vibrating: its start-up \
+             peak of 0.27 mm (t = 0.016 s) decays below 2e-13 m by t = 10 s.",
         ),
         {
             let mut s = long(
