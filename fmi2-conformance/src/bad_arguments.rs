@@ -53,6 +53,29 @@ impl Conformance<'_> {
         }
     }
 
+    /// A step whose end `tc + h` overflows to infinity (from `startTime = f64::MAX`, with and
+    /// without a stop time) is refused naming the end, before the model runs, and puts the
+    /// instance into the error state: accepted, it made the expected communication point
+    /// infinite, which every later `tc` then matched.
+    fn step_to_infinity_refused(&self) -> Result<(), String> {
+        let far = self.instance("step-to-infinity")?;
+        for stop in [None, Some(f64::MAX)] {
+            far.initialize_until(f64::MAX, stop)?;
+            let status = far.do_step(f64::MAX, f64::MAX);
+            let what = format!("fmi2DoStep(tc = f64::MAX, h = f64::MAX), stopTime {stop:?}");
+            Self::refused(&far, status, &what, &["fmi2DoStep: ", "ends at inf"])?;
+            let status = far.do_step(0.0, self.step_size);
+            Self::refused(
+                &far,
+                status,
+                &format!("fmi2DoStep after {what}"),
+                &["earlier error"],
+            )?;
+            far.expect_ok(far.reset(), &format!("fmi2Reset after {what}"))?;
+        }
+        Ok(())
+    }
+
     /// Every bad argument refused with one error line naming the function and the culprit,
     /// putting the instance into the error state (left by a restored state or a reset), and
     /// nothing changed by it.
@@ -166,6 +189,7 @@ impl Conformance<'_> {
         let expected = format!("expected communication point is {:?}", t0 + h);
         let what = "fmi2DoStep repeated at the point just left";
         Self::refused(&instance, status, what, &["fmi2DoStep: ", &expected])?;
+        self.step_to_infinity_refused()?;
         // The outputs below are read in the error state this refusal entered.
         // After the refused Sets and the step, every Real output is finite.
         for v in self.definition.variables {

@@ -100,10 +100,12 @@ pub struct Progress {
 }
 
 /// The stop time of an experiment, in s, with the end of a step that it accepts whatever the
-/// step's size: `stop + 1e-9 |stop|` (s), `+inf` without a stop time. A step of size `h`
+/// step's size: `stop + 1e-9 |stop|` (s), `f64::MAX` without a stop time. A step of size `h`
 /// (s) may end at `stop + 1e-9 max(|stop|, h)`, never before that bound, so that a step ending
-/// at or before it passes the check without the step's own term (rounding is monotone). The
-/// fields are private, so that the two cannot part.
+/// at or before it passes the check without the step's own term (rounding is monotone). Both
+/// bounds are at most `f64::MAX`: no step may end at an infinite time (`tc + h` overflowing),
+/// which would make every later communication point match it. The fields are private, so
+/// that the two cannot part.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StopTime {
     time: Option<f64>,
@@ -113,7 +115,9 @@ pub struct StopTime {
 impl StopTime {
     /// `time` (s), or no stop time.
     pub fn new(time: Option<f64>) -> Self {
-        let accepted_end = time.map_or(f64::INFINITY, |stop| stop + TIME_TOLERANCE * stop.abs());
+        let accepted_end = time.map_or(f64::MAX, |stop| {
+            (stop + TIME_TOLERANCE * stop.abs()).min(f64::MAX)
+        });
         StopTime { time, accepted_end }
     }
 
@@ -122,17 +126,18 @@ impl StopTime {
         self.time
     }
 
-    /// The latest end of any step (s): `stop + 1e-9 |stop|`, `+inf` without a stop time.
+    /// The latest end of any step (s): `stop + 1e-9 |stop|`, `f64::MAX` without a stop time
+    /// (and at most that with one).
     #[inline(always)]
     fn accepted_end(&self) -> f64 {
         self.accepted_end
     }
 
-    /// The latest end of a step of size `step` (s): `stop + 1e-9 max(|stop|, step)`, `+inf`
-    /// without a stop time.
+    /// The latest end of a step of size `step` (s): `stop + 1e-9 max(|stop|, step)`,
+    /// `f64::MAX` without a stop time (and at most that with one).
     fn latest_end(&self, step: f64) -> f64 {
-        self.time.map_or(f64::INFINITY, |stop| {
-            stop + TIME_TOLERANCE * larger(stop.abs(), step)
+        self.time.map_or(f64::MAX, |stop| {
+            (stop + TIME_TOLERANCE * larger(stop.abs(), step)).min(f64::MAX)
         })
     }
 }
@@ -826,10 +831,10 @@ impl Instance {
 
     /// Whether a step from `current_time` by `step` (s) is one of a positive, finite size from
     /// the expected communication point (within `1e-9 max(|expected|, step)`) that ends at
-    /// `latest_end` (s) or before. `x` is finite iff `|x| <= f64::MAX`, `step` finite and
-    /// positive iff `0 < step <= f64::MAX`; where it is, `larger` is `f64::max` (which differs
-    /// only for a NaN `step`). The one end that `+inf` does not bound, a NaN, needs a NaN or
-    /// infinite `current_time` or `step`, which fails its own test.
+    /// `latest_end` (s, at most `f64::MAX`, so that the end is finite) or before. `x` is finite
+    /// iff `|x| <= f64::MAX`, `step` finite and positive iff `0 < step <= f64::MAX`; where it
+    /// is, `larger` is `f64::max` (which differs only for a NaN `step`). A NaN end fails the
+    /// comparison with `latest_end` like an infinite one.
     #[inline(always)]
     fn step_accepted(&self, current_time: f64, step: f64, latest_end: f64) -> bool {
         let expected = self.progress.next_time;
@@ -854,7 +859,7 @@ impl Instance {
     }
 
     /// Why `fmi2DoStep(current_time, step)` is refused: the first of its checks that fails
-    /// (the step size, the communication point, the stop time).
+    /// (the step size, the communication point, a finite end, the stop time).
     #[cold]
     #[inline(never)]
     fn step_refusal(&self, current_time: f64, step: f64) -> Refusal {
@@ -871,6 +876,11 @@ impl Instance {
             ));
         }
         let end = current_time + step;
+        if !end.is_finite() {
+            return Refusal::error(format!(
+                "a step from {current_time:?} by {step:?} ends at {end:?}, which is no finite time"
+            ));
+        }
         let stop = self.progress.stop_time.time().unwrap_or(f64::NAN);
         Refusal::error(format!(
             "a step from {current_time:?} by {step:?} ends at {end:?}, past stopTime = {stop:?}"
