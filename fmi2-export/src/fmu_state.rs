@@ -234,18 +234,47 @@ fn write_progress(out: &mut StateWriter, p: &Progress) {
     out.bool(p.needs_initialize);
 }
 
+/// Reads the layer's [`Progress`] and checks its times as `fmi2SetupExperiment` and
+/// `fmi2DoStep` would have: a finite start time, a stop time (if any) finite and not before
+/// it, a tolerance (if any) finite and positive, finite communication points. A payload
+/// whose checksum was recomputed over other values (a crafted buffer) is refused with the
+/// field it names, instead of restoring an infinite expected communication point, which
+/// every `tc` would then match, or a NaN one, which none would.
 fn read_progress(input: &mut StateReader<'_>) -> Result<Progress, String> {
     let code = input.u32().map_err(message)?;
     let state = FsmState::from_code(code)
         .filter(|s| !matches!(s, FsmState::Error | FsmState::Fatal))
         .ok_or_else(|| format!("serialized FMU state holds the invalid state code {code}"))?;
+    let start_time = input.f64().map_err(message)?;
+    let stop_time = read_optional(input)?;
+    let tolerance = read_optional(input)?;
+    let next_time = input.f64().map_err(message)?;
+    let last_successful_time = input.f64().map_err(message)?;
+    let invalid = |what: String| Err(format!("serialized FMU state holds {what}"));
+    for (name, time) in [
+        ("startTime", start_time),
+        ("the next communication point", next_time),
+        ("the last successful time", last_successful_time),
+    ] {
+        if !time.is_finite() {
+            return invalid(format!("{name} = {time:?}, which is not finite"));
+        }
+    }
+    if let Some(stop) = stop_time.filter(|&stop| !(stop.is_finite() && stop >= start_time)) {
+        return invalid(format!(
+            "stopTime = {stop:?}, which is not finite and at or after startTime = {start_time:?}"
+        ));
+    }
+    if let Some(tol) = tolerance.filter(|&tol| !(tol.is_finite() && tol > 0.0)) {
+        return invalid(format!("tolerance = {tol:?}, which is not finite and > 0"));
+    }
     Ok(Progress {
         state,
-        start_time: input.f64().map_err(message)?,
-        stop_time: StopTime::new(read_optional(input)?),
-        tolerance: read_optional(input)?,
-        next_time: input.f64().map_err(message)?,
-        last_successful_time: input.f64().map_err(message)?,
+        start_time,
+        stop_time: StopTime::new(stop_time),
+        tolerance,
+        next_time,
+        last_successful_time,
         terminated: input.bool().map_err(message)?,
         needs_initialize: input.bool().map_err(message)?,
     })

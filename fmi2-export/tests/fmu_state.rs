@@ -261,3 +261,106 @@ fn wrong_sizes_garbage_and_foreign_states_are_rejected() {
     );
     unsafe { fmi2FreeFMUstate(fmu.component(), &mut state) };
 }
+
+/// Where the payload of serialized `bytes` starts: after the magic (8 bytes), the format
+/// version (4), the model identifier and the GUID (each a u32 length and its bytes), the
+/// payload length (8) and the checksum (4).
+fn payload_start(bytes: &[u8]) -> usize {
+    let text_end = |at: usize| {
+        let len = u32::from_le_bytes(bytes[at..at + 4].try_into().unwrap());
+        at + 4 + len as usize
+    };
+    text_end(text_end(12)) + 12
+}
+
+/// `bytes` with `patch` written at `offset` of the payload and the checksum recomputed over
+/// the changed payload: what a crafted buffer looks like to the checks.
+fn crafted(bytes: &[u8], offset: usize, patch: &[u8]) -> Vec<u8> {
+    let start = payload_start(bytes);
+    let mut out = bytes.to_vec();
+    out[start + offset..start + offset + patch.len()].copy_from_slice(patch);
+    let checksum = fmi2_export::fmu_state::fnv1a(&out[start..]);
+    out[start - 4..start].copy_from_slice(&checksum.to_le_bytes());
+    out
+}
+
+#[test]
+fn crafted_payloads_with_impossible_times_are_rejected() {
+    let fmu = running("crafted");
+    let mut state = ptr::null_mut();
+    assert_eq!(
+        unsafe { fmi2GetFMUstate(fmu.component(), &mut state) },
+        fmi2OK
+    );
+    let bytes = serialize(&fmu, state);
+    fmu.take_lines();
+    // The payload starts with the layer's progress: state code (u32), startTime (f64),
+    // stopTime and tolerance (each a Boolean and an f64), the next communication point and
+    // the last successful time (f64 each).
+    let (start, stop, tolerance, next, last) = (4, 4 + 8, 4 + 8 + 9, 4 + 8 + 18, 4 + 8 + 18 + 8);
+    let f = |x: f64| x.to_le_bytes().to_vec();
+    let present = |x: f64| [vec![1u8], f(x)].concat();
+    // A crafted buffer with possible times is accepted: the crafting itself is sound.
+    let mut target = ptr::null_mut();
+    let possible = crafted(&bytes, next, &f(0.5));
+    assert_eq!(deserialize(&fmu, &possible, &mut target), fmi2OK);
+    assert_eq!(unsafe { fmi2SetFMUstate(fmu.component(), target) }, fmi2OK);
+    assert_eq!(fmu.do_step(0.5, 0.1), fmi2OK, "{:?}", fmu.take_lines());
+    let cases: [(&str, usize, Vec<u8>, &str); 9] = [
+        ("startTime NaN", start, f(f64::NAN), "startTime = NaN"),
+        (
+            "startTime -inf",
+            start,
+            f(f64::NEG_INFINITY),
+            "startTime = -inf",
+        ),
+        ("stopTime NaN", stop, present(f64::NAN), "stopTime = NaN"),
+        (
+            "stopTime before startTime",
+            stop,
+            present(-1.0),
+            "stopTime = -1.0",
+        ),
+        ("tolerance 0", tolerance, present(0.0), "tolerance = 0.0"),
+        (
+            "tolerance NaN",
+            tolerance,
+            present(f64::NAN),
+            "tolerance = NaN",
+        ),
+        (
+            "next point inf",
+            next,
+            f(f64::INFINITY),
+            "next communication point = inf",
+        ),
+        (
+            "next point NaN",
+            next,
+            f(f64::NAN),
+            "next communication point = NaN",
+        ),
+        (
+            "last time NaN",
+            last,
+            f(f64::NAN),
+            "last successful time = NaN",
+        ),
+    ];
+    for (what, offset, patch, needle) in cases {
+        let mut target = ptr::null_mut();
+        let data = crafted(&bytes, offset, &patch);
+        assert_eq!(deserialize(&fmu, &data, &mut target), fmi2Error, "{what}");
+        assert!(target.is_null(), "{what}");
+        let errors = fmu.take_errors();
+        assert!(
+            errors.len() == 1
+                && errors[0].message.starts_with("fmi2DeSerializeFMUstate: ")
+                && errors[0].message.contains(needle),
+            "{what}: {errors:?}"
+        );
+        // The refusal put the instance into the error state; the saved state restores it.
+        assert_eq!(unsafe { fmi2SetFMUstate(fmu.component(), state) }, fmi2OK);
+    }
+    unsafe { fmi2FreeFMUstate(fmu.component(), &mut state) };
+}
