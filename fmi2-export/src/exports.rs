@@ -408,8 +408,9 @@ pub unsafe fn instantiate(
         // SAFETY: `fmu_guid` is NULL or NUL-terminated (this function's contract).
         let guid = unsafe { text(fmu_guid, "fmuGUID") }.map_err(|r| r.message)?;
         if guid != Some(definition.guid) {
+            let given = guid.map_or_else(|| "NULL".to_string(), |g| format!("{g:?}"));
             return Err(format!(
-                "fmuGUID {guid:?} does not match the model description's guid {:?}",
+                "fmuGUID {given} does not match the model description's guid {:?}",
                 definition.guid
             ));
         }
@@ -421,22 +422,21 @@ pub unsafe fn instantiate(
             logging_on != fmi2False,
         );
         // SAFETY: `fmu_resource_location` is NULL or NUL-terminated (this function's contract).
-        let resources = match unsafe { text(fmu_resource_location, "fmuResourceLocation") } {
-            Ok(None) => None,
-            Ok(Some("")) => None,
-            Ok(Some(uri)) => match resource_path(uri) {
-                Ok(path) => Some(path),
-                Err(why) => {
-                    logger.log(
-                        fmi2Status::fmi2Warning,
-                        logging::LOG_STATUS_WARNING,
-                        &format!("fmi2Instantiate: fmuResourceLocation ignored: {why}"),
-                    );
-                    None
-                }
-            },
-            Err(refusal) => return Err(refusal.message),
+        let uri = unsafe { text(fmu_resource_location, "fmuResourceLocation") };
+        // An undecodable URI, one that is not UTF-8 included (a URI is ASCII), is ignored.
+        let decoded = match uri {
+            Ok(None | Some("")) => Ok(None),
+            Ok(Some(uri)) => resource_path(uri).map(Some),
+            Err(refusal) => Err(refusal.message),
         };
+        let resources = decoded.unwrap_or_else(|why| {
+            logger.log(
+                fmi2Status::fmi2Warning,
+                logging::LOG_STATUS_WARNING,
+                &format!("fmi2Instantiate: fmuResourceLocation ignored: {why}"),
+            );
+            None
+        });
         let instance = Instance::new(
             definition,
             interface,

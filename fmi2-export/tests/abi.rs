@@ -12,7 +12,7 @@ use std::ptr;
 
 use common::*;
 use fmi2_export::exports::*;
-use fmi2_export::sys::fmi2Status::{fmi2Discard, fmi2Error, fmi2Fatal, fmi2OK};
+use fmi2_export::sys::fmi2Status::{fmi2Discard, fmi2Error, fmi2Fatal, fmi2OK, fmi2Warning};
 use fmi2_export::sys::*;
 
 #[test]
@@ -60,8 +60,18 @@ fn instantiate_refuses_bad_arguments_with_a_log_line() {
     let cases: [(Option<&CStr>, fmi2Type, Option<&CStr>, &str); 6] = [
         (None, fmi2CoSimulation, g, "instanceName"),
         (Some(c"  "), fmi2CoSimulation, g, "instanceName"),
-        (Some(c"a"), fmi2CoSimulation, Some(c"{wrong}"), "{wrong}"),
-        (Some(c"a"), fmi2CoSimulation, None, "fmuGUID"),
+        (
+            Some(c"a"),
+            fmi2CoSimulation,
+            Some(c"{wrong}"),
+            "fmuGUID \"{wrong}\" does not match",
+        ),
+        (
+            Some(c"a"),
+            fmi2CoSimulation,
+            None,
+            "fmuGUID NULL does not match",
+        ),
         (Some(c"a"), fmi2ModelExchange, g, "fmi2ModelExchange"),
         (Some(c"a"), 7, g, "fmuType 7"),
     ];
@@ -107,6 +117,30 @@ fn instantiate_accepts_resource_uris_and_null() {
         assert!(!c.is_null(), "{uri:?}: {lines:?}");
         assert!(lines.iter().all(|l| l.status != fmi2Error), "{lines:?}");
         unsafe { fmi2FreeInstance(c) };
+    }
+}
+
+#[test]
+fn an_undecodable_resource_location_is_ignored_with_a_warning() {
+    for (uri, why) in [
+        (c"\xff\xfe", "fmuResourceLocation is not UTF-8"),
+        (c"file:", "has a relative path"),
+        (c"file:///a%2", "invalid percent escape"),
+        (c"relative/path", "is not a file URI"),
+    ] {
+        // Logging on, so that the warning is passed on.
+        let fmu = TestInstance::with_resource_location(&DEFINITION, "ok", Some(uri))
+            .unwrap_or_else(|e| panic!("{uri:?}: {e}"));
+        let lines = fmu.take_lines();
+        assert!(
+            matches!(lines.as_slice(), [line] if line.status == fmi2Warning
+                && line.message.starts_with("fmi2Instantiate: fmuResourceLocation ignored: ")
+                && line.message.contains(why)),
+            "{uri:?}: {lines:?}"
+        );
+        // SAFETY: the component of a live instance is the layer's `Instance`.
+        let instance = unsafe { &*fmu.component().cast::<fmi2_export::instance::Instance>() };
+        assert_eq!(instance.resource_location(), None, "{uri:?}");
     }
 }
 
