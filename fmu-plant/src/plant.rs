@@ -248,11 +248,13 @@ impl PlantFmu {
     /// The substep count of a step size other than the last ([`integrator::substep_count`]
     /// with `settings.max_substep`), kept for the next steps of that size; a count above
     /// [`MAX_SUBSTEPS_PER_STEP`] is refused (and not kept, so that the next step of the size
-    /// is refused again).
+    /// is refused again), and so is a ratio `h / max_substep` that overflows to infinity (a
+    /// huge `h` or a subnormal `max_substep`), for which `substep_count` answers 1.
     #[inline(never)]
     fn substeps_of_new_size(&mut self, step: f64) -> Result<u64, Box<ModelError>> {
         let substeps = integrator::substep_count(step, self.settings.max_substep);
-        if substeps > MAX_SUBSTEPS_PER_STEP {
+        let countable = (step / self.settings.max_substep).is_finite();
+        if substeps > MAX_SUBSTEPS_PER_STEP || !countable {
             // The count itself carries the rounding guard of `substep_count`; the message
             // states the ratio, which is what the user set.
             let needed = (step / self.settings.max_substep).abs().ceil();
@@ -671,7 +673,15 @@ mod tests {
 
     #[test]
     fn a_step_needing_too_many_substeps_is_refused_at_once() {
-        for (step, max_substep) in [(1e7, 1e-4 / 3.0), (1e300, 1e-4 / 3.0), (1e-4, 1e-300)] {
+        // The last three need more substeps than an f64 counts (the ratio overflows).
+        for (step, max_substep) in [
+            (1e7, 1e-4 / 3.0),
+            (1e300, 1e-4 / 3.0),
+            (1e-4, 1e-300),
+            (1e306, 1e-4),
+            (f64::MAX, 1e-4),
+            (1e-4, 5e-324),
+        ] {
             let mut plant = fresh_model(&DEFINITION).expect("start values accepted");
             assert!(plant.set_real(vr::MAX_SUBSTEP, max_substep));
             plant.initialize(0.0).expect("valid parameters");
@@ -682,7 +692,7 @@ mod tests {
                     assert!(message.contains("max_substep"), "{message}");
                     assert!(message.contains("than the 1e7 one step"), "{message}");
                 }
-                other => panic!("h = {step}, max_substep = {max_substep}: {other:?}"),
+                other => panic!("h = {step:e}, max_substep = {max_substep:e}: {other:?}"),
             }
             assert!(
                 started.elapsed().as_secs() < 1,
