@@ -22,7 +22,8 @@
 //!
 //! On that promise the layer checks the rest before it dereferences anything: `guard` refuses a
 //! NULL `c` and one whose instance tag is wrong (a freed or foreign pointer caught as far as a
-//! tag can catch it) and every call after a fatal error; `input` and `output` refuse NULL for a
+//! tag can catch it; the tag differs between libraries, so that a component of another FMU
+//! built on this layer is foreign too) and every call after a fatal error; `input` and `output` refuse NULL for a
 //! non-empty array and a length whose bytes do not fit in one slice, and only then make the
 //! slice; `single` refuses NULL; `saved_state` refuses NULL and a state of another FMU. So each
 //! `unsafe` block's SAFETY comment below only names the pointer arguments it passes and which of

@@ -17,8 +17,16 @@ use crate::fsm::FsmState;
 use crate::instance::{fresh_model, Progress, StopTime};
 use crate::state::{StateReader, StateWriter};
 
-/// Tag at the start of every live [`SavedState`].
-const SAVED_STATE_TAG: u64 = u64::from_le_bytes(*b"FLXFMI2F");
+/// What the tag of a [`SavedState`] is made of, as for an instance's: a static whose address
+/// differs between libraries.
+static SAVED_STATE_TAG_SITE: [u8; 8] = *b"FLXFMI2F";
+
+/// Tag at the start of every live [`SavedState`]: the address of [`SAVED_STATE_TAG_SITE`] in
+/// this library, so that a state made by another library (another FMU on this layer, or another
+/// copy of this one, whose model code it calls) is refused.
+fn saved_state_tag() -> u64 {
+    std::ptr::addr_of!(SAVED_STATE_TAG_SITE).addr() as u64
+}
 /// First bytes of a serialized state.
 pub const MAGIC: &[u8; 8] = b"FLXFMI2S";
 /// Version of the serialized layout (2: with the payload checksum; 3: the FMU crates write
@@ -51,7 +59,7 @@ impl SavedState {
     /// A snapshot of `model` and `progress`.
     pub fn capture(definition: &FmuDefinition, progress: Progress, model: &dyn Model) -> Self {
         SavedState {
-            tag: SAVED_STATE_TAG,
+            tag: saved_state_tag(),
             guid: definition.guid,
             progress,
             model: model.clone_box(),
@@ -60,7 +68,7 @@ impl SavedState {
 
     /// Whether the tag is intact and the state belongs to `definition`.
     pub(crate) fn belongs_to(&self, definition: &FmuDefinition) -> bool {
-        self.tag == SAVED_STATE_TAG && self.guid == definition.guid
+        self.tag == saved_state_tag() && self.guid == definition.guid
     }
 
     /// Invalidates the tag before the state is freed.
@@ -137,7 +145,7 @@ impl SavedState {
             ));
         }
         Ok(SavedState {
-            tag: SAVED_STATE_TAG,
+            tag: saved_state_tag(),
             guid: definition.guid,
             progress,
             model,

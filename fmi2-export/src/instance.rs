@@ -23,8 +23,19 @@ use crate::sys::{fmi2DoStepStatus, fmi2LastSuccessfulTime, fmi2PendingStatus, fm
 use crate::sys::{fmi2Status, fmi2StatusKind};
 use crate::vr_index::{Remembered, VariableIndex};
 
-/// Tag at the start of every live [`Instance`], to reject pointers that are obviously no instance.
-pub(crate) const INSTANCE_TAG: u64 = u64::from_le_bytes(*b"FLXFMI2I");
+/// What the tag of an [`Instance`] is made of: a static of this crate, whose address is
+/// different in every library that links the crate (each FMU's own copy).
+static INSTANCE_TAG_SITE: [u8; 8] = *b"FLXFMI2I";
+
+/// Tag at the start of every live [`Instance`], to reject pointers that are obviously no
+/// instance of this library: the address of [`INSTANCE_TAG_SITE`] in this library, so that the
+/// component of another FMU built on this layer (whose library has its own copy of the
+/// static, and may have another layout of `Instance`) is refused like any foreign pointer.
+/// Comparing with it costs what comparing with a constant does (one address, one comparison).
+#[inline(always)]
+pub(crate) fn instance_tag() -> u64 {
+    std::ptr::addr_of!(INSTANCE_TAG_SITE).addr() as u64
+}
 
 /// Relative tolerance for comparing communication points.
 const TIME_TOLERANCE: f64 = 1e-9;
@@ -252,7 +263,7 @@ impl Instance {
             .find(|v| v.causality == Causality::Independent)
             .map(|v| v.value_reference);
         Ok(Instance {
-            tag: INSTANCE_TAG,
+            tag: instance_tag(),
             definition,
             interface,
             states_vrs,
@@ -273,7 +284,7 @@ impl Instance {
 
     /// Whether the tag is intact (false for a freed or foreign object, best effort).
     pub(crate) fn has_valid_tag(&self) -> bool {
-        self.tag == INSTANCE_TAG
+        self.tag == instance_tag()
     }
 
     /// Invalidates the tag before the instance is freed.

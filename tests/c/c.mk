@@ -5,7 +5,8 @@
 # shipped in the fmpy package of the venv (located at build time, never
 # copied into the repository), then runs:
 #   1. headers_agree.o  compile-only: fmi2_export.h agrees with fmi2Functions.h
-#   2. cosim_check      all 34 symbols in official types, 1 s closed loop
+#   2. cosim_check      all 34 symbols in official types, 1 s closed loop,
+#                       components and states of one FMU refused by the other
 #   3. lifecycle        1000 lifecycles per FMU under valgrind memcheck, and
 #                       1000 instances freed while they hold FMU states
 #   4. threads          8 concurrent closed loops == sequential, bitwise

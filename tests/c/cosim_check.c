@@ -1,7 +1,9 @@
 /* Interoperability with the official FMI 2.0 headers: loads FlexibleLink and
  * FuzzyTSMC with dlopen, stores all 34 symbols in pointers of the official
  * function types (fmi2_api.c) and runs a 1 s Gauss-Seidel co-simulation at
- * h = 1e-4 s through them. Exit status 0 only when every check passes.
+ * h = 1e-4 s through them; then passes each FMU's components and FMU states
+ * to the other library's functions, which must refuse them. Exit status 0
+ * only when every check passes.
  *
  * Usage: cosim_check PLANT_SO CONTROLLER_SO
  * PLANT_GUID and CONTROLLER_GUID are defined by c.mk from the guid
@@ -9,6 +11,7 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "closed_loop.h"
@@ -81,6 +84,91 @@ static void check_closed_loop(const Fmi2Api *plant, const Fmi2Api *controller)
           what);
 }
 
+/* A logger that only counts (the refusals below are expected). */
+static unsigned long foreign_messages;
+static void counting_logger(fmi2ComponentEnvironment env, fmi2String instance,
+                            fmi2Status status, fmi2String category,
+                            fmi2String message, ...)
+{
+    (void)env;
+    (void)instance;
+    (void)status;
+    (void)category;
+    (void)message;
+    foreign_messages++;
+}
+
+static fmi2Component initialized(const Fmi2Api *api, const char *guid,
+                                 const fmi2CallbackFunctions *callbacks)
+{
+    fmi2Component c = api->Instantiate("foreign", fmi2CoSimulation, guid, NULL,
+                                       callbacks, fmi2False, fmi2False);
+    if (c != NULL
+        && (api->SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0) != fmi2OK
+            || api->EnterInitializationMode(c) != fmi2OK
+            || api->ExitInitializationMode(c) != fmi2OK)) {
+        api->FreeInstance(c);
+        return NULL;
+    }
+    return c;
+}
+
+/* Both FMUs are built on the same export layer: a component or an FMU state
+ * of one, passed to the functions of the other library, is refused as a
+ * foreign pointer (fmi2Error, nothing changed, fmi2FreeInstance does
+ * nothing), and the instance stays usable by its own library. */
+static void check_foreign_components(const Fmi2Api *plant, const Fmi2Api *controller)
+{
+    const fmi2CallbackFunctions callbacks = {counting_logger, calloc, free, NULL, NULL};
+    const Fmi2Api *apis[2] = {plant, controller};
+    const char *guids[2] = {PLANT_GUID, CONTROLLER_GUID};
+    const char *names[2] = {"FlexibleLink", "FuzzyTSMC"};
+    int own;
+
+    for (own = 0; own < 2; own++) {
+        const Fmi2Api *api = apis[own];
+        const Fmi2Api *other_api = apis[1 - own];
+        fmi2Component mine = initialized(api, guids[own], &callbacks);
+        fmi2Component other = initialized(other_api, guids[1 - own], &callbacks);
+        fmi2ValueReference output = 200;
+        fmi2Real value = 0.0;
+        fmi2FMUstate state = NULL;
+        char what[256];
+
+        snprintf(what, sizeof what, "%s and %s instantiated and initialized",
+                 names[own], names[1 - own]);
+        check(mine != NULL && other != NULL, what);
+        if (mine == NULL || other == NULL) {
+            if (mine != NULL) api->FreeInstance(mine);
+            if (other != NULL) other_api->FreeInstance(other);
+            continue;
+        }
+        snprintf(what, sizeof what,
+                 "%s's fmi2DoStep, fmi2GetReal, fmi2Reset and fmi2Terminate refuse a %s component",
+                 names[own], names[1 - own]);
+        check(api->DoStep(other, 0.0, 1e-4, fmi2False) == fmi2Error
+                  && api->GetReal(other, &output, 1, &value) == fmi2Error
+                  && api->Reset(other) == fmi2Error
+                  && api->Terminate(other) == fmi2Error,
+              what);
+        api->FreeInstance(other);
+        snprintf(what, sizeof what,
+                 "the %s instance, after %s's fmi2FreeInstance of it, steps on (not freed, not reset)",
+                 names[1 - own], names[own]);
+        check(other_api->DoStep(other, 0.0, 1e-4, fmi2False) == fmi2OK
+                  && other_api->GetReal(other, &output, 1, &value) == fmi2OK,
+              what);
+        snprintf(what, sizeof what, "%s's fmi2SetFMUstate refuses a state of %s",
+                 names[own], names[1 - own]);
+        check(other_api->GetFMUstate(other, &state) == fmi2OK
+                  && api->SetFMUstate(mine, state) == fmi2Error,
+              what);
+        other_api->FreeFMUstate(other, &state);
+        other_api->FreeInstance(other);
+        api->FreeInstance(mine);
+    }
+}
+
 int main(int argc, char **argv)
 {
     Fmi2Api plant;
@@ -96,6 +184,7 @@ int main(int argc, char **argv)
         check_versions(&plant, "FlexibleLink");
         check_versions(&controller, "FuzzyTSMC");
         check_closed_loop(&plant, &controller);
+        check_foreign_components(&plant, &controller);
         fmi2_api_unload(&plant);
         fmi2_api_unload(&controller);
     }
