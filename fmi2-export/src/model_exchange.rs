@@ -93,12 +93,30 @@ impl Instance {
         Ok(())
     }
 
-    /// `fmi2GetDerivatives`.
+    /// `fmi2GetDerivatives`. A derivative that is not finite (finite states far outside the
+    /// model's range, whose right-hand side overflows) is answered with `fmi2Discard` naming
+    /// it, the status FMI 2.0 (section 2.1.3) gives a Model Exchange function outside its
+    /// domain: the integrator should retry with a smaller step. The instance stays in its
+    /// state, and the values are written as computed.
     pub fn get_derivatives(&mut self, dx: &mut [f64]) -> Outcome {
         self.require(Call::GetDerivatives)?;
         self.check_count("nx", dx.len(), self.state_count(), "continuous states")?;
         self.continuous()?.derivatives(dx);
-        Ok(())
+        match dx.iter().position(|v| !v.is_finite()) {
+            None => Ok(()),
+            Some(i) => Err(self.non_finite_derivative(i, dx[i])),
+        }
+    }
+
+    /// The refusal of a non-finite derivative `value` at position `i` of the state vector.
+    #[cold]
+    #[inline(never)]
+    fn non_finite_derivative(&self, i: usize, value: f64) -> Refusal {
+        let name = self.variable_name(self.derivative_vrs[i]);
+        Refusal::discard(format!(
+            "derivatives[{i}] ({name}) = {value:?} is not finite at the continuous states \
+             and the time set; retry with a smaller step"
+        ))
     }
 
     /// `fmi2GetNominalsOfContinuousStates`: the `nominal` attributes of the states (1 where the

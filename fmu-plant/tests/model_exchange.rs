@@ -10,7 +10,7 @@ use flexible_link::DEFINITION;
 use flexlink_model::disturbance::DisturbanceProfile;
 use flexlink_model::{ArmModel, ArmParameters, ArmState, MAX_MODES};
 use fmi2_conformance::TestInstance;
-use fmi2_export::sys::fmi2Status::fmi2OK;
+use fmi2_export::sys::fmi2Status::{fmi2Discard, fmi2OK};
 use fmi2_export::ValueReference;
 
 /// splitmix64, deterministic.
@@ -288,4 +288,30 @@ fn the_derivatives_conserve_the_energy_of_the_free_plant_exactly() {
             );
         }
     }
+}
+
+#[test]
+fn a_derivative_that_overflows_is_discarded_naming_it_and_the_instance_goes_on() {
+    let instance = model_exchange(1, 0.0);
+    let nx = STATES;
+    // Finite states far outside the arm's range: the hub acceleration is inf - inf.
+    assert_eq!(instance.set_states(&vec![1e300; nx]), fmi2OK);
+    instance.take_lines();
+    let mut dx = vec![0.0; nx];
+    // SAFETY: `dx` holds `nx` writable elements.
+    let status = unsafe {
+        fmi2_export::model_exchange::fmi2GetDerivatives(instance.component(), dx.as_mut_ptr(), nx)
+    };
+    let lines = instance.take_lines();
+    assert_eq!(status, fmi2Discard, "{dx:?} {lines:?}");
+    assert!(
+        matches!(lines.as_slice(), [line] if line.status == fmi2Discard
+            && line.message.starts_with("fmi2GetDerivatives: derivatives[1] (der(theta_dot)) = ")
+            && line.message.contains("is not finite")),
+        "{lines:?}"
+    );
+    // Still in continuous-time mode: states within range give finite derivatives again.
+    assert_eq!(instance.set_states(&vec![0.0; nx]), fmi2OK);
+    let dx = instance.derivatives(nx).expect("finite derivatives");
+    assert!(dx.iter().all(|v| v.is_finite()), "{dx:?}");
 }
