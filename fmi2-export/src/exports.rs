@@ -504,6 +504,10 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
     let Some(instance) = (unsafe { instance(c) }) else {
         return;
     };
+    // The tag is cleared before the importer's logger runs: a logger that calls back into the
+    // FMU with this component (fmi2FreeInstance again, say) finds no instance, instead of
+    // freeing it under this call, which then freed it a second time.
+    instance.clear_tag();
     let held = instance.states.len();
     if held > 0 {
         let message = format!("fmi2FreeInstance: frees the {held} FMU state(s) still held");
@@ -511,7 +515,6 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
             .logger
             .log(fmi2Status::fmi2OK, logging::LOG_EVENTS, &message);
     }
-    instance.clear_tag();
     // SAFETY: `c` is the live instance just found, made by `Box::into_raw` in `instantiate`; its
     // tag is cleared so no later call takes it for an instance.
     let boxed = unsafe { Box::from_raw(c.cast::<Instance>()) };

@@ -8,7 +8,8 @@
 #   2. cosim_check      all 34 symbols in official types, 1 s closed loop,
 #                       components and states of one FMU refused by the other
 #   3. lifecycle        1000 lifecycles per FMU under valgrind memcheck, and
-#                       1000 instances freed while they hold FMU states
+#                       1000 instances freed while they hold FMU states,
+#                       instances freed by their own logger's callback
 #   4. threads          8 concurrent closed loops == sequential, bitwise
 #   5. model_exchange   FlexibleLink as Model Exchange: 200 lifecycles under
 #                       valgrind memcheck, and 8 threads == sequential, bitwise

@@ -7,7 +7,8 @@
  * initialize and step again, terminate and free; then a second instance
  * that is freed while it still holds three FMU states (two from
  * fmi2GetFMUstate, one from fmi2DeSerializeFMUstate): the instance owns
- * its states and must free them with itself. Valgrind proves the
+ * its states and must free them with itself; and, once per FMU, instances
+ * that their logger frees from inside its callback. Valgrind proves the
  * absence of invalid accesses and definite leaks on all of these paths,
  * including the error paths; the status and value checks below prove the
  * calls did what they should (exit status 1 otherwise).
@@ -237,6 +238,67 @@ static void lifecycle_once(const Fmi2Api *api, const FmuCase *fmu, int lifecycle
     kept_states(api, fmu, lifecycle, callbacks);
 }
 
+/* A logger that calls back into the FMU: it frees the instance it is told
+ * about, once, from inside the callback. */
+typedef struct {
+    const Fmi2Api *api;
+    fmi2Component component;
+    int frees;
+} Reentry;
+
+static void freeing_logger(fmi2ComponentEnvironment env, fmi2String instance,
+                           fmi2Status status, fmi2String category,
+                           fmi2String message, ...)
+{
+    Reentry *reentry = env;
+    (void)instance;
+    (void)status;
+    (void)category;
+    (void)message;
+    if (reentry->component != NULL && reentry->frees == 0) {
+        reentry->frees++;
+        reentry->api->FreeInstance(reentry->component);
+    }
+}
+
+/* Instances freed by their own logger (valgrind: no invalid access, no
+ * double free): during fmi2FreeInstance's message about the FMU state it
+ * still holds (the re-entrant fmi2FreeInstance finds no instance any more),
+ * and during the message of a refused call (fmi2DoStep before
+ * initialization), which returns fmi2Error. */
+static void freed_by_its_logger(const Fmi2Api *api, const FmuCase *fmu)
+{
+    Reentry reentry = {api, NULL, 0};
+    const fmi2CallbackFunctions callbacks = {freeing_logger, calloc, free, NULL, &reentry};
+    fmi2FMUstate state = NULL;
+    fmi2Component c = api->Instantiate("reentry", fmi2CoSimulation, fmu->guid, NULL,
+                                       &callbacks, fmi2False, fmi2True);
+    int lifecycle = -1;
+
+    if (!expect(c != NULL, fmu, lifecycle, "fmi2Instantiate (reentry) returned NULL")) {
+        return;
+    }
+    if (initialize(api, c, fmu, lifecycle)
+        && EXPECT_OK(api->GetFMUstate(c, &state), "fmi2GetFMUstate(reentry)")) {
+        reentry.component = c;
+        api->FreeInstance(c);
+        expect(reentry.frees == 1, fmu, lifecycle,
+               "fmi2FreeInstance with a state held did not call the logger");
+    } else {
+        api->FreeInstance(c);
+    }
+    reentry.component = NULL;
+    reentry.frees = 0;
+    c = api->Instantiate("reentry", fmi2CoSimulation, fmu->guid, NULL, &callbacks, fmi2False,
+                         fmi2True);
+    if (!expect(c != NULL, fmu, lifecycle, "fmi2Instantiate (reentry) returned NULL")) {
+        return;
+    }
+    reentry.component = c;
+    expect(api->DoStep(c, 0.0, STEP, fmi2False) == fmi2Error && reentry.frees == 1, fmu,
+           lifecycle, "fmi2DoStep before initialization, freed by its logger");
+}
+
 static void run(const char *library, const FmuCase *fmu)
 {
     Fmi2Api api;
@@ -251,6 +313,7 @@ static void run(const char *library, const FmuCase *fmu)
     for (i = 0; i < LIFECYCLES; i++) {
         lifecycle_once(&api, fmu, i, &callbacks);
     }
+    freed_by_its_logger(&api, fmu);
     /* Freeing nothing does nothing (FMI 2.0: NULL arguments are ignored). */
     api.FreeInstance(NULL);
     printf("%s: %d lifecycles, %lu log messages\n", fmu->name, LIFECYCLES, count.messages);
