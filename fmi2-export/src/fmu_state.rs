@@ -7,14 +7,18 @@
 //! of the payload), then the payload: the layer's [`Progress`] followed by
 //! [`crate::Model::serialize_state`]. Reading checks every one of these exactly; a truncated or
 //! oversized buffer is an error, and so is any change of the payload (the checksum changes with
-//! every single changed byte, see [`fnv1a`]). Version 1 had no checksum; version 2 wrote the
+//! every single changed byte, see [`fnv1a`]). A payload with a recomputed checksum is checked
+//! for what it holds: the layer's times (`read_progress`) and the values of the parameters and
+//! inputs, as the Set functions check them. Version 1 had no checksum; version 2 wrote the
 //! model's variables in an order each FMU crate listed by hand.
 
 use std::ptr::NonNull;
 
-use crate::definition::{FmuDefinition, Model, ModelError};
+use crate::definition::{
+    Causality, FmuDefinition, Initial, Model, ModelError, Variability, VariableType,
+};
 use crate::fsm::FsmState;
-use crate::instance::{fresh_model, Progress, StopTime};
+use crate::instance::{check_integer, check_real, fresh_model, Progress, StopTime};
 use crate::state::{StateReader, StateWriter};
 
 /// What the tag of a [`SavedState`] is made of, as for an instance's: a static whose address
@@ -144,6 +148,7 @@ impl SavedState {
                 input.remaining()
             ));
         }
+        check_settable_values(definition, &*model)?;
         Ok(SavedState {
             tag: saved_state_tag(),
             guid: definition.guid,
@@ -151,6 +156,38 @@ impl SavedState {
             model,
         })
     }
+}
+
+/// Checks the values of the variables a Set may write (parameters and inputs, not constants or
+/// calculated ones) in a deserialized `model` as the Set functions do: a Real finite and within
+/// `min`/`max`, an Integer within them. A state serialized by this layer passes (its values
+/// came from the table's start values or through those checks); a buffer whose checksum was
+/// recomputed over other values could otherwise restore an input or a parameter that
+/// `fmi2SetReal` refuses (a NaN input, integrated by the next step).
+fn check_settable_values(definition: &FmuDefinition, model: &dyn Model) -> Result<(), String> {
+    for variable in definition.variables {
+        let settable = matches!(variable.causality, Causality::Parameter | Causality::Input)
+            && variable.variability != Variability::Constant
+            && variable.effective_initial() != Some(Initial::Calculated);
+        if !settable {
+            continue;
+        }
+        let vr = variable.value_reference;
+        let checked = match variable.kind {
+            VariableType::Real { .. } => model.get_real(vr).map(|v| check_real(variable, v)),
+            VariableType::Integer { .. } => {
+                model.get_integer(vr).map(|v| check_integer(variable, v))
+            }
+            VariableType::Boolean { .. } => None,
+        };
+        if let Some(Err(why)) = checked {
+            return Err(format!(
+                "serialized FMU state holds a value of {} (vr {vr}) that a Set refuses: {why}",
+                variable.name
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// The FMU states an instance has handed out and not yet seen freed. FMI 2.0 makes the instance

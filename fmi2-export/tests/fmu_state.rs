@@ -364,3 +364,60 @@ fn crafted_payloads_with_impossible_times_are_rejected() {
     }
     unsafe { fmi2FreeFMUstate(fmu.component(), &mut state) };
 }
+
+#[test]
+fn crafted_payloads_with_values_a_set_refuses_are_rejected() {
+    let fmu = running("crafted-values");
+    let mut state = ptr::null_mut();
+    assert_eq!(
+        unsafe { fmi2GetFMUstate(fmu.component(), &mut state) },
+        fmi2OK
+    );
+    let bytes = serialize(&fmu, state);
+    fmu.take_lines();
+    // After the layer's progress (48 bytes) the oscillator writes m, k, c, x0, F, x, ... as
+    // f64 and then its Integers (the test model's `serialize_state`).
+    let (m, f_input, x_output) = (48, 48 + 4 * 8, 48 + 5 * 8);
+    let f = |x: f64| x.to_le_bytes().to_vec();
+    // Values a Set accepts, and an output (which no Set writes), are restored.
+    for (what, offset, value) in [("F = 0.25", f_input, 0.25), ("x = NaN", x_output, f64::NAN)] {
+        let mut target = ptr::null_mut();
+        let data = crafted(&bytes, offset, &f(value));
+        assert_eq!(deserialize(&fmu, &data, &mut target), fmi2OK, "{what}");
+        unsafe { fmi2FreeFMUstate(fmu.component(), &mut target) };
+    }
+    for (what, offset, value, needle) in [
+        (
+            "input F = NaN",
+            f_input,
+            f64::NAN,
+            "F (vr 5) that a Set refuses: NaN",
+        ),
+        (
+            "input F = inf",
+            f_input,
+            f64::INFINITY,
+            "F (vr 5) that a Set refuses: inf",
+        ),
+        (
+            "parameter m = 1e4",
+            m,
+            1e4,
+            "m (vr 1) that a Set refuses: 10000.0 is outside",
+        ),
+    ] {
+        let mut target = ptr::null_mut();
+        let data = crafted(&bytes, offset, &f(value));
+        assert_eq!(deserialize(&fmu, &data, &mut target), fmi2Error, "{what}");
+        assert!(target.is_null(), "{what}");
+        let errors = fmu.take_errors();
+        assert!(
+            errors.len() == 1
+                && errors[0].message.starts_with("fmi2DeSerializeFMUstate: ")
+                && errors[0].message.contains(needle),
+            "{what}: {errors:?}"
+        );
+        assert_eq!(unsafe { fmi2SetFMUstate(fmu.component(), state) }, fmi2OK);
+    }
+    unsafe { fmi2FreeFMUstate(fmu.component(), &mut state) };
+}
