@@ -53,6 +53,65 @@ impl Conformance<'_> {
         }
     }
 
+    /// Bad arguments of `fmi2SetupExperiment` (a tolerance that is not finite and positive, a
+    /// start time that is not finite, a stop time that is not finite or before the start) are
+    /// refused with one error line naming the value as it reads back (`-1e-300`, not hundreds
+    /// of digits) and put the instance into the error state, which fmi2Reset leaves.
+    fn setup_arguments_refused(&self) -> Result<(), String> {
+        let instance = self.instance("setup-arguments")?;
+        let none = f64::NAN;
+        for (tolerance, start, stop, needle) in [
+            (
+                Some(f64::NAN),
+                0.0,
+                None,
+                "tolerance = NaN must be finite and > 0",
+            ),
+            (
+                Some(0.0),
+                0.0,
+                None,
+                "tolerance = 0.0 must be finite and > 0",
+            ),
+            (
+                Some(-1e-300),
+                0.0,
+                None,
+                "tolerance = -1e-300 must be finite and > 0",
+            ),
+            (None, f64::INFINITY, None, "startTime = inf is not finite"),
+            (None, f64::NAN, None, "startTime = NaN is not finite"),
+            (None, 0.0, Some(f64::NAN), "stopTime = NaN must be finite"),
+            (
+                None,
+                1.0,
+                Some(0.5),
+                "stopTime = 0.5 must be finite and not before startTime = 1.0",
+            ),
+            (None, 0.0, Some(-1e300), "stopTime = -1e300 must be finite"),
+        ] {
+            let (tolerance_defined, tol) = tolerance.map_or((fmi2False, none), |t| (fmi2True, t));
+            let (stop_defined, stop_time) = stop.map_or((fmi2False, none), |t| (fmi2True, t));
+            // SAFETY: the live component of `instance`; no pointer arguments.
+            let status = unsafe {
+                fmi2SetupExperiment(
+                    instance.component(),
+                    tolerance_defined,
+                    tol,
+                    start,
+                    stop_defined,
+                    stop_time,
+                )
+            };
+            let what = format!(
+                "fmi2SetupExperiment(tolerance {tolerance:?}, start {start:?}, stop {stop:?})"
+            );
+            Self::refused(&instance, status, &what, &["fmi2SetupExperiment: ", needle])?;
+            self.in_error_state(&instance, &what, None)?;
+        }
+        Ok(())
+    }
+
     /// A step whose end `tc + h` overflows to infinity (from `startTime = f64::MAX`, with and
     /// without a stop time) is refused naming the end, before the model runs, and puts the
     /// instance into the error state: accepted, it made the expected communication point
@@ -92,6 +151,7 @@ impl Conformance<'_> {
                 }
             }
         }
+        self.setup_arguments_refused()?;
         instance.initialize(self.start())?;
         let saved = instance.get_state()?;
         let unknown = self.unknown_vr();

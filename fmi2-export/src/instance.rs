@@ -406,20 +406,20 @@ impl Instance {
         self.require(Call::SetupExperiment)?;
         if !start_time.is_finite() {
             return Err(Refusal::error(format!(
-                "startTime = {start_time} is not finite"
+                "startTime = {start_time:?} is not finite"
             )));
         }
         if let Some(tol) = tolerance {
             if !(tol.is_finite() && tol > 0.0) {
                 return Err(Refusal::error(format!(
-                    "tolerance = {tol} must be finite and > 0"
+                    "tolerance = {tol:?} must be finite and > 0"
                 )));
             }
         }
         if let Some(stop) = stop_time {
             if !(stop.is_finite() && stop >= start_time) {
                 return Err(Refusal::error(format!(
-                    "stopTime = {stop} must be finite and not before startTime = {start_time}"
+                    "stopTime = {stop:?} must be finite and not before startTime = {start_time:?}"
                 )));
             }
         }
