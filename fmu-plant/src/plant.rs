@@ -259,7 +259,7 @@ impl PlantFmu {
             // states the ratio, which is what the user set.
             let needed = (step / self.settings.max_substep).abs().ceil();
             return Err(Box::new(ModelError::Error(format!(
-                "fmi2DoStep: communicationStepSize = {step} with max_substep = {} needs {needed:e} \
+                "fmi2DoStep: communicationStepSize = {step:?} with max_substep = {:?} needs {needed:e} \
                  substeps, more than the {MAX_SUBSTEPS_PER_STEP:e} one step may take",
                 self.settings.max_substep
             ))));
@@ -287,7 +287,7 @@ impl PlantFmu {
             p.max_substep
         } else {
             return Err(ModelError::Error(format!(
-                "parameter max_substep = {} must be 0 (automatic) or positive and finite",
+                "parameter max_substep = {:?} must be 0 (automatic) or positive and finite",
                 p.max_substep
             )));
         };
@@ -421,7 +421,7 @@ impl Model for PlantFmu {
         });
         let Some(tau_d_total) = stepped else {
             return Err(Box::new(ModelError::Discard(format!(
-                "fmi2DoStep: the state became non-finite between t = {current_time} and t = {end}; \
+                "fmi2DoStep: the state became non-finite between t = {current_time:?} and t = {end:?}; \
                  reduce max_substep or the communication step"
             ))));
         };
@@ -650,10 +650,13 @@ mod tests {
         assert!(plant.set_real(vr::U, f64::MAX));
         plant.initialize(0.0).expect("valid parameters");
         let before = assert_outputs_of_the_state(plant.as_ref(), "initialized");
-        assert!(matches!(
-            plant.do_step(0.0, 1.0).map_err(|e| *e),
-            Err(ModelError::Discard(_))
-        ));
+        match plant.do_step(0.0, 1.0).map_err(|e| *e) {
+            Err(ModelError::Discard(message)) => assert!(
+                message.contains("between t = 0.0 and t = 1.0;"),
+                "{message}"
+            ),
+            other => panic!("{other:?}"),
+        }
         let after = assert_outputs_of_the_state(plant.as_ref(), "discarded");
         assert_eq!(after.map(f64::to_bits), before.map(f64::to_bits));
     }
@@ -691,6 +694,11 @@ mod tests {
                     assert!(message.contains("communicationStepSize"), "{message}");
                     assert!(message.contains("max_substep"), "{message}");
                     assert!(message.contains("than the 1e7 one step"), "{message}");
+                    // The values in the shortest form that reads back exactly, not in hundreds
+                    // of decimal digits.
+                    let (h, max) = (format!("= {step:?} "), format!("= {max_substep:?} "));
+                    assert!(message.contains(&h) && message.contains(&max), "{message}");
+                    assert!(message.len() < 200, "{message}");
                 }
                 other => panic!("h = {step:e}, max_substep = {max_substep:e}: {other:?}"),
             }
