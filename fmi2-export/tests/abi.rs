@@ -500,6 +500,24 @@ fn bad_pointers_references_types_and_values_are_errors_naming_them() {
             fmi2GetRealStatus(fmu.component(), 42, &mut value),
             "fmi2GetRealStatus: unknown fmi2StatusKind 42",
         );
+        // A length whose bytes cannot be one array is refused before anything is read, for a
+        // NULL array (named with its length) and for one that is not NULL.
+        expect_error(
+            fmi2GetReal(fmu.component(), ptr::null(), usize::MAX, &mut value),
+            "fmi2GetReal: vr is NULL for 18446744073709551615 elements",
+        );
+        expect_error(
+            fmi2SetReal(fmu.component(), &F, usize::MAX / 4, &value),
+            "fmi2SetReal: vr cannot hold 4611686018427387903 elements",
+        );
+        expect_error(
+            fmi2GetInteger(fmu.component(), &STEPS, usize::MAX / 2, &mut int),
+            "fmi2GetInteger: vr cannot hold 9223372036854775807 elements",
+        );
+        expect_error(
+            fmi2SetBoolean(fmu.component(), &DAMPING_ON, 1 << 62, &int),
+            "fmi2SetBoolean: vr cannot hold 4611686018427387904 elements",
+        );
         assert_eq!(
             fmi2GetReal(fmu.component(), ptr::null(), 0, ptr::null_mut()),
             fmi2OK

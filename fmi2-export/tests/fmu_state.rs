@@ -421,3 +421,67 @@ fn crafted_payloads_with_values_a_set_refuses_are_rejected() {
     }
     unsafe { fmi2FreeFMUstate(fmu.component(), &mut state) };
 }
+
+#[test]
+fn a_state_is_freed_only_by_the_instance_that_made_it() {
+    let maker = running("maker");
+    let other = running("other");
+    let mut state = ptr::null_mut();
+    assert_eq!(
+        unsafe { fmi2GetFMUstate(maker.component(), &mut state) },
+        fmi2OK
+    );
+    let made = state;
+    // Another instance of the same FMU may restore it, but not free it (its maker would free it
+    // a second time).
+    assert_eq!(unsafe { fmi2SetFMUstate(other.component(), state) }, fmi2OK);
+    assert_eq!(
+        unsafe { fmi2FreeFMUstate(other.component(), &mut state) },
+        fmi2Error
+    );
+    assert_eq!(state, made, "a refused free leaves the pointer");
+    let errors = other.take_errors();
+    assert!(
+        errors.len() == 1
+            && errors[0].message
+                == "fmi2FreeFMUstate: *FMUstate is no live state of this instance (a state is freed by the instance that made it)",
+        "{errors:?}"
+    );
+    // The state is intact: its maker restores and frees it.
+    assert_eq!(unsafe { fmi2SetFMUstate(maker.component(), state) }, fmi2OK);
+    assert_eq!(
+        unsafe { fmi2FreeFMUstate(maker.component(), &mut state) },
+        fmi2OK
+    );
+    assert!(state.is_null());
+    // A state of another FMU is refused as the slot of fmi2GetFMUstate and by fmi2FreeFMUstate.
+    let foreign_fmu = instance_of(&OTHER_DEFINITION, "foreign");
+    let mut foreign = ptr::null_mut();
+    assert_eq!(
+        unsafe { fmi2GetFMUstate(foreign_fmu.component(), &mut foreign) },
+        fmi2OK
+    );
+    let mut slot = foreign;
+    for what in ["fmi2GetFMUstate", "fmi2FreeFMUstate"] {
+        let status = unsafe {
+            if what == "fmi2GetFMUstate" {
+                fmi2GetFMUstate(maker.component(), &mut slot)
+            } else {
+                fmi2FreeFMUstate(maker.component(), &mut slot)
+            }
+        };
+        assert_eq!(status, fmi2Error, "{what}");
+        assert_eq!(slot, foreign, "{what} leaves the slot");
+        let errors = maker.take_errors();
+        assert!(
+            errors.len() == 1
+                && errors[0].message.starts_with(what)
+                && errors[0]
+                    .message
+                    .ends_with("*FMUstate is no FMU state of oscillator"),
+            "{what}: {errors:?}"
+        );
+        assert_eq!(maker.reset(), fmi2OK, "{what}: reset from the error state");
+    }
+    unsafe { fmi2FreeFMUstate(foreign_fmu.component(), &mut foreign) };
+}
