@@ -112,6 +112,80 @@ impl Conformance<'_> {
         Ok(())
     }
 
+    /// Extreme values that a Set may accept (each Real parameter and Real input, one at a
+    /// time, at `+-f64::MAX`, `+-1e300`, `+-5e-324`, `+-1e-300`, `-1` and `-0`, set while
+    /// instantiated), then initialization, three steps of the default size with every Real
+    /// output read after each: no call is answered with `fmi2Fatal` (a panic of the model)
+    /// nor with a status outside `fmi2OK`, `fmi2Warning`, `fmi2Discard` and `fmi2Error`. An
+    /// extreme value may well be refused or make a step fail; it must not bring the instance
+    /// down.
+    pub(crate) fn extreme_values(&self) -> Result<(), String> {
+        const EXTREMES: [f64; 10] = [
+            f64::MAX,
+            -f64::MAX,
+            1e300,
+            -1e300,
+            5e-324,
+            -5e-324,
+            1e-300,
+            -1e-300,
+            -1.0,
+            -0.0,
+        ];
+        let (outputs, _) = self.outputs();
+        let settable = self.definition.variables.iter().filter(|v| {
+            matches!(v.causality, Causality::Parameter | Causality::Input)
+                && matches!(v.kind, VariableType::Real { .. })
+                && v.variability != fmi2_export::Variability::Constant
+                && v.effective_initial() != Some(fmi2_export::Initial::Calculated)
+        });
+        for v in settable {
+            for value in EXTREMES {
+                let instance = self.instance("extreme")?;
+                let what = format!("{} = {value:?}", v.name);
+                let mut statuses = vec![(
+                    "fmi2SetReal",
+                    instance.set_real_vr(v.value_reference, value),
+                )];
+                statuses.push(("fmi2SetupExperiment", instance.setup(self.start(), None)));
+                statuses.push(("fmi2EnterInitializationMode", instance.enter()));
+                statuses.push(("fmi2ExitInitializationMode", instance.exit()));
+                for k in 0..3 {
+                    let tc = self.start() + f64::from(k) * self.step_size;
+                    statuses.push(("fmi2DoStep", instance.do_step(tc, self.step_size)));
+                    let mut values = vec![0.0; outputs.len()];
+                    // SAFETY: the live component of `instance`; both arrays hold
+                    // `outputs.len()` elements.
+                    let status = unsafe {
+                        fmi2GetReal(
+                            instance.component(),
+                            outputs.as_ptr(),
+                            outputs.len(),
+                            values.as_mut_ptr(),
+                        )
+                    };
+                    statuses.push(("fmi2GetReal", status));
+                }
+                let answered = |s: &fmi2Status| {
+                    matches!(
+                        s,
+                        fmi2Status::fmi2OK
+                            | fmi2Status::fmi2Warning
+                            | fmi2Status::fmi2Discard
+                            | fmi2Error
+                    )
+                };
+                if let Some((call, status)) = statuses.iter().find(|(_, s)| !answered(s)) {
+                    let fatal: Vec<_> = instance.take_errors();
+                    return Err(format!(
+                        "with {what}: {call} returned {status:?}: {fatal:?}"
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// A step whose end `tc + h` overflows to infinity (from `startTime = f64::MAX`, with and
     /// without a stop time) is refused naming the end, before the model runs, and puts the
     /// instance into the error state: accepted, it made the expected communication point

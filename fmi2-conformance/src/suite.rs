@@ -82,7 +82,8 @@ impl<'a> Conformance<'a> {
 
     /// Every problem found, each naming the check, the function and the values; empty when the
     /// FMU passes: the wrong-state matrix, bad arguments (NULL, unknown value references,
-    /// non-finite values, bad step sizes and communication points), exact step ends, two
+    /// non-finite values, bad step sizes and communication points), extreme parameter and
+    /// input values that must not make the model panic, exact step ends, two
     /// instances with different parameters interleaved and on two threads, save/restore and
     /// serialize/deserialize, and reset; for a table with state derivatives also the Model
     /// Exchange wrong-state matrix, its bad arguments and the state vector's agreement with the
@@ -92,6 +93,7 @@ impl<'a> Conformance<'a> {
         problems.extend(self.wrong_states());
         for (check, result) in [
             ("bad arguments", self.bad_arguments()),
+            ("extreme values", self.extreme_values()),
             ("step ends", self.step_ends()),
             ("independent instances", self.independent_instances()),
             ("save and restore", self.save_and_restore()),
