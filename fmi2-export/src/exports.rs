@@ -637,6 +637,8 @@ unsafe fn get_real_checked(
     nvr: usize,
     value: *mut fmi2Real,
 ) -> Outcome {
+    // The state first: a call the state does not allow changes nothing, whatever its arrays.
+    i.require(Call::GetValues)?;
     // SAFETY: `vr` and `value` hold `nvr` elements each, which `get_arrays` needs.
     let (vrs, values) = unsafe { get_arrays(vr, nvr, value)? };
     i.get_real_checked(vrs, values)
@@ -657,6 +659,7 @@ pub unsafe extern "C" fn fmi2GetInteger(
     // elements each, which `get_arrays` needs.
     unsafe {
         guard(c, "fmi2GetInteger", |i| {
+            i.require(Call::GetValues)?;
             let (vrs, values) = get_arrays(vr, nvr, value)?;
             i.get_integer(vrs, values)
         })
@@ -678,6 +681,7 @@ pub unsafe extern "C" fn fmi2GetBoolean(
     // elements each, which `get_arrays` needs.
     unsafe {
         guard(c, "fmi2GetBoolean", |i| {
+            i.require(Call::GetValues)?;
             let (vrs, values) = get_arrays(vr, nvr, value)?;
             i.get_boolean(vrs, values)
         })
@@ -699,6 +703,7 @@ pub unsafe extern "C" fn fmi2GetString(
     // elements each, which `input` and `output` need.
     unsafe {
         guard(c, "fmi2GetString", |i| {
+            i.require(Call::GetValues)?;
             let vrs = input(vr, nvr, "vr")?;
             output(value, nvr, "value")?;
             i.get_string(vrs)
@@ -746,6 +751,8 @@ unsafe fn set_real_checked(
     nvr: usize,
     value: *const fmi2Real,
 ) -> Outcome {
+    // The state first, as for a Get.
+    i.require(Call::SetReal)?;
     // SAFETY: `vr` and `value` hold `nvr` elements each, which `set_arrays` needs.
     let (vrs, values) = unsafe { set_arrays(vr, nvr, value)? };
     i.set_real_checked(vrs, values)
@@ -766,6 +773,7 @@ pub unsafe extern "C" fn fmi2SetInteger(
     // elements each, which `set_arrays` needs.
     unsafe {
         guard(c, "fmi2SetInteger", |i| {
+            i.require(Call::SetValues)?;
             let (vrs, values) = set_arrays(vr, nvr, value)?;
             i.set_integer(vrs, values)
         })
@@ -787,6 +795,7 @@ pub unsafe extern "C" fn fmi2SetBoolean(
     // elements each, which `set_arrays` needs.
     unsafe {
         guard(c, "fmi2SetBoolean", |i| {
+            i.require(Call::SetValues)?;
             let (vrs, values) = set_arrays(vr, nvr, value)?;
             i.set_boolean(vrs, values)
         })
@@ -808,6 +817,7 @@ pub unsafe extern "C" fn fmi2SetString(
     // elements each, which `input` needs.
     unsafe {
         guard(c, "fmi2SetString", |i| {
+            i.require(Call::SetValues)?;
             let vrs = input(vr, nvr, "vr")?;
             input(value, nvr, "value")?;
             i.set_string(vrs)
@@ -828,6 +838,7 @@ pub unsafe extern "C" fn fmi2GetFMUstate(
     // writable, `*FMUstate` NULL or a state of this FMU, which `single` and `store_state` need.
     unsafe {
         guard(c, "fmi2GetFMUstate", |i| {
+            i.require(Call::GetFmuState)?;
             let slot = single(FMUstate, "FMUstate")?;
             let saved = i.capture_state()?;
             store_state(slot, saved, i)
@@ -1106,6 +1117,7 @@ pub unsafe extern "C" fn fmi2GetStatus(
     // writable, which `single` needs.
     unsafe {
         guard(c, "fmi2GetStatus", |i| {
+            i.require(Call::GetStatus)?;
             let slot = single(value, "value")?;
             *slot = i.get_status(s)?;
             Ok(())
@@ -1127,6 +1139,7 @@ pub unsafe extern "C" fn fmi2GetRealStatus(
     // writable, which `single` needs.
     unsafe {
         guard(c, "fmi2GetRealStatus", |i| {
+            i.require(Call::GetStatus)?;
             let slot = single(value, "value")?;
             *slot = i.get_real_status(s)?;
             Ok(())
@@ -1148,6 +1161,7 @@ pub unsafe extern "C" fn fmi2GetIntegerStatus(
     // writable, which `single` needs.
     unsafe {
         guard(c, "fmi2GetIntegerStatus", |i| {
+            i.require(Call::GetStatus)?;
             let slot = single(value, "value")?;
             *slot = i.get_integer_status(s)?;
             Ok(())
@@ -1169,6 +1183,7 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
     // writable, which `single` needs.
     unsafe {
         guard(c, "fmi2GetBooleanStatus", |i| {
+            i.require(Call::GetStatus)?;
             let slot = single(value, "value")?;
             *slot = if i.get_boolean_status(s)? {
                 fmi2True
@@ -1194,6 +1209,7 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
     // writable, which `single` needs.
     unsafe {
         guard(c, "fmi2GetStringStatus", |i| {
+            i.require(Call::GetStatus)?;
             single(value, "value")?;
             i.get_string_status(s)
         })

@@ -297,6 +297,7 @@ pub unsafe extern "C" fn fmi2SetContinuousStates(
     // `nx` elements, which `input` needs.
     unsafe {
         guard(c, "fmi2SetContinuousStates", |i| {
+            i.require(Call::SetContinuousStates)?;
             i.set_continuous_states(input(x, nx, "x")?)
         })
     }
@@ -315,6 +316,7 @@ pub unsafe extern "C" fn fmi2GetContinuousStates(
     // `nx` writable elements, which `output` needs.
     unsafe {
         guard(c, "fmi2GetContinuousStates", |i| {
+            i.require(Call::GetContinuousStates)?;
             i.get_continuous_states(output(x, nx, "x")?)
         })
     }
@@ -333,6 +335,7 @@ pub unsafe extern "C" fn fmi2GetDerivatives(
     // `derivatives` holds `nx` writable elements, which `output` needs.
     unsafe {
         guard(c, "fmi2GetDerivatives", |i| {
+            i.require(Call::GetDerivatives)?;
             i.get_derivatives(output(derivatives, nx, "derivatives")?)
         })
     }
@@ -351,6 +354,7 @@ pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
     // holds `nx` writable elements, which `output` needs.
     unsafe {
         guard(c, "fmi2GetNominalsOfContinuousStates", |i| {
+            i.require(Call::GetNominalsOfContinuousStates)?;
             i.get_nominals(output(x_nominal, nx, "x_nominal")?)
         })
     }
@@ -369,6 +373,7 @@ pub unsafe extern "C" fn fmi2GetEventIndicators(
     // `eventIndicators` holds `ni` writable elements, which `output` needs.
     unsafe {
         guard(c, "fmi2GetEventIndicators", |i| {
+            i.require(Call::GetEventIndicators)?;
             output(eventIndicators, ni, "eventIndicators")?;
             i.get_event_indicators(ni)
         })
@@ -397,6 +402,7 @@ pub unsafe extern "C" fn fmi2NewDiscreteStates(
     // is NULL or writable, which `single` needs.
     unsafe {
         guard(c, "fmi2NewDiscreteStates", |i| {
+            i.require(Call::NewDiscreteStates)?;
             let slot = single(eventInfo, "eventInfo")?;
             *slot = i.new_discrete_states()?;
             Ok(())
@@ -435,6 +441,7 @@ pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
     // `enterEventMode` and `terminateSimulation` are NULL or writable, which `single` needs.
     unsafe {
         guard(c, "fmi2CompletedIntegratorStep", |i| {
+            i.require(Call::CompletedIntegratorStep)?;
             let enter = single(enterEventMode, "enterEventMode")?;
             let terminate = single(terminateSimulation, "terminateSimulation")?;
             let (event, stop) = i.completed_integrator_step()?;

@@ -1004,3 +1004,110 @@ fn the_exported_instantiate_check_passes_a_forwarder_and_catches_one_ignoring_th
         "{problems:#?}"
     );
 }
+
+#[test]
+fn a_null_pointer_in_a_state_that_forbids_the_call_changes_nothing() {
+    // Each call below is not allowed in the state it is made in, and passes a NULL pointer as
+    // well: it is refused as a wrong-state call (docs/fmi.md: nothing changed), not as a bad
+    // argument (which would put the instance into the error state).
+    let fmu = oscillator("null-in-wrong-state");
+    let c = fmu.component();
+    let expect_wrong_state = |status: fmi2Status, what: &str, needle: &str| {
+        assert_eq!(status, fmi2Error, "{what}");
+        let errors = fmu.take_errors();
+        assert!(
+            errors.len() == 1 && errors[0].message.contains(needle),
+            "{what}: {errors:?}"
+        );
+    };
+    let null_f64: *mut f64 = ptr::null_mut();
+    let null_int: *mut fmi2Integer = ptr::null_mut();
+    type Call<'a> = (&'a str, Box<dyn Fn() -> fmi2Status>);
+    // SAFETY (every call): the live component of `fmu`; the NULL pointers are what is tested,
+    // refused before any dereference.
+    let instantiated: [Call; 9] = unsafe {
+        [
+            (
+                "fmi2GetReal",
+                Box::new(move || fmi2GetReal(c, ptr::null(), 1, null_f64)),
+            ),
+            (
+                "fmi2GetInteger",
+                Box::new(move || fmi2GetInteger(c, ptr::null(), 1, null_int)),
+            ),
+            (
+                "fmi2GetBoolean",
+                Box::new(move || fmi2GetBoolean(c, ptr::null(), 1, null_int)),
+            ),
+            (
+                "fmi2GetString",
+                Box::new(move || fmi2GetString(c, ptr::null(), 1, ptr::null_mut())),
+            ),
+            (
+                "fmi2GetStatus",
+                Box::new(move || fmi2GetStatus(c, fmi2DoStepStatus, ptr::null_mut())),
+            ),
+            (
+                "fmi2GetRealStatus",
+                Box::new(move || fmi2GetRealStatus(c, fmi2LastSuccessfulTime, null_f64)),
+            ),
+            (
+                "fmi2GetIntegerStatus",
+                Box::new(move || fmi2GetIntegerStatus(c, fmi2DoStepStatus, null_int)),
+            ),
+            (
+                "fmi2GetBooleanStatus",
+                Box::new(move || fmi2GetBooleanStatus(c, fmi2Terminated, null_int)),
+            ),
+            (
+                "fmi2GetStringStatus",
+                Box::new(move || fmi2GetStringStatus(c, fmi2PendingStatus, ptr::null_mut())),
+            ),
+        ]
+    };
+    for (what, call) in instantiated {
+        expect_wrong_state(
+            call(),
+            what,
+            &format!("{what}: not allowed in state instantiated"),
+        );
+        assert_eq!(fmu.setup(0.0, None), fmi2OK, "{what}: still instantiated");
+    }
+    // A Model Exchange function on this Co-Simulation instance, with a NULL array.
+    let status = unsafe { fmi2_export::model_exchange::fmi2SetContinuousStates(c, ptr::null(), 2) };
+    expect_wrong_state(status, "fmi2SetContinuousStates", "of Model Exchange only");
+    assert_eq!(fmu.setup(0.0, None), fmi2OK, "still instantiated");
+    fmu.initialize(0.0).unwrap();
+    assert_eq!(unsafe { fmi2Terminate(c) }, fmi2OK);
+    fmu.take_lines();
+    let terminated: [Call; 4] = unsafe {
+        [
+            (
+                "fmi2SetReal",
+                Box::new(move || fmi2SetReal(c, &F, 1, ptr::null())),
+            ),
+            (
+                "fmi2SetInteger",
+                Box::new(move || fmi2SetInteger(c, &PANIC_AT, 1, ptr::null())),
+            ),
+            (
+                "fmi2SetBoolean",
+                Box::new(move || fmi2SetBoolean(c, &DAMPING_ON, 1, ptr::null())),
+            ),
+            (
+                "fmi2SetString",
+                Box::new(move || fmi2SetString(c, &X, 1, ptr::null())),
+            ),
+        ]
+    };
+    for (what, call) in terminated {
+        expect_wrong_state(
+            call(),
+            what,
+            &format!("{what}: not allowed in state terminated"),
+        );
+        // Still terminated: a state is saved there (not in the error state).
+        let state = fmu.get_state();
+        assert!(state.is_ok(), "{what}: {:?}", fmu.take_lines());
+    }
+}
