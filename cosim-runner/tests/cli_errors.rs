@@ -612,3 +612,30 @@ fn a_400000_level_model_description_is_refused_by_inspect_at_once() {
     // loaded machine; before the depth limit it took more than 200 s.
     assert!(elapsed.as_secs() < 10, "took {elapsed:?}");
 }
+
+#[test]
+fn a_command_line_argument_that_is_not_utf8_is_written_into_the_provenance() {
+    use std::os::unix::ffi::OsStrExt;
+    // A Unix path may hold any bytes: the run writes its files there and names the argument in
+    // its provenance with U+FFFD for the invalid bytes (std::env::args panicked on it).
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir
+        .path()
+        .join(std::ffi::OsStr::from_bytes(b"out-\xff\xfe"));
+    let output = Command::new(env!("CARGO_BIN_EXE_cosim-runner"))
+        .args(["run", "--stop", "0.01", "--out"])
+        .arg(&out)
+        .arg("--plant")
+        .arg(dist("FlexibleLink.fmu"))
+        .arg("--controller")
+        .arg(dist("FuzzyTSMC.fmu"))
+        .output()
+        .expect("the binary runs");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    // 0.01 s is shorter than the settle time: the run completes and fails tracking_bounded.
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(stderr.contains("tracking_bounded"), "{stderr}");
+    let json = fs::read_to_string(out.join("verification.json")).unwrap();
+    assert!(json.contains("/out-\u{fffd}\u{fffd}\""), "{json}");
+}

@@ -51,7 +51,8 @@ pub struct ChangedParameter {
 /// The provenance of one run (the `provenance` object of `verification.json`).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Provenance {
-    /// The runner's command line (`std::env::args`).
+    /// The runner's command line ([`command_line`]: an argument that is not UTF-8 with its
+    /// invalid bytes as U+FFFD).
     pub command_line: Vec<String>,
     /// The project version.
     pub version: String,
@@ -170,6 +171,15 @@ fn fmu(path: &Path, description: &ModelDescription) -> FmuProvenance {
     }
 }
 
+/// The process's command line, one string per argument. An argument that is not UTF-8 (a
+/// path of any bytes, which a Unix command line may carry) is kept with its invalid bytes
+/// replaced by U+FFFD, where `std::env::args` would panic.
+pub fn command_line() -> Vec<String> {
+    std::env::args_os()
+        .map(|argument| argument.to_string_lossy().into_owned())
+        .collect()
+}
+
 impl Provenance {
     /// The provenance of a run of `scenario` now, by this process: both model descriptions are
     /// read from the scenario's archives.
@@ -184,7 +194,7 @@ impl Provenance {
             &controller,
         ));
         Ok(Self {
-            command_line: std::env::args().collect(),
+            command_line: command_line(),
             version: VERSION.to_string(),
             git_revision: GIT_REVISION.to_string(),
             date: now(),

@@ -255,7 +255,7 @@ fn provenance(out: &mut String, report: &SystemReport) {
             escape(&i.guid)
         );
     }
-    let command: Vec<String> = std::env::args().collect();
+    let command: Vec<String> = crate::report::provenance::command_line();
     let _ = write!(
         out,
         "</tbody></table><dl class=\"prov\"><dt>command line</dt><dd><code>{}</code></dd>\

@@ -42,7 +42,7 @@ pub fn provenance(
         },
     };
     Provenance {
-        command_line: std::env::args().collect(),
+        command_line: crate::report::provenance::command_line(),
         version: VERSION.to_string(),
         git_revision: GIT_REVISION.to_string(),
         date: now(),
