@@ -19,7 +19,7 @@ use cosim_runner::ssp;
 use cosim_runner::stability::plant_jacobian::{checked_from_fmu, CheckedPlantJacobian};
 use cosim_runner::stability::plot::{stability_map_svg, MapLine};
 use cosim_runner::stability::{self, Stability};
-use cosim_runner::sweep::{run_sweep, write_summary, VariationSet, WorkerTiming};
+use cosim_runner::sweep::{check_run_count, run_sweep, write_summary, VariationSet, WorkerTiming};
 use cosim_runner::system::{self, System};
 
 #[derive(Parser)]
@@ -246,7 +246,7 @@ struct SweepArgs {
     /// Repeat the whole set of variations this many times (for throughput measurements).
     #[arg(long, default_value_t = 1)]
     repeat: usize,
-    /// Worker threads (default: every core).
+    /// Worker threads (default: every core; at most 256, and no more than there are runs).
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
 }
@@ -817,6 +817,9 @@ fn worker_timings(workers: &[WorkerTiming]) -> String {
     entries.join("; ")
 }
 
+/// The most worker threads `sweep --threads` takes.
+const MAX_THREADS: usize = 256;
+
 fn sweep(args: SweepArgs) -> Result<(), Failure> {
     let input = |f: Failure| Failure::input(f.message);
     let mut base =
@@ -825,13 +828,24 @@ fn sweep(args: SweepArgs) -> Result<(), Failure> {
         base.step = step;
     }
     apply(&mut base, &args.overrides).map_err(input)?;
-    let once = variation_set(&args)?.variations();
-    let variations: Vec<_> = std::iter::repeat_n(once, args.repeat).flatten().collect();
-    if variations.is_empty() {
+    let set = variation_set(&args)?;
+    // Counted before any variation is made: a set too large to hold is refused, not built.
+    let runs = set.count().saturating_mul(args.repeat as u128);
+    if runs == 0 {
         return Err(Failure::input(
             "sweep: no runs (an empty list or --repeat 0)".into(),
         ));
     }
+    check_run_count(runs).map_err(Failure::input)?;
+    if let Some(threads) = args.threads.filter(|&n| n > MAX_THREADS) {
+        return Err(Failure::input(format!(
+            "sweep: --threads {threads}: at most {MAX_THREADS} (each worker opens its own pair \
+             of FMUs)"
+        )));
+    }
+    let variations: Vec<_> = std::iter::repeat_n(set.variations(), args.repeat)
+        .flatten()
+        .collect();
     api::check_variations(&base, &variations).map_err(|e| Failure::input(e.to_string()))?;
     let threads = args
         .threads

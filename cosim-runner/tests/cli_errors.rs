@@ -529,6 +529,22 @@ fn a_sweep_with_bad_input_is_refused_before_it_runs_with_exit_2() {
             vec!["--monte-carlo", "3", "--damping", "1e-3,0"],
             "--damping",
         ),
+        // Counted before they are made: 10^9 variations would take 40 GB (the runner aborted
+        // out of memory), 2^64 - 1 overflowed their capacity (a panic).
+        (
+            vec!["--monte-carlo", "1000000000"],
+            "sweep: 1000000000 runs are more than 1000000",
+        ),
+        (
+            vec!["--monte-carlo", "18446744073709551615"],
+            "sweep: 18446744073709551615 runs are more than 1000000",
+        ),
+        (
+            vec!["--payload", "0,0.01", "--repeat", "1000000"],
+            "sweep: 2000000 runs are more than 1000000",
+        ),
+        // Each worker opens its own FMU pair: 100000 threads failed to start (a panic).
+        (vec!["--threads", "100000"], "--threads 100000: at most 256"),
     ] {
         let plant = dist("FlexibleLink.fmu");
         let controller = dist("FuzzyTSMC.fmu");

@@ -20,7 +20,7 @@ use cosim_runner::report::json::verification_json;
 use cosim_runner::report::Provenance;
 use cosim_runner::scenario::{builtin, Scenario, DEFAULT_CONTROLLER_FMU, DEFAULT_PLANT_FMU};
 use cosim_runner::ssp;
-use cosim_runner::sweep::{SummaryRow, Variation, VariationSet};
+use cosim_runner::sweep::{check_run_count, SummaryRow, Variation, VariationSet};
 use cosim_runner::system::{self, System, SystemOutput};
 use pyo3::create_exception;
 use pyo3::exceptions::PyException;
@@ -449,12 +449,16 @@ fn inspect<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> 
 /// One run's `(payload, length, d0, stiffness, damping)`.
 type Parameters = (f64, f64, f64, f64, f64);
 
-/// The parameters of each run, in run order.
-fn parameters(set: &VariationSet) -> Vec<Parameters> {
-    set.variations()
+/// The parameters of each run, in run order; a set of more than `cosim-runner sweep`'s
+/// `MAX_RUNS` is refused with its message before any variation is made (it would exhaust
+/// the memory of the interpreter).
+fn parameters(set: &VariationSet) -> PyResult<Vec<Parameters>> {
+    check_run_count(set.count()).map_err(cosim_error)?;
+    Ok(set
+        .variations()
         .into_iter()
         .map(|v| (v.payload, v.length, v.d0, v.stiffness, v.damping))
-        .collect()
+        .collect())
 }
 
 /// The variations of a grid, as `cosim-runner sweep --payload .. --length .. --d0 ..
@@ -467,7 +471,7 @@ fn grid_variations(
     d0: Vec<f64>,
     stiffness: Vec<f64>,
     damping: Vec<f64>,
-) -> Vec<Parameters> {
+) -> PyResult<Vec<Parameters>> {
     parameters(&VariationSet::Grid {
         payload,
         length,
@@ -500,7 +504,7 @@ fn monte_carlo_variations(
     stiffness: (f64, f64),
     damping: (f64, f64),
 ) -> PyResult<Vec<Parameters>> {
-    Ok(parameters(&VariationSet::MonteCarlo {
+    parameters(&VariationSet::MonteCarlo {
         runs,
         seed,
         payload: range("payload", payload)?,
@@ -508,7 +512,7 @@ fn monte_carlo_variations(
         d0: range("d0", d0)?,
         stiffness: range("stiffness", stiffness)?,
         damping: range("damping", damping)?,
-    }))
+    })
 }
 
 /// Checks a sweep before anything runs, as `cosim-runner sweep` does: the base scenario with

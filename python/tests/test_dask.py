@@ -143,3 +143,15 @@ def test_a_worker_killed_mid_sweep_is_retried(cli_monte_carlo):
     assert len(seen) == runs
     # Complete and correct: the first 60 draws of the same seed are the CLI's first 60 rows.
     assert_rows_equal(frame, cli_monte_carlo[:runs])
+
+
+def test_a_sweep_too_large_to_hold_raises_the_clis_message_before_any_variation_is_made():
+    # 10^9 runs would take 40 GB of variations: refused at once (the interpreter survives).
+    expected = cli_error("sweep", "--monte-carlo", "1000000000", code=2)
+    with pytest.raises(CosimError) as raised:
+        MonteCarlo(1_000_000_000, seed=SEED).variations()
+    assert str(raised.value) == expected
+    values = [0.2 + i * 1e-5 for i in range(1000)]
+    with pytest.raises(CosimError) as raised:
+        Grid(payload=values, length=values, d0=values).variations()
+    assert str(raised.value) == "sweep: 1000000000 runs are more than 1000000"

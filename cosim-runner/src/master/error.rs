@@ -146,6 +146,10 @@ pub enum MasterError {
         /// The communication point it was read at \[s\].
         time: f64,
     },
+    /// A worker thread of a sweep could not be started (the system's limit on threads or
+    /// memory); holds the operating system's error.
+    #[error("sweep: cannot start a worker thread: {0}")]
+    WorkerThread(std::io::Error),
 }
 
 /// The errors of the calls made at every step come boxed (one pointer on the passing path).

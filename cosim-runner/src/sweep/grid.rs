@@ -90,7 +90,40 @@ impl SplitMix64 {
     }
 }
 
+/// The most runs one sweep may have (its variations times `--repeat`): the variations and one
+/// summary row per run are held in memory, so a larger set is refused before anything runs
+/// instead of exhausting it.
+pub const MAX_RUNS: usize = 1_000_000;
+
+/// Refuses a sweep of `runs` runs (its variations times any repetition) when that is more
+/// than [`MAX_RUNS`], with its one-line message.
+pub fn check_run_count(runs: u128) -> Result<(), String> {
+    if runs > MAX_RUNS as u128 {
+        Err(format!("sweep: {runs} runs are more than {MAX_RUNS}"))
+    } else {
+        Ok(())
+    }
+}
+
 impl VariationSet {
+    /// How many variations [`Self::variations`] makes (a grid's is the product of its lists'
+    /// lengths), known before any is made, so that a set too large to hold can be refused
+    /// first; saturates at `u128::MAX`.
+    pub fn count(&self) -> u128 {
+        match self {
+            Self::Grid {
+                payload,
+                length,
+                d0,
+                stiffness,
+                damping,
+            } => [payload, length, d0, stiffness, damping]
+                .iter()
+                .fold(1u128, |n, list| n.saturating_mul(list.len() as u128)),
+            Self::MonteCarlo { runs, .. } => *runs as u128,
+        }
+    }
+
     /// The variations in run order.
     pub fn variations(&self) -> Vec<Variation> {
         match self {

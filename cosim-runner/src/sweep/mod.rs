@@ -10,6 +10,6 @@ pub mod grid;
 pub mod pool;
 pub mod summary;
 
-pub use grid::{Variation, VariationSet};
+pub use grid::{check_run_count, Variation, VariationSet, MAX_RUNS};
 pub use pool::{run_sweep, SweepOutcome, ThreadSchedule, WorkerTiming};
 pub use summary::{write_summary, SummaryRow};

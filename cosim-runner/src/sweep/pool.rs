@@ -91,8 +91,8 @@ fn work(
     }
 }
 
-/// Runs every variation of `base` on `threads` worker threads (at least one), calling `done`
-/// after each run. A run that fails becomes a row with its error; failing to open the archives
+/// Runs every variation of `base` on `threads` worker threads (at least one, and no more than
+/// there are variations: each worker opens its own pair of FMUs), calling `done` after each run. A run that fails becomes a row with its error; failing to open the archives
 /// fails the sweep.
 pub fn run_sweep(
     base: &Scenario,
@@ -100,14 +100,16 @@ pub fn run_sweep(
     threads: usize,
     done: &(dyn Fn() + Sync),
 ) -> Result<SweepOutcome, MasterError> {
-    let threads = threads.max(1);
+    let threads = threads.clamp(1, variations.len().max(1));
     let next = AtomicUsize::new(0);
     let collected = Mutex::new(Vec::with_capacity(variations.len()));
     let started = Instant::now();
     let finished: Vec<Result<WorkerTiming, MasterError>> = std::thread::scope(|scope| {
+        // A worker that cannot be started fails the sweep with that error, once the workers
+        // that did start have taken every run.
         let handles: Vec<_> = (0..threads)
             .map(|_| {
-                scope.spawn(|| {
+                std::thread::Builder::new().spawn_scoped(scope, || {
                     let rows = work(base, variations, &next, done)?;
                     let timing = WorkerTiming {
                         runs: rows.len(),
@@ -123,9 +125,12 @@ pub fn run_sweep(
             .collect();
         handles
             .into_iter()
-            .map(|h| match h.join() {
-                Ok(result) => result,
-                Err(panic) => std::panic::resume_unwind(panic),
+            .map(|spawned| match spawned {
+                Ok(handle) => match handle.join() {
+                    Ok(result) => result,
+                    Err(panic) => std::panic::resume_unwind(panic),
+                },
+                Err(error) => Err(MasterError::WorkerThread(error)),
             })
             .collect()
     });
