@@ -141,3 +141,119 @@ fn folders_of_a_dead_process_are_removed_and_others_kept() {
     drop(extracted);
     assert!(!dir.exists(), "removed when dropped");
 }
+
+#[test]
+fn sigterm_mid_verify_leaves_no_staging_folder() {
+    // The matrix is written into a staging folder beside --out: on SIGTERM that folder goes
+    // too (it was left, with every scenario completed so far), and the previous matrix stays.
+    let work = tempfile::tempdir().unwrap();
+    let tmp = work.path().join("tmp");
+    fs::create_dir(&tmp).unwrap();
+    let out = work.path().join("verify");
+    fs::create_dir(&out).unwrap();
+    fs::write(out.join("index.html"), "the previous matrix").unwrap();
+    let child = Command::new(env!("CARGO_BIN_EXE_cosim-runner"))
+        .args(["verify", "--out"])
+        .arg(&out)
+        // The repository, where verify finds dist/*.fmu (checked to be built first).
+        .current_dir(dist("FlexibleLink.fmu").parent().unwrap().join(".."))
+        .env("TMPDIR", &tmp)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the binary runs");
+    let staging = || -> Vec<PathBuf> {
+        files(work.path())
+            .into_iter()
+            .filter(|p| {
+                p.file_name()
+                    .is_some_and(|n| n.to_string_lossy().starts_with(".cosim-runner-verify-"))
+            })
+            .collect()
+    };
+    // Until the first scenario is complete in the staging folder.
+    let started = Instant::now();
+    while !staging()
+        .iter()
+        .any(|s| s.join("bump-disturbance-fuzzy/report.html").exists())
+    {
+        assert!(
+            started.elapsed() < Duration::from_secs(60),
+            "no scenario completed"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let pid = i32::try_from(child.id()).unwrap();
+    // SAFETY: signalling the child started above.
+    assert_eq!(unsafe { libc::kill(pid, libc::SIGTERM) }, 0);
+    let output = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(143), "{stderr}");
+    assert!(stderr.contains("stopped by SIGTERM"), "{stderr}");
+    assert!(staging().is_empty(), "left: {:?}", staging());
+    assert!(folders(&tmp).is_empty(), "left: {:?}", folders(&tmp));
+    assert_eq!(files(&out), [out.join("index.html")]);
+    assert_eq!(
+        fs::read_to_string(out.join("index.html")).unwrap(),
+        "the previous matrix"
+    );
+}
+
+#[test]
+fn signals_at_every_moment_of_a_short_run_leave_all_of_its_files_or_none() {
+    // A run of 0.1 s (30 000 steps) signalled from 0 to 0.2 s after its start: while the FMUs
+    // are extracted, while it steps, while its files are written, moved into place and its
+    // extracted folders removed. Each time, no extraction folder is left in TMPDIR, and --out
+    // holds either nothing or the three files, complete. Before, a signal while a folder was
+    // being removed (or extracted) left it half removed, since the process exited meanwhile.
+    let work = tempfile::tempdir().unwrap();
+    let tmp = work.path().join("tmp");
+    fs::create_dir(&tmp).unwrap();
+    let mut completed = 0;
+    for round in 0..40u64 {
+        let out = work.path().join(format!("out-{round}"));
+        let mut child = Command::new(env!("CARGO_BIN_EXE_cosim-runner"))
+            .args(["run", "--stop", "3", "--out"])
+            .arg(&out)
+            .arg("--plant")
+            .arg(dist("FlexibleLink.fmu"))
+            .arg("--controller")
+            .arg(dist("FuzzyTSMC.fmu"))
+            .env("TMPDIR", &tmp)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("the binary runs");
+        std::thread::sleep(Duration::from_millis(5 * round));
+        let pid = i32::try_from(child.id()).unwrap();
+        let signal = if round % 2 == 0 {
+            libc::SIGINT
+        } else {
+            libc::SIGTERM
+        };
+        // SAFETY: signalling the child started above (it may have exited: then nothing).
+        unsafe { libc::kill(pid, signal) };
+        let status = child.wait().unwrap();
+        assert!(
+            folders(&tmp).is_empty(),
+            "round {round}: left {:?}",
+            folders(&tmp)
+        );
+        let mut names: Vec<String> = files(&out)
+            .iter()
+            .filter_map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()))
+            .collect();
+        names.sort();
+        if names.is_empty() {
+            assert_ne!(status.code(), Some(0), "round {round}");
+        } else {
+            assert_eq!(
+                names,
+                ["report.html", "results.csv", "verification.json"],
+                "round {round}: {status}"
+            );
+            completed += 1;
+        }
+    }
+    println!("{completed} of 40 runs completed their files before the signal");
+}

@@ -213,6 +213,10 @@ pub struct ExtractedArchive {
 
 impl Drop for ExtractedArchive {
     fn drop(&mut self) {
+        // Removed before it is forgotten: SIGINT or SIGTERM in between finds it registered and
+        // removes it, where the other order could leave it half removed at exit (the TempDir,
+        // dropped after this, then finds nothing to remove).
+        let _ = std::fs::remove_dir_all(self.dir.path());
         cleanup::unregister(self.dir.path());
     }
 }
@@ -279,14 +283,14 @@ pub fn extract_requiring(
     let parent = parent.map_or_else(std::env::temp_dir, Path::to_path_buf);
     // Folders left by a process that was killed (SIGKILL) or crashed.
     cleanup::remove_stale(&parent);
-    let dir = tempfile::Builder::new()
-        .prefix(&prefix)
-        .tempdir_in(&parent)
-        .map_err(|source| ArchiveError::TempDir {
-            archive: archive.to_path_buf(),
-            source,
-        })?;
-    cleanup::register(dir.path());
+    let dir = cleanup::create_registered(
+        || tempfile::Builder::new().prefix(&prefix).tempdir_in(&parent),
+        |dir| dir.path().to_path_buf(),
+    )
+    .map_err(|source| ArchiveError::TempDir {
+        archive: archive.to_path_buf(),
+        source,
+    })?;
 
     let extracted = ExtractedArchive {
         archive: archive.to_path_buf(),
@@ -416,6 +420,21 @@ fn checked_relative_path(name: &str) -> Result<PathBuf, RejectReason> {
     Ok(relative)
 }
 
+/// Creates the folder `root/relative` and the folders on its way, but never `root` itself: once
+/// the extraction folder is gone (removed by the signal thread while this writes), every
+/// further entry fails instead of recreating it.
+fn create_folders_below(root: &Path, relative: &Path) -> io::Result<()> {
+    let mut folder = root.to_path_buf();
+    for component in relative.components() {
+        folder.push(component);
+        match fs::create_dir(&folder) {
+            Err(e) if e.kind() == io::ErrorKind::AlreadyExists && folder.is_dir() => {}
+            other => other?,
+        }
+    }
+    Ok(())
+}
+
 fn write_entry(
     archive: &Path,
     zip: &mut ZipArchive<File>,
@@ -431,10 +450,10 @@ fn write_entry(
         source,
     };
     if planned.is_dir {
-        return fs::create_dir_all(&target).map_err(write_error);
+        return create_folders_below(root, &planned.relative).map_err(write_error);
     }
-    if let Some(folder) = target.parent() {
-        fs::create_dir_all(folder).map_err(write_error)?;
+    if let Some(folder) = planned.relative.parent() {
+        create_folders_below(root, folder).map_err(write_error)?;
     }
     let mut entry = zip
         .by_index(planned.index)

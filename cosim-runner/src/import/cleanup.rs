@@ -16,6 +16,7 @@
 
 use std::ffi::OsStr;
 use std::fs;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
@@ -44,10 +45,36 @@ pub fn folder_prefix(stem: &str) -> String {
     format!("fmu-{stem}{PID_MARKER}{}-", std::process::id())
 }
 
-/// Records a folder (or file) that the signal thread must remove.
+/// Held while finished result files are moved into place ([`publishing`]).
+static PUBLISHING: Mutex<()> = Mutex::new(());
+
+/// Records a folder (or file) that the signal thread must remove. Prefer
+/// [`create_registered`], which cannot leave one created but not yet recorded.
 pub fn register(folder: &Path) {
     let mut live = LIVE_FOLDERS.lock().unwrap_or_else(|e| e.into_inner());
     live.push(folder.to_path_buf());
+}
+
+/// Creates a folder or file with `create` and records it (at the path `path` gives of what was
+/// created), both under the registry's lock. The signal thread holds that lock from the moment
+/// it starts removing until the process exits, so it finds everything created before and
+/// nothing is created after (such a `create` waits until the process is gone).
+pub fn create_registered<T>(
+    create: impl FnOnce() -> std::io::Result<T>,
+    path: impl FnOnce(&T) -> PathBuf,
+) -> std::io::Result<T> {
+    let mut live = LIVE_FOLDERS.lock().unwrap_or_else(|e| e.into_inner());
+    let created = create()?;
+    live.push(path(&created));
+    Ok(created)
+}
+
+/// Held while a finished run's files are moved into place (renamed from their temporary
+/// names) and released when the guard is dropped. The signal thread waits for it before it
+/// removes anything and keeps it until the process exits, so that SIGINT or SIGTERM leaves a
+/// run's files all in place or none of them, never some.
+pub fn publishing() -> std::sync::MutexGuard<'static, ()> {
+    PUBLISHING.lock().unwrap_or_else(|e| e.into_inner())
 }
 
 /// Forgets a folder (or file) that was removed or moved into place.
@@ -56,18 +83,27 @@ pub fn unregister(folder: &Path) {
     live.retain(|f| f != folder);
 }
 
-/// Removes every registered folder and file; returns how many folders and how many files
-/// were removed.
-fn remove_registered() -> (usize, usize) {
-    let live = std::mem::take(&mut *LIVE_FOLDERS.lock().unwrap_or_else(|e| e.into_inner()));
+/// Removes the registered `live` files, then folders (a partial file may be inside a
+/// registered staging folder); returns how many folders and how many files were removed. A
+/// folder that another thread is still writing into (an extraction under way) may not be empty
+/// when it is first removed; it is removed again until it is gone, which ends because nothing
+/// recreates a registered folder once it is gone (see `archive::write_entry`).
+fn remove_registered(live: &[PathBuf]) -> (usize, usize) {
     let (folders, files): (Vec<&PathBuf>, Vec<&PathBuf>) = live.iter().partition(|f| f.is_dir());
-    (
-        folders
-            .iter()
-            .filter(|f| fs::remove_dir_all(f).is_ok())
-            .count(),
-        files.iter().filter(|f| fs::remove_file(f).is_ok()).count(),
-    )
+    let files = files.iter().filter(|f| fs::remove_file(f).is_ok()).count();
+    let folders = folders
+        .iter()
+        .filter(|folder| {
+            for _ in 0..100 {
+                if fs::remove_dir_all(folder).is_ok() || !folder.exists() {
+                    return true;
+                }
+                std::thread::sleep(std::time::Duration::from_millis(5));
+            }
+            false
+        })
+        .count();
+    (folders, files)
 }
 
 /// The owning process id in the name of an extraction folder, if it is one.
@@ -129,13 +165,19 @@ pub fn install_signal_cleanup() -> Result<(), CleanupError> {
             if unsafe { libc::sigwait(&set, &mut signal) } != 0 {
                 continue;
             }
-            let (folders, files) = remove_registered();
+            // Both locks are kept until the process exits: a publication under way is
+            // completed first, and nothing is published, created or recorded after.
+            let _publishing = publishing();
+            let live = LIVE_FOLDERS.lock().unwrap_or_else(|e| e.into_inner());
+            let (folders, files) = remove_registered(&live);
             let name = if signal == libc::SIGINT {
                 "SIGINT"
             } else {
                 "SIGTERM"
             };
-            eprintln!(
+            // A standard error that cannot be written changes nothing: the exit code says it.
+            let _ = writeln!(
+                std::io::stderr(),
                 "cosim-runner: stopped by {name}; removed {folders} temporary extraction \
                  folder(s) and {files} partial result file(s)"
             );

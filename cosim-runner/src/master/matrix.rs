@@ -6,6 +6,7 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::import::cleanup;
 use crate::report::{self, MatrixEntry, ReportError};
 use crate::scenario::Scenario;
 
@@ -44,6 +45,39 @@ pub enum MatrixError {
     Report(#[from] ReportError),
 }
 
+/// The staging folder beside the output folder, removed with what is in it when dropped, and
+/// by the signal thread on SIGINT or SIGTERM while it exists (it is registered with
+/// [`cleanup`]).
+struct Staging(tempfile::TempDir);
+
+impl Staging {
+    /// A new staging folder in `parent`.
+    fn create_in(parent: &Path) -> std::io::Result<Self> {
+        cleanup::create_registered(
+            || {
+                tempfile::Builder::new()
+                    .prefix(".cosim-runner-verify-")
+                    .tempdir_in(parent)
+            },
+            |dir| dir.path().to_path_buf(),
+        )
+        .map(Self)
+    }
+
+    fn path(&self) -> &Path {
+        self.0.path()
+    }
+}
+
+impl Drop for Staging {
+    fn drop(&mut self) {
+        // Removed, then forgotten (the order of `ExtractedArchive`'s drop); the TempDir,
+        // dropped after this, finds nothing left to remove.
+        let _ = std::fs::remove_dir_all(self.0.path());
+        cleanup::unregister(self.0.path());
+    }
+}
+
 /// What a completed matrix run leaves.
 #[derive(Debug)]
 pub struct MatrixOutcome {
@@ -71,13 +105,10 @@ pub fn run_matrix<E: From<MatrixError>>(
         path: parent.clone(),
         source,
     })?;
-    let staging = tempfile::Builder::new()
-        .prefix(".cosim-runner-verify-")
-        .tempdir_in(&parent)
-        .map_err(|source| MatrixError::Staging {
-            path: parent.clone(),
-            source,
-        })?;
+    let staging = Staging::create_in(&parent).map_err(|source| MatrixError::Staging {
+        path: parent.clone(),
+        source,
+    })?;
     let mut entries = Vec::with_capacity(scenarios.len());
     let mut unexpected = Vec::new();
     for scenario in scenarios {
@@ -100,7 +131,11 @@ pub fn run_matrix<E: From<MatrixError>>(
     }
     report::write_matrix_report(&staging.path().join(INDEX_HTML), &entries)
         .map_err(MatrixError::from)?;
-    output::publish(staging.path(), out).map_err(MatrixError::from)?;
+    {
+        // SIGINT or SIGTERM from here on waits until the whole matrix is in place.
+        let _publishing = cleanup::publishing();
+        output::publish(staging.path(), out).map_err(MatrixError::from)?;
+    }
     Ok(MatrixOutcome {
         index: out.join(INDEX_HTML),
         unexpected,

@@ -8,6 +8,7 @@ use std::fs;
 use std::io;
 use std::path::{Path, PathBuf};
 
+use crate::import::cleanup;
 use crate::report::atomic::{sync_folder_of, StagedFile};
 use crate::report::csv::{remove_stale_partials, ResultsWriter};
 use crate::report::{self, Provenance, ReportError, Series};
@@ -218,6 +219,8 @@ impl StreamedResults {
             recorded,
         };
         let files = stage_files(&self.dir, scenario, output, &series)?;
+        // SIGINT or SIGTERM from here on waits until all three are in place.
+        let _publishing = cleanup::publishing();
         self.move_results_into_place()?;
         files.persist()
     }

@@ -54,12 +54,16 @@ impl StagedFile {
         };
         // Result files are for people and other tools to read: 0644 like any file a user
         // writes, not tempfile's private 0600.
-        let file = tempfile::Builder::new()
-            .prefix(".tmp-")
-            .permissions(std::fs::Permissions::from_mode(0o644))
-            .tempfile_in(folder_of(target))
-            .map_err(io)?;
-        cleanup::register(file.path());
+        let file = cleanup::create_registered(
+            || {
+                tempfile::Builder::new()
+                    .prefix(".tmp-")
+                    .permissions(std::fs::Permissions::from_mode(0o644))
+                    .tempfile_in(folder_of(target))
+            },
+            |file| file.path().to_path_buf(),
+        )
+        .map_err(io)?;
         let staged = Self {
             file: Some(file),
             target: target.to_path_buf(),
@@ -89,9 +93,12 @@ impl StagedFile {
 
 impl Drop for StagedFile {
     fn drop(&mut self) {
-        // Unpersisted: the temporary file is removed with `file`.
-        if let Some(file) = &self.file {
-            cleanup::unregister(file.path());
+        // Unpersisted: the temporary file is removed, then forgotten (the order of
+        // `ExtractedArchive`'s drop).
+        if let Some(file) = self.file.take() {
+            let path = file.path().to_path_buf();
+            drop(file);
+            cleanup::unregister(&path);
         }
     }
 }

@@ -371,11 +371,11 @@ impl ResultsWriter {
         expected_rows: u64,
     ) -> Result<Self, ReportError> {
         let partial = partial_name(target, std::process::id());
-        let file = File::create(&partial).map_err(|source| ReportError::Io {
-            path: target.to_path_buf(),
-            source,
-        })?;
-        cleanup::register(&partial);
+        let file = cleanup::create_registered(|| File::create(&partial), |_| partial.clone())
+            .map_err(|source| ReportError::Io {
+                path: target.to_path_buf(),
+                source,
+            })?;
         let started = file
             .try_clone()
             .and_then(DataSyncer::start)

@@ -99,6 +99,8 @@ pub fn finish_system_run(
         recorded,
     };
     let staged = stage_checks_and_report(dir, system, output, &series)?;
+    // SIGINT or SIGTERM from here on waits until every file is in place.
+    let _publishing = crate::import::cleanup::publishing();
     results.move_results_into_place()?;
     let mut written = vec![dir.join(RESULTS_CSV)];
     written.extend(staged.persist()?);
