@@ -92,8 +92,9 @@ fn work(
 }
 
 /// Runs every variation of `base` on `threads` worker threads (at least one, and no more than
-/// there are variations: each worker opens its own pair of FMUs), calling `done` after each run. A run that fails becomes a row with its error; failing to open the archives
-/// fails the sweep.
+/// there are variations: each worker opens its own pair of FMUs), calling `done` after each
+/// run. A run that fails becomes a row with its error; failing to open the archives, or to
+/// start a worker, fails the sweep.
 pub fn run_sweep(
     base: &Scenario,
     variations: &[Variation],
