@@ -22,6 +22,14 @@ use cosim_runner::stability::{self, Stability};
 use cosim_runner::sweep::{check_run_count, run_sweep, write_summary, VariationSet, WorkerTiming};
 use cosim_runner::system::{self, System};
 
+/// `println!` whose failure is the command's (`?` on [`write_line`]): output that cannot be
+/// written ends the command through its error path.
+macro_rules! outln {
+    ($($arg:tt)*) => {
+        write_line(format_args!($($arg)*))?
+    };
+}
+
 #[derive(Parser)]
 #[command(
     name = "cosim-runner",
@@ -284,45 +292,90 @@ impl Failure {
     fn input(message: String) -> Self {
         Self { message, code: 2 }
     }
+
+    /// Standard output could not be written. A closed pipe (the reader of `| head` has gone)
+    /// ends the command without a message and with 141, as SIGPIPE would have; any other error
+    /// (`> /dev/full`) is one line naming standard output, exit code 1.
+    fn stdout(error: &std::io::Error) -> Self {
+        if error.kind() == std::io::ErrorKind::BrokenPipe {
+            Self {
+                message: String::new(),
+                code: 141,
+            }
+        } else {
+            Self::new(format!("standard output: {error}"))
+        }
+    }
 }
 
 fn main() -> ExitCode {
-    // A closed pipe (`cosim-runner inspect x.fmu | head -1`) ends the process quietly, as for
-    // any Unix filter, instead of a panic in `println!`.
-    // SAFETY: restoring the default disposition of SIGPIPE before any thread is started.
+    // A closed pipe (`cosim-runner verify | head -1`) is a write error like any other, so that
+    // the command ends through its error path, which removes what it made (a staging folder,
+    // extracted FMUs), instead of being killed by SIGPIPE with them left behind; see
+    // [`write_line`].
+    // SAFETY: setting the disposition of SIGPIPE before any thread is started.
     unsafe {
-        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+        libc::signal(libc::SIGPIPE, libc::SIG_IGN);
     }
     // SIGINT and SIGTERM remove the temporary extraction folders (import::cleanup).
     if let Err(e) = cosim_runner::import::cleanup::install_signal_cleanup() {
-        eprintln!("cosim-runner: {e}");
-        return ExitCode::from(1);
+        return fail(Failure::new(e.to_string()));
     }
     // A crashing FMU gets one line naming it and the function, and the same clean-up.
     if let Err(e) = cosim_runner::import::crash::install_crash_guard() {
-        eprintln!("cosim-runner: {e}");
-        return ExitCode::from(1);
+        return fail(Failure::new(e.to_string()));
     }
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(error) => {
+            // --help and --version go to standard output (exit 0), usage errors to standard
+            // error (exit 2); help that cannot be written is a failure like any other output.
+            let printed = error.print();
+            let code = u8::try_from(error.exit_code()).unwrap_or(2);
+            return match printed {
+                Err(e) if !error.use_stderr() => fail(Failure::stdout(&e)),
+                _ => ExitCode::from(code),
+            };
+        }
+    };
     let result = match cli.command {
         Command::Run(args) => run(args),
         Command::Verify(args) => verify(args),
         Command::Sweep(args) => sweep(args),
         Command::Stability(args) => stability(args),
         Command::ExportSsp(args) => export_ssp(&args),
-        Command::List => {
-            list();
-            Ok(())
-        }
+        Command::List => list(),
         Command::Inspect { fmu } => inspect(&fmu),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(Failure { message, code }) => {
-            eprintln!("cosim-runner: {}", message.replace('\n', " "));
-            ExitCode::from(code)
-        }
+        Err(failure) => fail(failure),
     }
+}
+
+/// Ends the command with `failure`: its one line on standard error (none for a closed
+/// standard output, whose reader has gone) and its exit code. A standard error that cannot be
+/// written changes nothing: the exit code still says what happened.
+fn fail(Failure { message, code }: Failure) -> ExitCode {
+    use std::io::Write;
+    if !message.is_empty() {
+        let line = format!("cosim-runner: {}\n", message.replace('\n', " "));
+        let _ = std::io::stderr().lock().write_all(line.as_bytes());
+    }
+    ExitCode::from(code)
+}
+
+/// Writes one line of the command's output to standard output, flushed. A write that fails is
+/// the command's failure (see [`Failure::stdout`]), so that the command ends through its
+/// error path instead of a panic in `println!`.
+fn write_line(line: std::fmt::Arguments<'_>) -> Result<(), Failure> {
+    use std::io::Write;
+    let mut stdout = std::io::stdout().lock();
+    stdout
+        .write_fmt(line)
+        .and_then(|()| stdout.write_all(b"\n"))
+        .and_then(|()| stdout.flush())
+        .map_err(|e| Failure::stdout(&e))
 }
 
 fn apply(scenario: &mut Scenario, overrides: &Overrides) -> Result<(), Failure> {
@@ -432,10 +485,10 @@ fn run_general(system: &System, fmus: Option<&[Fmu]>, args: &RunArgs) -> Result<
     let output = system::run_system_into(&system, fmus, sink)?;
     if let Some(results) = results {
         for file in system::finish_system_run(results, &args.out, &system, &output)? {
-            println!("wrote {}", file.display());
+            outln!("wrote {}", file.display());
         }
     }
-    println!("{}: {}", system.name, output.summary_line());
+    outln!("{}: {}", system.name, output.summary_line());
     let Some(verification) = &output.verification else {
         return Ok(());
     };
@@ -447,7 +500,7 @@ fn run_general(system: &System, fmus: Option<&[Fmu]>, args: &RunArgs) -> Result<
         } else {
             "failed"
         };
-        println!("  {}: {verdict}", check.name);
+        outln!("  {}: {verdict}", check.name);
     }
     let unexpected: Vec<&str> = verification
         .unexpected_failures()
@@ -509,19 +562,19 @@ fn run(args: RunArgs) -> Result<(), Failure> {
     } else {
         None
     };
-    println!("{}: {}", scenario.name, summary_line(&output));
+    outln!("{}: {}", scenario.name, summary_line(&output));
     if output.rejected_steps > 0 {
-        println!(
+        outln!(
             "{} steps were rejected and retried with halved steps",
             output.rejected_steps
         );
     }
     if let Some(finding) = &output.divergence {
-        println!("finding: the run stopped early as expected: {finding}");
+        outln!("finding: the run stopped early as expected: {finding}");
     }
     for check in &output.verification.checks {
         if check.held != check.expected_to_hold {
-            println!(
+            outln!(
                 "  {}: {} (expected to {}), {} violations",
                 check.name,
                 if check.held { "held" } else { "failed" },
@@ -535,7 +588,7 @@ fn run(args: RunArgs) -> Result<(), Failure> {
         }
     }
     if let Some(report) = report {
-        println!("report: {}", report.display());
+        outln!("report: {}", report.display());
     }
     let unexpected: Vec<&str> = output
         .verification
@@ -546,8 +599,8 @@ fn run(args: RunArgs) -> Result<(), Failure> {
     expected_checks_held(&format!("scenario \"{}\"", scenario.name), &unexpected)
 }
 
-fn print_stability(name: &str, result: &Stability) {
-    println!(
+fn print_stability(name: &str, result: &Stability) -> Result<(), Failure> {
+    outln!(
         "{name}: h = {:e} s, spectral radius {:.12}, growth rate of the least stable mode \
          {:+.6e} /s at {:.3} Hz: {}",
         result.step,
@@ -560,12 +613,16 @@ fn print_stability(name: &str, result: &Stability) {
             "UNSTABLE".to_string()
         }
     );
-    println!(
+    outln!(
         "  {:>24} {:>24} {:>16} {:>14} {:>12}",
-        "re", "im", "|lambda|", "rate [1/s]", "freq [Hz]"
+        "re",
+        "im",
+        "|lambda|",
+        "rate [1/s]",
+        "freq [Hz]"
     );
     for mode in &result.modes {
-        println!(
+        outln!(
             "  {:>24.16e} {:>24.16e} {:>16.12} {:>14} {:>12.3}",
             mode.re,
             mode.im,
@@ -575,6 +632,7 @@ fn print_stability(name: &str, result: &Stability) {
             mode.frequency_hz
         );
     }
+    Ok(())
 }
 
 /// The line after `stability --jacobian fmu`'s table: where the plant's Jacobian came from and
@@ -628,14 +686,14 @@ fn stability(args: StabilityArgs) -> Result<(), Failure> {
                     if let Some(object) = value.as_object_mut() {
                         object.insert("plant_jacobian".into(), plant_jacobian_json(fmu, checked));
                     }
-                    println!("{}", serde_json::to_string_pretty(&value)?);
+                    outln!("{}", serde_json::to_string_pretty(&value)?);
                 }
-                _ => println!("{}", serde_json::to_string_pretty(&result)?),
+                _ => outln!("{}", serde_json::to_string_pretty(&result)?),
             }
         } else {
-            print_stability(&scenario.name, &result);
+            print_stability(&scenario.name, &result)?;
             if let (Some(checked), Some(fmu)) = (&checked, &plant_fmu) {
-                println!("{}", plant_jacobian_line(fmu, checked));
+                outln!("{}", plant_jacobian_line(fmu, checked));
             }
         }
         return if result.stable {
@@ -718,18 +776,18 @@ fn stability(args: StabilityArgs) -> Result<(), Failure> {
     let svg = stability_map_svg(&lines).map_err(|e| Failure::new(format!("stability map: {e}")))?;
     report::atomic::write_atomically(&args.svg, svg.as_bytes())?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&results)?);
+        outln!("{}", serde_json::to_string_pretty(&results)?);
     } else {
         for line in &lines {
             for (h, rate) in &line.points {
-                println!("{}: h = {h:.4e} s: growth rate {rate:+.6e} /s", line.label);
+                outln!("{}: h = {h:.4e} s: growth rate {rate:+.6e} /s", line.label);
             }
         }
         for check in &checks {
-            println!("{check}");
+            outln!("{check}");
         }
     }
-    println!("stability map: {}", args.svg.display());
+    outln!("stability map: {}", args.svg.display());
     Ok(())
 }
 
@@ -742,9 +800,9 @@ fn verify(args: VerifyArgs) -> Result<(), Failure> {
         &scenarios,
         &args.out,
         |scenario, sink| run_with_progress(scenario, Some(sink)),
-        |scenario, output| println!("{}: {}", scenario.name, summary_line(output)),
+        |scenario, output| write_line(format_args!("{}: {}", scenario.name, summary_line(output))),
     )?;
-    println!("report: {}", outcome.index.display());
+    outln!("report: {}", outcome.index.display());
     expected_checks_held("verify", &outcome.unexpected)
 }
 
@@ -847,6 +905,8 @@ fn sweep(args: SweepArgs) -> Result<(), Failure> {
         .flatten()
         .collect();
     api::check_variations(&base, &variations).map_err(|e| Failure::input(e.to_string()))?;
+    // A folder the summary could not be written into is refused before the first run.
+    report::atomic::check_output_folder(&args.out).map_err(|e| Failure::input(e.to_string()))?;
     let threads = args
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
@@ -865,7 +925,7 @@ fn sweep(args: SweepArgs) -> Result<(), Failure> {
         .iter()
         .filter(|r| r.unexpected_failures > 0)
         .count();
-    println!(
+    outln!(
         "{}: {} runs on {} threads in {:.3} s ({:.2} runs/s), {failed} failed, {unexpected} with \
          checks expected to hold failing",
         base.name,
@@ -879,9 +939,9 @@ fn sweep(args: SweepArgs) -> Result<(), Failure> {
         .iter()
         .filter(|r| r.error.is_none() && r.checks_total > 0 && r.checks_held == r.checks_total)
         .count();
-    println!("{held_all} of {} runs held every check", outcome.rows.len());
-    println!("workers: {}", worker_timings(&outcome.workers));
-    println!("summary: {}", args.out.join("sweep.csv").display());
+    outln!("{held_all} of {} runs held every check", outcome.rows.len());
+    outln!("workers: {}", worker_timings(&outcome.workers));
+    outln!("summary: {}", args.out.join("sweep.csv").display());
     if failed + unexpected > 0 {
         return Err(Failure::new(format!(
             "sweep: {failed} runs failed and {unexpected} had checks expected to hold failing \
@@ -908,45 +968,53 @@ fn export_ssp(args: &ExportSspArgs) -> Result<(), Failure> {
         )))?)?
     };
     ssp::write_ssp(&system, &args.out)?;
-    println!("wrote {}", args.out.display());
+    outln!("wrote {}", args.out.display());
     Ok(())
 }
 
-fn list() {
+fn list() -> Result<(), Failure> {
     for scenario in builtin::matrix() {
         let default = if scenario.name == builtin::DEFAULT_SCENARIO {
             " (default)"
         } else {
             ""
         };
-        println!("{}{default}\n    {}", scenario.name, scenario.description);
+        outln!("{}{default}\n    {}", scenario.name, scenario.description);
     }
+    Ok(())
 }
 
 fn inspect(file: &Path) -> Result<(), Failure> {
     let fmu = Fmu::open(file)?;
     let md = fmu.model_description();
-    println!(
+    outln!(
         "model: {} (FMI {}, GUID {})",
-        md.model_name, md.fmi_version, md.guid
+        md.model_name,
+        md.fmi_version,
+        md.guid
     );
     if let Some(description) = &md.description {
-        println!("description: {description}");
+        outln!("description: {description}");
     }
     if let Some(cs) = &md.co_simulation {
-        println!("Co-Simulation: modelIdentifier {}", cs.model_identifier);
+        outln!("Co-Simulation: modelIdentifier {}", cs.model_identifier);
         for (name, value) in cs.capabilities() {
-            println!("  {name} = {value}");
+            outln!("  {name} = {value}");
         }
-        println!(
+        outln!(
             "  maxOutputDerivativeOrder = {}",
             cs.max_output_derivative_order
         );
     }
-    println!("variables ({}):", md.model_variables.len());
-    println!(
+    outln!("variables ({}):", md.model_variables.len());
+    outln!(
         "  {:<20} {:>5} {:<20} {:<11} {:<8} {:<9} start",
-        "name", "vr", "causality", "variability", "type", "unit"
+        "name",
+        "vr",
+        "causality",
+        "variability",
+        "type",
+        "unit"
     );
     for v in &md.model_variables {
         let (unit, start) = match &v.kind {
@@ -957,7 +1025,7 @@ fn inspect(file: &Path) -> Result<(), Failure> {
             VariableKind::Boolean { start, .. } => (None, start.map(|x| x.to_string())),
             VariableKind::String { start, .. } => (None, start.clone()),
         };
-        println!(
+        outln!(
             "  {:<20} {:>5} {:<20} {:<11} {:<8} {:<9} {}",
             v.name,
             v.value_reference,

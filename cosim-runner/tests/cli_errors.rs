@@ -655,3 +655,149 @@ fn a_command_line_argument_that_is_not_utf8_is_written_into_the_provenance() {
     let json = fs::read_to_string(out.join("verification.json")).unwrap();
     assert!(json.contains("/out-\u{fffd}\u{fffd}\""), "{json}");
 }
+
+/// The repository, where the commands find `dist/*.fmu` by default (`verify` has no --plant).
+fn repository() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// `cosim-runner ARGS` with its standard output `stdout` (and TMPDIR `tmp`): exit code, stderr.
+fn with_stdout(args: &[&str], stdout: std::process::Stdio, tmp: &Path) -> (Option<i32>, String) {
+    let output = Command::new(env!("CARGO_BIN_EXE_cosim-runner"))
+        .args(args)
+        .current_dir(repository())
+        .env("TMPDIR", tmp)
+        .stdout(stdout)
+        .output()
+        .expect("the binary runs");
+    (
+        output.status.code(),
+        String::from_utf8_lossy(&output.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn every_command_that_prints_into_a_full_disk_fails_with_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let tmp = dir.path().join("tmp");
+    fs::create_dir(&tmp).unwrap();
+    let plant = dist("FlexibleLink.fmu");
+    let plant = plant.to_str().unwrap();
+    let controller = dist("FuzzyTSMC.fmu");
+    let controller = controller.to_str().unwrap();
+    let out = |name: &str| dir.path().join(name).to_string_lossy().into_owned();
+    let fmus = ["--plant", plant, "--controller", controller];
+    let (run, sweep, verify, ssp) = (out("run"), out("sweep"), out("verify"), out("x.ssp"));
+    let commands: Vec<Vec<&str>> = vec![
+        vec!["--help"],
+        vec!["--version"],
+        vec!["list"],
+        vec!["inspect", plant],
+        vec!["stability", "--json"],
+        [&["run", "--stop", "1", "--no-results"][..], &fmus].concat(),
+        [&["run", "--stop", "1", "--out", &run][..], &fmus].concat(),
+        [&["sweep", "--stop", "0.1", "--out", &sweep][..], &fmus].concat(),
+        vec!["verify", "--stop", "0.2", "--out", &verify],
+        vec!["export-ssp", "bump-disturbance-fuzzy", "--out", &ssp],
+    ];
+    for args in commands {
+        let full = fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .unwrap();
+        let (code, stderr) = with_stdout(&args, full.into(), &tmp);
+        assert_eq!(code, Some(1), "{args:?}: {stderr}");
+        assert_eq!(
+            stderr, "cosim-runner: standard output: No space left on device (os error 28)\n",
+            "{args:?}"
+        );
+    }
+    // The run's files were complete before its summary could not be printed; the matrix is
+    // not published, and nothing is left in TMPDIR.
+    assert!(Path::new(&run).join("report.html").is_file());
+    assert!(!Path::new(&verify).exists());
+    let left: Vec<_> = fs::read_dir(dir.path())
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name())
+        .collect();
+    assert!(
+        !left
+            .iter()
+            .any(|n| n.to_string_lossy().starts_with(".cosim-runner-verify-")),
+        "{left:?}"
+    );
+    assert_eq!(fs::read_dir(&tmp).unwrap().count(), 0, "left in TMPDIR");
+}
+
+#[test]
+fn verify_into_a_closed_pipe_stops_quietly_and_leaves_nothing() {
+    // The reader is gone before the first scenario's line: the matrix stops there (141, as
+    // SIGPIPE would), with no staging folder beside --out and nothing in TMPDIR (killed by
+    // SIGPIPE, the runner left both).
+    let dir = tempfile::tempdir().unwrap();
+    let tmp = dir.path().join("tmp");
+    fs::create_dir(&tmp).unwrap();
+    let out = dir.path().join("verify");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_cosim-runner"))
+        .args(["verify", "--stop", "0.2", "--out"])
+        .arg(&out)
+        .current_dir(repository())
+        .env("TMPDIR", &tmp)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("the binary runs");
+    drop(child.stdout.take());
+    let output = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(141), "{stderr}");
+    assert_eq!(stderr, "");
+    let left: Vec<_> = fs::read_dir(dir.path())
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name())
+        .collect();
+    assert_eq!(left, [std::ffi::OsString::from("tmp")]);
+    assert_eq!(fs::read_dir(&tmp).unwrap().count(), 0, "left in TMPDIR");
+}
+
+#[test]
+fn a_sweep_or_a_matrix_into_a_folder_it_cannot_write_is_refused_before_it_runs() {
+    // Before, both ran everything first (a 1000 s run here, the whole matrix) and failed at
+    // the end.
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("a-file");
+    fs::write(&file, "").unwrap();
+    let below = file.join("out");
+    for (out, reason) in [
+        (&file, "File exists (os error 17)"),
+        (&below, "Not a directory (os error 20)"),
+    ] {
+        let out = out.to_str().unwrap();
+        for (args, code) in [
+            (vec!["sweep", "--stop", "1000", "--out", out], 2),
+            (vec!["verify", "--out", out], 1),
+        ] {
+            let started = std::time::Instant::now();
+            let output = Command::new(env!("CARGO_BIN_EXE_cosim-runner"))
+                .args(&args)
+                .current_dir(repository())
+                .output()
+                .expect("the binary runs");
+            let stderr = String::from_utf8_lossy(&output.stderr);
+            assert_eq!(output.status.code(), Some(code), "{args:?}: {stderr}");
+            assert_eq!(
+                stderr,
+                format!("cosim-runner: cannot write {out}: {reason}\n"),
+                "{args:?}"
+            );
+            assert!(started.elapsed().as_secs() < 10, "{args:?} ran first");
+        }
+    }
+    assert_eq!(
+        fs::read_dir(dir.path()).unwrap().count(),
+        1,
+        "only the file"
+    );
+}

@@ -88,15 +88,19 @@ pub struct MatrixOutcome {
 }
 
 /// Runs every scenario of `scenarios` with `run`, which hands the rows to the sink it is given
-/// (`results.csv` streamed into the staging folder), calls `done` after each, writes each
-/// one's result files into `out/<scenario name>/` and the matrix report into `out/index.html`.
+/// (`results.csv` streamed into the staging folder), calls `done` after each (an error of
+/// `done`, such as output that cannot be written, ends the matrix as a failed run does),
+/// writes each one's result files into `out/<scenario name>/` and the matrix report into
+/// `out/index.html`.
 /// Nothing in `out` changes unless every run completed.
 pub fn run_matrix<E: From<MatrixError>>(
     scenarios: &[Scenario],
     out: &Path,
     mut run: impl FnMut(&Scenario, &mut dyn RowSink) -> Result<RunOutput, E>,
-    mut done: impl FnMut(&Scenario, &RunOutput),
+    mut done: impl FnMut(&Scenario, &RunOutput) -> Result<(), E>,
 ) -> Result<MatrixOutcome, E> {
+    // A folder the matrix could not be published into is refused before the first run.
+    report::atomic::check_output_folder(out).map_err(MatrixError::from)?;
     let parent = match out.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
@@ -117,7 +121,7 @@ pub fn run_matrix<E: From<MatrixError>>(
         results
             .finish(scenario, &result)
             .map_err(MatrixError::from)?;
-        done(scenario, &result);
+        done(scenario, &result)?;
         for check in result.verification.unexpected_failures() {
             unexpected.push(format!("{}/{}", scenario.name, check.name));
         }

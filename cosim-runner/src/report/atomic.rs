@@ -16,6 +16,41 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), ReportError> {
     sync_folder_of(path)
 }
 
+/// Checks, before a long command runs (a sweep, the verification matrix), that `dir` can
+/// become its output folder, so that a folder it cannot write is refused at once instead of
+/// after every run: `dir` is a folder this process may create files in, or does not exist yet
+/// and its nearest existing ancestor is such a folder (on a file system that is not
+/// read-only). Nothing is created.
+pub fn check_output_folder(dir: &Path) -> Result<(), ReportError> {
+    let refuse = |source| ReportError::Io {
+        path: dir.to_path_buf(),
+        source,
+    };
+    // The nearest ancestor that exists (or whose existence cannot be checked: `access` below
+    // then reports why); `.` for a relative path none of whose folders exists.
+    let existing = dir
+        .ancestors()
+        .find(|d| d.as_os_str().is_empty() || !matches!(d.try_exists(), Ok(false)))
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    if existing.exists() && !existing.is_dir() {
+        // A file where the folder is to be (as creating it would say), or on its way.
+        let code = if existing == dir {
+            libc::EEXIST
+        } else {
+            libc::ENOTDIR
+        };
+        return Err(refuse(std::io::Error::from_raw_os_error(code)));
+    }
+    let name = std::ffi::CString::new(existing.as_os_str().as_encoded_bytes())
+        .map_err(|_| refuse(std::io::Error::from(std::io::ErrorKind::InvalidInput)))?;
+    // SAFETY: `name` is NUL-terminated; access only reads it.
+    if unsafe { libc::access(name.as_ptr(), libc::W_OK | libc::X_OK) } != 0 {
+        return Err(refuse(std::io::Error::last_os_error()));
+    }
+    Ok(())
+}
+
 /// The folder a file at `path` is in (`.` for a bare name).
 fn folder_of(path: &Path) -> &Path {
     match path.parent() {
