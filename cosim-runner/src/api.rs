@@ -153,11 +153,17 @@ pub fn set_parameter(scenario: &mut Scenario, assignment: &str) -> Result<(), Ap
     let value = match value.trim() {
         "true" => ParameterValue::Bool(true),
         "false" => ParameterValue::Bool(false),
-        number => ParameterValue::Number(
-            number
+        number => {
+            let value: f64 = number
                 .parse()
-                .map_err(|_| bad("the value is not a number, true or false"))?,
-        ),
+                .map_err(|_| bad("the value is not a number, true or false"))?;
+            // `nan`, `inf` and `1e999` parse, but no FMU variable takes them (and a scenario
+            // file cannot hold them): refused here, before any FMU is opened.
+            if !value.is_finite() {
+                return Err(bad("the value is not a finite number"));
+            }
+            ParameterValue::Number(value)
+        }
     };
     parameters.insert(name.to_string(), value);
     Ok(())

@@ -124,6 +124,19 @@ fn set_gives_parameters_on_the_command_line_and_refuses_bad_ones() {
         ("controller.law", "expected SIDE.NAME=VALUE"),
         ("plant.L=long", "not a number, true or false"),
         ("controller.nope=1", "\"nope\""),
+        // Parsed as numbers, refused before any FMU is opened (they reached fmi2SetReal).
+        (
+            "plant.L=1e999",
+            "--set plant.L=1e999: the value is not a finite number",
+        ),
+        (
+            "plant.L=nan",
+            "--set plant.L=nan: the value is not a finite number",
+        ),
+        (
+            "plant.L=-inf",
+            "--set plant.L=-inf: the value is not a finite number",
+        ),
     ] {
         let mut args = vec!["run", "--set", set];
         args.extend(common);
