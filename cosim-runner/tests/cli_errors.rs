@@ -504,12 +504,26 @@ fn negative_numbers_are_values_refused_with_their_range() {
             &["stability", "--step", "-1e-3"][..],
             "step: -0.001 must be finite and > 0",
         ),
+        // Extreme numbers in exponent form, not written out in 300 digits.
+        (
+            &["run", "--step", "1e-300"][..],
+            "step: 9.999999999999999e300 steps are too many",
+        ),
+        (
+            &["run", "--stop", "1e-300"][..],
+            "step: stop - start = 1e-300 is not a whole number of steps of 0.0001",
+        ),
+        (
+            &["run", "--output-interval", "1e-300"][..],
+            "output_interval: 1e-300 must be finite and a whole number (>= 1) of steps of 0.0001",
+        ),
     ] {
         let output = command_output(args);
         let stderr = String::from_utf8_lossy(&output.stderr);
         assert_eq!(output.status.code(), Some(1), "{args:?}: {stderr}");
         assert!(stderr.contains(expected), "{args:?}: {stderr}");
         assert!(!stderr.contains("unexpected argument"), "{stderr}");
+        assert!(!stderr.contains("0000000000"), "{stderr}");
     }
 }
 

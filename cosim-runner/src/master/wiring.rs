@@ -170,7 +170,11 @@ impl Models<'_> {
 /// The setting of `value` on a variable of this type, or why the value does not fit it.
 pub(crate) fn setting(info: &VariableInfo, value: ParameterValue) -> Result<Setting, String> {
     let vr = info.value_reference;
-    let mismatch = |expected: &str| format!("is {}, {value} is not {expected}", info.base_type);
+    let shown = match value {
+        ParameterValue::Number(x) => crate::scenario::shown(x),
+        other => other.to_string(),
+    };
+    let mismatch = |expected: &str| format!("is {}, {shown} is not {expected}", info.base_type);
     match (info.base_type, value) {
         (BaseType::Real, ParameterValue::Number(x)) => Ok(Setting::Real(vr, x)),
         (BaseType::Integer | BaseType::Enumeration, ParameterValue::Number(x)) => {

@@ -253,27 +253,47 @@ pub fn record_every(
     if !(interval.is_finite() && rounded >= 1.0 && (steps - rounded).abs() <= 1e-6 * rounded) {
         return Err((
             "output_interval",
-            format!("{interval} must be finite and a whole number (>= 1) of steps of {step}"),
+            format!(
+                "{} must be finite and a whole number (>= 1) of steps of {}",
+                shown(interval),
+                shown(step)
+            ),
         ));
     }
     // A finite whole number >= 1 below the step count's bound of 1e9 is exact.
     Ok(rounded.min(1e9) as u64)
 }
 
+/// `x` as the messages show a number: as Rust's `{}` writes it (`0.0001`, `-1`, `NaN`), or in
+/// exponent form (`1e300`, `1e-300`) below 1e-6 and from 1e16 on, where `{}` writes every
+/// digit (301 of them for 1e300).
+pub fn shown(x: f64) -> String {
+    let magnitude = x.abs();
+    if x.is_finite() && magnitude != 0.0 && !(1e-6..1e16).contains(&magnitude) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
 /// Checks a time grid: `start`, `stop` finite, `step > 0`, `(stop - start) / step` a whole
 /// number of steps. Returns the number of steps, or the field at fault and why.
 pub fn check_time_grid(start: f64, stop: f64, step: f64) -> Result<u64, (&'static str, String)> {
     if !start.is_finite() {
-        return Err(("start", format!("{start} is not finite")));
+        return Err(("start", format!("{} is not finite", shown(start))));
     }
     if !(stop.is_finite() && stop > start) {
         return Err((
             "stop",
-            format!("{stop} must be finite and after start = {start}"),
+            format!(
+                "{} must be finite and after start = {}",
+                shown(stop),
+                shown(start)
+            ),
         ));
     }
     if !(step.is_finite() && step > 0.0) {
-        return Err(("step", format!("{step} must be finite and > 0")));
+        return Err(("step", format!("{} must be finite and > 0", shown(step))));
     }
     step_count(start, stop, step)
 }
@@ -287,13 +307,13 @@ pub fn step_count(start: f64, stop: f64, step: f64) -> Result<u64, (&'static str
             "step",
             format!(
                 "stop - start = {} is not a whole number of steps of {}",
-                stop - start,
-                step
+                shown(stop - start),
+                shown(step)
             ),
         ));
     }
     if rounded > 1e9 {
-        return Err(("step", format!("{rounded} steps are too many")));
+        return Err(("step", format!("{} steps are too many", shown(rounded))));
     }
     // A whole number in 1..=1e9: the conversion is exact.
     Ok(rounded as u64)
@@ -471,6 +491,23 @@ mod tests {
 
     fn parse(text: &str) -> Result<Scenario, ScenarioError> {
         Scenario::from_json(text, Path::new("s.json"))
+    }
+
+    #[test]
+    fn numbers_in_messages_are_short_at_any_magnitude() {
+        let shown: Vec<String> = [1e-4, -1.0, 0.0, 0.00015, 1e-300, 1e300, 3e16, f64::NAN]
+            .into_iter()
+            .map(super::shown)
+            .collect();
+        assert_eq!(
+            shown,
+            ["0.0001", "-1", "0", "0.00015", "1e-300", "1e300", "3e16", "NaN"]
+        );
+        let (field, reason) = check_time_grid(0.0, 0.01, 1e-300).unwrap_err();
+        assert_eq!(
+            (field, reason.as_str()),
+            ("step", "1e298 steps are too many")
+        );
     }
 
     #[test]
