@@ -254,6 +254,25 @@ fn bad_ssp_archives_are_refused_naming_the_culprit() {
         "{e}"
     );
 
+    // An FMU in the archive that is not one is named as the archive's entry at its component,
+    // not by the temporary folder it was extracted into (which the message named before).
+    let not_zip = archive(
+        dir.path(),
+        "not-zip.ssp",
+        &ssd(DAHLQUIST, ""),
+        &[("resources/d.fmu", b"garbage".to_vec())],
+    );
+    let e = run(&not_zip);
+    assert!(
+        e.contains(&format!(
+            "not-zip.ssp!SystemStructure.ssd:7: component \"d\": {}!resources/d.fmu is not a \
+             zip archive",
+            s(&not_zip)
+        )),
+        "{e}"
+    );
+    assert!(!e.contains("/fmu-not-zip-pid"), "{e}");
+
     let broken = with_fmu("broken.ssp", &ssd(DAHLQUIST, "<ssd:Connections>"));
     assert!(run(&broken).contains("broken.ssp!SystemStructure.ssd:"));
     let not_ssp = archive(dir.path(), "x.ssp", "", &[]);

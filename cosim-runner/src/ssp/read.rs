@@ -384,7 +384,22 @@ pub fn read_ssp(archive: &Path) -> Result<SspSystem, SspError> {
     }
     let mut fmus = Vec::with_capacity(components.len());
     for component in &components {
-        let fmu = Fmu::open(&component.fmu)?;
+        // An FMU that cannot be opened is named as the archive's entry and located at its
+        // component, not by the temporary folder it was extracted into (gone once this returns).
+        let fmu = Fmu::open(&component.fmu).map_err(|error| {
+            let entry = component
+                .fmu
+                .strip_prefix(&root_dir)
+                .unwrap_or(&component.fmu);
+            let message = error.to_string().replace(
+                &component.fmu.display().to_string(),
+                &format!("{archive_name}!{}", entry.display()),
+            );
+            loc.at(
+                component.line,
+                format!("component \"{}\": {message}", component.name),
+            )
+        })?;
         for (connector, kind) in &component.connectors {
             if fmu.variable(connector).is_none() {
                 return Err(loc.at(component.line, format!(
