@@ -43,7 +43,7 @@ fn files(dir: &Path) -> Vec<PathBuf> {
 
 /// Starts a long run with its own temporary folder, waits until both FMUs are extracted and
 /// the results are being streamed, sends `signal`, and checks the exit code and that no
-/// extracted folder and no (partial) result file remains.
+/// extracted folder, no (partial) result file and no output folder the run created remains.
 fn stopped_by(signal: i32, expected_code: i32, name: &str) {
     let work = tempfile::tempdir().unwrap();
     let tmp = work.path().join("tmp");
@@ -86,6 +86,8 @@ fn stopped_by(signal: i32, expected_code: i32, name: &str) {
     );
     assert!(folders(&tmp).is_empty(), "left: {:?}", folders(&tmp));
     assert!(files(&out).is_empty(), "left: {:?}", files(&out));
+    // The run created --out: it goes too (it was left empty).
+    assert!(!out.exists(), "{} left", out.display());
 }
 
 #[test]

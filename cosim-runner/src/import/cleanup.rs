@@ -48,6 +48,32 @@ pub fn folder_prefix(stem: &str) -> String {
 /// Held while finished result files are moved into place ([`publishing`]).
 static PUBLISHING: Mutex<()> = Mutex::new(());
 
+/// The output folders a run created for its results, deepest first ([`create_output_folder`]):
+/// the signal thread removes those that are empty.
+static CREATED_FOLDERS: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// Creates the output folder `dir` with the folders on its way, and records those that did
+/// not exist, so that SIGINT or SIGTERM does not leave them behind empty; returns the topmost
+/// one created, if any. The signal thread removes only such folders that are empty.
+pub fn create_output_folder(dir: &Path) -> std::io::Result<Option<PathBuf>> {
+    let mut created = CREATED_FOLDERS.lock().unwrap_or_else(|e| e.into_inner());
+    let missing: Vec<PathBuf> = dir
+        .ancestors()
+        .take_while(|d| !d.as_os_str().is_empty() && !d.exists())
+        .map(Path::to_path_buf)
+        .collect();
+    fs::create_dir_all(dir)?;
+    created.extend(missing.iter().cloned());
+    Ok(missing.last().cloned())
+}
+
+/// Forgets the folders [`create_output_folder`] created for `dir` (the run's files are in
+/// place, or the folders were removed).
+pub fn forget_output_folders(dir: &Path) {
+    let mut created = CREATED_FOLDERS.lock().unwrap_or_else(|e| e.into_inner());
+    created.retain(|folder| !dir.starts_with(folder));
+}
+
 /// Records a folder (or file) that the signal thread must remove. Prefer
 /// [`create_registered`], which cannot leave one created but not yet recorded.
 pub fn register(folder: &Path) {
@@ -170,6 +196,11 @@ pub fn install_signal_cleanup() -> Result<(), CleanupError> {
             let _publishing = publishing();
             let live = LIVE_FOLDERS.lock().unwrap_or_else(|e| e.into_inner());
             let (folders, files) = remove_registered(&live);
+            let created = CREATED_FOLDERS.lock().unwrap_or_else(|e| e.into_inner());
+            for folder in created.iter() {
+                // Only an empty one: what else is in it is not this run's to remove.
+                let _ = fs::remove_dir(folder);
+            }
             let name = if signal == libc::SIGINT {
                 "SIGINT"
             } else {

@@ -249,18 +249,18 @@ impl StreamedResults {
             writer.move_into_place()?;
         }
         self.created = None;
+        cleanup::forget_output_folders(&self.dir);
         Ok(())
     }
 }
 
 impl RowSink for StreamedResults {
     fn begin(&mut self, columns: &[String], expected_rows: u64) -> Result<(), ReportError> {
-        let missing = self.dir.ancestors().take_while(|d| !d.exists()).last();
-        self.created = missing.map(Path::to_path_buf);
-        fs::create_dir_all(&self.dir).map_err(|source| ReportError::Io {
-            path: self.dir.clone(),
-            source,
-        })?;
+        self.created =
+            cleanup::create_output_folder(&self.dir).map_err(|source| ReportError::Io {
+                path: self.dir.clone(),
+                source,
+            })?;
         remove_stale_partials(&self.dir);
         self.writer = Some(ResultsWriter::create(
             &self.dir.join(RESULTS_CSV),
@@ -290,6 +290,7 @@ impl Drop for StreamedResults {
                     None => break,
                 }
             }
+            cleanup::forget_output_folders(&self.dir);
         }
     }
 }
