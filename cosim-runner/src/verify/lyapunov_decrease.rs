@@ -37,6 +37,7 @@ pub fn violates(settings: &VerifierSettings, prev: &SlidingState, cur: &SlidingS
 
 impl LyapunovDecrease {
     /// Evaluates the pair `(prev, cur)`.
+    #[inline]
     pub fn step(&mut self, settings: &VerifierSettings, prev: &Sample, cur: &Sample) {
         if prev.sliding.norm <= prev.sliding.band {
             return;

@@ -33,6 +33,7 @@ fn deviation(reported: f64, recomputed: f64, scale: f64) -> (f64, f64) {
 
 impl SConsistency {
     /// Takes one observation.
+    #[inline]
     pub fn observe(&mut self, settings: &VerifierSettings, x: &Sample) {
         let (mut margin, mut relative) = deviation(x.o.s_reported, x.sliding.s1, x.sliding.scale1);
         if settings.law == Law::Paper {
