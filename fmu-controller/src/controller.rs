@@ -121,6 +121,11 @@ fn parameter_error(error: &ControllerError) -> ModelError {
         }
         ControllerError::InvalidState { reason } => format!("controller state: {reason}"),
         ControllerError::TipRateSign { .. } => format!("parameter {error}"),
+        ControllerError::TipRateModes { n_modes } => format!(
+            "parameter nominal.n_modes = {n_modes} is invalid with law = 2 (tip-rate): the law is \
+             designed for one modelled mode; with more, its tip-rate term anti-damps the second \
+             mode on the sliding surface and the loop is unstable; set nominal.n_modes = 1"
+        ),
     };
     ModelError::Error(message)
 }
@@ -184,10 +189,15 @@ impl Default for ControllerFmu {
 }
 
 impl Model for ControllerFmu {
-    /// Validates the parameters (an error names the FMU variable at fault) and computes `u` and
-    /// every output at the start time from the inputs at the start time.
+    /// Validates the parameters (an error names the FMU variable at fault), refuses the
+    /// tip-rate law with more than one modelled mode
+    /// ([`ControllerParameters::check_tip_rate_design`]), and computes `u` and every output at
+    /// the start time from the inputs at the start time.
     fn initialize(&mut self, start_time: f64) -> Result<(), ModelError> {
         let parameters = self.decoded_parameters()?;
+        parameters
+            .check_tip_rate_design()
+            .map_err(|e| parameter_error(&e))?;
         let mut controller = Controller::new(parameters).map_err(|e| parameter_error(&e))?;
         let outputs = controller.initialize(start_time, &self.measurement, &self.external);
         self.observed = ObservedOutputs::of(&outputs);

@@ -80,6 +80,42 @@ fn invalid_parameters_fail_exit_initialization_naming_them() {
 }
 
 #[test]
+fn the_tip_rate_law_with_more_than_one_modelled_mode_is_refused_naming_nominal_n_modes() {
+    for n_modes in 2..=4 {
+        let case = format!("law = 2, nominal.n_modes = {n_modes}");
+        let controller = instance("tip-rate-modes");
+        assert_eq!(set(&controller, "law", Value::Integer(2)), fmi2OK, "{case}");
+        assert_eq!(
+            set(&controller, "nominal.n_modes", Value::Integer(n_modes)),
+            fmi2OK,
+            "{case}: in range, accepted at Set"
+        );
+        assert_eq!(controller.setup(0.0, None), fmi2OK);
+        assert_eq!(controller.enter(), fmi2OK);
+        controller.take_lines();
+        assert_eq!(controller.exit(), fmi2Error, "{case}");
+        assert_one_error_naming(
+            &controller,
+            "fmi2ExitInitializationMode: ",
+            "nominal.n_modes",
+            &case,
+        );
+        assert_eq!(controller.do_step(0.0, 1e-4), fmi2Error, "{case}: no steps");
+    }
+    // One modelled mode is the law's design, and the other laws take any nominal.n_modes.
+    for (law, n_modes) in [(2, 1), (0, 4), (1, 2)] {
+        let controller = instance("tip-rate-modes-ok");
+        controller.set_integer("law", law).expect("in range");
+        controller
+            .set_integer("nominal.n_modes", n_modes)
+            .expect("in range");
+        controller
+            .initialize(0.0)
+            .unwrap_or_else(|e| panic!("law = {law}, nominal.n_modes = {n_modes}: {e}"));
+    }
+}
+
+#[test]
 fn out_of_range_codes_are_refused_at_set_naming_them() {
     for (name, value) in [
         ("law", 5),

@@ -164,6 +164,13 @@ pub enum ControllerError {
         /// corners of the uncertainty box, then the nominal plant) where it is not positive.
         factor: f64,
     },
+    /// The tip-rate law with more than one modelled mode
+    /// ([`ControllerParameters::check_tip_rate_design`]): its tip-rate term anti-damps the
+    /// second mode on the sliding surface, so the loop its design describes is unstable.
+    TipRateModes {
+        /// The nominal `n_modes` that was asked for (`> 1`).
+        n_modes: usize,
+    },
 }
 
 impl ControllerError {
@@ -174,6 +181,7 @@ impl ControllerError {
             Self::InvalidParameter { parameter, .. } => Some((*parameter).to_string()),
             Self::InvalidNominal(err) => Some(format!("nominal.{}", err.parameter)),
             Self::TipRateSign { .. } => Some("gamma".to_string()),
+            Self::TipRateModes { .. } => Some("nominal.n_modes".to_string()),
             Self::InvalidState { .. } => None,
         }
     }
@@ -201,6 +209,13 @@ impl fmt::Display for ControllerError {
                 "invalid controller parameter gamma = {gamma}: 1 - gamma G = {factor} <= 0 at a \
                  plant of the uncertainty box (the tip-rate term would reverse the sign of the \
                  input gain of s); lower gamma"
+            ),
+            Self::TipRateModes { n_modes } => write!(
+                f,
+                "invalid controller parameter nominal.n_modes = {n_modes}: the tip-rate law \
+                 (law = 2) is designed for one modelled mode; with more, its tip-rate term \
+                 anti-damps the second mode on the sliding surface and the loop is unstable \
+                 (docs/model.md, section 'Tip-rate sliding variable'); set nominal.n_modes = 1"
             ),
         }
     }
@@ -305,6 +320,26 @@ impl ControllerParameters {
             check(name, value, true, "must be finite")?;
         }
         self.nominal.validate()?;
+        Ok(())
+    }
+
+    /// Refuses a tip-rate design (`law` = [`Law::TipRate`]) with more than one modelled mode
+    /// (`nominal.n_modes > 1`); every other configuration passes.
+    ///
+    /// The tip-rate term `gamma sum_i qd_i` of `s` damps mode `i` on the sliding surface by
+    /// about `gamma bv_i lambda' omega_i^2 / (2 Mee_ii (lambda'^2 + omega_i^2))` \[1/s\]
+    /// (docs/model.md, section 'Tip-rate sliding variable'). With tip-normalised modes `bv_2`
+    /// is negative, so the term anti-damps the second mode: at the default gains the zero
+    /// dynamics of `s` grow at +16.6 /s near 127 Hz for `N_hat = 2` without any sampling, and
+    /// the sampled loop follows them. The FMU calls this at initialization; [`Controller::new`]
+    /// does not, so that the stability analysis can still build and linearise such a loop to
+    /// show why it is refused.
+    pub fn check_tip_rate_design(&self) -> Result<(), ControllerError> {
+        if self.law == Law::TipRate && self.nominal.n_modes > 1 {
+            return Err(ControllerError::TipRateModes {
+                n_modes: self.nominal.n_modes,
+            });
+        }
         Ok(())
     }
 }

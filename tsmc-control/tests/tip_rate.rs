@@ -113,6 +113,51 @@ fn a_gamma_that_reverses_the_input_gain_is_refused_naming_gamma() {
 }
 
 #[test]
+fn the_tip_rate_design_check_refuses_more_than_one_modelled_mode_naming_it() {
+    // The reason (docs/model.md, section 'Tip-rate sliding variable'): with tip-normalised modes
+    // the hub coupling of the second mode has the opposite sign of the first's, so the
+    // tip-rate term gamma qd_2 of s anti-damps it on the sliding surface.
+    let nominal = ArmModel::new(&ArmParameters {
+        n_modes: 2,
+        ..ArmParameters::default()
+    })
+    .unwrap();
+    assert!(
+        nominal.bv()[0] > 0.0 && nominal.bv()[1] < 0.0,
+        "{:?}",
+        nominal.bv()
+    );
+    for n_modes in 1..=4 {
+        for law in [Law::Collocated, Law::Paper, Law::TipRate] {
+            let mut params = ControllerParameters {
+                law,
+                ..ControllerParameters::default()
+            };
+            params.nominal.n_modes = n_modes;
+            let checked = params.check_tip_rate_design();
+            if law == Law::TipRate && n_modes > 1 {
+                let error = checked.unwrap_err();
+                assert_eq!(error, ControllerError::TipRateModes { n_modes });
+                assert_eq!(error.parameter().as_deref(), Some("nominal.n_modes"));
+                let line = error.to_string();
+                assert!(
+                    line.contains(&format!("nominal.n_modes = {n_modes}")),
+                    "{line}"
+                );
+                assert!(!line.contains('\n'), "one line: {line}");
+            } else {
+                assert_eq!(checked, Ok(()), "{law:?} with {n_modes} modes");
+            }
+            // The library itself still builds the loop: the stability analysis linearises it.
+            assert!(
+                Controller::new(params).is_ok(),
+                "{law:?} with {n_modes} modes"
+            );
+        }
+    }
+}
+
+#[test]
 fn the_reaching_term_never_removes_more_than_beta_of_s_in_one_step() {
     let g = gains();
     for e_dot in [-1.0, -1e-2, -1e-3, 1e-4, 1e-2, 0.3] {
