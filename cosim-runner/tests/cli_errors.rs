@@ -244,6 +244,30 @@ fn invalid_controller_parameter_fails_at_initialization() {
     );
 }
 
+/// The tip-rate law with two modelled modes diverged at t = 2.14 s (docs/model.md, section
+/// 'Tip-rate sliding variable', paragraph "More modelled modes"); the controller refuses it
+/// before the first step, naming the parameter.
+#[test]
+fn the_tip_rate_law_with_two_modelled_modes_is_refused_at_initialization() {
+    let dir = tempfile::tempdir().unwrap();
+    fails(
+        dir.path(),
+        &[
+            "tip-rate-bump-disturbance-fuzzy",
+            "--set",
+            "plant.n_modes=2",
+            "--set",
+            "controller.nominal.n_modes=2",
+        ],
+        &[
+            "FuzzyTSMC.fmu",
+            "instance \"controller\"",
+            "fmi2Error",
+            "parameter nominal.n_modes = 2 is invalid with law = 2",
+        ],
+    );
+}
+
 #[test]
 fn state_going_non_finite_mid_run() {
     let dir = tempfile::tempdir().unwrap();
