@@ -695,6 +695,10 @@ fn stability(args: StabilityArgs) -> Result<(), Failure> {
             if let (Some(checked), Some(fmu)) = (&checked, &plant_fmu) {
                 outln!("{}", plant_jacobian_line(fmu, checked));
             }
+            // The analysis builds a loop the controller FMU refuses to run; say so.
+            if let Err(refused) = setup.controller.check_tip_rate_design() {
+                println!("note: the controller FMU refuses this configuration: {refused}");
+            }
         }
         return if result.stable {
             Ok(())

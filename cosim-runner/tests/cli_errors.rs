@@ -266,6 +266,31 @@ fn the_tip_rate_law_with_two_modelled_modes_is_refused_at_initialization() {
             "parameter nominal.n_modes = 2 is invalid with law = 2",
         ],
     );
+    // The stability analysis still linearises that loop (unstable: exit 1) and says that the
+    // FMU refuses it; with one modelled mode it says nothing of the kind.
+    let analysis = |n_modes: &str| {
+        Command::new(env!("CARGO_BIN_EXE_cosim-runner"))
+            .args(["stability", "tip-rate-bump-disturbance-fuzzy", "--set"])
+            .arg(format!("plant.n_modes={n_modes}"))
+            .arg("--set")
+            .arg(format!("controller.nominal.n_modes={n_modes}"))
+            .output()
+            .expect("the binary runs")
+    };
+    let two = analysis("2");
+    let stdout = String::from_utf8_lossy(&two.stdout);
+    assert_eq!(two.status.code(), Some(1), "{stdout}");
+    assert!(
+        stdout.contains(
+            "note: the controller FMU refuses this configuration: invalid controller parameter \
+             nominal.n_modes = 2"
+        ),
+        "{stdout}"
+    );
+    let one = analysis("1");
+    let stdout = String::from_utf8_lossy(&one.stdout);
+    assert_eq!(one.status.code(), Some(0), "{stdout}");
+    assert!(!stdout.contains("refuses"), "{stdout}");
 }
 
 #[test]
