@@ -41,6 +41,20 @@ fn files(dir: &Path) -> Vec<PathBuf> {
         .unwrap_or_default()
 }
 
+/// `cosim-runner run --stop STOP --out OUT` with the built FMUs and `tmp` as TMPDIR.
+fn run_command(stop: &str, out: impl AsRef<std::ffi::OsStr>, tmp: &Path) -> Command {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_cosim-runner"));
+    command
+        .args(["run", "--stop", stop, "--out"])
+        .arg(out)
+        .arg("--plant")
+        .arg(dist("FlexibleLink.fmu"))
+        .arg("--controller")
+        .arg(dist("FuzzyTSMC.fmu"))
+        .env("TMPDIR", tmp);
+    command
+}
+
 /// Starts a long run with its own temporary folder, waits until both FMUs are extracted and
 /// the results are being streamed, sends `signal`, and checks the exit code and that no
 /// extracted folder, no (partial) result file and no output folder the run created remains.
@@ -48,14 +62,7 @@ fn stopped_by(signal: i32, expected_code: i32, name: &str) {
     let work = tempfile::tempdir().unwrap();
     let tmp = work.path().join("tmp");
     fs::create_dir(&tmp).unwrap();
-    let child = Command::new(env!("CARGO_BIN_EXE_cosim-runner"))
-        .args(["run", "--stop", "100000", "--out"])
-        .arg(work.path().join("out"))
-        .arg("--plant")
-        .arg(dist("FlexibleLink.fmu"))
-        .arg("--controller")
-        .arg(dist("FuzzyTSMC.fmu"))
-        .env("TMPDIR", &tmp)
+    let child = run_command("100000", work.path().join("out"), &tmp)
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
@@ -214,14 +221,7 @@ fn signals_at_every_moment_of_a_short_run_leave_all_of_its_files_or_none() {
     let mut completed = 0;
     for round in 0..40u64 {
         let out = work.path().join(format!("out-{round}"));
-        let mut child = Command::new(env!("CARGO_BIN_EXE_cosim-runner"))
-            .args(["run", "--stop", "3", "--out"])
-            .arg(&out)
-            .arg("--plant")
-            .arg(dist("FlexibleLink.fmu"))
-            .arg("--controller")
-            .arg(dist("FuzzyTSMC.fmu"))
-            .env("TMPDIR", &tmp)
+        let mut child = run_command("3", &out, &tmp)
             .stdout(Stdio::null())
             .stderr(Stdio::null())
             .spawn()

@@ -54,6 +54,18 @@ fn fails_with_env(dir: &Path, env: &[(&str, PathBuf)], args: &[&str], expected: 
     stderr
 }
 
+/// `cosim-runner run` with `plant` and the built controller; the test adds the rest.
+fn run_command(plant: &Path) -> Command {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_cosim-runner"));
+    command
+        .arg("run")
+        .arg("--plant")
+        .arg(plant)
+        .arg("--controller")
+        .arg(dist("FuzzyTSMC.fmu"));
+    command
+}
+
 fn write_zip(path: &Path, entries: &[(&str, &[u8])]) {
     let mut zip = zip::ZipWriter::new(fs::File::create(path).expect("create zip"));
     for (name, bytes) in entries {
@@ -414,12 +426,8 @@ fn a_nan_mid_run_that_the_scenario_expects_is_its_finding_with_the_rows_before_i
             "checks": {"expectations": {"sliding_time": false, "tracking_bounded": false}}}"#,
     );
     let out = dir.path().join("out");
-    let output = Command::new(env!("CARGO_BIN_EXE_cosim-runner"))
-        .args(["run", "--config", &file, "--plant"])
-        .arg(&plant)
-        .arg("--controller")
-        .arg(dist("FuzzyTSMC.fmu"))
-        .arg("--out")
+    let output = run_command(&plant)
+        .args(["--config", &file, "--out"])
         .arg(&out)
         .envs(nan_from_the_500th_step(
             &fixture_fmus::release("libflexible_link.so"),
@@ -516,13 +524,9 @@ fn a_run_whose_expected_check_fails_exits_1_after_writing_its_report() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
     // Shorter than the settle time: tracking_bounded fails (the run tracked nothing).
-    let output = Command::new(env!("CARGO_BIN_EXE_cosim-runner"))
-        .args(["run", "--stop", "0.5", "--out"])
+    let output = run_command(&dist("FlexibleLink.fmu"))
+        .args(["--stop", "0.5", "--out"])
         .arg(&out)
-        .arg("--plant")
-        .arg(dist("FlexibleLink.fmu"))
-        .arg("--controller")
-        .arg(dist("FuzzyTSMC.fmu"))
         .output()
         .expect("the binary runs");
     let stderr = String::from_utf8_lossy(&output.stderr);
@@ -701,13 +705,9 @@ fn a_command_line_argument_that_is_not_utf8_is_written_into_the_provenance() {
     let out = dir
         .path()
         .join(std::ffi::OsStr::from_bytes(b"out-\xff\xfe"));
-    let output = Command::new(env!("CARGO_BIN_EXE_cosim-runner"))
-        .args(["run", "--stop", "0.01", "--out"])
+    let output = run_command(&dist("FlexibleLink.fmu"))
+        .args(["--stop", "0.01", "--out"])
         .arg(&out)
-        .arg("--plant")
-        .arg(dist("FlexibleLink.fmu"))
-        .arg("--controller")
-        .arg(dist("FuzzyTSMC.fmu"))
         .output()
         .expect("the binary runs");
     let stderr = String::from_utf8_lossy(&output.stderr);

@@ -284,6 +284,23 @@ fn crafted(bytes: &[u8], offset: usize, patch: &[u8]) -> Vec<u8> {
     out
 }
 
+/// Checks that fmi2DeSerializeFMUstate refuses the crafted payload `data` (the case `what`):
+/// fmi2Error, no state made, one error line of that function containing `needle`; then
+/// restores `state` on `fmu` (the refusal put the instance into the error state).
+fn assert_refused(fmu: &TestInstance, state: fmi2FMUstate, data: &[u8], what: &str, needle: &str) {
+    let mut target = ptr::null_mut();
+    assert_eq!(deserialize(fmu, data, &mut target), fmi2Error, "{what}");
+    assert!(target.is_null(), "{what}");
+    let errors = fmu.take_errors();
+    assert!(
+        errors.len() == 1
+            && errors[0].message.starts_with("fmi2DeSerializeFMUstate: ")
+            && errors[0].message.contains(needle),
+        "{what}: {errors:?}"
+    );
+    assert_eq!(unsafe { fmi2SetFMUstate(fmu.component(), state) }, fmi2OK);
+}
+
 #[test]
 fn crafted_payloads_with_impossible_times_are_rejected() {
     let fmu = running("crafted");
@@ -348,19 +365,7 @@ fn crafted_payloads_with_impossible_times_are_rejected() {
         ),
     ];
     for (what, offset, patch, needle) in cases {
-        let mut target = ptr::null_mut();
-        let data = crafted(&bytes, offset, &patch);
-        assert_eq!(deserialize(&fmu, &data, &mut target), fmi2Error, "{what}");
-        assert!(target.is_null(), "{what}");
-        let errors = fmu.take_errors();
-        assert!(
-            errors.len() == 1
-                && errors[0].message.starts_with("fmi2DeSerializeFMUstate: ")
-                && errors[0].message.contains(needle),
-            "{what}: {errors:?}"
-        );
-        // The refusal put the instance into the error state; the saved state restores it.
-        assert_eq!(unsafe { fmi2SetFMUstate(fmu.component(), state) }, fmi2OK);
+        assert_refused(&fmu, state, &crafted(&bytes, offset, &patch), what, needle);
     }
     unsafe { fmi2FreeFMUstate(fmu.component(), &mut state) };
 }
@@ -406,18 +411,13 @@ fn crafted_payloads_with_values_a_set_refuses_are_rejected() {
             "m (vr 1) that a Set refuses: 10000.0 is outside",
         ),
     ] {
-        let mut target = ptr::null_mut();
-        let data = crafted(&bytes, offset, &f(value));
-        assert_eq!(deserialize(&fmu, &data, &mut target), fmi2Error, "{what}");
-        assert!(target.is_null(), "{what}");
-        let errors = fmu.take_errors();
-        assert!(
-            errors.len() == 1
-                && errors[0].message.starts_with("fmi2DeSerializeFMUstate: ")
-                && errors[0].message.contains(needle),
-            "{what}: {errors:?}"
+        assert_refused(
+            &fmu,
+            state,
+            &crafted(&bytes, offset, &f(value)),
+            what,
+            needle,
         );
-        assert_eq!(unsafe { fmi2SetFMUstate(fmu.component(), state) }, fmi2OK);
     }
     unsafe { fmi2FreeFMUstate(fmu.component(), &mut state) };
 }
