@@ -1,7 +1,5 @@
 //! Physical parameters of the arm (docs/model.md, section 'Parameters': the paper's Table 1).
 
-use std::fmt;
-
 use crate::MAX_MODES;
 
 /// Parameters of the plant of docs/model.md, section 'Parameters'.
@@ -46,7 +44,8 @@ impl Default for ArmParameters {
 ///
 /// `parameter` is the name the plant FMU gives the variable:
 /// `"n_modes"`, `"rho"`, `"L"`, `"EI"`, `"Iz"`, `"m_p"`, `"J_p"`, `"beta_s"`.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("invalid parameter {parameter} = {value}: {reason}")]
 pub struct ParameterError {
     /// The FMU's name of the offending parameter.
     pub parameter: &'static str,
@@ -55,18 +54,6 @@ pub struct ParameterError {
     /// The violated condition.
     pub reason: &'static str,
 }
-
-impl fmt::Display for ParameterError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "invalid parameter {} = {}: {}",
-            self.parameter, self.value, self.reason
-        )
-    }
-}
-
-impl std::error::Error for ParameterError {}
 
 impl ArmParameters {
     /// Checks the ranges of docs/model.md, section 'Parameters': `n_modes` in `1..=4`;

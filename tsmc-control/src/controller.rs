@@ -3,8 +3,6 @@
 //! and disturbance' to 'Fuzzy scheduler'), with its complete dynamic state
 //! serialisable as words.
 
-use std::fmt;
-
 use flexlink_model::{ArmModel, ArmParameters, Modal, ParameterError};
 
 use crate::fuzzy::{fuzzy_inputs, schedule};
@@ -135,10 +133,11 @@ impl Default for ControllerParameters {
 }
 
 /// Why a controller could not be built, or a state not restored.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ControllerError {
     /// A controller parameter is outside its range. `parameter` is the field
     /// name of [`ControllerParameters`] (`"bump.duration"` for nested ones).
+    #[error("invalid controller parameter {parameter} = {value}: {reason}")]
     InvalidParameter {
         /// The field name of [`ControllerParameters`] that is out of range.
         parameter: &'static str,
@@ -149,14 +148,26 @@ pub enum ControllerError {
     },
     /// A parameter of the nominal plant is outside its range (its
     /// `parameter` is the name flexlink-model uses, e.g. `"L"`).
+    #[error(
+        "invalid nominal plant parameter nominal.{} = {}: {}",
+        .0.parameter,
+        .0.value,
+        .0.reason
+    )]
     InvalidNominal(ParameterError),
     /// A serialised state has the wrong length or layout.
+    #[error("invalid controller state: {reason}")]
     InvalidState {
         /// What is wrong with the words, for example `"unknown layout tag"`.
         reason: &'static str,
     },
     /// The tip-rate gain reverses the sign of the input gain of `s` at some plant of the
     /// uncertainty box: `1 - gamma G` is the factor there.
+    #[error(
+        "invalid controller parameter gamma = {gamma}: 1 - gamma G = {factor} <= 0 at a plant of \
+         the uncertainty box (the tip-rate term would reverse the sign of the input gain of s); \
+         lower gamma"
+    )]
     TipRateSign {
         /// The tip-rate gain `gamma` that was asked for \[rad/m\].
         gamma: f64,
@@ -167,6 +178,12 @@ pub enum ControllerError {
     /// The tip-rate law with more than one modelled mode
     /// ([`ControllerParameters::check_tip_rate_design`]): its tip-rate term anti-damps the
     /// second mode on the sliding surface, so the loop its design describes is unstable.
+    #[error(
+        "invalid controller parameter nominal.n_modes = {n_modes}: the tip-rate law (law = 2) is \
+         designed for one modelled mode; with more, its tip-rate term anti-damps the second mode \
+         on the sliding surface and the loop is unstable (docs/model.md, section \
+         'Tip-rate sliding variable'); set nominal.n_modes = 1"
+    )]
     TipRateModes {
         /// The nominal `n_modes` that was asked for (`> 1`).
         n_modes: usize,
@@ -186,42 +203,6 @@ impl ControllerError {
         }
     }
 }
-
-impl fmt::Display for ControllerError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::InvalidParameter {
-                parameter,
-                value,
-                reason,
-            } => write!(
-                f,
-                "invalid controller parameter {parameter} = {value}: {reason}"
-            ),
-            Self::InvalidNominal(err) => write!(
-                f,
-                "invalid nominal plant parameter nominal.{} = {}: {}",
-                err.parameter, err.value, err.reason
-            ),
-            Self::InvalidState { reason } => write!(f, "invalid controller state: {reason}"),
-            Self::TipRateSign { gamma, factor } => write!(
-                f,
-                "invalid controller parameter gamma = {gamma}: 1 - gamma G = {factor} <= 0 at a \
-                 plant of the uncertainty box (the tip-rate term would reverse the sign of the \
-                 input gain of s); lower gamma"
-            ),
-            Self::TipRateModes { n_modes } => write!(
-                f,
-                "invalid controller parameter nominal.n_modes = {n_modes}: the tip-rate law \
-                 (law = 2) is designed for one modelled mode; with more, its tip-rate term \
-                 anti-damps the second mode on the sliding surface and the loop is unstable \
-                 (docs/model.md, section 'Tip-rate sliding variable'); set nominal.n_modes = 1"
-            ),
-        }
-    }
-}
-
-impl std::error::Error for ControllerError {}
 
 impl From<ParameterError> for ControllerError {
     fn from(err: ParameterError) -> Self {
