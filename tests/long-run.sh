@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The reliability target of the streamed results: a 3000 s run at h = 1e-4 s (30 million
 # communication steps) with a row at every point. Prints the peak resident memory and the wall
-# time (/usr/bin/time -v), the size of results.csv, its row count and its last time.
+# time (env time -v), the size of results.csv, its row count and its last time.
 # Usage: tests/long-run.sh [OUT_DIR] [STOP]   (defaults: out/long-run, 3000)
 set -euo pipefail
 out="${1:-out/long-run}"
@@ -10,7 +10,7 @@ runner="target/release/cosim-runner"
 log="$(mktemp)"
 trap 'rm -f "$log"' EXIT
 status=0
-/usr/bin/time -v "$runner" run --stop "$stop" --out "$out" >"$log" 2>&1 || status=$?
+env time -v "$runner" run --stop "$stop" --out "$out" >"$log" 2>&1 || status=$?
 # Exit 1 is a check expected to hold that failed over the long horizon: the results are still
 # written. Anything else is a failure of the run.
 if [ "$status" -ne 0 ] && [ "$status" -ne 1 ]; then

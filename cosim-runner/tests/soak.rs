@@ -13,7 +13,7 @@ const WARM_UP: usize = 100;
 /// Allowed growth of the resident memory after the warm-up [bytes].
 const FLAT: i64 = 1024 * 1024;
 
-/// Resident memory of this process [bytes] (`/proc/self/statm`, second field, in pages).
+/// Resident memory of this process [bytes] (procfs's `self/statm`, second field, in pages).
 fn resident() -> i64 {
     let statm = std::fs::read_to_string("/proc/self/statm").expect("statm");
     let pages: i64 = statm
