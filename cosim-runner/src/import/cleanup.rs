@@ -9,10 +9,12 @@
 //!   (`fmu-<stem>-pid<PID>-<random>`); [`remove_stale`] removes, at the next extraction, the
 //!   folders of processes that no longer exist.
 //!
-//! The registry of live folders is the one piece of global mutable state of the runner: a
-//! signal arrives from outside any call chain, and the thread that handles it must find the
-//! folders that the rest of the program created. It is a `Mutex`, written only by
-//! [`register`] and [`unregister`].
+//! The registry of live folders, that of the output folders a run created and the lock held
+//! while result files are moved into place are the runner's only global mutable state: a
+//! signal arrives from outside any call chain, and the thread that handles it must find what
+//! the rest of the program created. Each is a `Mutex`; the live folders are written only by
+//! [`create_registered`] and [`unregister`], the created output folders by
+//! [`create_output_folder`] and [`forget_output_folders`].
 
 use std::ffi::OsStr;
 use std::fs;
@@ -72,13 +74,6 @@ pub fn create_output_folder(dir: &Path) -> std::io::Result<Option<PathBuf>> {
 pub fn forget_output_folders(dir: &Path) {
     let mut created = CREATED_FOLDERS.lock().unwrap_or_else(|e| e.into_inner());
     created.retain(|folder| !dir.starts_with(folder));
-}
-
-/// Records a folder (or file) that the signal thread must remove. Prefer
-/// [`create_registered`], which cannot leave one created but not yet recorded.
-pub fn register(folder: &Path) {
-    let mut live = LIVE_FOLDERS.lock().unwrap_or_else(|e| e.into_inner());
-    live.push(folder.to_path_buf());
 }
 
 /// Creates a folder or file with `create` and records it (at the path `path` gives of what was

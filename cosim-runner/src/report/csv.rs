@@ -870,8 +870,8 @@ mod tests {
         rows: u32,
     ) -> Result<u64, ReportError> {
         let partial = partial_name(target, std::process::id());
-        let file = File::create(&partial).expect("partial created");
-        cleanup::register(&partial);
+        let file = cleanup::create_registered(|| File::create(&partial), |_| partial.clone())
+            .expect("partial created");
         let out = out.unwrap_or(file);
         let columns = vec!["time".to_string()];
         let writer = ResultsWriter::start(
