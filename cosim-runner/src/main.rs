@@ -697,7 +697,7 @@ fn stability(args: StabilityArgs) -> Result<(), Failure> {
             }
             // The analysis builds a loop the controller FMU refuses to run; say so.
             if let Err(refused) = setup.controller.check_tip_rate_design() {
-                println!("note: the controller FMU refuses this configuration: {refused}");
+                outln!("note: the controller FMU refuses this configuration: {refused}");
             }
         }
         return if result.stable {
