@@ -6,7 +6,7 @@ use fmi2_export::definition::{Model, ModelError, StepResult};
 use fmi2_export::state::{StateReader, StateWriter};
 use tsmc_control::{
     Controller, ControllerError, ControllerParameters, ExternalReference, Law, Measurement,
-    Outputs, TrajectoryKind, STATE_WORDS,
+    Outputs, TrajectoryKind, STATE_WORDS, TIP_RATE_MODES_REASON,
 };
 
 use crate::variables::trajectory_code;
@@ -122,9 +122,8 @@ fn parameter_error(error: &ControllerError) -> ModelError {
         ControllerError::InvalidState { reason } => format!("controller state: {reason}"),
         ControllerError::TipRateSign { .. } => format!("parameter {error}"),
         ControllerError::TipRateModes { n_modes } => format!(
-            "parameter nominal.n_modes = {n_modes} is invalid with law = 2 (tip-rate): the law is \
-             designed for one modelled mode; with more, its tip-rate term anti-damps the second \
-             mode on the sliding surface and the loop is unstable; set nominal.n_modes = 1"
+            "parameter nominal.n_modes = {n_modes} is invalid with law = 2 (tip-rate): \
+             {TIP_RATE_MODES_REASON}; set nominal.n_modes = 1"
         ),
     };
     ModelError::Error(message)

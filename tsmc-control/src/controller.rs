@@ -132,6 +132,10 @@ impl Default for ControllerParameters {
     }
 }
 
+/// Why the tip-rate law refuses more than one modelled mode ([`ControllerError::TipRateModes`]).
+pub const TIP_RATE_MODES_REASON: &str = "the law is designed for one modelled mode; with more, \
+     its tip-rate term anti-damps the second mode on the sliding surface and the loop is unstable";
+
 /// Why a controller could not be built, or a state not restored.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ControllerError {
@@ -179,10 +183,9 @@ pub enum ControllerError {
     /// ([`ControllerParameters::check_tip_rate_design`]): its tip-rate term anti-damps the
     /// second mode on the sliding surface, so the loop its design describes is unstable.
     #[error(
-        "invalid controller parameter nominal.n_modes = {n_modes}: the tip-rate law (law = 2) is \
-         designed for one modelled mode; with more, its tip-rate term anti-damps the second mode \
-         on the sliding surface and the loop is unstable (docs/model.md, section \
-         'Tip-rate sliding variable'); set nominal.n_modes = 1"
+        "invalid controller parameter nominal.n_modes = {n_modes} with law = 2 (tip-rate): \
+         {TIP_RATE_MODES_REASON} (docs/model.md, section 'Tip-rate sliding variable'); set \
+         nominal.n_modes = 1"
     )]
     TipRateModes {
         /// The nominal `n_modes` that was asked for (`> 1`).

@@ -83,7 +83,7 @@ pub mod trajectory;
 
 pub use controller::{
     Controller, ControllerError, ControllerParameters, ExternalReference, Law, Measurement,
-    Outputs, OUTPUT_WORDS, STATE_TAG, STATE_WORDS,
+    Outputs, OUTPUT_WORDS, STATE_TAG, STATE_WORDS, TIP_RATE_MODES_REASON,
 };
 pub use fuzzy::{schedule, schedule_literal, Schedule};
 pub use trajectory::{BumpShape, Reference, SineShape, TrajectoryKind};
